@@ -1,0 +1,1 @@
+//! MuJoCo 2.2.2 bindings (work in progress).

@@ -1,0 +1,1 @@
+//! pacc-gait (work in progress).

@@ -1,0 +1,1 @@
+//! pacc-metrics (work in progress).

@@ -1,0 +1,1 @@
+//! pacc-mpc (work in progress).

@@ -1,0 +1,1 @@
+//! pacc-runner: MuJoCo scene + controller + metrics (work in progress).
