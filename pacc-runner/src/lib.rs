@@ -1,1 +1,3 @@
-//! pacc-runner: MuJoCo scene + controller + metrics (work in progress).
+//! pacc-runner: MuJoCo scene + controller + metrics in one process, headless.
+
+pub mod log;
