@@ -1,0 +1,233 @@
+//! Raibert-style foothold planner in the yaw-only heading frame.
+//!
+//! For a leg with reference point `r` (its hip, or a CoM-centred reference),
+//! the horizontal touchdown is, in the heading frame `h` (the world frame
+//! rotated by the base yaw only):
+//!
+//! ```text
+//! p_xy = r_xy + (0, s * lateral_offset_m)
+//!      + clip(velocity_gain * T_stance * v_cmd,               +-velocity_term_clip_m)
+//!      + clip(feedback_gain * sqrt(z_nom / g) * (v - v_cmd),  +-feedback_term_clip_m)
+//! ```
+//!
+//! with `s = +1` for left legs and `-1` for right legs, clips per heading axis,
+//! and the height `p_z = ground(p_xy) + foot_radius_m` from the ground model.
+//! The result is rotated back to the world frame.
+
+use nalgebra::{Vector2, Vector3};
+
+use crate::error::{require_finite, require_non_negative};
+use crate::{GaitError, Leg};
+
+/// Standard gravity in m/s^2 used for the capture-point feedback gain.
+pub const GRAVITY_MPS2: f64 = 9.81;
+
+/// Ground height in world z as a function of world x, y.
+///
+/// Flat ground is [`FlatGround`]; any `Fn(f64, f64) -> f64` works too.
+pub trait GroundHeight {
+    /// Height of the ground surface (m, world z) at world `(x_m, y_m)`.
+    fn height_m(&self, x_m: f64, y_m: f64) -> f64;
+}
+
+/// Flat horizontal ground at a fixed height.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FlatGround {
+    /// Ground height in world z (m).
+    pub height_m: f64,
+}
+
+impl GroundHeight for FlatGround {
+    fn height_m(&self, _x_m: f64, _y_m: f64) -> f64 {
+        self.height_m
+    }
+}
+
+impl<F: Fn(f64, f64) -> f64> GroundHeight for F {
+    fn height_m(&self, x_m: f64, y_m: f64) -> f64 {
+        self(x_m, y_m)
+    }
+}
+
+/// Parameters of the foothold rule (see the [module documentation](self)).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FootholdParams {
+    /// Outward (lateral, heading-frame y) shift from the reference point, m.
+    /// Default 0.083: the Aliengo thigh sits 0.083 m outside the hip joint,
+    /// so with hip references a standstill touchdown lands at the standing
+    /// foot position (y = +-0.134 m). Use 0 for references already under the
+    /// foot.
+    pub lateral_offset_m: f64,
+    /// Gain on `T_stance * v_cmd`; default 0.5 (touchdown half a stance ahead,
+    /// so the hip passes over the foot at mid-stance).
+    pub velocity_gain: f64,
+    /// Per-axis clip of the velocity term, m; default `1.5 * 0.35 = 0.525`
+    /// (reference implementation).
+    pub velocity_term_clip_m: f64,
+    /// Multiplier on the capture-point gain `sqrt(z_nom / g)`; default 1.
+    pub feedback_gain: f64,
+    /// Per-axis clip of the velocity-error feedback term, m; default 0.05
+    /// (reference implementation).
+    pub feedback_term_clip_m: f64,
+    /// Height of the tracked foot point above the ground at contact, m;
+    /// default 0.0265 (Aliengo foot sphere radius, the foot point being the
+    /// sphere's centre).
+    pub foot_radius_m: f64,
+}
+
+impl Default for FootholdParams {
+    fn default() -> Self {
+        FootholdParams {
+            lateral_offset_m: 0.083,
+            velocity_gain: 0.5,
+            velocity_term_clip_m: 1.5 * 0.35,
+            feedback_gain: 1.0,
+            feedback_term_clip_m: 0.05,
+            foot_radius_m: 0.0265,
+        }
+    }
+}
+
+/// What the planner needs to know about the base and the leg.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FootholdInput {
+    /// Reference point of the leg in world (m): the hip position expected at
+    /// touchdown, or a CoM-centred reference (CoM + yaw-rotated nominal hip
+    /// offset). Only x and y are used.
+    pub reference_w: Vector3<f64>,
+    /// Base yaw (rad): defines the heading frame.
+    pub yaw_rad: f64,
+    /// Commanded horizontal base velocity, world frame (m/s).
+    pub v_cmd_w: Vector2<f64>,
+    /// Measured horizontal base velocity, world frame (m/s).
+    pub v_meas_w: Vector2<f64>,
+    /// Stance duration of the gait `D / f` (s).
+    pub stance_duration_s: f64,
+    /// Nominal trunk height above the ground (m), e.g. 0.35.
+    pub nominal_height_m: f64,
+}
+
+/// The touchdown planner.
+///
+/// ```
+/// use nalgebra::{Vector2, Vector3};
+/// use pacc_gait::{FlatGround, FootholdInput, FootholdParams, FootholdPlanner, Leg};
+///
+/// let planner = FootholdPlanner::new(FootholdParams::default())?;
+/// let input = FootholdInput {
+///     reference_w: Vector3::new(0.2399, 0.051, 0.35),
+///     yaw_rad: 0.0,
+///     v_cmd_w: Vector2::new(0.1, 0.0),
+///     v_meas_w: Vector2::new(0.1, 0.0),
+///     stance_duration_s: 1.6,
+///     nominal_height_m: 0.35,
+/// };
+/// let p = planner.touchdown_w(Leg::FL, &input, &FlatGround { height_m: 0.0 });
+/// // Half a stance (0.8 s) at 0.1 m/s ahead of the hip, under the thigh.
+/// assert!((p.x - (0.2399 + 0.08)).abs() < 1e-12);
+/// assert!((p.y - (0.051 + 0.083)).abs() < 1e-12);
+/// assert!((p.z - 0.0265).abs() < 1e-12);
+/// # Ok::<(), pacc_gait::GaitError>(())
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FootholdPlanner {
+    params: FootholdParams,
+}
+
+impl FootholdPlanner {
+    /// A planner with validated parameters: clips, gains and the foot radius
+    /// non-negative, the lateral offset finite.
+    pub fn new(params: FootholdParams) -> Result<Self, GaitError> {
+        require_finite("lateral_offset_m", params.lateral_offset_m)?;
+        require_non_negative("velocity_gain", params.velocity_gain)?;
+        require_non_negative("velocity_term_clip_m", params.velocity_term_clip_m)?;
+        require_non_negative("feedback_gain", params.feedback_gain)?;
+        require_non_negative("feedback_term_clip_m", params.feedback_term_clip_m)?;
+        require_non_negative("foot_radius_m", params.foot_radius_m)?;
+        Ok(FootholdPlanner { params })
+    }
+
+    /// The parameters in use.
+    pub fn params(&self) -> &FootholdParams {
+        &self.params
+    }
+
+    /// World-frame touchdown position of `leg`'s foot point (m).
+    ///
+    /// A non-positive or non-finite `nominal_height_m` disables the feedback
+    /// term; a non-finite `stance_duration_s` (e.g. while standing) disables
+    /// the velocity term.
+    pub fn touchdown_w<G: GroundHeight + ?Sized>(
+        &self,
+        leg: Leg,
+        input: &FootholdInput,
+        ground: &G,
+    ) -> Vector3<f64> {
+        let p = &self.params;
+        let (sin_yaw, cos_yaw) = input.yaw_rad.sin_cos();
+        let to_heading = |v: &Vector2<f64>| {
+            Vector2::new(
+                cos_yaw * v.x + sin_yaw * v.y,
+                -sin_yaw * v.x + cos_yaw * v.y,
+            )
+        };
+        let v_cmd_h = to_heading(&input.v_cmd_w);
+        let v_meas_h = to_heading(&input.v_meas_w);
+
+        let stance_s = finite_or_zero(input.stance_duration_s);
+        let velocity_term_h = clip(
+            v_cmd_h * (p.velocity_gain * stance_s),
+            p.velocity_term_clip_m,
+        );
+        let feedback_gain_s = if input.nominal_height_m.is_finite() && input.nominal_height_m > 0.0
+        {
+            p.feedback_gain * (input.nominal_height_m / GRAVITY_MPS2).sqrt()
+        } else {
+            0.0
+        };
+        let feedback_term_h = clip(
+            (v_meas_h - v_cmd_h) * feedback_gain_s,
+            p.feedback_term_clip_m,
+        );
+        let lateral_h = Vector2::new(0.0, leg.lateral_sign() * p.lateral_offset_m);
+        let shift_h = lateral_h + velocity_term_h + feedback_term_h;
+        let shift_w = Vector2::new(
+            cos_yaw * shift_h.x - sin_yaw * shift_h.y,
+            sin_yaw * shift_h.x + cos_yaw * shift_h.y,
+        );
+        let x_m = input.reference_w.x + shift_w.x;
+        let y_m = input.reference_w.y + shift_w.y;
+        Vector3::new(x_m, y_m, ground.height_m(x_m, y_m) + p.foot_radius_m)
+    }
+
+    /// Touchdowns of all four legs for per-leg reference points (order FL,
+    /// FR, RL, RR) and shared base motion (the `reference_w` of `input` is
+    /// replaced by each leg's entry).
+    pub fn touchdowns_w<G: GroundHeight + ?Sized>(
+        &self,
+        references_w: &[Vector3<f64>; 4],
+        input: &FootholdInput,
+        ground: &G,
+    ) -> [Vector3<f64>; 4] {
+        Leg::ALL.map(|leg| {
+            let leg_input = FootholdInput {
+                reference_w: references_w[leg.index()],
+                ..*input
+            };
+            self.touchdown_w(leg, &leg_input, ground)
+        })
+    }
+}
+
+fn finite_or_zero(value: f64) -> f64 {
+    if value.is_finite() {
+        value
+    } else {
+        0.0
+    }
+}
+
+/// Per-axis clip to `+-limit`.
+fn clip(v: Vector2<f64>, limit: f64) -> Vector2<f64> {
+    v.map(|c| c.clamp(-limit, limit))
+}

@@ -1,0 +1,357 @@
+//! The gait clock: per-leg phase, stance/swing state, start/stop, and the
+//! contact plan over an MPC horizon.
+//!
+//! The scheduler is split into the validated [`GaitParams`] (built once) and a
+//! small `Copy` clock state advanced per tick, so that the horizon contact
+//! plan is literally the same clock run forward on a copy of the state.
+//!
+//! Stance and swing are event-driven: a leg lifts off when its phase crosses
+//! the duty factor and touches down when its phase wraps past 1. A leg whose
+//! phase is inside the swing window when the gait starts therefore stays in
+//! stance until its next lift-off (it is never thrown into the air mid-swing),
+//! and while stopping the lift-offs are suppressed so that only the legs
+//! already in the air complete their swing.
+
+use crate::{GaitError, GaitParams, Leg};
+
+/// What the scheduler is doing as a whole.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum GaitMode {
+    /// All four feet in stance, the gait clock frozen.
+    Standing,
+    /// The periodic gait runs.
+    Walking,
+    /// No new lift-offs; legs in swing complete their swing, then the mode
+    /// becomes [`GaitMode::Standing`].
+    Stopping,
+}
+
+/// A stance/swing change of one leg during the last
+/// [`GaitScheduler::advance`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LegTransition {
+    /// The foot left the ground (stance -> swing).
+    LiftOff,
+    /// The foot reached the ground (swing -> stance).
+    TouchDown,
+}
+
+/// The state of one leg at the scheduler's current time.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LegPhase {
+    /// `true` in stance (foot on the ground), `false` in swing.
+    pub in_stance: bool,
+    /// Progress through the current stance or swing, in `[0, 1]`:
+    /// `time_in_phase_s / phase_duration_s`; 0 while the duration is infinite.
+    pub phase: f64,
+    /// Time since the current stance or swing began, in seconds.
+    pub time_in_phase_s: f64,
+    /// Time until the current stance or swing ends, in seconds;
+    /// `f64::INFINITY` for a stance that will not end (standing or stopping).
+    pub time_remaining_s: f64,
+    /// Duration of the current stance or swing,
+    /// `time_in_phase_s + time_remaining_s`, in seconds. A normal stance lasts
+    /// `D / f`, a swing `(1 - D) / f`; the first stance after a start can be
+    /// longer.
+    pub phase_duration_s: f64,
+}
+
+/// The mutable part of the scheduler: small and `Copy`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct ClockState {
+    mode: GaitMode,
+    /// Per-leg phase in cycles, `[0, 1)`.
+    leg_phase: [f64; 4],
+    in_stance: [bool; 4],
+    time_in_phase_s: [f64; 4],
+    /// Transitions that happened during the last advance.
+    transitions: [Option<LegTransition>; 4],
+    elapsed_s: f64,
+}
+
+impl ClockState {
+    fn standing() -> Self {
+        ClockState {
+            mode: GaitMode::Standing,
+            leg_phase: [0.0; 4],
+            in_stance: [true; 4],
+            time_in_phase_s: [0.0; 4],
+            transitions: [None; 4],
+            elapsed_s: 0.0,
+        }
+    }
+
+    fn advance(&mut self, params: &GaitParams, max_phase_step: f64, dt_s: f64) {
+        self.transitions = [None; 4];
+        if !(dt_s.is_finite() && dt_s >= 0.0) {
+            return;
+        }
+        self.elapsed_s += dt_s;
+        if self.mode == GaitMode::Standing {
+            for t in self.time_in_phase_s.iter_mut() {
+                *t += dt_s;
+            }
+            return;
+        }
+        let frequency_hz = params.frequency_hz();
+        let total_phase = dt_s * frequency_hz;
+        // At most one event per leg per sub-step: the step is shorter than
+        // both the stance and the swing window.
+        let steps = (total_phase / max_phase_step).ceil().max(1.0) as usize;
+        let delta_phase = total_phase / steps as f64;
+        let delta_s = dt_s / steps as f64;
+        for step in 0..steps {
+            if self.mode == GaitMode::Standing {
+                let rest_s = delta_s * (steps - step) as f64;
+                for t in self.time_in_phase_s.iter_mut() {
+                    *t += rest_s;
+                }
+                return;
+            }
+            self.sub_step(params, delta_phase, delta_s);
+        }
+    }
+
+    fn sub_step(&mut self, params: &GaitParams, delta_phase: f64, delta_s: f64) {
+        let duty = params.duty_factor();
+        let frequency_hz = params.frequency_hz();
+        let lift_offs_allowed = self.mode == GaitMode::Walking;
+        for i in 0..4 {
+            let old = self.leg_phase[i];
+            let mut new = old + delta_phase;
+            if self.in_stance[i] && lift_offs_allowed && old < duty && new >= duty {
+                self.in_stance[i] = false;
+                self.time_in_phase_s[i] = (new - duty) / frequency_hz;
+                self.transitions[i] = Some(LegTransition::LiftOff);
+            } else if new >= 1.0 {
+                new -= 1.0;
+                if self.in_stance[i] {
+                    self.time_in_phase_s[i] += delta_s;
+                } else {
+                    self.in_stance[i] = true;
+                    self.time_in_phase_s[i] = new / frequency_hz;
+                    self.transitions[i] = Some(LegTransition::TouchDown);
+                }
+            } else {
+                self.time_in_phase_s[i] += delta_s;
+            }
+            self.leg_phase[i] = new;
+        }
+        if self.mode == GaitMode::Stopping && self.in_stance.iter().all(|s| *s) {
+            self.mode = GaitMode::Standing;
+        }
+    }
+}
+
+/// Periodic gait scheduler for the four legs.
+///
+/// Starts in [`GaitMode::Standing`]. [`start`](Self::start) sets the gait
+/// clock to its origin, the instant of full stance just after the last group
+/// of the sequence touched down, so the first lift-off is the first group of
+/// the sequence after a short four-foot phase (`(D - max offset) / f`: 0.1 s
+/// for the default crawls, 0.107 s for the default trot).
+/// [`stop`](Self::stop) lets the legs in the air land and lifts no more.
+///
+/// Per tick, [`advance`](Self::advance) moves the clock; it does not allocate.
+///
+/// ```
+/// use pacc_gait::{GaitParams, GaitScheduler, Leg};
+///
+/// let mut gait = GaitScheduler::new(GaitParams::trot())?;
+/// assert_eq!(gait.contact(), [true; 4]);
+/// gait.start();
+/// gait.advance(0.2); // past the first lift-off at 0.107 s
+/// assert!(!gait.leg_phase(Leg::FL).in_stance && !gait.leg_phase(Leg::RR).in_stance);
+/// assert!(gait.leg_phase(Leg::FR).in_stance && gait.leg_phase(Leg::RL).in_stance);
+///
+/// // Contact at the start of each of 10 MPC steps of 0.02 s (first step 0.01 s).
+/// let mut plan = [[false; 4]; 10];
+/// gait.contact_plan(0.01, 0.02, &mut plan);
+/// assert_eq!(plan[0], gait.contact());
+/// # Ok::<(), pacc_gait::GaitError>(())
+/// ```
+#[derive(Clone, Debug, PartialEq)]
+pub struct GaitScheduler {
+    params: GaitParams,
+    max_phase_step: f64,
+    state: ClockState,
+}
+
+impl GaitScheduler {
+    /// A scheduler for a validated gait, standing (all feet in stance).
+    ///
+    /// The parameters are checked again here (they are normally valid by
+    /// construction), so that a scheduler only exists for a schedulable gait.
+    pub fn new(params: GaitParams) -> Result<Self, GaitError> {
+        params.validate()?;
+        let max_phase_step = 0.5 * params.duty_factor().min(1.0 - params.duty_factor());
+        Ok(GaitScheduler {
+            params,
+            max_phase_step,
+            state: ClockState::standing(),
+        })
+    }
+
+    /// The gait being scheduled.
+    pub fn params(&self) -> &GaitParams {
+        &self.params
+    }
+
+    /// Standing, walking or stopping.
+    pub fn mode(&self) -> GaitMode {
+        self.state.mode
+    }
+
+    /// Seconds advanced since construction.
+    pub fn elapsed_s(&self) -> f64 {
+        self.state.elapsed_s
+    }
+
+    /// Start (or resume) the gait.
+    ///
+    /// From standing, the clock is set to its origin (every leg at its phase
+    /// offset); legs whose offset lies in the swing window stay in stance
+    /// until their next lift-off. While stopping, the gait resumes where the
+    /// clock is. While walking, nothing changes.
+    pub fn start(&mut self) {
+        match self.state.mode {
+            GaitMode::Standing => {
+                self.state.leg_phase = self.params.phase_offsets();
+                self.state.mode = GaitMode::Walking;
+            }
+            GaitMode::Stopping => self.state.mode = GaitMode::Walking,
+            GaitMode::Walking => {}
+        }
+    }
+
+    /// Stop the gait at a safe point: no further lift-offs, legs in swing
+    /// complete their swing and touch down, then the scheduler is standing.
+    /// Immediate if all feet are already down.
+    pub fn stop(&mut self) {
+        if self.state.mode == GaitMode::Walking {
+            self.state.mode = if self.state.in_stance.iter().all(|s| *s) {
+                GaitMode::Standing
+            } else {
+                GaitMode::Stopping
+            };
+        }
+    }
+
+    /// Advance the clock by `dt_s` seconds (finite, >= 0; any other value is
+    /// ignored). Any step size works: long steps are split internally so that
+    /// no lift-off or touchdown is skipped.
+    pub fn advance(&mut self, dt_s: f64) {
+        debug_assert!(
+            dt_s.is_finite() && dt_s >= 0.0,
+            "advance: dt_s = {dt_s} must be finite and >= 0"
+        );
+        self.state.advance(&self.params, self.max_phase_step, dt_s);
+    }
+
+    /// Current contact state per leg (order FL, FR, RL, RR), `true` = stance.
+    pub fn contact(&self) -> [bool; 4] {
+        self.state.in_stance
+    }
+
+    /// Number of feet in stance now.
+    pub fn stance_count(&self) -> usize {
+        self.state.in_stance.iter().filter(|s| **s).count()
+    }
+
+    /// The leg's gait-clock phase in cycles, `[0, 1)`: stance while below the
+    /// duty factor (unless held down by a start or stop).
+    pub fn clock_phase(&self, leg: Leg) -> f64 {
+        self.state.leg_phase[leg.index()]
+    }
+
+    /// The stance/swing change of `leg` during the last [`advance`](Self::advance), if any.
+    pub fn transition(&self, leg: Leg) -> Option<LegTransition> {
+        self.state.transitions[leg.index()]
+    }
+
+    /// State of one leg now.
+    pub fn leg_phase(&self, leg: Leg) -> LegPhase {
+        let i = leg.index();
+        let in_stance = self.state.in_stance[i];
+        let time_in_phase_s = self.state.time_in_phase_s[i];
+        let time_remaining_s = if in_stance {
+            self.time_to_liftoff_s(leg)
+        } else {
+            self.time_to_touchdown_s(leg)
+        };
+        let phase_duration_s = time_in_phase_s + time_remaining_s;
+        let phase = if phase_duration_s.is_finite() && phase_duration_s > 0.0 {
+            (time_in_phase_s / phase_duration_s).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        LegPhase {
+            in_stance,
+            phase,
+            time_in_phase_s,
+            time_remaining_s,
+            phase_duration_s,
+        }
+    }
+
+    /// State of all legs now, order FL, FR, RL, RR.
+    pub fn leg_phases(&self) -> [LegPhase; 4] {
+        Leg::ALL.map(|leg| self.leg_phase(leg))
+    }
+
+    /// Seconds until `leg` next lifts off; 0 never, `f64::INFINITY` while
+    /// standing or stopping. For a leg in swing: its touchdown plus a full
+    /// stance.
+    pub fn time_to_liftoff_s(&self, leg: Leg) -> f64 {
+        if self.state.mode != GaitMode::Walking {
+            return f64::INFINITY;
+        }
+        let i = leg.index();
+        let phi = self.state.leg_phase[i];
+        let duty = self.params.duty_factor();
+        let cycles = if self.state.in_stance[i] {
+            if phi < duty {
+                duty - phi
+            } else {
+                // Held in stance through a swing window: lifts at the next crossing.
+                1.0 - phi + duty
+            }
+        } else {
+            1.0 - phi + duty
+        };
+        cycles / self.params.frequency_hz()
+    }
+
+    /// Seconds until `leg` next touches down: the end of its swing, or for a
+    /// leg in stance the end of its next swing; `f64::INFINITY` for a leg in
+    /// stance while standing or stopping.
+    pub fn time_to_touchdown_s(&self, leg: Leg) -> f64 {
+        let i = leg.index();
+        if self.state.in_stance[i] {
+            self.time_to_liftoff_s(leg) + self.params.swing_duration_s()
+        } else {
+            (1.0 - self.state.leg_phase[i]) / self.params.frequency_hz()
+        }
+    }
+
+    /// Fill `out` with the planned contact (`true` = stance, columns FL, FR,
+    /// RL, RR) over an MPC horizon, by running a copy of the clock forward.
+    ///
+    /// Row `k` is the contact at the **start** of MPC step `k`: row 0 is the
+    /// contact now, row 1 after `first_dt_s`, row `k >= 1` after
+    /// `first_dt_s + (k - 1) * dt_s`. Sampling at the step start means row 0
+    /// always matches the legs' actual state, and a leg touching down during
+    /// step `k` gets no force before step `k + 1`. The plan includes pending
+    /// start/stop behaviour. Does not allocate.
+    pub fn contact_plan(&self, first_dt_s: f64, dt_s: f64, out: &mut [[bool; 4]]) {
+        let mut state = self.state;
+        for (k, row) in out.iter_mut().enumerate() {
+            match k {
+                0 => {}
+                1 => state.advance(&self.params, self.max_phase_step, first_dt_s),
+                _ => state.advance(&self.params, self.max_phase_step, dt_s),
+            }
+            *row = state.in_stance;
+        }
+    }
+}
