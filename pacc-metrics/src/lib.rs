@@ -1,1 +1,86 @@
-//! pacc-metrics (work in progress).
+//! Measurements of the passive-arm carrying study: zero-moment point, support polygon, signed
+//! ZMP margin, arm-oscillation and interaction-force statistics, run summaries and statistics
+//! over repetitions.
+//!
+//! Pure Rust, no simulator and no controller: any live loop or log replay can feed it. Per-sample
+//! work never allocates (fixed-size arrays, streaming accumulators); construction validates.
+//!
+//! # Conventions
+//! - World frame `w`: x forward, y left, z up; gravity `(0, 0, -9.81)` m/s^2; flat ground
+//!   `z = 0` unless configured. SI units, written in the names (`_m`, `_n`, `_rad`, `_s`,
+//!   `_mps2`); percentages (`pct_`) are in 0..100.
+//! - Planar points are `[f64; 2]` (world x, y); spatial vectors are `[f64; 3]`.
+//! - **ZMP** ([`zmp_on_ground`]): the point on the ground where the horizontal moment of the
+//!   ground reaction vanishes, from the robot's (all but the payload) mass, CoM and CoM
+//!   acceleration and the force **on the robot** at the hook, with the angular-momentum rate
+//!   neglected:
+//!   `p_x = (c_x A_z - c_z A_x - e_x F_z + e_z F_x) / (A_z - F_z)`, likewise `p_y`, with
+//!   `A = m (a - g)`. Undefined (`None`, never NaN) when the normal load `A_z - F_z` is below
+//!   1 N. Derivation and checks in [`zmp`].
+//! - **Support polygon** ([`SupportPolygon`]): convex hull of up to 4 stance-foot ground points,
+//!   any order, duplicates allowed; kinds polygon / line / point / none.
+//! - **Signed margin** ([`SignedMargin`]): distance to the polygon boundary, positive inside,
+//!   zero on the boundary, negative outside; minus the distance for a line or point support;
+//!   undefined for no support or an undefined ZMP. Always paired with the support kind.
+//! - **Run metrics** ([`RunMetrics`] -> [`RunSummaryMetrics`]): the protocol's post-settling
+//!   statistics; samples before the transient are counted as excluded, non-finite samples as
+//!   invalid; margin statistics keep to polygon supports (trot's line support is counted in
+//!   `samples_margin_not_polygon`). See [`run`].
+//! - **Repetitions** ([`RepetitionStats`], [`DesignDelta`]): mean, sample standard deviation,
+//!   min, max over repetitions and the design map's `Delta = UD - D`.
+//!
+//! # Example: one sample of a standing robot carrying 2 kg
+//! ```
+//! use pacc_metrics::*;
+//!
+//! let feet_xy_w_m = [[0.24, 0.13], [0.24, -0.13], [-0.24, 0.13], [-0.24, -0.13]];
+//! let support = SupportPolygon::from_stance(feet_xy_w_m, [true; 4])?;
+//! let zmp = zmp_on_ground(
+//!     &ZmpInput {
+//!         robot_mass_kg: 24.0,
+//!         com_w_m: [0.0, 0.0, 0.42],
+//!         com_acc_w_mps2: [0.0; 3],
+//!         hook_force_on_robot_w_n: [0.0, 0.0, -2.0 * 9.81],
+//!         hook_w_m: [0.52, 0.0, 0.45],
+//!     },
+//!     &ZmpConfig::default(),
+//! )?;
+//! let margin = support.zmp_margin(&zmp);
+//! assert_eq!(margin.kind, SupportKind::Polygon);
+//! // ZMP at x = 2 * 0.52 / 26 = 0.04 m: 0.2 m from the front edge, 0.13 m from the sides.
+//! assert!((margin.margin_m.unwrap() - 0.13).abs() < 1e-12);
+//!
+//! let mut run = RunMetrics::new(RunMetricsConfig::new(10.0)?);
+//! run.push(&MetricsSample {
+//!     time_s: 12.0,
+//!     arm_q_rad: [0.0, -0.6, 0.1],
+//!     ee_force_w_n: [0.0, 0.0, -2.0 * 9.81],
+//!     zmp_margin: margin,
+//! })?;
+//! let summary = run.summary();
+//! assert_eq!(summary.samples_used, 1);
+//! assert_eq!(summary.pct_time_margin_below_0_04, Some(0.0));
+//! # Ok::<(), MetricsError>(())
+//! ```
+
+pub mod error;
+pub mod repetition;
+pub mod run;
+pub mod stats;
+pub mod support;
+pub mod zmp;
+
+pub use error::MetricsError;
+pub use repetition::{DesignDelta, RepetitionStats, SummaryMetric};
+pub use run::{
+    MetricsSample, RunMetrics, RunMetricsConfig, RunSummaryMetrics, SampleClass,
+    DEFAULT_NEAR_BOUNDARY_MARGIN_M, DEFAULT_VIOLATION_MARGIN_M,
+};
+pub use stats::{FractionBelow, RunningStats};
+pub use support::{
+    SignedMargin, SupportKind, SupportPolygon, MAX_SUPPORT_POINTS, SUPPORT_TOLERANCE_M,
+};
+pub use zmp::{
+    zmp_on_ground, GroundReaction, Zmp, ZmpConfig, ZmpInput, DEFAULT_MIN_NORMAL_LOAD_N,
+    GRAVITY_W_MPS2,
+};
