@@ -231,3 +231,123 @@ fn finite_or_zero(value: f64) -> f64 {
 fn clip(v: Vector2<f64>, limit: f64) -> Vector2<f64> {
     v.map(|c| c.clamp(-limit, limit))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use core::f64::consts::FRAC_PI_2;
+
+    const FLAT: FlatGround = FlatGround { height_m: 0.0 };
+
+    fn input(v_cmd: (f64, f64), v_meas: (f64, f64), yaw_rad: f64) -> FootholdInput {
+        FootholdInput {
+            reference_w: Vector3::new(1.0, 2.0, 0.35),
+            yaw_rad,
+            v_cmd_w: Vector2::new(v_cmd.0, v_cmd.1),
+            v_meas_w: Vector2::new(v_meas.0, v_meas.1),
+            stance_duration_s: 1.6,
+            nominal_height_m: 0.35,
+        }
+    }
+
+    fn planner(lateral_offset_m: f64) -> FootholdPlanner {
+        FootholdPlanner::new(FootholdParams {
+            lateral_offset_m,
+            ..FootholdParams::default()
+        })
+        .unwrap()
+    }
+
+    #[test]
+    fn zero_velocity_lands_at_the_reference() {
+        let p = planner(0.0).touchdown_w(Leg::RR, &input((0.0, 0.0), (0.0, 0.0), 0.7), &FLAT);
+        assert_eq!(p, Vector3::new(1.0, 2.0, 0.0265));
+    }
+
+    #[test]
+    fn lateral_offset_points_outward_in_the_heading_frame() {
+        let planner = planner(0.083);
+        // Yaw 90 deg: the robot faces +y world, its left is -x world.
+        let left = planner.touchdown_w(Leg::FL, &input((0.0, 0.0), (0.0, 0.0), FRAC_PI_2), &FLAT);
+        let right = planner.touchdown_w(Leg::RR, &input((0.0, 0.0), (0.0, 0.0), FRAC_PI_2), &FLAT);
+        assert!((left - Vector3::new(1.0 - 0.083, 2.0, 0.0265)).norm() < 1e-12);
+        assert!((right - Vector3::new(1.0 + 0.083, 2.0, 0.0265)).norm() < 1e-12);
+    }
+
+    #[test]
+    fn commanded_velocity_moves_half_a_stance_ahead() {
+        let p = planner(0.0).touchdown_w(Leg::FL, &input((0.1, -0.05), (0.1, -0.05), 0.3), &FLAT);
+        assert!((p.x - (1.0 + 0.8 * 0.1)).abs() < 1e-12);
+        assert!((p.y - (2.0 - 0.8 * 0.05)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn velocity_error_moves_the_foot_by_the_capture_gain() {
+        let gain_s = (0.35f64 / 9.81).sqrt();
+        // Faster than commanded: step further forward; drifting right: step right.
+        let p = planner(0.0).touchdown_w(Leg::FR, &input((0.1, 0.0), (0.14, -0.02), 0.0), &FLAT);
+        assert!((p.x - (1.0 + 0.08 + gain_s * 0.04)).abs() < 1e-12);
+        assert!((p.y - (2.0 - gain_s * 0.02)).abs() < 1e-12);
+        // Slower than commanded: step shorter.
+        let q = planner(0.0).touchdown_w(Leg::FR, &input((0.1, 0.0), (0.06, 0.0), 0.0), &FLAT);
+        assert!((q.x - (1.0 + 0.08 - gain_s * 0.04)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn clips_hold_per_heading_axis() {
+        let planner = planner(0.0);
+        // Feedback term: error of 1 m/s along the heading x axis (world +y at yaw 90 deg).
+        let p = planner.touchdown_w(Leg::FL, &input((0.0, 0.0), (0.0, 1.0), FRAC_PI_2), &FLAT);
+        assert!((p.x - 1.0).abs() < 1e-12);
+        assert!((p.y - (2.0 + 0.05)).abs() < 1e-12);
+        // Velocity term: 0.8 s * 2 m/s = 1.6 m is clipped to 0.525 m; the
+        // error term is zero.
+        let p = planner.touchdown_w(Leg::FL, &input((-2.0, 0.0), (-2.0, 0.0), 0.0), &FLAT);
+        assert!((p.x - (1.0 - 0.525)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn ground_height_is_taken_at_the_touchdown() {
+        let slope = |x_m: f64, _y_m: f64| 0.1 * x_m;
+        let p = planner(0.0).touchdown_w(Leg::FL, &input((0.1, 0.0), (0.1, 0.0), 0.0), &slope);
+        assert!((p.z - (0.1 * 1.08 + 0.0265)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn all_legs_at_once_match_single_calls() {
+        let planner = planner(0.083);
+        let refs = [
+            Vector3::new(0.24, 0.05, 0.35),
+            Vector3::new(0.24, -0.05, 0.35),
+            Vector3::new(-0.24, 0.05, 0.35),
+            Vector3::new(-0.24, -0.05, 0.35),
+        ];
+        let base = input((0.1, 0.0), (0.12, 0.01), 0.2);
+        let all = planner.touchdowns_w(&refs, &base, &FLAT);
+        for leg in Leg::ALL {
+            let single = FootholdInput {
+                reference_w: refs[leg.index()],
+                ..base
+            };
+            assert_eq!(all[leg.index()], planner.touchdown_w(leg, &single, &FLAT));
+        }
+    }
+
+    #[test]
+    fn bad_parameters_are_rejected() {
+        let err = FootholdPlanner::new(FootholdParams {
+            feedback_term_clip_m: -0.05,
+            ..FootholdParams::default()
+        })
+        .unwrap_err();
+        assert_eq!(
+            err.to_string(),
+            "feedback_term_clip_m = -0.05 is outside the allowed range [0, inf)"
+        );
+        assert!(FootholdPlanner::new(FootholdParams {
+            lateral_offset_m: f64::NAN,
+            ..FootholdParams::default()
+        })
+        .is_err());
+    }
+}

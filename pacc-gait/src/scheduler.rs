@@ -355,3 +355,362 @@ impl GaitScheduler {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    const CRAWLS: [&str; 3] = ["bdc", "cdc", "cc"];
+
+    fn started(name: &str) -> GaitScheduler {
+        let mut gait = GaitScheduler::new(GaitParams::from_name(name).unwrap()).unwrap();
+        gait.start();
+        gait
+    }
+
+    /// Lift-off events as (tick, leg), from a start, over `cycles` cycles.
+    fn liftoff_events(name: &str, dt_s: f64, cycles: f64) -> Vec<(usize, Leg)> {
+        let mut gait = started(name);
+        let ticks = (cycles * gait.params().period_s() / dt_s).round() as usize;
+        let mut events = Vec::new();
+        for tick in 0..ticks {
+            gait.advance(dt_s);
+            for leg in Leg::ALL {
+                if gait.transition(leg) == Some(LegTransition::LiftOff) {
+                    events.push((tick, leg));
+                }
+            }
+        }
+        events
+    }
+
+    #[test]
+    fn executed_crawl_liftoff_order_is_the_named_sequence() {
+        let expected: [(&str, [Leg; 4]); 3] = [
+            ("bdc", [Leg::LF, Leg::RH, Leg::RF, Leg::LH]),
+            ("cdc", [Leg::LF, Leg::RF, Leg::LH, Leg::RH]),
+            ("cc", [Leg::LF, Leg::RF, Leg::RH, Leg::LH]),
+        ];
+        for (name, sequence) in expected {
+            let events = liftoff_events(name, 0.002, 4.0);
+            assert_eq!(events.len(), 16, "{name}");
+            for (k, (_, leg)) in events.iter().enumerate() {
+                assert_eq!(*leg, sequence[k % 4], "{name}: lift-off #{k}");
+            }
+            // One lift-off at a time, a quarter cycle (0.5 s = 250 ticks) apart.
+            for pair in events.windows(2) {
+                assert_eq!(pair[1].0 - pair[0].0, 250, "{name}");
+            }
+        }
+    }
+
+    #[test]
+    fn executed_trot_liftoff_order_is_diagonal_pairs() {
+        let events = liftoff_events("trot", 0.001, 4.0);
+        assert_eq!(events.len(), 16);
+        for (k, pair) in events.chunks(2).enumerate() {
+            // The two legs of a pair lift off in the same tick (FL before RR
+            // only because events are listed in leg order).
+            assert_eq!(pair[0].0, pair[1].0, "pair #{k}");
+            let legs = [pair[0].1, pair[1].1];
+            if k % 2 == 0 {
+                assert_eq!(legs, [Leg::LF, Leg::RH], "pair #{k}");
+            } else {
+                assert_eq!(legs, [Leg::RF, Leg::LH], "pair #{k}");
+            }
+        }
+    }
+
+    #[test]
+    fn trot_diagonals_switch_together() {
+        let mut gait = started("trot");
+        let mut switches = 0;
+        for _ in 0..5000 {
+            let before = gait.contact();
+            gait.advance(0.002);
+            let c = gait.contact();
+            assert_eq!(c[Leg::FL.index()], c[Leg::RR.index()]);
+            assert_eq!(c[Leg::FR.index()], c[Leg::RL.index()]);
+            assert!(gait.stance_count() >= 2);
+            switches += (before != c) as usize;
+        }
+        // 10 s at 1.4 Hz: 14 cycles, 4 contact changes per cycle.
+        assert_eq!(switches, 56);
+    }
+
+    #[test]
+    fn first_liftoff_follows_a_four_foot_phase() {
+        for (name, expected_s) in [("bdc", 0.1), ("cc", 0.1), ("trot", 0.15 / 1.4)] {
+            let mut gait = GaitScheduler::new(GaitParams::from_name(name).unwrap()).unwrap();
+            // Standing: the clock does not move, no leg lifts.
+            for _ in 0..1000 {
+                gait.advance(0.002);
+                assert_eq!(gait.contact(), [true; 4]);
+                assert_eq!(gait.time_to_liftoff_s(Leg::FL), f64::INFINITY);
+            }
+            gait.start();
+            assert!(
+                (gait.time_to_liftoff_s(Leg::FL) - expected_s).abs() < 1e-12,
+                "{name}"
+            );
+            let dt_s = 0.001;
+            let mut t_s = 0.0_f64;
+            while gait.stance_count() == 4 {
+                gait.advance(dt_s);
+                t_s += dt_s;
+            }
+            assert!((t_s - expected_s).abs() <= dt_s + 1e-12, "{name}: {t_s}");
+            assert!(!gait.leg_phase(Leg::FL).in_stance, "{name}");
+        }
+    }
+
+    #[test]
+    fn measured_frequency_and_duty_factor_match_the_parameters() {
+        let dt_s = 0.001;
+        for name in ["bdc", "cdc", "cc", "trot"] {
+            let mut gait = started(name);
+            let (f, d) = (gait.params().frequency_hz(), gait.params().duty_factor());
+            let mut liftoff_ticks = [[0usize; 0]; 4].map(|_| Vec::new());
+            let mut stance_ticks = [0usize; 4];
+            let ticks = (10.0 / f / dt_s).round() as usize;
+            // Skip the first cycle (the start), then measure over whole cycles.
+            let warmup = (1.0 / f / dt_s).round() as usize;
+            for tick in 0..ticks {
+                gait.advance(dt_s);
+                for leg in Leg::ALL {
+                    let i = leg.index();
+                    if gait.transition(leg) == Some(LegTransition::LiftOff) {
+                        liftoff_ticks[i].push(tick);
+                    }
+                    if tick >= warmup && gait.contact()[i] {
+                        stance_ticks[i] += 1;
+                    }
+                }
+            }
+            for leg in Leg::ALL {
+                let lifts = &liftoff_ticks[leg.index()];
+                assert!(lifts.len() >= 9, "{name} {leg}");
+                let n = lifts.len() - 1;
+                let period_s = (lifts[n] - lifts[0]) as f64 * dt_s / n as f64;
+                assert!(
+                    (1.0 / period_s - f).abs() / f < 1e-3,
+                    "{name} {leg}: {period_s}"
+                );
+                let duty = stance_ticks[leg.index()] as f64 / (ticks - warmup) as f64;
+                assert!((duty - d).abs() < 2e-3, "{name} {leg}: duty {duty}");
+            }
+            // The phase durations reported per leg equal D/f and (1-D)/f.
+            for leg in Leg::ALL {
+                let phase = gait.leg_phase(leg);
+                let expected = if phase.in_stance {
+                    d / f
+                } else {
+                    (1.0 - d) / f
+                };
+                assert!(
+                    (phase.phase_duration_s - expected).abs() < 1e-9,
+                    "{name} {leg}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn leg_phase_times_are_consistent_with_events() {
+        let mut gait = started("cdc");
+        let dt_s = 0.002;
+        let mut previous = gait.leg_phases();
+        let mut previous_touchdown_s = Leg::ALL.map(|leg| gait.time_to_touchdown_s(leg));
+        for _ in 0..5000 {
+            gait.advance(dt_s);
+            for leg in Leg::ALL {
+                let i = leg.index();
+                let now = gait.leg_phase(leg);
+                assert!(now.time_in_phase_s >= 0.0 && now.time_remaining_s >= 0.0);
+                assert!((0.0..=1.0).contains(&now.phase));
+                match gait.transition(leg) {
+                    Some(LegTransition::TouchDown) => {
+                        assert!(previous_touchdown_s[i] <= dt_s + 1e-9);
+                        assert!(now.in_stance && now.time_in_phase_s < dt_s + 1e-9);
+                    }
+                    Some(LegTransition::LiftOff) => {
+                        assert!(previous[i].time_remaining_s <= dt_s + 1e-9);
+                        assert!(!now.in_stance && now.time_in_phase_s < dt_s + 1e-9);
+                    }
+                    None => {
+                        assert_eq!(now.in_stance, previous[i].in_stance);
+                        assert!(
+                            (now.time_remaining_s - (previous[i].time_remaining_s - dt_s)).abs()
+                                < 1e-9
+                        );
+                        assert!(
+                            (gait.time_to_touchdown_s(leg) - (previous_touchdown_s[i] - dt_s))
+                                .abs()
+                                < 1e-9
+                        );
+                    }
+                }
+                previous[i] = now;
+                previous_touchdown_s[i] = gait.time_to_touchdown_s(leg);
+            }
+        }
+    }
+
+    #[test]
+    fn stop_lets_swing_legs_land_then_stands() {
+        let mut gait = started("bdc");
+        gait.advance(0.3); // LF lifted at 0.1 s, lands at 0.5 s
+        assert!(!gait.leg_phase(Leg::FL).in_stance);
+        gait.stop();
+        assert_eq!(gait.mode(), GaitMode::Stopping);
+        assert!((gait.time_to_touchdown_s(Leg::FL) - 0.2).abs() < 1e-9);
+        assert_eq!(gait.time_to_liftoff_s(Leg::RR), f64::INFINITY);
+        let mut t_s = 0.0_f64;
+        while gait.mode() != GaitMode::Standing {
+            gait.advance(0.002);
+            t_s += 0.002;
+            assert!(gait.stance_count() >= 3);
+            assert_ne!(gait.transition(Leg::RR), Some(LegTransition::LiftOff));
+        }
+        assert!((t_s - 0.2).abs() < 0.0021, "{t_s}");
+        assert_eq!(gait.contact(), [true; 4]);
+        let frozen = gait.clock_phase(Leg::RR);
+        gait.advance(1.0);
+        assert_eq!(gait.clock_phase(Leg::RR), frozen);
+        assert_eq!(gait.leg_phase(Leg::RR).time_remaining_s, f64::INFINITY);
+        // A restart begins again with LF after the four-foot phase.
+        gait.start();
+        gait.advance(0.102);
+        assert_eq!(gait.transition(Leg::FL), Some(LegTransition::LiftOff));
+    }
+
+    #[test]
+    fn stop_in_four_foot_phase_is_immediate_and_resume_keeps_the_clock() {
+        let mut gait = started("cc");
+        gait.advance(0.05);
+        gait.stop();
+        assert_eq!(gait.mode(), GaitMode::Standing);
+
+        let mut gait = started("cc");
+        gait.advance(0.2);
+        gait.stop();
+        gait.advance(0.1);
+        let phase = gait.clock_phase(Leg::FR);
+        gait.start(); // resume from stopping
+        assert_eq!(gait.mode(), GaitMode::Walking);
+        assert_eq!(gait.clock_phase(Leg::FR), phase);
+    }
+
+    #[test]
+    fn long_steps_do_not_skip_events() {
+        let mut fine = started("trot");
+        let mut coarse = fine.clone();
+        for _ in 0..1000 {
+            fine.advance(0.001);
+        }
+        coarse.advance(1.0);
+        assert_eq!(fine.contact(), coarse.contact());
+        for leg in Leg::ALL {
+            assert!((fine.clock_phase(leg) - coarse.clock_phase(leg)).abs() < 1e-9);
+            let (a, b) = (fine.leg_phase(leg), coarse.leg_phase(leg));
+            assert!((a.time_in_phase_s - b.time_in_phase_s).abs() < 1e-9);
+        }
+    }
+
+    #[test]
+    fn custom_gait_with_offset_in_swing_window_is_held_down_at_start() {
+        // Pace: left pair then right pair, FL and RL start inside their swing window.
+        let params = GaitParams::new("pace", &[0.7, 0.2, 0.7, 0.2], 1.0, 0.6, 2).unwrap();
+        let mut gait = GaitScheduler::new(params).unwrap();
+        gait.start();
+        assert_eq!(gait.contact(), [true; 4]);
+        assert!((gait.time_to_liftoff_s(Leg::FL) - 0.9).abs() < 1e-12);
+        assert!((gait.time_to_liftoff_s(Leg::FR) - 0.4).abs() < 1e-12);
+        gait.advance(0.3);
+        assert_eq!(gait.contact(), [true; 4]);
+        gait.advance(0.2);
+        assert_eq!(gait.contact(), [true, false, true, false]);
+    }
+
+    fn gait_name() -> impl Strategy<Value = &'static str> {
+        prop::sample::select(vec!["bdc", "cdc", "cc", "trot"])
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(64))]
+
+        #[test]
+        fn crawls_keep_three_feet_down(
+            crawl in prop::sample::select(CRAWLS.to_vec()),
+            dt_s in 1e-5f64..=0.005,
+            duration_s in 0.0f64..12.0,
+            stop_at_s in 0.0f64..12.0,
+            restart_after_s in 0.0f64..2.0,
+        ) {
+            let mut gait = started(crawl);
+            let mut t_s = 0.0;
+            let mut stopped = false;
+            let mut restarted = false;
+            while t_s < duration_s {
+                gait.advance(dt_s);
+                t_s += dt_s;
+                prop_assert!(gait.stance_count() >= 3, "{} feet at t = {}", gait.stance_count(), t_s);
+                if !stopped && t_s >= stop_at_s {
+                    gait.stop();
+                    stopped = true;
+                }
+                if stopped && !restarted && t_s >= stop_at_s + restart_after_s {
+                    gait.start();
+                    restarted = true;
+                }
+            }
+        }
+
+        #[test]
+        fn contact_plan_equals_the_clock_run_forward(
+            name in gait_name(),
+            elapsed_s in 0.0f64..5.0,
+            first_dt_s in 0.0f64..0.05,
+            dt_s in 0.001f64..0.08,
+            stop in any::<bool>(),
+        ) {
+            let mut gait = started(name);
+            let mut t_s = 0.0;
+            while t_s < elapsed_s {
+                gait.advance(0.002);
+                t_s += 0.002;
+            }
+            if stop {
+                gait.stop();
+            }
+            let mut plan = [[false; 4]; 25];
+            gait.contact_plan(first_dt_s, dt_s, &mut plan);
+            let mut clock = gait.clone();
+            prop_assert_eq!(plan[0], clock.contact());
+            clock.advance(first_dt_s);
+            prop_assert_eq!(plan[1], clock.contact());
+            for row in &plan[2..] {
+                clock.advance(dt_s);
+                prop_assert_eq!(*row, clock.contact());
+            }
+            // And against the next touchdown/lift-off times of the legs now.
+            for leg in Leg::ALL {
+                let i = leg.index();
+                let t_change_s = if gait.contact()[i] {
+                    gait.time_to_liftoff_s(leg)
+                } else {
+                    gait.time_to_touchdown_s(leg)
+                };
+                for (k, row) in plan.iter().enumerate().skip(1) {
+                    let t_row_s = first_dt_s + (k - 1) as f64 * dt_s;
+                    if t_row_s < t_change_s - 1e-9 {
+                        prop_assert_eq!(row[i], gait.contact()[i], "leg {} row {}", leg, k);
+                    } else if t_row_s > t_change_s + 1e-9 {
+                        break;
+                    }
+                }
+            }
+        }
+    }
+}

@@ -187,7 +187,8 @@ impl SwingTrajectory {
     /// zero velocity. The correction's acceleration grows like
     /// `1 / (duration - t_s)^2`: retargeting just before touchdown is legal
     /// but demands large accelerations, so callers usually freeze the target
-    /// late in the swing.
+    /// late in the swing. Only times from `t_s` on are meaningful afterwards:
+    /// the curve is not kept for the past.
     pub fn retarget(&mut self, t_s: f64, new_target_w: Vector3<f64>) -> Result<(), GaitError> {
         check_point("new_target_w", &new_target_w)?;
         if !(t_s.is_finite() && t_s >= 0.0 && t_s < self.duration_s) {
@@ -237,4 +238,181 @@ fn bump(tau: f64) -> (f64, f64, f64) {
         192.0 * w * w * dw,
         384.0 * w * dw * dw - 384.0 * w * w,
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn level_swing() -> SwingTrajectory {
+        SwingTrajectory::new(
+            Vector3::new(0.3, 0.13, 0.0265),
+            Vector3::new(0.45, 0.10, 0.0265),
+            0.08,
+            0.4,
+        )
+        .unwrap()
+    }
+
+    fn assert_close(a: &Vector3<f64>, b: &Vector3<f64>, tol: f64, what: &str) {
+        assert!((a - b).norm() <= tol, "{what}: {a:?} vs {b:?}");
+    }
+
+    #[test]
+    fn end_points_are_exact_with_zero_velocity_and_acceleration() {
+        let swing = level_swing();
+        let lift = swing.sample(0.0);
+        let land = swing.sample(0.4);
+        assert_eq!(lift.pos_w, swing.start_w());
+        assert_close(&land.pos_w, &swing.target_w(), 1e-15, "touchdown");
+        for s in [lift, land] {
+            assert_close(&s.vel_w, &Vector3::zeros(), 1e-12, "end velocity");
+            assert_close(&s.acc_w, &Vector3::zeros(), 1e-12, "end acceleration");
+        }
+        // Outside the swing the foot holds its end points.
+        assert_eq!(swing.sample(-1.0), lift);
+        assert_close(&swing.sample(5.0).pos_w, &swing.target_w(), 1e-15, "after");
+    }
+
+    #[test]
+    fn apex_is_reached_at_mid_swing() {
+        let swing = level_swing();
+        let mid = swing.sample(0.2);
+        assert!((mid.pos_w.z - (0.0265 + 0.08)).abs() < 1e-12);
+        assert!(mid.vel_w.z.abs() < 1e-12);
+        let mid_xy = (swing.start_w().xy() + swing.target_w().xy()) * 0.5;
+        assert!((mid.pos_w.xy() - mid_xy).norm() < 1e-12, "mid-swing xy");
+        let highest = (0..=400)
+            .map(|k| swing.sample(k as f64 * 0.001).pos_w.z)
+            .fold(f64::MIN, f64::max);
+        assert!((highest - mid.pos_w.z).abs() < 1e-12);
+    }
+
+    #[test]
+    fn apex_clears_the_higher_end_point() {
+        let swing = SwingTrajectory::new(
+            Vector3::new(0.0, 0.0, 0.0),
+            Vector3::new(0.2, 0.0, 0.1),
+            0.05,
+            0.5,
+        )
+        .unwrap();
+        assert!((swing.sample(0.25).pos_w.z - 0.15).abs() < 1e-12);
+        assert_close(
+            &swing.sample(0.5).pos_w,
+            &Vector3::new(0.2, 0.0, 0.1),
+            1e-15,
+            "touchdown",
+        );
+    }
+
+    #[test]
+    fn bad_arguments_are_rejected() {
+        let p = Vector3::zeros();
+        let err = SwingTrajectory::new(p, p, 0.08, 0.0).unwrap_err();
+        assert_eq!(
+            err,
+            GaitError::OutOfRange {
+                field: "duration_s",
+                value: 0.0,
+                allowed: "(0, inf)"
+            }
+        );
+        assert!(SwingTrajectory::new(p, p, -0.01, 0.3).is_err());
+        assert!(SwingTrajectory::new(Vector3::new(f64::NAN, 0.0, 0.0), p, 0.08, 0.3).is_err());
+        let mut swing = level_swing();
+        let err = swing.retarget(0.4, p).unwrap_err();
+        assert!(matches!(err, GaitError::OutOfRange { field: "t_s", .. }));
+        assert!(swing.retarget(-0.1, p).is_err());
+        assert_eq!(swing, level_swing());
+    }
+
+    #[test]
+    fn repeated_retargets_stay_continuous_and_land_on_the_last_target() {
+        let mut swing = level_swing();
+        let targets = [
+            (0.05, Vector3::new(0.47, 0.10, 0.0265)),
+            (0.18, Vector3::new(0.44, 0.12, 0.03)),
+            (0.31, Vector3::new(0.46, 0.11, 0.0265)),
+        ];
+        for (t_s, target) in targets {
+            let before = swing.sample(t_s);
+            swing.retarget(t_s, target).unwrap();
+            let after = swing.sample(t_s);
+            assert_close(&after.pos_w, &before.pos_w, 1e-12, "position");
+            assert_close(&after.vel_w, &before.vel_w, 1e-12, "velocity");
+            assert_close(&after.acc_w, &before.acc_w, 1e-9, "acceleration");
+        }
+        let land = swing.sample(0.4);
+        assert_close(&land.pos_w, &targets[2].1, 1e-12, "touchdown");
+        assert_close(&land.vel_w, &Vector3::zeros(), 1e-9, "touchdown velocity");
+        assert_close(
+            &land.acc_w,
+            &Vector3::zeros(),
+            1e-7,
+            "touchdown acceleration",
+        );
+        assert_eq!(swing.target_w(), targets[2].1);
+    }
+
+    fn point() -> impl Strategy<Value = Vector3<f64>> {
+        (-1.0f64..1.0, -1.0f64..1.0, -0.1f64..0.1).prop_map(|(x, y, z)| Vector3::new(x, y, z))
+    }
+
+    /// Central differences of position and velocity against the analytic
+    /// velocity and acceleration.
+    fn check_derivatives(swing: &SwingTrajectory, t_s: f64) -> Result<(), TestCaseError> {
+        let h = 1e-5;
+        let (a, b) = (swing.sample(t_s - h), swing.sample(t_s + h));
+        let s = swing.sample(t_s);
+        let vel_fd = (b.pos_w - a.pos_w) / (2.0 * h);
+        let acc_fd = (b.vel_w - a.vel_w) / (2.0 * h);
+        let scale = 1.0 + s.vel_w.norm();
+        prop_assert!(
+            (vel_fd - s.vel_w).norm() < 1e-5 * scale,
+            "vel {:?} vs {:?}",
+            vel_fd,
+            s.vel_w
+        );
+        let scale = 1.0 + s.acc_w.norm();
+        prop_assert!(
+            (acc_fd - s.acc_w).norm() < 1e-4 * scale,
+            "acc {:?} vs {:?}",
+            acc_fd,
+            s.acc_w
+        );
+        Ok(())
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(200))]
+
+        #[test]
+        fn derivatives_match_finite_differences(
+            start in point(),
+            target in point(),
+            new_target in point(),
+            apex in 0.0f64..0.15,
+            duration in 0.1f64..1.0,
+            t_frac in 0.01f64..0.99,
+            retarget_frac in 0.0f64..0.8,
+        ) {
+            let mut swing = SwingTrajectory::new(start, target, apex, duration).unwrap();
+            check_derivatives(&swing, t_frac * duration)?;
+            let t_r = retarget_frac * duration;
+            let before = swing.sample(t_r);
+            swing.retarget(t_r, new_target).unwrap();
+            let after = swing.sample(t_r);
+            prop_assert!((after.pos_w - before.pos_w).norm() < 1e-12);
+            prop_assert!((after.vel_w - before.vel_w).norm() < 1e-9);
+            let t_after = t_r + t_frac * (duration - t_r);
+            if t_after - t_r > 1e-4 && duration - t_after > 1e-4 {
+                check_derivatives(&swing, t_after)?;
+            }
+            let land = swing.sample(duration);
+            prop_assert!((land.pos_w - new_target).norm() < 1e-12);
+            prop_assert!(land.vel_w.norm() < 1e-9 * (1.0 + 1.0 / (duration - t_r)));
+        }
+    }
 }
