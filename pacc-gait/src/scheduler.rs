@@ -360,6 +360,7 @@ impl GaitScheduler {
 mod tests {
     use super::*;
     use proptest::prelude::*;
+    use proptest::test_runner::RngSeed;
 
     const CRAWLS: [&str; 3] = ["bdc", "cdc", "cc"];
 
@@ -638,7 +639,13 @@ mod tests {
     }
 
     proptest! {
-        #![proptest_config(ProptestConfig::with_cases(64))]
+        // Fixed seed: CI runs are reproducible; no regression files in the tree.
+        #![proptest_config(ProptestConfig {
+            cases: 64,
+            rng_seed: RngSeed::Fixed(0x5eed0001),
+            failure_persistence: None,
+            ..ProptestConfig::default()
+        })]
 
         #[test]
         fn crawls_keep_three_feet_down(

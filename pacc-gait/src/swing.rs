@@ -244,6 +244,7 @@ fn bump(tau: f64) -> (f64, f64, f64) {
 mod tests {
     use super::*;
     use proptest::prelude::*;
+    use proptest::test_runner::RngSeed;
 
     fn level_swing() -> SwingTrajectory {
         SwingTrajectory::new(
@@ -363,7 +364,7 @@ mod tests {
     /// Central differences of position and velocity against the analytic
     /// velocity and acceleration.
     fn check_derivatives(swing: &SwingTrajectory, t_s: f64) -> Result<(), TestCaseError> {
-        let h = 1e-5;
+        let h = 1e-6;
         let (a, b) = (swing.sample(t_s - h), swing.sample(t_s + h));
         let s = swing.sample(t_s);
         let vel_fd = (b.pos_w - a.pos_w) / (2.0 * h);
@@ -386,7 +387,13 @@ mod tests {
     }
 
     proptest! {
-        #![proptest_config(ProptestConfig::with_cases(200))]
+        // Fixed seed: CI runs are reproducible; no regression files in the tree.
+        #![proptest_config(ProptestConfig {
+            cases: 200,
+            rng_seed: RngSeed::Fixed(0x5eed0002),
+            failure_persistence: None,
+            ..ProptestConfig::default()
+        })]
 
         #[test]
         fn derivatives_match_finite_differences(
