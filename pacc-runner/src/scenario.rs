@@ -1,0 +1,574 @@
+//! Scenario files: one closed-loop episode, described in TOML and validated before anything runs.
+//!
+//! Every key is documented in the README ("Scenario files"). Unknown keys are errors, and every
+//! numeric value is range-checked; an error names the file, the key, the value and the allowed
+//! range, so a wrong scenario never starts a run.
+//!
+//! ```
+//! use pacc_runner::scenario::{Scenario, ArmPreset};
+//! let s = Scenario::from_toml_str("gait = \"cdc\"\npayload_kg = 2.0\n", "inline.toml").unwrap();
+//! assert_eq!(s.gait, "cdc");
+//! let arm = s.arm_impedance();
+//! assert_eq!(arm.k_nm_per_rad, [10.0, 10.0, 10.0]); // damped, k2 = 10 for 2 kg
+//! assert_eq!(s.arm.preset, ArmPreset::Damped);
+//! ```
+
+use serde::{Deserialize, Serialize};
+use std::fmt;
+use std::path::{Path, PathBuf};
+
+/// Gait names a scenario may use (see `pacc_gait::GaitParams::from_name`).
+pub const GAIT_NAMES: [&str; 4] = ["bdc", "cdc", "cc", "trot"];
+
+/// A validated scenario.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    /// Run name (used for the output folder); defaults to the file stem.
+    #[serde(default)]
+    pub name: String,
+    /// Gait: `bdc`, `cdc`, `cc` or `trot`.
+    pub gait: String,
+    /// Payload mass at the hook, kg, in [0, 10].
+    pub payload_kg: f64,
+    /// Passive-arm impedance.
+    #[serde(default)]
+    pub arm: ArmSpec,
+    /// Simulated duration, s, in (0, 3600].
+    #[serde(default = "default_duration")]
+    pub duration_s: f64,
+    /// Initial interval discarded from the metrics (standing + gait start + settling), s, in
+    /// [0, duration_s).
+    #[serde(default = "default_transient")]
+    pub transient_s: f64,
+    /// Locomotion command.
+    #[serde(default)]
+    pub command: CommandSpec,
+    /// Repetition index (0-based), in [0, 1000).
+    #[serde(default)]
+    pub repetition: u32,
+    /// Seed of sensor noise and initial perturbations; the same seed reproduces a run bit for bit.
+    #[serde(default)]
+    pub seed: u64,
+    /// Simulation settings.
+    #[serde(default)]
+    pub sim: SimSpec,
+    /// Controller rates.
+    #[serde(default)]
+    pub controller: ControllerSpec,
+    /// Sensor noise and initial-state perturbations.
+    #[serde(default)]
+    pub noise: NoiseSpec,
+    /// Output settings.
+    #[serde(default)]
+    pub output: OutputSpec,
+}
+
+fn default_duration() -> f64 {
+    60.0
+}
+fn default_transient() -> f64 {
+    10.0
+}
+
+/// The two arm configurations of the study, or explicit values.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum ArmPreset {
+    /// D: k = (10, k2, 10) N m/rad, d = (1.0, 1.5, 1.0) N m s/rad.
+    #[default]
+    Damped,
+    /// UD: k = (0.5, k2, 0.1) N m/rad, d = (0.05, 1.5, 0.05) N m s/rad.
+    Underdamped,
+    /// Explicit `k_nm_per_rad` and `d_nms_per_rad` (both required).
+    Custom,
+}
+
+impl ArmPreset {
+    /// Short label used in run names and tables (`D`, `UD`, `custom`).
+    pub fn label(self) -> &'static str {
+        match self {
+            ArmPreset::Damped => "D",
+            ArmPreset::Underdamped => "UD",
+            ArmPreset::Custom => "custom",
+        }
+    }
+}
+
+/// `[arm]` table.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct ArmSpec {
+    /// `damped` (default), `underdamped` or `custom`.
+    #[serde(default)]
+    pub preset: ArmPreset,
+    /// Explicit stiffness of joints 1..3, N m/rad (required for `custom`, else not allowed).
+    pub k_nm_per_rad: Option<[f64; 3]>,
+    /// Explicit damping of joints 1..3, N m s/rad (required for `custom`, else not allowed).
+    pub d_nms_per_rad: Option<[f64; 3]>,
+    /// Overrides the payload rule for k2, N m/rad (presets only).
+    pub k2_nm_per_rad: Option<f64>,
+}
+
+/// Stiffness and damping of the three arm joints.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ArmImpedance {
+    /// N m/rad, joints 1..3.
+    pub k_nm_per_rad: [f64; 3],
+    /// N m s/rad, joints 1..3.
+    pub d_nms_per_rad: [f64; 3],
+}
+
+/// The protocol's k2 for a payload: 5.0 (0 and 1 kg), 10.0 (2 kg), 25.0 (5 kg), N m/rad.
+///
+/// The protocol gives no value for no payload; 5.0 is used (as for 1 kg). Between the table's
+/// points k2 is interpolated linearly, above 5 kg extrapolated with the last slope (5 N m/rad/kg).
+pub fn k2_for_payload(payload_kg: f64) -> f64 {
+    const TABLE: [(f64, f64); 4] = [(0.0, 5.0), (1.0, 5.0), (2.0, 10.0), (5.0, 25.0)];
+    for w in TABLE.windows(2) {
+        let ((m0, k0), (m1, k1)) = (w[0], w[1]);
+        if payload_kg <= m1 {
+            return k0 + (k1 - k0) * (payload_kg - m0).max(0.0) / (m1 - m0);
+        }
+    }
+    25.0 + 5.0 * (payload_kg - 5.0)
+}
+
+/// `[command]` table: the locomotion command (same in every run of the study).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CommandSpec {
+    /// Forward velocity in the heading frame, m/s, in [-0.5, 0.5].
+    #[serde(default = "default_forward")]
+    pub forward_mps: f64,
+    /// Lateral velocity, m/s, in [-0.3, 0.3].
+    #[serde(default)]
+    pub lateral_mps: f64,
+    /// Yaw rate, rad/s, in [-0.5, 0.5].
+    #[serde(default)]
+    pub yaw_rate_radps: f64,
+    /// Standing time before the gait starts, s, in [0, 10].
+    #[serde(default = "default_stand")]
+    pub stand_s: f64,
+}
+fn default_forward() -> f64 {
+    0.1
+}
+fn default_stand() -> f64 {
+    1.0
+}
+impl Default for CommandSpec {
+    fn default() -> Self {
+        CommandSpec {
+            forward_mps: default_forward(),
+            lateral_mps: 0.0,
+            yaw_rate_radps: 0.0,
+            stand_s: default_stand(),
+        }
+    }
+}
+
+/// `[sim]` table.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SimSpec {
+    /// Physics timestep, s, in [0.0005, 0.005]. The scene's own value is 0.002.
+    #[serde(default = "default_timestep")]
+    pub timestep_s: f64,
+    /// MJCF scene; relative paths resolve against the workspace's `assets/` folder first, then
+    /// the current directory.
+    #[serde(default = "default_scene")]
+    pub scene: PathBuf,
+}
+fn default_timestep() -> f64 {
+    0.002
+}
+fn default_scene() -> PathBuf {
+    PathBuf::from("aliengo_arm.xml")
+}
+impl Default for SimSpec {
+    fn default() -> Self {
+        SimSpec {
+            timestep_s: default_timestep(),
+            scene: default_scene(),
+        }
+    }
+}
+
+/// `[controller]` table.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ControllerSpec {
+    /// Control ticks per physics step's inverse: the controller runs every
+    /// `control_every_n_steps` steps, in [1, 10].
+    #[serde(default = "one")]
+    pub control_every_n_steps: u32,
+    /// MPC solve rate, Hz, in [5, 500]; `None` keeps the controller's default.
+    pub mpc_rate_hz: Option<f64>,
+}
+fn one() -> u32 {
+    1
+}
+impl Default for ControllerSpec {
+    fn default() -> Self {
+        ControllerSpec {
+            control_every_n_steps: 1,
+            mpc_rate_hz: None,
+        }
+    }
+}
+
+/// `[noise]` table: seeded sensor noise (Gaussian, per control tick) and initial perturbations
+/// (drawn once per run). Zero everywhere makes every repetition identical.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NoiseSpec {
+    /// Leg and arm encoder noise, rad, std, in [0, 0.05].
+    #[serde(default = "d_enc")]
+    pub encoder_std_rad: f64,
+    /// Encoder velocity noise, rad/s, std, in [0, 1].
+    #[serde(default = "d_encv")]
+    pub encoder_vel_std_radps: f64,
+    /// Base angular-velocity (gyro) noise, rad/s, std, in [0, 1].
+    #[serde(default = "d_gyro")]
+    pub gyro_std_radps: f64,
+    /// Base linear-velocity estimate noise, m/s, std, in [0, 1].
+    #[serde(default = "d_linvel")]
+    pub linvel_std_mps: f64,
+    /// Initial base x/y offset, m, std, in [0, 0.05].
+    #[serde(default = "d_init_xy")]
+    pub init_base_xy_std_m: f64,
+    /// Initial yaw offset, rad, std, in [0, 0.2].
+    #[serde(default = "d_init_yaw")]
+    pub init_yaw_std_rad: f64,
+    /// Initial arm joint offsets, rad, std, in [0, 0.2].
+    #[serde(default = "d_init_arm")]
+    pub init_arm_std_rad: f64,
+}
+fn d_enc() -> f64 {
+    2e-4
+}
+fn d_encv() -> f64 {
+    0.02
+}
+fn d_gyro() -> f64 {
+    0.005
+}
+fn d_linvel() -> f64 {
+    0.005
+}
+fn d_init_xy() -> f64 {
+    0.005
+}
+fn d_init_yaw() -> f64 {
+    0.01
+}
+fn d_init_arm() -> f64 {
+    0.02
+}
+impl Default for NoiseSpec {
+    fn default() -> Self {
+        NoiseSpec {
+            encoder_std_rad: d_enc(),
+            encoder_vel_std_radps: d_encv(),
+            gyro_std_radps: d_gyro(),
+            linvel_std_mps: d_linvel(),
+            init_base_xy_std_m: d_init_xy(),
+            init_yaw_std_rad: d_init_yaw(),
+            init_arm_std_rad: d_init_arm(),
+        }
+    }
+}
+
+/// `[output]` table.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OutputSpec {
+    /// Output folder; the run writes `summary.json` and `run.mcap` into `dir/<name>/`.
+    #[serde(default = "default_out")]
+    pub dir: PathBuf,
+    /// Write the MCAP log.
+    #[serde(default = "yes")]
+    pub mcap: bool,
+    /// Log every n-th control tick to the scalar channels, in [1, 1000].
+    #[serde(default = "default_log_every")]
+    pub log_every_n_ticks: u32,
+}
+fn default_out() -> PathBuf {
+    PathBuf::from("out")
+}
+fn yes() -> bool {
+    true
+}
+fn default_log_every() -> u32 {
+    5
+}
+impl Default for OutputSpec {
+    fn default() -> Self {
+        OutputSpec {
+            dir: default_out(),
+            mcap: true,
+            log_every_n_ticks: default_log_every(),
+        }
+    }
+}
+
+/// A scenario that cannot be run, with the file, key and reason.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ScenarioError {
+    /// The scenario file (or a label for inline text).
+    pub file: String,
+    /// Dotted key path (`arm.k_nm_per_rad`), empty when the problem is the whole file.
+    pub key: String,
+    /// What is wrong and what is allowed.
+    pub message: String,
+}
+
+impl fmt::Display for ScenarioError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.key.is_empty() {
+            write!(f, "{}: {}", self.file, self.message)
+        } else {
+            write!(f, "{}: `{}`: {}", self.file, self.key, self.message)
+        }
+    }
+}
+impl std::error::Error for ScenarioError {}
+
+impl Scenario {
+    /// Reads and validates a scenario file.
+    pub fn from_file(path: &Path) -> Result<Scenario, ScenarioError> {
+        let label = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| ScenarioError {
+            file: label.clone(),
+            key: String::new(),
+            message: format!("cannot read the file: {e}"),
+        })?;
+        let mut s = Scenario::from_toml_str(&text, &label)?;
+        if s.name.is_empty() {
+            s.name = path
+                .file_stem()
+                .map(|x| x.to_string_lossy().into_owned())
+                .unwrap_or_else(|| "run".into());
+        }
+        Ok(s)
+    }
+
+    /// Parses and validates scenario text; `label` names it in errors.
+    pub fn from_toml_str(text: &str, label: &str) -> Result<Scenario, ScenarioError> {
+        let s: Scenario = toml::from_str(text).map_err(|e| {
+            let msg = e.message().to_string();
+            let line = e
+                .span()
+                .map(|sp| format!(" (line {})", text[..sp.start].lines().count().max(1)))
+                .unwrap_or_default();
+            ScenarioError {
+                file: label.to_string(),
+                key: String::new(),
+                message: format!("{msg}{line}"),
+            }
+        })?;
+        s.validate().map_err(|(key, message)| ScenarioError {
+            file: label.to_string(),
+            key,
+            message,
+        })?;
+        Ok(s)
+    }
+
+    /// Serialises back to TOML (stored in the log's metadata and the summary).
+    pub fn to_toml(&self) -> String {
+        toml::to_string(self).expect("a scenario always serialises")
+    }
+
+    /// The arm's stiffness and damping for this scenario (preset + payload rule, or custom).
+    pub fn arm_impedance(&self) -> ArmImpedance {
+        let k2 = self
+            .arm
+            .k2_nm_per_rad
+            .unwrap_or_else(|| k2_for_payload(self.payload_kg));
+        match self.arm.preset {
+            ArmPreset::Damped => ArmImpedance {
+                k_nm_per_rad: [10.0, k2, 10.0],
+                d_nms_per_rad: [1.0, 1.5, 1.0],
+            },
+            ArmPreset::Underdamped => ArmImpedance {
+                k_nm_per_rad: [0.5, k2, 0.1],
+                d_nms_per_rad: [0.05, 1.5, 0.05],
+            },
+            ArmPreset::Custom => ArmImpedance {
+                k_nm_per_rad: self.arm.k_nm_per_rad.unwrap_or_default(),
+                d_nms_per_rad: self.arm.d_nms_per_rad.unwrap_or_default(),
+            },
+        }
+    }
+
+    /// Checks every value; returns (key, message) for the first problem.
+    fn validate(&self) -> Result<(), (String, String)> {
+        fn range(key: &str, v: f64, lo: f64, hi: f64, lo_open: bool) -> Result<(), (String, String)> {
+            let ok = v.is_finite() && (if lo_open { v > lo } else { v >= lo }) && v <= hi;
+            if ok {
+                Ok(())
+            } else {
+                let l = if lo_open { "(" } else { "[" };
+                Err((key.into(), format!("value {v} is out of range, expected {l}{lo}, {hi}]")))
+            }
+        }
+        if !GAIT_NAMES.contains(&self.gait.as_str()) {
+            return Err((
+                "gait".into(),
+                format!("unknown gait {:?}, expected one of {}", self.gait, GAIT_NAMES.join(", ")),
+            ));
+        }
+        range("payload_kg", self.payload_kg, 0.0, 10.0, false)?;
+        range("duration_s", self.duration_s, 0.0, 3600.0, true)?;
+        range("transient_s", self.transient_s, 0.0, 3600.0, false)?;
+        if self.transient_s >= self.duration_s {
+            return Err((
+                "transient_s".into(),
+                format!(
+                    "value {} must be shorter than duration_s = {}",
+                    self.transient_s, self.duration_s
+                ),
+            ));
+        }
+        range("command.forward_mps", self.command.forward_mps, -0.5, 0.5, false)?;
+        range("command.lateral_mps", self.command.lateral_mps, -0.3, 0.3, false)?;
+        range("command.yaw_rate_radps", self.command.yaw_rate_radps, -0.5, 0.5, false)?;
+        range("command.stand_s", self.command.stand_s, 0.0, 10.0, false)?;
+        if self.repetition >= 1000 {
+            return Err((
+                "repetition".into(),
+                format!("value {} is out of range, expected [0, 999]", self.repetition),
+            ));
+        }
+        range("sim.timestep_s", self.sim.timestep_s, 0.0005, 0.005, false)?;
+        if self.sim.scene.as_os_str().is_empty() {
+            return Err(("sim.scene".into(), "must name an MJCF file".into()));
+        }
+        let c = &self.controller;
+        if !(1..=10).contains(&c.control_every_n_steps) {
+            return Err((
+                "controller.control_every_n_steps".into(),
+                format!("value {} is out of range, expected [1, 10]", c.control_every_n_steps),
+            ));
+        }
+        if let Some(r) = c.mpc_rate_hz {
+            range("controller.mpc_rate_hz", r, 5.0, 500.0, false)?;
+        }
+        let n = &self.noise;
+        range("noise.encoder_std_rad", n.encoder_std_rad, 0.0, 0.05, false)?;
+        range("noise.encoder_vel_std_radps", n.encoder_vel_std_radps, 0.0, 1.0, false)?;
+        range("noise.gyro_std_radps", n.gyro_std_radps, 0.0, 1.0, false)?;
+        range("noise.linvel_std_mps", n.linvel_std_mps, 0.0, 1.0, false)?;
+        range("noise.init_base_xy_std_m", n.init_base_xy_std_m, 0.0, 0.05, false)?;
+        range("noise.init_yaw_std_rad", n.init_yaw_std_rad, 0.0, 0.2, false)?;
+        range("noise.init_arm_std_rad", n.init_arm_std_rad, 0.0, 0.2, false)?;
+        if !(1..=1000).contains(&self.output.log_every_n_ticks) {
+            return Err((
+                "output.log_every_n_ticks".into(),
+                format!(
+                    "value {} is out of range, expected [1, 1000]",
+                    self.output.log_every_n_ticks
+                ),
+            ));
+        }
+        let a = &self.arm;
+        match a.preset {
+            ArmPreset::Custom => {
+                let (Some(k), Some(d)) = (a.k_nm_per_rad, a.d_nms_per_rad) else {
+                    return Err((
+                        "arm".into(),
+                        "preset \"custom\" needs both k_nm_per_rad and d_nms_per_rad".into(),
+                    ));
+                };
+                if a.k2_nm_per_rad.is_some() {
+                    return Err((
+                        "arm.k2_nm_per_rad".into(),
+                        "not allowed with preset \"custom\" (give k_nm_per_rad[1])".into(),
+                    ));
+                }
+                for i in 0..3 {
+                    range(&format!("arm.k_nm_per_rad[{i}]"), k[i], 0.0, 1000.0, false)?;
+                    range(&format!("arm.d_nms_per_rad[{i}]"), d[i], 0.0, 100.0, false)?;
+                }
+            }
+            _ => {
+                if a.k_nm_per_rad.is_some() || a.d_nms_per_rad.is_some() {
+                    return Err((
+                        "arm".into(),
+                        "k_nm_per_rad / d_nms_per_rad are only allowed with preset \"custom\""
+                            .into(),
+                    ));
+                }
+                if let Some(k2) = a.k2_nm_per_rad {
+                    range("arm.k2_nm_per_rad", k2, 0.0, 1000.0, true)?;
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn err(text: &str) -> ScenarioError {
+        Scenario::from_toml_str(text, "t.toml").unwrap_err()
+    }
+
+    #[test]
+    fn defaults_follow_the_protocol() {
+        let s = Scenario::from_toml_str("gait = \"trot\"\npayload_kg = 5\n", "t").unwrap();
+        assert_eq!(s.duration_s, 60.0);
+        assert_eq!(s.command.forward_mps, 0.1);
+        assert_eq!(s.arm_impedance().k_nm_per_rad, [10.0, 25.0, 10.0]);
+        let ud = Scenario::from_toml_str(
+            "gait = \"cc\"\npayload_kg = 1\n[arm]\npreset = \"underdamped\"\n",
+            "t",
+        )
+        .unwrap();
+        let imp = ud.arm_impedance();
+        assert_eq!(imp.k_nm_per_rad, [0.5, 5.0, 0.1]);
+        assert_eq!(imp.d_nms_per_rad, [0.05, 1.5, 0.05]);
+    }
+
+    #[test]
+    fn k2_rule() {
+        assert_eq!(k2_for_payload(0.0), 5.0);
+        assert_eq!(k2_for_payload(1.0), 5.0);
+        assert_eq!(k2_for_payload(2.0), 10.0);
+        assert_eq!(k2_for_payload(5.0), 25.0);
+        assert!((k2_for_payload(3.5) - 17.5).abs() < 1e-12);
+        assert!((k2_for_payload(6.0) - 30.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn bad_values_name_key_and_range() {
+        let e = err("gait = \"walk\"\npayload_kg = 1\n");
+        assert_eq!(e.key, "gait");
+        assert!(e.message.contains("bdc, cdc, cc, trot"), "{e}");
+        let e = err("gait = \"cdc\"\npayload_kg = -1\n");
+        assert_eq!(e.key, "payload_kg");
+        assert!(e.to_string().contains("t.toml"));
+        assert!(e.message.contains("[0, 10]"), "{e}");
+        let e = err("gait = \"cdc\"\npayload_kg = 1\nduration_s = 0\n");
+        assert_eq!(e.key, "duration_s");
+        let e = err("gait = \"cdc\"\npayload_kg = 1\ndurations = 10\n");
+        assert!(e.message.contains("durations"), "{e}");
+        let e = err("gait = \"cdc\"\npayload_kg = 1\n[arm]\npreset = \"custom\"\n");
+        assert_eq!(e.key, "arm");
+        let e = err("gait = \"cdc\"\npayload_kg = 1\n[noise]\ngyro_std = 1\n");
+        assert!(e.message.contains("gyro_std"), "{e}");
+        let e = err("gait = \"cdc\"\n");
+        assert!(e.message.contains("payload_kg"), "{e}");
+    }
+
+    #[test]
+    fn round_trip() {
+        let s = Scenario::from_toml_str("gait = \"bdc\"\npayload_kg = 2\nseed = 7\n", "t").unwrap();
+        let back = Scenario::from_toml_str(&s.to_toml(), "t").unwrap();
+        assert_eq!(s, back);
+    }
+}
