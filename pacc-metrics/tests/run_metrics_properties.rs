@@ -108,8 +108,8 @@ proptest! {
                 transient += 1;
                 SampleClass::Transient
             } else {
-                for i in 0..3 {
-                    q[i].push(s.q_rad[i]);
+                for (series, qi) in q.iter_mut().zip(s.q_rad) {
+                    series.push(qi);
                 }
                 fxy.push((s.f_n[0].powi(2) + s.f_n[1].powi(2)).sqrt());
                 match (s.kind, s.margin_m) {
