@@ -45,6 +45,8 @@ pub enum GaitError {
         found: usize,
         /// A cycle phase (fraction of a cycle, offsets' clock) where that happens.
         at_cycle_phase: f64,
+        /// The duty factor of the rejected gait.
+        duty_factor: f64,
     },
     /// A lift-off sequence names no leg, a leg twice, or not every leg.
     InvalidSequence {
@@ -86,11 +88,12 @@ impl fmt::Display for GaitError {
                 required,
                 found,
                 at_cycle_phase,
+                duty_factor,
             } => write!(
                 f,
-                "the gait needs at least {required} feet in stance, but the schedule leaves only \
-                 {found} at cycle phase {at_cycle_phase:.4} (raise duty_factor or spread the \
-                 lift-offs further apart)"
+                "the gait needs at least {required} feet in stance, but with duty_factor = \
+                 {duty_factor} and these phase_offsets only {found} are down at cycle phase \
+                 {at_cycle_phase:.4} (raise duty_factor or spread the lift-offs further apart)"
             ),
             GaitError::InvalidSequence { reason } => {
                 write!(f, "invalid lift-off sequence: {reason}")

@@ -327,6 +327,7 @@ impl GaitParams {
                 required: self.min_stance_feet,
                 found,
                 at_cycle_phase,
+                duty_factor: self.duty_factor,
             });
         }
         Ok(())
@@ -455,11 +456,12 @@ mod tests {
     fn crawl_leaving_two_feet_down_is_rejected() {
         // Swing 0.3 cycle > 0.25 cycle spacing: two legs swing together.
         let err = GaitParams::cc().with_duty_factor(0.7).unwrap_err();
-        match err {
+        match err.clone() {
             GaitError::TooFewStanceFeet {
                 required, found, ..
             } => {
                 assert_eq!((required, found), (3, 2));
+                assert!(err.to_string().contains("duty_factor = 0.7"), "{err}");
             }
             other => panic!("unexpected {other}"),
         }

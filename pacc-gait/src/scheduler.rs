@@ -472,7 +472,7 @@ mod tests {
         for name in ["bdc", "cdc", "cc", "trot"] {
             let mut gait = started(name);
             let (f, d) = (gait.params().frequency_hz(), gait.params().duty_factor());
-            let mut liftoff_ticks = [[0usize; 0]; 4].map(|_| Vec::new());
+            let mut liftoff_ticks: [Vec<usize>; 4] = Default::default();
             let mut stance_ticks = [0usize; 4];
             let ticks = (10.0 / f / dt_s).round() as usize;
             // Skip the first cycle (the start), then measure over whole cycles.
