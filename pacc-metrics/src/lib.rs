@@ -29,6 +29,25 @@
 //! - **Repetitions** ([`RepetitionStats`], [`DesignDelta`]): mean, sample standard deviation,
 //!   min, max over repetitions and the design map's `Delta = UD - D`.
 //!
+//! # Choices where the protocol is silent
+//! - ZMP undefined below a normal load of 1 N ([`DEFAULT_MIN_NORMAL_LOAD_N`], configurable):
+//!   the ground cannot pull, and near zero the quotient is meaningless.
+//! - Geometric tolerance [`SUPPORT_TOLERANCE_M`] = 1e-9 m: closer points are duplicates, a
+//!   corner closer than that to the line through its neighbours is dropped (the support is then
+//!   a `Line`). Points on the boundary have margin `+0`.
+//! - Percentages count samples (the caller samples at a fixed rate) and use strict `<`: a margin
+//!   of exactly 0.04 m is not "below 0.04 m", a ZMP exactly on the boundary is no violation.
+//! - Margin statistics use only samples with a `Polygon` support and a defined margin; the
+//!   others are counted (`samples_margin_not_polygon`, `samples_margin_undefined`).
+//! - The force RMS is the RMS of the magnitude `|f_xy|` about zero (its mean is reported
+//!   separately); the joint RMS is about the post-settling mean, as the protocol defines.
+//! - A sample with any non-finite field is invalid as a whole, also inside the transient; time
+//!   must strictly increase (a repeated or earlier time is an error, not a sample).
+//! - The transient length is the caller's (scenario's) choice: [`RunMetricsConfig::new`] has no
+//!   default for it.
+//! - `Delta = mean(UD) - mean(D)` over repetitions, with the standard error
+//!   `sqrt(s_UD^2/n_UD + s_D^2/n_D)` beside it.
+//!
 //! # Example: one sample of a standing robot carrying 2 kg
 //! ```
 //! use pacc_metrics::*;

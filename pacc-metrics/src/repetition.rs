@@ -15,28 +15,40 @@ use crate::error::MetricsError;
 use crate::run::RunSummaryMetrics;
 
 /// A scalar metric of a [`RunSummaryMetrics`], for statistics over repetitions.
+///
+/// Serialised as `rms_q1_rad`, `rms_q2_rad`, `rms_q3_rad`, or the summary's field name for the
+/// others.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
 pub enum SummaryMetric {
     /// `rms_q_rad[0]`, rad.
+    #[serde(rename = "rms_q1_rad")]
     RmsQ1Rad,
     /// `rms_q_rad[1]`, rad.
+    #[serde(rename = "rms_q2_rad")]
     RmsQ2Rad,
     /// `rms_q_rad[2]`, rad.
+    #[serde(rename = "rms_q3_rad")]
     RmsQ3Rad,
     /// `a13_rad`, rad.
+    #[serde(rename = "a13_rad")]
     A13Rad,
     /// `ee_force_xy_rms_n`, N.
+    #[serde(rename = "ee_force_xy_rms_n")]
     EeForceXyRmsN,
     /// `ee_force_xy_peak_n`, N.
+    #[serde(rename = "ee_force_xy_peak_n")]
     EeForceXyPeakN,
     /// `zmp_margin_mean_m`, m.
+    #[serde(rename = "zmp_margin_mean_m")]
     ZmpMarginMeanM,
     /// `zmp_margin_min_m`, m.
+    #[serde(rename = "zmp_margin_min_m")]
     ZmpMarginMinM,
     /// `pct_time_margin_below_0_04`, percent.
+    #[serde(rename = "pct_time_margin_below_0_04")]
     PctTimeMarginBelow0_04,
     /// `pct_time_margin_below_0`, percent.
+    #[serde(rename = "pct_time_margin_below_0")]
     PctTimeMarginBelow0,
 }
 
@@ -319,6 +331,17 @@ mod tests {
         let a13 = DesignDelta::from_runs(SummaryMetric::A13Rad, &trot, &trot).unwrap();
         assert_eq!(a13.delta, 0.0);
         assert_eq!(a13.delta_std_error, None);
+    }
+
+    #[test]
+    fn metrics_serialise_by_their_summary_names() {
+        let json = serde_json::to_string(&SummaryMetric::DESIGN_MAP).unwrap();
+        assert_eq!(
+            json,
+            r#"["pct_time_margin_below_0_04","pct_time_margin_below_0","a13_rad"]"#
+        );
+        let back: SummaryMetric = serde_json::from_str(r#""rms_q2_rad""#).unwrap();
+        assert_eq!(back, SummaryMetric::RmsQ2Rad);
     }
 
     #[test]

@@ -197,11 +197,24 @@ impl SupportPolygon {
             SupportKind::Point => Some(-distance(p, v[0])),
             SupportKind::Line => Some(-distance_to_segment(p, v[0], v[1])),
             SupportKind::Polygon => Some(polygon_margin(v, p)),
-        };
+        }
+        // On the boundary the margin is +0, not -0 (which would read as a violation in logs).
+        .map(|m| m + 0.0);
         SignedMargin {
             kind: self.kind(),
             margin_m,
         }
+    }
+}
+
+/// Serialised as `{"kind": ..., "vertices_w_m": [[x, y], ...]}` (for logs).
+impl Serialize for SupportPolygon {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeStruct;
+        let mut state = serializer.serialize_struct("SupportPolygon", 2)?;
+        state.serialize_field("kind", &self.kind())?;
+        state.serialize_field("vertices_w_m", self.vertices_w_m())?;
+        state.end()
     }
 }
 
@@ -392,6 +405,20 @@ mod tests {
         with_nan[0] = [f64::NAN, 0.0];
         assert!(SupportPolygon::from_stance(with_nan, [false, true, true, true]).is_ok());
         assert!(SupportPolygon::from_stance(with_nan, [true, true, true, true]).is_err());
+    }
+
+    #[test]
+    fn serialises_kind_and_vertices() {
+        let line = SupportPolygon::from_points(&[[1.0, 0.5], [0.0, 0.0]]).unwrap();
+        assert_eq!(
+            serde_json::to_string(&line).unwrap(),
+            r#"{"kind":"line","vertices_w_m":[[0.0,0.0],[1.0,0.5]]}"#
+        );
+        let margin = line.signed_margin([0.0, 0.0]).unwrap();
+        assert_eq!(
+            serde_json::to_string(&margin).unwrap(),
+            r#"{"kind":"line","margin_m":0.0}"#
+        );
     }
 
     #[test]

@@ -39,6 +39,8 @@
 //! The same reduction, fed with measured contact forces through [`GroundReaction`], gives the
 //! centre of pressure of the feet, which must equal the ZMP for a robot standing still.
 
+use serde::Serialize;
+
 use crate::error::{ensure_finite, ensure_finite_vec, MetricsError};
 
 /// Gravity in the world frame (z up), in m/s^2, as fixed by the study protocol.
@@ -109,8 +111,9 @@ impl Default for ZmpConfig {
 /// A zero-moment point (or centre of pressure) on the ground plane; undefined under a vanishing
 /// normal load.
 ///
-/// Only this crate constructs it, so a defined point is always finite.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// Only this crate constructs it, so a defined point is always finite. Serialised (for logs)
+/// as `{"xy_w_m": [x, y] or null, "ground_height_m": h, "normal_load_n": R_z}`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Zmp {
     xy_w_m: Option<[f64; 2]>,
     ground_height_m: f64,
@@ -525,6 +528,10 @@ mod tests {
         assert_eq!(zmp.point_w(), None);
         assert!(!zmp.is_defined());
         assert_eq!(zmp.normal_load_n(), 0.0);
+        assert_eq!(
+            serde_json::to_string(&zmp).unwrap(),
+            r#"{"xy_w_m":null,"ground_height_m":0.0,"normal_load_n":0.0}"#
+        );
         // Just below and at the threshold.
         let config = ZmpConfig::new(0.0, 1.0).unwrap();
         let m = 24.0;
