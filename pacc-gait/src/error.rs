@@ -98,11 +98,10 @@ impl fmt::Display for GaitError {
             GaitError::InvalidSequence { reason } => {
                 write!(f, "invalid lift-off sequence: {reason}")
             }
-            GaitError::UnknownGait { name } => write!(
-                f,
-                "unknown gait name {name:?}; expected one of {}",
-                crate::params::NAMED_GAITS_LIST
-            ),
+            GaitError::UnknownGait { name } => {
+                write!(f, "unknown gait name {name:?}; expected one of ")?;
+                crate::params::write_gait_names(f)
+            }
         }
     }
 }

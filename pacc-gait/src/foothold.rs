@@ -164,15 +164,8 @@ impl FootholdPlanner {
         ground: &G,
     ) -> Vector3<f64> {
         let p = &self.params;
-        let (sin_yaw, cos_yaw) = input.yaw_rad.sin_cos();
-        let to_heading = |v: &Vector2<f64>| {
-            Vector2::new(
-                cos_yaw * v.x + sin_yaw * v.y,
-                -sin_yaw * v.x + cos_yaw * v.y,
-            )
-        };
-        let v_cmd_h = to_heading(&input.v_cmd_w);
-        let v_meas_h = to_heading(&input.v_meas_w);
+        let v_cmd_h = world_to_heading(input.yaw_rad, &input.v_cmd_w);
+        let v_meas_h = world_to_heading(input.yaw_rad, &input.v_meas_w);
 
         let stance_s = finite_or_zero(input.stance_duration_s);
         let velocity_term_h = clip(
@@ -191,10 +184,7 @@ impl FootholdPlanner {
         );
         let lateral_h = Vector2::new(0.0, leg.lateral_sign() * p.lateral_offset_m);
         let shift_h = lateral_h + velocity_term_h + feedback_term_h;
-        let shift_w = Vector2::new(
-            cos_yaw * shift_h.x - sin_yaw * shift_h.y,
-            sin_yaw * shift_h.x + cos_yaw * shift_h.y,
-        );
+        let shift_w = heading_to_world(input.yaw_rad, &shift_h);
         let x_m = input.reference_w.x + shift_w.x;
         let y_m = input.reference_w.y + shift_w.y;
         Vector3::new(x_m, y_m, ground.height_m(x_m, y_m) + p.foot_radius_m)
@@ -217,6 +207,35 @@ impl FootholdPlanner {
             self.touchdown_w(leg, &leg_input, ground)
         })
     }
+}
+
+/// A CoM-centred reference point: `com_w` plus the leg's nominal horizontal
+/// offset `offset_h` (m, heading frame, e.g. the hip's body-frame x, y)
+/// rotated by the base yaw. With a front payload the CoM sits forward of the
+/// trunk's centre, and footholds centred on it keep the crawl's support
+/// triangles around it. The z of the result is `com_w.z` (unused by the
+/// planner).
+pub fn com_centred_reference_w(
+    com_w: &Vector3<f64>,
+    yaw_rad: f64,
+    offset_h: &Vector2<f64>,
+) -> Vector3<f64> {
+    let offset_w = heading_to_world(yaw_rad, offset_h);
+    Vector3::new(com_w.x + offset_w.x, com_w.y + offset_w.y, com_w.z)
+}
+
+/// Rotate a horizontal vector from the heading frame to the world frame.
+fn heading_to_world(yaw_rad: f64, v_h: &Vector2<f64>) -> Vector2<f64> {
+    let (sin_yaw, cos_yaw) = yaw_rad.sin_cos();
+    Vector2::new(
+        cos_yaw * v_h.x - sin_yaw * v_h.y,
+        sin_yaw * v_h.x + cos_yaw * v_h.y,
+    )
+}
+
+/// Rotate a horizontal vector from the world frame to the heading frame.
+fn world_to_heading(yaw_rad: f64, v_w: &Vector2<f64>) -> Vector2<f64> {
+    heading_to_world(-yaw_rad, v_w)
 }
 
 fn finite_or_zero(value: f64) -> f64 {
@@ -331,6 +350,13 @@ mod tests {
             };
             assert_eq!(all[leg.index()], planner.touchdown_w(leg, &single, &FLAT));
         }
+    }
+
+    #[test]
+    fn com_centred_reference_rotates_the_offset_with_yaw() {
+        let com_w = Vector3::new(1.0, 2.0, 0.4);
+        let r = com_centred_reference_w(&com_w, FRAC_PI_2, &Vector2::new(0.24, 0.05));
+        assert!((r - Vector3::new(1.0 - 0.05, 2.0 + 0.24, 0.4)).norm() < 1e-12);
     }
 
     #[test]

@@ -92,7 +92,10 @@ pub mod scheduler;
 pub mod swing;
 
 pub use error::GaitError;
-pub use foothold::{FlatGround, FootholdInput, FootholdParams, FootholdPlanner, GroundHeight};
+pub use foothold::{
+    com_centred_reference_w, FlatGround, FootholdInput, FootholdParams, FootholdPlanner,
+    GroundHeight,
+};
 pub use leg::Leg;
 pub use params::GaitParams;
 pub use scheduler::{GaitMode, GaitScheduler, LegPhase, LegTransition};

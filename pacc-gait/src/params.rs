@@ -6,6 +6,31 @@
 //! `i` lifts off when `phi_i` reaches the duty factor, i.e. at clock value
 //! `c = duty_factor - offset_i (mod 1)`: a **larger offset lifts off
 //! earlier**.
+//!
+//! # Named gaits
+//!
+//! Each is a row of a table (lift-off sequence, frequency, duty factor,
+//! required stance feet); the offsets follow from the sequence (see
+//! [`GaitParams::from_liftoff_sequence`]).
+//!
+//! | name | gait | lift-off sequence | offsets FL, FR, RL, RR | f (Hz) | D | feet down |
+//! |---|---|---|---|---|---|---|
+//! | `bdc` | back-diagonal crawl | LF-RH-RF-LH | 0.75, 0.25, 0, 0.5 | 0.5 | 0.8 | >= 3 |
+//! | `cdc` | cross-diagonal crawl | LF-RF-LH-RH | 0.75, 0.5, 0.25, 0 | 0.5 | 0.8 | >= 3 |
+//! | `cc` | circular crawl | LF-RF-RH-LH | 0.75, 0.5, 0, 0.25 | 0.5 | 0.8 | >= 3 |
+//! | `trot` | trot | (LF+RH)-(RF+LH) | 0.5, 0, 0, 0.5 | 1.4 | 0.65 | >= 2 |
+//!
+//! Why these defaults:
+//! - Crawls, 0.5 Hz and D = 0.8 (the upper end of the reference's
+//!   0.4-0.5 Hz / 0.78-0.8). Lift-offs are 0.25 cycle apart and a swing lasts
+//!   0.2 cycle (0.4 s), so three feet are always down and a 0.05 cycle
+//!   (0.1 s) four-foot phase separates the swings: time for the body to shift
+//!   from one support triangle to the next (D = 0.78 would leave 0.06 s). At
+//!   the study's 0.1 m/s the stride is 0.2 m, and a 20 x 0.04 s MPC horizon
+//!   sees a whole swing and the next lift-off.
+//! - Trot, 1.4 Hz and D = 0.65 (the reference's values): swing 0.25 s,
+//!   stance 0.46 s, 0.15 cycle (0.11 s) of four-foot support between the
+//!   diagonal pairs; stride 0.07 m at 0.1 m/s.
 
 use crate::error::{require_positive, GaitError};
 use crate::Leg;
@@ -21,14 +46,7 @@ struct NamedGait {
     min_stance_feet: usize,
 }
 
-/// The gaits of the study.
-///
-/// Defaults: crawls at 0.5 Hz with duty factor 0.8 (the upper end of the
-/// reference's 0.4-0.5 Hz / 0.78-0.8: lift-offs are 0.25 cycle apart, so each
-/// swing lasts 0.2 cycle = 0.4 s and leaves a 0.05 cycle = 0.1 s four-foot
-/// phase between swings, never fewer than three feet down; at 0.1 m/s a stride
-/// is 0.2 m). Trot at 1.4 Hz with duty factor 0.65 (the reference's values:
-/// 0.15 cycle of four-foot support between the diagonal pairs, swing 0.25 s).
+/// The gaits of the study (defaults explained in the module documentation).
 const NAMED_GAITS: [NamedGait; 4] = [
     NamedGait {
         name: "bdc",
@@ -65,7 +83,15 @@ const NAMED_GAITS: [NamedGait; 4] = [
 ];
 
 /// Comma-separated names of the table, for error messages.
-pub(crate) const NAMED_GAITS_LIST: &str = "bdc, cdc, cc, trot";
+pub(crate) fn write_gait_names(f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+    for (k, row) in NAMED_GAITS.iter().enumerate() {
+        if k > 0 {
+            f.write_str(", ")?;
+        }
+        f.write_str(row.name)?;
+    }
+    Ok(())
+}
 
 /// A validated periodic gait: per-leg phase offsets, step frequency and duty
 /// factor.
@@ -387,6 +413,25 @@ mod tests {
         assert_eq!(trot.phase_offset(Leg::FR), trot.phase_offset(Leg::RL));
         assert_eq!(trot.min_stance_count().0, 2);
         assert!((trot.stance_duration_s() - 0.65 / 1.4).abs() < 1e-15);
+    }
+
+    #[test]
+    fn offsets_are_those_documented_in_the_table() {
+        let cases: [(&str, [f64; 4]); 4] = [
+            ("bdc", [0.75, 0.25, 0.0, 0.5]),
+            ("cdc", [0.75, 0.5, 0.25, 0.0]),
+            ("cc", [0.75, 0.5, 0.0, 0.25]),
+            ("trot", [0.5, 0.0, 0.0, 0.5]),
+        ];
+        for (name, offsets) in cases {
+            assert_eq!(
+                GaitParams::from_name(name).unwrap().phase_offsets(),
+                offsets,
+                "{name}"
+            );
+        }
+        let names: Vec<_> = GaitParams::named_gaits().map(|(n, _)| n).collect();
+        assert_eq!(names, ["bdc", "cdc", "cc", "trot"]);
     }
 
     #[test]

@@ -299,9 +299,10 @@ impl GaitScheduler {
         Leg::ALL.map(|leg| self.leg_phase(leg))
     }
 
-    /// Seconds until `leg` next lifts off; 0 never, `f64::INFINITY` while
-    /// standing or stopping. For a leg in swing: its touchdown plus a full
-    /// stance.
+    /// Seconds until `leg` next lifts off (> 0 while walking), or
+    /// `f64::INFINITY` while standing or stopping. For a leg in swing: its
+    /// touchdown plus a full stance. While walking, later lift-offs follow
+    /// every [`GaitParams::period_s`].
     pub fn time_to_liftoff_s(&self, leg: Leg) -> f64 {
         if self.state.mode != GaitMode::Walking {
             return f64::INFINITY;
@@ -324,7 +325,9 @@ impl GaitScheduler {
 
     /// Seconds until `leg` next touches down: the end of its swing, or for a
     /// leg in stance the end of its next swing; `f64::INFINITY` for a leg in
-    /// stance while standing or stopping.
+    /// stance while standing or stopping. While walking, later touchdowns
+    /// follow every [`GaitParams::period_s`] (a horizon longer than a cycle,
+    /// e.g. 20 x 0.04 s with the 0.71 s trot, sees two).
     pub fn time_to_touchdown_s(&self, leg: Leg) -> f64 {
         let i = leg.index();
         if self.state.in_stance[i] {
