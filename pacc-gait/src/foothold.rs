@@ -353,6 +353,18 @@ mod tests {
     }
 
     #[test]
+    fn unusable_durations_and_heights_disable_their_term() {
+        let planner = planner(0.0);
+        let mut standing = input((0.1, 0.0), (0.5, 0.0), 0.0);
+        standing.stance_duration_s = f64::INFINITY;
+        let p = planner.touchdown_w(Leg::FL, &standing, &FLAT);
+        assert!((p.x - (1.0 + 0.05)).abs() < 1e-12, "feedback only, clipped");
+        standing.nominal_height_m = 0.0;
+        let p = planner.touchdown_w(Leg::FL, &standing, &FLAT);
+        assert_eq!(p, Vector3::new(1.0, 2.0, 0.0265));
+    }
+
+    #[test]
     fn com_centred_reference_rotates_the_offset_with_yaw() {
         let com_w = Vector3::new(1.0, 2.0, 0.4);
         let r = com_centred_reference_w(&com_w, FRAC_PI_2, &Vector2::new(0.24, 0.05));
