@@ -34,8 +34,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         dt_s
     );
     for leg in Leg::ALL {
-        let row: String = rows[leg.index()].iter().collect();
-        println!("{} {row}", leg.study_name());
+        println!("{} {}", leg.study_name(), rows[leg.index()]);
     }
 
     // One tick at 500 Hz: advance, per-leg state and a 20 x 0.04 s plan.
