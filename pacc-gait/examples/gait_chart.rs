@@ -15,14 +15,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
 
     let columns = 80;
     let dt_s = 2.0 * params.period_s() / columns as f64;
-    let mut rows = [[' '; 80]; 4];
-    for column in 0..columns {
-        for leg in Leg::ALL {
-            rows[leg.index()][column] = if gait.contact()[leg.index()] {
-                '#'
-            } else {
-                '.'
-            };
+    let mut rows: [String; 4] = Default::default();
+    for _ in 0..columns {
+        for (row, in_stance) in rows.iter_mut().zip(gait.contact()) {
+            row.push(if in_stance { '#' } else { '.' });
         }
         gait.advance(dt_s);
     }
