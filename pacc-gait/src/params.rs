@@ -510,6 +510,16 @@ mod tests {
             }
             other => panic!("unexpected {other}"),
         }
+        // Custom offsets: FR lifts 0.05 cycle after FL, inside FL's swing.
+        let err = GaitParams::new("x", &[0.75, 0.7, 0.25, 0.0], 0.5, 0.8, 3).unwrap_err();
+        assert!(matches!(
+            err,
+            GaitError::TooFewStanceFeet {
+                required: 3,
+                found: 2,
+                ..
+            }
+        ));
         // Exactly 0.75: one leg lands as the next lifts, still three down.
         assert!(GaitParams::cc().with_duty_factor(0.75).is_ok());
         // A trot with duty 0.45 has instants with no foot down.

@@ -264,7 +264,9 @@ impl GaitScheduler {
         self.state.leg_phase[leg.index()]
     }
 
-    /// The stance/swing change of `leg` during the last [`advance`](Self::advance), if any.
+    /// The stance/swing change of `leg` during the last
+    /// [`advance`](Self::advance), if any (the later one if a long step
+    /// contained both a lift-off and a touchdown).
     pub fn transition(&self, leg: Leg) -> Option<LegTransition> {
         self.state.transitions[leg.index()]
     }
