@@ -1,1 +1,612 @@
-//! (in progress)
+//! The embeddable locomotion controller: robot state in, 12 joint torques out.
+//!
+//! One [`Controller::tick`] runs the pipeline of `controller.md`:
+//!
+//! ```text
+//! gait advance -> footholds and swing curves -> arm wrench estimate
+//!   -> SRBD MPC (every `mpc_period_ticks`, and at contact changes)
+//!   -> stance legs tau = -J^T R^T f, swing legs Cartesian PD + feed-forward -> clamp
+//! ```
+//!
+//! Frames and conventions: world z up, trunk frame x forward, y left. The SRBD CoM is the
+//! trunk origin plus the rotated [`RobotParams::com_offset_b_m`]. Feet are tracked at the
+//! centre of the foot sphere; the MPC is given their ground points (centre minus the radius).
+//! The ground height is the mean ground point of the feet in stance (flat-ground assumption
+//! for the footholds).
+//!
+//! Start-up: the controller starts standing on four feet; once [`Command::walk`] is set and
+//! [`ControllerConfig::stand_time_s`] has passed since construction, the gait starts (the
+//! scheduler keeps legs whose start phase falls into a swing window down until their next
+//! lift-off). Clearing `walk` stops the gait at a safe point (swinging legs land first).
+//!
+//! After [`Controller::new`], `tick` does not allocate.
+//!
+//! ```
+//! use nalgebra::Vector3;
+//! use pacc_mpc::{Command, Controller, ControllerConfig, RobotParams, RobotState};
+//!
+//! let robot = RobotParams::aliengo_with_arm();
+//! let mut controller = Controller::new(robot, ControllerConfig::default())?;
+//! // A made-up state: standing, level, at rest, the arm hanging at q = 0.
+//! let mut state = RobotState::standing(0.35);
+//! state.base_pos_w = Vector3::new(0.0, 0.0, 0.337);
+//! let torques = controller.tick(0.002, &state, &Command::walk_forward(0.1))?;
+//! assert!(torques.iter().all(|t| t.is_finite()));
+//! // Standing: all four feet carry the weight (about m g = 256 N in total).
+//! let fz: f64 = controller.telemetry().forces_w.iter().map(|f| f.z).sum();
+//! assert!(fz > 200.0 && fz < 320.0, "{fz}");
+//! assert_eq!(controller.mpc_stats().solves, 1);
+//! # Ok::<(), pacc_mpc::ControllerError>(())
+//! ```
+
+mod config;
+mod error;
+mod foot_plan;
+mod state;
+
+pub use config::{ControllerConfig, RobotParams};
+pub use error::ControllerError;
+pub use state::{Command, JointTorques, RobotState, NUM_LEG_JOINTS};
+
+use nalgebra::{Matrix3, UnitQuaternion, Vector2, Vector3};
+use pacc_gait::{
+    FlatGround, FootholdInput, FootholdPlanner, GaitMode, GaitScheduler, Leg, LegTransition,
+    SwingSample, SwingTrajectory,
+};
+
+use crate::arm::{ArmWrenchEstimate, ArmWrenchEstimator};
+use crate::leg::{stance_torques_nm, swing_torques_nm, FootTargetB, NUM_LEGS};
+use crate::mpc::{Mpc, MpcInput, MpcSolution, MpcStats, SrbdState};
+use crate::GRAVITY_MPS2;
+
+/// What the controller computed in its last tick, for logging.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Telemetry {
+    /// Controller time (sum of the tick steps since construction), s.
+    pub elapsed_s: f64,
+    /// Scheduled contact per leg (FL, FR, RL, RR), `true` = stance.
+    pub contact: [bool; NUM_LEGS],
+    /// Measured foot centres (forward kinematics), world, m.
+    pub foot_pos_w: [Vector3<f64>; NUM_LEGS],
+    /// Planned touchdown of each swing leg (foot centre), world, m; the current foot centre
+    /// for legs in stance.
+    pub footholds_w: [Vector3<f64>; NUM_LEGS],
+    /// Desired swing foot motion this tick (None in stance), world.
+    pub swing_targets_w: [Option<SwingSample>; NUM_LEGS],
+    /// Ground reaction forces applied this tick (on the robot), world, N.
+    pub forces_w: [Vector3<f64>; NUM_LEGS],
+    /// The payload wrench estimate of this tick.
+    pub wrench: ArmWrenchEstimate,
+    /// Whether the estimate was passed to the MPC.
+    pub wrench_used: bool,
+    /// SRBD CoM, world, m.
+    pub com_pos_w: Vector3<f64>,
+    /// SRBD CoM velocity, world, m/s.
+    pub com_vel_w: Vector3<f64>,
+    /// Desired CoM velocity, world, m/s.
+    pub com_vel_ref_w: Vector3<f64>,
+    /// Estimated ground height, m.
+    pub ground_height_m: f64,
+    /// Whether the MPC was solved in this tick.
+    pub mpc_solved: bool,
+    /// Per leg: whether a joint torque hit the clamp.
+    pub torque_clamped: [bool; NUM_LEGS],
+}
+
+impl Default for Telemetry {
+    fn default() -> Self {
+        Self {
+            elapsed_s: 0.0,
+            contact: [true; NUM_LEGS],
+            foot_pos_w: [Vector3::zeros(); NUM_LEGS],
+            footholds_w: [Vector3::zeros(); NUM_LEGS],
+            swing_targets_w: [None; NUM_LEGS],
+            forces_w: [Vector3::zeros(); NUM_LEGS],
+            wrench: ArmWrenchEstimate::default(),
+            wrench_used: false,
+            com_pos_w: Vector3::zeros(),
+            com_vel_w: Vector3::zeros(),
+            com_vel_ref_w: Vector3::zeros(),
+            ground_height_m: 0.0,
+            mpc_solved: false,
+            torque_clamped: [false; NUM_LEGS],
+        }
+    }
+}
+
+/// Geometry of one tick, computed once from the state.
+struct TickKinematics {
+    rot_w: UnitQuaternion<f64>,
+    yaw_rad: f64,
+    rpy_rad: Vector3<f64>,
+    angvel_w: Vector3<f64>,
+    foot_b: [Vector3<f64>; NUM_LEGS],
+    jac_b: [Matrix3<f64>; NUM_LEGS],
+    foot_w: [Vector3<f64>; NUM_LEGS],
+    com_pos_w: Vector3<f64>,
+    com_vel_w: Vector3<f64>,
+}
+
+/// The locomotion controller a robot owns (see the [module documentation](self)).
+#[derive(Debug)]
+pub struct Controller {
+    robot: RobotParams,
+    config: ControllerConfig,
+    gait: GaitScheduler,
+    footholds: FootholdPlanner,
+    arm: ArmWrenchEstimator,
+    mpc: Mpc,
+    contact_plan: Vec<[bool; NUM_LEGS]>,
+    foot_plan_w: Vec<[Vector3<f64>; NUM_LEGS]>,
+    swings: [Option<SwingTrajectory>; NUM_LEGS],
+    ground_height_m: Option<f64>,
+    ticks_since_solve: u32,
+    forces_w: [Vector3<f64>; NUM_LEGS],
+    telemetry: Telemetry,
+}
+
+impl Controller {
+    /// Validates the parameters and builds every stage (allocates the MPC and the plan buffers).
+    pub fn new(robot: RobotParams, config: ControllerConfig) -> Result<Self, ControllerError> {
+        robot.validate()?;
+        config.validate()?;
+        let gait = GaitScheduler::new(config.gait.clone())?;
+        let footholds = FootholdPlanner::new(config.footholds)?;
+        let arm = ArmWrenchEstimator::new(robot.arm, config.arm_estimator)?;
+        let mpc = Mpc::new(robot.srbd(), config.mpc.clone())?;
+        let n = config.mpc.horizon_steps;
+        Ok(Self {
+            gait,
+            footholds,
+            arm,
+            mpc,
+            contact_plan: vec![[true; NUM_LEGS]; n],
+            foot_plan_w: vec![[Vector3::zeros(); NUM_LEGS]; n],
+            swings: [None; NUM_LEGS],
+            ground_height_m: None,
+            ticks_since_solve: 0,
+            forces_w: [Vector3::zeros(); NUM_LEGS],
+            telemetry: Telemetry::default(),
+            robot,
+            config,
+        })
+    }
+
+    /// One control tick of `dt_s` seconds: returns the 12 leg joint torques (clamped).
+    ///
+    /// Errors: a non-finite state or command field (named), a non-positive `dt_s`; the
+    /// controller's internal state is then unchanged except for what was already advanced
+    /// (nothing, for state errors: they are checked first).
+    pub fn tick(
+        &mut self,
+        dt_s: f64,
+        state: &RobotState,
+        command: &Command,
+    ) -> Result<JointTorques, ControllerError> {
+        if !(dt_s > 0.0 && dt_s.is_finite()) {
+            return Err(ControllerError::InvalidTimeStep { dt_s });
+        }
+        state.validate()?;
+        command.validate()?;
+        let kin = self.kinematics(state);
+        self.advance_gait(dt_s, command);
+        self.update_ground_height(&kin);
+        let com_vel_ref_w = self.com_vel_ref_w(&kin, command);
+        let contact_changed = self.update_swings(&kin, state, &com_vel_ref_w)?;
+        let wrench = self.arm.estimate(
+            &state.base_pos_w,
+            &kin.rot_w,
+            &state.arm_q_rad,
+            &state.arm_dq_radps,
+        );
+        let solve_now = self.mpc_due(contact_changed);
+        if solve_now {
+            self.solve_mpc(&kin, state, &com_vel_ref_w, command, &wrench)?;
+        }
+        let torques = self.leg_torques(&kin, state)?;
+        self.record_telemetry(&kin, &com_vel_ref_w, &wrench, solve_now);
+        Ok(torques)
+    }
+
+    /// The robot description in use.
+    pub fn robot_params(&self) -> &RobotParams {
+        &self.robot
+    }
+
+    /// The configuration in use.
+    pub fn config(&self) -> &ControllerConfig {
+        &self.config
+    }
+
+    /// What the last tick computed.
+    pub fn telemetry(&self) -> &Telemetry {
+        &self.telemetry
+    }
+
+    /// The gait scheduler (phases, contact, mode).
+    pub fn gait(&self) -> &GaitScheduler {
+        &self.gait
+    }
+
+    /// The contact plan of the last MPC solve, one row per MPC step.
+    pub fn contact_plan(&self) -> &[[bool; NUM_LEGS]] {
+        &self.contact_plan
+    }
+
+    /// The planned foot ground points of the last MPC solve, one row per MPC step, world, m.
+    pub fn foot_plan_w(&self) -> &[[Vector3<f64>; NUM_LEGS]] {
+        &self.foot_plan_w
+    }
+
+    /// The swing curve of each leg in swing.
+    pub fn swings(&self) -> &[Option<SwingTrajectory>; NUM_LEGS] {
+        &self.swings
+    }
+
+    /// The latest payload wrench estimate.
+    pub fn wrench_estimate(&self) -> &ArmWrenchEstimate {
+        self.arm.last()
+    }
+
+    /// The wrench estimator (for its near-singular count).
+    pub fn arm_estimator(&self) -> &ArmWrenchEstimator {
+        &self.arm
+    }
+
+    /// The MPC's solve statistics (solves, failures, timing, iterations).
+    pub fn mpc_stats(&self) -> &MpcStats {
+        self.mpc.stats()
+    }
+
+    /// The last MPC solution (force plan, status, iterations, time).
+    pub fn mpc_solution(&self) -> &MpcSolution {
+        self.mpc.solution()
+    }
+
+    /// The SRBD states the last MPC solve predicted (x_0 .. x_N); CoM positions are
+    /// `com_pos_w` of each.
+    pub fn predicted_states(&self) -> &[SrbdState] {
+        self.mpc.solution().predicted_states()
+    }
+
+    /// Forward kinematics, CoM and orientation for this tick.
+    fn kinematics(&self, state: &RobotState) -> TickKinematics {
+        let rot_w = state.base_quat_w;
+        let (roll, pitch, yaw) = rot_w.euler_angles();
+        let angvel_w = rot_w * state.base_angvel_b;
+        let mut foot_b = [Vector3::zeros(); NUM_LEGS];
+        let mut jac_b = [Matrix3::zeros(); NUM_LEGS];
+        let mut foot_w = [Vector3::zeros(); NUM_LEGS];
+        for leg in 0..NUM_LEGS {
+            let (p, j) = self
+                .robot
+                .legs
+                .foot_kinematics_b(leg, &state.leg_q_rad(leg));
+            foot_b[leg] = p;
+            jac_b[leg] = j;
+            foot_w[leg] = state.base_pos_w + rot_w * p;
+        }
+        let com_offset_w = rot_w * self.robot.com_offset_b_m;
+        TickKinematics {
+            rot_w,
+            yaw_rad: yaw,
+            rpy_rad: Vector3::new(roll, pitch, yaw),
+            angvel_w,
+            foot_b,
+            jac_b,
+            foot_w,
+            com_pos_w: state.base_pos_w + com_offset_w,
+            com_vel_w: state.base_linvel_w + angvel_w.cross(&com_offset_w),
+        }
+    }
+
+    /// Starts the gait after the stand time when walking is commanded, stops it otherwise,
+    /// then advances the clock.
+    fn advance_gait(&mut self, dt_s: f64, command: &Command) {
+        let elapsed_s = self.telemetry.elapsed_s + dt_s;
+        self.telemetry.elapsed_s = elapsed_s;
+        if command.walk {
+            if elapsed_s >= self.config.stand_time_s {
+                self.gait.start();
+            }
+        } else {
+            self.gait.stop();
+        }
+        self.gait.advance(dt_s);
+    }
+
+    /// Mean ground point height of the feet in stance (kept while none is).
+    fn update_ground_height(&mut self, kin: &TickKinematics) {
+        let contact = self.gait.contact();
+        let (sum, count) = (0..NUM_LEGS)
+            .filter(|&leg| contact[leg])
+            .fold((0.0, 0usize), |(s, c), leg| (s + kin.foot_w[leg].z, c + 1));
+        if count > 0 {
+            self.ground_height_m = Some(sum / count as f64 - self.robot.legs.foot_radius_m);
+        }
+    }
+
+    fn ground_height_m(&self) -> f64 {
+        self.ground_height_m.unwrap_or(0.0)
+    }
+
+    /// The commanded velocity in the world frame (zero unless the gait is walking).
+    fn com_vel_ref_w(&self, kin: &TickKinematics, command: &Command) -> Vector3<f64> {
+        if self.gait.mode() != GaitMode::Walking {
+            return Vector3::zeros();
+        }
+        let (s, c) = kin.yaw_rad.sin_cos();
+        let v = command.vel_b_mps;
+        Vector3::new(c * v.x - s * v.y, s * v.x + c * v.y, 0.0)
+    }
+
+    /// Lift-off: record the foot and build its swing curve to the foothold; during the swing:
+    /// follow the foothold; touchdown: drop the curve. Returns whether any leg changed contact.
+    fn update_swings(
+        &mut self,
+        kin: &TickKinematics,
+        state: &RobotState,
+        com_vel_ref_w: &Vector3<f64>,
+    ) -> Result<bool, ControllerError> {
+        let mut changed = false;
+        for leg in Leg::ALL {
+            let i = leg.index();
+            let phase = self.gait.leg_phase(leg);
+            match self.gait.transition(leg) {
+                Some(LegTransition::TouchDown) => {
+                    self.swings[i] = None;
+                    changed = true;
+                }
+                Some(LegTransition::LiftOff) => changed = true,
+                None => {}
+            }
+            if phase.in_stance {
+                self.swings[i] = None;
+                continue;
+            }
+            let target_w = foothold_w(
+                &self.footholds,
+                &self.gait,
+                &self.robot,
+                self.ground_height_m(),
+                leg,
+                kin.yaw_rad,
+                &state.base_pos_w,
+                &state.base_linvel_w,
+                com_vel_ref_w,
+                phase.time_remaining_s,
+            );
+            match &mut self.swings[i] {
+                None => {
+                    // Lift-off (the scheduler never starts a leg mid-swing): the curve starts
+                    // at the foot's current position.
+                    let duration_s = phase.phase_duration_s.max(f64::EPSILON);
+                    self.swings[i] = Some(SwingTrajectory::new(
+                        kin.foot_w[i],
+                        target_w,
+                        self.config.swing_height_m,
+                        duration_s,
+                    )?);
+                }
+                Some(swing) => {
+                    let t_s = phase.time_in_phase_s;
+                    if t_s < self.config.retarget_until_swing_phase * swing.duration_s() {
+                        swing.retarget(t_s, target_w)?;
+                    }
+                }
+            }
+        }
+        Ok(changed)
+    }
+
+    fn mpc_due(&mut self, contact_changed: bool) -> bool {
+        let first = self.mpc.stats().solves == 0;
+        let due = first
+            || self.ticks_since_solve + 1 >= self.config.mpc_period_ticks
+            || (contact_changed && self.config.solve_on_contact_change);
+        self.ticks_since_solve = if due { 0 } else { self.ticks_since_solve + 1 };
+        due
+    }
+
+    /// Plans contacts and feet over the horizon and solves the MPC.
+    fn solve_mpc(
+        &mut self,
+        kin: &TickKinematics,
+        state: &RobotState,
+        com_vel_ref_w: &Vector3<f64>,
+        command: &Command,
+        wrench: &ArmWrenchEstimate,
+    ) -> Result<(), ControllerError> {
+        let dt_s = self.config.mpc.dt_s;
+        self.gait.contact_plan(dt_s, dt_s, &mut self.contact_plan);
+        let radius = self.robot.legs.foot_radius_m;
+        let down = Vector3::new(0.0, 0.0, radius);
+        let current_w = kin.foot_w.map(|p| p - down);
+        let swing_target_w: [Vector3<f64>; NUM_LEGS] =
+            std::array::from_fn(|i| self.swings[i].map_or(kin.foot_w[i], |s| s.target_w()) - down);
+        let ground_m = self.ground_height_m();
+        let (footholds, gait, robot) = (&self.footholds, &self.gait, &self.robot);
+        let predict = |leg: usize, t_s: f64| {
+            foothold_w(
+                footholds,
+                gait,
+                robot,
+                ground_m,
+                Leg::ALL[leg],
+                kin.yaw_rad,
+                &state.base_pos_w,
+                &state.base_linvel_w,
+                com_vel_ref_w,
+                t_s,
+            ) - down
+        };
+        foot_plan::fill_foot_plan(
+            &self.contact_plan,
+            dt_s,
+            dt_s,
+            &current_w,
+            &swing_target_w,
+            predict,
+            &mut self.foot_plan_w,
+        );
+        let (ext_force_w, ext_point_w) = if self.config.use_arm_wrench {
+            (wrench.force_w_n, wrench.hook_pos_w_m)
+        } else {
+            (Vector3::zeros(), kin.com_pos_w)
+        };
+        let input = MpcInput {
+            com_pos_w: kin.com_pos_w,
+            com_vel_w: kin.com_vel_w,
+            rpy_rad: kin.rpy_rad,
+            angvel_w: kin.angvel_w,
+            com_vel_ref_w: *com_vel_ref_w,
+            yaw_rate_ref_radps: if self.gait.mode() == GaitMode::Walking {
+                command.yaw_rate_radps
+            } else {
+                0.0
+            },
+            com_height_ref_m: self.robot.nominal_trunk_height_m + self.robot.com_offset_b_m.z,
+            rpy_ref_rad: Vector3::new(0.0, 0.0, kin.yaw_rad),
+            contact_plan: &self.contact_plan,
+            foot_pos_w: &self.foot_plan_w,
+            ext_force_w,
+            ext_point_w,
+            ext_torque_w: Vector3::zeros(),
+        };
+        let solution = self.mpc.solve(&input)?;
+        self.forces_w = solution.forces_w;
+        Ok(())
+    }
+
+    /// Stance and swing torques for all legs, clamped.
+    fn leg_torques(
+        &mut self,
+        kin: &TickKinematics,
+        state: &RobotState,
+    ) -> Result<JointTorques, ControllerError> {
+        let gravity_b = kin
+            .rot_w
+            .inverse_transform_vector(&Vector3::new(0.0, 0.0, -GRAVITY_MPS2));
+        let mut torques = [0.0; NUM_LEG_JOINTS];
+        for leg in Leg::ALL {
+            let i = leg.index();
+            let phase = self.gait.leg_phase(leg);
+            let mut tau = match (&self.swings[i], phase.in_stance) {
+                (Some(swing), false) => {
+                    let sample = swing.sample(phase.time_in_phase_s);
+                    self.telemetry.swing_targets_w[i] = Some(sample);
+                    let target_b = FootTargetB::from_world(
+                        &sample.pos_w,
+                        &sample.vel_w,
+                        &sample.acc_w,
+                        &state.base_pos_w,
+                        &kin.rot_w,
+                        &state.base_linvel_w,
+                        &state.base_angvel_b,
+                    );
+                    swing_torques_nm(
+                        &kin.jac_b[i],
+                        &kin.foot_b[i],
+                        &state.leg_dq_radps(i),
+                        &target_b,
+                        &gravity_b,
+                        &self.config.swing_gains,
+                    )
+                }
+                _ => {
+                    self.telemetry.swing_targets_w[i] = None;
+                    // The force of the last solve, unless the leg has lifted off since.
+                    if !phase.in_stance {
+                        self.forces_w[i] = Vector3::zeros();
+                    }
+                    stance_torques_nm(&kin.jac_b[i], &kin.rot_w, &self.forces_w[i])
+                }
+            };
+            if let Some(j) = tau.iter().position(|t| !t.is_finite()) {
+                return Err(ControllerError::NonFiniteTorque { joint: 3 * i + j });
+            }
+            self.telemetry.torque_clamped[i] = self
+                .robot
+                .legs
+                .clamp_torques(&mut tau, self.config.torque_limit_ratio);
+            torques[3 * i..3 * i + 3].copy_from_slice(&tau);
+        }
+        Ok(torques)
+    }
+
+    fn record_telemetry(
+        &mut self,
+        kin: &TickKinematics,
+        com_vel_ref_w: &Vector3<f64>,
+        wrench: &ArmWrenchEstimate,
+        mpc_solved: bool,
+    ) {
+        let contact = self.gait.contact();
+        let t = &mut self.telemetry;
+        t.contact = contact;
+        t.foot_pos_w = kin.foot_w;
+        t.footholds_w =
+            std::array::from_fn(|i| self.swings[i].map_or(kin.foot_w[i], |s| s.target_w()));
+        t.forces_w = std::array::from_fn(|i| {
+            if contact[i] {
+                self.forces_w[i]
+            } else {
+                Vector3::zeros()
+            }
+        });
+        t.wrench = *wrench;
+        t.wrench_used = self.config.use_arm_wrench;
+        t.com_pos_w = kin.com_pos_w;
+        t.com_vel_w = kin.com_vel_w;
+        t.com_vel_ref_w = *com_vel_ref_w;
+        t.ground_height_m = self.ground_height_m.unwrap_or(0.0);
+        t.mpc_solved = mpc_solved;
+    }
+}
+
+/// Touchdown (foot centre) of `leg` if it lands `t_s` from now: the Raibert rule around where
+/// its hip will be by then, moving at the commanded velocity (yaw-only heading frame). A free
+/// function so that it can be called while the plan buffers are borrowed.
+#[allow(clippy::too_many_arguments)]
+fn foothold_w(
+    planner: &FootholdPlanner,
+    gait: &GaitScheduler,
+    robot: &RobotParams,
+    ground_height_m: f64,
+    leg: Leg,
+    yaw_rad: f64,
+    base_pos_w: &Vector3<f64>,
+    base_vel_w: &Vector3<f64>,
+    com_vel_ref_w: &Vector3<f64>,
+    t_s: f64,
+) -> Vector3<f64> {
+    let hip_b = robot.legs.hip_pos_b_m[leg.index()];
+    let (s, c) = yaw_rad.sin_cos();
+    let t_s = if t_s.is_finite() { t_s } else { 0.0 };
+    let reference_w = Vector3::new(
+        base_pos_w.x + c * hip_b.x - s * hip_b.y,
+        base_pos_w.y + s * hip_b.x + c * hip_b.y,
+        base_pos_w.z,
+    ) + com_vel_ref_w * t_s;
+    let input = FootholdInput {
+        reference_w,
+        yaw_rad,
+        v_cmd_w: Vector2::new(com_vel_ref_w.x, com_vel_ref_w.y),
+        v_meas_w: Vector2::new(base_vel_w.x, base_vel_w.y),
+        stance_duration_s: gait.params().stance_duration_s(),
+        nominal_height_m: robot.nominal_trunk_height_m,
+    };
+    planner.touchdown_w(
+        leg,
+        &input,
+        &FlatGround {
+            height_m: ground_height_m,
+        },
+    )
+}
+
+/// The controller can move to another thread (e.g. a robot's control thread).
+const _: () = {
+    const fn assert_send<T: Send>() {}
+    assert_send::<Controller>();
+};

@@ -7,3 +7,6 @@ pub mod leg;
 pub mod mpc;
 
 pub use controller::*;
+
+/// Magnitude of gravity, m/s^2 (acting along world -z), shared by every stage.
+pub use mpc::GRAVITY_MPS2;

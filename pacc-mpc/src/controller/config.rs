@@ -1,0 +1,194 @@
+//! The robot's description and the controller's settings, with their validation.
+
+use nalgebra::{Matrix3, Vector3};
+use pacc_gait::{FootholdParams, GaitParams};
+
+use super::ControllerError;
+use crate::arm::{ArmEstimatorConfig, ArmParams};
+use crate::leg::{LegParams, SwingGains};
+use crate::mpc::{MpcConfig, SrbdParams};
+
+/// Everything the controller needs to know about the robot.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RobotParams {
+    /// Mass of the robot with the arm, without the payload (the payload is seen through the
+    /// arm), kg.
+    pub mass_kg: f64,
+    /// Single-rigid-body inertia about the CoM, trunk frame, kg m^2.
+    pub inertia_b_kgm2: Matrix3<f64>,
+    /// CoM of the robot with the arm, trunk frame, m.
+    pub com_offset_b_m: Vector3<f64>,
+    /// Leg geometry and torque limits.
+    pub legs: LegParams,
+    /// The passive arm.
+    pub arm: ArmParams,
+    /// Trunk height above the ground the controller holds, m.
+    pub nominal_trunk_height_m: f64,
+}
+
+impl RobotParams {
+    /// Unitree Aliengo (24.638 kg) with the front passive arm (1.5 kg) of our scene.
+    ///
+    /// Mass properties computed from the link table of `robot-model.md` in the standing pose
+    /// (legs at (0, 0.9, -1.8) rad) with the arm at q = 0 (link inertias as listed, link 3's
+    /// scaled to its 0.3 kg, the hook body a point mass):
+    ///
+    /// - CoM (0.0211, 0.0020, -0.0015) m in the trunk frame (robot alone: (-0.0026, 0.0021,
+    ///   -0.0142); the arm moves it 2.4 cm forward).
+    /// - Inertia about that CoM [[0.315, 0, -0.149], [0, 1.231, 0], [-0.149, 0, 1.177]] kg m^2
+    ///   (robot alone diag (0.233, 0.895, 0.920)). The reference implementation uses diag
+    ///   (0.231, 1.449, 1.503) for Aliengo alone; we keep the computed values, which treat the
+    ///   arm as rigid (its joints are soft, so this slightly overstates pitch and yaw inertia).
+    pub fn aliengo_with_arm() -> Self {
+        #[rustfmt::skip]
+        let inertia_b_kgm2 = Matrix3::new(
+            0.315, 0.0, -0.149,
+            0.0, 1.231, 0.0,
+            -0.149, 0.0, 1.177,
+        );
+        Self {
+            mass_kg: 26.138,
+            inertia_b_kgm2,
+            com_offset_b_m: Vector3::new(0.0211, 0.0020, -0.0015),
+            legs: LegParams::aliengo(),
+            arm: ArmParams::pacc_default(),
+            nominal_trunk_height_m: 0.35,
+        }
+    }
+
+    /// The single-rigid-body parameters of the MPC.
+    pub fn srbd(&self) -> SrbdParams {
+        SrbdParams {
+            mass_kg: self.mass_kg,
+            inertia_b_kgm2: self.inertia_b_kgm2,
+        }
+    }
+
+    /// Checks every field (mass, inertia, CoM, legs, arm, height).
+    pub fn validate(&self) -> Result<(), ControllerError> {
+        self.srbd().validate()?;
+        if let Some(&value) = self.com_offset_b_m.iter().find(|v| !v.is_finite()) {
+            return Err(ControllerError::InvalidParam {
+                field: "robot.com_offset_b_m",
+                value,
+                allowed: "finite",
+            });
+        }
+        let h = self.nominal_trunk_height_m;
+        let max_h = self.legs.thigh_length_m + self.legs.calf_length_m + self.legs.foot_radius_m;
+        if !(h > 0.0 && h < max_h) {
+            return Err(ControllerError::InvalidParam {
+                field: "robot.nominal_trunk_height_m",
+                value: h,
+                allowed: "> 0 and below the stretched leg (thigh + calf + foot radius)",
+            });
+        }
+        self.legs.validate()?;
+        self.arm.validate()?;
+        Ok(())
+    }
+}
+
+/// Settings of the [`crate::Controller`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct ControllerConfig {
+    /// The gait (default: back-diagonal crawl, the study's reference gait).
+    pub gait: GaitParams,
+    /// The MPC (horizon, step, weights, constraints, solver settings).
+    pub mpc: MpcConfig,
+    /// Solve the MPC every this many control ticks. Default 5: 100 Hz at the 500 Hz control
+    /// rate, the reference implementation's MPC rate.
+    pub mpc_period_ticks: u32,
+    /// Also solve at a tick where a leg lifts off or touches down. Default true: otherwise a
+    /// new stance leg carries no force for up to one MPC period.
+    pub solve_on_contact_change: bool,
+    /// Swing apex height above the higher end point, m. Default 0.08 (reference 0.07-0.09).
+    pub swing_height_m: f64,
+    /// Swing-leg Cartesian gains.
+    pub swing_gains: SwingGains,
+    /// The swing touchdown follows the foothold planner until this fraction of the swing
+    /// and is then frozen (late re-targets demand large accelerations). Default 0.8.
+    pub retarget_until_swing_phase: f64,
+    /// Torques are clamped to this fraction of the actuator limits. Default 0.9 (reference).
+    pub torque_limit_ratio: f64,
+    /// Foothold planner parameters.
+    pub footholds: FootholdParams,
+    /// The arm's wrench estimator settings.
+    pub arm_estimator: ArmEstimatorConfig,
+    /// Give the estimated payload wrench to the MPC. Default true; false turns the controller
+    /// into a plain SRBD MPC that treats the payload as an unknown disturbance.
+    pub use_arm_wrench: bool,
+    /// Time standing on four feet after construction before the gait may start, s. Default
+    /// 0.5: lets the trunk settle at its height before the first lift-off.
+    pub stand_time_s: f64,
+}
+
+impl Default for ControllerConfig {
+    fn default() -> Self {
+        Self {
+            gait: GaitParams::bdc(),
+            mpc: MpcConfig::default(),
+            mpc_period_ticks: 5,
+            solve_on_contact_change: true,
+            swing_height_m: 0.08,
+            swing_gains: SwingGains::default(),
+            retarget_until_swing_phase: 0.8,
+            torque_limit_ratio: 0.9,
+            footholds: FootholdParams::default(),
+            arm_estimator: ArmEstimatorConfig::default(),
+            use_arm_wrench: true,
+            stand_time_s: 0.5,
+        }
+    }
+}
+
+impl ControllerConfig {
+    /// Checks the controller's own fields and the MPC configuration (the gait and foothold
+    /// parameters are checked when their objects are built).
+    pub fn validate(&self) -> Result<(), ControllerError> {
+        self.mpc.validate()?;
+        let invalid = |field, value, allowed| {
+            Err(ControllerError::InvalidParam {
+                field,
+                value,
+                allowed,
+            })
+        };
+        if self.mpc_period_ticks == 0 {
+            return invalid("mpc_period_ticks", 0.0, ">= 1");
+        }
+        if !(self.swing_height_m >= 0.0 && self.swing_height_m.is_finite()) {
+            return invalid("swing_height_m", self.swing_height_m, ">= 0 and finite");
+        }
+        let g = &self.swing_gains;
+        for (field, v) in [
+            ("swing_gains.kp_npm", &g.kp_npm),
+            ("swing_gains.kd_nspm", &g.kd_nspm),
+        ] {
+            if let Some(&value) = v.iter().find(|c| !(**c >= 0.0 && c.is_finite())) {
+                return invalid(field, value, ">= 0 and finite");
+            }
+        }
+        if !(g.feedforward_mass_kg >= 0.0 && g.feedforward_mass_kg.is_finite()) {
+            return invalid(
+                "swing_gains.feedforward_mass_kg",
+                g.feedforward_mass_kg,
+                ">= 0 and finite",
+            );
+        }
+        if !(self.retarget_until_swing_phase >= 0.0 && self.retarget_until_swing_phase <= 1.0) {
+            return invalid(
+                "retarget_until_swing_phase",
+                self.retarget_until_swing_phase,
+                "0..=1",
+            );
+        }
+        if !(self.torque_limit_ratio > 0.0 && self.torque_limit_ratio <= 1.0) {
+            return invalid("torque_limit_ratio", self.torque_limit_ratio, "(0, 1]");
+        }
+        if !(self.stand_time_s >= 0.0 && self.stand_time_s.is_finite()) {
+            return invalid("stand_time_s", self.stand_time_s, ">= 0 and finite");
+        }
+        Ok(())
+    }
+}

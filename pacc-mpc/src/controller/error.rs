@@ -1,0 +1,137 @@
+//! The controller's error type.
+
+use std::fmt;
+
+use pacc_gait::GaitError;
+
+use crate::arm::ArmParamError;
+use crate::leg::LegParamError;
+use crate::mpc::{MpcConfigError, MpcInputError};
+
+/// Why the controller could not be built or could not compute torques.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ControllerError {
+    /// A robot or controller parameter is outside its allowed range.
+    InvalidParam {
+        /// Name of the field, e.g. `"robot.mass_kg"`.
+        field: &'static str,
+        /// The rejected value.
+        value: f64,
+        /// The allowed range.
+        allowed: &'static str,
+    },
+    /// The leg parameters were rejected.
+    Leg(LegParamError),
+    /// The arm parameters were rejected.
+    Arm(ArmParamError),
+    /// The gait, foothold or swing parameters were rejected.
+    Gait(GaitError),
+    /// The MPC configuration or the rigid-body parameters were rejected.
+    Mpc(MpcConfigError),
+    /// A field of the [`crate::RobotState`] is NaN or infinite.
+    NonFiniteState {
+        /// Name of the field, e.g. `"joint_q_rad"`.
+        field: &'static str,
+        /// Index of the offending component.
+        index: usize,
+        /// Its value.
+        value: f64,
+    },
+    /// A field of the [`crate::Command`] is NaN or infinite.
+    NonFiniteCommand {
+        /// Name of the field.
+        field: &'static str,
+        /// Its value.
+        value: f64,
+    },
+    /// The time step passed to [`crate::Controller::tick`] is not positive and finite.
+    InvalidTimeStep {
+        /// The rejected value, s.
+        dt_s: f64,
+    },
+    /// The MPC rejected its input (a defect: the controller validates the state first).
+    MpcInput(MpcInputError),
+    /// A computed joint torque was not finite (a defect; no torques are returned).
+    NonFiniteTorque {
+        /// Joint index 0..12 (FL, FR, RL, RR x hip, thigh, calf).
+        joint: usize,
+    },
+}
+
+impl fmt::Display for ControllerError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::InvalidParam {
+                field,
+                value,
+                allowed,
+            } => write!(
+                f,
+                "controller parameter `{field}` = {value} is invalid (allowed: {allowed})"
+            ),
+            Self::Leg(e) => write!(f, "{e}"),
+            Self::Arm(e) => write!(f, "{e}"),
+            Self::Gait(e) => write!(f, "gait: {e}"),
+            Self::Mpc(e) => write!(f, "{e}"),
+            Self::NonFiniteState {
+                field,
+                index,
+                value,
+            } => write!(f, "robot state `{field}[{index}]` = {value} is not finite"),
+            Self::NonFiniteCommand { field, value } => {
+                write!(f, "command `{field}` = {value} is not finite")
+            }
+            Self::InvalidTimeStep { dt_s } => write!(
+                f,
+                "tick time step dt_s = {dt_s} is invalid (allowed: > 0 and finite)"
+            ),
+            Self::MpcInput(e) => write!(f, "{e}"),
+            Self::NonFiniteTorque { joint } => {
+                write!(f, "computed torque of joint {joint} is not finite")
+            }
+        }
+    }
+}
+
+impl std::error::Error for ControllerError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            Self::Leg(e) => Some(e),
+            Self::Arm(e) => Some(e),
+            Self::Gait(e) => Some(e),
+            Self::Mpc(e) => Some(e),
+            Self::MpcInput(e) => Some(e),
+            _ => None,
+        }
+    }
+}
+
+impl From<LegParamError> for ControllerError {
+    fn from(e: LegParamError) -> Self {
+        Self::Leg(e)
+    }
+}
+
+impl From<ArmParamError> for ControllerError {
+    fn from(e: ArmParamError) -> Self {
+        Self::Arm(e)
+    }
+}
+
+impl From<GaitError> for ControllerError {
+    fn from(e: GaitError) -> Self {
+        Self::Gait(e)
+    }
+}
+
+impl From<MpcConfigError> for ControllerError {
+    fn from(e: MpcConfigError) -> Self {
+        Self::Mpc(e)
+    }
+}
+
+impl From<MpcInputError> for ControllerError {
+    fn from(e: MpcInputError) -> Self {
+        Self::MpcInput(e)
+    }
+}
