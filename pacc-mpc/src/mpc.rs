@@ -1,1 +1,698 @@
-//! (in progress)
+//! Single-rigid-body (SRBD) convex MPC of the ground reaction forces, with the passive arm's
+//! end-effector wrench as a known external force and moment.
+//!
+//! # Model
+//! The convex MPC of Di Carlo et al. (2018): one rigid body with the robot's mass and a
+//! constant inertia, linearised about the reference yaw of each step, state (roll, pitch,
+//! yaw, CoM position, angular velocity, CoM velocity), inputs the four legs' ground reaction
+//! forces (world frame, acting on the robot). The external force `f_e` at the hook and its
+//! moment `(p_e - c) x f_e + tau_ext` about the CoM enter the linear and angular dynamics and
+//! are held constant over the horizon. See the [`model`](self) notes in `mpc/model.rs`: the
+//! discretisation is exact for piecewise-constant forces.
+//!
+//! # QP
+//! Sparse form (states are variables, the dynamics are equality rows), solved with Clarabel.
+//! Per stance leg and step: the friction pyramid `|f_x|, |f_y| <= mu f_z` and
+//! `f_min <= f_z <= f_max`; a swing leg's force rows are disabled and its dynamics columns
+//! zeroed, so its force is decoupled and reported as exactly zero. The sparsity pattern is
+//! built once in [`Mpc::new`] (all legs' variables are always present); each solve only
+//! rewrites the values of q, A and b (P is constant), with presolve off so that Clarabel
+//! accepts data updates without re-allocating.
+//!
+//! The force cost penalises the deviation from the static share `u_ref`: the weight minus the
+//! external force's vertical component, split equally over the stance legs (vertical only).
+//! Penalising |u|^2 instead biases the solution towards smaller forces and lets the body sag
+//! (about 0.7 % of m g with the default weights).
+//!
+//! Optional soft support constraint ([`MpcConfig::support_margin_m`]): for each predicted
+//! state x_k (k = 1..N) whose step (k, or N-1 for x_N) has three or four planned contacts,
+//! the CoM xy is kept inside the convex hull of those feet shrunk by the margin, each edge
+//! with a nonnegative slack penalised linearly (exact penalty) and slightly quadratically.
+//! With fewer feet, the rows are disabled (pattern unchanged).
+//!
+//! # Failures
+//! Solver trouble (iteration limit, infeasibility, numerical error, non-finite result) never
+//! panics: the previous plan is shifted by one step, the forces of legs now planned in swing
+//! are zeroed, the status is [`SolveStatus::Failed`] and the failure is counted in
+//! [`MpcStats`]. Before the first successful solve the "previous plan" is the static share of
+//! m g over four legs. Non-finite input is rejected with [`MpcInputError`].
+//!
+//! # Speed
+//! Measured with `cargo run --release -p pacc-mpc --example solve_stats` (see there):
+//! figures in the README section of this module are filled in from that example.
+
+mod config;
+mod model;
+mod qp;
+mod support;
+
+pub use config::{
+    MpcConfig, MpcConfigError, MpcInputError, MpcWeights, SrbdParams, MAX_HORIZON_STEPS,
+};
+pub use model::{SrbdState, GRAVITY_MPS2, NU, NX};
+
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::{
+    DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
+};
+use model::{ExtWrench, StepModel, ANGVEL, POS, RPY, VEL};
+use nalgebra::{Matrix3, Vector3};
+use qp::{CostWeights, ForceLimits, Layout, PatternRecorder, ValueWriter};
+use std::time::Instant;
+use support::SupportPolygon;
+
+/// Everything the MPC needs for one solve. All vectors are in the world frame.
+#[derive(Debug, Clone, Copy)]
+pub struct MpcInput<'a> {
+    /// CoM position \[m\].
+    pub com_pos_w: Vector3<f64>,
+    /// CoM velocity \[m/s\].
+    pub com_vel_w: Vector3<f64>,
+    /// Roll, pitch, yaw (ZYX) of the trunk \[rad\].
+    pub rpy_rad: Vector3<f64>,
+    /// Angular velocity of the trunk \[rad/s\].
+    pub angvel_w: Vector3<f64>,
+    /// Desired CoM velocity \[m/s\] (z usually 0).
+    pub com_vel_ref_w: Vector3<f64>,
+    /// Desired yaw rate \[rad/s\].
+    pub yaw_rate_ref_radps: f64,
+    /// Desired CoM height above the ground \[m\]; the ground height is the mean height of the
+    /// feet in contact at step 0 (of all feet if none is).
+    pub com_height_ref_m: f64,
+    /// Desired roll, pitch, yaw \[rad\] at step 0; the yaw reference advances with
+    /// `yaw_rate_ref_radps` over the horizon, and the model is linearised about it.
+    pub rpy_ref_rad: Vector3<f64>,
+    /// Planned contact of each leg (FL, FR, RL, RR) during step k; at least `horizon_steps`
+    /// rows (extra rows are ignored).
+    pub contact_plan: &'a [[bool; 4]],
+    /// Planned foot ground point of each leg during step k \[m\] (stance feet: current position;
+    /// swing feet: planned touchdown); at least `horizon_steps` rows.
+    pub foot_pos_w: &'a [[Vector3<f64>; 4]],
+    /// External force acting on the robot at `ext_point_w` \[N\] (the arm's hook force).
+    pub ext_force_w: Vector3<f64>,
+    /// Point of application of `ext_force_w` \[m\].
+    pub ext_point_w: Vector3<f64>,
+    /// Additional pure external moment \[N m\] (usually zero).
+    pub ext_torque_w: Vector3<f64>,
+}
+
+/// Outcome of one solve.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SolveStatus {
+    /// Solved to the configured tolerance.
+    Solved,
+    /// Solved to Clarabel's reduced tolerance; the plan is used.
+    AlmostSolved,
+    /// The solver failed (reason given); the previous plan, shifted by one step, is kept.
+    Failed(&'static str),
+}
+
+impl SolveStatus {
+    /// Whether the plan comes from this solve.
+    pub fn is_ok(&self) -> bool {
+        !matches!(self, Self::Failed(_))
+    }
+}
+
+/// The MPC's plan after a solve.
+#[derive(Debug, Clone)]
+pub struct MpcSolution {
+    /// Ground reaction forces on the robot to apply now (step 0), world frame \[N\]; exactly
+    /// zero for legs in swing.
+    pub forces_w: [Vector3<f64>; 4],
+    /// Outcome of the solve.
+    pub status: SolveStatus,
+    /// Clarabel iterations of this solve.
+    pub iterations: u32,
+    /// Wall time of [`Mpc::solve`] (data update and solver) \[s\].
+    pub solve_time_s: f64,
+    /// Largest support-constraint slack of the plan \[m\] (0 when disabled or satisfied).
+    pub support_slack_max_m: f64,
+    force_plan_w: Vec<[Vector3<f64>; 4]>,
+    predicted: Vec<SrbdState>,
+}
+
+impl MpcSolution {
+    /// Planned forces of steps 0..N, world frame \[N\].
+    pub fn force_plan_w(&self) -> &[[Vector3<f64>; 4]] {
+        &self.force_plan_w
+    }
+
+    /// Predicted states x_0..x_N (x_0 is the measured state of the solve).
+    pub fn predicted_states(&self) -> &[SrbdState] {
+        &self.predicted
+    }
+}
+
+/// Running statistics of the MPC.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct MpcStats {
+    /// Calls of [`Mpc::solve`] that reached the solver.
+    pub solves: u64,
+    /// Solves with status [`SolveStatus::Failed`].
+    pub failures: u64,
+    /// Failures since the last successful solve.
+    pub consecutive_failures: u64,
+    /// Wall time of the last solve \[s\].
+    pub last_solve_time_s: f64,
+    /// Longest solve so far \[s\].
+    pub max_solve_time_s: f64,
+    /// Sum of all solve times \[s\] (mean = total / solves).
+    pub total_solve_time_s: f64,
+    /// Iterations of the last solve.
+    pub last_iterations: u32,
+}
+
+/// The SRBD MPC: set up once, then [`Mpc::solve`] per MPC tick without allocation.
+///
+/// ```
+/// use nalgebra::Vector3;
+/// use pacc_mpc::mpc::{Mpc, MpcConfig, MpcInput, SrbdParams, GRAVITY_MPS2};
+///
+/// let srbd = SrbdParams::aliengo_with_arm();
+/// let mass = srbd.mass_kg;
+/// let config = MpcConfig { support_margin_m: None, ..MpcConfig::default() };
+/// let n = config.horizon_steps;
+/// let mut mpc = Mpc::new(srbd, config).unwrap();
+///
+/// let feet = [
+///     Vector3::new(0.2399, 0.134, 0.0),
+///     Vector3::new(0.2399, -0.134, 0.0),
+///     Vector3::new(-0.2399, 0.134, 0.0),
+///     Vector3::new(-0.2399, -0.134, 0.0),
+/// ];
+/// let contact_plan = vec![[true; 4]; n];
+/// let foot_pos_w = vec![feet; n];
+/// let input = MpcInput {
+///     com_pos_w: Vector3::new(0.0, 0.0, 0.35),
+///     com_vel_w: Vector3::zeros(),
+///     rpy_rad: Vector3::zeros(),
+///     angvel_w: Vector3::zeros(),
+///     com_vel_ref_w: Vector3::zeros(),
+///     yaw_rate_ref_radps: 0.0,
+///     com_height_ref_m: 0.35,
+///     rpy_ref_rad: Vector3::zeros(),
+///     contact_plan: &contact_plan,
+///     foot_pos_w: &foot_pos_w,
+///     ext_force_w: Vector3::zeros(),
+///     ext_point_w: Vector3::zeros(),
+///     ext_torque_w: Vector3::zeros(),
+/// };
+/// let solution = mpc.solve(&input).unwrap();
+/// assert!(solution.status.is_ok());
+/// let fz_sum: f64 = solution.forces_w.iter().map(|f| f.z).sum();
+/// assert!((fz_sum - mass * GRAVITY_MPS2).abs() < 0.01 * mass * GRAVITY_MPS2);
+/// ```
+pub struct Mpc {
+    srbd: SrbdParams,
+    inertia_inv_b: Matrix3<f64>,
+    config: MpcConfig,
+    layout: Layout,
+    limits: ForceLimits,
+    weights: CostWeights,
+    solver: DefaultSolver<f64>,
+    a_nzval: Vec<f64>,
+    a_slot: Vec<usize>,
+    a_coords: Vec<(usize, usize)>,
+    q: Vec<f64>,
+    b: Vec<f64>,
+    steps: Vec<StepModel>,
+    support: Vec<SupportPolygon>,
+    x_ref: Vec<[f64; NX]>,
+    u_ref_z: Vec<[f64; 4]>,
+    solution: MpcSolution,
+    stats: MpcStats,
+}
+
+impl std::fmt::Debug for Mpc {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Mpc")
+            .field("srbd", &self.srbd)
+            .field("config", &self.config)
+            .field("stats", &self.stats)
+            .finish_non_exhaustive()
+    }
+}
+
+impl Mpc {
+    /// Validates the parameters and sets up the QP (pattern, solver, buffers).
+    pub fn new(srbd: SrbdParams, config: MpcConfig) -> Result<Self, MpcConfigError> {
+        srbd.validate()?;
+        config.validate()?;
+        let inertia_inv_b = srbd.inertia_b_kgm2.try_inverse().ok_or(
+            MpcConfigError::InertiaNotPositiveDefinite {
+                min_eigenvalue: 0.0,
+            },
+        )?;
+        let n = config.horizon_steps;
+        let layout = Layout {
+            n,
+            support: config.support_margin_m.is_some(),
+        };
+        let limits = ForceLimits {
+            mu: config.mu,
+            f_min_n: config.f_min_n,
+            f_max_n: config.f_max_n,
+        };
+        let w = &config.weights;
+        let mut state_w = [0.0; NX];
+        for j in 0..3 {
+            state_w[RPY + j] = w.rpy[j];
+            state_w[POS + j] = w.pos[j];
+            state_w[ANGVEL + j] = w.angvel[j];
+            state_w[VEL + j] = w.vel[j];
+        }
+        let weights = CostWeights {
+            state: state_w,
+            force: w.force,
+            slack_linear: config.support_slack_weight,
+            slack_quadratic: config.support_slack_quadratic_weight,
+        };
+
+        // Nominal data for the set-up: all feet in stance under a resting body, every support
+        // edge active, so that every row is non-zero when Clarabel equilibrates.
+        let nominal_height_m = 0.35;
+        let nominal_feet = [
+            Vector3::new(0.24, 0.13, -nominal_height_m),
+            Vector3::new(0.24, -0.13, -nominal_height_m),
+            Vector3::new(-0.24, 0.13, -nominal_height_m),
+            Vector3::new(-0.24, -0.13, -nominal_height_m),
+        ];
+        let no_wrench = ExtWrench {
+            force_w: Vector3::zeros(),
+            moment_w: Vector3::zeros(),
+        };
+        let nominal_step = StepModel::new(
+            &srbd,
+            &inertia_inv_b,
+            config.dt_s,
+            0.0,
+            nominal_feet,
+            [true; 4],
+            &no_wrench,
+        );
+        let steps = vec![nominal_step; n];
+        let mut nominal_poly = SupportPolygon::of_contacts(&nominal_feet, &[true; 4]);
+        nominal_poly.active = [true; 4];
+        let support = vec![nominal_poly; n];
+
+        let mut recorder = PatternRecorder::default();
+        qp::fill_constraint_matrix(&layout, &limits, &steps, &support, &mut recorder);
+        let n_rows = layout.n_eq() + layout.n_ineq();
+        let pattern = recorder.into_csc(n_rows, layout.n_var());
+        let p: CscMatrix<f64> = qp::cost_matrix(&layout, &weights);
+        let q = vec![0.0; layout.n_var()];
+        let mut b = vec![0.0; n_rows];
+        let x0 = SrbdState {
+            com_pos_w: Vector3::new(0.0, 0.0, nominal_height_m),
+            ..SrbdState::default()
+        };
+        qp::fill_rhs(
+            &layout,
+            &limits,
+            &steps,
+            &support,
+            config.support_margin_m.unwrap_or(0.0),
+            &x0.to_array(),
+            &mut b,
+        );
+        let cones = [
+            SupportedConeT::ZeroConeT(layout.n_eq()),
+            SupportedConeT::NonnegativeConeT(layout.n_ineq()),
+        ];
+        let settings = DefaultSettingsBuilder::default()
+            .verbose(false)
+            .presolve_enable(false)
+            .input_sparse_dropzeros(false)
+            .max_iter(config.max_iter)
+            .tol_gap_abs(config.tol)
+            .tol_gap_rel(config.tol)
+            .tol_feas(config.tol)
+            .equilibrate_enable(config.equilibrate)
+            .build()
+            .map_err(|e| MpcConfigError::SolverSetup(e.to_string()))?;
+        let solver = DefaultSolver::new(&p, &q, &pattern.matrix, &b, &cones, settings)
+            .map_err(|e| MpcConfigError::SolverSetup(e.to_string()))?;
+        if !solver.is_data_update_allowed() {
+            return Err(MpcConfigError::SolverSetup(
+                "Clarabel does not accept data updates with these settings".into(),
+            ));
+        }
+
+        let static_share = Vector3::new(0.0, 0.0, srbd.mass_kg * GRAVITY_MPS2 / 4.0);
+        let solution = MpcSolution {
+            forces_w: [static_share; 4],
+            status: SolveStatus::Failed("not solved yet"),
+            iterations: 0,
+            solve_time_s: 0.0,
+            support_slack_max_m: 0.0,
+            force_plan_w: vec![[static_share; 4]; n],
+            predicted: vec![x0; n + 1],
+        };
+        Ok(Self {
+            srbd,
+            inertia_inv_b,
+            layout,
+            limits,
+            weights,
+            solver,
+            a_nzval: pattern.matrix.nzval.clone(),
+            a_slot: pattern.slot,
+            a_coords: pattern.coords,
+            q,
+            b,
+            steps,
+            support,
+            x_ref: vec![[0.0; NX]; n],
+            u_ref_z: vec![[0.0; 4]; n],
+            solution,
+            stats: MpcStats::default(),
+            config,
+        })
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &MpcConfig {
+        &self.config
+    }
+
+    /// Changes the solver's iteration limit at run time (e.g. to bound the solve time of an
+    /// embedding that overruns its period). Allocates; call it outside the control loop.
+    pub fn set_max_iter(&mut self, max_iter: u32) -> Result<(), MpcConfigError> {
+        if max_iter == 0 {
+            return Err(MpcConfigError::OutOfRange {
+                field: "max_iter",
+                value: 0.0,
+                allowed: ">= 1",
+            });
+        }
+        let mut settings = self.solver.settings().clone();
+        settings.max_iter = max_iter;
+        self.solver
+            .update_settings(settings)
+            .map_err(|e| MpcConfigError::SolverSetup(e.to_string()))?;
+        self.config.max_iter = max_iter;
+        Ok(())
+    }
+
+    /// The rigid-body parameters.
+    pub fn srbd(&self) -> &SrbdParams {
+        &self.srbd
+    }
+
+    /// Running statistics.
+    pub fn stats(&self) -> &MpcStats {
+        &self.stats
+    }
+
+    /// The plan of the last solve (the static share before the first one).
+    pub fn solution(&self) -> &MpcSolution {
+        &self.solution
+    }
+
+    /// Solves the MPC for `input`. Returns `Err` only for invalid input (the MPC is then
+    /// unchanged); solver trouble gives `Ok` with [`SolveStatus::Failed`] and the previous
+    /// plan shifted by one step. Does not allocate.
+    pub fn solve(&mut self, input: &MpcInput) -> Result<&MpcSolution, MpcInputError> {
+        validate_input(input, self.layout.n)?;
+        let start = Instant::now();
+        self.update_problem(input);
+        let x0 = SrbdState {
+            rpy_rad: input.rpy_rad,
+            com_pos_w: input.com_pos_w,
+            angvel_w: input.angvel_w,
+            com_vel_w: input.com_vel_w,
+        };
+        let updated = self.push_data();
+        let status = match updated {
+            Ok(()) => {
+                self.solver.solve();
+                self.read_solution(&x0, input.contact_plan)
+            }
+            Err(reason) => SolveStatus::Failed(reason),
+        };
+        if !status.is_ok() {
+            self.shift_previous_plan(input.contact_plan);
+        }
+        let elapsed_s = start.elapsed().as_secs_f64();
+        let sol = &mut self.solution;
+        sol.status = status;
+        sol.iterations = self.solver.info.iterations;
+        sol.solve_time_s = elapsed_s;
+        let st = &mut self.stats;
+        st.solves += 1;
+        if status.is_ok() {
+            st.consecutive_failures = 0;
+        } else {
+            st.failures += 1;
+            st.consecutive_failures += 1;
+        }
+        st.last_solve_time_s = elapsed_s;
+        st.max_solve_time_s = st.max_solve_time_s.max(elapsed_s);
+        st.total_solve_time_s += elapsed_s;
+        st.last_iterations = sol.iterations;
+        Ok(&self.solution)
+    }
+
+    /// Step models, support polygons and references from the input.
+    fn update_problem(&mut self, input: &MpcInput) {
+        let n = self.layout.n;
+        let dt = self.config.dt_s;
+        let lever_e = input.ext_point_w - input.com_pos_w;
+        let ext = ExtWrench {
+            force_w: input.ext_force_w,
+            moment_w: lever_e.cross(&input.ext_force_w) + input.ext_torque_w,
+        };
+        let vel_xy = Vector3::new(input.com_vel_ref_w.x, input.com_vel_ref_w.y, 0.0);
+        let ground_z = ground_height(&input.foot_pos_w[0], &input.contact_plan[0]);
+        let weight_n = self.srbd.mass_kg * GRAVITY_MPS2 - input.ext_force_w.z;
+        for k in 0..n {
+            let t_s = k as f64 * dt;
+            let yaw = input.rpy_ref_rad.z + input.yaw_rate_ref_radps * t_s;
+            let com_ref = input.com_pos_w + vel_xy * t_s;
+            let feet = &input.foot_pos_w[k];
+            let contact = input.contact_plan[k];
+            let levers = [
+                feet[0] - com_ref,
+                feet[1] - com_ref,
+                feet[2] - com_ref,
+                feet[3] - com_ref,
+            ];
+            self.steps[k] = StepModel::new(
+                &self.srbd,
+                &self.inertia_inv_b,
+                dt,
+                yaw,
+                levers,
+                contact,
+                &ext,
+            );
+            let n_stance = contact.iter().filter(|c| **c).count();
+            let share_n =
+                (weight_n / n_stance.max(1) as f64).clamp(self.config.f_min_n, self.config.f_max_n);
+            for (u_ref, in_contact) in self.u_ref_z[k].iter_mut().zip(contact) {
+                *u_ref = if in_contact { share_n } else { 0.0 };
+            }
+            // Reference and support polygon of x_{k+1}.
+            let t1 = t_s + dt;
+            let xr = &mut self.x_ref[k];
+            xr[RPY] = input.rpy_ref_rad.x;
+            xr[RPY + 1] = input.rpy_ref_rad.y;
+            xr[RPY + 2] = input.rpy_ref_rad.z + input.yaw_rate_ref_radps * t1;
+            xr[POS] = input.com_pos_w.x + vel_xy.x * t1;
+            xr[POS + 1] = input.com_pos_w.y + vel_xy.y * t1;
+            xr[POS + 2] = ground_z + input.com_height_ref_m;
+            xr[ANGVEL] = 0.0;
+            xr[ANGVEL + 1] = 0.0;
+            xr[ANGVEL + 2] = input.yaw_rate_ref_radps;
+            for j in 0..3 {
+                xr[VEL + j] = input.com_vel_ref_w[j];
+            }
+            if self.layout.support {
+                let ks = (k + 1).min(n - 1);
+                self.support[k] =
+                    SupportPolygon::of_contacts(&input.foot_pos_w[ks], &input.contact_plan[ks]);
+            }
+        }
+        let mut writer = ValueWriter {
+            nzval: &mut self.a_nzval,
+            slot: &self.a_slot,
+            coords: &self.a_coords,
+            next: 0,
+        };
+        qp::fill_constraint_matrix(
+            &self.layout,
+            &self.limits,
+            &self.steps,
+            &self.support,
+            &mut writer,
+        );
+        debug_assert_eq!(writer.next, self.a_slot.len());
+        let x0 = [
+            input.rpy_rad.x,
+            input.rpy_rad.y,
+            input.rpy_rad.z,
+            input.com_pos_w.x,
+            input.com_pos_w.y,
+            input.com_pos_w.z,
+            input.angvel_w.x,
+            input.angvel_w.y,
+            input.angvel_w.z,
+            input.com_vel_w.x,
+            input.com_vel_w.y,
+            input.com_vel_w.z,
+        ];
+        qp::fill_rhs(
+            &self.layout,
+            &self.limits,
+            &self.steps,
+            &self.support,
+            self.config.support_margin_m.unwrap_or(0.0),
+            &x0,
+            &mut self.b,
+        );
+        qp::fill_linear_cost(
+            &self.layout,
+            &self.weights,
+            &self.x_ref,
+            &self.u_ref_z,
+            &mut self.q,
+        );
+    }
+
+    /// Hands q, A and b to Clarabel.
+    fn push_data(&mut self) -> Result<(), &'static str> {
+        self.solver
+            .update_A(&self.a_nzval)
+            .and_then(|_| self.solver.update_q(&self.q))
+            .and_then(|_| self.solver.update_b(&self.b))
+            .map_err(|_| "data update rejected")
+    }
+
+    /// Reads Clarabel's result into the plan; returns the status.
+    fn read_solution(&mut self, x0: &SrbdState, plan: &[[bool; 4]]) -> SolveStatus {
+        let status = match self.solver.solution.status {
+            SolverStatus::Solved => SolveStatus::Solved,
+            SolverStatus::AlmostSolved => SolveStatus::AlmostSolved,
+            SolverStatus::MaxIterations => return SolveStatus::Failed("iteration limit"),
+            SolverStatus::MaxTime => return SolveStatus::Failed("time limit"),
+            SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
+                return SolveStatus::Failed("infeasible")
+            }
+            SolverStatus::DualInfeasible | SolverStatus::AlmostDualInfeasible => {
+                return SolveStatus::Failed("unbounded")
+            }
+            SolverStatus::NumericalError => return SolveStatus::Failed("numerical error"),
+            SolverStatus::InsufficientProgress => {
+                return SolveStatus::Failed("insufficient progress")
+            }
+            _ => return SolveStatus::Failed("not solved"),
+        };
+        let z = &self.solver.solution.x;
+        if z.iter().any(|v| !v.is_finite()) {
+            return SolveStatus::Failed("non-finite solution");
+        }
+        let l = &self.layout;
+        for k in 0..l.n {
+            for leg in 0..4 {
+                self.solution.force_plan_w[k][leg] = if plan[k][leg] {
+                    Vector3::new(z[l.u(k, leg, 0)], z[l.u(k, leg, 1)], z[l.u(k, leg, 2)])
+                } else {
+                    Vector3::zeros()
+                };
+            }
+        }
+        self.solution.predicted[0] = *x0;
+        for k in 1..=l.n {
+            self.solution.predicted[k] = SrbdState::from_slice(&z[l.x(k, 0)..l.x(k, 0) + NX]);
+        }
+        let mut slack_max: f64 = 0.0;
+        if l.support {
+            for k in 1..=l.n {
+                for e in 0..support::MAX_EDGES {
+                    slack_max = slack_max.max(z[l.slack(k, e)]);
+                }
+            }
+        }
+        self.solution.support_slack_max_m = slack_max;
+        self.solution.forces_w = self.solution.force_plan_w[0];
+        status
+    }
+
+    /// Failure fallback: the previous plan advanced by one step, swing legs zeroed.
+    fn shift_previous_plan(&mut self, plan: &[[bool; 4]]) {
+        let n = self.layout.n;
+        let sol = &mut self.solution;
+        sol.force_plan_w.copy_within(1..n, 0);
+        sol.predicted.copy_within(1..=n, 0);
+        for (forces, contact) in sol.force_plan_w.iter_mut().zip(plan) {
+            for (f, in_contact) in forces.iter_mut().zip(contact) {
+                if !in_contact {
+                    *f = Vector3::zeros();
+                }
+            }
+        }
+        sol.forces_w = sol.force_plan_w[0];
+    }
+}
+
+/// Mean height of the feet in contact (all feet if none is) \[m\].
+fn ground_height(feet_w: &[Vector3<f64>; 4], contact: &[bool; 4]) -> f64 {
+    let (sum, count) = feet_w
+        .iter()
+        .zip(contact)
+        .filter(|(_, c)| **c)
+        .fold((0.0, 0usize), |(s, n), (f, _)| (s + f.z, n + 1));
+    if count == 0 {
+        feet_w.iter().map(|f| f.z).sum::<f64>() / 4.0
+    } else {
+        sum / count as f64
+    }
+}
+
+fn validate_input(input: &MpcInput, n: usize) -> Result<(), MpcInputError> {
+    let vectors = [
+        ("com_pos_w", &input.com_pos_w),
+        ("com_vel_w", &input.com_vel_w),
+        ("rpy_rad", &input.rpy_rad),
+        ("angvel_w", &input.angvel_w),
+        ("com_vel_ref_w", &input.com_vel_ref_w),
+        ("rpy_ref_rad", &input.rpy_ref_rad),
+        ("ext_force_w", &input.ext_force_w),
+        ("ext_point_w", &input.ext_point_w),
+        ("ext_torque_w", &input.ext_torque_w),
+    ];
+    for (field, v) in vectors {
+        if v.iter().any(|x| !x.is_finite()) {
+            return Err(MpcInputError::NonFinite { field });
+        }
+    }
+    for (field, v) in [
+        ("yaw_rate_ref_radps", input.yaw_rate_ref_radps),
+        ("com_height_ref_m", input.com_height_ref_m),
+    ] {
+        if !v.is_finite() {
+            return Err(MpcInputError::NonFinite { field });
+        }
+    }
+    for (field, len) in [
+        ("contact_plan", input.contact_plan.len()),
+        ("foot_pos_w", input.foot_pos_w.len()),
+    ] {
+        if len < n {
+            return Err(MpcInputError::PlanTooShort {
+                field,
+                len,
+                required: n,
+            });
+        }
+    }
+    for (step, feet) in input.foot_pos_w.iter().take(n).enumerate() {
+        for (leg, f) in feet.iter().enumerate() {
+            if f.iter().any(|x| !x.is_finite()) {
+                return Err(MpcInputError::NonFiniteFoot { step, leg });
+            }
+        }
+    }
+    Ok(())
+}

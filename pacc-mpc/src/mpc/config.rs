@@ -1,0 +1,332 @@
+//! Parameters, weights and configuration of the SRBD MPC, with their validation.
+
+use nalgebra::{Matrix3, Vector3};
+use std::fmt;
+
+/// Single-rigid-body parameters of the whole robot (trunk, legs and arm; not the payload).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SrbdParams {
+    /// Total mass \[kg\]. Must be positive and finite.
+    pub mass_kg: f64,
+    /// Rotational inertia about the CoM, in the body frame \[kg m^2\]. Must be symmetric
+    /// positive definite.
+    pub inertia_b_kgm2: Matrix3<f64>,
+}
+
+impl SrbdParams {
+    /// Aliengo with the passive arm (24.638 kg + 1.5 kg) and the SRBD inertia of that assembly,
+    /// diag (0.25, 1.5, 1.55) kg m^2. Useful for examples and tests.
+    pub fn aliengo_with_arm() -> Self {
+        Self {
+            mass_kg: 26.138,
+            inertia_b_kgm2: Matrix3::from_diagonal(&Vector3::new(0.25, 1.5, 1.55)),
+        }
+    }
+
+    pub(crate) fn validate(&self) -> Result<(), MpcConfigError> {
+        check_range("srbd.mass_kg", self.mass_kg, "> 0", |v| v > 0.0)?;
+        let i = &self.inertia_b_kgm2;
+        if i.iter().any(|v| !v.is_finite()) {
+            return Err(MpcConfigError::InertiaNotPositiveDefinite {
+                min_eigenvalue: f64::NAN,
+            });
+        }
+        let asym = (i - i.transpose()).abs().max();
+        if asym > 1e-9 * i.abs().max().max(1.0) {
+            return Err(MpcConfigError::InertiaNotSymmetric {
+                max_asymmetry: asym,
+            });
+        }
+        let min_eig = i.symmetric_eigenvalues().min();
+        if min_eig.is_nan() || min_eig <= 0.0 {
+            return Err(MpcConfigError::InertiaNotPositiveDefinite {
+                min_eigenvalue: min_eig,
+            });
+        }
+        Ok(())
+    }
+}
+
+/// Diagonal cost weights of the MPC. The stage cost of step k is
+/// `sum_j w_j (x_kj - xref_kj)^2 + force * |u_k - u_ref_k|^2`, where `u_ref_k` shares the
+/// weight not carried by the external force equally among the stance legs (vertical only).
+#[derive(Debug, Clone, PartialEq)]
+pub struct MpcWeights {
+    /// Roll, pitch, yaw error \[1/rad^2\].
+    pub rpy: Vector3<f64>,
+    /// CoM position error, world x, y, z \[1/m^2\].
+    pub pos: Vector3<f64>,
+    /// Angular velocity error, world frame \[s^2/rad^2\].
+    pub angvel: Vector3<f64>,
+    /// CoM velocity error, world frame \[s^2/m^2\].
+    pub vel: Vector3<f64>,
+    /// Ground reaction force deviation from the static share, per component \[1/N^2\].
+    pub force: f64,
+}
+
+impl Default for MpcWeights {
+    /// The weights of the reference NMPC (controller.md): position (0, 0, 1500) — x, y left free
+    /// so that the velocity command is tracked without a position spring; velocity 200 on each
+    /// axis; roll/pitch 500 (the upper end of the reference's 200-500, because the arm's payload
+    /// pitches the trunk), yaw 0 (heading is commanded through the yaw rate); angular rate
+    /// (20, 20, 50); force 1e-3.
+    fn default() -> Self {
+        Self {
+            rpy: Vector3::new(500.0, 500.0, 0.0),
+            pos: Vector3::new(0.0, 0.0, 1500.0),
+            angvel: Vector3::new(20.0, 20.0, 50.0),
+            vel: Vector3::new(200.0, 200.0, 200.0),
+            force: 1e-3,
+        }
+    }
+}
+
+/// Configuration of the MPC. All fields are public; [`MpcConfig::default`] documents the
+/// reason for each default value.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MpcConfig {
+    /// Number of prediction steps N (1..=200).
+    pub horizon_steps: usize,
+    /// Duration of one prediction step \[s\].
+    pub dt_s: f64,
+    /// Friction coefficient of the (inner) friction pyramid, |f_x|, |f_y| <= mu f_z.
+    pub mu: f64,
+    /// Minimum normal force of a stance leg \[N\] (>= 0).
+    pub f_min_n: f64,
+    /// Maximum normal force of a stance leg \[N\] (> f_min_n).
+    pub f_max_n: f64,
+    /// Cost weights.
+    pub weights: MpcWeights,
+    /// Soft support constraint: when `Some(margin)`, the predicted CoM xy of every step with
+    /// three or four planned contacts is kept inside the support polygon shrunk by `margin`
+    /// \[m\]; violations are paid through nonnegative slacks. `None` disables it (no slack
+    /// variables are created).
+    pub support_margin_m: Option<f64>,
+    /// Linear cost of a support slack \[1/m\] (> 0 when the support constraint is enabled).
+    pub support_slack_weight: f64,
+    /// Quadratic cost of a support slack \[1/m^2\] (>= 0), keeps the slack problem strictly convex.
+    pub support_slack_quadratic_weight: f64,
+    /// Clarabel iteration limit (>= 1). Reaching it counts as a failed solve.
+    pub max_iter: u32,
+    /// Clarabel gap and feasibility tolerance (absolute and relative), in (0, 1e-2].
+    pub tol: f64,
+    /// Clarabel's Ruiz equilibration. The scaling is computed once in [`crate::mpc::Mpc::new`]
+    /// (data updates reuse it).
+    pub equilibrate: bool,
+}
+
+impl Default for MpcConfig {
+    /// Defaults, chosen by measurement with `examples/solve_stats.rs` (see the module docs):
+    ///
+    /// - `horizon_steps = 12`, `dt_s = 0.04`: 0.48 s, one full crawl swing (0.4-0.49 s at
+    ///   0.45-0.5 Hz, duty 0.78-0.8) plus the four-foot phase before it; 0.04 s steps are the
+    ///   crawl reference's step length and resolve a 0.1 s four-foot phase with 2-3 steps.
+    /// - `mu = 0.5`: the reference value; the pyramid is inscribed in the friction cone.
+    /// - `f_min_n = 0`, `f_max_n = 256`: the reference bounds, f_max = m g of Aliengo with the
+    ///   arm (26.138 kg x 9.81 m/s^2). Set `f_max_n` to m g of another robot.
+    /// - `support_margin_m = Some(0.02)`: the lower end of the reference's 0.02-0.04 m; with a
+    ///   front payload the CoM sits ahead of the centre and larger margins fight the velocity
+    ///   tracking. `support_slack_weight = 1e4` is an exact penalty (larger than the constraint's
+    ///   multiplier in the crawl runs) and `support_slack_quadratic_weight = 1e3` keeps the
+    ///   slack strictly convex without changing the result.
+    /// - `max_iter = 40`: the solver needs 8-15 iterations on this problem; 40 leaves room
+    ///   for hard transitions while bounding the worst-case time.
+    /// - `tol = 1e-6`: forces to better than 1e-3 N; tighter tolerances add iterations
+    ///   without a visible change in the forces.
+    /// - `equilibrate = true`: measured to save iterations (see the module docs).
+    fn default() -> Self {
+        Self {
+            horizon_steps: 12,
+            dt_s: 0.04,
+            mu: 0.5,
+            f_min_n: 0.0,
+            f_max_n: 256.0,
+            weights: MpcWeights::default(),
+            support_margin_m: Some(0.02),
+            support_slack_weight: 1e4,
+            support_slack_quadratic_weight: 1e3,
+            max_iter: 40,
+            tol: 1e-6,
+            equilibrate: true,
+        }
+    }
+}
+
+impl MpcConfig {
+    /// Horizon length \[s\].
+    pub fn horizon_s(&self) -> f64 {
+        self.horizon_steps as f64 * self.dt_s
+    }
+
+    pub(crate) fn validate(&self) -> Result<(), MpcConfigError> {
+        if self.horizon_steps == 0 || self.horizon_steps > MAX_HORIZON_STEPS {
+            return Err(MpcConfigError::OutOfRange {
+                field: "horizon_steps",
+                value: self.horizon_steps as f64,
+                allowed: "1..=200",
+            });
+        }
+        check_range("dt_s", self.dt_s, "> 0 and <= 1", |v| v > 0.0 && v <= 1.0)?;
+        check_range("mu", self.mu, "> 0", |v| v > 0.0)?;
+        check_range("f_min_n", self.f_min_n, ">= 0", |v| v >= 0.0)?;
+        let f_min = self.f_min_n;
+        check_range("f_max_n", self.f_max_n, "> f_min_n", |v| v > f_min)?;
+        let w = &self.weights;
+        for (field, v) in [
+            ("weights.rpy", &w.rpy),
+            ("weights.pos", &w.pos),
+            ("weights.angvel", &w.angvel),
+            ("weights.vel", &w.vel),
+        ] {
+            for x in v.iter() {
+                check_range(field, *x, ">= 0", |x| x >= 0.0)?;
+            }
+        }
+        check_range("weights.force", w.force, "> 0", |v| v > 0.0)?;
+        if let Some(margin) = self.support_margin_m {
+            check_range("support_margin_m", margin, "0..=0.5", |v| {
+                (0.0..=0.5).contains(&v)
+            })?;
+            check_range(
+                "support_slack_weight",
+                self.support_slack_weight,
+                "> 0",
+                |v| v > 0.0,
+            )?;
+            check_range(
+                "support_slack_quadratic_weight",
+                self.support_slack_quadratic_weight,
+                ">= 0",
+                |v| v >= 0.0,
+            )?;
+        }
+        if self.max_iter == 0 {
+            return Err(MpcConfigError::OutOfRange {
+                field: "max_iter",
+                value: 0.0,
+                allowed: ">= 1",
+            });
+        }
+        check_range("tol", self.tol, "> 0 and <= 1e-2", |v| v > 0.0 && v <= 1e-2)?;
+        Ok(())
+    }
+}
+
+/// Longest accepted horizon (a guard against accidental huge allocations).
+pub const MAX_HORIZON_STEPS: usize = 200;
+
+fn check_range(
+    field: &'static str,
+    value: f64,
+    allowed: &'static str,
+    ok: impl Fn(f64) -> bool,
+) -> Result<(), MpcConfigError> {
+    if value.is_finite() && ok(value) {
+        Ok(())
+    } else {
+        Err(MpcConfigError::OutOfRange {
+            field,
+            value,
+            allowed,
+        })
+    }
+}
+
+/// A rejected [`SrbdParams`] or [`MpcConfig`].
+#[derive(Debug, Clone, PartialEq)]
+pub enum MpcConfigError {
+    /// A scalar parameter is outside its allowed range (or not finite).
+    OutOfRange {
+        /// Name of the field.
+        field: &'static str,
+        /// The rejected value.
+        value: f64,
+        /// The allowed range.
+        allowed: &'static str,
+    },
+    /// `srbd.inertia_b_kgm2` is not symmetric.
+    InertiaNotSymmetric {
+        /// Largest |I_ij - I_ji| \[kg m^2\].
+        max_asymmetry: f64,
+    },
+    /// `srbd.inertia_b_kgm2` is not positive definite (or not finite).
+    InertiaNotPositiveDefinite {
+        /// Smallest eigenvalue \[kg m^2\] (NaN if the matrix is not finite).
+        min_eigenvalue: f64,
+    },
+    /// Clarabel rejected the problem set-up (a defect of this module, not of the input).
+    SolverSetup(String),
+}
+
+impl fmt::Display for MpcConfigError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::OutOfRange {
+                field,
+                value,
+                allowed,
+            } => write!(f, "MPC config: {field} = {value} is outside the allowed range {allowed}"),
+            Self::InertiaNotSymmetric { max_asymmetry } => write!(
+                f,
+                "MPC config: srbd.inertia_b_kgm2 is not symmetric (max |I_ij - I_ji| = {max_asymmetry} kg m^2)"
+            ),
+            Self::InertiaNotPositiveDefinite { min_eigenvalue } => write!(
+                f,
+                "MPC config: srbd.inertia_b_kgm2 must be positive definite (smallest eigenvalue {min_eigenvalue} kg m^2, allowed > 0)"
+            ),
+            Self::SolverSetup(msg) => write!(f, "MPC config: the QP solver rejected the set-up: {msg}"),
+        }
+    }
+}
+
+impl std::error::Error for MpcConfigError {}
+
+/// A rejected [`crate::mpc::MpcInput`]. The MPC state is unchanged.
+#[derive(Debug, Clone, PartialEq)]
+pub enum MpcInputError {
+    /// A vector or scalar field holds NaN or infinity.
+    NonFinite {
+        /// Name of the field.
+        field: &'static str,
+    },
+    /// A planned foot position holds NaN or infinity.
+    NonFiniteFoot {
+        /// Horizon step.
+        step: usize,
+        /// Leg index (FL, FR, RL, RR).
+        leg: usize,
+    },
+    /// A per-step slice is shorter than the horizon.
+    PlanTooShort {
+        /// Name of the field.
+        field: &'static str,
+        /// Its length.
+        len: usize,
+        /// The horizon length (minimum length).
+        required: usize,
+    },
+}
+
+impl fmt::Display for MpcInputError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::NonFinite { field } => {
+                write!(f, "MPC input: {field} is not finite (NaN or infinite)")
+            }
+            Self::NonFiniteFoot { step, leg } => write!(
+                f,
+                "MPC input: foot_pos_w[{step}][{leg}] is not finite (NaN or infinite)"
+            ),
+            Self::PlanTooShort {
+                field,
+                len,
+                required,
+            } => write!(
+                f,
+                "MPC input: {field} has {len} steps, the horizon needs at least {required}"
+            ),
+        }
+    }
+}
+
+impl std::error::Error for MpcInputError {}

@@ -1,0 +1,379 @@
+//! Sparse QP of the MPC: variable/row layout and the fill routines for P, q, A and b.
+//!
+//! Clarabel form: minimise `1/2 z' P z + q' z` subject to `A z + s = b`, `s` in
+//! `{0}^(12 N) x R+^m`. Variables `z = (x_1..x_N, u_0..u_{N-1}, slack_1..slack_N)`; rows:
+//! the dynamics equalities, six force rows per leg and step, and (with the support constraint)
+//! four edge rows and four slack-sign rows per step.
+//!
+//! The sparsity pattern never changes: [`fill_constraint_matrix`] emits every entry that can
+//! ever be non-zero, in a fixed order, whatever the values (zeros included). It is run once
+//! with a [`PatternRecorder`] to build the CSC pattern and then with a [`ValueWriter`] each
+//! solve. Swing legs keep their force variables: their dynamics columns and force rows are
+//! written as zeros (a force row becomes `0 <= 1`), so their forces only see the cost and
+//! are decoupled from the rest of the problem.
+
+use super::model::{StepModel, ANGVEL, NU, NX, POS, RPY, VEL};
+use super::support::{SupportPolygon, MAX_EDGES};
+use clarabel::algebra::CscMatrix;
+
+/// Force rows per leg: four pyramid faces, lower and upper normal-force bound.
+pub(crate) const FORCE_ROWS_PER_LEG: usize = 6;
+/// Right-hand side of a disabled inequality row (`0 <= 1`).
+const INACTIVE_ROW_RHS: f64 = 1.0;
+
+/// Index arithmetic of the QP.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Layout {
+    /// Horizon N.
+    pub n: usize,
+    /// Whether slack variables and support rows exist.
+    pub support: bool,
+}
+
+impl Layout {
+    /// Column of state component `j` of x_k, k in 1..=N.
+    pub fn x(&self, k: usize, j: usize) -> usize {
+        debug_assert!(k >= 1 && k <= self.n && j < NX);
+        (k - 1) * NX + j
+    }
+    /// Column of force component `c` of leg `leg` in step k, k in 0..N.
+    pub fn u(&self, k: usize, leg: usize, c: usize) -> usize {
+        debug_assert!(k < self.n && leg < 4 && c < 3);
+        self.n * NX + k * NU + leg * 3 + c
+    }
+    /// Column of the slack of edge `e` at x_k, k in 1..=N.
+    pub fn slack(&self, k: usize, e: usize) -> usize {
+        debug_assert!(self.support && k >= 1 && k <= self.n && e < MAX_EDGES);
+        self.n * (NX + NU) + (k - 1) * MAX_EDGES + e
+    }
+    /// Number of variables.
+    pub fn n_var(&self) -> usize {
+        self.n * (NX + NU) + if self.support { self.n * MAX_EDGES } else { 0 }
+    }
+    /// Number of equality rows (dynamics).
+    pub fn n_eq(&self) -> usize {
+        self.n * NX
+    }
+    /// Number of inequality rows.
+    pub fn n_ineq(&self) -> usize {
+        self.n * 4 * FORCE_ROWS_PER_LEG
+            + if self.support {
+                2 * self.n * MAX_EDGES
+            } else {
+                0
+            }
+    }
+    /// Row of the dynamics equality for state component `j` of x_{k+1}, k in 0..N.
+    pub fn dyn_row(&self, k: usize, j: usize) -> usize {
+        k * NX + j
+    }
+    /// Row `r` of the force constraints of leg `leg` in step k.
+    pub fn force_row(&self, k: usize, leg: usize, r: usize) -> usize {
+        self.n_eq() + (k * 4 + leg) * FORCE_ROWS_PER_LEG + r
+    }
+    /// Row of the soft support constraint of edge `e` at x_k, k in 1..=N.
+    pub fn support_row(&self, k: usize, e: usize) -> usize {
+        self.n_eq() + self.n * 4 * FORCE_ROWS_PER_LEG + (k - 1) * MAX_EDGES + e
+    }
+    /// Row of `slack >= 0` of edge `e` at x_k, k in 1..=N.
+    pub fn slack_row(&self, k: usize, e: usize) -> usize {
+        self.support_row(k, e) + self.n * MAX_EDGES
+    }
+}
+
+/// Receives the entries of a sparse matrix in emission order.
+pub(crate) trait EntrySink {
+    fn put(&mut self, row: usize, col: usize, value: f64);
+}
+
+/// Records the pattern (and the first values) of a matrix.
+#[derive(Debug, Default)]
+pub(crate) struct PatternRecorder {
+    entries: Vec<(usize, usize, f64)>,
+}
+
+impl EntrySink for PatternRecorder {
+    fn put(&mut self, row: usize, col: usize, value: f64) {
+        self.entries.push((row, col, value));
+    }
+}
+
+/// A recorded pattern in CSC form with the map from emission order to CSC slot.
+#[derive(Debug)]
+pub(crate) struct CscPattern {
+    /// The matrix with the recorded values.
+    pub matrix: CscMatrix<f64>,
+    /// `slot\[e\]` = index in `matrix.nzval` of the e-th emitted entry.
+    pub slot: Vec<usize>,
+    /// `(row, col)` of each emitted entry, to check later emissions against (debug builds).
+    pub coords: Vec<(usize, usize)>,
+}
+
+impl PatternRecorder {
+    /// Builds the CSC matrix of size `m x n`. Panics on duplicate entries (a defect of the
+    /// fill routine, caught by the tests).
+    pub fn into_csc(self, m: usize, n: usize) -> CscPattern {
+        let entries = self.entries;
+        let mut order: Vec<usize> = (0..entries.len()).collect();
+        order.sort_by_key(|&e| (entries[e].1, entries[e].0));
+        let mut colptr = vec![0usize; n + 1];
+        let mut rowval = Vec::with_capacity(entries.len());
+        let mut nzval = Vec::with_capacity(entries.len());
+        let mut slot = vec![0usize; entries.len()];
+        for (pos, &e) in order.iter().enumerate() {
+            let (row, col, value) = entries[e];
+            assert!(row < m && col < n, "entry ({row}, {col}) outside {m} x {n}");
+            if pos > 0 {
+                let (prow, pcol, _) = entries[order[pos - 1]];
+                assert!((prow, pcol) != (row, col), "duplicate entry ({row}, {col})");
+            }
+            colptr[col + 1] += 1;
+            rowval.push(row);
+            nzval.push(value);
+            slot[e] = pos;
+        }
+        for c in 0..n {
+            colptr[c + 1] += colptr[c];
+        }
+        CscPattern {
+            matrix: CscMatrix::new(m, n, colptr, rowval, nzval),
+            slot,
+            coords: entries.iter().map(|&(r, c, _)| (r, c)).collect(),
+        }
+    }
+}
+
+/// Writes values into the CSC slots of a recorded pattern, in emission order.
+pub(crate) struct ValueWriter<'a> {
+    pub nzval: &'a mut [f64],
+    pub slot: &'a [usize],
+    pub coords: &'a [(usize, usize)],
+    pub next: usize,
+}
+
+impl EntrySink for ValueWriter<'_> {
+    fn put(&mut self, row: usize, col: usize, value: f64) {
+        debug_assert_eq!(self.coords[self.next], (row, col), "pattern changed");
+        let _ = (row, col);
+        self.nzval[self.slot[self.next]] = value;
+        self.next += 1;
+    }
+}
+
+/// Constant data of the constraint rows.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct ForceLimits {
+    pub mu: f64,
+    pub f_min_n: f64,
+    pub f_max_n: f64,
+}
+
+/// Emits every entry of A. `steps\[k\]` is the model of step k (0..N), `support\[k - 1\]` the
+/// polygon constraining x_k (k in 1..=N; empty slice when the layout has no support rows).
+pub(crate) fn fill_constraint_matrix(
+    layout: &Layout,
+    limits: &ForceLimits,
+    steps: &[StepModel],
+    support: &[SupportPolygon],
+    sink: &mut impl EntrySink,
+) {
+    let n = layout.n;
+    for (k, step) in steps.iter().enumerate().take(n) {
+        // x_{k+1} - A_k x_k - B_k u_k = e_k
+        for j in 0..NX {
+            sink.put(layout.dyn_row(k, j), layout.x(k + 1, j), 1.0);
+        }
+        if k >= 1 {
+            for j in 0..NX {
+                sink.put(layout.dyn_row(k, j), layout.x(k, j), -1.0);
+            }
+            for r in 0..3 {
+                for c in 0..3 {
+                    sink.put(
+                        layout.dyn_row(k, RPY + r),
+                        layout.x(k, ANGVEL + c),
+                        -step.dt_s * step.rpy_rate_from_angvel[(r, c)],
+                    );
+                }
+                sink.put(layout.dyn_row(k, POS + r), layout.x(k, VEL + r), -step.dt_s);
+            }
+        }
+        for leg in 0..4 {
+            let b = step.leg_blocks(leg);
+            for c in 0..3 {
+                let col = layout.u(k, leg, c);
+                for r in 0..3 {
+                    sink.put(layout.dyn_row(k, RPY + r), col, -b.rpy[(r, c)]);
+                }
+                sink.put(layout.dyn_row(k, POS + c), col, -b.pos);
+                for r in 0..3 {
+                    sink.put(layout.dyn_row(k, ANGVEL + r), col, -b.angvel[(r, c)]);
+                }
+                sink.put(layout.dyn_row(k, VEL + c), col, -b.vel);
+            }
+        }
+    }
+    for (k, step) in steps.iter().enumerate().take(n) {
+        for leg in 0..4 {
+            let on = if step.contact[leg] { 1.0 } else { 0.0 };
+            let mu = limits.mu * on;
+            let (fx, fy, fz) = (
+                layout.u(k, leg, 0),
+                layout.u(k, leg, 1),
+                layout.u(k, leg, 2),
+            );
+            let row = |r| layout.force_row(k, leg, r);
+            // +-f_x - mu f_z <= 0, +-f_y - mu f_z <= 0
+            sink.put(row(0), fx, on);
+            sink.put(row(0), fz, -mu);
+            sink.put(row(1), fx, -on);
+            sink.put(row(1), fz, -mu);
+            sink.put(row(2), fy, on);
+            sink.put(row(2), fz, -mu);
+            sink.put(row(3), fy, -on);
+            sink.put(row(3), fz, -mu);
+            // -f_z <= -f_min, f_z <= f_max
+            sink.put(row(4), fz, -on);
+            sink.put(row(5), fz, on);
+        }
+    }
+    if layout.support {
+        for k in 1..=n {
+            let poly = &support[k - 1];
+            for e in 0..MAX_EDGES {
+                // n . p_xy - slack <= offset - margin
+                let normal = if poly.active[e] {
+                    poly.normal[e]
+                } else {
+                    nalgebra::Vector2::zeros()
+                };
+                let row = layout.support_row(k, e);
+                sink.put(row, layout.x(k, POS), normal.x);
+                sink.put(row, layout.x(k, POS + 1), normal.y);
+                sink.put(row, layout.slack(k, e), -1.0);
+                sink.put(layout.slack_row(k, e), layout.slack(k, e), -1.0);
+            }
+        }
+    }
+}
+
+/// Writes b. `x0` is the measured state.
+pub(crate) fn fill_rhs(
+    layout: &Layout,
+    limits: &ForceLimits,
+    steps: &[StepModel],
+    support: &[SupportPolygon],
+    support_margin_m: f64,
+    x0: &[f64; NX],
+    b: &mut [f64],
+) {
+    let n = layout.n;
+    for (k, step) in steps.iter().enumerate().take(n) {
+        let e = step.affine();
+        for j in 0..NX {
+            b[layout.dyn_row(k, j)] = e[j];
+        }
+        if k == 0 {
+            // The known x_0 moves to the right-hand side: + A_0 x_0.
+            for j in 0..NX {
+                b[layout.dyn_row(0, j)] += x0[j];
+            }
+            for r in 0..3 {
+                let mut rate = 0.0;
+                for c in 0..3 {
+                    rate += step.rpy_rate_from_angvel[(r, c)] * x0[ANGVEL + c];
+                }
+                b[layout.dyn_row(0, RPY + r)] += step.dt_s * rate;
+                b[layout.dyn_row(0, POS + r)] += step.dt_s * x0[VEL + r];
+            }
+        }
+        for leg in 0..4 {
+            let rhs: [f64; FORCE_ROWS_PER_LEG] = if step.contact[leg] {
+                [0.0, 0.0, 0.0, 0.0, -limits.f_min_n, limits.f_max_n]
+            } else {
+                [INACTIVE_ROW_RHS; FORCE_ROWS_PER_LEG]
+            };
+            for (r, v) in rhs.iter().enumerate() {
+                b[layout.force_row(k, leg, r)] = *v;
+            }
+        }
+    }
+    if layout.support {
+        for k in 1..=n {
+            let poly = &support[k - 1];
+            for e in 0..MAX_EDGES {
+                b[layout.support_row(k, e)] = if poly.active[e] {
+                    poly.offset_m[e] - support_margin_m
+                } else {
+                    INACTIVE_ROW_RHS
+                };
+                b[layout.slack_row(k, e)] = 0.0;
+            }
+        }
+    }
+}
+
+/// Diagonal cost weights in variable order (the constant P is `2 diag(w)`).
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct CostWeights {
+    pub state: [f64; NX],
+    pub force: f64,
+    pub slack_linear: f64,
+    pub slack_quadratic: f64,
+}
+
+/// The constant, diagonal P (upper triangular CSC).
+pub(crate) fn cost_matrix(layout: &Layout, w: &CostWeights) -> CscMatrix<f64> {
+    let nv = layout.n_var();
+    let mut diag = vec![0.0; nv];
+    for k in 1..=layout.n {
+        for j in 0..NX {
+            diag[layout.x(k, j)] = 2.0 * w.state[j];
+        }
+    }
+    for k in 0..layout.n {
+        for leg in 0..4 {
+            for c in 0..3 {
+                diag[layout.u(k, leg, c)] = 2.0 * w.force;
+            }
+        }
+    }
+    if layout.support {
+        for k in 1..=layout.n {
+            for e in 0..MAX_EDGES {
+                diag[layout.slack(k, e)] = 2.0 * w.slack_quadratic;
+            }
+        }
+    }
+    CscMatrix::new(nv, nv, (0..=nv).collect(), (0..nv).collect(), diag)
+}
+
+/// Writes q from the state references `x_ref\[k - 1\]` (k in 1..=N) and force references
+/// `u_ref\[k\]` (vertical force per leg, k in 0..N).
+pub(crate) fn fill_linear_cost(
+    layout: &Layout,
+    w: &CostWeights,
+    x_ref: &[[f64; NX]],
+    u_ref_z: &[[f64; 4]],
+    q: &mut [f64],
+) {
+    for k in 1..=layout.n {
+        for j in 0..NX {
+            q[layout.x(k, j)] = -2.0 * w.state[j] * x_ref[k - 1][j];
+        }
+    }
+    for k in 0..layout.n {
+        for leg in 0..4 {
+            q[layout.u(k, leg, 0)] = 0.0;
+            q[layout.u(k, leg, 1)] = 0.0;
+            q[layout.u(k, leg, 2)] = -2.0 * w.force * u_ref_z[k][leg];
+        }
+    }
+    if layout.support {
+        for k in 1..=layout.n {
+            for e in 0..MAX_EDGES {
+                q[layout.slack(k, e)] = w.slack_linear;
+            }
+        }
+    }
+}
