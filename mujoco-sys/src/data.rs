@@ -395,6 +395,22 @@ impl Data {
         }
         out
     }
+    /// Joint anchor point (`xanchor`), world frame, m.
+    pub fn joint_anchor_w_m(&self, joint: JointId) -> [f64; 3] {
+        // SAFETY: xanchor has 3 * njnt entries.
+        vec3(
+            unsafe { raw_slice(self.raw().xanchor, 3 * self.model.njnt()) },
+            joint.index(),
+        )
+    }
+    /// Joint axis (`xaxis`, unit vector), world frame.
+    pub fn joint_axis_w(&self, joint: JointId) -> [f64; 3] {
+        // SAFETY: xaxis has 3 * njnt entries.
+        vec3(
+            unsafe { raw_slice(self.raw().xaxis, 3 * self.model.njnt()) },
+            joint.index(),
+        )
+    }
     /// Site position, world frame, m.
     pub fn site_xpos_w_m(&self, site: SiteId) -> [f64; 3] {
         // SAFETY: site_xpos has 3 * nsite entries.

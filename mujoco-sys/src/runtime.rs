@@ -11,7 +11,7 @@
 //!    buffer lengths, joint types, finite and non-negative parameters), so the error paths of the
 //!    functions it calls cannot be triggered through this API. Model compilation errors do not go
 //!    through the handler at all: `mj_loadXML` installs its own handlers during compilation and
-//!    returns `NULL` with the message in a buffer, which becomes [`Error::Load`](crate::Error::Load).
+//!    returns `NULL` with the message in a buffer, which becomes [`Error::Load`].
 //! 2. **Last resort**: the installed error handler writes `MuJoCo fatal error: <message>` to stderr
 //!    and calls [`std::process::abort`]. It never returns into MuJoCo, never unwinds and never
 //!    exits silently with a success-looking status. (A `setjmp`/`longjmp` recovery would need a C

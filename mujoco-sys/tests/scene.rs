@@ -1,0 +1,243 @@
+//! The shipped scene: sizes, names, masses, forward kinematics, sensors, contacts.
+
+mod common;
+
+use std::sync::Arc;
+
+use common::*;
+use mujoco_sys::{Data, JointType, Model};
+
+fn assert_close(what: &str, actual: f64, expected: f64, tol: f64) {
+    assert!(
+        (actual - expected).abs() <= tol,
+        "{what}: {actual} vs {expected} (tol {tol})"
+    );
+}
+
+#[test]
+fn sizes_and_names_are_those_of_the_scene() {
+    let (model, scene) = load();
+    assert_eq!(model.load_warning(), None);
+    // free joint (7 / 6) + 12 leg hinges + 3 arm hinges; 12 leg motors.
+    assert_eq!((model.nq(), model.nv(), model.nu()), (22, 21, 12));
+    assert_eq!(
+        model.joint_type(model.joint("root").unwrap()),
+        JointType::Free
+    );
+    assert_close("timestep", model.timestep_s(), 0.002, 0.0);
+    for (i, act) in scene.leg_motors.iter().enumerate() {
+        assert_eq!(
+            act.index(),
+            i,
+            "actuators in order FL, FR, RL, RR x (hip, thigh, calf)"
+        );
+        assert_eq!(model.actuator_joint(*act), Some(scene.leg_joints[i]));
+        let limit = if i % 3 == 2 { 44.4 } else { 35.278 };
+        assert_eq!(model.actuator_ctrl_range(*act), Some((-limit, limit)));
+    }
+    for leg in LEG_NAMES {
+        model.site(&format!("{leg}_foot_site")).unwrap();
+        let foot = model.geom(&format!("{leg}_foot")).unwrap();
+        assert_close("foot radius", model.geom_size_m(foot)[0], 0.0265, 0.0);
+        assert_eq!(
+            model.geom_body(foot),
+            model.body(&format!("{leg}_calf")).unwrap()
+        );
+    }
+    for name in ["floor", "payload_geom"] {
+        model.geom(name).unwrap();
+    }
+    for (name, dim) in [
+        ("imu_acc", 3),
+        ("imu_gyro", 3),
+        ("trunk_pos", 3),
+        ("trunk_quat", 4),
+        ("trunk_linvel", 3),
+        ("arm_q1", 1),
+        ("arm_q2", 1),
+        ("arm_q3", 1),
+        ("arm_dq1", 1),
+        ("arm_dq2", 1),
+        ("arm_dq3", 1),
+        ("hook_force", 3),
+        ("hook_torque", 3),
+    ] {
+        assert_eq!(
+            model.sensor_dim(model.sensor(name).unwrap()),
+            dim,
+            "sensor {name}"
+        );
+    }
+    for j in scene.arm_joints {
+        assert_close("arm armature", model.joint_armature(j), 0.01, 1e-12);
+        assert_close("arm springref", model.joint_springref(j), 0.0, 0.0);
+    }
+    assert!(!model.equality_active(scene.trunk_hold));
+}
+
+#[test]
+fn masses_robot_arm_payload() {
+    let (mut model, scene) = load();
+    let arm_and_payload = model.body_subtree_mass_kg(scene.arm_link1);
+    let robot = model.body_subtree_mass_kg(scene.trunk) - arm_and_payload;
+    assert_close("robot without arm", robot, 24.638, 0.01);
+    assert_close(
+        "arm",
+        arm_and_payload - model.body_subtree_mass_kg(scene.payload),
+        1.5,
+        1e-9,
+    );
+    assert_close(
+        "shipped payload",
+        model.body_mass_kg(scene.payload),
+        0.0,
+        0.0,
+    );
+    for payload_kg in PAYLOADS_KG {
+        set_payload(&mut model, &scene, payload_kg);
+        assert_close(
+            "payload",
+            model.body_subtree_mass_kg(scene.payload),
+            payload_kg,
+            1e-12,
+        );
+        assert_close(
+            "total",
+            model.total_mass_kg(),
+            24.638 + 1.5 + payload_kg,
+            1e-9,
+        );
+        // subtree masses are recomputed by mj_setConst after the edit
+        assert_close(
+            "arm subtree",
+            model.body_subtree_mass_kg(scene.arm_link1),
+            1.5 + payload_kg,
+            1e-9,
+        );
+    }
+}
+
+#[test]
+fn standing_pose_forward_kinematics() {
+    let (model, scene) = load();
+    let model = Arc::new(model);
+    let mut data = Data::new(Arc::clone(&model)).unwrap();
+    data.reset_to_keyframe(scene.stand);
+    assert_close(
+        "keyframe trunk z",
+        data.body_xpos_w_m(scene.trunk)[2],
+        0.3373,
+        1e-12,
+    );
+    // Feet just touch the floor in the keyframe.
+    for leg in LEG_NAMES {
+        let foot = model.geom(&format!("{leg}_foot")).unwrap();
+        assert_close(
+            "foot bottom z",
+            data.geom_xpos_w_m(foot)[2] - 0.0265,
+            0.0,
+            1e-4,
+        );
+    }
+    // The documented check: trunk at z 0.35.
+    data.qpos_mut()[2] = 0.35;
+    data.forward();
+    for (leg, sx, sy) in [
+        ("FL", 1.0, 1.0),
+        ("FR", 1.0, -1.0),
+        ("RL", -1.0, 1.0),
+        ("RR", -1.0, -1.0),
+    ] {
+        let p = data.site_xpos_w_m(model.site(&format!("{leg}_foot_site")).unwrap());
+        assert_close("foot x", p[0], sx * 0.2399, 1e-3);
+        assert_close("foot y", p[1], sy * 0.134, 1e-3);
+        assert_close("foot z", p[2], 0.039, 1e-3);
+    }
+    // Hook at q = 0 in the trunk frame (documented: (0.5615, 0, 0.0535)).
+    let hook = data.site_xpos_w_m(model.site("hook_site").unwrap());
+    let trunk = data.body_xpos_w_m(scene.trunk);
+    for (k, expected) in [0.5615, 0.0, 0.0535].into_iter().enumerate() {
+        assert_close("hook in trunk frame", hook[k] - trunk[k], expected, 1e-3);
+    }
+    // The imu site and the frame sensors sit at the trunk origin.
+    let pos = data.sensor(model.sensor("trunk_pos").unwrap());
+    for k in 0..3 {
+        assert_close("trunk_pos sensor", pos[k], trunk[k], 1e-12);
+    }
+}
+
+#[test]
+fn arm_and_payload_collide_with_the_floor_only() {
+    let (mut model, scene) = load();
+    set_payload(&mut model, &scene, 5.0);
+    let model = Arc::new(model);
+    let mut data = Data::new(Arc::clone(&model)).unwrap();
+    // Drop the whole robot: everything ends up on the floor, nothing touches anything else.
+    data.reset_to_keyframe(scene.stand);
+    let floor = model.geom("floor").unwrap();
+    let payload = model.geom("payload_geom").unwrap();
+    let mut payload_touched = false;
+    for _ in 0..1500 {
+        data.step();
+        for c in data.contacts() {
+            assert!(
+                c.involves(floor),
+                "non-floor contact {:?} - {:?}",
+                model.name(c.geom1),
+                model.name(c.geom2)
+            );
+            payload_touched |= c.involves(payload);
+        }
+    }
+    data.check_divergence().unwrap();
+    assert!(
+        payload_touched,
+        "with zero control and 5 kg the payload reaches the floor"
+    );
+}
+
+#[test]
+fn contact_forces_balance_the_weight_at_rest() {
+    let (model, scene) = load();
+    let model = Arc::new(model);
+    let mut data = Data::new(Arc::clone(&model)).unwrap();
+    data.reset_to_keyframe(scene.stand);
+    for _ in 0..1500 {
+        leg_pd(&mut data, &scene, 300.0, 4.0);
+        data.step();
+    }
+    let floor = model.geom("floor").unwrap();
+    let mut total_n = [0.0; 3];
+    for c in data.contacts() {
+        let f = c.force_on_w_n(c.other(floor).unwrap()).unwrap();
+        for k in 0..3 {
+            total_n[k] += f[k];
+        }
+    }
+    let weight_n = model.total_mass_kg() * GRAVITY_MPS2;
+    assert_close(
+        "vertical contact force",
+        total_n[2],
+        weight_n,
+        0.01 * weight_n,
+    );
+    assert!(total_n[0].abs() < 0.01 * weight_n && total_n[1].abs() < 0.01 * weight_n);
+}
+
+#[test]
+fn keyframe_and_reset() {
+    let (model, scene) = load();
+    let model: Arc<Model> = Arc::new(model);
+    let mut data = Data::new(Arc::clone(&model)).unwrap();
+    data.reset_to_keyframe_named("stand").unwrap();
+    for (i, j) in scene.leg_joints.iter().enumerate() {
+        assert_close("leg q", data.joint_qpos(*j)[0], STAND_LEG_Q_RAD[i % 3], 0.0);
+    }
+    for _ in 0..10 {
+        data.step();
+    }
+    assert_close("time", data.time_s(), 0.02, 1e-12);
+    data.reset();
+    assert_close("time after reset", data.time_s(), 0.0, 0.0);
+    assert!(data.qvel().iter().all(|v| *v == 0.0));
+}
