@@ -28,6 +28,9 @@
     sphere bottoms are at z = 0 (foot centres at trunk z - 0.3108), so the robot starts with its
     feet just touching the floor and settles by the contact penetration only (no drop). The trunk
     body's default position is the same pose, so qpos0 is the standing pose too.
+  - Sensors: hook_force / hook_torque (site hook_site, in the payload body, frame = link 3's frame)
+    read the force and torque the arm exerts on the payload, in the hook_site frame (at rest:
+    +m g upwards); the force acting on the robot at the hook is their negative.
   - Test fixtures, inactive by default: equality "trunk_hold" welds the trunk to the world in the
     qpos0 (standing) pose (fixed-base variant); "arm_hold1..3" fix one arm joint each at the value
     eq_data[0] (relative to qpos0 = 0) so single-joint oscillations can be measured.

@@ -113,6 +113,21 @@ impl Data {
         Ok(data)
     }
 
+    /// An independent copy of the whole state (`mj_copyData`), sharing the same model.
+    pub fn try_clone(&self) -> Result<Data> {
+        // SAFETY: the model is valid; the new data is owned by the returned value.
+        let raw = unsafe { ffi::mj_makeData(self.m()) };
+        let ptr = NonNull::new(raw).ok_or(Error::Allocation {
+            what: "mjData copy",
+        })?;
+        // SAFETY: both are data of the same model; the destination was just allocated.
+        unsafe { ffi::mj_copyData(ptr.as_ptr(), self.m(), self.raw()) };
+        Ok(Data {
+            ptr,
+            model: Arc::clone(&self.model),
+        })
+    }
+
     /// The model this state belongs to.
     pub fn model(&self) -> &Arc<Model> {
         &self.model

@@ -61,14 +61,19 @@ impl fmt::Display for ObjectKind {
     }
 }
 
-/// Common behaviour of the typed ids.
-pub trait ObjectId: Copy {
+pub(crate) mod sealed {
+    /// Construction of ids is reserved to this crate, so that every id came from a model.
+    pub trait FromIndex {
+        fn from_index(index: usize) -> Self;
+    }
+}
+
+/// Common behaviour of the typed ids (implemented only by this crate's id types).
+pub trait ObjectId: Copy + sealed::FromIndex {
     /// The object kind this id refers to.
     const KIND: ObjectKind;
     /// The index into the model's arrays of this kind.
     fn index(self) -> usize;
-    #[doc(hidden)]
-    fn from_index(index: usize) -> Self;
 }
 
 macro_rules! typed_id {
@@ -82,6 +87,9 @@ macro_rules! typed_id {
             fn index(self) -> usize {
                 self.0
             }
+        }
+
+        impl sealed::FromIndex for $name {
             fn from_index(index: usize) -> Self {
                 Self(index)
             }

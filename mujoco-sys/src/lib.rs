@@ -32,7 +32,9 @@
 //!
 //! [`Model`] is `Send + Sync` and is shared as `Arc<Model>` after any parameter edits;
 //! [`Data`] is `Send`, created from an `Arc<Model>` which it keeps alive. Loading is
-//! serialised by a global mutex.
+//! serialised by a global mutex. MuJoCo's compiler swaps the global error handlers while it
+//! compiles, so a MuJoCo error raised by another thread's step during a load would reach the
+//! compiler's handler; the input validation above is what keeps that from happening.
 //!
 //! # The scene `assets/aliengo_arm.xml`
 //!
@@ -47,6 +49,24 @@
 //! standing pose) and `arm_hold1..3` (one arm joint each) provide the fixed-base variant used by
 //! the arm tests. The keyframe `stand` puts the trunk at z = 0.3373 m with the feet just touching
 //! the floor.
+//!
+//! The force sensor `hook_force` (site `hook_site` in the payload body) reads the force the arm
+//! exerts on the payload in the site frame (at rest `+m g` up); the force on the robot is its
+//! negative. [`Contact::force_w_n`] is the force `geom1` exerts on `geom2` (floor first).
+//!
+//! Recorded numbers (checked by the tests; trunk welded in the standing pose, arm D
+//! configuration, springref 0): the hook is at (0.5615, 0, 0.0535) m in the trunk frame at
+//! q = 0, and the static equilibrium (q1, q2, q3) / hook position in the trunk frame are
+//!
+//! | payload | k2 (N m/rad) | q (rad) | hook (m) |
+//! |---|---|---|---|
+//! | 0 kg | 5 | (0, 0.2581, -0.0063) | (0.5280, 0, 0.0017) |
+//! | 1 kg | 5 | (0, 0.5807, -0.1115) | (0.4963, 0, -0.0594) |
+//! | 2 kg | 10 | (0, 0.4907, -0.1330) | (0.5221, 0, -0.0463) |
+//! | 5 kg | 25 | (0, 0.4499, -0.1802) | (0.5444, 0, -0.0408) |
+//!
+//! (UD configuration, softer joint 3: 0 kg (0, 0.2715, -0.1026), 1 kg (0, 0.8226, -0.6527),
+//! 2 kg (0, 0.6473, -0.4882), 5 kg (0, 0.5367, -0.3827).)
 //!
 //! ```
 //! use std::sync::Arc;

@@ -197,6 +197,21 @@ impl Model {
         }
     }
 
+    /// An independent deep copy (`mj_copyModel`), e.g. to edit parameters per scenario without
+    /// reloading the file.
+    pub fn try_clone(&self) -> Result<Model> {
+        // SAFETY: valid source model; a NULL destination makes MuJoCo allocate a new model.
+        let raw = unsafe { ffi::mj_copyModel(std::ptr::null_mut(), self.raw()) };
+        let ptr = NonNull::new(raw).ok_or(Error::Allocation {
+            what: "mjModel copy",
+        })?;
+        Ok(Model {
+            ptr,
+            path: self.path.clone(),
+            load_warning: self.load_warning.clone(),
+        })
+    }
+
     pub(crate) fn raw(&self) -> &ffi::mjModel {
         // SAFETY: the pointer is valid for the lifetime of self.
         unsafe { self.ptr.as_ref() }
