@@ -65,7 +65,7 @@ fn main() {
     let header = include_dir.join("mujoco/mujoco.h");
     println!("cargo:rerun-if-changed={}", header.display());
 
-    let bindings = bindgen::Builder::default()
+    let builder = bindgen::Builder::default()
         .header(header.to_string_lossy())
         .clang_arg(format!("-I{}", include_dir.display()))
         .allowlist_function("mj_.*|mju_.*")
@@ -73,14 +73,20 @@ fn main() {
         .allowlist_var("mj.*|mju_user_.*")
         .rustified_enum("mjt.*")
         .derive_default(true)
-        .layout_tests(true)
-        .generate()
-        .unwrap_or_else(|e| {
-            panic!(
-                "bindgen could not process {} ({e}): {INSTALL_HINT}.",
-                header.display()
-            )
-        });
+        .layout_tests(true);
+    // bindgen panics when libclang cannot be loaded: turn that into the one-sentence hint.
+    let default_hook = std::panic::take_hook();
+    std::panic::set_hook(Box::new(|_| {}));
+    let generated = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| builder.generate()));
+    std::panic::set_hook(default_hook);
+    let bindings = match generated {
+        Ok(Ok(bindings)) => bindings,
+        Ok(Err(e)) => panic!(
+            "bindgen could not process {} ({e}): {INSTALL_HINT}.",
+            header.display()
+        ),
+        Err(_) => panic!("bindgen could not load libclang: {INSTALL_HINT}."),
+    };
     let out = PathBuf::from(env::var("OUT_DIR").expect("cargo sets OUT_DIR"));
     bindings
         .write_to_file(out.join("bindings.rs"))

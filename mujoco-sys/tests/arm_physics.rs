@@ -93,6 +93,23 @@ fn rig(payload_kg: f64, config: ArmConfig, joint: usize, damping_on: bool) -> Ri
     }
 }
 
+/// The fixtures really hold: the trunk stays in the standing pose and the held arm joints at
+/// their equilibrium values.
+fn assert_fixtures_held(rig: &Rig, free_joint: usize) {
+    let p = rig.data.body_xpos_w_m(rig.scene.trunk);
+    let drift_m = (p[0].powi(2) + p[1].powi(2) + (p[2] - 0.3373).powi(2)).sqrt();
+    assert!(drift_m < 1e-3, "welded trunk moved by {drift_m} m");
+    for held in (0..3).filter(|&j| j != free_joint) {
+        let q = rig.data.joint_qpos(rig.scene.arm_joints[held])[0];
+        assert!(
+            (q - rig.q_eq[held]).abs() < 1e-3,
+            "held joint {} at {q}, expected {}",
+            held + 1,
+            rig.q_eq[held]
+        );
+    }
+}
+
 fn step_rig(rig: &mut Rig) {
     leg_pd(&mut rig.data, &rig.scene, LEG_KP, LEG_KD);
     rig.data.step();
@@ -130,6 +147,7 @@ fn arm_natural_frequencies_match_linearised_model() {
                 let mut r = rig(payload_kg, config, joint, false);
                 let analytic_s = 2.0 * PI * (r.i_eff / r.k_total).sqrt();
                 let measured_s = measured_period_s(&mut r, joint, analytic_s);
+                assert_fixtures_held(&r, joint);
                 let rel = measured_s / analytic_s - 1.0;
                 println!(
                     "{} payload {payload_kg} kg joint {}: I_eff {:.5} kg m^2, k_total {:.4} N m/rad, \
@@ -177,6 +195,7 @@ fn arm_damping_ratios_match_linearised_model() {
                         r.data.joint_qpos(j)[0] - r.q_eq[joint],
                     ));
                 }
+                assert_fixtures_held(&r, joint);
                 let zeta_fit = fit_damping_ratio(&samples, KICK_RAD, omega);
                 let rel = zeta_fit / zeta - 1.0;
                 println!(

@@ -201,3 +201,45 @@ fn wrong_buffer_lengths_are_errors() {
     assert!(data.mass_matrix(&mut m).is_err());
     let _ = scene;
 }
+
+const FATAL_CHILD_ENV: &str = "MUJOCO_SYS_TEST_FATAL_CHILD";
+
+/// Runs only inside the child process spawned by `mujoco_error_aborts_loudly_never_exits`.
+#[test]
+fn fatal_error_child() {
+    if std::env::var_os(FATAL_CHILD_ENV).is_none() {
+        return;
+    }
+    mujoco_sys::init().unwrap();
+    let msg = std::ffi::CString::new("deliberate test error").unwrap();
+    // SAFETY: mju_error only reads the NUL-terminated message; the handler does not return.
+    unsafe { mujoco_sys::ffi::mju_error(msg.as_ptr()) };
+    // Reaching this line would mean the handler returned into MuJoCo.
+    std::process::exit(0);
+}
+
+#[test]
+fn mujoco_error_aborts_loudly_never_exits() {
+    use std::os::unix::process::ExitStatusExt;
+    let out = std::process::Command::new(std::env::current_exe().unwrap())
+        .args([
+            "--exact",
+            "fatal_error_child",
+            "--nocapture",
+            "--test-threads=1",
+        ])
+        .env(FATAL_CHILD_ENV, "1")
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(
+        out.status.signal(),
+        Some(6),
+        "expected SIGABRT, got {:?}; stderr: {stderr}",
+        out.status
+    );
+    assert!(
+        stderr.contains("MuJoCo fatal error: deliberate test error"),
+        "{stderr}"
+    );
+}
