@@ -22,14 +22,14 @@
 //! After [`Controller::new`], `tick` does not allocate.
 //!
 //! ```
-//! use nalgebra::Vector3;
 //! use pacc_mpc::{Command, Controller, ControllerConfig, RobotParams, RobotState};
 //!
 //! let robot = RobotParams::aliengo_with_arm();
+//! // A made-up state: standing at 0.35 m, level, at rest, the arm at q = 0, moving its
+//! // first joint at 0.1 rad/s.
+//! let mut state = RobotState::standing(&robot).expect("reachable");
+//! state.arm_dq_radps = [0.1, 0.0, 0.0];
 //! let mut controller = Controller::new(robot, ControllerConfig::default())?;
-//! // A made-up state: standing, level, at rest, the arm hanging at q = 0.
-//! let mut state = RobotState::standing(0.35);
-//! state.base_pos_w = Vector3::new(0.0, 0.0, 0.337);
 //! let torques = controller.tick(0.002, &state, &Command::walk_forward(0.1))?;
 //! assert!(torques.iter().all(|t| t.is_finite()));
 //! // Standing: all four feet carry the weight (about m g = 256 N in total).

@@ -67,6 +67,8 @@ impl RobotParams {
     /// Checks every field (mass, inertia, CoM, legs, arm, height).
     pub fn validate(&self) -> Result<(), ControllerError> {
         self.srbd().validate()?;
+        self.legs.validate()?;
+        self.arm.validate()?;
         if let Some(&value) = self.com_offset_b_m.iter().find(|v| !v.is_finite()) {
             return Err(ControllerError::InvalidParam {
                 field: "robot.com_offset_b_m",
@@ -83,8 +85,6 @@ impl RobotParams {
                 allowed: "> 0 and below the stretched leg (thigh + calf + foot radius)",
             });
         }
-        self.legs.validate()?;
-        self.arm.validate()?;
         Ok(())
     }
 }

@@ -2,7 +2,8 @@
 
 use nalgebra::{UnitQuaternion, Vector2, Vector3};
 
-use super::ControllerError;
+use super::{ControllerError, RobotParams};
+use crate::leg::{lateral_sign, NUM_LEGS};
 
 /// Number of leg joints (FL, FR, RL, RR x hip, thigh, calf).
 pub const NUM_LEG_JOINTS: usize = 12;
@@ -34,22 +35,36 @@ pub struct RobotState {
 }
 
 impl RobotState {
-    /// The nominal standing state: trunk at `(0, 0, trunk_height_m)`, level, at rest, every leg
-    /// at joints (0, 0.9, -1.8) rad, the arm at q = 0.
-    pub fn standing(trunk_height_m: f64) -> Self {
-        Self {
+    /// A standing state at rest: trunk level at `(0, 0, nominal_trunk_height_m)`, every foot
+    /// sphere resting on flat ground at z = 0 straight under its thigh joint (joint angles from
+    /// the legs' inverse kinematics; about (0, 0.86, -1.72) rad for Aliengo), the arm at q = 0.
+    ///
+    /// Returns `None` if the legs cannot reach the ground at that height.
+    pub fn standing(robot: &RobotParams) -> Option<Self> {
+        let legs = &robot.legs;
+        let h = robot.nominal_trunk_height_m;
+        let mut joint_q_rad = [0.0; NUM_LEG_JOINTS];
+        for leg in 0..NUM_LEGS {
+            let hip = legs.hip_pos_b_m[leg];
+            let foot_b = Vector3::new(
+                hip.x,
+                hip.y + lateral_sign(leg) * legs.thigh_offset_m,
+                legs.foot_radius_m - h,
+            );
+            let q = legs.inverse_kinematics(leg, &foot_b)?;
+            joint_q_rad[3 * leg..3 * leg + 3].copy_from_slice(&q);
+        }
+        Some(Self {
             time_s: 0.0,
-            base_pos_w: Vector3::new(0.0, 0.0, trunk_height_m),
+            base_pos_w: Vector3::new(0.0, 0.0, h),
             base_quat_w: UnitQuaternion::identity(),
             base_linvel_w: Vector3::zeros(),
             base_angvel_b: Vector3::zeros(),
-            joint_q_rad: [
-                0.0, 0.9, -1.8, 0.0, 0.9, -1.8, 0.0, 0.9, -1.8, 0.0, 0.9, -1.8,
-            ],
+            joint_q_rad,
             joint_dq_radps: [0.0; NUM_LEG_JOINTS],
             arm_q_rad: [0.0; 3],
             arm_dq_radps: [0.0; 3],
-        }
+        })
     }
 
     /// Joint angles of leg `leg` (0..3) as (hip, thigh, calf).

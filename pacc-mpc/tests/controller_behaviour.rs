@@ -1,0 +1,440 @@
+//! Known-answer tests of the `Controller` on made-up (open-loop) states.
+
+use nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
+use pacc_gait::GaitParams;
+use pacc_mpc::arm::ArmParams;
+use pacc_mpc::mpc::MpcConfigError;
+use pacc_mpc::{
+    Command, Controller, ControllerConfig, ControllerError, RobotParams, RobotState, GRAVITY_MPS2,
+};
+
+const DT_S: f64 = 0.002;
+
+/// Standing at the nominal height with the feet on the ground at z = 0.
+fn standing_state() -> RobotState {
+    RobotState::standing(&RobotParams::aliengo_with_arm()).unwrap()
+}
+
+fn controller(config: ControllerConfig) -> Controller {
+    Controller::new(RobotParams::aliengo_with_arm(), config).unwrap()
+}
+
+fn no_wrench() -> ControllerConfig {
+    ControllerConfig {
+        use_arm_wrench: false,
+        ..ControllerConfig::default()
+    }
+}
+
+#[test]
+fn non_finite_state_is_an_error_naming_the_field() {
+    let mut c = controller(ControllerConfig::default());
+    let mut state = standing_state();
+    state.joint_dq_radps[7] = f64::NAN;
+    let err = c.tick(DT_S, &state, &Command::stand()).unwrap_err();
+    assert!(
+        matches!(
+            err,
+            ControllerError::NonFiniteState {
+                field: "joint_dq_radps",
+                index: 7,
+                ..
+            }
+        ),
+        "{err:?}"
+    );
+    assert!(err.to_string().contains("joint_dq_radps[7]"), "{err}");
+
+    let mut state = standing_state();
+    state.base_quat_w = UnitQuaternion::new_unchecked(Quaternion::new(f64::NAN, 0.0, 0.0, 0.0));
+    let err = c.tick(DT_S, &state, &Command::stand()).unwrap_err();
+    assert!(
+        matches!(
+            err,
+            ControllerError::NonFiniteState {
+                field: "base_quat_w",
+                index: 0,
+                ..
+            }
+        ),
+        "{err:?}"
+    );
+
+    let mut state = standing_state();
+    state.arm_q_rad[2] = f64::INFINITY;
+    let err = c.tick(DT_S, &state, &Command::stand()).unwrap_err();
+    assert!(
+        matches!(
+            err,
+            ControllerError::NonFiniteState {
+                field: "arm_q_rad",
+                index: 2,
+                ..
+            }
+        ),
+        "{err:?}"
+    );
+
+    let mut command = Command::walk_forward(0.1);
+    command.yaw_rate_radps = f64::NAN;
+    let err = c.tick(DT_S, &standing_state(), &command).unwrap_err();
+    assert!(
+        matches!(
+            err,
+            ControllerError::NonFiniteCommand {
+                field: "yaw_rate_radps",
+                ..
+            }
+        ),
+        "{err:?}"
+    );
+
+    let err = c
+        .tick(0.0, &standing_state(), &Command::stand())
+        .unwrap_err();
+    assert!(
+        matches!(err, ControllerError::InvalidTimeStep { .. }),
+        "{err:?}"
+    );
+    // Nothing ran: no MPC solve happened on the rejected ticks.
+    assert_eq!(c.mpc_stats().solves, 0);
+    // And a good tick afterwards works.
+    assert!(c.tick(DT_S, &standing_state(), &Command::stand()).is_ok());
+}
+
+fn field_of(err: ControllerError) -> &'static str {
+    match err {
+        ControllerError::InvalidParam { field, .. } => field,
+        ControllerError::Mpc(MpcConfigError::OutOfRange { field, .. }) => field,
+        ControllerError::Mpc(MpcConfigError::InertiaNotPositiveDefinite { .. }) => {
+            "inertia (not positive definite)"
+        }
+        ControllerError::Leg(e) => e.field,
+        ControllerError::Arm(e) => e.field,
+        other => panic!("unexpected error {other:?}"),
+    }
+}
+
+#[test]
+fn bad_configuration_is_rejected() {
+    let build = |robot: RobotParams, config: ControllerConfig| {
+        field_of(Controller::new(robot, config).unwrap_err())
+    };
+    let robot = RobotParams::aliengo_with_arm;
+    let config = ControllerConfig::default;
+
+    assert_eq!(
+        build(
+            RobotParams {
+                mass_kg: -1.0,
+                ..robot()
+            },
+            config()
+        ),
+        "srbd.mass_kg"
+    );
+    let not_pd = Matrix3::from_diagonal(&Vector3::new(0.3, -1.0, 1.0));
+    assert_eq!(
+        build(
+            RobotParams {
+                inertia_b_kgm2: not_pd,
+                ..robot()
+            },
+            config()
+        ),
+        "inertia (not positive definite)"
+    );
+    assert_eq!(
+        build(
+            RobotParams {
+                nominal_trunk_height_m: 0.0,
+                ..robot()
+            },
+            config()
+        ),
+        "robot.nominal_trunk_height_m"
+    );
+    let mut legs = robot();
+    legs.legs.thigh_length_m = -0.25;
+    assert_eq!(build(legs, config()), "thigh_length_m");
+    let mut arm = robot();
+    arm.arm.damping_nms_per_rad[1] = -1.0;
+    assert_eq!(build(arm, config()), "damping_nms_per_rad");
+
+    let mut horizon = config();
+    horizon.mpc.horizon_steps = 0;
+    assert_eq!(build(robot(), horizon), "horizon_steps");
+    let mut mu = config();
+    mu.mpc.mu = 0.0;
+    assert_eq!(build(robot(), mu), "mu");
+    assert_eq!(
+        build(
+            robot(),
+            ControllerConfig {
+                mpc_period_ticks: 0,
+                ..config()
+            }
+        ),
+        "mpc_period_ticks"
+    );
+    assert_eq!(
+        build(
+            robot(),
+            ControllerConfig {
+                torque_limit_ratio: 1.5,
+                ..config()
+            }
+        ),
+        "torque_limit_ratio"
+    );
+    assert_eq!(
+        build(
+            robot(),
+            ControllerConfig {
+                swing_height_m: f64::NAN,
+                ..config()
+            }
+        ),
+        "swing_height_m"
+    );
+    assert_eq!(
+        build(
+            robot(),
+            ControllerConfig {
+                stand_time_s: -1.0,
+                ..config()
+            }
+        ),
+        "stand_time_s"
+    );
+    let err = Controller::new(
+        robot(),
+        ControllerConfig {
+            swing_height_m: -0.1,
+            ..config()
+        },
+    )
+    .unwrap_err();
+    assert!(err.to_string().contains("swing_height_m"), "{err}");
+}
+
+#[test]
+fn standing_forces_carry_the_weight() {
+    let mut c = controller(no_wrench());
+    let state = standing_state();
+    for _ in 0..10 {
+        c.tick(DT_S, &state, &Command::stand()).unwrap();
+    }
+    let t = c.telemetry();
+    let total: Vector3<f64> = t.forces_w.iter().sum();
+    let weight = RobotParams::aliengo_with_arm().mass_kg * GRAVITY_MPS2;
+    // At rest and at (almost) the nominal height the MPC carries m g, within 3 %
+    // (it also corrects the 1.3 cm height error).
+    assert!(
+        (total.z - weight).abs() < 0.03 * weight,
+        "{total} vs {weight}"
+    );
+    assert!(total.xy().norm() < 0.02 * weight, "{total}");
+    assert!(t.contact.iter().all(|c| *c));
+}
+
+/// The arm with its spring reference set so that q is the static pose holding `payload_kg`.
+fn arm_holding(payload_kg: f64, q: &[f64; 3]) -> ArmParams {
+    let mut arm = ArmParams::pacc_default();
+    let kin = arm.kinematics(q);
+    let g_b = Vector3::new(0.0, 0.0, -GRAVITY_MPS2);
+    let tau_g = arm.gravity_torques_nm(&kin, &g_b);
+    let tau_load = kin.hook_jacobian_b().transpose() * (g_b * payload_kg);
+    for i in 0..3 {
+        // -k (q - q_ref) + tau_g + tau_load = 0
+        arm.spring_ref_rad[i] = q[i] - (tau_g[i] + tau_load[i]) / arm.stiffness_nm_per_rad[i];
+    }
+    arm
+}
+
+#[test]
+fn payload_seen_through_the_arm_loads_the_front_legs() {
+    let q = [0.0, 0.3, -0.3];
+    let robot = RobotParams {
+        arm: arm_holding(2.0, &q),
+        ..RobotParams::aliengo_with_arm()
+    };
+    let mut with = Controller::new(robot.clone(), ControllerConfig::default()).unwrap();
+    let mut without = Controller::new(robot.clone(), no_wrench()).unwrap();
+    let mut state = standing_state();
+    state.arm_q_rad = q;
+    for _ in 0..10 {
+        with.tick(DT_S, &state, &Command::stand()).unwrap();
+        without.tick(DT_S, &state, &Command::stand()).unwrap();
+    }
+    let w = with.telemetry();
+    assert!(
+        (w.wrench.force_w_n - Vector3::new(0.0, 0.0, -2.0 * GRAVITY_MPS2)).norm()
+            < 0.01 * 2.0 * GRAVITY_MPS2,
+        "{}",
+        w.wrench.force_w_n
+    );
+    assert!(w.wrench_used);
+    let fz = |t: &pacc_mpc::Telemetry| t.forces_w.map(|f| f.z);
+    let (fw, fo) = (fz(w), fz(without.telemetry()));
+    let extra: f64 = fw.iter().sum::<f64>() - fo.iter().sum::<f64>();
+    assert!(
+        (extra - 2.0 * GRAVITY_MPS2).abs() < 0.03 * 2.0 * GRAVITY_MPS2,
+        "extra {extra}"
+    );
+    // The hook is ~0.55 m ahead of the CoM: the front legs take more than the whole extra load
+    // and the hind legs are unloaded (static moment balance).
+    let front_extra = fw[0] + fw[1] - fo[0] - fo[1];
+    let hind_extra = fw[2] + fw[3] - fo[2] - fo[3];
+    assert!(front_extra > 2.0 * GRAVITY_MPS2, "front {front_extra}");
+    assert!(hind_extra < 0.0, "hind {hind_extra}");
+}
+
+#[test]
+fn gait_starts_after_the_stand_time_and_only_when_walking() {
+    let config = ControllerConfig {
+        stand_time_s: 0.3,
+        ..no_wrench()
+    };
+    let mut walking = controller(config.clone());
+    let mut standing = controller(config);
+    let state = standing_state();
+    let mut first_liftoff_s = None;
+    for tick in 1..=1500 {
+        walking
+            .tick(DT_S, &state, &Command::walk_forward(0.1))
+            .unwrap();
+        standing.tick(DT_S, &state, &Command::stand()).unwrap();
+        assert!(standing.telemetry().contact.iter().all(|c| *c));
+        if first_liftoff_s.is_none() && walking.telemetry().contact.iter().any(|c| !*c) {
+            first_liftoff_s = Some(tick as f64 * DT_S);
+        }
+    }
+    let t = first_liftoff_s.expect("the gait started");
+    assert!(t > 0.3, "first lift-off at {t} s");
+}
+
+#[test]
+fn swing_legs_get_no_force_and_follow_the_curve_from_liftoff() {
+    let config = ControllerConfig {
+        stand_time_s: 0.0,
+        gait: GaitParams::bdc(),
+        ..no_wrench()
+    };
+    let mut c = controller(config);
+    let state = standing_state();
+    let command = Command::walk_forward(0.1);
+    let mut swings_seen = 0;
+    let mut was_stance = [true; 4];
+    for _ in 0..2000 {
+        c.tick(DT_S, &state, &command).unwrap();
+        let t = *c.telemetry();
+        assert!(t.contact.iter().filter(|s| **s).count() >= 3);
+        for (leg, &in_stance) in t.contact.iter().enumerate() {
+            if in_stance {
+                assert!(t.swing_targets_w[leg].is_none());
+                assert!(t.forces_w[leg].z >= -1e-6);
+            } else {
+                assert_eq!(
+                    t.forces_w[leg],
+                    Vector3::zeros(),
+                    "swing leg {leg} has a force"
+                );
+                let target = t.swing_targets_w[leg].expect("swing target");
+                if was_stance[leg] {
+                    swings_seen += 1;
+                    // At lift-off the curve starts at the measured foot.
+                    assert!(
+                        (target.pos_w - t.foot_pos_w[leg]).norm() < 1e-3,
+                        "leg {leg}: {} vs {}",
+                        target.pos_w,
+                        t.foot_pos_w[leg]
+                    );
+                }
+            }
+        }
+        was_stance = t.contact;
+    }
+    assert!(swings_seen >= 4, "{swings_seen}");
+}
+
+#[test]
+fn foothold_is_the_raibert_point_ahead_of_the_hip() {
+    let config = ControllerConfig {
+        stand_time_s: 0.0,
+        ..no_wrench()
+    };
+    let gait = config.gait.clone();
+    let mut c = controller(config);
+    let state = standing_state();
+    let v = 0.1;
+    for _ in 0..5000 {
+        c.tick(DT_S, &state, &Command::walk_forward(v)).unwrap();
+        let t = *c.telemetry();
+        if let Some(leg) = (0..4).find(|&l| !t.contact[l]) {
+            let phase = c.gait().leg_phase(pacc_gait::Leg::ALL[leg]);
+            // Hip where it will be at touchdown, half a stance ahead at v, and the capture-point
+            // feedback sqrt(z / g) (v_meas - v) with the robot at rest; lateral under the thigh.
+            let hip = RobotParams::aliengo_with_arm().legs.hip_pos_b_m[leg];
+            let expected_x =
+                hip.x + v * phase.time_remaining_s + 0.5 * gait.stance_duration_s() * v
+                    - (0.35f64 / GRAVITY_MPS2).sqrt() * v;
+            let expected_y = hip.y + if leg % 2 == 0 { 0.083 } else { -0.083 };
+            let foothold = t.footholds_w[leg];
+            if phase.phase < 0.8 {
+                assert!(
+                    (foothold.x - expected_x).abs() < 1e-9,
+                    "leg {leg}: {} vs {expected_x}",
+                    foothold.x
+                );
+                assert!((foothold.y - expected_y).abs() < 1e-9);
+                // Ground at 0 (feet resting at the foot radius), foot centre at the radius.
+                assert!((foothold.z - 0.0265).abs() < 1e-4, "{}", foothold.z);
+                return;
+            }
+        }
+    }
+    panic!("no swing seen");
+}
+
+#[test]
+fn forced_solver_failure_degrades_and_is_counted() {
+    let mut config = no_wrench();
+    config.mpc.max_iter = 1;
+    let mut c = controller(config);
+    let state = standing_state();
+    for _ in 0..20 {
+        let torques = c.tick(DT_S, &state, &Command::stand()).unwrap();
+        assert!(torques.iter().all(|t| t.is_finite()));
+    }
+    let stats = c.mpc_stats();
+    assert!(stats.solves >= 4);
+    assert_eq!(stats.failures, stats.solves);
+    // The fallback plan still holds the robot up.
+    let fz: f64 = c.telemetry().forces_w.iter().map(|f| f.z).sum();
+    assert!(
+        fz > 0.5 * RobotParams::aliengo_with_arm().mass_kg * GRAVITY_MPS2,
+        "{fz}"
+    );
+}
+
+#[test]
+fn torques_are_clamped_to_the_limit_ratio() {
+    let mut c = controller(ControllerConfig {
+        torque_limit_ratio: 0.1,
+        ..no_wrench()
+    });
+    let torques = c.tick(DT_S, &standing_state(), &Command::stand()).unwrap();
+    let limits = RobotParams::aliengo_with_arm().legs.torque_limit_nm;
+    for (j, tau) in torques.iter().enumerate() {
+        assert!(tau.abs() <= 0.1 * limits[j % 3] + 1e-12, "joint {j}: {tau}");
+    }
+    // 256 N over four legs needs ~ 15 N m at the knee: 10 % of 44.4 N m clamps it.
+    assert!(c.telemetry().torque_clamped.iter().all(|c| *c));
+}
+
+#[test]
+fn controller_is_send() {
+    fn assert_send<T: Send>(_: &T) {}
+    assert_send(&controller(ControllerConfig::default()));
+}
