@@ -391,9 +391,14 @@ impl Data {
         out.copy_from_slice(&s[6 * body.index()..6 * body.index() + 6]);
         out
     }
-    /// Acceleration of a body's CoM: (angular rad/s^2, linear m/s^2), world frame, including
-    /// the velocity-product term (`mj_objectAcceleration`). Uses `cacc` from the last
-    /// step/forward (see [`Data::update_body_accelerations`]).
+    /// Kinematic acceleration of a body's CoM: (angular rad/s^2, linear m/s^2), world frame,
+    /// including the velocity-product term (`mj_objectAcceleration`, world orientation).
+    ///
+    /// MuJoCo's `cacc` carries the gravity offset (a body at rest has `+9.81` up, what an
+    /// accelerometer reads); it is removed here, so a body at rest returns zero. Uses `cacc`
+    /// from the last step/forward, which MuJoCo computes when the model has acceleration or
+    /// force sensors (the shipped scene has both); otherwise call
+    /// [`Data::update_body_accelerations`] first.
     pub fn body_com_acc_w(&self, body: BodyId) -> [f64; 6] {
         assert!(body.index() < self.nbody(), "body id out of range");
         let mut out = [0.0; 6];
@@ -407,6 +412,10 @@ impl Data {
                 out.as_mut_ptr(),
                 0,
             )
+        }
+        let g = self.model.gravity_w_mps2();
+        for k in 0..3 {
+            out[3 + k] += g[k];
         }
         out
     }

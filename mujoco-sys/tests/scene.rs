@@ -241,3 +241,66 @@ fn keyframe_and_reset() {
     assert_close("time after reset", data.time_s(), 0.0, 0.0);
     assert!(data.qvel().iter().all(|v| *v == 0.0));
 }
+
+#[test]
+fn body_com_acceleration_matches_finite_differences() {
+    let (mut model, scene) = load();
+    set_payload(&mut model, &scene, 2.0);
+    model.set_equality_active(scene.trunk_hold, true);
+    let model = Arc::new(model);
+    let mut data = Data::new(Arc::clone(&model)).unwrap();
+    data.reset_to_keyframe(scene.stand);
+    // Swing the arm: large joint-2 deflection, then compare with second differences.
+    data.qpos_mut()[model.joint_qpos_adr(scene.arm_joints[1])] = 1.0;
+    data.forward();
+    let dt = model.timestep_s();
+    let mut com = Vec::new();
+    let mut acc = Vec::new();
+    for _ in 0..200 {
+        data.step();
+        // after a step, xipos and cacc both belong to the state before integration
+        com.push(data.body_com_w_m(scene.payload));
+        acc.push(data.body_com_acc_w(scene.payload));
+    }
+    let mut max_err = 0.0_f64;
+    let mut max_acc = 0.0_f64;
+    for i in 50..199 {
+        for k in 0..3 {
+            let fd = (com[i + 1][k] - 2.0 * com[i][k] + com[i - 1][k]) / (dt * dt);
+            max_err = max_err.max((fd - acc[i][3 + k]).abs());
+            max_acc = max_acc.max(acc[i][3 + k].abs());
+        }
+    }
+    assert!(
+        max_acc > 1.0,
+        "the payload must accelerate noticeably ({max_acc})"
+    );
+    assert!(
+        max_err < 0.02 * max_acc,
+        "acceleration vs finite differences: {max_err} of {max_acc}"
+    );
+}
+
+#[test]
+fn body_com_acceleration_is_zero_at_rest() {
+    let (mut model, scene) = load();
+    model.set_equality_active(scene.trunk_hold, true);
+    for j in scene.arm_joints {
+        model.set_joint_stiffness(j, 1e3).unwrap(); // stiff arm: rests at q ~ 0 quickly
+        model.set_joint_damping(j, 5.0).unwrap();
+    }
+    let model = Arc::new(model);
+    let mut data = Data::new(Arc::clone(&model)).unwrap();
+    data.reset_to_keyframe(scene.stand);
+    for _ in 0..1000 {
+        leg_pd(&mut data, &scene, 300.0, 4.0);
+        data.step();
+    }
+    let a = data.body_com_acc_w(model.body("hook").unwrap());
+    assert!(a.iter().all(|x| x.abs() < 1e-3), "{a:?}");
+    let imu = data.sensor(model.sensor("imu_acc").unwrap());
+    assert!(
+        (imu[2] - GRAVITY_MPS2).abs() < 1e-2,
+        "accelerometer reads +g at rest: {imu:?}"
+    );
+}
