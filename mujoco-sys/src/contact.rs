@@ -9,6 +9,22 @@ use crate::ids::GeomId;
 /// `force_w_n` / `torque_w_nm` is the wrench that `geom1` exerts on `geom2`, rotated into the
 /// world frame (so a foot standing on the floor, with the floor as `geom1`, receives
 /// `force_w_n` pointing up); use [`Contact::force_on_w_n`] to get it for either geom.
+///
+/// ```
+/// use std::sync::Arc;
+/// use mujoco_sys::{Data, Model};
+/// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../assets/aliengo_arm.xml");
+/// let model = Arc::new(Model::from_xml_path(path)?);
+/// let mut data = Data::new(Arc::clone(&model))?;
+/// data.reset_to_keyframe_named("stand")?;
+/// for _ in 0..50 {
+///     data.step();
+/// }
+/// let foot = model.geom("FL_foot")?;
+/// let f_up_n: f64 = data.contacts().filter_map(|c| c.force_on_w_n(foot)).map(|f| f[2]).sum();
+/// assert!(f_up_n > 0.0, "the floor pushes the foot up");
+/// # Ok::<(), mujoco_sys::Error>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Contact {
     /// First geom.
@@ -77,5 +93,40 @@ impl Contact {
         } else {
             None
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn contact_with_frame(frame: [f64; 9], wrench_c: [f64; 6]) -> Contact {
+        let raw = ffi::mjContact {
+            frame,
+            geom1: 0,
+            geom2: 3,
+            ..Default::default()
+        };
+        Contact::from_raw(&raw, &wrench_c)
+    }
+
+    #[test]
+    fn contact_frame_rows_are_the_world_axes_of_the_components() {
+        // normal along world +y, tangent 1 along world +z, tangent 2 along world +x
+        let frame = [0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 1.0, 0.0, 0.0];
+        let c = contact_with_frame(frame, [10.0, 2.0, -3.0, 0.0, 0.0, 0.5]);
+        assert_eq!(c.force_w_n, [-3.0, 10.0, 2.0]);
+        assert_eq!(c.torque_w_nm, [0.5, 0.0, 0.0]);
+    }
+
+    #[test]
+    fn force_on_each_geom_is_action_and_reaction() {
+        let identity = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0];
+        let c = contact_with_frame(identity, [5.0, 1.0, 0.0, 0.0, 0.0, 0.0]);
+        assert_eq!(c.force_on_w_n(GeomId(3)), Some([5.0, 1.0, 0.0]));
+        assert_eq!(c.force_on_w_n(GeomId(0)), Some([-5.0, -1.0, 0.0]));
+        assert_eq!(c.force_on_w_n(GeomId(7)), None);
+        assert_eq!(c.other(GeomId(0)), Some(GeomId(3)));
+        assert!(c.involves(GeomId(3)) && !c.involves(GeomId(1)));
     }
 }

@@ -391,6 +391,24 @@ impl Data {
         out.copy_from_slice(&s[6 * body.index()..6 * body.index() + 6]);
         out
     }
+    /// Velocity of a body's CoM: (angular rad/s, linear m/s), world frame
+    /// (`mj_objectVelocity`, world orientation).
+    pub fn body_com_vel_w(&self, body: BodyId) -> [f64; 6] {
+        assert!(body.index() < self.nbody(), "body id out of range");
+        let mut out = [0.0; 6];
+        // SAFETY: id in range, out has 6 entries.
+        unsafe {
+            ffi::mj_objectVelocity(
+                self.m(),
+                self.raw(),
+                ffi::mjtObj::mjOBJ_BODY as c_int,
+                body.index() as c_int,
+                out.as_mut_ptr(),
+                0,
+            )
+        }
+        out
+    }
     /// Kinematic acceleration of a body's CoM: (angular rad/s^2, linear m/s^2), world frame,
     /// including the velocity-product term (`mj_objectAcceleration`, world orientation).
     ///

@@ -30,6 +30,20 @@ impl fmt::Display for DivergenceCause {
 }
 
 /// Errors of the safe MuJoCo layer. Every variant names the offending item.
+///
+/// ```
+/// use mujoco_sys::{Error, Model};
+/// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../assets/aliengo_arm.xml");
+/// let mut model = Model::from_xml_path(path)?;
+/// let arm2 = model.joint("arm_joint2")?;
+/// let err = model.set_joint_stiffness(arm2, -1.0).unwrap_err();
+/// assert_eq!(
+///     err.to_string(),
+///     "jnt_stiffness of joint \"arm_joint2\" = -1 is out of range (allowed: finite and >= 0)"
+/// );
+/// assert!(matches!(model.body("nope"), Err(Error::UnknownName { .. })));
+/// # Ok::<(), mujoco_sys::Error>(())
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub enum Error {
     /// The loaded library is not the version the bindings were generated for.

@@ -4,6 +4,17 @@
 //! `Model` (look-up by name or by index with a bounds check), so they are always in range for the
 //! model that produced them; using an id with another model is a logic error that is caught by a
 //! bounds check (panic), never undefined behaviour.
+//!
+//! ```
+//! use mujoco_sys::{BodyId, Model, ObjectId, ObjectKind};
+//! let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../assets/aliengo_arm.xml");
+//! let model = Model::from_xml_path(path)?;
+//! let trunk: BodyId = model.id("trunk")?;
+//! assert_eq!(trunk.index(), 1); // body 0 is the world
+//! assert_eq!(model.name(trunk), Some("trunk"));
+//! assert_eq!(BodyId::KIND, ObjectKind::Body);
+//! # Ok::<(), mujoco_sys::Error>(())
+//! ```
 
 use std::fmt;
 

@@ -243,7 +243,7 @@ fn keyframe_and_reset() {
 }
 
 #[test]
-fn body_com_acceleration_matches_finite_differences() {
+fn body_com_velocity_and_acceleration_match_finite_differences() {
     let (mut model, scene) = load();
     set_payload(&mut model, &scene, 2.0);
     model.set_equality_active(scene.trunk_hold, true);
@@ -256,16 +256,22 @@ fn body_com_acceleration_matches_finite_differences() {
     let dt = model.timestep_s();
     let mut com = Vec::new();
     let mut acc = Vec::new();
+    let mut vel = Vec::new();
     for _ in 0..200 {
         data.step();
-        // after a step, xipos and cacc both belong to the state before integration
+        // after a step, xipos, cvel and cacc all belong to the state before integration
         com.push(data.body_com_w_m(scene.payload));
+        vel.push(data.body_com_vel_w(scene.payload));
         acc.push(data.body_com_acc_w(scene.payload));
     }
     let mut max_err = 0.0_f64;
     let mut max_acc = 0.0_f64;
+    let (mut max_verr, mut max_vel) = (0.0_f64, 0.0_f64);
     for i in 50..199 {
         for k in 0..3 {
+            let fd_v = (com[i + 1][k] - com[i - 1][k]) / (2.0 * dt);
+            max_verr = max_verr.max((fd_v - vel[i][3 + k]).abs());
+            max_vel = max_vel.max(vel[i][3 + k].abs());
             let fd = (com[i + 1][k] - 2.0 * com[i][k] + com[i - 1][k]) / (dt * dt);
             max_err = max_err.max((fd - acc[i][3 + k]).abs());
             max_acc = max_acc.max(acc[i][3 + k].abs());
