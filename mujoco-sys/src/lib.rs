@@ -50,6 +50,9 @@
 //! the arm tests. The keyframe `stand` puts the trunk at z = 0.3373 m with the feet just touching
 //! the floor.
 //!
+//! A scenario sets the payload with [`Model::set_body_mass_inertia`] on body `payload`; the tests
+//! use a solid sphere of the `payload_geom` radius (0.05 m): inertia `0.4 m r^2` on each axis.
+//!
 //! The force sensor `hook_force` (site `hook_site` in the payload body) reads the force the arm
 //! exerts on the payload in the site frame (at rest `+m g` up); the force on the robot is its
 //! negative. [`Contact::force_w_n`] is the force `geom1` exerts on `geom2` (floor first).

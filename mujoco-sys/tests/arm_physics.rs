@@ -301,6 +301,36 @@ fn settle_arm(payload_kg: f64, config: ArmConfig) -> (Data, Scene, [f64; 3]) {
     (data, scene, q_rest)
 }
 
+/// The static equilibria recorded in the crate documentation (D configuration): payload kg,
+/// (q1, q2, q3) rad, hook position in the trunk frame m.
+const DOCUMENTED_EQUILIBRIA_D: [(f64, [f64; 3], [f64; 3]); 4] = [
+    (0.0, [0.0, 0.2581, -0.0063], [0.5280, 0.0, 0.0017]),
+    (1.0, [0.0, 0.5807, -0.1115], [0.4963, 0.0, -0.0594]),
+    (2.0, [0.0, 0.4907, -0.1330], [0.5221, 0.0, -0.0463]),
+    (5.0, [0.0, 0.4499, -0.1802], [0.5444, 0.0, -0.0408]),
+];
+
+#[test]
+fn documented_static_equilibria_hold() {
+    for (payload_kg, q_doc, hook_doc) in DOCUMENTED_EQUILIBRIA_D {
+        let (data, scene, q_rest) = settle_arm(payload_kg, ArmConfig::Damped);
+        let hook = data.site_xpos_w_m(data.model().site("hook_site").unwrap());
+        let trunk = data.body_xpos_w_m(scene.trunk); // welded level: trunk frame = world axes
+        for k in 0..3 {
+            assert!(
+                (q_rest[k] - q_doc[k]).abs() < 1e-3,
+                "{payload_kg} kg: q {q_rest:?} vs {q_doc:?}"
+            );
+            let h = hook[k] - trunk[k];
+            assert!(
+                (h - hook_doc[k]).abs() < 1e-3,
+                "{payload_kg} kg: hook {k} {h} vs {}",
+                hook_doc[k]
+            );
+        }
+    }
+}
+
 #[test]
 fn joint2_static_deflection_matches_spring_torque_balance() {
     for config in ArmConfig::ALL {
