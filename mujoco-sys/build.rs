@@ -65,7 +65,10 @@ fn main() {
     let header = include_dir.join("mujoco/mujoco.h");
     println!("cargo:rerun-if-changed={}", header.display());
 
+    // Generate code for the workspace's minimum Rust version (rust-version = 1.75).
+    let rust_target = bindgen::RustTarget::stable(75, 0).expect("1.75 is a known Rust target");
     let builder = bindgen::Builder::default()
+        .rust_target(rust_target)
         .header(header.to_string_lossy())
         .clang_arg(format!("-I{}", include_dir.display()))
         .allowlist_function("mj_.*|mju_.*")
