@@ -1,0 +1,159 @@
+#!/usr/bin/env python3
+"""Check a pacc-runner MCAP run log with the official Python `mcap` package (PyPI `mcap`).
+
+Usage: python3 check_mcap.py FILE [--expect-channel NAME ...]
+
+Checks that the file has a summary (it was finished), statistics, JSON channels with JSON
+Schemas whose title is the schema name, the `scenario` and `software` metadata records, that
+every message decodes as a JSON object, that the per-channel message counts read match the
+statistics, that log time equals publish time, that `time_s` (where present) equals the log
+time, and that every expected channel holds at least one message.
+Exits 0 and prints one line per channel on success; exits 1 with one line per failure
+otherwise (2 if the `mcap` package is missing or the arguments are wrong).
+"""
+
+import argparse
+import json
+import sys
+
+try:
+    from mcap.reader import make_reader
+except ImportError:
+    print("check_mcap: the Python package `mcap` is missing (pip install mcap)", file=sys.stderr)
+    sys.exit(2)
+
+REQUIRED_METADATA = {
+    "scenario": ("name", "toml", "seed"),
+    "software": ("name", "version"),
+}
+SCHEMA_ENCODING = "jsonschema"
+MESSAGE_ENCODING = "json"
+# Tolerance between a message's `time_s` and its log time (s): well below one 2 ms tick.
+TIME_TOLERANCE_S = 1e-6
+
+
+def check(path, expected_channels):
+    """Return (failures, report lines) for the file at `path`."""
+    failures = []
+    lines = []
+    with open(path, "rb") as stream:
+        reader = make_reader(stream)
+        summary = reader.get_summary()
+        if summary is None:
+            return ["no summary section: the file was not finished"], lines
+        stats = summary.statistics
+        if stats is None:
+            return ["no statistics record in the summary"], lines
+        if stats.message_count == 0:
+            failures.append("the file holds no message")
+
+        for channel in summary.channels.values():
+            schema = summary.schemas.get(channel.schema_id)
+            where = f"channel {channel.topic}"
+            if channel.message_encoding != MESSAGE_ENCODING:
+                failures.append(
+                    f"{where}: message encoding {channel.message_encoding!r}, "
+                    f"expected {MESSAGE_ENCODING!r}"
+                )
+            if schema is None:
+                failures.append(f"{where}: no schema")
+                continue
+            if schema.encoding != SCHEMA_ENCODING:
+                failures.append(
+                    f"{where}: schema encoding {schema.encoding!r}, expected {SCHEMA_ENCODING!r}"
+                )
+            try:
+                title = json.loads(schema.data).get("title")
+            except ValueError as error:
+                failures.append(f"{where}: schema {schema.name} is not JSON ({error})")
+                continue
+            if title != schema.name:
+                failures.append(f"{where}: schema title {title!r} differs from name {schema.name!r}")
+
+        metadata = {record.name: record.metadata for record in reader.iter_metadata()}
+        for name, keys in REQUIRED_METADATA.items():
+            if name not in metadata:
+                failures.append(f"metadata record {name!r} missing")
+                continue
+            for key in keys:
+                if key not in metadata[name]:
+                    failures.append(f"metadata record {name!r} has no key {key!r}")
+
+        counts = {channel_id: 0 for channel_id in summary.channels}
+        first = {}
+        for _schema, channel, message in reader.iter_messages(log_time_order=False):
+            counts[channel.id] = counts.get(channel.id, 0) + 1
+            where = f"channel {channel.topic}, sequence {message.sequence}"
+            if message.log_time != message.publish_time:
+                failures.append(f"{where}: log time {message.log_time} != publish time")
+            try:
+                value = json.loads(message.data)
+            except ValueError as error:
+                failures.append(f"{where}: message is not JSON ({error})")
+                continue
+            if not isinstance(value, dict):
+                failures.append(f"{where}: message is not a JSON object")
+                continue
+            time_s = value.get("time_s")
+            if time_s is not None and abs(time_s - message.log_time * 1e-9) > TIME_TOLERANCE_S:
+                failures.append(f"{where}: time_s {time_s} != log time {message.log_time} ns")
+            first.setdefault(channel.id, value)
+
+        by_topic = {channel.topic: channel for channel in summary.channels.values()}
+        for channel_id, channel in sorted(summary.channels.items()):
+            in_stats = stats.channel_message_counts.get(channel_id, 0)
+            if counts[channel_id] != in_stats:
+                failures.append(
+                    f"channel {channel.topic}: {counts[channel_id]} messages read, "
+                    f"{in_stats} in the statistics"
+                )
+            schema = summary.schemas.get(channel.schema_id)
+            keys = ", ".join(sorted(first.get(channel_id, {}))[:6])
+            lines.append(
+                f"{channel.topic:<12} {schema.name if schema else '-':<26} "
+                f"{counts[channel_id]:>8} messages  keys: {keys}"
+            )
+        for topic in expected_channels:
+            if topic not in by_topic:
+                failures.append(f"expected channel {topic} is missing")
+            elif counts[by_topic[topic].id] == 0:
+                failures.append(f"expected channel {topic} has no message")
+
+        software = metadata.get("software", {})
+        scenario = metadata.get("scenario", {})
+        lines.append(
+            f"{stats.message_count} messages, {stats.chunk_count} chunks, "
+            f"{(stats.message_end_time - stats.message_start_time) * 1e-9:.3f} s; "
+            f"scenario {scenario.get('name', '?')} seed {scenario.get('seed', '?')}; "
+            f"{software.get('name', '?')} {software.get('version', '?')}"
+        )
+    return failures, lines
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("file", help="MCAP file to check")
+    parser.add_argument(
+        "--expect-channel",
+        action="append",
+        default=[],
+        metavar="NAME",
+        help="topic that must hold at least one message (repeatable)",
+    )
+    args = parser.parse_args()
+    try:
+        failures, lines = check(args.file, args.expect_channel)
+    except Exception as error:  # noqa: BLE001 - any read error is a failed check
+        failures, lines = [f"cannot read the file: {type(error).__name__}: {error}"], []
+    for line in lines:
+        print(line)
+    if failures:
+        for failure in failures:
+            print(f"check_mcap: {args.file}: FAIL: {failure}", file=sys.stderr)
+        return 1
+    print(f"check_mcap: {args.file}: OK")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

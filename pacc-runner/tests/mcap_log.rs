@@ -1,0 +1,524 @@
+//! The run log read back with the `mcap` crate's reader: channels, schemas, message counts,
+//! metadata and decoded values, for finished, dropped, panicking and non-finite runs.
+
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+
+use pacc_runner::log::{
+    LogError, LogFrame, LogMetadata, LogOptions, MpcSolveLog, RunLogger, SupportKind, Topic,
+};
+use serde_json::Value;
+
+const DT_S: f64 = 0.002;
+const SCENARIO_TOML: &str = "gait = \"crawl\"\npayload_kg = 2.0\n";
+
+fn out_path(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("{name}.mcap"))
+}
+
+/// Scalar channels every 2nd frame, scene every 10th, compressed.
+const OPTIONS: LogOptions = LogOptions {
+    scalar_every_n: 2,
+    scene_every_n: 10,
+    compress: true,
+};
+
+fn metadata() -> LogMetadata {
+    LogMetadata::new("synthetic_walk", SCENARIO_TOML, 42)
+}
+
+/// A walking-like frame at tick `k`: every field depends on `k` so that a decoded value
+/// identifies the frame it came from. The MPC "solves" every 5th tick.
+fn frame_at(k: u64) -> LogFrame {
+    let t = k as f64 * DT_S;
+    let phase = 2.0 * std::f64::consts::PI * 0.5 * t;
+    let half_yaw = 0.01 * phase.sin();
+    let x = 0.1 * t;
+    let mut f = LogFrame {
+        time_s: t,
+        base_pos_w: [x, 0.002 * phase.cos(), 0.35 + 0.003 * phase.sin()],
+        base_quat_wxyz: [half_yaw.cos(), 0.0, 0.0, half_yaw.sin()],
+        base_linvel_w: [0.1 + 0.01 * phase.cos(), 0.0, 0.0],
+        base_angvel_b: [0.0, 0.02 * phase.sin(), 0.01 * phase.cos()],
+        com_w: [x + 0.02, 0.0, 0.33],
+        arm_q_rad: [
+            0.02 * phase.sin(),
+            0.1 + 0.01 * phase.cos(),
+            -0.05 * phase.sin(),
+        ],
+        arm_dq_radps: [0.03 * phase.cos(), -0.01 * phase.sin(), -0.08 * phase.cos()],
+        ee_force_est_w: [0.5 * phase.sin(), 0.2, -19.0],
+        ee_force_true_w: [0.6 * phase.sin(), 0.25, -19.6],
+        hook_pos_w: [x + 0.56, 0.0, 0.40],
+        payload_pos_w: [x + 0.56, 0.0, 0.36],
+        zmp_w: Some([x + 0.03, 0.01 * phase.sin()]),
+        zmp_est_w: Some([x + 0.035, 0.012 * phase.sin()]),
+        zmp_margin_m: Some(0.05 + 0.01 * phase.cos()),
+        support_kind: SupportKind::Polygon,
+        support_count: 3,
+        mpc_failures_total: k / 1000,
+        ..LogFrame::default()
+    };
+    for j in 0..12 {
+        let s = (phase + j as f64).sin();
+        f.joint_q_rad[j] = [0.0, 0.9, -1.8][j % 3] + 0.1 * s;
+        f.joint_dq_radps[j] = 0.6 * (phase + j as f64).cos();
+        f.joint_tau_nm[j] = 5.0 * s + j as f64;
+    }
+    for leg in 0..4 {
+        let sx = if leg < 2 { 0.2399 } else { -0.2399 };
+        let sy = if leg % 2 == 0 { 0.134 } else { -0.134 };
+        let foot = [x + sx, sy, 0.0265];
+        f.feet_pos_w[leg] = foot;
+        f.contact_true[leg] = !(k / 250 + leg as u64).is_multiple_of(4);
+        f.contact_planned[leg] = f.contact_true[leg];
+        f.grf_true_w[leg] = [1.0, 0.5, 110.0 + 5.0 * phase.sin()];
+        f.grf_mpc_w[leg] = [0.9, 0.4, 108.0];
+        f.leg_chain_w[leg] = [
+            [x + sx, sy * 0.38, 0.35],
+            [x + sx, sy, 0.35],
+            [x + sx - 0.1, sy, 0.19],
+            foot,
+        ];
+    }
+    f.support_polygon_w[..3].copy_from_slice(&[
+        [x + 0.2399, 0.134],
+        [x - 0.2399, 0.134],
+        [x - 0.2399, -0.134],
+    ]);
+    f.arm_chain_w = [
+        [x + 0.285, 0.0, 0.48],
+        [x + 0.33, 0.0, 0.48],
+        [x + 0.5, 0.0, 0.66],
+        f.hook_pos_w,
+    ];
+    if k.is_multiple_of(5) {
+        f.mpc = Some(MpcSolveLog {
+            solve_time_us: 800.0 + k as f64,
+            iterations: 9 + (k % 3) as u32,
+            status: "solved",
+        });
+    }
+    f
+}
+
+fn write_run(name: &str, n_frames: u64, options: LogOptions) -> (PathBuf, RunLogger) {
+    let path = out_path(name);
+    let mut logger = RunLogger::create_with_options(&path, &metadata(), options).unwrap();
+    for k in 0..n_frames {
+        logger.log(&frame_at(k)).unwrap();
+    }
+    (path, logger)
+}
+
+/// Everything read back from a file.
+struct ReadBack {
+    summary: mcap::Summary,
+    /// Per topic, the messages as (log time ns, publish time ns, sequence, JSON).
+    messages: BTreeMap<String, Vec<(u64, u64, u32, Value)>>,
+    metadata: BTreeMap<String, BTreeMap<String, String>>,
+}
+
+fn read_back(path: &PathBuf) -> ReadBack {
+    let bytes = std::fs::read(path).unwrap();
+    let summary = mcap::Summary::read(&bytes)
+        .expect("summary parses")
+        .expect("the file has a summary section");
+    let mut messages: BTreeMap<String, Vec<_>> = BTreeMap::new();
+    for message in mcap::MessageStream::new(&bytes).unwrap() {
+        let message = message.expect("message parses");
+        let value: Value = serde_json::from_slice(&message.data).expect("message is JSON");
+        messages
+            .entry(message.channel.topic.clone())
+            .or_default()
+            .push((
+                message.log_time,
+                message.publish_time,
+                message.sequence,
+                value,
+            ));
+    }
+    let metadata = summary
+        .metadata_indexes
+        .iter()
+        .map(|index| {
+            let record = mcap::read::metadata(&bytes, index).unwrap();
+            (record.name, record.metadata)
+        })
+        .collect();
+    ReadBack {
+        summary,
+        messages,
+        metadata,
+    }
+}
+
+fn count(read: &ReadBack, topic: Topic) -> usize {
+    read.messages.get(topic.name()).map_or(0, Vec::len)
+}
+
+fn message_at(read: &ReadBack, topic: Topic, log_time_ns: u64) -> &Value {
+    &read.messages[topic.name()]
+        .iter()
+        .find(|m| m.0 == log_time_ns)
+        .unwrap_or_else(|| panic!("no {} message at {log_time_ns} ns", topic.name()))
+        .3
+}
+
+fn assert_close(value: &Value, expected: f64) {
+    let got = value
+        .as_f64()
+        .unwrap_or_else(|| panic!("{value} is not a number"));
+    assert!(
+        (got - expected).abs() <= 1e-12 * expected.abs().max(1.0),
+        "{got} != {expected}"
+    );
+}
+
+fn assert_counts(read: &ReadBack, expected: &[(Topic, usize)]) {
+    let stats = read.summary.stats.as_ref().expect("statistics record");
+    for &(topic, n) in expected {
+        assert_eq!(count(read, topic), n, "{} messages read", topic.name());
+        let channel_id = read
+            .summary
+            .channels
+            .values()
+            .find(|c| c.topic == topic.name())
+            .unwrap()
+            .id;
+        assert_eq!(
+            stats
+                .channel_message_counts
+                .get(&channel_id)
+                .copied()
+                .unwrap_or(0),
+            n as u64,
+            "{} messages in the statistics",
+            topic.name()
+        );
+    }
+}
+
+/// 100 frames: scalar channels at every 2nd (50), scene every 10th (10), MPC every 5th (20).
+const EXPECTED_100: [(Topic, usize); 9] = [
+    (Topic::Tf, 10),
+    (Topic::Scene, 10),
+    (Topic::Base, 50),
+    (Topic::Joints, 50),
+    (Topic::Arm, 50),
+    (Topic::EeForce, 50),
+    (Topic::Zmp, 50),
+    (Topic::Contacts, 50),
+    (Topic::Mpc, 20),
+];
+
+#[test]
+fn finished_log_reads_back_with_channels_schemas_counts_metadata_and_values() {
+    // Kept under the target directory for the Python checker (python/check_mcap.py).
+    let (path, logger) = write_run("mcap_log_roundtrip", 100, OPTIONS);
+    let stats = logger.finish().unwrap();
+    for (topic, n) in EXPECTED_100 {
+        assert_eq!(stats.messages(topic), n as u64, "{}", topic.name());
+    }
+    assert_eq!(stats.total_messages(), 340);
+    assert_eq!(
+        stats.file_size_bytes,
+        std::fs::metadata(&path).unwrap().len()
+    );
+
+    let read = read_back(&path);
+    assert_counts(&read, &EXPECTED_100);
+
+    // Channels and schemas.
+    let mut topics: Vec<&str> = read
+        .summary
+        .channels
+        .values()
+        .map(|c| c.topic.as_str())
+        .collect();
+    topics.sort_unstable();
+    let mut expected_topics: Vec<&str> = Topic::ALL.iter().map(|t| t.name()).collect();
+    expected_topics.sort_unstable();
+    assert_eq!(topics, expected_topics);
+    for channel in read.summary.channels.values() {
+        let topic = Topic::ALL
+            .into_iter()
+            .find(|t| t.name() == channel.topic)
+            .unwrap();
+        assert_eq!(channel.message_encoding, "json");
+        let schema = channel.schema.as_ref().expect("channel has a schema");
+        assert_eq!(schema.name, topic.schema_name());
+        assert_eq!(schema.encoding, "jsonschema");
+        let schema_json: Value = serde_json::from_slice(&schema.data).unwrap();
+        assert_eq!(schema_json["title"], topic.schema_name());
+    }
+    assert_eq!(
+        read.summary
+            .channels
+            .values()
+            .find(|c| c.topic == "/scene")
+            .unwrap()
+            .schema
+            .as_ref()
+            .unwrap()
+            .name,
+        "foxglove.SceneUpdate"
+    );
+    for chunk in &read.summary.chunk_indexes {
+        assert_eq!(chunk.compression, "zstd");
+    }
+
+    // Metadata.
+    let scenario = &read.metadata["scenario"];
+    assert_eq!(scenario["name"], "synthetic_walk");
+    assert_eq!(scenario["toml"], SCENARIO_TOML);
+    assert_eq!(scenario["seed"], "42");
+    let software = &read.metadata["software"];
+    assert_eq!(software["name"], "pacc-runner");
+    assert_eq!(software["version"], env!("CARGO_PKG_VERSION"));
+
+    // Times and sequences.
+    for messages in read.messages.values() {
+        for (i, (log_time, publish_time, sequence, value)) in messages.iter().enumerate() {
+            assert_eq!(log_time, publish_time);
+            assert_eq!(*sequence as usize, i);
+            if let Some(t) = value.get("time_s") {
+                assert_close(t, *log_time as f64 * 1e-9);
+            }
+        }
+    }
+    let joint_times: Vec<u64> = read.messages["/joints"].iter().map(|m| m.0).collect();
+    assert_eq!(joint_times[..3], [0, 4_000_000, 8_000_000]);
+
+    // Decoded values equal what was written (tick 42, t = 84 ms).
+    let written = frame_at(42);
+    let joints = message_at(&read, Topic::Joints, 84_000_000);
+    for j in 0..12 {
+        assert_close(&joints["joint_q_rad"][j], written.joint_q_rad[j]);
+        assert_close(&joints["joint_tau_nm"][j], written.joint_tau_nm[j]);
+    }
+    let zmp = message_at(&read, Topic::Zmp, 84_000_000);
+    assert_eq!(zmp["support_kind"], "polygon");
+    assert_eq!(zmp["support_polygon_w"].as_array().unwrap().len(), 3);
+    assert_close(&zmp["zmp_margin_m"], written.zmp_margin_m.unwrap());
+    let ee = message_at(&read, Topic::EeForce, 84_000_000);
+    let f = written.ee_force_true_w;
+    assert_close(&ee["ee_force_true_xy_n"], f[0].hypot(f[1]));
+    let mpc = message_at(&read, Topic::Mpc, 90_000_000);
+    assert_eq!(mpc["status"], "solved");
+    assert_eq!(mpc["iterations"], 9);
+    assert_close(&mpc["solve_time_us"], 845.0);
+
+    // The 3D view at tick 40 (t = 80 ms).
+    let written = frame_at(40);
+    let tf = &message_at(&read, Topic::Tf, 80_000_000)["transforms"][0];
+    assert_eq!(tf["parent_frame_id"], "world");
+    assert_eq!(tf["child_frame_id"], "trunk");
+    assert_eq!(tf["timestamp"]["nsec"], 80_000_000);
+    assert_close(&tf["translation"]["x"], written.base_pos_w[0]);
+    assert_close(&tf["rotation"]["w"], written.base_quat_wxyz[0]);
+    assert_close(&tf["rotation"]["z"], written.base_quat_wxyz[3]);
+    let scene = message_at(&read, Topic::Scene, 80_000_000);
+    let payload = &scene["entities"][2]["spheres"][0];
+    assert_close(&payload["pose"]["position"]["x"], written.payload_pos_w[0]);
+    assert_close(&payload["size"]["x"], 0.1);
+    let knee = &scene["entities"][1]["lines"][3]["points"][2];
+    assert_close(&knee["x"], written.leg_chain_w[3][2][0]);
+}
+
+#[test]
+fn dropped_logger_leaves_a_complete_file() {
+    let (path, logger) = write_run("mcap_log_dropped", 37, OPTIONS);
+    drop(logger);
+    let read = read_back(&path);
+    // Frames 0..37: scalar at even frames (19), scene at 0, 10, 20, 30 (4), MPC at 0, 5, .., 35.
+    assert_counts(
+        &read,
+        &[
+            (Topic::Joints, 19),
+            (Topic::Scene, 4),
+            (Topic::Tf, 4),
+            (Topic::Mpc, 8),
+        ],
+    );
+    assert!(read.metadata.contains_key("scenario"));
+}
+
+#[test]
+fn panic_during_a_run_leaves_a_complete_file() {
+    let path = out_path("mcap_log_panic");
+    let result = std::panic::catch_unwind(|| {
+        let mut logger = RunLogger::create_with_options(&path, &metadata(), OPTIONS).unwrap();
+        for k in 0..25 {
+            logger.log(&frame_at(k)).unwrap();
+        }
+        panic!("simulated failure mid-run");
+    });
+    assert!(result.is_err());
+    let read = read_back(&path);
+    assert_counts(
+        &read,
+        &[(Topic::Base, 13), (Topic::Scene, 3), (Topic::Mpc, 5)],
+    );
+}
+
+#[test]
+fn non_finite_frames_are_written_as_null_and_stay_readable() {
+    let path = out_path("mcap_log_nan");
+    let mut logger = RunLogger::create_with_options(&path, &metadata(), OPTIONS).unwrap();
+    logger.log(&frame_at(0)).unwrap();
+    for k in 1..20 {
+        let mut frame = frame_at(k);
+        frame.base_pos_w = [f64::NAN; 3];
+        frame.base_quat_wxyz = [f64::NAN; 4];
+        frame.joint_q_rad = [f64::NAN; 12];
+        frame.joint_tau_nm = [f64::INFINITY; 12];
+        frame.ee_force_true_w = [f64::NEG_INFINITY, 0.0, f64::NAN];
+        frame.zmp_w = Some([f64::NAN, f64::NAN]);
+        frame.zmp_margin_m = Some(f64::NAN);
+        frame.leg_chain_w = [[[f64::NAN; 3]; 4]; 4];
+        frame.mpc = frame.mpc.map(|m| MpcSolveLog {
+            solve_time_us: f64::NAN,
+            ..m
+        });
+        logger.log(&frame).unwrap();
+    }
+    let stats = logger.finish().unwrap();
+    assert_eq!(stats.messages(Topic::Joints), 10);
+
+    let read = read_back(&path);
+    assert_counts(
+        &read,
+        &[(Topic::Joints, 10), (Topic::Scene, 2), (Topic::Mpc, 4)],
+    );
+    let joints = message_at(&read, Topic::Joints, 4_000_000);
+    assert!(joints["joint_q_rad"][0].is_null());
+    assert!(joints["joint_tau_nm"][11].is_null());
+    assert_close(&joints["joint_dq_radps"][0], frame_at(2).joint_dq_radps[0]);
+    let base = message_at(&read, Topic::Base, 4_000_000);
+    assert!(base["base_rpy_rad"][1].is_null());
+    let zmp = message_at(&read, Topic::Zmp, 4_000_000);
+    assert!(zmp["zmp_w"][0].is_null());
+    assert!(zmp["zmp_margin_m"].is_null());
+    let ee = message_at(&read, Topic::EeForce, 4_000_000);
+    assert!(ee["ee_force_true_w"][0].is_null());
+    assert!(ee["ee_force_true_xy_n"].is_null());
+    let scene = message_at(&read, Topic::Scene, 20_000_000);
+    // Non-finite force: only the estimated force gets an arrow.
+    assert_eq!(scene["entities"][5]["arrows"].as_array().unwrap().len(), 1);
+    assert!(scene["entities"][1]["lines"][0]["points"][0]["x"].is_null());
+    assert!(message_at(&read, Topic::Mpc, 10_000_000)["solve_time_us"].is_null());
+}
+
+#[test]
+fn invalid_frames_are_rejected_and_not_counted() {
+    let path = out_path("mcap_log_invalid_frame");
+    let mut logger = RunLogger::create(&path, &metadata()).unwrap();
+    for bad_time in [f64::NAN, -0.002, f64::INFINITY] {
+        let frame = LogFrame {
+            time_s: bad_time,
+            ..LogFrame::default()
+        };
+        match logger.log(&frame) {
+            Err(LogError::InvalidFrame { field, .. }) => assert_eq!(field, "time_s"),
+            other => panic!("time {bad_time}: expected InvalidFrame, got {other:?}"),
+        }
+    }
+    let frame = LogFrame {
+        support_count: 5,
+        ..LogFrame::default()
+    };
+    let error = logger.log(&frame).unwrap_err();
+    assert_eq!(
+        error.to_string(),
+        "run log frame field `support_count` = 5 is out of range (allowed: 0..=4)"
+    );
+    assert_eq!(logger.frames(), 0);
+    logger.log(&frame_at(0)).unwrap();
+    assert_eq!(logger.frames(), 1);
+    assert_eq!(logger.finish().unwrap().messages(Topic::Joints), 1);
+}
+
+#[test]
+fn default_rates_at_500_hz_are_100_hz_scalar_and_50_hz_scene() {
+    let path = out_path("mcap_log_default_rates");
+    let mut logger = RunLogger::create(&path, &metadata()).unwrap();
+    for k in 0..500 {
+        logger.log(&frame_at(k)).unwrap();
+    }
+    let stats = logger.finish().unwrap();
+    assert_eq!(stats.messages(Topic::Base), 100);
+    assert_eq!(stats.messages(Topic::Contacts), 100);
+    assert_eq!(stats.messages(Topic::Tf), 50);
+    assert_eq!(stats.messages(Topic::Scene), 50);
+    assert_eq!(stats.messages(Topic::Mpc), 100);
+    assert_counts(&read_back(&path), &[(Topic::Zmp, 100), (Topic::Scene, 50)]);
+}
+
+#[test]
+fn zero_decimation_is_rejected_before_the_file_is_created() {
+    let path = out_path("mcap_log_bad_options");
+    let _ = std::fs::remove_file(&path);
+    let options = LogOptions {
+        scalar_every_n: 0,
+        ..LogOptions::default()
+    };
+    let error = RunLogger::create_with_options(&path, &metadata(), options).unwrap_err();
+    assert!(matches!(
+        error,
+        LogError::InvalidOption {
+            field: "scalar_every_n",
+            ..
+        }
+    ));
+    assert!(!path.exists());
+}
+
+#[test]
+fn uncompressed_log_reads_back_the_same() {
+    let options = LogOptions {
+        compress: false,
+        ..OPTIONS
+    };
+    let (path, logger) = write_run("mcap_log_uncompressed", 100, options);
+    logger.finish().unwrap();
+    let read = read_back(&path);
+    assert_counts(&read, &EXPECTED_100);
+    assert!(!read.summary.chunk_indexes.is_empty());
+    for chunk in &read.summary.chunk_indexes {
+        assert_eq!(chunk.compression, "");
+    }
+    let joints = message_at(&read, Topic::Joints, 84_000_000);
+    assert_close(&joints["joint_q_rad"][4], frame_at(42).joint_q_rad[4]);
+}
+
+/// Size and write time of a 60 s run at 500 Hz for several decimations (prints a table; run
+/// with `cargo test -p pacc-runner --release --test mcap_log -- --ignored --nocapture`).
+#[test]
+#[ignore = "measurement, prints file sizes"]
+fn measure_size_of_a_60_s_run() {
+    let n_frames = 30_000;
+    println!("scalar_every_n scene_every_n compress  size_MB  write_s");
+    for (scalar_every_n, scene_every_n, compress) in [
+        (1, 1, true),
+        (1, 10, true),
+        (2, 10, true),
+        (2, 10, false),
+        (5, 10, true),
+        (1, 25, true),
+    ] {
+        let options = LogOptions {
+            scalar_every_n,
+            scene_every_n,
+            compress,
+        };
+        let start = std::time::Instant::now();
+        let (_, logger) = write_run("mcap_log_size", n_frames, options);
+        let stats = logger.finish().unwrap();
+        let seconds = start.elapsed().as_secs_f64();
+        println!(
+            "{scalar_every_n:>14} {scene_every_n:>13} {compress:>8} {:>8.2} {seconds:>8.2}",
+            stats.file_size_bytes as f64 / 1e6
+        );
+    }
+}
