@@ -29,6 +29,8 @@ fn metadata() -> LogMetadata {
 
 /// A walking-like frame at tick `k`: every field depends on `k` so that a decoded value
 /// identifies the frame it came from. The MPC "solves" every 5th tick.
+// `u64::is_multiple_of` needs Rust 1.87; the workspace supports 1.75.
+#[allow(unknown_lints, clippy::manual_is_multiple_of)]
 fn frame_at(k: u64) -> LogFrame {
     let t = k as f64 * DT_S;
     let phase = 2.0 * std::f64::consts::PI * 0.5 * t;
@@ -70,7 +72,7 @@ fn frame_at(k: u64) -> LogFrame {
         let sy = if leg % 2 == 0 { 0.134 } else { -0.134 };
         let foot = [x + sx, sy, 0.0265];
         f.feet_pos_w[leg] = foot;
-        f.contact_true[leg] = !(k / 250 + leg as u64).is_multiple_of(4);
+        f.contact_true[leg] = (k / 250 + leg as u64) % 4 != 0;
         f.contact_planned[leg] = f.contact_true[leg];
         f.grf_true_w[leg] = [1.0, 0.5, 110.0 + 5.0 * phase.sin()];
         f.grf_mpc_w[leg] = [0.9, 0.4, 108.0];
@@ -92,7 +94,7 @@ fn frame_at(k: u64) -> LogFrame {
         [x + 0.5, 0.0, 0.66],
         f.hook_pos_w,
     ];
-    if k.is_multiple_of(5) {
+    if k % 5 == 0 {
         f.mpc = Some(MpcSolveLog {
             solve_time_us: 800.0 + k as f64,
             iterations: 9 + (k % 3) as u32,

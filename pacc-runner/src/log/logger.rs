@@ -232,7 +232,7 @@ impl RunLogger {
         let index = self.frames;
         self.frames += 1;
 
-        if index.is_multiple_of(u64::from(self.options.scalar_every_n)) {
+        if is_sampled(index, self.options.scalar_every_n) {
             self.write(Topic::Base, log_time_ns, &messages::Base::new(frame))?;
             self.write(Topic::Joints, log_time_ns, &messages::Joints::new(frame))?;
             self.write(Topic::Arm, log_time_ns, &messages::Arm::new(frame))?;
@@ -244,7 +244,7 @@ impl RunLogger {
                 &messages::Contacts::new(frame),
             )?;
         }
-        if index.is_multiple_of(u64::from(self.options.scene_every_n)) {
+        if is_sampled(index, self.options.scene_every_n) {
             let stamp = scene::Stamp::from_ns(log_time_ns);
             self.write_with(Topic::Tf, log_time_ns, |out| {
                 scene::write_tf(frame, stamp, out)
@@ -343,6 +343,13 @@ impl Drop for RunLogger {
         // is no caller left to report a failure to.
         let _ = self.close();
     }
+}
+
+/// Whether frame `index` is kept when keeping every `every_n`-th frame from frame 0.
+// `u64::is_multiple_of` needs Rust 1.87; the workspace supports 1.75.
+#[allow(unknown_lints, clippy::manual_is_multiple_of)]
+fn is_sampled(index: u64, every_n: u32) -> bool {
+    index % u64::from(every_n) == 0
 }
 
 /// The `scenario` and `software` metadata records.
