@@ -44,11 +44,11 @@ mod error;
 mod foot_plan;
 mod state;
 
-pub use config::{ControllerConfig, RobotParams};
+pub use config::{ControllerConfig, FootholdCentre, RobotParams};
 pub use error::ControllerError;
 pub use state::{Command, JointTorques, RobotState, NUM_LEG_JOINTS};
 
-use nalgebra::{Matrix3, UnitQuaternion, Vector2, Vector3};
+use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 use pacc_gait::{
     FlatGround, FootholdInput, FootholdPlanner, GaitMode, GaitScheduler, Leg, LegTransition,
     SwingSample, SwingTrajectory,
@@ -191,17 +191,18 @@ impl Controller {
         let kin = self.kinematics(state);
         self.advance_gait(dt_s, command);
         self.update_ground_height(&kin);
-        let com_vel_ref_w = self.com_vel_ref_w(&kin, command);
-        let contact_changed = self.update_swings(&kin, state, &com_vel_ref_w)?;
         let wrench = self.arm.estimate(
             &state.base_pos_w,
             &kin.rot_w,
             &state.arm_q_rad,
             &state.arm_dq_radps,
         );
+        let com_vel_ref_w = self.com_vel_ref_w(&kin, command);
+        let footholds = self.foothold_rule(&kin, state, &wrench, &com_vel_ref_w);
+        let contact_changed = self.update_swings(&kin, &footholds)?;
         let solve_now = self.mpc_due(contact_changed);
         if solve_now {
-            self.solve_mpc(&kin, state, &com_vel_ref_w, command, &wrench)?;
+            self.solve_mpc(&kin, &footholds, command, &wrench)?;
         }
         let torques = self.leg_torques(&kin, state)?;
         self.record_telemetry(&kin, &com_vel_ref_w, &wrench, solve_now);
@@ -340,13 +341,48 @@ impl Controller {
         Vector3::new(c * v.x - s * v.y, s * v.x + c * v.y, 0.0)
     }
 
+    /// This tick's foothold rule: the planner, the ground, the heading and the centre of the
+    /// hip pattern.
+    fn foothold_rule(
+        &self,
+        kin: &TickKinematics,
+        state: &RobotState,
+        wrench: &ArmWrenchEstimate,
+        com_vel_ref_w: &Vector3<f64>,
+    ) -> FootholdRule {
+        let centre_w = match self.config.foothold_centre {
+            FootholdCentre::Trunk => state.base_pos_w,
+            FootholdCentre::LoadedCom => {
+                // The payload as a point mass at the hook, from the vertical estimated force.
+                let load_kg = if self.config.use_arm_wrench {
+                    (-wrench.force_w_n.z / GRAVITY_MPS2).max(0.0)
+                } else {
+                    0.0
+                };
+                let m = self.robot.mass_kg;
+                // The hip pattern (given about the trunk origin) is centred on the loaded CoM.
+                (kin.com_pos_w * m + wrench.hook_pos_w_m * load_kg) / (m + load_kg)
+            }
+        };
+        FootholdRule {
+            planner: self.footholds,
+            stance_duration_s: self.gait.params().stance_duration_s(),
+            ground_height_m: self.ground_height_m(),
+            nominal_height_m: self.robot.nominal_trunk_height_m,
+            yaw_rad: kin.yaw_rad,
+            centre_w,
+            base_vel_w: state.base_linvel_w,
+            com_vel_ref_w: *com_vel_ref_w,
+            hip_pos_b_m: self.robot.legs.hip_pos_b_m,
+        }
+    }
+
     /// Lift-off: record the foot and build its swing curve to the foothold; during the swing:
     /// follow the foothold; touchdown: drop the curve. Returns whether any leg changed contact.
     fn update_swings(
         &mut self,
         kin: &TickKinematics,
-        state: &RobotState,
-        com_vel_ref_w: &Vector3<f64>,
+        footholds: &FootholdRule,
     ) -> Result<bool, ControllerError> {
         let mut changed = false;
         for leg in Leg::ALL {
@@ -364,18 +400,7 @@ impl Controller {
                 self.swings[i] = None;
                 continue;
             }
-            let target_w = foothold_w(
-                &self.footholds,
-                &self.gait,
-                &self.robot,
-                self.ground_height_m(),
-                leg,
-                kin.yaw_rad,
-                &state.base_pos_w,
-                &state.base_linvel_w,
-                com_vel_ref_w,
-                phase.time_remaining_s,
-            );
+            let target_w = footholds.touchdown_w(leg, phase.time_remaining_s);
             match &mut self.swings[i] {
                 None => {
                     // Lift-off (the scheduler never starts a leg mid-swing): the curve starts
@@ -412,8 +437,7 @@ impl Controller {
     fn solve_mpc(
         &mut self,
         kin: &TickKinematics,
-        state: &RobotState,
-        com_vel_ref_w: &Vector3<f64>,
+        footholds: &FootholdRule,
         command: &Command,
         wrench: &ArmWrenchEstimate,
     ) -> Result<(), ControllerError> {
@@ -424,22 +448,7 @@ impl Controller {
         let current_w = kin.foot_w.map(|p| p - down);
         let swing_target_w: [Vector3<f64>; NUM_LEGS] =
             std::array::from_fn(|i| self.swings[i].map_or(kin.foot_w[i], |s| s.target_w()) - down);
-        let ground_m = self.ground_height_m();
-        let (footholds, gait, robot) = (&self.footholds, &self.gait, &self.robot);
-        let predict = |leg: usize, t_s: f64| {
-            foothold_w(
-                footholds,
-                gait,
-                robot,
-                ground_m,
-                Leg::ALL[leg],
-                kin.yaw_rad,
-                &state.base_pos_w,
-                &state.base_linvel_w,
-                com_vel_ref_w,
-                t_s,
-            ) - down
-        };
+        let predict = |leg: usize, t_s: f64| footholds.touchdown_w(Leg::ALL[leg], t_s) - down;
         foot_plan::fill_foot_plan(
             &self.contact_plan,
             dt_s,
@@ -459,7 +468,7 @@ impl Controller {
             com_vel_w: kin.com_vel_w,
             rpy_rad: kin.rpy_rad,
             angvel_w: kin.angvel_w,
-            com_vel_ref_w: *com_vel_ref_w,
+            com_vel_ref_w: footholds.com_vel_ref_w,
             yaw_rate_ref_radps: if self.gait.mode() == GaitMode::Walking {
                 command.yaw_rate_radps
             } else {
@@ -564,45 +573,46 @@ impl Controller {
     }
 }
 
-/// Touchdown (foot centre) of `leg` if it lands `t_s` from now: the Raibert rule around where
-/// its hip will be by then, moving at the commanded velocity (yaw-only heading frame). A free
-/// function so that it can be called while the plan buffers are borrowed.
-#[allow(clippy::too_many_arguments)]
-fn foothold_w(
-    planner: &FootholdPlanner,
-    gait: &GaitScheduler,
-    robot: &RobotParams,
+/// The foothold rule of one tick (a small copy, so that it can be used while the plan
+/// buffers are borrowed).
+struct FootholdRule {
+    planner: FootholdPlanner,
+    stance_duration_s: f64,
     ground_height_m: f64,
-    leg: Leg,
+    nominal_height_m: f64,
     yaw_rad: f64,
-    base_pos_w: &Vector3<f64>,
-    base_vel_w: &Vector3<f64>,
-    com_vel_ref_w: &Vector3<f64>,
-    t_s: f64,
-) -> Vector3<f64> {
-    let hip_b = robot.legs.hip_pos_b_m[leg.index()];
-    let (s, c) = yaw_rad.sin_cos();
-    let t_s = if t_s.is_finite() { t_s } else { 0.0 };
-    let reference_w = Vector3::new(
-        base_pos_w.x + c * hip_b.x - s * hip_b.y,
-        base_pos_w.y + s * hip_b.x + c * hip_b.y,
-        base_pos_w.z,
-    ) + com_vel_ref_w * t_s;
-    let input = FootholdInput {
-        reference_w,
-        yaw_rad,
-        v_cmd_w: Vector2::new(com_vel_ref_w.x, com_vel_ref_w.y),
-        v_meas_w: Vector2::new(base_vel_w.x, base_vel_w.y),
-        stance_duration_s: gait.params().stance_duration_s(),
-        nominal_height_m: robot.nominal_trunk_height_m,
-    };
-    planner.touchdown_w(
-        leg,
-        &input,
-        &FlatGround {
-            height_m: ground_height_m,
-        },
-    )
+    /// The point the hip pattern is centred on (trunk origin or loaded CoM), world, m.
+    centre_w: Vector3<f64>,
+    base_vel_w: Vector3<f64>,
+    com_vel_ref_w: Vector3<f64>,
+    hip_pos_b_m: [Vector3<f64>; NUM_LEGS],
+}
+
+impl FootholdRule {
+    /// Touchdown (foot centre) of `leg` if it lands `t_s` from now: the Raibert rule around
+    /// where its hip will be by then, moving at the commanded velocity (yaw-only heading
+    /// frame).
+    fn touchdown_w(&self, leg: Leg, t_s: f64) -> Vector3<f64> {
+        let hip_b = self.hip_pos_b_m[leg.index()];
+        let (s, c) = self.yaw_rad.sin_cos();
+        let t_s = if t_s.is_finite() { t_s } else { 0.0 };
+        let hip_w = Vector3::new(c * hip_b.x - s * hip_b.y, s * hip_b.x + c * hip_b.y, 0.0);
+        let input = FootholdInput {
+            reference_w: self.centre_w + hip_w + self.com_vel_ref_w * t_s,
+            yaw_rad: self.yaw_rad,
+            v_cmd_w: self.com_vel_ref_w.xy(),
+            v_meas_w: self.base_vel_w.xy(),
+            stance_duration_s: self.stance_duration_s,
+            nominal_height_m: self.nominal_height_m,
+        };
+        self.planner.touchdown_w(
+            leg,
+            &input,
+            &FlatGround {
+                height_m: self.ground_height_m,
+            },
+        )
+    }
 }
 
 /// The controller can move to another thread (e.g. a robot's control thread).

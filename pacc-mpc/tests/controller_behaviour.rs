@@ -438,3 +438,48 @@ fn controller_is_send() {
     fn assert_send<T: Send>(_: &T) {}
     assert_send(&controller(ControllerConfig::default()));
 }
+
+#[test]
+fn loaded_com_footholds_move_with_the_payload() {
+    // Same swing, trunk-centred and loaded-CoM-centred: the footholds differ by the loaded CoM
+    // (robot CoM and the 2 kg at the hook) relative to the trunk origin.
+    let q = [0.0, 0.3, -0.3];
+    let robot = RobotParams {
+        arm: arm_holding(2.0, &q),
+        ..RobotParams::aliengo_with_arm()
+    };
+    let mut state = standing_state();
+    state.arm_q_rad = q;
+    let config = |centre| ControllerConfig {
+        stand_time_s: 0.0,
+        foothold_centre: centre,
+        ..ControllerConfig::default()
+    };
+    let mut trunk =
+        Controller::new(robot.clone(), config(pacc_mpc::FootholdCentre::Trunk)).unwrap();
+    let mut loaded =
+        Controller::new(robot.clone(), config(pacc_mpc::FootholdCentre::LoadedCom)).unwrap();
+    for _ in 0..3000 {
+        trunk
+            .tick(DT_S, &state, &Command::walk_forward(0.1))
+            .unwrap();
+        loaded
+            .tick(DT_S, &state, &Command::walk_forward(0.1))
+            .unwrap();
+        let (t, l) = (trunk.telemetry(), loaded.telemetry());
+        if let Some(leg) = (0..4).find(|&leg| !t.contact[leg]) {
+            let hook = l.wrench.hook_pos_w_m;
+            let m = robot.mass_kg;
+            let loaded_com = (l.com_pos_w * m + hook * 2.0) / (m + 2.0);
+            let shift = loaded_com - state.base_pos_w;
+            let d = l.footholds_w[leg] - t.footholds_w[leg];
+            assert!(
+                (d.x - shift.x).abs() < 2e-3 && (d.y - shift.y).abs() < 2e-3,
+                "leg {leg}: {d} vs {shift}"
+            );
+            assert!(shift.x > 0.05, "{shift}");
+            return;
+        }
+    }
+    panic!("no swing seen");
+}

@@ -89,6 +89,18 @@ impl RobotParams {
     }
 }
 
+/// Where the footholds' hip pattern is centred.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FootholdCentre {
+    /// On the trunk origin: each foot lands under its hip (the classic Raibert rule).
+    Trunk,
+    /// On the CoM of the robot plus the payload, the payload taken as a point mass at the hook
+    /// with the mass the estimated vertical hook force implies (none when
+    /// [`ControllerConfig::use_arm_wrench`] is off). A front payload moves the footprint
+    /// forward with the CoM, so that the crawl's three-foot triangles keep containing it.
+    LoadedCom,
+}
+
 /// Settings of the [`crate::Controller`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct ControllerConfig {
@@ -113,6 +125,13 @@ pub struct ControllerConfig {
     pub torque_limit_ratio: f64,
     /// Foothold planner parameters.
     pub footholds: FootholdParams,
+    /// Centre of the foothold pattern. Default [`FootholdCentre::Trunk`]: the MPC's soft
+    /// support constraint keeps the robot's own CoM (not the loaded one) inside the crawl
+    /// triangles, and a loaded-CoM footprint then fights it (in the closed-loop SRBD test a
+    /// cross-diagonal crawl with 2 kg tilts 0.28 rad with `LoadedCom`, 0.01 rad with `Trunk`).
+    /// `LoadedCom` is the better choice for trot with a heavy payload (5 kg: 0.015 rad against
+    /// 0.23 rad) and for crawls once the support constraint uses the loaded CoM.
+    pub foothold_centre: FootholdCentre,
     /// The arm's wrench estimator settings.
     pub arm_estimator: ArmEstimatorConfig,
     /// Give the estimated payload wrench to the MPC. Default true; false turns the controller
@@ -135,6 +154,7 @@ impl Default for ControllerConfig {
             retarget_until_swing_phase: 0.8,
             torque_limit_ratio: 0.9,
             footholds: FootholdParams::default(),
+            foothold_centre: FootholdCentre::Trunk,
             arm_estimator: ArmEstimatorConfig::default(),
             use_arm_wrench: true,
             stand_time_s: 0.5,
