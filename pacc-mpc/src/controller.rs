@@ -3,10 +3,13 @@
 //! One [`Controller::tick`] runs the pipeline of `controller.md`:
 //!
 //! ```text
-//! gait advance -> footholds and swing curves -> arm wrench estimate
+//! gait advance -> arm wrench estimate -> footholds and swing curves
 //!   -> SRBD MPC (every `mpc_period_ticks`, and at contact changes)
 //!   -> stance legs tau = -J^T R^T f, swing legs Cartesian PD + feed-forward -> clamp
 //! ```
+//!
+//! (The wrench estimate comes before the footholds because [`FootholdCentre::LoadedCom`]
+//! centres them on the CoM of robot and payload.)
 //!
 //! Frames and conventions: world z up, trunk frame x forward, y left. The SRBD CoM is the
 //! trunk origin plus the rotated [`RobotParams::com_offset_b_m`]. Feet are tracked at the
@@ -19,7 +22,13 @@
 //! scheduler keeps legs whose start phase falls into a swing window down until their next
 //! lift-off). Clearing `walk` stops the gait at a safe point (swinging legs land first).
 //!
-//! After [`Controller::new`], `tick` does not allocate.
+//! After [`Controller::new`], `tick` does not allocate, except inside Clarabel 0.11, whose
+//! internal timers re-create one hash-map table per MPC solve (not avoidable through its API;
+//! `tests/controller_no_alloc.rs` pins this down).
+//!
+//! The forces applied between MPC solves are those of the last solve's first step; a leg that
+//! has lifted off since gets none, and a lift-off or touchdown triggers a new solve
+//! ([`ControllerConfig::solve_on_contact_change`]).
 //!
 //! ```
 //! use pacc_mpc::{Command, Controller, ControllerConfig, RobotParams, RobotState};

@@ -483,3 +483,32 @@ fn loaded_com_footholds_move_with_the_payload() {
     }
     panic!("no swing seen");
 }
+
+#[test]
+fn clearing_walk_stops_the_gait_on_four_feet() {
+    let mut c = controller(ControllerConfig {
+        stand_time_s: 0.0,
+        ..no_wrench()
+    });
+    let state = standing_state();
+    // Walk until some leg is in the air, then command standing.
+    let mut ticks = 0;
+    while c.telemetry().contact.iter().all(|s| *s) {
+        c.tick(DT_S, &state, &Command::walk_forward(0.1)).unwrap();
+        ticks += 1;
+        assert!(ticks < 5000, "no lift-off");
+    }
+    let swing_s = c.config().gait.swing_duration_s();
+    let stop_ticks = (swing_s / DT_S).ceil() as usize + 1;
+    for _ in 0..stop_ticks {
+        c.tick(DT_S, &state, &Command::stand()).unwrap();
+    }
+    // The swinging leg has landed and no other leg lifted off.
+    assert!(c.telemetry().contact.iter().all(|s| *s));
+    assert_eq!(c.gait().mode(), pacc_gait::GaitMode::Standing);
+    for _ in 0..1000 {
+        c.tick(DT_S, &state, &Command::stand()).unwrap();
+        assert!(c.telemetry().contact.iter().all(|s| *s));
+    }
+    assert_eq!(c.telemetry().com_vel_ref_w, Vector3::zeros());
+}

@@ -12,6 +12,10 @@ pub const NUM_LEG_JOINTS: usize = 12;
 pub type JointTorques = [f64; NUM_LEG_JOINTS];
 
 /// The measured (or estimated) state of the robot at one control tick.
+///
+/// From MuJoCo: `base_pos_w` = qpos[0..3], `base_quat_w` = qpos[3..7] (w, x, y, z),
+/// `base_linvel_w` = qvel[0..3] (world frame), `base_angvel_b` = qvel[3..6] (the free joint's
+/// angular velocity is in the body frame).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RobotState {
     /// Time, s (informational; the controller integrates the tick `dt_s`).
