@@ -149,6 +149,7 @@ pub struct Controller {
     foot_plan_w: Vec<[Vector3<f64>; NUM_LEGS]>,
     swings: [Option<SwingTrajectory>; NUM_LEGS],
     ground_height_m: Option<f64>,
+    elapsed_s: f64,
     ticks_since_solve: u32,
     forces_w: [Vector3<f64>; NUM_LEGS],
     telemetry: Telemetry,
@@ -173,6 +174,7 @@ impl Controller {
             foot_plan_w: vec![[Vector3::zeros(); NUM_LEGS]; n],
             swings: [None; NUM_LEGS],
             ground_height_m: None,
+            elapsed_s: 0.0,
             ticks_since_solve: 0,
             forces_w: [Vector3::zeros(); NUM_LEGS],
             telemetry: Telemetry::default(),
@@ -183,9 +185,10 @@ impl Controller {
 
     /// One control tick of `dt_s` seconds: returns the 12 leg joint torques (clamped).
     ///
-    /// Errors: a non-finite state or command field (named), a non-positive `dt_s`; the
-    /// controller's internal state is then unchanged except for what was already advanced
-    /// (nothing, for state errors: they are checked first).
+    /// `dt_s`, the state and the command are checked before anything changes: a non-positive
+    /// `dt_s` or a non-finite field (named in the error) leaves the controller untouched. The
+    /// remaining errors ([`ControllerError::MpcInput`], [`ControllerError::NonFiniteTorque`])
+    /// would be defects; no torques are returned then either.
     pub fn tick(
         &mut self,
         dt_s: f64,
@@ -313,10 +316,9 @@ impl Controller {
     /// Starts the gait after the stand time when walking is commanded, stops it otherwise,
     /// then advances the clock.
     fn advance_gait(&mut self, dt_s: f64, command: &Command) {
-        let elapsed_s = self.telemetry.elapsed_s + dt_s;
-        self.telemetry.elapsed_s = elapsed_s;
+        self.elapsed_s += dt_s;
         if command.walk {
-            if elapsed_s >= self.config.stand_time_s {
+            if self.elapsed_s >= self.config.stand_time_s {
                 self.gait.start();
             }
         } else {
@@ -561,6 +563,7 @@ impl Controller {
     ) {
         let contact = self.gait.contact();
         let t = &mut self.telemetry;
+        t.elapsed_s = self.elapsed_s;
         t.contact = contact;
         t.foot_pos_w = kin.foot_w;
         t.footholds_w =
