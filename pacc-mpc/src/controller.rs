@@ -84,8 +84,14 @@ pub struct Telemetry {
     pub swing_targets_w: [Option<SwingSample>; NUM_LEGS],
     /// Ground reaction forces applied this tick (on the robot), world, N.
     pub forces_w: [Vector3<f64>; NUM_LEGS],
-    /// The payload wrench estimate of this tick.
+    /// The payload wrench estimate of this tick (before the low-pass filter).
     pub wrench: ArmWrenchEstimate,
+    /// The low-pass filtered hook force the controller uses, world, N.
+    pub wrench_force_filtered_w_n: Vector3<f64>,
+    /// Payload mass implied by the filtered vertical hook force, kg (`-f_z / g`, >= 0).
+    pub payload_mass_estimate_kg: f64,
+    /// CoM of the robot plus the payload as a point mass at the hook, world, m.
+    pub loaded_com_w: Vector3<f64>,
     /// Whether the estimate was passed to the MPC.
     pub wrench_used: bool,
     /// SRBD CoM, world, m.
@@ -112,6 +118,9 @@ impl Default for Telemetry {
             swing_targets_w: [None; NUM_LEGS],
             forces_w: [Vector3::zeros(); NUM_LEGS],
             wrench: ArmWrenchEstimate::default(),
+            wrench_force_filtered_w_n: Vector3::zeros(),
+            payload_mass_estimate_kg: 0.0,
+            loaded_com_w: Vector3::zeros(),
             wrench_used: false,
             com_pos_w: Vector3::zeros(),
             com_vel_w: Vector3::zeros(),
@@ -149,6 +158,8 @@ pub struct Controller {
     foot_plan_w: Vec<[Vector3<f64>; NUM_LEGS]>,
     swings: [Option<SwingTrajectory>; NUM_LEGS],
     ground_height_m: Option<f64>,
+    /// Low-pass filtered hook force (None before the first tick), world, N.
+    wrench_force_filtered_w_n: Option<Vector3<f64>>,
     elapsed_s: f64,
     ticks_since_solve: u32,
     forces_w: [Vector3<f64>; NUM_LEGS],
@@ -174,6 +185,7 @@ impl Controller {
             foot_plan_w: vec![[Vector3::zeros(); NUM_LEGS]; n],
             swings: [None; NUM_LEGS],
             ground_height_m: None,
+            wrench_force_filtered_w_n: None,
             elapsed_s: 0.0,
             ticks_since_solve: 0,
             forces_w: [Vector3::zeros(); NUM_LEGS],
@@ -203,12 +215,13 @@ impl Controller {
         let kin = self.kinematics(state);
         self.advance_gait(dt_s, command);
         self.update_ground_height(&kin);
-        let wrench = self.arm.estimate(
+        let raw_wrench = self.arm.estimate(
             &state.base_pos_w,
             &kin.rot_w,
             &state.arm_q_rad,
             &state.arm_dq_radps,
         );
+        let wrench = self.filter_wrench(dt_s, &raw_wrench);
         let com_vel_ref_w = self.com_vel_ref_w(&kin, command);
         let footholds = self.foothold_rule(&kin, state, &wrench, &com_vel_ref_w);
         let contact_changed = self.update_swings(&kin, &footholds)?;
@@ -217,7 +230,7 @@ impl Controller {
             self.solve_mpc(&kin, &footholds, command, &wrench)?;
         }
         let torques = self.leg_torques(&kin, state)?;
-        self.record_telemetry(&kin, &com_vel_ref_w, &wrench, solve_now);
+        self.record_telemetry(&kin, &com_vel_ref_w, &raw_wrench, &wrench, solve_now);
         Ok(torques)
     }
 
@@ -256,7 +269,7 @@ impl Controller {
         &self.swings
     }
 
-    /// The latest payload wrench estimate.
+    /// The latest payload wrench estimate (before the low-pass filter).
     pub fn wrench_estimate(&self) -> &ArmWrenchEstimate {
         self.arm.last()
     }
@@ -352,6 +365,34 @@ impl Controller {
         Vector3::new(c * v.x - s * v.y, s * v.x + c * v.y, 0.0)
     }
 
+    /// First-order low-pass of the hook force
+    /// ([`ControllerConfig::wrench_filter_time_constant_s`]; the hook position is not
+    /// filtered).
+    fn filter_wrench(&mut self, dt_s: f64, raw: &ArmWrenchEstimate) -> ArmWrenchEstimate {
+        let tau_s = self.config.wrench_filter_time_constant_s;
+        let filtered = match self.wrench_force_filtered_w_n {
+            Some(previous) if tau_s > 0.0 => {
+                previous + (raw.force_w_n - previous) * (dt_s / (tau_s + dt_s))
+            }
+            _ => raw.force_w_n,
+        };
+        self.wrench_force_filtered_w_n = Some(filtered);
+        ArmWrenchEstimate {
+            force_w_n: filtered,
+            ..*raw
+        }
+    }
+
+    /// Payload mass implied by the vertical hook force and the CoM of robot and payload.
+    fn loaded_com(&self, kin: &TickKinematics, wrench: &ArmWrenchEstimate) -> (f64, Vector3<f64>) {
+        let load_kg = (-wrench.force_w_n.z / GRAVITY_MPS2).max(0.0);
+        let m = self.robot.mass_kg;
+        (
+            load_kg,
+            (kin.com_pos_w * m + wrench.hook_pos_w_m * load_kg) / (m + load_kg),
+        )
+    }
+
     /// This tick's foothold rule: the planner, the ground, the heading and the centre of the
     /// hip pattern.
     fn foothold_rule(
@@ -363,17 +404,11 @@ impl Controller {
     ) -> FootholdRule {
         let centre_w = match self.config.foothold_centre {
             FootholdCentre::Trunk => state.base_pos_w,
-            FootholdCentre::LoadedCom => {
-                // The payload as a point mass at the hook, from the vertical estimated force.
-                let load_kg = if self.config.use_arm_wrench {
-                    (-wrench.force_w_n.z / GRAVITY_MPS2).max(0.0)
-                } else {
-                    0.0
-                };
-                let m = self.robot.mass_kg;
-                // The hip pattern (given about the trunk origin) is centred on the loaded CoM.
-                (kin.com_pos_w * m + wrench.hook_pos_w_m * load_kg) / (m + load_kg)
+            // The hip pattern (given about the trunk origin) is centred on the loaded CoM.
+            FootholdCentre::LoadedCom if self.config.use_arm_wrench => {
+                self.loaded_com(kin, wrench).1
             }
+            FootholdCentre::LoadedCom => kin.com_pos_w,
         };
         FootholdRule {
             planner: self.footholds,
@@ -558,9 +593,11 @@ impl Controller {
         &mut self,
         kin: &TickKinematics,
         com_vel_ref_w: &Vector3<f64>,
+        raw_wrench: &ArmWrenchEstimate,
         wrench: &ArmWrenchEstimate,
         mpc_solved: bool,
     ) {
+        let (payload_mass_estimate_kg, loaded_com_w) = self.loaded_com(kin, wrench);
         let contact = self.gait.contact();
         let t = &mut self.telemetry;
         t.elapsed_s = self.elapsed_s;
@@ -575,7 +612,10 @@ impl Controller {
                 Vector3::zeros()
             }
         });
-        t.wrench = *wrench;
+        t.wrench = *raw_wrench;
+        t.wrench_force_filtered_w_n = wrench.force_w_n;
+        t.payload_mass_estimate_kg = payload_mass_estimate_kg;
+        t.loaded_com_w = loaded_com_w;
         t.wrench_used = self.config.use_arm_wrench;
         t.com_pos_w = kin.com_pos_w;
         t.com_vel_w = kin.com_vel_w;

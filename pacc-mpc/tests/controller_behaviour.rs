@@ -512,3 +512,44 @@ fn clearing_walk_stops_the_gait_on_four_feet() {
     }
     assert_eq!(c.telemetry().com_vel_ref_w, Vector3::zeros());
 }
+
+#[test]
+fn wrench_low_pass_follows_a_step_with_its_time_constant() {
+    let q = [0.0, 0.3, -0.3];
+    let robot = RobotParams {
+        arm: arm_holding(2.0, &q),
+        ..RobotParams::aliengo_with_arm()
+    };
+    let tau_s = 0.02;
+    let config = ControllerConfig {
+        wrench_filter_time_constant_s: tau_s,
+        ..ControllerConfig::default()
+    };
+    let mut c = Controller::new(robot, config).unwrap();
+    let mut state = standing_state();
+    state.arm_q_rad = q;
+    c.tick(DT_S, &state, &Command::stand()).unwrap();
+    let f0 = c.telemetry().wrench_force_filtered_w_n;
+    assert!((c.telemetry().payload_mass_estimate_kg - 2.0).abs() < 0.02);
+    // The arm deflects further: the raw estimate steps, the filtered one moves by
+    // dt / (tau + dt) of the step per tick.
+    state.arm_q_rad = [0.0, 0.5, -0.3];
+    c.tick(DT_S, &state, &Command::stand()).unwrap();
+    let f1_raw = c.telemetry().wrench.force_w_n;
+    let f1 = c.telemetry().wrench_force_filtered_w_n;
+    let alpha = DT_S / (tau_s + DT_S);
+    assert!((f1 - (f0 + (f1_raw - f0) * alpha)).norm() < 1e-9);
+    assert!(
+        (f1_raw - f0).norm() > 1.0,
+        "the step is visible: {f0} -> {f1_raw}"
+    );
+    // After 10 time constants the filter has converged.
+    for _ in 0..(10.0 * tau_s / DT_S) as usize {
+        c.tick(DT_S, &state, &Command::stand()).unwrap();
+    }
+    let t = c.telemetry();
+    assert!(
+        (t.wrench_force_filtered_w_n - t.wrench.force_w_n).norm()
+            < 1e-3 * t.wrench.force_w_n.norm()
+    );
+}

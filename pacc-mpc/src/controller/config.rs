@@ -134,6 +134,11 @@ pub struct ControllerConfig {
     pub foothold_centre: FootholdCentre,
     /// The arm's wrench estimator settings.
     pub arm_estimator: ArmEstimatorConfig,
+    /// Time constant of a first-order low-pass on the estimated hook force, s. Default 0
+    /// (off): the quasi-static estimate is smooth with noise-free encoders, and every filter
+    /// delays the force the MPC compensates. About 0.02 s (an 8 Hz corner, well above the
+    /// arm's ~1-2 Hz modes) suits noisy encoder rates.
+    pub wrench_filter_time_constant_s: f64,
     /// Give the estimated payload wrench to the MPC. Default true; false turns the controller
     /// into a plain SRBD MPC that treats the payload as an unknown disturbance.
     pub use_arm_wrench: bool,
@@ -156,6 +161,7 @@ impl Default for ControllerConfig {
             footholds: FootholdParams::default(),
             foothold_centre: FootholdCentre::Trunk,
             arm_estimator: ArmEstimatorConfig::default(),
+            wrench_filter_time_constant_s: 0.0,
             use_arm_wrench: true,
             stand_time_s: 0.5,
         }
@@ -205,6 +211,10 @@ impl ControllerConfig {
         }
         if !(self.torque_limit_ratio > 0.0 && self.torque_limit_ratio <= 1.0) {
             return invalid("torque_limit_ratio", self.torque_limit_ratio, "(0, 1]");
+        }
+        let tau_s = self.wrench_filter_time_constant_s;
+        if !(tau_s >= 0.0 && tau_s.is_finite()) {
+            return invalid("wrench_filter_time_constant_s", tau_s, ">= 0 and finite");
         }
         if !(self.stand_time_s >= 0.0 && self.stand_time_s.is_finite()) {
             return invalid("stand_time_s", self.stand_time_s, ">= 0 and finite");
