@@ -666,6 +666,20 @@ impl Model {
         Ok(())
     }
 
+    /// Sets the physics timestep (`opt.timestep`, s, finite and > 0).
+    pub fn set_timestep_s(&mut self, timestep_s: f64) -> Result<()> {
+        if !(timestep_s.is_finite() && timestep_s > 0.0) {
+            return Err(Error::OutOfRange {
+                field: "opt.timestep",
+                object: "model options".to_owned(),
+                value: timestep_s,
+                allowed: "finite and > 0",
+            });
+        }
+        self.raw_mut().opt.timestep = timestep_s;
+        Ok(())
+    }
+
     /// Enables or disables an equality constraint (`eq_active`).
     pub fn set_equality_active(&mut self, eq: EqualityId, active: bool) {
         let neq = self.neq();

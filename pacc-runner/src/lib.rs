@@ -1,5 +1,8 @@
 //! pacc-runner: MuJoCo scene + controller + metrics in one process, headless.
 
+pub mod episode;
 pub mod log;
 pub mod noise;
+pub mod plant;
 pub mod scenario;
+pub mod summary;

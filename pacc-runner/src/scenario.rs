@@ -280,6 +280,21 @@ impl Default for NoiseSpec {
     }
 }
 
+impl NoiseSpec {
+    /// No noise and no perturbation.
+    pub fn none() -> NoiseSpec {
+        NoiseSpec {
+            encoder_std_rad: 0.0,
+            encoder_vel_std_radps: 0.0,
+            gyro_std_radps: 0.0,
+            linvel_std_mps: 0.0,
+            init_base_xy_std_m: 0.0,
+            init_yaw_std_rad: 0.0,
+            init_arm_std_rad: 0.0,
+        }
+    }
+}
+
 /// `[output]` table.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -290,9 +305,12 @@ pub struct OutputSpec {
     /// Write the MCAP log.
     #[serde(default = "yes")]
     pub mcap: bool,
-    /// Log every n-th control tick to the scalar channels, in [1, 1000].
-    #[serde(default = "default_log_every")]
-    pub log_every_n_ticks: u32,
+    /// Write the time-series channels every n-th physics step, in [1, 1000] (5: 100 Hz).
+    #[serde(default = "default_scalar_every")]
+    pub scalar_every_n_steps: u32,
+    /// Write the 3D view (`/tf`, `/scene`) every n-th physics step, in [1, 1000] (10: 50 Hz).
+    #[serde(default = "default_scene_every")]
+    pub scene_every_n_steps: u32,
 }
 fn default_out() -> PathBuf {
     PathBuf::from("out")
@@ -300,15 +318,19 @@ fn default_out() -> PathBuf {
 fn yes() -> bool {
     true
 }
-fn default_log_every() -> u32 {
+fn default_scalar_every() -> u32 {
     5
+}
+fn default_scene_every() -> u32 {
+    10
 }
 impl Default for OutputSpec {
     fn default() -> Self {
         OutputSpec {
             dir: default_out(),
             mcap: true,
-            log_every_n_ticks: default_log_every(),
+            scalar_every_n_steps: default_scalar_every(),
+            scene_every_n_steps: default_scene_every(),
         }
     }
 }
@@ -464,14 +486,13 @@ impl Scenario {
         range("noise.init_base_xy_std_m", n.init_base_xy_std_m, 0.0, 0.05, false)?;
         range("noise.init_yaw_std_rad", n.init_yaw_std_rad, 0.0, 0.2, false)?;
         range("noise.init_arm_std_rad", n.init_arm_std_rad, 0.0, 0.2, false)?;
-        if !(1..=1000).contains(&self.output.log_every_n_ticks) {
-            return Err((
-                "output.log_every_n_ticks".into(),
-                format!(
-                    "value {} is out of range, expected [1, 1000]",
-                    self.output.log_every_n_ticks
-                ),
-            ));
+        for (key, v) in [
+            ("output.scalar_every_n_steps", self.output.scalar_every_n_steps),
+            ("output.scene_every_n_steps", self.output.scene_every_n_steps),
+        ] {
+            if !(1..=1000).contains(&v) {
+                return Err((key.into(), format!("value {v} is out of range, expected [1, 1000]")));
+            }
         }
         let a = &self.arm;
         match a.preset {

@@ -1,0 +1,440 @@
+//! The plant adapter: the MuJoCo scene on one side, plain data on the other.
+//!
+//! - [`Plant::new`] loads the MJCF, applies the scenario's payload and arm impedance (one MJCF
+//!   serves every configuration) and the seeded initial perturbation.
+//! - [`Plant::sensors`] reads what a real robot's estimator would give the controller (base
+//!   pose and twist, leg and arm encoders), with seeded noise.
+//! - [`Plant::apply_torques`] + [`Plant::step`] advance the physics and detect divergence.
+//! - [`Plant::truth`] reads the simulator's ground truth for the metrics. After `mj_step`,
+//!   MuJoCo's derived quantities (body poses, `cacc`, contact forces, sensors) describe the
+//!   state at the *start* of that step, the one the applied torques acted on: `truth` reports
+//!   them with that time stamp, so CoM, CoM acceleration, contact forces and hook force are
+//!   mutually consistent.
+
+use crate::noise::Rng;
+use crate::scenario::{NoiseSpec, Scenario};
+use mujoco_sys::{ActuatorId, BodyId, Data, GeomId, JointId, Model, SensorId, SiteId};
+use nalgebra::{UnitQuaternion, Vector3};
+use std::path::Path;
+use std::sync::Arc;
+
+/// Leg names in the project's order.
+pub const LEG_NAMES: [&str; 4] = ["FL", "FR", "RL", "RR"];
+const LEG_JOINTS: [&str; 3] = ["hip", "thigh", "calf"];
+/// Payload sphere radius in the scene, m (its inertia is set with the mass).
+pub const PAYLOAD_RADIUS_M: f64 = 0.05;
+
+/// What the controller is given each tick (noisy "sensor" values).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SensorReadings {
+    /// Trunk origin, world, m.
+    pub base_pos_w: Vector3<f64>,
+    /// Trunk orientation (trunk -> world).
+    pub base_quat_w: UnitQuaternion<f64>,
+    /// Trunk origin velocity, world, m/s.
+    pub base_linvel_w: Vector3<f64>,
+    /// Trunk angular velocity, trunk frame, rad/s.
+    pub base_angvel_b: Vector3<f64>,
+    /// Leg joints, FL, FR, RL, RR x (hip, thigh, calf), rad.
+    pub joint_q_rad: [f64; 12],
+    /// Leg joint rates, rad/s.
+    pub joint_dq_radps: [f64; 12],
+    /// Arm joints 1..3, rad.
+    pub arm_q_rad: [f64; 3],
+    /// Arm joint rates, rad/s.
+    pub arm_dq_radps: [f64; 3],
+}
+
+/// The simulator's ground truth at one instant.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Truth {
+    /// Time of this state, s.
+    pub time_s: f64,
+    /// Mass of the robot without the payload (trunk, legs, arm, hook), kg.
+    pub robot_mass_kg: f64,
+    /// CoM of the robot without the payload, world, m.
+    pub com_w_m: [f64; 3],
+    /// Acceleration of that CoM, world, m/s^2.
+    pub com_acc_w_mps2: [f64; 3],
+    /// Hook point, world, m.
+    pub hook_w_m: [f64; 3],
+    /// Force of the payload on the robot at the hook, world, N (from the hook force sensor).
+    pub hook_force_on_robot_w_n: [f64; 3],
+    /// Payload centre, world, m.
+    pub payload_w_m: [f64; 3],
+    /// Foot centres, world, m.
+    pub feet_w_m: [[f64; 3]; 4],
+    /// Feet touching the floor.
+    pub foot_contact: [bool; 4],
+    /// Ground points of the feet (contact point when in contact, else the centre projected).
+    pub foot_ground_w_m: [[f64; 3]; 4],
+    /// Floor force on each foot, world, N.
+    pub grf_w_n: [[f64; 3]; 4],
+    /// The payload touches the floor.
+    pub payload_on_floor: bool,
+    /// Contacts of the floor with anything else than the feet and the payload (trunk, knees).
+    pub body_floor_contacts: usize,
+    /// Per leg: hip, thigh, calf origins and the foot centre, world, m (for the 3D view).
+    pub leg_chain_w_m: [[[f64; 3]; 4]; 4],
+    /// Arm: link 1, link 2, link 3 origins and the hook, world, m (for the 3D view).
+    pub arm_chain_w_m: [[f64; 3]; 4],
+}
+
+/// Errors of the plant: loading, configuring and stepping the scene.
+#[derive(Debug)]
+pub enum PlantError {
+    /// MuJoCo refused the scene or a parameter (its message names the object and value).
+    Mujoco(mujoco_sys::Error),
+    /// The simulation produced a bad state (NaN, MuJoCo warning).
+    Diverged(String),
+}
+
+impl std::fmt::Display for PlantError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            PlantError::Mujoco(e) => write!(f, "{e}"),
+            PlantError::Diverged(s) => write!(f, "simulation diverged: {s}"),
+        }
+    }
+}
+impl std::error::Error for PlantError {}
+impl From<mujoco_sys::Error> for PlantError {
+    fn from(e: mujoco_sys::Error) -> Self {
+        PlantError::Mujoco(e)
+    }
+}
+
+/// Ids the adapter uses, looked up once by name.
+#[derive(Debug, Clone)]
+struct SceneIds {
+    root: JointId,
+    leg_joints: [JointId; 12],
+    leg_bodies: [[BodyId; 3]; 4],
+    motors: [ActuatorId; 12],
+    arm_joints: [JointId; 3],
+    arm_bodies: [BodyId; 3],
+    hook: BodyId,
+    payload: BodyId,
+    feet: [GeomId; 4],
+    floor: GeomId,
+    payload_geom: GeomId,
+    hook_site: SiteId,
+    hook_force: SensorId,
+    robot_bodies: Vec<BodyId>,
+}
+
+impl SceneIds {
+    fn look_up(m: &Model) -> Result<SceneIds, mujoco_sys::Error> {
+        let mut leg_joints = Vec::with_capacity(12);
+        let mut motors = Vec::with_capacity(12);
+        let mut leg_bodies = Vec::with_capacity(4);
+        let mut feet = Vec::with_capacity(4);
+        for leg in LEG_NAMES {
+            for j in LEG_JOINTS {
+                leg_joints.push(m.joint(&format!("{leg}_{j}_joint"))?);
+                motors.push(m.actuator(&format!("{leg}_{j}_motor"))?);
+            }
+            leg_bodies.push([
+                m.body(&format!("{leg}_hip"))?,
+                m.body(&format!("{leg}_thigh"))?,
+                m.body(&format!("{leg}_calf"))?,
+            ]);
+            feet.push(m.geom(&format!("{leg}_foot"))?);
+        }
+        let payload = m.body("payload")?;
+        let robot_bodies = (1..m.nbody())
+            .filter_map(|i| m.id_from_index::<BodyId>(i))
+            .filter(|b| *b != payload)
+            .collect();
+        Ok(SceneIds {
+            root: m.joint("root")?,
+            leg_joints: leg_joints.try_into().expect("12 joints"),
+            leg_bodies: leg_bodies.try_into().expect("4 legs"),
+            motors: motors.try_into().expect("12 motors"),
+            arm_joints: [
+                m.joint("arm_joint1")?,
+                m.joint("arm_joint2")?,
+                m.joint("arm_joint3")?,
+            ],
+            arm_bodies: [
+                m.body("arm_link1")?,
+                m.body("arm_link2")?,
+                m.body("arm_link3")?,
+            ],
+            hook: m.body("hook")?,
+            payload,
+            feet: feet.try_into().expect("4 feet"),
+            floor: m.geom("floor")?,
+            payload_geom: m.geom("payload_geom")?,
+            hook_site: m.site("hook_site")?,
+            hook_force: m.sensor("hook_force")?,
+            robot_bodies,
+        })
+    }
+}
+
+/// The MuJoCo scene configured for one scenario.
+pub struct Plant {
+    data: Data,
+    ids: SceneIds,
+    robot_mass_kg: f64,
+    qadr: [usize; 15],
+    dadr: [usize; 15],
+    root_qadr: usize,
+    root_dadr: usize,
+}
+
+/// Loads the scene and applies a scenario's payload and arm impedance.
+pub fn configured_model(scene: &Path, scenario: &Scenario) -> Result<Model, PlantError> {
+    let mut model = Model::from_xml_path(scene)?;
+    let payload = model.body("payload")?;
+    let m = scenario.payload_kg;
+    let i = 0.4 * m * PAYLOAD_RADIUS_M * PAYLOAD_RADIUS_M;
+    model.set_body_mass_inertia(payload, m, [i, i, i])?;
+    let imp = scenario.arm_impedance();
+    for (k, name) in ["arm_joint1", "arm_joint2", "arm_joint3"].iter().enumerate() {
+        let j = model.joint(name)?;
+        model.set_joint_stiffness(j, imp.k_nm_per_rad[k])?;
+        model.set_joint_damping(j, imp.d_nms_per_rad[k])?;
+        model.set_joint_springref(j, 0.0)?;
+    }
+    model.set_timestep_s(scenario.sim.timestep_s)?;
+    Ok(model)
+}
+
+impl Plant {
+    /// A plant in the standing keyframe with the seeded initial perturbation applied.
+    pub fn new(model: Arc<Model>, noise: &NoiseSpec, rng: &mut Rng) -> Result<Plant, PlantError> {
+        let ids = SceneIds::look_up(&model)?;
+        let robot_mass_kg = ids.robot_bodies.iter().map(|b| model.body_mass_kg(*b)).sum();
+        let mut qadr = [0; 15];
+        let mut dadr = [0; 15];
+        for (k, j) in ids.leg_joints.iter().chain(ids.arm_joints.iter()).enumerate() {
+            qadr[k] = model.joint_qpos_adr(*j);
+            dadr[k] = model.joint_dof_adr(*j);
+        }
+        let root_qadr = model.joint_qpos_adr(ids.root);
+        let root_dadr = model.joint_dof_adr(ids.root);
+        let mut data = Data::new(Arc::clone(&model))?;
+        data.reset_to_keyframe_named("stand")?;
+        {
+            let q = data.qpos_mut();
+            q[root_qadr] += noise.init_base_xy_std_m * rng.gaussian();
+            q[root_qadr + 1] += noise.init_base_xy_std_m * rng.gaussian();
+            let yaw = noise.init_yaw_std_rad * rng.gaussian();
+            let q0 = UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
+                q[root_qadr + 3],
+                q[root_qadr + 4],
+                q[root_qadr + 5],
+                q[root_qadr + 6],
+            ));
+            let q1 = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw) * q0;
+            q[root_qadr + 3] = q1.w;
+            q[root_qadr + 4] = q1.i;
+            q[root_qadr + 5] = q1.j;
+            q[root_qadr + 6] = q1.k;
+            for k in 12..15 {
+                q[qadr[k]] += noise.init_arm_std_rad * rng.gaussian();
+            }
+        }
+        data.forward();
+        Ok(Plant {
+            data,
+            ids,
+            robot_mass_kg,
+            qadr,
+            dadr,
+            root_qadr,
+            root_dadr,
+        })
+    }
+
+    /// The model.
+    pub fn model(&self) -> &Arc<Model> {
+        self.data.model()
+    }
+
+    /// Simulation time of the current state, s.
+    pub fn time_s(&self) -> f64 {
+        self.data.time_s()
+    }
+
+    /// Noisy sensor readings of the current state.
+    pub fn sensors(&self, noise: &NoiseSpec, rng: &mut Rng) -> SensorReadings {
+        let q = self.data.qpos();
+        let v = self.data.qvel();
+        let (qa, da) = (self.root_qadr, self.root_dadr);
+        let mut joint_q_rad = [0.0; 12];
+        let mut joint_dq_radps = [0.0; 12];
+        for k in 0..12 {
+            joint_q_rad[k] = q[self.qadr[k]] + rng.normal(noise.encoder_std_rad);
+            joint_dq_radps[k] = v[self.dadr[k]] + rng.normal(noise.encoder_vel_std_radps);
+        }
+        let mut arm_q_rad = [0.0; 3];
+        let mut arm_dq_radps = [0.0; 3];
+        for k in 0..3 {
+            arm_q_rad[k] = q[self.qadr[12 + k]] + rng.normal(noise.encoder_std_rad);
+            arm_dq_radps[k] = v[self.dadr[12 + k]] + rng.normal(noise.encoder_vel_std_radps);
+        }
+        let mut lin = [0.0; 3];
+        let mut ang = [0.0; 3];
+        for i in 0..3 {
+            lin[i] = v[da + i] + rng.normal(noise.linvel_std_mps);
+            ang[i] = v[da + 3 + i] + rng.normal(noise.gyro_std_radps);
+        }
+        SensorReadings {
+            base_pos_w: Vector3::new(q[qa], q[qa + 1], q[qa + 2]),
+            base_quat_w: UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
+                q[qa + 3],
+                q[qa + 4],
+                q[qa + 5],
+                q[qa + 6],
+            )),
+            base_linvel_w: Vector3::from(lin),
+            base_angvel_b: Vector3::from(ang),
+            joint_q_rad,
+            joint_dq_radps,
+            arm_q_rad,
+            arm_dq_radps,
+        }
+    }
+
+    /// Noise-free readings of the current state (for logs).
+    pub fn exact_sensors(&self) -> SensorReadings {
+        self.sensors(&NoiseSpec::none(), &mut Rng::new(0))
+    }
+
+    /// Exact (noise-free) trunk position and orientation of the current state.
+    pub fn base_pose_w(&self) -> (Vector3<f64>, UnitQuaternion<f64>) {
+        let q = self.data.qpos();
+        let a = self.root_qadr;
+        (
+            Vector3::new(q[a], q[a + 1], q[a + 2]),
+            UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
+                q[a + 3],
+                q[a + 4],
+                q[a + 5],
+                q[a + 6],
+            )),
+        )
+    }
+
+    /// Exact arm joint angles q1..q3, rad.
+    pub fn arm_q_rad(&self) -> [f64; 3] {
+        let q = self.data.qpos();
+        [q[self.qadr[12]], q[self.qadr[13]], q[self.qadr[14]]]
+    }
+
+    /// Exact trunk origin velocity, world, m/s.
+    pub fn base_linvel_w(&self) -> Vector3<f64> {
+        let v = self.data.qvel();
+        let a = self.root_dadr;
+        Vector3::new(v[a], v[a + 1], v[a + 2])
+    }
+
+    /// Writes the 12 leg torques (N m, FL, FR, RL, RR x hip, thigh, calf) to the motors.
+    pub fn apply_torques(&mut self, tau_nm: &[f64; 12]) {
+        let motors = self.ids.motors;
+        let ctrl = self.data.ctrl_mut();
+        for (m, t) in motors.iter().zip(tau_nm) {
+            ctrl[m.index()] = *t;
+        }
+    }
+
+    /// One physics step; an error when the state diverged (NaN, bad accelerations).
+    pub fn step(&mut self) -> Result<(), PlantError> {
+        self.data.step();
+        self.data
+            .check_divergence()
+            .map_err(|e| PlantError::Diverged(e.to_string()))
+    }
+
+    /// Ground truth of the state the last [`Plant::step`] started from (or, before any step,
+    /// of the initial state after `forward`).
+    pub fn truth(&self) -> Truth {
+        let d = &self.data;
+        let ids = &self.ids;
+        let m = d.model();
+        let mut com = [0.0; 3];
+        let mut acc = [0.0; 3];
+        for b in &ids.robot_bodies {
+            let mb = m.body_mass_kg(*b);
+            let c = d.body_com_w_m(*b);
+            let a = d.body_com_acc_w(*b);
+            for i in 0..3 {
+                com[i] += mb * c[i];
+                acc[i] += mb * a[3 + i];
+            }
+        }
+        for i in 0..3 {
+            com[i] /= self.robot_mass_kg;
+            acc[i] /= self.robot_mass_kg;
+        }
+        // The force sensor gives the force of the hook (parent) on the payload in the site
+        // frame; the payload pushes on the robot with the opposite force.
+        let f_s = d.sensor(ids.hook_force);
+        let r = d.site_xmat_w(ids.hook_site);
+        let mut hook_force = [0.0; 3];
+        for (i, h) in hook_force.iter_mut().enumerate() {
+            *h = -(r[3 * i] * f_s[0] + r[3 * i + 1] * f_s[1] + r[3 * i + 2] * f_s[2]);
+        }
+        let mut t = Truth {
+            time_s: d.time_s() - m.timestep_s(),
+            robot_mass_kg: self.robot_mass_kg,
+            com_w_m: com,
+            com_acc_w_mps2: acc,
+            hook_w_m: d.site_xpos_w_m(ids.hook_site),
+            hook_force_on_robot_w_n: hook_force,
+            payload_w_m: d.body_com_w_m(ids.payload),
+            ..Truth::default()
+        };
+        for leg in 0..4 {
+            let p = d.geom_xpos_w_m(ids.feet[leg]);
+            t.feet_w_m[leg] = p;
+            t.foot_ground_w_m[leg] = [p[0], p[1], 0.0];
+            let [hip, thigh, calf] = ids.leg_bodies[leg];
+            t.leg_chain_w_m[leg] = [d.body_xpos_w_m(hip), d.body_xpos_w_m(thigh), d.body_xpos_w_m(calf), p];
+        }
+        t.arm_chain_w_m = [
+            d.body_xpos_w_m(ids.arm_bodies[0]),
+            d.body_xpos_w_m(ids.arm_bodies[1]),
+            d.body_xpos_w_m(ids.arm_bodies[2]),
+            d.body_xpos_w_m(ids.hook),
+        ];
+        let mut contact_points = [0usize; 4];
+        for c in d.contacts() {
+            if !c.involves(ids.floor) {
+                continue;
+            }
+            let other = c.other(ids.floor).expect("involves the floor");
+            if let Some(leg) = ids.feet.iter().position(|g| *g == other) {
+                let f = c.force_on_w_n(other).expect("involves the foot");
+                for i in 0..3 {
+                    t.grf_w_n[leg][i] += f[i];
+                }
+                if contact_points[leg] == 0 {
+                    t.foot_ground_w_m[leg] = [0.0; 3];
+                }
+                contact_points[leg] += 1;
+                for i in 0..3 {
+                    t.foot_ground_w_m[leg][i] += c.pos_w_m[i];
+                }
+            } else if other == ids.payload_geom {
+                t.payload_on_floor = true;
+            } else {
+                t.body_floor_contacts += 1;
+            }
+        }
+        for leg in 0..4 {
+            let n = contact_points[leg];
+            if n > 0 {
+                for i in 0..3 {
+                    t.foot_ground_w_m[leg][i] /= n as f64;
+                }
+                // A contact with no normal force (inside MuJoCo's margin) is no support.
+                t.foot_contact[leg] = t.grf_w_n[leg][2] > 1e-3;
+            }
+        }
+        t
+    }
+}

@@ -1,0 +1,110 @@
+//! `summary.json`: one run's outcome, locomotion quality, the study's metrics and the scenario.
+
+use crate::scenario::Scenario;
+use pacc_metrics::RunSummaryMetrics;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// How a run ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Outcome {
+    /// The full duration was simulated without a fall.
+    Completed,
+    /// The trunk went too low or tilted too far.
+    Fell,
+    /// The simulation produced a bad state (NaN, MuJoCo warning).
+    Diverged,
+    /// The payload touched the floor.
+    PayloadOnFloor,
+    /// The controller refused its input (e.g. a non-finite state).
+    ControllerError,
+}
+
+impl Outcome {
+    /// The snake_case name used in files and tables.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Outcome::Completed => "completed",
+            Outcome::Fell => "fell",
+            Outcome::Diverged => "diverged",
+            Outcome::PayloadOnFloor => "payload_on_floor",
+            Outcome::ControllerError => "controller_error",
+        }
+    }
+}
+
+/// One run's summary (serialised as `summary.json`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunSummary {
+    /// Run name (`<gait>_<payload>kg_<D|UD>_r<rep>` in sweeps).
+    pub name: String,
+    /// How the run ended.
+    pub outcome: Outcome,
+    /// Why, in words (empty for `completed`).
+    pub outcome_detail: String,
+    /// Simulated time reached, s.
+    pub sim_time_s: f64,
+    /// Wall-clock time of the episode loop, s.
+    pub wall_time_s: f64,
+    /// Physics steps taken.
+    pub steps: u64,
+    /// Mean forward (heading-frame) trunk velocity after the transient, m/s.
+    pub mean_forward_velocity_mps: Option<f64>,
+    /// Mean lateral (heading-frame) trunk velocity after the transient, m/s.
+    pub mean_lateral_velocity_mps: Option<f64>,
+    /// Largest |roll| after the transient, rad.
+    pub max_abs_roll_rad: Option<f64>,
+    /// Largest |pitch| after the transient, rad.
+    pub max_abs_pitch_rad: Option<f64>,
+    /// Smallest number of feet in contact (simulator truth) after the transient.
+    pub min_stance_feet: Option<u32>,
+    /// Longest interval with fewer than three feet in contact after the transient, s.
+    pub max_time_below_three_feet_s: f64,
+    /// Trunk height range after the transient, m: (min, max).
+    pub trunk_height_range_m: Option<(f64, f64)>,
+    /// The study's metrics over the post-transient interval.
+    #[serde(flatten)]
+    pub metrics: RunSummaryMetrics,
+    /// RMS of the hook-force estimate's error (estimate - truth, 3D) after the transient, N.
+    pub ee_force_est_error_rms_n: Option<f64>,
+    /// Median MPC solve time, us.
+    pub mpc_solve_us_median: Option<f64>,
+    /// 99th percentile of the MPC solve time, us.
+    pub mpc_solve_us_p99: Option<f64>,
+    /// MPC solves.
+    pub mpc_solves: u64,
+    /// Failed or inaccurate MPC solves (the previous plan was reused).
+    pub mpc_failures: u64,
+    /// Software name and version.
+    pub software: String,
+    /// The scenario that produced the run.
+    pub scenario: Scenario,
+}
+
+impl RunSummary {
+    /// Writes the summary as pretty JSON, atomically (temporary file + rename), so a reader
+    /// never sees a half-written summary.
+    pub fn write(&self, path: &Path) -> std::io::Result<()> {
+        let text = serde_json::to_string_pretty(self).map_err(std::io::Error::other)?;
+        let tmp = path.with_extension("json.tmp");
+        std::fs::write(&tmp, text)?;
+        std::fs::rename(&tmp, path)
+    }
+
+    /// Reads a summary written by [`RunSummary::write`].
+    pub fn read(path: &Path) -> Result<RunSummary, String> {
+        let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+        serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))
+    }
+}
+
+/// Median and 99th percentile of a sample (sorted in place); `None` when empty.
+pub fn median_p99(values: &mut [f64]) -> (Option<f64>, Option<f64>) {
+    if values.is_empty() {
+        return (None, None);
+    }
+    values.sort_by(f64::total_cmp);
+    let at = |q: f64| values[((values.len() - 1) as f64 * q).round() as usize];
+    (Some(at(0.5)), Some(at(0.99)))
+}
