@@ -61,6 +61,12 @@ use qp::{CostWeights, ForceLimits, Layout, PatternRecorder, ValueWriter};
 use std::time::Instant;
 use support::SupportPolygon;
 
+/// Clarabel's iterative refinement of the KKT solves. Off: measured 40 % faster (1.55 ms
+/// instead of 2.6 ms per crawl solve) with the same iteration counts, no failures and the
+/// same test results; the static regularisation error it corrects (1e-8) is far below the
+/// solver tolerance.
+const ITERATIVE_REFINEMENT: bool = false;
+
 /// Everything the MPC needs for one solve. All vectors are in the world frame.
 #[derive(Debug, Clone, Copy)]
 pub struct MpcInput<'a> {
@@ -126,6 +132,9 @@ pub struct MpcSolution {
     pub iterations: u32,
     /// Wall time of [`Mpc::solve`] (data update and solver) \[s\].
     pub solve_time_s: f64,
+    /// Time Clarabel spent in its own `solve` (factorisations and iterations) \[s\]; the
+    /// rest of `solve_time_s` is the data update.
+    pub solver_time_s: f64,
     /// Largest support-constraint slack of the plan \[m\] (0 when disabled or satisfied).
     pub support_slack_max_m: f64,
     force_plan_w: Vec<[Vector3<f64>; 4]>,
@@ -329,6 +338,7 @@ impl Mpc {
             .tol_gap_rel(config.tol)
             .tol_feas(config.tol)
             .equilibrate_enable(config.equilibrate)
+            .iterative_refinement_enable(ITERATIVE_REFINEMENT)
             .build()
             .map_err(|e| MpcConfigError::SolverSetup(e.to_string()))?;
         let solver = DefaultSolver::new(&p, &q, &pattern.matrix, &b, &cones, settings)
@@ -345,6 +355,7 @@ impl Mpc {
             status: SolveStatus::Failed("not solved yet"),
             iterations: 0,
             solve_time_s: 0.0,
+            solver_time_s: 0.0,
             support_slack_max_m: 0.0,
             force_plan_w: vec![[static_share; 4]; n],
             predicted: vec![x0; n + 1],
@@ -426,7 +437,9 @@ impl Mpc {
         let updated = self.push_data();
         let status = match updated {
             Ok(()) => {
+                let solver_start = Instant::now();
                 self.solver.solve();
+                self.solution.solver_time_s = solver_start.elapsed().as_secs_f64();
                 self.read_solution(&x0, input.contact_plan)
             }
             Err(reason) => SolveStatus::Failed(reason),

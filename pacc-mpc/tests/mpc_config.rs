@@ -13,7 +13,7 @@ fn out_of_range_field(srbd: SrbdParams, config: MpcConfig) -> &'static str {
 #[test]
 fn defaults_are_accepted() {
     let mpc = Mpc::new(SrbdParams::aliengo_with_arm(), MpcConfig::default()).unwrap();
-    assert!((mpc.config().horizon_s() - 0.48).abs() < 1e-12);
+    assert!((mpc.config().horizon_s() - 0.5).abs() < 1e-12);
 }
 
 #[test]

@@ -116,28 +116,32 @@ pub struct MpcConfig {
 }
 
 impl Default for MpcConfig {
-    /// Defaults, chosen by measurement with `examples/solve_stats.rs` (see the module docs):
+    /// Defaults, chosen by measurement with `examples/solve_stats.rs` (crawl at 0.1 m/s with
+    /// a 2 kg payload on the arm; figures in the [`crate::mpc`] docs):
     ///
-    /// - `horizon_steps = 12`, `dt_s = 0.04`: 0.48 s, one full crawl swing (0.4-0.49 s at
-    ///   0.45-0.5 Hz, duty 0.78-0.8) plus the four-foot phase before it; 0.04 s steps are the
-    ///   crawl reference's step length and resolve a 0.1 s four-foot phase with 2-3 steps.
+    /// - `horizon_steps = 10`, `dt_s = 0.05`: 0.5 s, one full crawl swing (0.4-0.49 s at
+    ///   0.45-0.5 Hz, duty 0.78-0.8) plus the four-foot phase before it. 12 x 0.04 s sees the
+    ///   same 0.48 s but costs 20 % more per solve for no change in the closed-loop crawl of the
+    ///   benchmark; 24 x 0.02 s costs 4x.
     /// - `mu = 0.5`: the reference value; the pyramid is inscribed in the friction cone.
     /// - `f_min_n = 0`, `f_max_n = 256`: the reference bounds, f_max = m g of Aliengo with the
     ///   arm (26.138 kg x 9.81 m/s^2). Set `f_max_n` to m g of another robot.
+    /// - `weights`: the reference weights, see [`MpcWeights::default`].
     /// - `support_margin_m = Some(0.02)`: the lower end of the reference's 0.02-0.04 m; with a
-    ///   front payload the CoM sits ahead of the centre and larger margins fight the velocity
-    ///   tracking. `support_slack_weight = 1e4` is an exact penalty (larger than the constraint's
-    ///   multiplier in the crawl runs) and `support_slack_quadratic_weight = 1e3` keeps the
-    ///   slack strictly convex without changing the result.
-    /// - `max_iter = 40`: the solver needs 8-15 iterations on this problem; 40 leaves room
-    ///   for hard transitions while bounding the worst-case time.
-    /// - `tol = 1e-6`: forces to better than 1e-3 N; tighter tolerances add iterations
-    ///   without a visible change in the forces.
-    /// - `equilibrate = true`: measured to save iterations (see the module docs).
+    ///   front payload the CoM sits ahead of the centre and 0.04 m needed up to 23 iterations
+    ///   and 15 mm of slack in the benchmark (0.02 m: 15 iterations, 4 mm). `None` saves about
+    ///   3 iterations (25 %) per solve. `support_slack_weight = 1e4` per metre acts as an exact
+    ///   penalty (the slack stays at 0 whenever the margin can be met) and
+    ///   `support_slack_quadratic_weight = 1e3` keeps the slack strictly convex.
+    /// - `max_iter = 40`: the crawl needs 8-15 iterations (median 11); 40 leaves room for hard
+    ///   transitions while bounding the worst case to a few milliseconds.
+    /// - `tol = 1e-5`: one iteration (10 %) fewer than 1e-6 with the same forces to 0.01 N;
+    ///   1e-8 (Clarabel's default) adds 1-2 iterations.
+    /// - `equilibrate = true`: Ruiz scaling saves two iterations (11 instead of 13).
     fn default() -> Self {
         Self {
-            horizon_steps: 12,
-            dt_s: 0.04,
+            horizon_steps: 10,
+            dt_s: 0.05,
             mu: 0.5,
             f_min_n: 0.0,
             f_max_n: 256.0,
@@ -146,7 +150,7 @@ impl Default for MpcConfig {
             support_slack_weight: 1e4,
             support_slack_quadratic_weight: 1e3,
             max_iter: 40,
-            tol: 1e-6,
+            tol: 1e-5,
             equilibrate: true,
         }
     }

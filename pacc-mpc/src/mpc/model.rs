@@ -179,5 +179,4 @@ impl StepModel {
         }
         e
     }
-
 }

@@ -1,0 +1,459 @@
+//! Times the SRBD MPC along a crawl with the arm's payload wrench.
+//!
+//! ```text
+//! cargo run --release -p pacc-mpc --example solve_stats             # default and 2x horizon
+//! cargo run --release -p pacc-mpc --example solve_stats -- --sweep  # + settings sweep
+//! ```
+//!
+//! A closed loop on the MPC's own model: a 0.5 Hz crawl (duty 0.8, lift-off order FL, RR, FR,
+//! RL, 0.25 cycle apart, after 1 s of standing) at 0.1 m/s with a 2 kg payload at the hook,
+//! (0, 0, -35) N at (0.55, 0, 0.05) m from the CoM. The MPC is solved every 20 ms (50 Hz) and
+//! its step-0 forces drive a 1 ms rigid-body integration until the next solve. Each block
+//! prints `key=value` lines, the default horizon first, then twice the default horizon.
+//! `--sweep` adds variants of the settings (tolerance, equilibration, support constraint,
+//! step length) and a condensed formulation of the same QP for comparison.
+
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, SupportedConeT};
+use nalgebra::{DMatrix, Matrix3, Rotation3, Vector3};
+use pacc_mpc::mpc::{Mpc, MpcConfig, MpcInput, SrbdParams, GRAVITY_MPS2};
+use std::time::Instant;
+
+/// Solves per run.
+const SOLVES: usize = 3000;
+/// MPC period [s].
+const MPC_PERIOD_S: f64 = 0.02;
+/// Integration step of the plant [s].
+const PLANT_DT_S: f64 = 0.001;
+/// Commanded forward speed [m/s].
+const SPEED_MPS: f64 = 0.1;
+const HEIGHT_M: f64 = 0.35;
+/// Nominal foot positions relative to the CoM (xy), FL, FR, RL, RR [m].
+const NOMINAL_FOOT_XY_M: [[f64; 2]; 4] = [
+    [0.2399, 0.134],
+    [0.2399, -0.134],
+    [-0.2399, 0.134],
+    [-0.2399, -0.134],
+];
+
+/// Crawl clock: leg `i` swings during cycle phase [lift_off[i], lift_off[i] + 1 - duty).
+struct Crawl {
+    freq_hz: f64,
+    duty: f64,
+    lift_off_phase: [f64; 4],
+    start_s: f64,
+}
+
+impl Crawl {
+    fn new() -> Self {
+        // FL, FR, RL, RR lift off at phases 0, 0.5, 0.75, 0.25: order FL, RR, FR, RL.
+        Self {
+            freq_hz: 0.5,
+            duty: 0.8,
+            lift_off_phase: [0.0, 0.5, 0.75, 0.25],
+            start_s: 1.0,
+        }
+    }
+
+    fn in_stance(&self, leg: usize, t_s: f64) -> bool {
+        if t_s < self.start_s {
+            return true;
+        }
+        let phase =
+            ((t_s - self.start_s) * self.freq_hz - self.lift_off_phase[leg]).rem_euclid(1.0);
+        phase >= 1.0 - self.duty
+    }
+
+    /// Next touchdown time of `leg` after `t_s` (if in swing: the end of this swing).
+    fn next_touchdown_s(&self, leg: usize, t_s: f64) -> f64 {
+        let t = t_s.max(self.start_s);
+        let cycle = 1.0 / self.freq_hz;
+        let phase = ((t - self.start_s) * self.freq_hz - self.lift_off_phase[leg]).rem_euclid(1.0);
+        let to_touchdown = (1.0 - self.duty - phase).rem_euclid(1.0);
+        t + to_touchdown * cycle
+    }
+
+    fn stance_duration_s(&self) -> f64 {
+        self.duty / self.freq_hz
+    }
+}
+
+/// Rigid-body plant state (small-angle attitude, as in the MPC model).
+#[derive(Clone, Copy)]
+struct Body {
+    rpy_rad: Vector3<f64>,
+    com_pos_w: Vector3<f64>,
+    angvel_w: Vector3<f64>,
+    com_vel_w: Vector3<f64>,
+}
+
+struct RunStats {
+    solve_us: Vec<f64>,
+    solver_us: Vec<f64>,
+    iterations: Vec<u32>,
+    failures: u64,
+    mean_speed_mps: f64,
+    max_slack_m: f64,
+}
+
+fn percentile(sorted: &[f64], p: f64) -> f64 {
+    let idx = ((sorted.len() - 1) as f64 * p).round() as usize;
+    sorted[idx]
+}
+
+fn touchdown_point(
+    crawl: &Crawl,
+    leg: usize,
+    com_pos_w: &Vector3<f64>,
+    now_s: f64,
+    t_td_s: f64,
+) -> Vector3<f64> {
+    let ahead = SPEED_MPS * (t_td_s - now_s) + SPEED_MPS * crawl.stance_duration_s() / 2.0;
+    Vector3::new(
+        com_pos_w.x + NOMINAL_FOOT_XY_M[leg][0] + ahead,
+        com_pos_w.y + NOMINAL_FOOT_XY_M[leg][1],
+        0.0,
+    )
+}
+
+fn run(srbd: &SrbdParams, config: MpcConfig) -> RunStats {
+    let crawl = Crawl::new();
+    let n = config.horizon_steps;
+    let dt = config.dt_s;
+    let mut mpc = Mpc::new(srbd.clone(), config).expect("valid config");
+    let inertia_inv_b = srbd.inertia_b_kgm2.try_inverse().unwrap();
+    let mut body = Body {
+        rpy_rad: Vector3::zeros(),
+        com_pos_w: Vector3::new(0.0, 0.0, HEIGHT_M),
+        angvel_w: Vector3::zeros(),
+        com_vel_w: Vector3::zeros(),
+    };
+    let mut feet_w: [Vector3<f64>; 4] = std::array::from_fn(|i| {
+        Vector3::new(NOMINAL_FOOT_XY_M[i][0], NOMINAL_FOOT_XY_M[i][1], 0.0)
+    });
+    let mut was_stance = [true; 4];
+    let mut contact_plan = vec![[true; 4]; n];
+    let mut foot_pos_w = vec![feet_w; n];
+    let payload_force_w = Vector3::new(0.0, 0.0, -35.0);
+    let hook_offset_b = Vector3::new(0.55, 0.0, 0.05);
+    let mut stats = RunStats {
+        solve_us: Vec::with_capacity(SOLVES),
+        solver_us: Vec::with_capacity(SOLVES),
+        iterations: Vec::with_capacity(SOLVES),
+        failures: 0,
+        mean_speed_mps: 0.0,
+        max_slack_m: 0.0,
+    };
+    let x_start = body.com_pos_w.x;
+    let mut t = 0.0;
+    for _ in 0..SOLVES {
+        // Touchdowns since the last solve move the foot to its planned point.
+        for leg in 0..4 {
+            let stance = crawl.in_stance(leg, t);
+            if stance && !was_stance[leg] {
+                feet_w[leg] = touchdown_point(&crawl, leg, &body.com_pos_w, t, t);
+            }
+            was_stance[leg] = stance;
+        }
+        for k in 0..n {
+            for leg in 0..4 {
+                contact_plan[k][leg] = crawl.in_stance(leg, t + k as f64 * dt);
+                // The first swing sample in steps 0..=k decides the foot's planned point.
+                let first_swing = (0..=k).find(|&j| !crawl.in_stance(leg, t + j as f64 * dt));
+                foot_pos_w[k][leg] = match first_swing {
+                    None => feet_w[leg],
+                    Some(j) => {
+                        let t_td = crawl.next_touchdown_s(leg, t + j as f64 * dt);
+                        touchdown_point(&crawl, leg, &body.com_pos_w, t, t_td)
+                    }
+                };
+            }
+        }
+        let yaw = body.rpy_rad.z;
+        let rz = Rotation3::from_axis_angle(&Vector3::z_axis(), yaw);
+        let ext_point_w = body.com_pos_w + rz * hook_offset_b;
+        let input = MpcInput {
+            com_pos_w: body.com_pos_w,
+            com_vel_w: body.com_vel_w,
+            rpy_rad: body.rpy_rad,
+            angvel_w: body.angvel_w,
+            com_vel_ref_w: rz * Vector3::new(SPEED_MPS, 0.0, 0.0),
+            yaw_rate_ref_radps: 0.0,
+            com_height_ref_m: HEIGHT_M,
+            rpy_ref_rad: Vector3::new(0.0, 0.0, yaw),
+            contact_plan: &contact_plan,
+            foot_pos_w: &foot_pos_w,
+            ext_force_w: payload_force_w,
+            ext_point_w,
+            ext_torque_w: Vector3::zeros(),
+        };
+        let sol = mpc.solve(&input).expect("finite input");
+        stats.solve_us.push(sol.solve_time_s * 1e6);
+        stats.solver_us.push(sol.solver_time_s * 1e6);
+        stats.iterations.push(sol.iterations);
+        stats.max_slack_m = stats.max_slack_m.max(sol.support_slack_max_m);
+        let forces = sol.forces_w;
+        // Plant: the same rigid body, forces held until the next solve.
+        let steps = (MPC_PERIOD_S / PLANT_DT_S).round() as usize;
+        for _ in 0..steps {
+            let rz = *Rotation3::from_axis_angle(&Vector3::z_axis(), body.rpy_rad.z).matrix();
+            let iw_inv = rz * inertia_inv_b * rz.transpose();
+            let mut force = payload_force_w + Vector3::new(0.0, 0.0, -srbd.mass_kg * GRAVITY_MPS2);
+            let mut moment = (ext_point_w - body.com_pos_w).cross(&payload_force_w);
+            for leg in 0..4 {
+                if crawl.in_stance(leg, t) {
+                    force += forces[leg];
+                    moment += (feet_w[leg] - body.com_pos_w).cross(&forces[leg]);
+                }
+            }
+            body.com_vel_w += force / srbd.mass_kg * PLANT_DT_S;
+            body.com_pos_w += body.com_vel_w * PLANT_DT_S;
+            body.angvel_w += iw_inv * moment * PLANT_DT_S;
+            body.rpy_rad += rz.transpose() * body.angvel_w * PLANT_DT_S;
+            t += PLANT_DT_S;
+        }
+    }
+    stats.failures = mpc.stats().failures;
+    stats.mean_speed_mps = (body.com_pos_w.x - x_start) / (t - crawl.start_s);
+    stats
+}
+
+fn report(label: &str, config: &MpcConfig, s: &RunStats) {
+    let mut us = s.solve_us.clone();
+    us.sort_by(f64::total_cmp);
+    let mut solver = s.solver_us.clone();
+    solver.sort_by(f64::total_cmp);
+    let mut it = s.iterations.clone();
+    it.sort_unstable();
+    println!("run={label}");
+    println!("horizon_steps={}", config.horizon_steps);
+    println!("dt_s={}", config.dt_s);
+    println!("solve_us_median={:.1}", percentile(&us, 0.5));
+    println!("solve_us_p99={:.1}", percentile(&us, 0.99));
+    println!("solve_us_max={:.1}", us[us.len() - 1]);
+    println!("iterations_median={}", it[it.len() / 2]);
+    println!("iterations_max={}", it[it.len() - 1]);
+    println!("clarabel_wall_us_median={:.1}", percentile(&solver, 0.5));
+    println!("failures={}", s.failures);
+    println!("mean_speed_mps={:.4}", s.mean_speed_mps);
+    println!("support_slack_max_m={:.4}", s.max_slack_m);
+    println!();
+}
+
+/// Condensed form of the same MPC (inputs only, states eliminated) for a standing four-foot
+/// snapshot: dense P (12N x 12N) and the force rows. Returns (median Clarabel solve time
+/// [us], median iterations, time to form P [us]). The condensing itself is timed separately.
+fn condensed_snapshot(srbd: &SrbdParams, config: &MpcConfig) -> (f64, u32, f64) {
+    let n = config.horizon_steps;
+    let dt = config.dt_s;
+    let m = srbd.mass_kg;
+    let iw_inv = srbd.inertia_b_kgm2.try_inverse().unwrap();
+    // Discrete A (12x12) and B (12x12) at yaw 0, standing.
+    let mut a = DMatrix::<f64>::identity(12, 12);
+    for j in 0..3 {
+        a[(j, 6 + j)] = dt;
+        a[(3 + j, 9 + j)] = dt;
+    }
+    let mut b = DMatrix::<f64>::zeros(12, 12);
+    for (leg, xy) in NOMINAL_FOOT_XY_M.iter().enumerate() {
+        let lever = Vector3::new(xy[0], xy[1], -HEIGHT_M);
+        let ang: Matrix3<f64> = iw_inv * lever.cross_matrix();
+        for r in 0..3 {
+            for c in 0..3 {
+                b[(r, leg * 3 + c)] = 0.5 * dt * dt * ang[(r, c)];
+                b[(6 + r, leg * 3 + c)] = dt * ang[(r, c)];
+            }
+            b[(3 + r, leg * 3 + r)] = 0.5 * dt * dt / m;
+            b[(9 + r, leg * 3 + r)] = dt / m;
+        }
+    }
+    let w = &config.weights;
+    let mut qd = [0.0; 12];
+    for j in 0..3 {
+        qd[j] = w.rpy[j];
+        qd[3 + j] = w.pos[j];
+        qd[6 + j] = w.angvel[j];
+        qd[9 + j] = w.vel[j];
+    }
+    let start = Instant::now();
+    // Su: block (k, j) = A^(k-j) B for j <= k.
+    let nu = 12 * n;
+    let mut su = DMatrix::<f64>::zeros(12 * n, nu);
+    let mut apow_b = vec![b.clone()];
+    for i in 1..n {
+        apow_b.push(&a * &apow_b[i - 1]);
+    }
+    for k in 0..n {
+        for j in 0..=k {
+            su.view_mut((12 * k, 12 * j), (12, 12))
+                .copy_from(&apow_b[k - j]);
+        }
+    }
+    let qbar = DMatrix::from_diagonal(&nalgebra::DVector::from_fn(12 * n, |i, _| qd[i % 12]));
+    let mut p = 2.0 * su.transpose() * &qbar * &su;
+    for i in 0..nu {
+        p[(i, i)] += 2.0 * w.force;
+    }
+    let condense_us = start.elapsed().as_secs_f64() * 1e6;
+    // Upper-triangular CSC of P.
+    let mut colptr = vec![0];
+    let mut rowval = vec![];
+    let mut nzval = vec![];
+    for c in 0..nu {
+        for r in 0..=c {
+            rowval.push(r);
+            nzval.push(p[(r, c)]);
+        }
+        colptr.push(rowval.len());
+    }
+    let p_csc = CscMatrix::new(nu, nu, colptr, rowval, nzval);
+    // Gradient: hold the weight against gravity (q from the gravity drift).
+    let q: Vec<f64> = (0..nu)
+        .map(|i| {
+            if i % 3 == 2 {
+                -2.0 * w.force * m * GRAVITY_MPS2 / 4.0 - 50.0
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    let mu = config.mu;
+    let mut trip = vec![];
+    let mut bvec = vec![];
+    for leg in 0..(4 * n) {
+        let (fx, fy, fz) = (3 * leg, 3 * leg + 1, 3 * leg + 2);
+        let r0 = bvec.len();
+        for (r, (col, sign)) in [(fx, 1.0), (fx, -1.0), (fy, 1.0), (fy, -1.0)]
+            .iter()
+            .enumerate()
+        {
+            trip.push((r0 + r, *col, *sign));
+            trip.push((r0 + r, fz, -mu));
+            bvec.push(0.0);
+        }
+        trip.push((r0 + 4, fz, -1.0));
+        bvec.push(-config.f_min_n);
+        trip.push((r0 + 5, fz, 1.0));
+        bvec.push(config.f_max_n);
+    }
+    let rows = bvec.len();
+    let a_csc = CscMatrix::new_from_triplets(
+        rows,
+        nu,
+        trip.iter().map(|t| t.0).collect(),
+        trip.iter().map(|t| t.1).collect(),
+        trip.iter().map(|t| t.2).collect(),
+    );
+    let settings = DefaultSettingsBuilder::default()
+        .verbose(false)
+        .presolve_enable(false)
+        .max_iter(config.max_iter)
+        .tol_gap_abs(config.tol)
+        .tol_gap_rel(config.tol)
+        .tol_feas(config.tol)
+        .build()
+        .unwrap();
+    let cones = [SupportedConeT::NonnegativeConeT(rows)];
+    let mut solver = DefaultSolver::new(&p_csc, &q, &a_csc, &bvec, &cones, settings).unwrap();
+    let mut times = vec![];
+    let mut iters = vec![];
+    for i in 0..200 {
+        let qi: Vec<f64> = q
+            .iter()
+            .map(|v| v * (1.0 + 1e-3 * (i % 7) as f64))
+            .collect();
+        solver.update_q(&qi).unwrap();
+        let t0 = Instant::now();
+        solver.solve();
+        times.push(t0.elapsed().as_secs_f64() * 1e6);
+        iters.push(solver.solution.iterations);
+    }
+    times.sort_by(f64::total_cmp);
+    iters.sort_unstable();
+    (percentile(&times, 0.5), iters[iters.len() / 2], condense_us)
+}
+
+fn main() {
+    let sweep = std::env::args().any(|a| a == "--sweep");
+    let srbd = SrbdParams::aliengo_with_arm();
+    let default = MpcConfig::default();
+    let runs: Vec<(String, MpcConfig)> = {
+        let mut v = vec![
+            ("default".to_string(), default.clone()),
+            (
+                "horizon_2x".to_string(),
+                MpcConfig {
+                    horizon_steps: 2 * default.horizon_steps,
+                    ..default.clone()
+                },
+            ),
+        ];
+        if sweep {
+            let variant = |label: &str, c: MpcConfig| (label.to_string(), c);
+            v.push(variant(
+                "no_equilibration",
+                MpcConfig {
+                    equilibrate: false,
+                    ..default.clone()
+                },
+            ));
+            v.push(variant(
+                "tol_1e-6",
+                MpcConfig {
+                    tol: 1e-6,
+                    ..default.clone()
+                },
+            ));
+            v.push(variant(
+                "tol_1e-8",
+                MpcConfig {
+                    tol: 1e-8,
+                    ..default.clone()
+                },
+            ));
+            v.push(variant(
+                "no_support",
+                MpcConfig {
+                    support_margin_m: None,
+                    ..default.clone()
+                },
+            ));
+            v.push(variant(
+                "margin_0.04",
+                MpcConfig {
+                    support_margin_m: Some(0.04),
+                    ..default.clone()
+                },
+            ));
+            v.push(variant(
+                "horizon_12x0.04",
+                MpcConfig {
+                    horizon_steps: 12,
+                    dt_s: 0.04,
+                    ..default.clone()
+                },
+            ));
+            v.push(variant(
+                "horizon_24x0.02",
+                MpcConfig {
+                    horizon_steps: 24,
+                    dt_s: 0.02,
+                    ..default.clone()
+                },
+            ));
+        }
+        v
+    };
+    for (label, config) in &runs {
+        let stats = run(&srbd, config.clone());
+        report(label, config, &stats);
+    }
+    if sweep {
+        let (us, it, condense_us) = condensed_snapshot(&srbd, &default);
+        println!("run=condensed_snapshot");
+        println!("horizon_steps={}", default.horizon_steps);
+        println!("condensed_clarabel_us_median={us:.1}");
+        println!("condensed_iterations_median={it}");
+        println!("condensed_forming_p_us={condense_us:.1}");
+    }
+}
