@@ -7,8 +7,14 @@
 //! yaw, CoM position, angular velocity, CoM velocity), inputs the four legs' ground reaction
 //! forces (world frame, acting on the robot). The external force `f_e` at the hook and its
 //! moment `(p_e - c) x f_e + tau_ext` about the CoM enter the linear and angular dynamics and
-//! are held constant over the horizon. See the [`model`](self) notes in `mpc/model.rs`: the
-//! discretisation is exact for piecewise-constant forces.
+//! are held constant over the horizon. The discretisation is exact for piecewise-constant
+//! forces (the system matrix is nilpotent); the gyroscopic term `w x I w` is dropped; the
+//! constant gravity state of the reference is carried as the affine term of the dynamics.
+//! Linearisation points of step k (t_k = k dt): yaw `rpy_ref.z + yaw_rate_ref t_k`, moment
+//! arms `foot_pos_w[k][i] - (com_pos_w + t_k (v_ref_x, v_ref_y, 0))`. The z reference is
+//! the mean height of the feet in contact at step 0 plus `com_height_ref_m`.
+//! Since the states are free variables and the support constraint is soft, the QP is
+//! always feasible: failures can only be iteration limits or numerical trouble.
 //!
 //! # QP
 //! Sparse form (states are variables, the dynamics are equality rows), solved with Clarabel.
@@ -21,8 +27,8 @@
 //!
 //! The force cost penalises the deviation from the static share `u_ref`: the weight minus the
 //! external force's vertical component, split equally over the stance legs (vertical only).
-//! Penalising |u|^2 instead biases the solution towards smaller forces and lets the body sag
-//! (about 0.7 % of m g with the default weights).
+//! Penalising |u|^2 instead biases the solution towards smaller forces: the body would
+//! sag slightly, as the force cost's gradient trades against a small height error.
 //!
 //! Optional soft support constraint ([`MpcConfig::support_margin_m`]): for each predicted
 //! state x_k (k = 1..N) whose step (k, or N-1 for x_N) has three or four planned contacts,
@@ -38,8 +44,32 @@
 //! m g over four legs. Non-finite input is rejected with [`MpcInputError`].
 //!
 //! # Speed
-//! Measured with `cargo run --release -p pacc-mpc --example solve_stats` (see there):
-//! figures in the README section of this module are filled in from that example.
+//! `cargo run --release -p pacc-mpc --example solve_stats [-- --sweep]`: 3000 solves at 50 Hz
+//! along a 0.5 Hz crawl at 0.1 m/s with a 2 kg payload wrench ((0, 0, -35) N at
+//! (0.55, 0, 0.05) m from the CoM), closed loop on the model. On the 2-core development machine
+//! while other builds kept the load average at 6-8 (so these are upper bounds; the p99 is
+//! dominated by preemption):
+//!
+//! | run                         | median (us) | p99 (us) | iterations median / max |
+//! |-----------------------------|------------:|---------:|------------------------:|
+//! | default, 10 x 0.05 s        |   980-1120  |   ~9000  | 10 / 14                 |
+//! | 2x horizon, 20 x 0.05 s     |  2070-3140  |  ~12000  | 11 / 16                 |
+//! | 12 x 0.04 s                 |        1180 |     9390 | 10 / 15                 |
+//! | no support constraint       |         650 |     8820 |  8 / 10                 |
+//! | no equilibration            |        1150 |     9380 | 12 / 16                 |
+//! | tol 1e-6 / 1e-8             | 1010 / 1090 |     9200 | 11 / 12                 |
+//! | condensed (dense P, states eliminated), solver only | 8300 | - | 8        |
+//!
+//! The goal of a 300 us median is not reached: Clarabel is 99 % of the time (the data
+//! update about 10 us), and inside it the sparse LDL factorisation of the KKT matrix (QDLDL,
+//! dimension ~720, about 4000 non-zeros in L) takes 43 % and its triangular solves 21 %,
+//! once per interior-point iteration; the rest is residuals and cone updates. Clarabel has
+//! no warm start, so the iteration count (8-14) is the remaining lever: the support
+//! constraint adds about 3 iterations. Iterative refinement is switched off (it cost 40 %
+//! more with no change in the results). The condensed form is 8x slower with Clarabel
+//! (a dense 120 x 120 P in a sparse LDL, plus about 0.5 ms to form P), so the sparse form
+//! is used.
+//! At 50 Hz a 1 ms solve is 5 % of one core.
 
 mod config;
 mod model;
