@@ -7,7 +7,8 @@ Checks that the file has a summary (it was finished), statistics, JSON channels 
 Schemas whose title is the schema name, the `scenario` and `software` metadata records, that
 every message decodes as a JSON object, that the per-channel message counts read match the
 statistics, that log time equals publish time, that `time_s` (where present) equals the log
-time, and that every expected channel holds at least one message.
+time, that each channel's first message has exactly the top-level fields its schema lists, and
+that every expected channel holds at least one message.
 Exits 0 and prints one line per channel on success; exits 1 with one line per failure
 otherwise (2 if the `mcap` package is missing or the arguments are wrong).
 """
@@ -47,6 +48,7 @@ def check(path, expected_channels):
         if stats.message_count == 0:
             failures.append("the file holds no message")
 
+        fields = {}
         for channel in summary.channels.values():
             schema = summary.schemas.get(channel.schema_id)
             where = f"channel {channel.topic}"
@@ -63,10 +65,12 @@ def check(path, expected_channels):
                     f"{where}: schema encoding {schema.encoding!r}, expected {SCHEMA_ENCODING!r}"
                 )
             try:
-                title = json.loads(schema.data).get("title")
+                schema_json = json.loads(schema.data)
             except ValueError as error:
                 failures.append(f"{where}: schema {schema.name} is not JSON ({error})")
                 continue
+            fields[channel.id] = set(schema_json.get("properties", {}))
+            title = schema_json.get("title")
             if title != schema.name:
                 failures.append(f"{where}: schema title {title!r} differs from name {schema.name!r}")
 
@@ -100,6 +104,13 @@ def check(path, expected_channels):
             first.setdefault(channel.id, value)
 
         by_topic = {channel.topic: channel for channel in summary.channels.values()}
+        for channel_id, value in first.items():
+            listed = fields.get(channel_id)
+            if listed is not None and set(value) != listed:
+                failures.append(
+                    f"channel {summary.channels[channel_id].topic}: message fields "
+                    f"{sorted(set(value) ^ listed)} differ from the schema's"
+                )
         for channel_id, channel in sorted(summary.channels.items()):
             in_stats = stats.channel_message_counts.get(channel_id, 0)
             if counts[channel_id] != in_stats:
@@ -108,10 +119,9 @@ def check(path, expected_channels):
                     f"{in_stats} in the statistics"
                 )
             schema = summary.schemas.get(channel.schema_id)
-            keys = ", ".join(sorted(first.get(channel_id, {}))[:6])
             lines.append(
                 f"{channel.topic:<12} {schema.name if schema else '-':<26} "
-                f"{counts[channel_id]:>8} messages  keys: {keys}"
+                f"{counts[channel_id]:>8} messages, {len(first.get(channel_id, {}))} fields"
             )
         for topic in expected_channels:
             if topic not in by_topic:

@@ -1,7 +1,7 @@
 //! The run log read back with the `mcap` crate's reader: channels, schemas, message counts,
 //! metadata and decoded values, for finished, dropped, panicking and non-finite runs.
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 use std::path::PathBuf;
 
 use pacc_runner::log::{
@@ -201,6 +201,94 @@ fn assert_counts(read: &ReadBack, expected: &[(Topic, usize)]) {
     }
 }
 
+/// Whether `schema` admits the JSON scalar `value` (type, `enum` or `oneOf` of constants).
+fn admits_scalar(schema: &Value, value: &Value) -> bool {
+    if let Some(one_of) = schema.get("oneOf") {
+        return one_of
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|v| v["const"] == *value);
+    }
+    if let Some(options) = schema.get("enum") {
+        return options.as_array().unwrap().contains(value);
+    }
+    let kind = match value {
+        Value::Null => "null",
+        Value::Bool(_) => "boolean",
+        Value::Number(n) if n.is_u64() || n.is_i64() => "integer",
+        Value::Number(_) => "number",
+        Value::String(_) => "string",
+        _ => unreachable!("not a scalar"),
+    };
+    let allowed: Vec<&str> = match &schema["type"] {
+        Value::String(t) => vec![t.as_str()],
+        Value::Array(ts) => ts.iter().map(|t| t.as_str().unwrap()).collect(),
+        other => panic!("schema without a type: {other}"),
+    };
+    allowed.contains(&kind) || (kind == "integer" && allowed.contains(&"number"))
+}
+
+/// Check that `value` has exactly the fields its JSON Schema lists, recursively, with admitted
+/// scalar types and array lengths: the message structs and the schemas describe the same data.
+fn assert_matches_schema(value: &Value, schema: &Value, path: &str) {
+    if let Some(any_of) = schema.get("anyOf") {
+        let branch = any_of
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|b| value.is_null() == (b["type"] == "null"))
+            .unwrap_or_else(|| panic!("{path}: no anyOf branch for {value}"));
+        return assert_matches_schema(value, branch, path);
+    }
+    match value {
+        Value::Object(fields) => {
+            let properties = schema["properties"]
+                .as_object()
+                .unwrap_or_else(|| panic!("{path}: an object where the schema has none"));
+            let got: BTreeSet<&String> = fields.keys().collect();
+            let listed: BTreeSet<&String> = properties.keys().collect();
+            assert_eq!(got, listed, "{path}: fields differ from the schema");
+            for (key, field) in fields {
+                assert_matches_schema(field, &properties[key], &format!("{path}.{key}"));
+            }
+        }
+        Value::Array(items) => {
+            assert!(
+                schema["type"] == "array",
+                "{path}: an array where the schema has none"
+            );
+            let len = items.len() as u64;
+            if let Some(min) = schema.get("minItems") {
+                assert!(len >= min.as_u64().unwrap(), "{path}: {len} items");
+            }
+            if let Some(max) = schema.get("maxItems") {
+                assert!(len <= max.as_u64().unwrap(), "{path}: {len} items");
+            }
+            for (i, item) in items.iter().enumerate() {
+                assert_matches_schema(item, &schema["items"], &format!("{path}[{i}]"));
+            }
+        }
+        scalar => assert!(
+            admits_scalar(schema, scalar),
+            "{path}: {scalar} not admitted by {schema}"
+        ),
+    }
+}
+
+/// Every message of `read` matches its channel's schema, except on the channels `skip` selects.
+fn assert_messages_match_schemas(read: &ReadBack, skip: impl Fn(&str) -> bool) {
+    for channel in read.summary.channels.values() {
+        if skip(&channel.topic) {
+            continue;
+        }
+        let schema: Value = serde_json::from_slice(&channel.schema.as_ref().unwrap().data).unwrap();
+        for (log_time, _, _, message) in &read.messages[&channel.topic] {
+            assert_matches_schema(message, &schema, &format!("{}@{log_time}", channel.topic));
+        }
+    }
+}
+
 /// 100 frames: scalar channels at every 2nd (50), scene every 10th (10), MPC every 5th (20).
 const EXPECTED_100: [(Topic, usize); 9] = [
     (Topic::Tf, 10),
@@ -269,6 +357,8 @@ fn finished_log_reads_back_with_channels_schemas_counts_metadata_and_values() {
     for chunk in &read.summary.chunk_indexes {
         assert_eq!(chunk.compression, "zstd");
     }
+
+    assert_messages_match_schemas(&read, |_| false);
 
     // Metadata.
     let scenario = &read.metadata["scenario"];
@@ -393,6 +483,8 @@ fn non_finite_frames_are_written_as_null_and_stay_readable() {
         &read,
         &[(Topic::Joints, 10), (Topic::Scene, 2), (Topic::Mpc, 4)],
     );
+    // The project schemas admit null numbers; Foxglove's do not (nor can a null be drawn).
+    assert_messages_match_schemas(&read, |topic| topic.starts_with("/tf") || topic == "/scene");
     let joints = message_at(&read, Topic::Joints, 4_000_000);
     assert!(joints["joint_q_rad"][0].is_null());
     assert!(joints["joint_tau_nm"][11].is_null());

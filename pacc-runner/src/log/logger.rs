@@ -165,6 +165,13 @@ impl RunLogger {
             .create(BufWriter::new(file))
             .map_err(mcap_error("write the header"))?;
 
+        // Metadata first: records outside chunks close the open chunk, so this keeps the schema
+        // and channel records in the first chunk with the messages.
+        for record in metadata_records(metadata) {
+            writer
+                .write_metadata(&record)
+                .map_err(mcap_error("write the metadata"))?;
+        }
         let mut channel_ids = [0; Topic::COUNT];
         let no_channel_metadata = BTreeMap::new();
         for topic in Topic::ALL {
@@ -180,11 +187,6 @@ impl RunLogger {
                     &no_channel_metadata,
                 )
                 .map_err(mcap_error("write a channel"))?;
-        }
-        for record in metadata_records(metadata) {
-            writer
-                .write_metadata(&record)
-                .map_err(mcap_error("write the metadata"))?;
         }
 
         Ok(Self {

@@ -14,6 +14,8 @@
 //!   hook as arrows from the hook, [`FORCE_ARROW_M_PER_N`] metres per newton.
 //!
 //! Ground drawings sit [`GROUND_OFFSET_M`] above z = 0 so that they are not hidden by the floor.
+//! Non-finite coordinates are written as `null` like everywhere in the log (Foxglove does not
+//! draw such a primitive); a non-finite or negligible force gets no arrow.
 
 use nalgebra::{UnitQuaternion, Vector3};
 use serde::Serialize;
