@@ -32,8 +32,9 @@
 //!
 //! Optional soft support constraint ([`MpcConfig::support_margin_m`]): for each predicted
 //! state x_k (k = 1..N) whose step (k, or N-1 for x_N) has three or four planned contacts,
-//! the CoM xy is kept inside the convex hull of those feet shrunk by the margin, each edge
-//! with a nonnegative slack penalised linearly (exact penalty) and slightly quadratically.
+//! the CoM xy is kept inside the convex hull of those feet shrunk by the margin, up to one
+//! nonnegative slack per step (the largest violation over the edges) penalised linearly
+//! (exact penalty) and slightly quadratically.
 //! With fewer feet, the rows are disabled (pattern unchanged).
 //!
 //! # Failures
@@ -52,24 +53,27 @@
 //!
 //! | run                         | median (us) | p99 (us) | iterations median / max |
 //! |-----------------------------|------------:|---------:|------------------------:|
-//! | default, 10 x 0.05 s        |   980-1120  |   ~9000  | 10 / 14                 |
-//! | 2x horizon, 20 x 0.05 s     |  2070-3140  |  ~12000  | 11 / 16                 |
-//! | 12 x 0.04 s                 |        1180 |     9390 | 10 / 15                 |
-//! | no support constraint       |         650 |     8820 |  8 / 10                 |
-//! | no equilibration            |        1150 |     9380 | 12 / 16                 |
-//! | tol 1e-6 / 1e-8             | 1010 / 1090 |     9200 | 11 / 12                 |
-//! | condensed (dense P, states eliminated), solver only | 8300 | - | 8        |
+//! | default, 10 x 0.05 s        |         837 |     5210 |  9 / 16                 |
+//! | 2x horizon, 20 x 0.05 s     |        1770 |    10330 | 10 / 12                 |
+//! | 12 x 0.04 s                 |        1037 |     9180 |  9 / 14                 |
+//! | 24 x 0.02 s                 |        2470 |    11210 | 10 / 15                 |
+//! | no support constraint       |         607 |     4970 |  8 / 10                 |
+//! | support margin 0.04 m       |         917 |     8900 | 10 / 17                 |
+//! | no equilibration            |         992 |     6450 | 11 / 15                 |
+//! | tol 1e-6 / 1e-8             |   930 / 996 |     8600 | 10 / 11                 |
+//! | condensed (dense P, states eliminated), solver only | 8260 | - | 8        |
 //!
 //! The goal of a 300 us median is not reached: Clarabel is 99 % of the time (the data
 //! update about 10 us), and inside it the sparse LDL factorisation of the KKT matrix (QDLDL,
-//! dimension ~720, about 4000 non-zeros in L) takes 43 % and its triangular solves 21 %,
+//! dimension ~650, about 4000 non-zeros in L) takes 43 % and its triangular solves 21 %,
 //! once per interior-point iteration; the rest is residuals and cone updates. Clarabel has
-//! no warm start, so the iteration count (8-14) is the remaining lever: the support
-//! constraint adds about 3 iterations. Iterative refinement is switched off (it cost 40 %
-//! more with no change in the results). The condensed form is 8x slower with Clarabel
-//! (a dense 120 x 120 P in a sparse LDL, plus about 0.5 ms to form P), so the sparse form
-//! is used.
-//! At 50 Hz a 1 ms solve is 5 % of one core.
+//! no warm start, so the iteration count (8-16) is the remaining lever: the support
+//! constraint adds about one iteration and 40 % time. Measured reductions already in: no
+//! iterative refinement (-40 %), one support slack per step instead of one per edge and no
+//! redundant `f_z >= 0` row when `f_min = 0` (-15 %), tolerance 1e-5 (-10 %). The condensed
+//! form is 10x slower with Clarabel (a dense 120 x 120 P in a sparse LDL, plus 0.35-0.5 ms
+//! to form P), so the sparse form is used.
+//! At 50 Hz a 0.85 ms solve is about 4 % of one core.
 
 mod config;
 mod model;
@@ -287,6 +291,7 @@ impl Mpc {
         let layout = Layout {
             n,
             support: config.support_margin_m.is_some(),
+            f_min_row: config.f_min_n > 0.0,
         };
         let limits = ForceLimits {
             mu: config.mu,
@@ -364,6 +369,7 @@ impl Mpc {
             .presolve_enable(false)
             .input_sparse_dropzeros(false)
             .max_iter(config.max_iter)
+            .time_limit(config.time_limit_s.unwrap_or(f64::INFINITY))
             .tol_gap_abs(config.tol)
             .tol_gap_rel(config.tol)
             .tol_feas(config.tol)
@@ -652,9 +658,7 @@ impl Mpc {
         let mut slack_max: f64 = 0.0;
         if l.support {
             for k in 1..=l.n {
-                for e in 0..support::MAX_EDGES {
-                    slack_max = slack_max.max(z[l.slack(k, e)]);
-                }
+                slack_max = slack_max.max(z[l.slack(k)]);
             }
         }
         self.solution.support_slack_max_m = slack_max;

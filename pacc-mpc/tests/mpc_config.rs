@@ -159,3 +159,9 @@ fn non_positive_definite_inertia_is_rejected() {
         Err(MpcConfigError::InertiaNotSymmetric { .. })
     ));
 }
+
+#[test]
+fn mpc_is_send() {
+    fn assert_send<T: Send>() {}
+    assert_send::<Mpc>();
+}

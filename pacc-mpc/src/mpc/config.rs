@@ -102,12 +102,16 @@ pub struct MpcConfig {
     /// \[m\]; violations are paid through nonnegative slacks. `None` disables it (no slack
     /// variables are created).
     pub support_margin_m: Option<f64>,
-    /// Linear cost of a support slack \[1/m\] (> 0 when the support constraint is enabled).
+    /// Linear cost of the support slack of one step (its largest violation over the polygon's
+    /// edges) \[1/m\] (> 0 when the support constraint is enabled).
     pub support_slack_weight: f64,
     /// Quadratic cost of a support slack \[1/m^2\] (>= 0), keeps the slack problem strictly convex.
     pub support_slack_quadratic_weight: f64,
     /// Clarabel iteration limit (>= 1). Reaching it counts as a failed solve.
     pub max_iter: u32,
+    /// Optional wall-time limit of one solve \[s\] (> 0); reaching it counts as a failed solve
+    /// (previous plan kept). `None`: only `max_iter` bounds the solve.
+    pub time_limit_s: Option<f64>,
     /// Clarabel gap and feasibility tolerance (absolute and relative), in (0, 1e-2].
     pub tol: f64,
     /// Clarabel's Ruiz equilibration. The scaling is computed once in [`crate::mpc::Mpc::new`]
@@ -122,22 +126,25 @@ impl Default for MpcConfig {
     /// - `horizon_steps = 10`, `dt_s = 0.05`: 0.5 s, one full crawl swing (0.4-0.49 s at
     ///   0.45-0.5 Hz, duty 0.78-0.8) plus the four-foot phase before it. 12 x 0.04 s sees the
     ///   same 0.48 s but costs 20 % more per solve for no change in the closed-loop crawl of the
-    ///   benchmark; 24 x 0.02 s costs 4x.
+    ///   benchmark; 24 x 0.02 s costs 3x.
     /// - `mu = 0.5`: the reference value; the pyramid is inscribed in the friction cone.
     /// - `f_min_n = 0`, `f_max_n = 256`: the reference bounds, f_max = m g of Aliengo with the
     ///   arm (26.138 kg x 9.81 m/s^2). Set `f_max_n` to m g of another robot.
     /// - `weights`: the reference weights, see [`MpcWeights::default`].
     /// - `support_margin_m = Some(0.02)`: the lower end of the reference's 0.02-0.04 m; with a
-    ///   front payload the CoM sits ahead of the centre and 0.04 m needed up to 23 iterations
-    ///   and 15 mm of slack in the benchmark (0.02 m: 15 iterations, 4 mm). `None` saves about
-    ///   3 iterations (25 %) per solve. `support_slack_weight = 1e4` per metre acts as an exact
-    ///   penalty (the slack stays at 0 whenever the margin can be met) and
+    ///   front payload the CoM sits ahead of the centre and 0.04 m left up to 19 mm of slack in
+    ///   the benchmark (0.02 m: 4 mm) and needs more iterations. `None` saves about 30 % per
+    ///   solve. `support_slack_weight = 1e4` per metre and step makes a violation of 1 cm cost
+    ///   as much as a 0.7 m/s velocity error in one step (weight 200), so the slack is only used where
+    ///   the margin cannot be met without a violent motion (4 mm at most in the benchmark);
     ///   `support_slack_quadratic_weight = 1e3` keeps the slack strictly convex.
-    /// - `max_iter = 40`: the crawl needs 8-15 iterations (median 11); 40 leaves room for hard
+    /// - `max_iter = 40`: the crawl needs 8-16 iterations (median 9); 40 leaves room for hard
     ///   transitions while bounding the worst case to a few milliseconds.
+    /// - `time_limit_s = None`: the iteration limit already bounds the solve; an embedding
+    ///   with a hard deadline can set it.
     /// - `tol = 1e-5`: one iteration (10 %) fewer than 1e-6 with the same forces to 0.01 N;
     ///   1e-8 (Clarabel's default) adds 1-2 iterations.
-    /// - `equilibrate = true`: Ruiz scaling saves two iterations (11 instead of 13).
+    /// - `equilibrate = true`: Ruiz scaling saves two iterations (9 instead of 11).
     fn default() -> Self {
         Self {
             horizon_steps: 10,
@@ -150,6 +157,7 @@ impl Default for MpcConfig {
             support_slack_weight: 1e4,
             support_slack_quadratic_weight: 1e3,
             max_iter: 40,
+            time_limit_s: None,
             tol: 1e-5,
             equilibrate: true,
         }
@@ -210,6 +218,9 @@ impl MpcConfig {
                 value: 0.0,
                 allowed: ">= 1",
             });
+        }
+        if let Some(limit) = self.time_limit_s {
+            check_range("time_limit_s", limit, "> 0", |v| v > 0.0)?;
         }
         check_range("tol", self.tol, "> 0 and <= 1e-2", |v| v > 0.0 && v <= 1e-2)?;
         Ok(())

@@ -2,8 +2,10 @@
 //!
 //! Clarabel form: minimise `1/2 z' P z + q' z` subject to `A z + s = b`, `s` in
 //! `{0}^(12 N) x R+^m`. Variables `z = (x_1..x_N, u_0..u_{N-1}, slack_1..slack_N)`; rows:
-//! the dynamics equalities, six force rows per leg and step, and (with the support constraint)
-//! four edge rows and four slack-sign rows per step.
+//! the dynamics equalities, five force rows per leg and step (four pyramid faces and the upper
+//! bound; a sixth for the lower bound when `f_min > 0`, otherwise the pyramid implies
+//! `f_z >= 0`), and (with the support constraint) four edge rows sharing one slack and the
+//! slack's sign row per step.
 //!
 //! The sparsity pattern never changes: [`fill_constraint_matrix`] emits every entry that can
 //! ever be non-zero, in a fixed order, whatever the values (zeros included). It is run once
@@ -16,8 +18,9 @@ use super::model::{StepModel, ANGVEL, NU, NX, POS, RPY, VEL};
 use super::support::{SupportPolygon, MAX_EDGES};
 use clarabel::algebra::CscMatrix;
 
-/// Force rows per leg: four pyramid faces, lower and upper normal-force bound.
-pub(crate) const FORCE_ROWS_PER_LEG: usize = 6;
+/// Force rows per leg: four pyramid faces and the upper normal-force bound, plus the lower
+/// bound when it is positive.
+const FORCE_ROWS_MAX: usize = 6;
 /// Right-hand side of a disabled inequality row (`0 <= 1`).
 const INACTIVE_ROW_RHS: f64 = 1.0;
 
@@ -28,6 +31,8 @@ pub(crate) struct Layout {
     pub n: usize,
     /// Whether slack variables and support rows exist.
     pub support: bool,
+    /// Whether each leg has a lower normal-force bound row (`f_min > 0`).
+    pub f_min_row: bool,
 }
 
 impl Layout {
@@ -41,14 +46,22 @@ impl Layout {
         debug_assert!(k < self.n && leg < 4 && c < 3);
         self.n * NX + k * NU + leg * 3 + c
     }
-    /// Column of the slack of edge `e` at x_k, k in 1..=N.
-    pub fn slack(&self, k: usize, e: usize) -> usize {
-        debug_assert!(self.support && k >= 1 && k <= self.n && e < MAX_EDGES);
-        self.n * (NX + NU) + (k - 1) * MAX_EDGES + e
+    /// Column of the support slack of x_k, k in 1..=N.
+    pub fn slack(&self, k: usize) -> usize {
+        debug_assert!(self.support && k >= 1 && k <= self.n);
+        self.n * (NX + NU) + (k - 1)
+    }
+    /// Force rows per leg.
+    pub fn force_rows_per_leg(&self) -> usize {
+        if self.f_min_row {
+            FORCE_ROWS_MAX
+        } else {
+            FORCE_ROWS_MAX - 1
+        }
     }
     /// Number of variables.
     pub fn n_var(&self) -> usize {
-        self.n * (NX + NU) + if self.support { self.n * MAX_EDGES } else { 0 }
+        self.n * (NX + NU) + if self.support { self.n } else { 0 }
     }
     /// Number of equality rows (dynamics).
     pub fn n_eq(&self) -> usize {
@@ -56,9 +69,9 @@ impl Layout {
     }
     /// Number of inequality rows.
     pub fn n_ineq(&self) -> usize {
-        self.n * 4 * FORCE_ROWS_PER_LEG
+        self.n * 4 * self.force_rows_per_leg()
             + if self.support {
-                2 * self.n * MAX_EDGES
+                self.n * (MAX_EDGES + 1)
             } else {
                 0
             }
@@ -69,15 +82,16 @@ impl Layout {
     }
     /// Row `r` of the force constraints of leg `leg` in step k.
     pub fn force_row(&self, k: usize, leg: usize, r: usize) -> usize {
-        self.n_eq() + (k * 4 + leg) * FORCE_ROWS_PER_LEG + r
+        debug_assert!(r < self.force_rows_per_leg());
+        self.n_eq() + (k * 4 + leg) * self.force_rows_per_leg() + r
     }
     /// Row of the soft support constraint of edge `e` at x_k, k in 1..=N.
     pub fn support_row(&self, k: usize, e: usize) -> usize {
-        self.n_eq() + self.n * 4 * FORCE_ROWS_PER_LEG + (k - 1) * MAX_EDGES + e
+        self.n_eq() + self.n * 4 * self.force_rows_per_leg() + (k - 1) * MAX_EDGES + e
     }
-    /// Row of `slack >= 0` of edge `e` at x_k, k in 1..=N.
-    pub fn slack_row(&self, k: usize, e: usize) -> usize {
-        self.support_row(k, e) + self.n * MAX_EDGES
+    /// Row of `slack >= 0` of x_k, k in 1..=N.
+    pub fn slack_row(&self, k: usize) -> usize {
+        self.n_eq() + self.n * 4 * self.force_rows_per_leg() + self.n * MAX_EDGES + (k - 1)
     }
 }
 
@@ -232,9 +246,11 @@ pub(crate) fn fill_constraint_matrix(
             sink.put(row(2), fz, -mu);
             sink.put(row(3), fy, -on);
             sink.put(row(3), fz, -mu);
-            // -f_z <= -f_min, f_z <= f_max
-            sink.put(row(4), fz, -on);
-            sink.put(row(5), fz, on);
+            // f_z <= f_max (and -f_z <= -f_min)
+            sink.put(row(4), fz, on);
+            if layout.f_min_row {
+                sink.put(row(5), fz, -on);
+            }
         }
     }
     if layout.support {
@@ -250,9 +266,9 @@ pub(crate) fn fill_constraint_matrix(
                 let row = layout.support_row(k, e);
                 sink.put(row, layout.x(k, POS), normal.x);
                 sink.put(row, layout.x(k, POS + 1), normal.y);
-                sink.put(row, layout.slack(k, e), -1.0);
-                sink.put(layout.slack_row(k, e), layout.slack(k, e), -1.0);
+                sink.put(row, layout.slack(k), -1.0);
             }
+            sink.put(layout.slack_row(k), layout.slack(k), -1.0);
         }
     }
 }
@@ -288,12 +304,12 @@ pub(crate) fn fill_rhs(
             }
         }
         for leg in 0..4 {
-            let rhs: [f64; FORCE_ROWS_PER_LEG] = if step.contact[leg] {
-                [0.0, 0.0, 0.0, 0.0, -limits.f_min_n, limits.f_max_n]
+            let rhs: [f64; FORCE_ROWS_MAX] = if step.contact[leg] {
+                [0.0, 0.0, 0.0, 0.0, limits.f_max_n, -limits.f_min_n]
             } else {
-                [INACTIVE_ROW_RHS; FORCE_ROWS_PER_LEG]
+                [INACTIVE_ROW_RHS; FORCE_ROWS_MAX]
             };
-            for (r, v) in rhs.iter().enumerate() {
+            for (r, v) in rhs.iter().enumerate().take(layout.force_rows_per_leg()) {
                 b[layout.force_row(k, leg, r)] = *v;
             }
         }
@@ -307,8 +323,8 @@ pub(crate) fn fill_rhs(
                 } else {
                     INACTIVE_ROW_RHS
                 };
-                b[layout.slack_row(k, e)] = 0.0;
             }
+            b[layout.slack_row(k)] = 0.0;
         }
     }
 }
@@ -340,9 +356,7 @@ pub(crate) fn cost_matrix(layout: &Layout, w: &CostWeights) -> CscMatrix<f64> {
     }
     if layout.support {
         for k in 1..=layout.n {
-            for e in 0..MAX_EDGES {
-                diag[layout.slack(k, e)] = 2.0 * w.slack_quadratic;
-            }
+            diag[layout.slack(k)] = 2.0 * w.slack_quadratic;
         }
     }
     CscMatrix::new(nv, nv, (0..=nv).collect(), (0..nv).collect(), diag)
@@ -371,9 +385,7 @@ pub(crate) fn fill_linear_cost(
     }
     if layout.support {
         for k in 1..=layout.n {
-            for e in 0..MAX_EDGES {
-                q[layout.slack(k, e)] = w.slack_linear;
-            }
+            q[layout.slack(k)] = w.slack_linear;
         }
     }
 }
