@@ -451,3 +451,54 @@ fn non_finite_input_is_rejected_with_the_field_name() {
         .status
         .is_ok());
 }
+
+#[test]
+fn support_constraint_is_inactive_on_two_feet() {
+    // Trot-like plan: diagonal pairs only, CoM well off the diagonals' crossing point.
+    let run = |support_margin_m: Option<f64>| {
+        let mut mpc = mpc_with(MpcConfig {
+            support_margin_m,
+            ..MpcConfig::default()
+        });
+        let n = mpc.config().horizon_steps;
+        let mut sc = Scenario::standing(n);
+        sc.com_pos_w.x = 0.05;
+        sc.com_vel_ref_w = Vector3::new(0.3, 0.0, 0.0);
+        sc.contact_plan = (0..n)
+            .map(|k| {
+                if (k / 3) % 2 == 0 {
+                    [true, false, false, true]
+                } else {
+                    [false, true, true, false]
+                }
+            })
+            .collect();
+        let sol = mpc.solve(&sc.input()).unwrap().clone();
+        assert!(sol.status.is_ok());
+        sol
+    };
+    let with = run(Some(0.03));
+    let without = run(None);
+    assert!(
+        with.support_slack_max_m < 1e-4,
+        "{}",
+        with.support_slack_max_m
+    );
+    for (a, b) in with.force_plan_w().iter().zip(without.force_plan_w()) {
+        for (fa, fb) in a.iter().zip(b) {
+            assert!((fa - fb).amax() < 0.05, "{fa:?} vs {fb:?}");
+        }
+    }
+}
+
+#[test]
+fn time_limit_counts_as_failure() {
+    let mut mpc = mpc_with(MpcConfig {
+        time_limit_s: Some(1e-9),
+        ..MpcConfig::default()
+    });
+    let n = mpc.config().horizon_steps;
+    let sol = mpc.solve(&Scenario::standing(n).input()).unwrap();
+    assert_eq!(sol.status, SolveStatus::Failed("time limit"));
+    assert_eq!(mpc.stats().failures, 1);
+}
