@@ -41,6 +41,12 @@ fn load(cli: &Cli) -> Result<Scenario, String> {
     let mut table: toml::Table = toml::from_str(&text).map_err(|e| e.to_string())?;
     if let Some(d) = cli.duration {
         table.insert("duration_s".into(), toml::Value::Float(d));
+        // A shortened run keeps a transient of at most half its length.
+        if d.is_finite() && d > 0.0 && s.transient_s >= d {
+            let t = 0.5 * d;
+            eprintln!("note: transient_s lowered from {} s to {t} s for --duration {d}", s.transient_s);
+            table.insert("transient_s".into(), toml::Value::Float(t));
+        }
     }
     if let Some(seed) = cli.seed {
         let v = i64::try_from(seed).map_err(|_| format!("--seed {seed}: must be < 2^63"))?;

@@ -233,12 +233,8 @@ impl Plant {
             q[root_qadr + 4] = q1.i;
             q[root_qadr + 5] = q1.j;
             q[root_qadr + 6] = q1.k;
-            for k in 12..15 {
-                q[qadr[k]] += noise.init_arm_std_rad * rng.gaussian();
-            }
         }
-        data.forward();
-        Ok(Plant {
+        let mut plant = Plant {
             data,
             ids,
             robot_mass_kg,
@@ -246,7 +242,66 @@ impl Plant {
             dadr,
             root_qadr,
             root_dadr,
-        })
+        };
+        // Start with the arm at rest in its static equilibrium under the payload (springs
+        // against link and payload weight), then perturb it: the payload is not dropped
+        // from q = 0 at t = 0.
+        plant.settle_arm_statically()?;
+        for k in 12..15 {
+            let a = plant.qadr[k];
+            plant.data.qpos_mut()[a] += noise.init_arm_std_rad * rng.gaussian();
+        }
+        plant.data.forward();
+        Ok(plant)
+    }
+
+    /// Puts the arm joints at their static equilibrium for the current trunk pose (zero
+    /// velocity): Newton iterations on the arm rows of `qfrc_passive - qfrc_bias`, with a
+    /// finite-difference Jacobian. The trunk and legs are not moved.
+    pub fn settle_arm_statically(&mut self) -> Result<(), PlantError> {
+        let arm_q: [usize; 3] = [self.qadr[12], self.qadr[13], self.qadr[14]];
+        let arm_v: [usize; 3] = [self.dadr[12], self.dadr[13], self.dadr[14]];
+        self.data.qvel_mut().iter_mut().for_each(|v| *v = 0.0);
+        let residual = |data: &mut Data| -> [f64; 3] {
+            data.forward();
+            let (p, b) = (data.qfrc_passive(), data.qfrc_bias());
+            arm_v.map(|i| p[i] - b[i])
+        };
+        const H: f64 = 1e-6;
+        for _ in 0..50 {
+            let r0 = residual(&mut self.data);
+            if r0.iter().map(|x| x.abs()).fold(0.0, f64::max) < 1e-9 {
+                break;
+            }
+            let mut jac = nalgebra::Matrix3::zeros();
+            for c in 0..3 {
+                self.data.qpos_mut()[arm_q[c]] += H;
+                let r = residual(&mut self.data);
+                self.data.qpos_mut()[arm_q[c]] -= H;
+                for row in 0..3 {
+                    jac[(row, c)] = (r[row] - r0[row]) / H;
+                }
+            }
+            let Some(step) = jac.lu().solve(&-Vector3::from(r0)) else {
+                return Err(PlantError::Diverged(
+                    "the arm's static equilibrium is singular (zero stiffness and no gravity \
+                     restoring torque?)"
+                        .into(),
+                ));
+            };
+            // Limit the Newton step to keep the iteration in the basin of the hanging pose.
+            let scale = (0.2 / step.amax()).min(1.0);
+            for c in 0..3 {
+                self.data.qpos_mut()[arm_q[c]] += scale * step[c];
+            }
+        }
+        let r = residual(&mut self.data);
+        if r.iter().map(|x| x.abs()).fold(0.0, f64::max) > 1e-6 {
+            return Err(PlantError::Diverged(format!(
+                "the arm's static equilibrium was not found (residual {r:?} N m)"
+            )));
+        }
+        Ok(())
     }
 
     /// The model.
