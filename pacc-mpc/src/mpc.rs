@@ -313,8 +313,9 @@ impl Mpc {
             slack_quadratic: config.support_slack_quadratic_weight,
         };
 
-        // Nominal data for the set-up: all feet in stance under a resting body, every support
-        // edge active, so that every row is non-zero when Clarabel equilibrates.
+        // Nominal data for the set-up (a typical quadruped standing at rest, every support edge
+        // active): Clarabel computes its equilibration from these values once, so every row
+        // must be non-zero and the magnitudes typical. They only affect the solver's scaling.
         let nominal_height_m = 0.35;
         let nominal_feet = [
             Vector3::new(0.24, 0.13, -nominal_height_m),
@@ -345,12 +346,17 @@ impl Mpc {
         let n_rows = layout.n_eq() + layout.n_ineq();
         let pattern = recorder.into_csc(n_rows, layout.n_var());
         let p: CscMatrix<f64> = qp::cost_matrix(&layout, &weights);
-        let q = vec![0.0; layout.n_var()];
-        let mut b = vec![0.0; n_rows];
         let x0 = SrbdState {
             com_pos_w: Vector3::new(0.0, 0.0, nominal_height_m),
             ..SrbdState::default()
         };
+        let x_ref = vec![x0.to_array(); n];
+        let static_share_n = srbd.mass_kg * GRAVITY_MPS2 / 4.0;
+        let u_ref_z = vec![[static_share_n; 4]; n];
+        // q = 0 for the set-up: equilibrating with a nominal q cost 3 more iterations (12
+        // instead of 9) in the benchmark.
+        let q = vec![0.0; layout.n_var()];
+        let mut b = vec![0.0; n_rows];
         qp::fill_rhs(
             &layout,
             &limits,
@@ -385,7 +391,7 @@ impl Mpc {
             ));
         }
 
-        let static_share = Vector3::new(0.0, 0.0, srbd.mass_kg * GRAVITY_MPS2 / 4.0);
+        let static_share = Vector3::new(0.0, 0.0, static_share_n);
         let solution = MpcSolution {
             forces_w: [static_share; 4],
             status: SolveStatus::Failed("not solved yet"),
@@ -410,8 +416,8 @@ impl Mpc {
             b,
             steps,
             support,
-            x_ref: vec![[0.0; NX]; n],
-            u_ref_z: vec![[0.0; 4]; n],
+            x_ref,
+            u_ref_z,
             solution,
             stats: MpcStats::default(),
             config,
