@@ -304,6 +304,25 @@ impl Plant {
         Ok(())
     }
 
+    /// Read access to the simulator state (for cross-checks and tools).
+    pub fn data(&self) -> &Data {
+        &self.data
+    }
+
+    /// Joint ids of the 12 leg joints, FL, FR, RL, RR x (hip, thigh, calf).
+    pub fn leg_joints(&self) -> [JointId; 12] {
+        self.ids.leg_joints
+    }
+
+    /// Writes the 12 leg joint angles (rad) and recomputes the kinematics (`mj_forward`).
+    pub fn set_leg_joints(&mut self, q_rad: &[f64; 12]) {
+        for k in 0..12 {
+            let a = self.qadr[k];
+            self.data.qpos_mut()[a] = q_rad[k];
+        }
+        self.data.forward();
+    }
+
     /// The model.
     pub fn model(&self) -> &Arc<Model> {
         self.data.model()
