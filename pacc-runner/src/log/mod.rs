@@ -28,10 +28,18 @@
 //! | 250 Hz      | 50 Hz      | none        | 58.2 MB | 0.4 s      |
 //! | 100 Hz      | 50 Hz      | zstd        | 5.4 MB  | 0.5 s      |
 //!
-//! The scalar channels dominate (full-precision JSON numbers compress about 4.7:1). The default,
-//! 100 Hz scalars (10 samples per MPC period, still 20 samples per cycle of a 5 Hz arm
-//! oscillation) and a 50 Hz scene, keeps a sweep of many one-minute runs at about 5 MB each.
-//! The run's metrics are computed in-process at the full rate; the log is for inspection.
+//! Real runs compress less than this smooth synthetic data: the 60 s `scenarios/cdc_2kg.toml`
+//! run with the defaults (100 Hz scalars, 50 Hz scene) writes 11.1 MB (`trot_2kg`: 10.9 MB),
+//! and logging adds about 1 s to its 13.5 s wall time. Per channel (10 s of that run, zstd):
+//! `/scene` 0.49 MB, `/joints` 0.35, `/contacts` 0.32, `/base` 0.20, `/zmp` 0.12, `/arm` 0.10,
+//! `/ee_force` 0.09, `/tf` 0.04, `/mpc` 0.01. Higher zstd levels gain under 10 % (level 9).
+//!
+//! The default keeps 100 Hz scalars (one sample per MPC solve, 20 per cycle of a 5 Hz arm
+//! oscillation) and a 50 Hz scene; the run's metrics are computed in-process at the full rate,
+//! the log is for inspection and plots.
+//!
+//! Encoding a frame does not allocate (messages borrow the frame and are serialised into one
+//! reused buffer); the MCAP writer's chunk and index buffers grow amortised.
 //!
 //! # Early ends
 //! Dropping the [`RunLogger`] without calling [`RunLogger::finish`] (an error return, or a panic
