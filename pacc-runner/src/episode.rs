@@ -15,11 +15,10 @@ use crate::plant::{configured_model, Plant, PlantError, Truth};
 use crate::scenario::Scenario;
 use crate::summary::{median_p99, Outcome, RunSummary};
 use nalgebra::Vector2;
-use pacc_metrics::{
-    MetricsSample, RunMetrics, RunMetricsConfig, SignedMargin, SupportPolygon, ZmpConfig,
-    ZmpInput,
-};
 use pacc_gait::GaitParams;
+use pacc_metrics::{
+    MetricsSample, RunMetrics, RunMetricsConfig, SignedMargin, SupportPolygon, ZmpConfig, ZmpInput,
+};
 use pacc_mpc::mpc::SolveStatus;
 use pacc_mpc::{Command, Controller, ControllerConfig, RobotParams, RobotState};
 use std::path::{Path, PathBuf};
@@ -72,7 +71,9 @@ pub fn resolve_scene(scene: &Path) -> PathBuf {
     if scene.is_absolute() {
         return scene.to_path_buf();
     }
-    let assets = Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets").join(scene);
+    let assets = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../assets")
+        .join(scene);
     if assets.exists() {
         assets
     } else {
@@ -130,8 +131,8 @@ pub fn run_episode(
 ) -> Result<RunSummary, EpisodeError> {
     let model = Arc::new(configured_model(&opts.scene, scenario).map_err(EpisodeError::Plant)?);
     let mut rng = Rng::new(scenario.seed);
-    let mut plant = Plant::new(Arc::clone(&model), &scenario.noise, &mut rng)
-        .map_err(EpisodeError::Plant)?;
+    let mut plant =
+        Plant::new(Arc::clone(&model), &scenario.noise, &mut rng).map_err(EpisodeError::Plant)?;
     let mut controller = controller_for(scenario)?;
     let metrics_cfg = RunMetricsConfig::new(scenario.transient_s)
         .map_err(|e| EpisodeError::Controller(e.to_string()))?;
@@ -341,7 +342,9 @@ pub fn run_episode(
     if let Some(dir) = &opts.run_dir {
         std::fs::create_dir_all(dir).map_err(|e| EpisodeError::Io(dir.clone(), e))?;
         let path = dir.join("summary.json");
-        summary.write(&path).map_err(|e| EpisodeError::Io(path, e))?;
+        summary
+            .write(&path)
+            .map_err(|e| EpisodeError::Io(path, e))?;
     }
     Ok(summary)
 }

@@ -44,7 +44,10 @@ fn load(cli: &Cli) -> Result<Scenario, String> {
         // A shortened run keeps a transient of at most half its length.
         if d.is_finite() && d > 0.0 && s.transient_s >= d {
             let t = 0.5 * d;
-            eprintln!("note: transient_s lowered from {} s to {t} s for --duration {d}", s.transient_s);
+            eprintln!(
+                "note: transient_s lowered from {} s to {t} s for --duration {d}",
+                s.transient_s
+            );
             table.insert("transient_s".into(), toml::Value::Float(t));
         }
     }
@@ -75,9 +78,8 @@ fn load(cli: &Cli) -> Result<Scenario, String> {
 }
 
 fn print_summary(s: &RunSummary, dir: &std::path::Path) {
-    let f = |v: Option<f64>, digits: usize| {
-        v.map_or("n/a".to_string(), |x| format!("{x:.digits$}"))
-    };
+    let f =
+        |v: Option<f64>, digits: usize| v.map_or("n/a".to_string(), |x| format!("{x:.digits$}"));
     println!("run            {}", s.name);
     println!("outcome        {} {}", s.outcome.as_str(), s.outcome_detail);
     println!(

@@ -192,7 +192,10 @@ pub fn configured_model(scene: &Path, scenario: &Scenario) -> Result<Model, Plan
     let i = 0.4 * m * PAYLOAD_RADIUS_M * PAYLOAD_RADIUS_M;
     model.set_body_mass_inertia(payload, m, [i, i, i])?;
     let imp = scenario.arm_impedance();
-    for (k, name) in ["arm_joint1", "arm_joint2", "arm_joint3"].iter().enumerate() {
+    for (k, name) in ["arm_joint1", "arm_joint2", "arm_joint3"]
+        .iter()
+        .enumerate()
+    {
         let j = model.joint(name)?;
         model.set_joint_stiffness(j, imp.k_nm_per_rad[k])?;
         model.set_joint_damping(j, imp.d_nms_per_rad[k])?;
@@ -206,10 +209,19 @@ impl Plant {
     /// A plant in the standing keyframe with the seeded initial perturbation applied.
     pub fn new(model: Arc<Model>, noise: &NoiseSpec, rng: &mut Rng) -> Result<Plant, PlantError> {
         let ids = SceneIds::look_up(&model)?;
-        let robot_mass_kg = ids.robot_bodies.iter().map(|b| model.body_mass_kg(*b)).sum();
+        let robot_mass_kg = ids
+            .robot_bodies
+            .iter()
+            .map(|b| model.body_mass_kg(*b))
+            .sum();
         let mut qadr = [0; 15];
         let mut dadr = [0; 15];
-        for (k, j) in ids.leg_joints.iter().chain(ids.arm_joints.iter()).enumerate() {
+        for (k, j) in ids
+            .leg_joints
+            .iter()
+            .chain(ids.arm_joints.iter())
+            .enumerate()
+        {
             qadr[k] = model.joint_qpos_adr(*j);
             dadr[k] = model.joint_dof_adr(*j);
         }
@@ -467,7 +479,12 @@ impl Plant {
             t.feet_w_m[leg] = p;
             t.foot_ground_w_m[leg] = [p[0], p[1], 0.0];
             let [hip, thigh, calf] = ids.leg_bodies[leg];
-            t.leg_chain_w_m[leg] = [d.body_xpos_w_m(hip), d.body_xpos_w_m(thigh), d.body_xpos_w_m(calf), p];
+            t.leg_chain_w_m[leg] = [
+                d.body_xpos_w_m(hip),
+                d.body_xpos_w_m(thigh),
+                d.body_xpos_w_m(calf),
+                p,
+            ];
         }
         t.arm_chain_w_m = [
             d.body_xpos_w_m(ids.arm_bodies[0]),

@@ -427,19 +427,32 @@ impl Scenario {
 
     /// Checks every value; returns (key, message) for the first problem.
     fn validate(&self) -> Result<(), (String, String)> {
-        fn range(key: &str, v: f64, lo: f64, hi: f64, lo_open: bool) -> Result<(), (String, String)> {
+        fn range(
+            key: &str,
+            v: f64,
+            lo: f64,
+            hi: f64,
+            lo_open: bool,
+        ) -> Result<(), (String, String)> {
             let ok = v.is_finite() && (if lo_open { v > lo } else { v >= lo }) && v <= hi;
             if ok {
                 Ok(())
             } else {
                 let l = if lo_open { "(" } else { "[" };
-                Err((key.into(), format!("value {v} is out of range, expected {l}{lo}, {hi}]")))
+                Err((
+                    key.into(),
+                    format!("value {v} is out of range, expected {l}{lo}, {hi}]"),
+                ))
             }
         }
         if !GAIT_NAMES.contains(&self.gait.as_str()) {
             return Err((
                 "gait".into(),
-                format!("unknown gait {:?}, expected one of {}", self.gait, GAIT_NAMES.join(", ")),
+                format!(
+                    "unknown gait {:?}, expected one of {}",
+                    self.gait,
+                    GAIT_NAMES.join(", ")
+                ),
             ));
         }
         range("payload_kg", self.payload_kg, 0.0, 10.0, false)?;
@@ -454,14 +467,35 @@ impl Scenario {
                 ),
             ));
         }
-        range("command.forward_mps", self.command.forward_mps, -0.5, 0.5, false)?;
-        range("command.lateral_mps", self.command.lateral_mps, -0.3, 0.3, false)?;
-        range("command.yaw_rate_radps", self.command.yaw_rate_radps, -0.5, 0.5, false)?;
+        range(
+            "command.forward_mps",
+            self.command.forward_mps,
+            -0.5,
+            0.5,
+            false,
+        )?;
+        range(
+            "command.lateral_mps",
+            self.command.lateral_mps,
+            -0.3,
+            0.3,
+            false,
+        )?;
+        range(
+            "command.yaw_rate_radps",
+            self.command.yaw_rate_radps,
+            -0.5,
+            0.5,
+            false,
+        )?;
         range("command.stand_s", self.command.stand_s, 0.0, 10.0, false)?;
         if self.repetition >= 1000 {
             return Err((
                 "repetition".into(),
-                format!("value {} is out of range, expected [0, 999]", self.repetition),
+                format!(
+                    "value {} is out of range, expected [0, 999]",
+                    self.repetition
+                ),
             ));
         }
         range("sim.timestep_s", self.sim.timestep_s, 0.0005, 0.005, false)?;
@@ -472,7 +506,10 @@ impl Scenario {
         if !(1..=10).contains(&c.control_every_n_steps) {
             return Err((
                 "controller.control_every_n_steps".into(),
-                format!("value {} is out of range, expected [1, 10]", c.control_every_n_steps),
+                format!(
+                    "value {} is out of range, expected [1, 10]",
+                    c.control_every_n_steps
+                ),
             ));
         }
         if let Some(r) = c.mpc_rate_hz {
@@ -480,18 +517,51 @@ impl Scenario {
         }
         let n = &self.noise;
         range("noise.encoder_std_rad", n.encoder_std_rad, 0.0, 0.05, false)?;
-        range("noise.encoder_vel_std_radps", n.encoder_vel_std_radps, 0.0, 1.0, false)?;
+        range(
+            "noise.encoder_vel_std_radps",
+            n.encoder_vel_std_radps,
+            0.0,
+            1.0,
+            false,
+        )?;
         range("noise.gyro_std_radps", n.gyro_std_radps, 0.0, 1.0, false)?;
         range("noise.linvel_std_mps", n.linvel_std_mps, 0.0, 1.0, false)?;
-        range("noise.init_base_xy_std_m", n.init_base_xy_std_m, 0.0, 0.05, false)?;
-        range("noise.init_yaw_std_rad", n.init_yaw_std_rad, 0.0, 0.2, false)?;
-        range("noise.init_arm_std_rad", n.init_arm_std_rad, 0.0, 0.2, false)?;
+        range(
+            "noise.init_base_xy_std_m",
+            n.init_base_xy_std_m,
+            0.0,
+            0.05,
+            false,
+        )?;
+        range(
+            "noise.init_yaw_std_rad",
+            n.init_yaw_std_rad,
+            0.0,
+            0.2,
+            false,
+        )?;
+        range(
+            "noise.init_arm_std_rad",
+            n.init_arm_std_rad,
+            0.0,
+            0.2,
+            false,
+        )?;
         for (key, v) in [
-            ("output.scalar_every_n_steps", self.output.scalar_every_n_steps),
-            ("output.scene_every_n_steps", self.output.scene_every_n_steps),
+            (
+                "output.scalar_every_n_steps",
+                self.output.scalar_every_n_steps,
+            ),
+            (
+                "output.scene_every_n_steps",
+                self.output.scene_every_n_steps,
+            ),
         ] {
             if !(1..=1000).contains(&v) {
-                return Err((key.into(), format!("value {v} is out of range, expected [1, 1000]")));
+                return Err((
+                    key.into(),
+                    format!("value {v} is out of range, expected [1, 1000]"),
+                ));
             }
         }
         let a = &self.arm;

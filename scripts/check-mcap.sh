@@ -1,0 +1,11 @@
+#!/usr/bin/env bash
+# Reads a run log with the official Python `mcap` package (PyPI), in a private venv.
+# Usage: scripts/check-mcap.sh FILE [--expect-channel NAME ...]
+set -euo pipefail
+root="$(cd "$(dirname "$0")/.." && pwd)"
+venv="$root/target/py-mcap"
+if [ ! -x "$venv/bin/python" ]; then
+  /usr/bin/python3 -m venv "$venv" 2>/dev/null || python3 -m venv "$venv"
+fi
+"$venv/bin/python" -c "import mcap" 2>/dev/null || "$venv/bin/pip" install -q mcap
+exec "$venv/bin/python" "$root/pacc-runner/python/check_mcap.py" "$@"
