@@ -12,10 +12,19 @@
 //!
 //! with `r_i` the lever from the CoM to foot i, `s_i` the planned contact, `f_e` the external
 //! force and `tau_e = r_e x f_e + tau_ext` its moment about the CoM. The gyroscopic term
-//! `w x I w` is dropped, as in the reference. The system matrix is nilpotent (A^2 = 0), so the
-//! zero-order-hold discretisation is exact and closed-form: `x+ = (I + dt A) x + (dt I +
-//! dt^2/2 A)(B u + e)`. The constant gravity state of the reference formulation is carried as
-//! the affine term `e` instead (same model, one state fewer).
+//! `w x I w` is dropped, as in the reference. With the forces constant over a step, w and v
+//! are linear in time and rpy, p quadratic, so the discretisation below is exact (zero-order
+//! hold):
+//!
+//! ```text
+//! w+   = w + dt I_w^-1 (sum_i s_i r_i x f_i + tau_e)      v+ = v + dt (sum_i s_i f_i / m + g + f_e / m)
+//! rpy+ = rpy + dt/2 Rz^T (w + w+)                         p+ = p + dt/2 (v + v+)
+//! ```
+//!
+//! The trapezoidal form of the attitude and position rows is the same as the usual
+//! `x+ = (I + dt A) x + (dt I + dt^2/2 A) B u`, but couples the forces only to the velocity
+//! rows, which keeps the KKT factor sparser. The constant gravity state of the reference
+//! formulation is carried as an affine term instead (same model, one state fewer).
 
 use super::config::SrbdParams;
 use nalgebra::{Matrix3, Rotation3, Vector3};
@@ -74,13 +83,11 @@ impl SrbdState {
     }
 }
 
-/// Input matrix blocks of one leg in one step: the leg force's effect on the next state.
+/// Input blocks of one leg in one step: the leg force's effect on the next angular and
+/// linear velocity (the attitude and position rows do not see the forces directly, see
+/// [`StepModel`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct LegBlocks {
-    /// d rpy+ / d f_i.
-    pub rpy: Matrix3<f64>,
-    /// d p+ / d f_i = pos * identity.
-    pub pos: f64,
     /// d w+ / d f_i.
     pub angvel: Matrix3<f64>,
     /// d v+ / d f_i = vel * identity.
@@ -147,36 +154,22 @@ impl StepModel {
     pub(crate) fn leg_blocks(&self, leg: usize) -> LegBlocks {
         if !self.contact[leg] {
             return LegBlocks {
-                rpy: Matrix3::zeros(),
-                pos: 0.0,
                 angvel: Matrix3::zeros(),
                 vel: 0.0,
             };
         }
         let dt = self.dt_s;
-        let angaccel_per_force = self.inertia_inv_w * self.foot_lever_w[leg].cross_matrix();
         LegBlocks {
-            rpy: self.rpy_rate_from_angvel * angaccel_per_force * (0.5 * dt * dt),
-            pos: 0.5 * dt * dt / self.mass_kg,
-            angvel: angaccel_per_force * dt,
+            angvel: self.inertia_inv_w * self.foot_lever_w[leg].cross_matrix() * dt,
             vel: dt / self.mass_kg,
         }
     }
 
-    /// Affine term of the step (effect of gravity and of the external wrench).
-    pub(crate) fn affine(&self) -> [f64; NX] {
-        let dt = self.dt_s;
-        let rpy = self.rpy_rate_from_angvel * self.angaccel_ext_w * (0.5 * dt * dt);
-        let pos = self.accel_ext_w * (0.5 * dt * dt);
-        let angvel = self.angaccel_ext_w * dt;
-        let vel = self.accel_ext_w * dt;
-        let mut e = [0.0; NX];
-        for j in 0..3 {
-            e[RPY + j] = rpy[j];
-            e[POS + j] = pos[j];
-            e[ANGVEL + j] = angvel[j];
-            e[VEL + j] = vel[j];
-        }
-        e
+    /// Affine term of the velocity rows (gravity and the external wrench): (w+, v+) offsets.
+    pub(crate) fn velocity_affine(&self) -> (Vector3<f64>, Vector3<f64>) {
+        (
+            self.angaccel_ext_w * self.dt_s,
+            self.accel_ext_w * self.dt_s,
+        )
     }
 }

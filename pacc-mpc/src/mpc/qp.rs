@@ -193,9 +193,25 @@ pub(crate) fn fill_constraint_matrix(
 ) {
     let n = layout.n;
     for (k, step) in steps.iter().enumerate().take(n) {
-        // x_{k+1} - A_k x_k - B_k u_k = e_k
+        // rpy+ - rpy - dt/2 T (w + w+) = 0,  p+ - p - dt/2 (v + v+) = 0,
+        // w+ - w - B_w u = e_w,               v+ - v - B_v u = e_v   (x_0 terms in b).
+        let half_dt = 0.5 * step.dt_s;
         for j in 0..NX {
             sink.put(layout.dyn_row(k, j), layout.x(k + 1, j), 1.0);
+        }
+        for r in 0..3 {
+            for c in 0..3 {
+                sink.put(
+                    layout.dyn_row(k, RPY + r),
+                    layout.x(k + 1, ANGVEL + c),
+                    -half_dt * step.rpy_rate_from_angvel[(r, c)],
+                );
+            }
+            sink.put(
+                layout.dyn_row(k, POS + r),
+                layout.x(k + 1, VEL + r),
+                -half_dt,
+            );
         }
         if k >= 1 {
             for j in 0..NX {
@@ -206,20 +222,16 @@ pub(crate) fn fill_constraint_matrix(
                     sink.put(
                         layout.dyn_row(k, RPY + r),
                         layout.x(k, ANGVEL + c),
-                        -step.dt_s * step.rpy_rate_from_angvel[(r, c)],
+                        -half_dt * step.rpy_rate_from_angvel[(r, c)],
                     );
                 }
-                sink.put(layout.dyn_row(k, POS + r), layout.x(k, VEL + r), -step.dt_s);
+                sink.put(layout.dyn_row(k, POS + r), layout.x(k, VEL + r), -half_dt);
             }
         }
         for leg in 0..4 {
             let b = step.leg_blocks(leg);
             for c in 0..3 {
                 let col = layout.u(k, leg, c);
-                for r in 0..3 {
-                    sink.put(layout.dyn_row(k, RPY + r), col, -b.rpy[(r, c)]);
-                }
-                sink.put(layout.dyn_row(k, POS + c), col, -b.pos);
                 for r in 0..3 {
                     sink.put(layout.dyn_row(k, ANGVEL + r), col, -b.angvel[(r, c)]);
                 }
@@ -285,22 +297,26 @@ pub(crate) fn fill_rhs(
 ) {
     let n = layout.n;
     for (k, step) in steps.iter().enumerate().take(n) {
-        let e = step.affine();
-        for j in 0..NX {
-            b[layout.dyn_row(k, j)] = e[j];
+        let (e_angvel, e_vel) = step.velocity_affine();
+        for j in 0..3 {
+            b[layout.dyn_row(k, RPY + j)] = 0.0;
+            b[layout.dyn_row(k, POS + j)] = 0.0;
+            b[layout.dyn_row(k, ANGVEL + j)] = e_angvel[j];
+            b[layout.dyn_row(k, VEL + j)] = e_vel[j];
         }
         if k == 0 {
-            // The known x_0 moves to the right-hand side: + A_0 x_0.
+            // The known x_0 terms move to the right-hand side.
             for j in 0..NX {
                 b[layout.dyn_row(0, j)] += x0[j];
             }
+            let half_dt = 0.5 * step.dt_s;
             for r in 0..3 {
                 let mut rate = 0.0;
                 for c in 0..3 {
                     rate += step.rpy_rate_from_angvel[(r, c)] * x0[ANGVEL + c];
                 }
-                b[layout.dyn_row(0, RPY + r)] += step.dt_s * rate;
-                b[layout.dyn_row(0, POS + r)] += step.dt_s * x0[VEL + r];
+                b[layout.dyn_row(0, RPY + r)] += half_dt * rate;
+                b[layout.dyn_row(0, POS + r)] += half_dt * x0[VEL + r];
             }
         }
         for leg in 0..4 {
