@@ -26,17 +26,26 @@
 //! apex 0.08 m (reference 0.07-0.09), Cartesian Kp 500 N/m, Kd 10 N s/m (reference), 0.6 kg
 //! lumped feed-forward mass; footholds follow the planner until 80 % of the swing; torques
 //! clamped at 0.9 x the limits (reference); 0.5 s of standing before the first lift-off;
-//! footholds centred on the trunk (see [`FootholdCentre`] for the measured reason). The
-//! MPC's defaults (horizon, step, weights, tolerances) are documented on
-//! [`mpc::MpcConfig::default`]. Robot parameters: [`RobotParams::aliengo_with_arm`]
+//! footholds centred on the CoM of robot and estimated payload, and the MPC's soft support
+//! constraint off (both measured, see [`ControllerConfig::mpc`]). The other MPC defaults
+//! (horizon, step, weights, tolerances) are documented on [`mpc::MpcConfig::default`]. Robot parameters: [`RobotParams::aliengo_with_arm`]
 //! (mass properties computed from the model tables), [`arm::ArmParams::pacc_default`].
 //!
 //! # Measured
+//! - In MuJoCo with the defaults (`pacc-runner <scenario> --duration 30 --no-mcap`, damped
+//!   arm, 0.1 m/s, statistics after the 10 s transient), every gait completes with 2 and 5 kg:
+//!
+//!   | gait, payload | speed m/s | max roll, pitch rad | ZMP margin mean m, time < 0 |
+//!   |---|---|---|---|
+//!   | BDC 2 kg / 5 kg | 0.086 / 0.088 | 0.049, 0.045 / 0.051, 0.051 | 0.050, 1.4 % / 0.054, 1.4 % |
+//!   | CDC 2 kg / 5 kg | 0.086 / 0.086 | 0.038, 0.047 / 0.045, 0.051 | 0.048, 0.9 % / 0.045, 1.3 % |
+//!   | CC 2 kg / 5 kg | 0.085 / 0.086 | 0.054, 0.048 / 0.057, 0.051 | 0.045, 1.4 % / 0.047, 1.3 % |
+//!   | trot 2 kg / 5 kg | 0.097 / 0.104 | 0.015, 0.036 / 0.019, 0.042 | 0.102, 0.5 % / 0.100, 0.0 % |
 //! - Closed loop against a pure-Rust SRBD plant with massless legs
 //!   (`cargo test -p pacc-mpc --test controller_closed_loop -- --nocapture`): at 0.1 m/s
 //!   the crawls (BDC 2 kg, CDC 1 kg, CC 2 kg) and trot (2 kg) hold the trunk within 6 mm of
-//!   0.35 m and level within 0.012 rad; BDC with 5 kg walks level with the wrench estimate in
-//!   the MPC and falls without it.
+//!   0.35 m and level within 0.012 rad; BDC with 5 kg walks level (0.019 rad) with the
+//!   wrench estimate in the MPC and falls without it.
 //! - Tick time: `cargo run --release -p pacc-mpc --example tick_timing` (numbers in the
 //!   example's output; ticks without an MPC solve take about 1 us).
 //! - MPC solve times: `cargo run --release -p pacc-mpc --example solve_stats`.

@@ -362,6 +362,7 @@ fn swing_legs_get_no_force_and_follow_the_curve_from_liftoff() {
 fn foothold_is_the_raibert_point_ahead_of_the_hip() {
     let config = ControllerConfig {
         stand_time_s: 0.0,
+        foothold_centre: pacc_mpc::FootholdCentre::Trunk,
         ..no_wrench()
     };
     let gait = config.gait.clone();

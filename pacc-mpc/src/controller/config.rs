@@ -106,7 +106,19 @@ pub enum FootholdCentre {
 pub struct ControllerConfig {
     /// The gait (default: back-diagonal crawl, the study's reference gait).
     pub gait: GaitParams,
-    /// The MPC (horizon, step, weights, constraints, solver settings).
+    /// The MPC (horizon, step, weights, constraints, solver settings). Default: the MPC's
+    /// own defaults but with the soft support constraint off (`support_margin_m: None`).
+    ///
+    /// Why: that constraint keeps the robot's own CoM inside the crawl triangles, while with a
+    /// front payload the point that must stay inside is the CoM of robot *and* payload (5 kg
+    /// at the hook moves it ~9 cm forward). In MuJoCo (`pacc-runner`, 30 s, 0.1 m/s, damped
+    /// arm) the MPC defaults with trunk-centred footholds walk every gait at 2 kg but the
+    /// circular crawl with 5 kg puts the payload on the floor after 4.4 s of walking, and a
+    /// 0.04 m margin fails sooner; without the constraint every gait at 2 and 5 kg completes.
+    /// Loaded-CoM footholds then cut the time with a negative ZMP margin with 5 kg from
+    /// 3.3-7.9 % (trunk-centred) to 1.3-1.4 % for the three crawls and give trot its commanded
+    /// speed (0.10 instead of 0.09 m/s). With 2 kg both centres give 1.3-1.4 %. Re-enable the
+    /// constraint once it constrains the loaded CoM.
     pub mpc: MpcConfig,
     /// Solve the MPC every this many control ticks. Default 5: 100 Hz at the 500 Hz control
     /// rate, the reference implementation's MPC rate.
@@ -125,12 +137,8 @@ pub struct ControllerConfig {
     pub torque_limit_ratio: f64,
     /// Foothold planner parameters.
     pub footholds: FootholdParams,
-    /// Centre of the foothold pattern. Default [`FootholdCentre::Trunk`]: the MPC's soft
-    /// support constraint keeps the robot's own CoM (not the loaded one) inside the crawl
-    /// triangles, and a loaded-CoM footprint then fights it (in the closed-loop SRBD test a
-    /// cross-diagonal crawl with 2 kg tilts 0.28 rad with `LoadedCom`, 0.01 rad with `Trunk`).
-    /// `LoadedCom` is the better choice for trot with a heavy payload (5 kg: 0.015 rad against
-    /// 0.23 rad) and for crawls once the support constraint uses the loaded CoM.
+    /// Centre of the foothold pattern. Default [`FootholdCentre::LoadedCom`] (see
+    /// [`ControllerConfig::mpc`] for the measurements behind it).
     pub foothold_centre: FootholdCentre,
     /// The arm's wrench estimator settings.
     pub arm_estimator: ArmEstimatorConfig,
@@ -151,7 +159,10 @@ impl Default for ControllerConfig {
     fn default() -> Self {
         Self {
             gait: GaitParams::bdc(),
-            mpc: MpcConfig::default(),
+            mpc: MpcConfig {
+                support_margin_m: None,
+                ..MpcConfig::default()
+            },
             mpc_period_ticks: 5,
             solve_on_contact_change: true,
             swing_height_m: 0.08,
@@ -159,7 +170,7 @@ impl Default for ControllerConfig {
             retarget_until_swing_phase: 0.8,
             torque_limit_ratio: 0.9,
             footholds: FootholdParams::default(),
-            foothold_centre: FootholdCentre::Trunk,
+            foothold_centre: FootholdCentre::LoadedCom,
             arm_estimator: ArmEstimatorConfig::default(),
             wrench_filter_time_constant_s: 0.0,
             use_arm_wrench: true,
