@@ -21,6 +21,8 @@ use clarabel::algebra::CscMatrix;
 /// Force rows per leg: four pyramid faces and the upper normal-force bound, plus the lower
 /// bound when it is positive.
 const FORCE_ROWS_MAX: usize = 6;
+/// Structurally non-zero entries of a rotation about z (the Euler-rate map `Rz(psi)^T`).
+const YAW_ROTATION_PATTERN: [(usize, usize); 5] = [(0, 0), (0, 1), (1, 0), (1, 1), (2, 2)];
 /// Right-hand side of a disabled inequality row (`0 <= 1`).
 const INACTIVE_ROW_RHS: f64 = 1.0;
 
@@ -199,14 +201,14 @@ pub(crate) fn fill_constraint_matrix(
         for j in 0..NX {
             sink.put(layout.dyn_row(k, j), layout.x(k + 1, j), 1.0);
         }
+        for (r, c) in YAW_ROTATION_PATTERN {
+            sink.put(
+                layout.dyn_row(k, RPY + r),
+                layout.x(k + 1, ANGVEL + c),
+                -half_dt * step.rpy_rate_from_angvel[(r, c)],
+            );
+        }
         for r in 0..3 {
-            for c in 0..3 {
-                sink.put(
-                    layout.dyn_row(k, RPY + r),
-                    layout.x(k + 1, ANGVEL + c),
-                    -half_dt * step.rpy_rate_from_angvel[(r, c)],
-                );
-            }
             sink.put(
                 layout.dyn_row(k, POS + r),
                 layout.x(k + 1, VEL + r),
@@ -217,14 +219,14 @@ pub(crate) fn fill_constraint_matrix(
             for j in 0..NX {
                 sink.put(layout.dyn_row(k, j), layout.x(k, j), -1.0);
             }
+            for (r, c) in YAW_ROTATION_PATTERN {
+                sink.put(
+                    layout.dyn_row(k, RPY + r),
+                    layout.x(k, ANGVEL + c),
+                    -half_dt * step.rpy_rate_from_angvel[(r, c)],
+                );
+            }
             for r in 0..3 {
-                for c in 0..3 {
-                    sink.put(
-                        layout.dyn_row(k, RPY + r),
-                        layout.x(k, ANGVEL + c),
-                        -half_dt * step.rpy_rate_from_angvel[(r, c)],
-                    );
-                }
                 sink.put(layout.dyn_row(k, POS + r), layout.x(k, VEL + r), -half_dt);
             }
         }
