@@ -48,32 +48,33 @@
 //! `cargo run --release -p pacc-mpc --example solve_stats [-- --sweep]`: 3000 solves at 50 Hz
 //! along a 0.5 Hz crawl at 0.1 m/s with a 2 kg payload wrench ((0, 0, -35) N at
 //! (0.55, 0, 0.05) m from the CoM), closed loop on the model. On the 2-core development machine
-//! while other builds kept the load average at 6-8 (so these are upper bounds; the p99 is
+//! while other builds kept the load average at 4-6 (so these are upper bounds; the p99 is
 //! dominated by preemption):
 //!
 //! | run                         | median (us) | p99 (us) | iterations median / max |
 //! |-----------------------------|------------:|---------:|------------------------:|
-//! | default, 10 x 0.05 s        |         837 |     5210 |  9 / 16                 |
-//! | 2x horizon, 20 x 0.05 s     |        1770 |    10330 | 10 / 12                 |
-//! | 12 x 0.04 s                 |        1037 |     9180 |  9 / 14                 |
-//! | 24 x 0.02 s                 |        2470 |    11210 | 10 / 15                 |
-//! | no support constraint       |         607 |     4970 |  8 / 10                 |
-//! | support margin 0.04 m       |         917 |     8900 | 10 / 17                 |
-//! | no equilibration            |         992 |     6450 | 11 / 15                 |
-//! | tol 1e-6 / 1e-8             |   930 / 996 |     8600 | 10 / 11                 |
-//! | condensed (dense P, states eliminated), solver only | 8260 | - | 8        |
+//! | default, 10 x 0.05 s        |         691 |     4970 |  9 / 16                 |
+//! | 2x horizon, 20 x 0.05 s     |        1828 |     6180 | 10 / 12                 |
+//! | 12 x 0.04 s                 |         852 |     5210 |  9 / 14                 |
+//! | 24 x 0.02 s                 |        1985 |     6570 | 10 / 15                 |
+//! | no support constraint       |         563 |     4760 |  8 / 10                 |
+//! | support margin 0.04 m       |         696 |     5100 | 10 / 17                 |
+//! | no equilibration            |         809 |     5080 | 11 / 15                 |
+//! | tol 1e-6 / 1e-8             |   693 / 770 |     5000 | 10 / 11                 |
+//! | condensed (dense P, states eliminated), solver only | 4460 | - | 8        |
 //!
-//! The goal of a 300 us median is not reached: Clarabel is 99 % of the time (the data
-//! update about 10 us), and inside it the sparse LDL factorisation of the KKT matrix (QDLDL,
-//! dimension ~650, about 4000 non-zeros in L) takes 43 % and its triangular solves 21 %,
-//! once per interior-point iteration; the rest is residuals and cone updates. Clarabel has
-//! no warm start, so the iteration count (8-16) is the remaining lever: the support
-//! constraint adds about one iteration and 40 % time. Measured reductions already in: no
-//! iterative refinement (-40 %), one support slack per step instead of one per edge and no
-//! redundant `f_z >= 0` row when `f_min = 0` (-15 %), tolerance 1e-5 (-10 %). The condensed
-//! form is 10x slower with Clarabel (a dense 120 x 120 P in a sparse LDL, plus 0.35-0.5 ms
-//! to form P), so the sparse form is used.
-//! At 50 Hz a 0.85 ms solve is about 4 % of one core.
+//! The goal of a 300 us median is not reached (about 2.3x above it): Clarabel is 99 % of the
+//! time (the data update about 10 us), and inside it the sparse LDL factorisation of the KKT
+//! matrix (QDLDL, dimension ~650, about 4000 non-zeros in L) takes about 45 % and its
+//! triangular solves about 20 %, once per interior-point iteration; the rest is residuals,
+//! the objective and cone updates. Clarabel has no warm start, so the iteration count (8-16)
+//! is the remaining lever. Measured reductions already in: no iterative refinement (-40 %),
+//! one support slack per step instead of one per edge and no redundant `f_z >= 0` row when
+//! `f_min = 0` (-15 %), forces coupled only to the velocity rows (exact trapezoidal form of
+//! the attitude and position rows, -11 %), only the structural non-zeros of Rz^T (-5 %),
+//! tolerance 1e-5 (one iteration). The condensed form is 6x slower with Clarabel (a dense
+//! 120 x 120 P in a sparse LDL, plus 0.35 ms to form P), so the sparse form is used.
+//! At 50 Hz a 0.7 ms solve is 3.5 % of one core.
 
 mod config;
 mod model;

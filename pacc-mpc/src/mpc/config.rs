@@ -133,7 +133,7 @@ impl Default for MpcConfig {
     /// - `weights`: the reference weights, see [`MpcWeights::default`].
     /// - `support_margin_m = Some(0.02)`: the lower end of the reference's 0.02-0.04 m; with a
     ///   front payload the CoM sits ahead of the centre and 0.04 m left up to 19 mm of slack in
-    ///   the benchmark (0.02 m: 4 mm) and needs more iterations. `None` saves about 30 % per
+    ///   the benchmark (0.02 m: 4 mm) and needs more iterations. `None` saves about 20 % per
     ///   solve. `support_slack_weight = 1e4` per metre and step makes a violation of 1 cm cost
     ///   as much as a 0.7 m/s velocity error in one step (weight 200), so the slack is only used where
     ///   the margin cannot be met without a violent motion (4 mm at most in the benchmark);
