@@ -142,8 +142,8 @@ impl Default for MpcConfig {
     ///   transitions while bounding the worst case to a few milliseconds.
     /// - `time_limit_s = None`: the iteration limit already bounds the solve; an embedding
     ///   with a hard deadline can set it.
-    /// - `tol = 1e-5`: one iteration (10 %) fewer than 1e-6 with the same forces to 0.01 N;
-    ///   1e-8 (Clarabel's default) adds 1-2 iterations.
+    /// - `tol = 1e-5`: one iteration fewer than 1e-6; the forces are within 0.01 N of a 1e-9
+    ///   solve (tested); 1e-8 (Clarabel's default) adds 1-2 iterations.
     /// - `equilibrate = true`: Ruiz scaling saves two iterations (9 instead of 11).
     fn default() -> Self {
         Self {
