@@ -57,7 +57,7 @@ pub use config::{ControllerConfig, FootholdCentre, RobotParams};
 pub use error::ControllerError;
 pub use state::{Command, JointTorques, RobotState, NUM_LEG_JOINTS};
 
-use nalgebra::{Matrix3, UnitQuaternion, Vector3};
+use nalgebra::{Matrix3, UnitQuaternion, Vector2, Vector3};
 use pacc_gait::{
     FlatGround, FootholdInput, FootholdPlanner, GaitMode, GaitScheduler, Leg, LegTransition,
     SwingSample, SwingTrajectory,
@@ -98,8 +98,11 @@ pub struct Telemetry {
     pub com_pos_w: Vector3<f64>,
     /// SRBD CoM velocity, world, m/s.
     pub com_vel_w: Vector3<f64>,
-    /// Desired CoM velocity, world, m/s.
+    /// Commanded CoM velocity, world, m/s (zero unless walking).
     pub com_vel_ref_w: Vector3<f64>,
+    /// Velocity reference given to the MPC: the command plus the integral correction, world,
+    /// m/s.
+    pub mpc_vel_ref_w: Vector3<f64>,
     /// Estimated ground height, m.
     pub ground_height_m: f64,
     /// Whether the MPC was solved in this tick.
@@ -125,6 +128,7 @@ impl Default for Telemetry {
             com_pos_w: Vector3::zeros(),
             com_vel_w: Vector3::zeros(),
             com_vel_ref_w: Vector3::zeros(),
+            mpc_vel_ref_w: Vector3::zeros(),
             ground_height_m: 0.0,
             mpc_solved: false,
             torque_clamped: [false; NUM_LEGS],
@@ -160,6 +164,8 @@ pub struct Controller {
     ground_height_m: Option<f64>,
     /// Low-pass filtered hook force (None before the first tick), world, N.
     wrench_force_filtered_w_n: Option<Vector3<f64>>,
+    /// Integral velocity correction in the heading frame (forward, lateral), m/s.
+    velocity_integral_h_mps: Vector2<f64>,
     elapsed_s: f64,
     ticks_since_solve: u32,
     forces_w: [Vector3<f64>; NUM_LEGS],
@@ -186,6 +192,7 @@ impl Controller {
             swings: [None; NUM_LEGS],
             ground_height_m: None,
             wrench_force_filtered_w_n: None,
+            velocity_integral_h_mps: Vector2::zeros(),
             elapsed_s: 0.0,
             ticks_since_solve: 0,
             forces_w: [Vector3::zeros(); NUM_LEGS],
@@ -223,13 +230,15 @@ impl Controller {
         );
         let wrench = self.filter_wrench(dt_s, &raw_wrench);
         let com_vel_ref_w = self.com_vel_ref_w(&kin, command);
+        let mpc_vel_ref_w = self.integrate_velocity_error(dt_s, &kin, &com_vel_ref_w);
         let footholds = self.foothold_rule(&kin, state, &wrench, &com_vel_ref_w);
         let contact_changed = self.update_swings(&kin, &footholds)?;
         let solve_now = self.mpc_due(contact_changed);
         if solve_now {
-            self.solve_mpc(&kin, &footholds, command, &wrench)?;
+            self.solve_mpc(&kin, &footholds, &mpc_vel_ref_w, command, &wrench)?;
         }
         let torques = self.leg_torques(&kin, state)?;
+        self.telemetry.mpc_vel_ref_w = mpc_vel_ref_w;
         self.record_telemetry(&kin, &com_vel_ref_w, &raw_wrench, &wrench, solve_now);
         Ok(torques)
     }
@@ -365,6 +374,34 @@ impl Controller {
         Vector3::new(c * v.x - s * v.y, s * v.x + c * v.y, 0.0)
     }
 
+    /// Integrates the velocity error (heading frame, clamped) while walking and returns the
+    /// MPC's velocity reference: the command plus the correction. The SRBD model knows no
+    /// joint friction or damping; they drag the stance legs, and the integral removes the
+    /// resulting steady speed shortfall. Reset whenever the gait is not walking.
+    fn integrate_velocity_error(
+        &mut self,
+        dt_s: f64,
+        kin: &TickKinematics,
+        com_vel_ref_w: &Vector3<f64>,
+    ) -> Vector3<f64> {
+        let gain = self.config.velocity_integral_gain_per_s;
+        if self.gait.mode() != GaitMode::Walking || gain == 0.0 {
+            self.velocity_integral_h_mps = Vector2::zeros();
+            return *com_vel_ref_w;
+        }
+        let (s, c) = kin.yaw_rad.sin_cos();
+        let error_w = com_vel_ref_w - kin.com_vel_w;
+        let error_h = Vector2::new(
+            c * error_w.x + s * error_w.y,
+            -s * error_w.x + c * error_w.y,
+        );
+        let limit = self.config.velocity_integral_limit_mps;
+        self.velocity_integral_h_mps = (self.velocity_integral_h_mps + error_h * (gain * dt_s))
+            .map(|v| v.clamp(-limit, limit));
+        let i = self.velocity_integral_h_mps;
+        com_vel_ref_w + Vector3::new(c * i.x - s * i.y, s * i.x + c * i.y, 0.0)
+    }
+
     /// First-order low-pass of the hook force
     /// ([`ControllerConfig::wrench_filter_time_constant_s`]; the hook position is not
     /// filtered).
@@ -484,6 +521,7 @@ impl Controller {
         &mut self,
         kin: &TickKinematics,
         footholds: &FootholdRule,
+        mpc_vel_ref_w: &Vector3<f64>,
         command: &Command,
         wrench: &ArmWrenchEstimate,
     ) -> Result<(), ControllerError> {
@@ -514,7 +552,7 @@ impl Controller {
             com_vel_w: kin.com_vel_w,
             rpy_rad: kin.rpy_rad,
             angvel_w: kin.angvel_w,
-            com_vel_ref_w: footholds.com_vel_ref_w,
+            com_vel_ref_w: *mpc_vel_ref_w,
             yaw_rate_ref_radps: if self.gait.mode() == GaitMode::Walking {
                 command.yaw_rate_radps
             } else {

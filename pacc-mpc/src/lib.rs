@@ -27,7 +27,8 @@
 //! lumped feed-forward mass; footholds follow the planner until 80 % of the swing; torques
 //! clamped at 0.9 x the limits (reference); 0.5 s of standing before the first lift-off;
 //! footholds centred on the CoM of robot and estimated payload, and the MPC's soft support
-//! constraint off (both measured, see [`ControllerConfig::mpc`]). The other MPC defaults
+//! constraint off (both measured, see [`ControllerConfig::mpc`]); an integral velocity
+//! correction of 0.3 /s (measured, see [`ControllerConfig::velocity_integral_gain_per_s`]). The other MPC defaults
 //! (horizon, step, weights, tolerances) are documented on [`mpc::MpcConfig::default`]. Robot parameters: [`RobotParams::aliengo_with_arm`]
 //! (mass properties computed from the model tables), [`arm::ArmParams::pacc_default`].
 //!
@@ -37,10 +38,10 @@
 //!
 //!   | gait, payload | speed m/s | max roll, pitch rad | ZMP margin mean m, time < 0 |
 //!   |---|---|---|---|
-//!   | BDC 2 kg / 5 kg | 0.086 / 0.088 | 0.049, 0.045 / 0.051, 0.051 | 0.050, 1.4 % / 0.054, 1.4 % |
-//!   | CDC 2 kg / 5 kg | 0.086 / 0.086 | 0.038, 0.047 / 0.045, 0.051 | 0.048, 0.9 % / 0.045, 1.3 % |
-//!   | CC 2 kg / 5 kg | 0.085 / 0.086 | 0.054, 0.048 / 0.057, 0.051 | 0.045, 1.4 % / 0.047, 1.3 % |
-//!   | trot 2 kg / 5 kg | 0.097 / 0.104 | 0.015, 0.036 / 0.019, 0.042 | 0.102, 0.5 % / 0.100, 0.0 % |
+//!   | BDC 2 kg / 5 kg | 0.0997 / 0.0998 | 0.049, 0.046 / 0.051, 0.051 | 0.052, 1.4 % / 0.056, 1.3 % |
+//!   | CDC 2 kg / 5 kg | 0.0998 / 0.0996 | 0.037, 0.049 / 0.045, 0.052 | 0.049, 1.5 % / 0.045, 1.4 % |
+//!   | CC 2 kg / 5 kg | 0.0997 / 0.0997 | 0.054, 0.049 / 0.058, 0.052 | 0.045, 1.4 % / 0.048, 1.2 % |
+//!   | trot 2 kg / 5 kg | 0.1000 / 0.1001 | 0.013, 0.036 / 0.018, 0.042 | 0.102, 0.3 % / 0.100, 0.0 % |
 //! - Closed loop against a pure-Rust SRBD plant with massless legs
 //!   (`cargo test -p pacc-mpc --test controller_closed_loop -- --nocapture`): at 0.1 m/s
 //!   the crawls (BDC 2 kg, CDC 1 kg, CC 2 kg) and trot (2 kg) hold the trunk within 6 mm of

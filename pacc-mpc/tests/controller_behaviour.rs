@@ -554,3 +554,41 @@ fn wrench_low_pass_follows_a_step_with_its_time_constant() {
             < 1e-3 * t.wrench.force_w_n.norm()
     );
 }
+
+#[test]
+fn velocity_integral_raises_the_mpc_reference_while_the_robot_lags() {
+    // Open loop: the robot never moves, so the error stays 0.1 m/s and the correction grows
+    // at gain * 0.1 m/s per second until the clamp.
+    let config = ControllerConfig {
+        stand_time_s: 0.0,
+        ..no_wrench()
+    };
+    let (gain, limit) = (
+        config.velocity_integral_gain_per_s,
+        config.velocity_integral_limit_mps,
+    );
+    let mut c = controller(config);
+    let state = standing_state();
+    let ticks = 500;
+    for _ in 0..ticks {
+        c.tick(DT_S, &state, &Command::walk_forward(0.1)).unwrap();
+    }
+    let t = c.telemetry();
+    let expected = 0.1 + gain * 0.1 * (ticks as f64 * DT_S);
+    assert!(
+        (t.mpc_vel_ref_w.x - expected).abs() < 1e-9,
+        "{} vs {expected}",
+        t.mpc_vel_ref_w.x
+    );
+    assert_eq!(t.com_vel_ref_w.x, 0.1);
+    for _ in 0..10_000 {
+        c.tick(DT_S, &state, &Command::walk_forward(0.1)).unwrap();
+    }
+    assert!((c.telemetry().mpc_vel_ref_w.x - (0.1 + limit)).abs() < 1e-12);
+    // Standing resets it.
+    while c.gait().mode() != pacc_gait::GaitMode::Standing {
+        c.tick(DT_S, &state, &Command::stand()).unwrap();
+    }
+    c.tick(DT_S, &state, &Command::stand()).unwrap();
+    assert_eq!(c.telemetry().mpc_vel_ref_w, Vector3::zeros());
+}

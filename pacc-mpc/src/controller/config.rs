@@ -150,6 +150,16 @@ pub struct ControllerConfig {
     /// Give the estimated payload wrench to the MPC. Default true; false turns the controller
     /// into a plain SRBD MPC that treats the payload as an unknown disturbance.
     pub use_arm_wrench: bool,
+    /// Gain of the integral velocity correction added to the MPC's velocity reference, 1/s
+    /// (0 turns it off). Default 0.3 (a 3.3 s time constant, longer than a crawl cycle so
+    /// that the within-cycle sway is averaged out): without it the crawls in MuJoCo walk at
+    /// 0.085-0.088 m/s for 0.1 commanded (the SRBD model knows nothing of the joints' damping
+    /// and friction loss that drag the stance legs); with it at 0.0997-0.1000 m/s, with
+    /// unchanged attitude and ZMP margins.
+    pub velocity_integral_gain_per_s: f64,
+    /// Clamp of the integral velocity correction per heading axis, m/s. Default 0.05 (half the
+    /// study's speed; the measured correction settles near 0.015 m/s).
+    pub velocity_integral_limit_mps: f64,
     /// Time standing on four feet after construction before the gait may start, s. Default
     /// 0.5: lets the trunk settle at its height before the first lift-off.
     pub stand_time_s: f64,
@@ -174,6 +184,8 @@ impl Default for ControllerConfig {
             arm_estimator: ArmEstimatorConfig::default(),
             wrench_filter_time_constant_s: 0.0,
             use_arm_wrench: true,
+            velocity_integral_gain_per_s: 0.3,
+            velocity_integral_limit_mps: 0.05,
             stand_time_s: 0.5,
         }
     }
@@ -226,6 +238,14 @@ impl ControllerConfig {
         let tau_s = self.wrench_filter_time_constant_s;
         if !(tau_s >= 0.0 && tau_s.is_finite()) {
             return invalid("wrench_filter_time_constant_s", tau_s, ">= 0 and finite");
+        }
+        let gain = self.velocity_integral_gain_per_s;
+        if !(gain >= 0.0 && gain.is_finite()) {
+            return invalid("velocity_integral_gain_per_s", gain, ">= 0 and finite");
+        }
+        let limit = self.velocity_integral_limit_mps;
+        if !(limit >= 0.0 && limit.is_finite()) {
+            return invalid("velocity_integral_limit_mps", limit, ">= 0 and finite");
         }
         if !(self.stand_time_s >= 0.0 && self.stand_time_s.is_finite()) {
             return invalid("stand_time_s", self.stand_time_s, ">= 0 and finite");
