@@ -263,9 +263,11 @@ pub fn run_episode(
             }
             let z = base_pos.z;
             g.z_range = Some(g.z_range.map_or((z, z), |(lo, hi)| (lo.min(z), hi.max(z))));
-            for i in 0..3 {
-                g.est_err2 += (est_force_w[i] - truth.hook_force_on_robot_w_n[i]).powi(2);
-            }
+            g.est_err2 += est_force_w
+                .iter()
+                .zip(&truth.hook_force_on_robot_w_n)
+                .map(|(e, t)| (e - t).powi(2))
+                .sum::<f64>();
         }
 
         if let Some(log) = logger.as_mut() {
@@ -421,7 +423,7 @@ impl LogInputs<'_> {
             grf_mpc_w: tel.forces_w.map(|f| f.into()),
             leg_chain_w: t.leg_chain_w_m,
             arm_chain_w: t.arm_chain_w_m,
-            mpc: self.solved.then(|| MpcSolveLog {
+            mpc: self.solved.then_some(MpcSolveLog {
                 solve_time_us: solution.solve_time_s * 1e6,
                 iterations: solution.iterations,
                 status: match solution.status {

@@ -328,9 +328,8 @@ impl Plant {
 
     /// Writes the 12 leg joint angles (rad) and recomputes the kinematics (`mj_forward`).
     pub fn set_leg_joints(&mut self, q_rad: &[f64; 12]) {
-        for k in 0..12 {
-            let a = self.qadr[k];
-            self.data.qpos_mut()[a] = q_rad[k];
+        for (a, q) in self.qadr.iter().zip(q_rad) {
+            self.data.qpos_mut()[*a] = *q;
         }
         self.data.forward();
     }
@@ -500,32 +499,31 @@ impl Plant {
             let other = c.other(ids.floor).expect("involves the floor");
             if let Some(leg) = ids.feet.iter().position(|g| *g == other) {
                 let f = c.force_on_w_n(other).expect("involves the foot");
-                for i in 0..3 {
-                    t.grf_w_n[leg][i] += f[i];
-                }
+                add_to(&mut t.grf_w_n[leg], &f);
                 if contact_points[leg] == 0 {
                     t.foot_ground_w_m[leg] = [0.0; 3];
                 }
                 contact_points[leg] += 1;
-                for i in 0..3 {
-                    t.foot_ground_w_m[leg][i] += c.pos_w_m[i];
-                }
+                add_to(&mut t.foot_ground_w_m[leg], &c.pos_w_m);
             } else if other == ids.payload_geom {
                 t.payload_on_floor = true;
             } else {
                 t.body_floor_contacts += 1;
             }
         }
-        for leg in 0..4 {
-            let n = contact_points[leg];
+        for (leg, n) in contact_points.into_iter().enumerate() {
             if n > 0 {
-                for i in 0..3 {
-                    t.foot_ground_w_m[leg][i] /= n as f64;
-                }
+                t.foot_ground_w_m[leg] = t.foot_ground_w_m[leg].map(|x| x / n as f64);
                 // A contact with no normal force (inside MuJoCo's margin) is no support.
                 t.foot_contact[leg] = t.grf_w_n[leg][2] > 1e-3;
             }
         }
         t
+    }
+}
+
+fn add_to(acc: &mut [f64; 3], v: &[f64; 3]) {
+    for (a, x) in acc.iter_mut().zip(v) {
+        *a += x;
     }
 }
