@@ -112,7 +112,8 @@ pub struct ControllerConfig {
     /// Why: that constraint keeps the robot's own CoM inside the crawl triangles, while with a
     /// front payload the point that must stay inside is the CoM of robot *and* payload (5 kg
     /// at the hook moves it ~9 cm forward). In MuJoCo (`pacc-runner`, 30 s, 0.1 m/s, damped
-    /// arm) the MPC defaults with trunk-centred footholds walk every gait at 2 kg but the
+    /// arm; measured before the velocity integral was added) the MPC defaults with
+    /// trunk-centred footholds walk every gait at 2 kg but the
     /// circular crawl with 5 kg puts the payload on the floor after 4.4 s of walking, and a
     /// 0.04 m margin fails sooner; without the constraint every gait at 2 and 5 kg completes.
     /// Loaded-CoM footholds then cut the time with a negative ZMP margin with 5 kg from
@@ -158,7 +159,7 @@ pub struct ControllerConfig {
     /// unchanged attitude and ZMP margins.
     pub velocity_integral_gain_per_s: f64,
     /// Clamp of the integral velocity correction per heading axis, m/s. Default 0.05 (half the
-    /// study's speed; the measured correction settles near 0.015 m/s).
+    /// study's speed; the shortfall it removes in MuJoCo is 0.012-0.015 m/s).
     pub velocity_integral_limit_mps: f64,
     /// Time standing on four feet after construction before the gait may start, s. Default
     /// 0.5: lets the trunk settle at its height before the first lift-off.
