@@ -483,7 +483,10 @@ impl Controller {
                 self.swings[i] = None;
                 continue;
             }
-            let target_w = footholds.touchdown_w(leg, phase.time_remaining_s);
+            // The curve aims slightly below the ground so that the tracking lag of the PD does
+            // not leave the foot in the air at the scheduled touchdown.
+            let target_w = footholds.touchdown_w(leg, phase.time_remaining_s)
+                - Vector3::new(0.0, 0.0, self.config.swing_touchdown_depth_m);
             match &mut self.swings[i] {
                 None => {
                     // Lift-off (the scheduler never starts a leg mid-swing): the curve starts
@@ -529,9 +532,11 @@ impl Controller {
         self.gait.contact_plan(dt_s, dt_s, &mut self.contact_plan);
         let radius = self.robot.legs.foot_radius_m;
         let down = Vector3::new(0.0, 0.0, radius);
+        let depth = Vector3::new(0.0, 0.0, self.config.swing_touchdown_depth_m);
         let current_w = kin.foot_w.map(|p| p - down);
-        let swing_target_w: [Vector3<f64>; NUM_LEGS] =
-            std::array::from_fn(|i| self.swings[i].map_or(kin.foot_w[i], |s| s.target_w()) - down);
+        let swing_target_w: [Vector3<f64>; NUM_LEGS] = std::array::from_fn(|i| {
+            self.swings[i].map_or(kin.foot_w[i], |s| s.target_w() + depth) - down
+        });
         let predict = |leg: usize, t_s: f64| footholds.touchdown_w(Leg::ALL[leg], t_s) - down;
         foot_plan::fill_foot_plan(
             &self.contact_plan,
@@ -637,12 +642,13 @@ impl Controller {
     ) {
         let (payload_mass_estimate_kg, loaded_com_w) = self.loaded_com(kin, wrench);
         let contact = self.gait.contact();
+        let depth = Vector3::new(0.0, 0.0, self.config.swing_touchdown_depth_m);
         let t = &mut self.telemetry;
         t.elapsed_s = self.elapsed_s;
         t.contact = contact;
         t.foot_pos_w = kin.foot_w;
         t.footholds_w =
-            std::array::from_fn(|i| self.swings[i].map_or(kin.foot_w[i], |s| s.target_w()));
+            std::array::from_fn(|i| self.swings[i].map_or(kin.foot_w[i], |s| s.target_w() + depth));
         t.forces_w = std::array::from_fn(|i| {
             if contact[i] {
                 self.forces_w[i]

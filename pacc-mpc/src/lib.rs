@@ -28,20 +28,25 @@
 //! clamped at 0.9 x the limits (reference); 0.5 s of standing before the first lift-off;
 //! footholds centred on the CoM of robot and estimated payload, and the MPC's soft support
 //! constraint off (both measured, see [`ControllerConfig::mpc`]); an integral velocity
-//! correction of 0.3 /s (measured, see [`ControllerConfig::velocity_integral_gain_per_s`]). The other MPC defaults
+//! correction of 0.3 /s ([`ControllerConfig::velocity_integral_gain_per_s`]); swing curves
+//! ending 0.03 m below the touchdown point ([`ControllerConfig::swing_touchdown_depth_m`]). The other MPC defaults
 //! (horizon, step, weights, tolerances) are documented on [`mpc::MpcConfig::default`]. Robot parameters: [`RobotParams::aliengo_with_arm`]
 //! (mass properties computed from the model tables), [`arm::ArmParams::pacc_default`].
 //!
 //! # Measured
-//! - In MuJoCo with the defaults (`pacc-runner <scenario> --duration 30 --no-mcap`, damped
-//!   arm, 0.1 m/s, statistics after the 10 s transient), every gait completes with 2 and 5 kg:
+//! - In MuJoCo with the defaults (`pacc-runner <scenario> --duration 30 --no-mcap`, 0.1 m/s,
+//!   statistics after the 10 s transient), damped arm, every gait completes with 2 and 5 kg:
 //!
-//!   | gait, payload | speed m/s | max roll, pitch rad | ZMP margin mean m, time < 0 |
+//!   | gait, payload | speed m/s | max roll, pitch rad | ZMP margin mean, min m; time < 0 |
 //!   |---|---|---|---|
-//!   | BDC 2 kg / 5 kg | 0.0997 / 0.0998 | 0.049, 0.046 / 0.051, 0.051 | 0.052, 1.4 % / 0.056, 1.3 % |
-//!   | CDC 2 kg / 5 kg | 0.0998 / 0.0996 | 0.037, 0.049 / 0.045, 0.052 | 0.049, 1.5 % / 0.045, 1.4 % |
-//!   | CC 2 kg / 5 kg | 0.0997 / 0.0997 | 0.054, 0.049 / 0.058, 0.052 | 0.045, 1.4 % / 0.048, 1.2 % |
-//!   | trot 2 kg / 5 kg | 0.1000 / 0.1001 | 0.013, 0.036 / 0.018, 0.042 | 0.102, 0.3 % / 0.100, 0.0 % |
+//!   | BDC 2 kg / 5 kg | 0.0997 / 0.0998 | 0.047, 0.045 / 0.049, 0.050 | 0.057, 0.021; 0 % / 0.060, 0.022; 0 % |
+//!   | CDC 2 kg / 5 kg | 0.0997 / 0.0997 | 0.034, 0.046 / 0.042, 0.050 | 0.055, 0.020; 0 % / 0.051, 0.015; 0 % |
+//!   | CC 2 kg / 5 kg | 0.0997 / 0.0997 | 0.051, 0.047 / 0.054, 0.051 | 0.050, 0.017; 0 % / 0.052, 0.016; 0 % |
+//!   | trot 2 kg / 5 kg | 0.0999 / 0.1000 | 0.012, 0.037 / 0.016, 0.042 | 0.114, -0.004; 0.1 % / 0.112, 0.003; 0 % |
+//!
+//!   Underdamped arm: all complete except the cross-diagonal crawl with 5 kg, which falls
+//!   sideways (the soft yaw joint, k1 = 0.5 N m/rad, lets the payload swing ~1 rad to one
+//!   side); max roll 0.07-0.16 rad in the others.
 //! - Closed loop against a pure-Rust SRBD plant with massless legs
 //!   (`cargo test -p pacc-mpc --test controller_closed_loop -- --nocapture`): at 0.1 m/s
 //!   the crawls (BDC 2 kg, CDC 1 kg, CC 2 kg) and trot (2 kg) hold the trunk within 6 mm of

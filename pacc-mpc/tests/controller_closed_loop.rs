@@ -3,9 +3,10 @@
 //! The plant is the SRBD the MPC assumes, with massless legs: stance feet are pinned to the
 //! ground where they landed, and the forces they apply are recovered from the controller's
 //! stance torques (f_w = -R J^-T tau, so clamping and the torque mapping are exercised);
-//! swing feet follow the controller's swing target exactly. The payload hangs at the hook of
-//! an arm whose spring reference makes the encoder pose its static equilibrium. Joint
-//! angles come from the legs' inverse kinematics, rates from finite differences.
+//! swing feet follow the controller's swing target exactly (but stop on the ground). The
+//! payload hangs at the hook of an arm whose spring reference makes the encoder pose its
+//! static equilibrium. Joint angles come from the legs' inverse kinematics, rates from
+//! finite differences.
 //!
 //! This checks the plumbing of the whole loop (frames, signs, CoM offset, contact plan,
 //! footholds, the wrench feed-forward), not the MuJoCo behaviour.
@@ -132,7 +133,10 @@ impl Plant {
         self.rot_w = UnitQuaternion::from_scaled_axis(self.angvel_w * DT_S) * self.rot_w;
         for leg in 0..4 {
             if let Some(target) = t.swing_targets_w[leg] {
-                self.foot_w[leg] = target.pos_w;
+                // The swing curve may aim below the ground; the foot stops on it.
+                let radius = self.robot.legs.foot_radius_m;
+                self.foot_w[leg] =
+                    Vector3::new(target.pos_w.x, target.pos_w.y, target.pos_w.z.max(radius));
             }
         }
         let q_new = self.joint_angles()?;

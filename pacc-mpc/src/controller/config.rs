@@ -129,6 +129,15 @@ pub struct ControllerConfig {
     pub solve_on_contact_change: bool,
     /// Swing apex height above the higher end point, m. Default 0.08 (reference 0.07-0.09).
     pub swing_height_m: f64,
+    /// The swing curve ends this far below the planned touchdown point, m, so that the swing
+    /// PD's tracking lag does not leave the foot in the air when the schedule switches it to
+    /// stance (the MPC and the telemetry keep the true touchdown point). Default 0.03: in
+    /// MuJoCo (30 s, damped arm) the feet otherwise land 10-12 ms after the scheduled
+    /// touchdown, while the MPC already loads them, and the true ZMP leaves the three-foot
+    /// triangle 1.4 % of the time in every crawl; 0.01 / 0.02 / 0.03 m cut that to 1.0 / 0.5 /
+    /// 0 % (minimum margins then +0.015 to +0.021 m), attitude and hook forces unchanged or
+    /// lower.
+    pub swing_touchdown_depth_m: f64,
     /// Swing-leg Cartesian gains.
     pub swing_gains: SwingGains,
     /// The swing touchdown follows the foothold planner until this fraction of the swing
@@ -177,6 +186,7 @@ impl Default for ControllerConfig {
             mpc_period_ticks: 5,
             solve_on_contact_change: true,
             swing_height_m: 0.08,
+            swing_touchdown_depth_m: 0.03,
             swing_gains: SwingGains::default(),
             retarget_until_swing_phase: 0.8,
             torque_limit_ratio: 0.9,
@@ -209,6 +219,10 @@ impl ControllerConfig {
         }
         if !(self.swing_height_m >= 0.0 && self.swing_height_m.is_finite()) {
             return invalid("swing_height_m", self.swing_height_m, ">= 0 and finite");
+        }
+        let depth = self.swing_touchdown_depth_m;
+        if !(depth >= 0.0 && depth < 0.1) {
+            return invalid("swing_touchdown_depth_m", depth, "0..0.1");
         }
         let g = &self.swing_gains;
         for (field, v) in [
