@@ -221,7 +221,7 @@ impl ControllerConfig {
             return invalid("swing_height_m", self.swing_height_m, ">= 0 and finite");
         }
         let depth = self.swing_touchdown_depth_m;
-        if !(depth >= 0.0 && depth < 0.1) {
+        if !(0.0..0.1).contains(&depth) {
             return invalid("swing_touchdown_depth_m", depth, "0..0.1");
         }
         let g = &self.swing_gains;
