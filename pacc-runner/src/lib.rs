@@ -5,4 +5,5 @@ pub mod log;
 pub mod noise;
 pub mod plant;
 pub mod scenario;
+pub mod study;
 pub mod summary;

@@ -1,25 +1,42 @@
-//! `pacc-runner`: run one closed-loop episode from a scenario file.
+//! `pacc-runner`: run one closed-loop episode from a scenario file, or a whole study.
 //!
 //! ```text
 //! pacc-runner scenarios/cdc_2kg.toml [--out DIR] [--duration S] [--seed N] [--no-mcap]
+//! pacc-runner sweep scenarios/study.toml [--out DIR] [--jobs N] [--shard I/N]
+//! pacc-runner merge DIR... --out DIR
+//! pacc-runner report DIR
 //! ```
+//!
+//! Exit codes: 0 = every run completed (or the command succeeded), 1 = a run ended early or
+//! failed, 2 = the input or the output folder is wrong (nothing is written).
 
-use clap::Parser;
+use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 use pacc_runner::episode::{resolve_scene, run_episode, EpisodeOptions};
 use pacc_runner::scenario::Scenario;
+use pacc_runner::study::{self, RunResult, Shard, Study, SweepOptions};
 use pacc_runner::summary::{Outcome, RunSummary};
 use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 /// Runs one episode of the quadruped carrying a payload through the passive arm, headless, and
-/// writes `summary.json` and `run.mcap` into `<out>/<scenario name>/`.
+/// writes `summary.json` and `run.mcap` into `<out>/<scenario name>/`; or runs, merges and
+/// reports a study (see the subcommands).
 #[derive(Parser, Debug)]
-#[command(name = "pacc-runner", version, about)]
+#[command(
+    name = "pacc-runner",
+    version,
+    about,
+    args_conflicts_with_subcommands = true,
+    subcommand_negates_reqs = true
+)]
 struct Cli {
+    #[command(subcommand)]
+    command: Option<StudyCommand>,
     /// Scenario file (TOML; every key is documented in the README).
-    scenario: PathBuf,
+    #[arg(required = true)]
+    scenario: Option<PathBuf>,
     /// Output folder (overrides `output.dir`).
     #[arg(long)]
     out: Option<PathBuf>,
@@ -34,8 +51,51 @@ struct Cli {
     no_mcap: bool,
 }
 
-fn load(cli: &Cli) -> Result<Scenario, String> {
-    let mut s = Scenario::from_file(&cli.scenario).map_err(|e| e.to_string())?;
+/// Study commands (documented in docs/study.md).
+#[derive(Subcommand, Debug)]
+enum StudyCommand {
+    /// Run a study's matrix in parallel, resumably: finished runs are skipped.
+    Sweep {
+        /// Study file (TOML).
+        study: PathBuf,
+        /// Output folder [default: out/<study name>].
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Worker threads [default: the available cores].
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// Run only slice I of N (1-based, round-robin over the run list); inside a Slurm
+        /// job array SLURM_ARRAY_TASK_ID/COUNT are used when this is absent.
+        #[arg(long)]
+        shard: Option<String>,
+    },
+    /// Combine the output folders of one study's shards into one folder.
+    Merge {
+        /// Shard output folders.
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+        /// Target folder (new, empty, or holding the same study).
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Draw the figures and write report.md into DIR/report/.
+    Report {
+        /// Study output folder.
+        dir: PathBuf,
+    },
+}
+
+/// The arguments of the single-run form.
+struct RunArgs<'a> {
+    scenario: &'a PathBuf,
+    out: &'a Option<PathBuf>,
+    duration: Option<f64>,
+    seed: Option<u64>,
+    no_mcap: bool,
+}
+
+fn load(cli: &RunArgs) -> Result<Scenario, String> {
+    let mut s = Scenario::from_file(cli.scenario).map_err(|e| e.to_string())?;
     let mut text = s.to_toml();
     // Command-line overrides go through the same validation as the file.
     let mut table: toml::Table = toml::from_str(&text).map_err(|e| e.to_string())?;
@@ -127,7 +187,23 @@ fn print_summary(s: &RunSummary, dir: &std::path::Path) {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    let scenario = match load(&cli) {
+    match &cli.command {
+        Some(command) => study_main(command),
+        None => {
+            let args = RunArgs {
+                scenario: cli.scenario.as_ref().expect("clap requires the scenario"),
+                out: &cli.out,
+                duration: cli.duration,
+                seed: cli.seed,
+                no_mcap: cli.no_mcap,
+            };
+            run_main(&args)
+        }
+    }
+}
+
+fn run_main(cli: &RunArgs) -> ExitCode {
+    let scenario = match load(cli) {
         Ok(s) => s,
         Err(e) => {
             eprintln!("error: {e}");
@@ -177,4 +253,161 @@ fn main() -> ExitCode {
             ExitCode::from(2)
         }
     }
+}
+
+fn study_main(command: &StudyCommand) -> ExitCode {
+    let result = match command {
+        StudyCommand::Sweep {
+            study,
+            out,
+            jobs,
+            shard,
+        } => sweep_main(study, out.as_ref(), *jobs, shard.as_deref()),
+        StudyCommand::Merge { dirs, out } => merge_main(dirs, out),
+        StudyCommand::Report { dir } => report_main(dir),
+    };
+    match result {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(2)
+        }
+    }
+}
+
+fn sweep_main(
+    path: &std::path::Path,
+    out: Option<&PathBuf>,
+    jobs: Option<usize>,
+    shard: Option<&str>,
+) -> Result<ExitCode, study::StudyError> {
+    let study = Study::from_file(path)?;
+    let shard = match shard {
+        Some(text) => Shard::parse(text)?,
+        None => Shard::from_slurm_env()?.unwrap_or(Shard::ALL),
+    };
+    if jobs == Some(0) {
+        return Err(study::StudyError::Shard {
+            value: "--jobs 0".into(),
+            message: "needs at least one worker".into(),
+        });
+    }
+    let jobs = jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let out = out
+        .cloned()
+        .unwrap_or_else(|| PathBuf::from("out").join(&study.spec.name));
+    let bar: Option<ProgressBar> = std::io::stderr().is_terminal().then(|| {
+        let b = ProgressBar::new(0);
+        b.set_style(
+            ProgressStyle::with_template(
+                "[{bar:40}] {pos}/{len} runs, {elapsed_precise} elapsed, eta {eta} {msg}",
+            )
+            .expect("valid template")
+            .progress_chars("=> "),
+        );
+        b
+    });
+    let mut failures = 0usize;
+    let mut on_plan = |plan: &study::SweepPlan| {
+        println!(
+            "sweep {:?} into {}: {} runs in the matrix, {} in shard {shard}, {} already finished \
+             (skipped), {} to run on {jobs} worker(s)",
+            study.spec.name,
+            out.display(),
+            plan.matrix_runs,
+            plan.shard_runs,
+            plan.skipped,
+            plan.to_run
+        );
+        if let Some(b) = &bar {
+            b.set_length(plan.to_run as u64);
+            b.set_message("failures: 0");
+        }
+    };
+    let mut on_run = |ev: &study::RunEvent| {
+        let what = match &ev.result {
+            RunResult::Finished(o) => o.as_str().to_string(),
+            RunResult::Failed(why) => format!("failed: {why}"),
+        };
+        if !matches!(ev.result, RunResult::Finished(Outcome::Completed)) {
+            failures += 1;
+        }
+        match &bar {
+            Some(b) => {
+                if failures > 0 && !matches!(ev.result, RunResult::Finished(Outcome::Completed)) {
+                    b.println(format!("{}: {what}", ev.name));
+                }
+                b.set_message(format!("failures: {failures}"));
+                b.inc(1);
+            }
+            None => println!(
+                "[{}/{}] {} {what} ({:.1} s)",
+                ev.done, ev.total, ev.name, ev.wall_time_s
+            ),
+        }
+    };
+    let report = study::sweep(
+        &study,
+        &out,
+        SweepOptions { jobs, shard },
+        &mut on_plan,
+        &mut on_run,
+    );
+    if let Some(b) = &bar {
+        b.finish_and_clear();
+    }
+    let report = report?;
+    println!(
+        "ran {} runs in {:.1} s: {} completed, {} ended early, {} failed; tables {} and {}",
+        report.plan.to_run,
+        report.wall_time_s,
+        report.completed,
+        report.ended_early.len(),
+        report.failed.len(),
+        out.join("runs.csv").display(),
+        out.join("table.csv").display()
+    );
+    for (name, o) in &report.ended_early {
+        println!("  ended early: {name} ({})", o.as_str());
+    }
+    for (name, why) in &report.failed {
+        println!("  failed: {name} ({why})");
+    }
+    Ok(if report.all_completed() {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
+}
+
+fn merge_main(dirs: &[PathBuf], out: &std::path::Path) -> Result<ExitCode, study::StudyError> {
+    let r = study::merge(dirs, out)?;
+    println!(
+        "merged {} folder(s) into {}: {} runs copied, {} already there, {} without a summary",
+        dirs.len(),
+        out.display(),
+        r.copied,
+        r.already_present,
+        r.not_finished.len()
+    );
+    for name in &r.not_finished {
+        println!("  not finished: {name}");
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn report_main(dir: &std::path::Path) -> Result<ExitCode, study::StudyError> {
+    let r = study::report(dir)?;
+    println!(
+        "report written to {} ({} files)",
+        r.dir.display(),
+        r.files.len()
+    );
+    if let Some(why) = &r.time_series_missing {
+        println!("  time-series figure not drawn: {why}");
+    }
+    for (name, state) in &r.not_completed {
+        println!("  not completed: {name}: {state}");
+    }
+    Ok(ExitCode::SUCCESS)
 }

@@ -1,0 +1,515 @@
+//! The report's figures as data, and one drawing code for SVG and PNG.
+//!
+//! Each figure type implements [`Figure`]; [`render`] draws it twice, into `<stem>.svg`
+//! (plotters' SVG backend) and `<stem>.png` (plotters' bitmap backend).
+
+use super::font::ensure_font;
+use crate::study::error::StudyError;
+use pacc_metrics::RepetitionStats;
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
+use std::path::{Path, PathBuf};
+
+const FONT: &str = "sans-serif";
+/// Colour of the damped configuration (D).
+pub const COLOR_D: RGBColor = RGBColor(31, 119, 180);
+/// Colour of the underdamped configuration (UD).
+pub const COLOR_UD: RGBColor = RGBColor(214, 39, 40);
+const MISSING: RGBColor = RGBColor(200, 200, 200);
+
+type DrawResult = Result<(), String>;
+
+fn e<T: std::fmt::Display>(x: T) -> String {
+    x.to_string()
+}
+
+/// Something drawable on any plotters backend.
+pub trait Figure {
+    /// Size in pixels (PNG) and user units (SVG).
+    fn size(&self) -> (u32, u32);
+    /// Draws the figure on `root`.
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult;
+}
+
+/// Draws `figure` into `<dir>/<stem>.svg` and `<dir>/<stem>.png`; returns both paths.
+pub fn render<F: Figure>(figure: &F, dir: &Path, stem: &str) -> Result<[PathBuf; 2], StudyError> {
+    ensure_font()?;
+    let svg = dir.join(format!("{stem}.svg"));
+    let png = dir.join(format!("{stem}.png"));
+    let fail = |path: &Path, message: String| StudyError::Report {
+        what: path.display().to_string(),
+        message,
+    };
+    {
+        let root = SVGBackend::new(&svg, figure.size()).into_drawing_area();
+        figure.draw(&root).map_err(|m| fail(&svg, m))?;
+        root.present().map_err(|x| fail(&svg, e(x)))?;
+    }
+    {
+        let root = BitMapBackend::new(&png, figure.size()).into_drawing_area();
+        figure.draw(&root).map_err(|m| fail(&png, m))?;
+        root.present().map_err(|x| fail(&png, e(x)))?;
+    }
+    Ok([svg, png])
+}
+
+/// A named series (a bar colour, a line colour).
+#[derive(Debug, Clone)]
+pub struct SeriesStyle {
+    /// Legend text.
+    pub label: String,
+    /// Colour.
+    pub color: RGBColor,
+}
+
+/// The two series of every figure: D and UD.
+pub fn d_ud_styles() -> Vec<SeriesStyle> {
+    vec![
+        SeriesStyle {
+            label: "D (damped)".into(),
+            color: COLOR_D,
+        },
+        SeriesStyle {
+            label: "UD (underdamped)".into(),
+            color: COLOR_UD,
+        },
+    ]
+}
+
+/// One bar: the repetition statistics and the values behind them; `None` = no completed run.
+#[derive(Debug, Clone)]
+pub struct Bar {
+    /// Mean and dispersion over the completed repetitions.
+    pub stats: Option<RepetitionStats>,
+    /// The completed repetitions' values (drawn as dots).
+    pub values: Vec<f64>,
+}
+
+/// Bars side by side, one per series, under one x label.
+#[derive(Debug, Clone)]
+pub struct BarGroup {
+    /// x label.
+    pub label: String,
+    /// One bar per series.
+    pub bars: Vec<Bar>,
+}
+
+/// One panel of grouped bars.
+#[derive(Debug, Clone)]
+pub struct BarPanel {
+    /// Panel caption.
+    pub title: String,
+    /// Groups, left to right.
+    pub groups: Vec<BarGroup>,
+}
+
+/// Panels of grouped bars side by side: bar = mean, whisker = +- one sample standard deviation,
+/// dots = repetitions, `n/a` = no completed run.
+#[derive(Debug, Clone)]
+pub struct BarFigure {
+    /// Figure title.
+    pub title: String,
+    /// y axis description (with unit).
+    pub y_label: String,
+    /// Series (legend).
+    pub series: Vec<SeriesStyle>,
+    /// Panels, left to right.
+    pub panels: Vec<BarPanel>,
+}
+
+/// One heat map: rows x columns of values, `None` = missing.
+#[derive(Debug, Clone)]
+pub struct HeatMap {
+    /// Caption (with unit).
+    pub title: String,
+    /// Row labels, top to bottom.
+    pub rows: Vec<String>,
+    /// Column labels, left to right.
+    pub cols: Vec<String>,
+    /// `cells[row][col]`.
+    pub cells: Vec<Vec<Option<f64>>>,
+}
+
+/// Heat maps side by side, diverging colours centred on 0, values printed in the cells.
+#[derive(Debug, Clone)]
+pub struct HeatMapFigure {
+    /// Figure title.
+    pub title: String,
+    /// Maps, left to right.
+    pub maps: Vec<HeatMap>,
+}
+
+/// A line, possibly broken into segments (gaps where the value is undefined).
+#[derive(Debug, Clone)]
+pub struct Line {
+    /// Which series (colour, legend).
+    pub series: usize,
+    /// Segments of (t, value) points.
+    pub segments: Vec<Vec<(f64, f64)>>,
+}
+
+/// One time-series panel.
+#[derive(Debug, Clone)]
+pub struct TimePanel {
+    /// Caption.
+    pub title: String,
+    /// y axis description (with unit).
+    pub y_label: String,
+    /// Lines.
+    pub lines: Vec<Line>,
+    /// Horizontal reference lines (value, label).
+    pub references: Vec<(f64, String)>,
+}
+
+/// Time-series panels stacked vertically, sharing the time axis.
+#[derive(Debug, Clone)]
+pub struct TimeSeriesFigure {
+    /// Figure title.
+    pub title: String,
+    /// Series (legend).
+    pub series: Vec<SeriesStyle>,
+    /// Panels, top to bottom.
+    pub panels: Vec<TimePanel>,
+}
+
+fn text_style(size: u32, pos: Pos) -> TextStyle<'static> {
+    TextStyle::from((FONT, size).into_font()).pos(pos)
+}
+
+/// Title and legend across the top; returns the area below.
+fn header<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    title: &str,
+    series: &[SeriesStyle],
+) -> Result<DrawingArea<DB, Shift>, String> {
+    root.fill(&WHITE).map_err(e)?;
+    let (w, _) = root.dim_in_pixel();
+    root.draw(&Text::new(
+        title.to_string(),
+        (w as i32 / 2, 8),
+        text_style(22, Pos::new(HPos::Center, VPos::Top)),
+    ))
+    .map_err(e)?;
+    let mut x = 16;
+    for s in series {
+        root.draw(&Rectangle::new([(x, 40), (x + 14, 52)], s.color.filled()))
+            .map_err(e)?;
+        root.draw(&Text::new(
+            s.label.clone(),
+            (x + 20, 46),
+            text_style(15, Pos::new(HPos::Left, VPos::Center)),
+        ))
+        .map_err(e)?;
+        x += 30 + 9 * s.label.len() as i32;
+    }
+    Ok(root.clone().split_vertically(60).1)
+}
+
+/// y range covering every value, whisker and zero, with 15 % head room.
+fn bar_range(panel: &BarPanel) -> (f64, f64) {
+    let mut lo: f64 = 0.0;
+    let mut hi: f64 = 0.0;
+    for b in panel.groups.iter().flat_map(|g| &g.bars) {
+        if let Some(s) = &b.stats {
+            let sd = s.std_sample.unwrap_or(0.0);
+            lo = lo.min(s.min).min(s.mean - sd);
+            hi = hi.max(s.max).max(s.mean + sd);
+        }
+    }
+    if hi - lo <= 1e-12 {
+        hi = lo + 1.0;
+    }
+    let pad = 0.15 * (hi - lo);
+    (if lo < 0.0 { lo - pad } else { 0.0 }, hi + pad)
+}
+
+fn draw_bar_panel<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    area: &DrawingArea<DB, Shift>,
+    panel: &BarPanel,
+    y_label: &str,
+    series: &[SeriesStyle],
+) -> DrawResult {
+    let n = panel.groups.len().max(1) as f64;
+    let (y_lo, y_hi) = bar_range(panel);
+    let mut chart = ChartBuilder::on(area)
+        .caption(&panel.title, (FONT, 18))
+        .margin(10)
+        .x_label_area_size(34)
+        .y_label_area_size(64)
+        .build_cartesian_2d(0f64..n, y_lo..y_hi)
+        .map_err(e)?;
+    chart
+        .configure_mesh()
+        .disable_x_mesh()
+        .x_labels(0)
+        .y_desc(y_label)
+        .label_style((FONT, 13))
+        .axis_desc_style((FONT, 14))
+        .draw()
+        .map_err(e)?;
+    let width = 0.8 / series.len().max(1) as f64;
+    for (i, group) in panel.groups.iter().enumerate() {
+        for (j, bar) in group.bars.iter().enumerate() {
+            let color = series.get(j).map_or(BLACK, |s| s.color);
+            let x0 = i as f64 + 0.1 + width * j as f64;
+            let xc = x0 + 0.5 * width;
+            let Some(s) = &bar.stats else {
+                chart
+                    .draw_series([Text::new(
+                        "n/a".to_string(),
+                        (xc, y_lo + 0.03 * (y_hi - y_lo)),
+                        text_style(12, Pos::new(HPos::Center, VPos::Bottom)),
+                    )])
+                    .map_err(e)?;
+                continue;
+            };
+            chart
+                .draw_series([Rectangle::new(
+                    [(x0, 0.0), (x0 + width, s.mean)],
+                    color.mix(0.75).filled(),
+                )])
+                .map_err(e)?;
+            if let Some(sd) = s.std_sample {
+                chart
+                    .draw_series([ErrorBar::new_vertical(
+                        xc,
+                        s.mean - sd,
+                        s.mean,
+                        s.mean + sd,
+                        BLACK.stroke_width(1),
+                        8,
+                    )])
+                    .map_err(e)?;
+            }
+            chart
+                .draw_series(
+                    bar.values
+                        .iter()
+                        .map(|v| Circle::new((xc, *v), 3, BLACK.filled())),
+                )
+                .map_err(e)?;
+        }
+        let (px, py) = chart.backend_coord(&(i as f64 + 0.5, y_lo));
+        root.draw(&Text::new(
+            group.label.clone(),
+            (px, py + 8),
+            text_style(14, Pos::new(HPos::Center, VPos::Top)),
+        ))
+        .map_err(e)?;
+    }
+    Ok(())
+}
+
+impl Figure for BarFigure {
+    fn size(&self) -> (u32, u32) {
+        (420 * self.panels.len().max(1) as u32, 460)
+    }
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult {
+        let body = header(root, &self.title, &self.series)?;
+        let areas = body.split_evenly((1, self.panels.len().max(1)));
+        for (panel, area) in self.panels.iter().zip(&areas) {
+            draw_bar_panel(root, area, panel, &self.y_label, &self.series)?;
+        }
+        Ok(())
+    }
+}
+
+/// White at 0, red for positive, blue for negative; `t` in [-1, 1].
+fn diverging(t: f64) -> RGBColor {
+    let t = t.clamp(-1.0, 1.0);
+    let (end, a) = if t >= 0.0 {
+        ((214.0, 39.0, 40.0), t)
+    } else {
+        ((33.0, 102.0, 172.0), -t)
+    };
+    let mix = |c: f64| (255.0 + (c - 255.0) * a).round() as u8;
+    RGBColor(mix(end.0), mix(end.1), mix(end.2))
+}
+
+/// A signed value with a number of decimals suited to the map's scale.
+pub fn format_delta(v: f64, scale: f64) -> String {
+    let decimals = match scale {
+        s if s >= 10.0 => 1,
+        s if s >= 1.0 => 2,
+        s if s >= 0.1 => 3,
+        _ => 4,
+    };
+    format!("{v:+.decimals$}")
+}
+
+fn draw_heat_map<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    area: &DrawingArea<DB, Shift>,
+    map: &HeatMap,
+) -> DrawResult {
+    let (nr, nc) = (map.rows.len().max(1), map.cols.len().max(1));
+    let mut chart = ChartBuilder::on(area)
+        .caption(&map.title, (FONT, 17))
+        .margin(10)
+        .x_label_area_size(30)
+        .y_label_area_size(56)
+        .build_cartesian_2d(0f64..nc as f64, 0f64..nr as f64)
+        .map_err(e)?;
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_labels(0)
+        .y_labels(0)
+        .draw()
+        .map_err(e)?;
+    let scale = map
+        .cells
+        .iter()
+        .flatten()
+        .flatten()
+        .fold(0.0f64, |m, v| m.max(v.abs()));
+    let scale_or_one = if scale > 0.0 { scale } else { 1.0 };
+    for (r, row) in map.cells.iter().enumerate() {
+        let y0 = (nr - 1 - r) as f64;
+        for (c, cell) in row.iter().enumerate() {
+            let x0 = c as f64;
+            let (fill, text) = match cell {
+                Some(v) => (diverging(v / scale_or_one), format_delta(*v, scale)),
+                None => (MISSING, "n/a".to_string()),
+            };
+            chart
+                .draw_series([Rectangle::new(
+                    [(x0, y0), (x0 + 1.0, y0 + 1.0)],
+                    fill.filled(),
+                )])
+                .map_err(e)?;
+            chart
+                .draw_series([Rectangle::new(
+                    [(x0, y0), (x0 + 1.0, y0 + 1.0)],
+                    WHITE.stroke_width(2),
+                )])
+                .map_err(e)?;
+            chart
+                .draw_series([Text::new(
+                    text,
+                    (x0 + 0.5, y0 + 0.5),
+                    text_style(15, Pos::new(HPos::Center, VPos::Center)),
+                )])
+                .map_err(e)?;
+        }
+    }
+    for (r, label) in map.rows.iter().enumerate() {
+        let (px, py) = chart.backend_coord(&(0.0, (nr - r) as f64 - 0.5));
+        root.draw(&Text::new(
+            label.clone(),
+            (px - 8, py),
+            text_style(14, Pos::new(HPos::Right, VPos::Center)),
+        ))
+        .map_err(e)?;
+    }
+    for (c, label) in map.cols.iter().enumerate() {
+        let (px, py) = chart.backend_coord(&(c as f64 + 0.5, 0.0));
+        root.draw(&Text::new(
+            label.clone(),
+            (px, py + 8),
+            text_style(14, Pos::new(HPos::Center, VPos::Top)),
+        ))
+        .map_err(e)?;
+    }
+    Ok(())
+}
+
+impl Figure for HeatMapFigure {
+    fn size(&self) -> (u32, u32) {
+        (440 * self.maps.len().max(1) as u32, 400)
+    }
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult {
+        let body = header(root, &self.title, &[])?;
+        let areas = body.split_evenly((1, self.maps.len().max(1)));
+        for (map, area) in self.maps.iter().zip(&areas) {
+            draw_heat_map(root, area, map)?;
+        }
+        Ok(())
+    }
+}
+
+fn time_range(panel: &TimePanel) -> ((f64, f64), (f64, f64)) {
+    let mut t = (f64::INFINITY, f64::NEG_INFINITY);
+    let mut y = (f64::INFINITY, f64::NEG_INFINITY);
+    for &(ti, yi) in panel.lines.iter().flat_map(|l| l.segments.iter().flatten()) {
+        t = (t.0.min(ti), t.1.max(ti));
+        y = (y.0.min(yi), y.1.max(yi));
+    }
+    for (v, _) in &panel.references {
+        y = (y.0.min(*v), y.1.max(*v));
+    }
+    if t.0.partial_cmp(&t.1) != Some(std::cmp::Ordering::Less) {
+        t = (0.0, 1.0);
+    }
+    if y.0.partial_cmp(&y.1) != Some(std::cmp::Ordering::Less) {
+        let c = if y.0.is_finite() { y.0 } else { 0.0 };
+        y = (c - 1.0, c + 1.0);
+    }
+    let pad = 0.05 * (y.1 - y.0);
+    (t, (y.0 - pad, y.1 + pad))
+}
+
+impl Figure for TimeSeriesFigure {
+    fn size(&self) -> (u32, u32) {
+        (1200, 60 + 230 * self.panels.len().max(1) as u32)
+    }
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult {
+        let body = header(root, &self.title, &self.series)?;
+        let areas = body.split_evenly((self.panels.len().max(1), 1));
+        for (panel, area) in self.panels.iter().zip(&areas) {
+            let ((t0, t1), (y0, y1)) = time_range(panel);
+            let mut chart = ChartBuilder::on(area)
+                .caption(&panel.title, (FONT, 16))
+                .margin(8)
+                .x_label_area_size(30)
+                .y_label_area_size(70)
+                .build_cartesian_2d(t0..t1, y0..y1)
+                .map_err(e)?;
+            chart
+                .configure_mesh()
+                .x_desc("time (s)")
+                .y_desc(panel.y_label.as_str())
+                .label_style((FONT, 12))
+                .axis_desc_style((FONT, 13))
+                .draw()
+                .map_err(e)?;
+            for (v, label) in &panel.references {
+                chart
+                    .draw_series(LineSeries::new([(t0, *v), (t1, *v)], BLACK.mix(0.5)))
+                    .map_err(e)?;
+                chart
+                    .draw_series([Text::new(
+                        label.clone(),
+                        (t1, *v),
+                        text_style(12, Pos::new(HPos::Right, VPos::Bottom)),
+                    )])
+                    .map_err(e)?;
+            }
+            for line in &panel.lines {
+                let color = self.series.get(line.series).map_or(BLACK, |s| s.color);
+                for seg in &line.segments {
+                    chart
+                        .draw_series(LineSeries::new(seg.iter().copied(), color.stroke_width(1)))
+                        .map_err(e)?;
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn diverging_colours_and_formats() {
+        assert_eq!(diverging(0.0), RGBColor(255, 255, 255));
+        assert_eq!(diverging(1.0), RGBColor(214, 39, 40));
+        assert_eq!(diverging(-2.0), RGBColor(33, 102, 172));
+        assert_eq!(format_delta(1.234, 5.0), "+1.23");
+        assert_eq!(format_delta(-0.01234, 0.05), "-0.0123");
+    }
+}

@@ -1,0 +1,65 @@
+//! The TrueType font of the figures' text, found at run time so the build links no font library.
+//!
+//! Search order: the file named by `PACC_REPORT_FONT`, then DejaVu Sans, Liberation Sans or
+//! FreeSans at the usual Linux locations (Debian: package `fonts-dejavu-core`), then Arial on
+//! macOS. The font is registered with plotters as `sans-serif`; SVG files name that family and
+//! let the viewer pick its own sans-serif font.
+
+use crate::study::error::StudyError;
+use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
+
+/// Environment variable naming a `.ttf`/`.otf` file to use instead of the search.
+pub const FONT_ENV: &str = "PACC_REPORT_FONT";
+
+const CANDIDATES: [&str; 7] = [
+    "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf",
+    "/usr/share/fonts/TTF/DejaVuSans.ttf",
+    "/usr/share/fonts/dejavu/DejaVuSans.ttf",
+    "/usr/share/fonts/truetype/liberation/LiberationSans-Regular.ttf",
+    "/usr/share/fonts/truetype/freefont/FreeSans.ttf",
+    "/System/Library/Fonts/Supplemental/Arial.ttf",
+    "/Library/Fonts/Arial.ttf",
+];
+
+/// The font file that the figures use, or why there is none.
+pub fn font_path() -> Result<PathBuf, String> {
+    if let Some(p) = std::env::var_os(FONT_ENV) {
+        let p = PathBuf::from(p);
+        return if p.is_file() {
+            Ok(p)
+        } else {
+            Err(format!("{FONT_ENV}={} is not a file", p.display()))
+        };
+    }
+    CANDIDATES
+        .iter()
+        .map(Path::new)
+        .find(|p| p.is_file())
+        .map(Path::to_path_buf)
+        .ok_or_else(|| {
+            format!(
+                "no TrueType font found (tried {}); install one (Debian: apt-get install \
+                 fonts-dejavu-core) or set {FONT_ENV} to a .ttf file",
+                CANDIDATES.join(", ")
+            )
+        })
+}
+
+/// Registers the font once per process (the bytes live for the rest of the process).
+pub fn ensure_font() -> Result<(), StudyError> {
+    static REGISTERED: OnceLock<Result<(), String>> = OnceLock::new();
+    REGISTERED
+        .get_or_init(|| {
+            let path = font_path()?;
+            let bytes = std::fs::read(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+            let bytes: &'static [u8] = Box::leak(bytes.into_boxed_slice());
+            plotters::style::register_font("sans-serif", plotters::style::FontStyle::Normal, bytes)
+                .map_err(|_| format!("{}: not a usable TrueType font", path.display()))
+        })
+        .clone()
+        .map_err(|message| StudyError::Report {
+            what: "font".into(),
+            message,
+        })
+}

@@ -1,0 +1,493 @@
+//! `report DIR`: the study's figures (SVG and PNG) and `report.md`, from a study folder.
+//!
+//! The statistics come from the runs' `summary.json` files only, over the runs whose outcome is
+//! `completed`; every other run is listed in `report.md` and its bar or cell shows `n/a` when
+//! no repetition of the condition completed. The time-series figure reads two MCAP logs.
+//!
+//! Figures (each `<stem>.svg` + `<stem>.png` in `DIR/report/`):
+//! - `crawl_margin`: crawls' % time with ZMP margin < 0.04 m, D vs UD, per gait and payload;
+//! - `arm_rms_2kg`: RMS of q1, q2, q3 at 2 kg (the payload nearest 2 kg if the study has no
+//!   2 kg), every gait, D vs UD;
+//! - `design_map`: Delta = UD - D of % time < 0.04 m (crawls), % time < 0 (crawls), A13 (all);
+//! - `time_series`: arm joints and ZMP margin of repetition 0 of the circular crawl at 5 kg,
+//!   D vs UD (the first gait / the largest payload when the study lacks `cc` / 5 kg).
+
+mod figures;
+mod font;
+mod timeseries;
+
+pub use figures::{
+    render, Bar, BarFigure, BarGroup, BarPanel, Figure, HeatMap, HeatMapFigure, Line, SeriesStyle,
+    TimePanel, TimeSeriesFigure,
+};
+pub use font::{font_path, FONT_ENV};
+pub use timeseries::{read_time_series, RunTimeSeries};
+
+use super::error::StudyError;
+use super::folder::{RunState, StudyFolder};
+use super::spec::Study;
+use super::tables::{group_by_condition, state_label, ConditionRuns};
+use crate::scenario::ArmPreset;
+use pacc_metrics::{DesignDelta, RepetitionStats, SummaryMetric};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// The figure stems, in report order.
+pub const FIGURES: [&str; 4] = ["crawl_margin", "arm_rms_2kg", "design_map", "time_series"];
+
+/// Largest number of points drawn per line of the time-series figure.
+const MAX_POINTS_PER_LINE: usize = 3000;
+
+/// What `report` wrote.
+#[derive(Debug, Clone)]
+pub struct ReportOutput {
+    /// `DIR/report`.
+    pub dir: PathBuf,
+    /// Every file written.
+    pub files: Vec<PathBuf>,
+    /// Runs of the matrix that did not complete, with their state.
+    pub not_completed: Vec<(String, String)>,
+    /// Why the time-series figure is absent, when it is.
+    pub time_series_missing: Option<String>,
+}
+
+/// Finds a condition's runs.
+struct Lookup<'a> {
+    groups: &'a [ConditionRuns<'a>],
+}
+
+impl<'a> Lookup<'a> {
+    fn get(&self, gait: &str, payload_kg: f64, arm: ArmPreset) -> Option<&'a ConditionRuns<'a>> {
+        self.groups.iter().find(|g| {
+            g.condition.gait == gait
+                && g.condition.payload_kg == payload_kg
+                && g.condition.arm == arm
+        })
+    }
+
+    fn bar(&self, gait: &str, payload_kg: f64, arm: ArmPreset, metric: SummaryMetric) -> Bar {
+        let group = self.get(gait, payload_kg, arm);
+        Bar {
+            stats: group.and_then(|g| g.stats(metric)),
+            values: group.map_or(Vec::new(), |g| {
+                g.completed
+                    .iter()
+                    .filter_map(|s| metric.value(&s.metrics))
+                    .collect()
+            }),
+        }
+    }
+
+    fn delta(&self, gait: &str, payload_kg: f64, metric: SummaryMetric) -> Option<DesignDelta> {
+        let ud = self
+            .get(gait, payload_kg, ArmPreset::Underdamped)?
+            .stats(metric)?;
+        let d = self
+            .get(gait, payload_kg, ArmPreset::Damped)?
+            .stats(metric)?;
+        Some(DesignDelta::new(ud, d))
+    }
+}
+
+const ARMS: [ArmPreset; 2] = [ArmPreset::Damped, ArmPreset::Underdamped];
+
+fn kg(p: f64) -> String {
+    format!("{p} kg")
+}
+
+fn crawls(study: &Study) -> Vec<&str> {
+    study
+        .spec
+        .gaits
+        .iter()
+        .map(String::as_str)
+        .filter(|g| *g != "trot")
+        .collect()
+}
+
+/// The payload of the RMS figure: 2 kg, or the one nearest to it.
+fn rms_payload(study: &Study) -> f64 {
+    study
+        .spec
+        .payloads_kg
+        .iter()
+        .copied()
+        .min_by(|a, b| (a - 2.0).abs().total_cmp(&(b - 2.0).abs()))
+        .unwrap_or(2.0)
+}
+
+fn crawl_margin_figure(study: &Study, lookup: &Lookup) -> BarFigure {
+    let metric = SummaryMetric::PctTimeMarginBelow0_04;
+    BarFigure {
+        title: "Crawls: time with ZMP margin < 0.04 m, D vs UD".into(),
+        y_label: "time with margin < 0.04 m (%)".into(),
+        series: figures::d_ud_styles(),
+        panels: crawls(study)
+            .into_iter()
+            .map(|gait| BarPanel {
+                title: gait.to_string(),
+                groups: study
+                    .spec
+                    .payloads_kg
+                    .iter()
+                    .map(|&p| BarGroup {
+                        label: kg(p),
+                        bars: ARMS
+                            .iter()
+                            .map(|&a| lookup.bar(gait, p, a, metric))
+                            .collect(),
+                    })
+                    .collect(),
+            })
+            .collect(),
+    }
+}
+
+fn arm_rms_figure(study: &Study, lookup: &Lookup) -> BarFigure {
+    let p = rms_payload(study);
+    let joints = [
+        ("q1 (yaw)", SummaryMetric::RmsQ1Rad),
+        ("q2 (pitch)", SummaryMetric::RmsQ2Rad),
+        ("q3 (pitch)", SummaryMetric::RmsQ3Rad),
+    ];
+    BarFigure {
+        title: format!("Arm oscillation RMS at {}, D vs UD", kg(p)),
+        y_label: "RMS about the post-settling mean (rad)".into(),
+        series: figures::d_ud_styles(),
+        panels: joints
+            .iter()
+            .map(|(title, metric)| BarPanel {
+                title: title.to_string(),
+                groups: study
+                    .spec
+                    .gaits
+                    .iter()
+                    .map(|g| BarGroup {
+                        label: g.clone(),
+                        bars: ARMS.iter().map(|&a| lookup.bar(g, p, a, *metric)).collect(),
+                    })
+                    .collect(),
+            })
+            .collect(),
+    }
+}
+
+/// The design map's three panels: (title, unit, metric, rows).
+fn design_panels(study: &Study) -> [(&'static str, SummaryMetric, Vec<&str>); 3] {
+    let all: Vec<&str> = study.spec.gaits.iter().map(String::as_str).collect();
+    [
+        (
+            "% time margin < 0.04 m (crawls), %",
+            SummaryMetric::PctTimeMarginBelow0_04,
+            crawls(study),
+        ),
+        (
+            "% time margin < 0 (crawls), %",
+            SummaryMetric::PctTimeMarginBelow0,
+            crawls(study),
+        ),
+        ("A13 (all gaits), rad", SummaryMetric::A13Rad, all),
+    ]
+}
+
+fn design_map_figure(study: &Study, lookup: &Lookup) -> HeatMapFigure {
+    HeatMapFigure {
+        title: "Design map: Delta = UD - D (mean over repetitions)".into(),
+        maps: design_panels(study)
+            .into_iter()
+            .map(|(title, metric, rows)| HeatMap {
+                title: format!("Delta {title}"),
+                cols: study.spec.payloads_kg.iter().map(|&p| kg(p)).collect(),
+                cells: rows
+                    .iter()
+                    .map(|g| {
+                        study
+                            .spec
+                            .payloads_kg
+                            .iter()
+                            .map(|&p| lookup.delta(g, p, metric).map(|d| d.delta))
+                            .collect()
+                    })
+                    .collect(),
+                rows: rows.iter().map(|g| g.to_string()).collect(),
+            })
+            .collect(),
+    }
+}
+
+/// Gait, payload of the time-series figure.
+fn time_series_condition(study: &Study) -> (String, f64) {
+    let gait = if study.spec.gaits.iter().any(|g| g == "cc") {
+        "cc".to_string()
+    } else {
+        study.spec.gaits[0].clone()
+    };
+    let payload = if study.spec.payloads_kg.contains(&5.0) {
+        5.0
+    } else {
+        study
+            .spec
+            .payloads_kg
+            .iter()
+            .copied()
+            .fold(f64::NEG_INFINITY, f64::max)
+    };
+    (gait, payload)
+}
+
+fn decimate<T: Copy>(v: &[T]) -> impl Iterator<Item = T> + '_ {
+    let step = v.len().div_ceil(MAX_POINTS_PER_LINE).max(1);
+    v.iter().step_by(step).copied()
+}
+
+fn time_series_figure(folder: &StudyFolder) -> Result<TimeSeriesFigure, String> {
+    let study = &folder.study;
+    let (gait, payload) = time_series_condition(study);
+    let mut panels: Vec<TimePanel> = ["q1 (yaw)", "q2 (pitch)", "q3 (pitch)"]
+        .iter()
+        .map(|j| TimePanel {
+            title: format!("arm joint {j}"),
+            y_label: "angle (rad)".into(),
+            lines: Vec::new(),
+            references: Vec::new(),
+        })
+        .collect();
+    panels.push(TimePanel {
+        title: "ZMP margin (ground truth)".into(),
+        y_label: "margin (m)".into(),
+        lines: Vec::new(),
+        references: vec![(0.04, "0.04 m".into()), (0.0, "0".into())],
+    });
+    for (series, arm) in ARMS.iter().enumerate() {
+        let run = study
+            .runs()
+            .iter()
+            .find(|r| {
+                r.condition.gait == gait
+                    && r.condition.payload_kg == payload
+                    && r.condition.arm == *arm
+                    && r.repetition == 0
+            })
+            .ok_or_else(|| {
+                format!(
+                    "the study has no run {gait} {} {} r0",
+                    kg(payload),
+                    arm.label()
+                )
+            })?;
+        let name = &run.scenario.name;
+        if !matches!(folder.state(run), RunState::Finished(_)) {
+            return Err(format!("run {name} has no summary"));
+        }
+        let path = folder.run_dir(name).join("run.mcap");
+        if !path.exists() {
+            return Err(format!("run {name} has no run.mcap"));
+        }
+        let ts = read_time_series(&path).map_err(|e| e.to_string())?;
+        for (j, panel) in panels.iter_mut().take(3).enumerate() {
+            panel.lines.push(Line {
+                series,
+                segments: vec![decimate(&ts.arm_q_rad).map(|(t, q)| (t, q[j])).collect()],
+            });
+        }
+        let mut segments: Vec<Vec<(f64, f64)>> = vec![Vec::new()];
+        for (t, m) in decimate(&ts.zmp_margin_m) {
+            match m {
+                Some(m) => segments.last_mut().expect("one segment").push((t, m)),
+                None if !segments.last().is_some_and(Vec::is_empty) => segments.push(Vec::new()),
+                None => {}
+            }
+        }
+        panels[3].lines.push(Line { series, segments });
+    }
+    Ok(TimeSeriesFigure {
+        title: format!("{gait}, {}, repetition 0: D vs UD", kg(payload)),
+        series: figures::d_ud_styles(),
+        panels,
+    })
+}
+
+fn mean_std(s: Option<RepetitionStats>) -> String {
+    match s {
+        None => "n/a".into(),
+        Some(s) => match s.std_sample {
+            Some(sd) => format!("{:.4} ± {:.4}", s.mean, sd),
+            None => format!("{:.4}", s.mean),
+        },
+    }
+}
+
+fn markdown(
+    folder: &StudyFolder,
+    groups: &[ConditionRuns<'_>],
+    lookup: &Lookup,
+    not_completed: &[(String, String)],
+    time_series_missing: &Option<String>,
+) -> String {
+    let study = &folder.study;
+    let total = study.runs().len();
+    let mut md = String::new();
+    let _ = writeln!(md, "# Study `{}`\n", study.spec.name);
+    let _ = writeln!(
+        md,
+        "Fingerprint `{}`; {} of {total} runs completed ({} gaits x {} payloads x {} arm \
+         configurations x {} repetitions, {} s each, metrics after {} s). Statistics use the \
+         completed runs only.\n",
+        study.fingerprint(),
+        total - not_completed.len(),
+        study.spec.gaits.len(),
+        study.spec.payloads_kg.len(),
+        study.spec.arms.len(),
+        study.spec.repetitions,
+        study.spec.duration_s,
+        study.spec.transient_s
+    );
+    if !not_completed.is_empty() {
+        let _ = writeln!(
+            md,
+            "Runs that did not complete (left out of every statistic):\n"
+        );
+        for (name, state) in not_completed {
+            let _ = writeln!(md, "- `{name}`: {state}");
+        }
+        md.push('\n');
+    }
+    let captions = [
+        "Crawls: % time with ZMP margin < 0.04 m (bar: mean, whisker: ± 1 sample std, dots: repetitions).",
+        "Arm oscillation RMS of q1, q2, q3, every gait, D vs UD.",
+        "Design map: Delta = UD - D of the repetition means.",
+        "Representative time series, D vs UD: arm joints and ZMP margin.",
+    ];
+    for (stem, caption) in FIGURES.iter().zip(captions) {
+        if *stem == "time_series" {
+            if let Some(why) = time_series_missing {
+                let _ = writeln!(md, "## {caption}\n\nNot drawn: {why}.\n");
+                continue;
+            }
+        }
+        let _ = writeln!(
+            md,
+            "## {caption}\n\n![{stem}]({stem}.png)\n\n[SVG]({stem}.svg)\n"
+        );
+    }
+    let _ = writeln!(
+        md,
+        "## Design map values (Delta = UD - D, ± standard error)\n"
+    );
+    for (title, metric, rows) in design_panels(study) {
+        let _ = writeln!(md, "{title}\n");
+        let mut head = String::from("| gait |");
+        let mut rule = String::from("|---|");
+        for p in &study.spec.payloads_kg {
+            let _ = write!(head, " {} |", kg(*p));
+            rule.push_str("---|");
+        }
+        let _ = writeln!(md, "{head}\n{rule}");
+        for g in rows {
+            let mut row = format!("| {g} |");
+            for &p in &study.spec.payloads_kg {
+                let cell = match lookup.delta(g, p, metric) {
+                    None => "n/a".to_string(),
+                    Some(d) => match d.delta_std_error {
+                        Some(se) => format!("{:+.4} ± {:.4}", d.delta, se),
+                        None => format!("{:+.4}", d.delta),
+                    },
+                };
+                let _ = write!(row, " {cell} |");
+            }
+            let _ = writeln!(md, "{row}");
+        }
+        md.push('\n');
+    }
+    let _ = writeln!(
+        md,
+        "## Conditions (mean ± sample std over completed repetitions; full table: `../table.csv`)\n"
+    );
+    let _ = writeln!(
+        md,
+        "| gait | payload | arm | n | RMS q1 (rad) | RMS q2 (rad) | RMS q3 (rad) | A13 (rad) | \
+         % < 0.04 m | % < 0 | margin mean (m) |\n|---|---|---|---|---|---|---|---|---|---|---|"
+    );
+    for g in groups {
+        let c = g.condition;
+        let _ = write!(
+            md,
+            "| {} | {} | {} | {} |",
+            c.gait,
+            kg(c.payload_kg),
+            c.arm.label(),
+            g.completed.len()
+        );
+        for m in [
+            SummaryMetric::RmsQ1Rad,
+            SummaryMetric::RmsQ2Rad,
+            SummaryMetric::RmsQ3Rad,
+            SummaryMetric::A13Rad,
+            SummaryMetric::PctTimeMarginBelow0_04,
+            SummaryMetric::PctTimeMarginBelow0,
+            SummaryMetric::ZmpMarginMeanM,
+        ] {
+            let _ = write!(md, " {} |", mean_std(g.stats(m)));
+        }
+        md.push('\n');
+    }
+    md
+}
+
+/// Writes the figures and `report.md` into `dir/report/` (see the module docs).
+pub fn report(dir: &Path) -> Result<ReportOutput, StudyError> {
+    let folder = StudyFolder::open(dir)?;
+    let states = folder.states();
+    let groups = group_by_condition(&folder, &states);
+    let lookup = Lookup { groups: &groups };
+    let out = dir.join("report");
+    std::fs::create_dir_all(&out).map_err(|e| StudyError::io(&out, e))?;
+    let not_completed: Vec<(String, String)> = states
+        .iter()
+        .filter(|(_, s)| !matches!(s, RunState::Finished(x) if x.outcome == crate::summary::Outcome::Completed))
+        .map(|(r, s)| {
+            let detail = match s {
+                RunState::Failed(why) => format!("failed ({why})"),
+                RunState::Finished(x) => format!("{} ({})", state_label(s), x.outcome_detail),
+                RunState::Missing => "missing".into(),
+            };
+            (r.scenario.name.clone(), detail)
+        })
+        .collect();
+    let study = &folder.study;
+    let mut files = Vec::new();
+    files.extend(render(
+        &crawl_margin_figure(study, &lookup),
+        &out,
+        FIGURES[0],
+    )?);
+    files.extend(render(&arm_rms_figure(study, &lookup), &out, FIGURES[1])?);
+    files.extend(render(
+        &design_map_figure(study, &lookup),
+        &out,
+        FIGURES[2],
+    )?);
+    let time_series_missing = match time_series_figure(&folder) {
+        Ok(fig) => {
+            files.extend(render(&fig, &out, FIGURES[3])?);
+            None
+        }
+        Err(why) => Some(why),
+    };
+    let md_path = out.join("report.md");
+    let md = markdown(
+        &folder,
+        &groups,
+        &lookup,
+        &not_completed,
+        &time_series_missing,
+    );
+    std::fs::write(&md_path, md).map_err(|e| StudyError::io(&md_path, e))?;
+    files.push(md_path);
+    Ok(ReportOutput {
+        dir: out,
+        files,
+        not_completed,
+        time_series_missing,
+    })
+}

@@ -1,0 +1,481 @@
+//! Study files: the assessment matrix (gaits x payloads x arm configurations x repetitions) in
+//! TOML, validated, and expanded into one [`Scenario`] per run.
+//!
+//! ```
+//! use pacc_runner::study::Study;
+//! let text = r#"
+//! name = "mini"
+//! gaits = ["cc", "trot"]
+//! payloads_kg = [2.0]
+//! arms = ["damped", "underdamped"]
+//! repetitions = 2
+//! base_seed = 7
+//! duration_s = 4.0
+//! transient_s = 2.0
+//! "#;
+//! let study = Study::from_toml_str(text, "mini.toml").unwrap();
+//! assert_eq!(study.runs().len(), 8);
+//! assert_eq!(study.runs()[0].scenario.name, "cc_2kg_D_r0");
+//! assert_eq!(study.runs()[0].scenario.arm_impedance().k_nm_per_rad[1], 10.0);
+//! ```
+
+use super::error::StudyError;
+use crate::scenario::{ArmPreset, Scenario, GAIT_NAMES};
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// Keys of a scenario that the matrix sets for every run, so `[base]` may not give them.
+const MATRIX_KEYS: [&str; 7] = [
+    "name",
+    "gait",
+    "payload_kg",
+    "repetition",
+    "seed",
+    "duration_s",
+    "transient_s",
+];
+
+/// Largest number of repetitions (a scenario's `repetition` is at most 999).
+pub const MAX_REPETITIONS: u32 = 1000;
+
+/// The study file as written (see `docs/study.md` for every key).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StudySpec {
+    /// Study name: letters, digits, `_`, `-`, `.`.
+    pub name: String,
+    /// Gaits, in the order of the run list: `bdc`, `cdc`, `cc`, `trot`.
+    pub gaits: Vec<String>,
+    /// Payload masses, kg, each in [0, 10].
+    pub payloads_kg: Vec<f64>,
+    /// Arm configurations: `damped` (D) and/or `underdamped` (UD); k2 follows the payload rule.
+    #[serde(default = "default_arms")]
+    pub arms: Vec<ArmPreset>,
+    /// Repetitions per condition, in [1, 1000].
+    pub repetitions: u32,
+    /// Base seed; each run's seed is derived from it and the run's name.
+    #[serde(default)]
+    pub base_seed: u64,
+    /// Simulated time of each run, s, in (0, 3600].
+    #[serde(default = "default_duration")]
+    pub duration_s: f64,
+    /// Transient excluded from the metrics, s, in [0, duration_s).
+    #[serde(default = "default_transient")]
+    pub transient_s: f64,
+    /// Scenario keys shared by every run (any scenario key but the matrix's own).
+    #[serde(default)]
+    pub base: toml::Table,
+}
+
+fn default_arms() -> Vec<ArmPreset> {
+    vec![ArmPreset::Damped, ArmPreset::Underdamped]
+}
+fn default_duration() -> f64 {
+    60.0
+}
+fn default_transient() -> f64 {
+    10.0
+}
+
+/// One cell of the matrix without the repetition: gait x payload x arm configuration.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Condition {
+    /// Gait name.
+    pub gait: String,
+    /// Payload mass, kg.
+    pub payload_kg: f64,
+    /// Arm configuration.
+    pub arm: ArmPreset,
+}
+
+impl Condition {
+    /// `<gait>_<payload>kg_<D|UD>`, the run name without the repetition.
+    pub fn label(&self) -> String {
+        format!("{}_{}kg_{}", self.gait, self.payload_kg, self.arm.label())
+    }
+}
+
+/// One run of the matrix.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StudyRun {
+    /// Its condition.
+    pub condition: Condition,
+    /// Repetition index, 0-based.
+    pub repetition: u32,
+    /// The complete scenario (name `<gait>_<payload>kg_<D|UD>_r<rep>`, derived seed).
+    pub scenario: Scenario,
+}
+
+/// A validated study with its expanded run list.
+#[derive(Debug, Clone)]
+pub struct Study {
+    /// The file as parsed.
+    pub spec: StudySpec,
+    /// The file's text (copied into the output folder).
+    pub source_text: String,
+    runs: Vec<StudyRun>,
+    conditions: Vec<Condition>,
+}
+
+/// The seed of the run `name` in a study with `base_seed`: FNV-1a over both, mixed with
+/// SplitMix64, kept below 2^63 (TOML integers are signed). Stable when the matrix grows.
+pub fn run_seed(base_seed: u64, name: &str) -> u64 {
+    let mut h = fnv1a64(&base_seed.to_le_bytes(), FNV_OFFSET);
+    h = fnv1a64(name.as_bytes(), h);
+    let mut z = h.wrapping_add(0x9e37_79b9_7f4a_7c15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    (z ^ (z >> 31)) & (i64::MAX as u64)
+}
+
+const FNV_OFFSET: u64 = 0xcbf2_9ce4_8422_2325;
+
+/// FNV-1a 64-bit hash of `bytes`, continuing from `state`.
+pub(crate) fn fnv1a64(bytes: &[u8], mut state: u64) -> u64 {
+    for b in bytes {
+        state ^= u64::from(*b);
+        state = state.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    state
+}
+
+impl Study {
+    /// Reads, validates and expands a study file.
+    pub fn from_file(path: &Path) -> Result<Study, StudyError> {
+        let label = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| StudyError::File {
+            file: label.clone(),
+            key: String::new(),
+            message: format!("cannot read the file: {e}"),
+        })?;
+        Study::from_toml_str(&text, &label)
+    }
+
+    /// Parses, validates and expands study text; `label` names it in errors.
+    pub fn from_toml_str(text: &str, label: &str) -> Result<Study, StudyError> {
+        let err = |key: &str, message: String| StudyError::File {
+            file: label.to_string(),
+            key: key.to_string(),
+            message,
+        };
+        let spec: StudySpec = toml::from_str(text).map_err(|e| {
+            let line = e
+                .span()
+                .map(|sp| format!(" (line {})", text[..sp.start].lines().count().max(1)))
+                .unwrap_or_default();
+            err("", format!("{}{line}", e.message()))
+        })?;
+        validate(&spec).map_err(|(key, message)| err(&key, message))?;
+        let mut runs = Vec::new();
+        let mut conditions = Vec::new();
+        for gait in &spec.gaits {
+            for &payload_kg in &spec.payloads_kg {
+                for &arm in &spec.arms {
+                    let condition = Condition {
+                        gait: gait.clone(),
+                        payload_kg,
+                        arm,
+                    };
+                    for repetition in 0..spec.repetitions {
+                        let scenario = expand_one(&spec, &condition, repetition, label)?;
+                        runs.push(StudyRun {
+                            condition: condition.clone(),
+                            repetition,
+                            scenario,
+                        });
+                    }
+                    conditions.push(condition);
+                }
+            }
+        }
+        Ok(Study {
+            spec,
+            source_text: text.to_string(),
+            runs,
+            conditions,
+        })
+    }
+
+    /// Every run, in matrix order: gait, payload, arm, repetition (each as listed in the file).
+    pub fn runs(&self) -> &[StudyRun] {
+        &self.runs
+    }
+
+    /// Every condition, in matrix order.
+    pub fn conditions(&self) -> &[Condition] {
+        &self.conditions
+    }
+
+    /// The run called `name`.
+    pub fn run(&self, name: &str) -> Option<&StudyRun> {
+        self.runs.iter().find(|r| r.scenario.name == name)
+    }
+
+    /// Hash of the expanded matrix (every run's complete scenario), 16 hex digits. Two study
+    /// files with the same fingerprint produce the same runs.
+    pub fn fingerprint(&self) -> String {
+        let scenarios: Vec<&Scenario> = self.runs.iter().map(|r| &r.scenario).collect();
+        let json = serde_json::to_string(&scenarios).expect("scenarios serialise");
+        format!("{:016x}", fnv1a64(json.as_bytes(), FNV_OFFSET))
+    }
+}
+
+/// Checks the matrix keys; returns (key, message) for the first problem.
+fn validate(spec: &StudySpec) -> Result<(), (String, String)> {
+    let bad = |key: String, message: String| Err((key, message));
+    if spec.name.is_empty()
+        || !spec
+            .name
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || "_-.".contains(c))
+    {
+        return bad(
+            "name".into(),
+            format!(
+                "{:?} is not allowed, expected letters, digits, `_`, `-`, `.`",
+                spec.name
+            ),
+        );
+    }
+    if spec.gaits.is_empty() {
+        return bad("gaits".into(), "needs at least one gait".into());
+    }
+    for (i, g) in spec.gaits.iter().enumerate() {
+        if !GAIT_NAMES.contains(&g.as_str()) {
+            return bad(
+                format!("gaits[{i}]"),
+                format!(
+                    "unknown gait {g:?}, expected one of {}",
+                    GAIT_NAMES.join(", ")
+                ),
+            );
+        }
+        if spec.gaits[..i].contains(g) {
+            return bad(format!("gaits[{i}]"), format!("{g:?} is listed twice"));
+        }
+    }
+    if spec.payloads_kg.is_empty() {
+        return bad("payloads_kg".into(), "needs at least one payload".into());
+    }
+    for (i, &p) in spec.payloads_kg.iter().enumerate() {
+        if !(p.is_finite() && (0.0..=10.0).contains(&p)) {
+            return bad(
+                format!("payloads_kg[{i}]"),
+                format!("value {p} is out of range, expected [0, 10]"),
+            );
+        }
+        if spec.payloads_kg[..i].contains(&p) {
+            return bad(format!("payloads_kg[{i}]"), format!("{p} is listed twice"));
+        }
+    }
+    if spec.arms.is_empty() {
+        return bad("arms".into(), "needs at least one arm configuration".into());
+    }
+    for (i, a) in spec.arms.iter().enumerate() {
+        if *a == ArmPreset::Custom {
+            return bad(
+                format!("arms[{i}]"),
+                "\"custom\" is not a study configuration, expected \"damped\" or \"underdamped\""
+                    .into(),
+            );
+        }
+        if spec.arms[..i].contains(a) {
+            return bad(format!("arms[{i}]"), format!("{a:?} is listed twice"));
+        }
+    }
+    if !(1..=MAX_REPETITIONS).contains(&spec.repetitions) {
+        return bad(
+            "repetitions".into(),
+            format!(
+                "value {} is out of range, expected [1, {MAX_REPETITIONS}]",
+                spec.repetitions
+            ),
+        );
+    }
+    if !(spec.duration_s.is_finite() && spec.duration_s > 0.0 && spec.duration_s <= 3600.0) {
+        return bad(
+            "duration_s".into(),
+            format!(
+                "value {} is out of range, expected (0, 3600]",
+                spec.duration_s
+            ),
+        );
+    }
+    if !(spec.transient_s.is_finite()
+        && spec.transient_s >= 0.0
+        && spec.transient_s < spec.duration_s)
+    {
+        return bad(
+            "transient_s".into(),
+            format!(
+                "value {} is out of range, expected [0, duration_s = {})",
+                spec.transient_s, spec.duration_s
+            ),
+        );
+    }
+    for key in MATRIX_KEYS {
+        if spec.base.contains_key(key) {
+            return bad(
+                format!("base.{key}"),
+                "is set by the matrix, give it at the top level of the study file (or not at all)"
+                    .into(),
+            );
+        }
+    }
+    if let Some(toml::Value::Table(arm)) = spec.base.get("arm") {
+        if arm.contains_key("preset") {
+            return bad(
+                "base.arm.preset".into(),
+                "is set by the matrix, use `arms`".into(),
+            );
+        }
+    }
+    if let Some(toml::Value::Table(out)) = spec.base.get("output") {
+        if out.contains_key("dir") {
+            return bad(
+                "base.output.dir".into(),
+                "is set by `sweep --out` (runs go to <out>/runs/<name>/)".into(),
+            );
+        }
+    }
+    Ok(())
+}
+
+/// The scenario of one run: `[base]` plus the matrix's keys, validated like a scenario file.
+fn expand_one(
+    spec: &StudySpec,
+    condition: &Condition,
+    repetition: u32,
+    label: &str,
+) -> Result<Scenario, StudyError> {
+    let name = format!("{}_r{repetition}", condition.label());
+    let mut table = spec.base.clone();
+    let seed = run_seed(spec.base_seed, &name);
+    table.insert("name".into(), toml::Value::String(name.clone()));
+    table.insert("gait".into(), toml::Value::String(condition.gait.clone()));
+    table.insert(
+        "payload_kg".into(),
+        toml::Value::Float(condition.payload_kg),
+    );
+    table.insert("duration_s".into(), toml::Value::Float(spec.duration_s));
+    table.insert("transient_s".into(), toml::Value::Float(spec.transient_s));
+    table.insert(
+        "repetition".into(),
+        toml::Value::Integer(i64::from(repetition)),
+    );
+    table.insert(
+        "seed".into(),
+        toml::Value::Integer(i64::try_from(seed).expect("seeds are below 2^63")),
+    );
+    let arm = table
+        .entry("arm")
+        .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+    let toml::Value::Table(arm) = arm else {
+        return Err(StudyError::File {
+            file: label.to_string(),
+            key: "base.arm".into(),
+            message: "must be a table".into(),
+        });
+    };
+    let preset = match condition.arm {
+        ArmPreset::Damped => "damped",
+        ArmPreset::Underdamped => "underdamped",
+        ArmPreset::Custom => "custom",
+    };
+    arm.insert("preset".into(), toml::Value::String(preset.into()));
+    let text = toml::to_string(&table).map_err(|e| StudyError::File {
+        file: label.to_string(),
+        key: "base".into(),
+        message: e.to_string(),
+    })?;
+    Scenario::from_toml_str(&text, label).map_err(|e| StudyError::File {
+        file: label.to_string(),
+        key: if e.key.is_empty() {
+            "base".into()
+        } else {
+            format!("base.{}", e.key)
+        },
+        message: format!("{} (run {name})", e.message),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const MINI: &str = "name = \"m\"\ngaits = [\"cdc\"]\npayloads_kg = [1, 5]\nrepetitions = 2\n";
+
+    fn err(text: &str) -> (String, String) {
+        match Study::from_toml_str(text, "s.toml").unwrap_err() {
+            StudyError::File { key, message, .. } => (key, message),
+            e => panic!("unexpected {e}"),
+        }
+    }
+
+    #[test]
+    fn expansion_order_names_and_k2() {
+        let s = Study::from_toml_str(MINI, "s.toml").unwrap();
+        let names: Vec<&str> = s.runs().iter().map(|r| r.scenario.name.as_str()).collect();
+        assert_eq!(
+            names,
+            [
+                "cdc_1kg_D_r0",
+                "cdc_1kg_D_r1",
+                "cdc_1kg_UD_r0",
+                "cdc_1kg_UD_r1",
+                "cdc_5kg_D_r0",
+                "cdc_5kg_D_r1",
+                "cdc_5kg_UD_r0",
+                "cdc_5kg_UD_r1"
+            ]
+        );
+        assert_eq!(s.conditions().len(), 4);
+        let ud5 = &s.runs()[6].scenario;
+        assert_eq!(ud5.arm_impedance().k_nm_per_rad, [0.5, 25.0, 0.1]);
+        assert_eq!(ud5.duration_s, 60.0);
+        assert_eq!(ud5.repetition, 0);
+    }
+
+    #[test]
+    fn seeds_and_fingerprint_are_deterministic() {
+        let a = Study::from_toml_str(MINI, "a").unwrap();
+        let b = Study::from_toml_str(MINI, "b").unwrap();
+        assert_eq!(a.fingerprint(), b.fingerprint());
+        let other = MINI.replace("repetitions = 2", "repetitions = 2\nbase_seed = 1");
+        let c = Study::from_toml_str(&other, "c").unwrap();
+        assert_ne!(a.fingerprint(), c.fingerprint());
+        assert_ne!(a.runs()[0].scenario.seed, c.runs()[0].scenario.seed);
+        assert_eq!(run_seed(3, "x"), run_seed(3, "x"));
+        assert!(run_seed(u64::MAX, "y") < 1 << 63);
+    }
+
+    #[test]
+    fn base_keys_reach_every_run() {
+        let text = format!("{MINI}[base]\ncommand.forward_mps = 0.2\noutput.mcap = false\n");
+        let s = Study::from_toml_str(&text, "s").unwrap();
+        assert!(s
+            .runs()
+            .iter()
+            .all(|r| r.scenario.command.forward_mps == 0.2));
+        assert!(s.runs().iter().all(|r| !r.scenario.output.mcap));
+    }
+
+    #[test]
+    fn bad_files_name_the_key() {
+        assert_eq!(err(&MINI.replace("\"cdc\"", "\"walk\"")).0, "gaits[0]");
+        assert_eq!(err(&MINI.replace("[1, 5]", "[1, 11]")).0, "payloads_kg[1]");
+        assert_eq!(err(&MINI.replace("[1, 5]", "[1, 1]")).0, "payloads_kg[1]");
+        assert_eq!(err(&MINI.replace("= 2\n", "= 0\n")).0, "repetitions");
+        let (key, msg) = err(&format!("{MINI}colour = 1\n"));
+        assert!(key.is_empty() && msg.contains("colour"), "{msg}");
+        assert_eq!(err(&format!("{MINI}[base]\nseed = 3\n")).0, "base.seed");
+        let (key, msg) = err(&format!("{MINI}[base]\ncommand.forward_mps = 3\n"));
+        assert_eq!(key, "base.command.forward_mps");
+        assert!(msg.contains("[-0.5, 0.5]"), "{msg}");
+        assert_eq!(err(&format!("{MINI}arms = [\"custom\"]\n")).0, "arms[0]");
+        assert_eq!(
+            err(&format!("{MINI}duration_s = 5\ntransient_s = 5\n")).0,
+            "transient_s"
+        );
+    }
+}

@@ -1,0 +1,207 @@
+//! Running a study's runs on local worker threads, resumably.
+//!
+//! A run whose folder already holds a valid summary of exactly its scenario is skipped; every
+//! other run of the shard is (re)done. `run_episode` writes `summary.json` last and atomically,
+//! so a run killed midway leaves no valid summary and is redone by the next sweep. A panic in
+//! one run is caught and recorded in its `failure.txt`; the sweep goes on.
+
+use super::error::StudyError;
+use super::folder::{write_atomic, RunState, StudyFolder, FAILURE_FILE};
+use super::shard::Shard;
+use super::spec::{Study, StudyRun};
+use super::tables::write_tables;
+use crate::episode::{resolve_scene, run_episode, EpisodeOptions};
+use crate::summary::Outcome;
+use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::path::Path;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::mpsc;
+use std::time::Instant;
+
+/// How to run a sweep.
+#[derive(Debug, Clone, Copy)]
+pub struct SweepOptions {
+    /// Worker threads, >= 1.
+    pub jobs: usize,
+    /// The slice of the run list to run.
+    pub shard: Shard,
+}
+
+/// How one run of the sweep ended.
+#[derive(Debug, Clone, PartialEq)]
+pub enum RunResult {
+    /// A summary was written; the run's outcome (`completed` or why it ended early).
+    Finished(Outcome),
+    /// No summary: the run panicked or could not start; the reason.
+    Failed(String),
+}
+
+/// Reported once per run that was executed (skipped runs are counted in [`SweepPlan`]).
+#[derive(Debug, Clone)]
+pub struct RunEvent {
+    /// Runs executed so far, this one included.
+    pub done: usize,
+    /// Runs to execute in this sweep.
+    pub total: usize,
+    /// The run's name.
+    pub name: String,
+    /// How it ended.
+    pub result: RunResult,
+    /// Wall time of the run, s.
+    pub wall_time_s: f64,
+}
+
+/// What a sweep is about to do.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct SweepPlan {
+    /// Runs of the matrix.
+    pub matrix_runs: usize,
+    /// Runs in this shard.
+    pub shard_runs: usize,
+    /// Shard runs already finished (skipped).
+    pub skipped: usize,
+    /// Shard runs to execute.
+    pub to_run: usize,
+}
+
+/// What a sweep did.
+#[derive(Debug, Clone)]
+pub struct SweepReport {
+    /// The plan it followed.
+    pub plan: SweepPlan,
+    /// Executed runs that completed.
+    pub completed: usize,
+    /// Executed runs that ended early (fell, diverged, ...), by name.
+    pub ended_early: Vec<(String, Outcome)>,
+    /// Executed runs without a summary, by name, with the reason.
+    pub failed: Vec<(String, String)>,
+    /// Wall time of the whole sweep, s.
+    pub wall_time_s: f64,
+}
+
+impl SweepReport {
+    /// True when every executed run completed.
+    pub fn all_completed(&self) -> bool {
+        self.ended_early.is_empty() && self.failed.is_empty()
+    }
+}
+
+/// Runs `study` into `out` (see the module docs). `on_plan` is called once before the first
+/// run, `on_run` after each executed run (on the calling thread). Writes `runs.csv` and
+/// `table.csv` at the end for every run present in the folder.
+pub fn sweep(
+    study: &Study,
+    out: &Path,
+    options: SweepOptions,
+    on_plan: &mut dyn FnMut(&SweepPlan),
+    on_run: &mut dyn FnMut(&RunEvent),
+) -> Result<SweepReport, StudyError> {
+    let started = Instant::now();
+    let folder = StudyFolder::prepare(out, study)?;
+    let shard_runs: Vec<&StudyRun> = study
+        .runs()
+        .iter()
+        .enumerate()
+        .filter(|(k, _)| options.shard.contains(*k))
+        .map(|(_, r)| r)
+        .collect();
+    let todo: Vec<&StudyRun> = shard_runs
+        .iter()
+        .copied()
+        .filter(|r| !matches!(folder.state(r), RunState::Finished(_)))
+        .collect();
+    let plan = SweepPlan {
+        matrix_runs: study.runs().len(),
+        shard_runs: shard_runs.len(),
+        skipped: shard_runs.len() - todo.len(),
+        to_run: todo.len(),
+    };
+    on_plan(&plan);
+
+    let next = AtomicUsize::new(0);
+    let (tx, rx) = mpsc::channel::<(String, RunResult, f64)>();
+    let mut report = SweepReport {
+        plan: plan.clone(),
+        completed: 0,
+        ended_early: Vec::new(),
+        failed: Vec::new(),
+        wall_time_s: 0.0,
+    };
+    std::thread::scope(|scope| {
+        for _ in 0..options.jobs.max(1).min(todo.len().max(1)) {
+            let tx = tx.clone();
+            let (todo, next, folder) = (&todo, &next, &folder);
+            scope.spawn(move || loop {
+                let k = next.fetch_add(1, Ordering::Relaxed);
+                let Some(run) = todo.get(k) else { break };
+                let t0 = Instant::now();
+                let result = execute(folder, run);
+                if tx
+                    .send((
+                        run.scenario.name.clone(),
+                        result,
+                        t0.elapsed().as_secs_f64(),
+                    ))
+                    .is_err()
+                {
+                    break;
+                }
+            });
+        }
+        drop(tx);
+        for (done, (name, result, wall_time_s)) in rx.iter().enumerate() {
+            match &result {
+                RunResult::Finished(Outcome::Completed) => report.completed += 1,
+                RunResult::Finished(o) => report.ended_early.push((name.clone(), *o)),
+                RunResult::Failed(why) => report.failed.push((name.clone(), why.clone())),
+            }
+            on_run(&RunEvent {
+                done: done + 1,
+                total: plan.to_run,
+                name,
+                result,
+                wall_time_s,
+            });
+        }
+    });
+    write_tables(&folder)?;
+    report.wall_time_s = started.elapsed().as_secs_f64();
+    Ok(report)
+}
+
+/// Runs one episode into its folder; a panic or a set-up error becomes `failure.txt`.
+fn execute(folder: &StudyFolder, run: &StudyRun) -> RunResult {
+    let dir = folder.run_dir(&run.scenario.name);
+    // Stale files of an earlier, different or interrupted attempt.
+    for f in ["summary.json", FAILURE_FILE] {
+        let _ = std::fs::remove_file(dir.join(f));
+    }
+    let scenario = &run.scenario;
+    let outcome = catch_unwind(AssertUnwindSafe(|| {
+        run_episode(
+            scenario,
+            EpisodeOptions {
+                scene: resolve_scene(&scenario.sim.scene),
+                run_dir: Some(dir.clone()),
+                progress: None,
+            },
+        )
+    }));
+    let why = match outcome {
+        Ok(Ok(summary)) => return RunResult::Finished(summary.outcome),
+        Ok(Err(e)) => format!("the run could not start or write its files: {e}"),
+        Err(panic) => {
+            let msg = panic
+                .downcast_ref::<String>()
+                .cloned()
+                .or_else(|| panic.downcast_ref::<&str>().map(|s| s.to_string()))
+                .unwrap_or_else(|| "unknown panic payload".into());
+            format!("panicked: {msg}")
+        }
+    };
+    let _ = std::fs::create_dir_all(&dir);
+    if let Err(e) = write_atomic(&dir.join(FAILURE_FILE), &format!("{why}\n")) {
+        return RunResult::Failed(format!("{why} (and {e})"));
+    }
+    RunResult::Failed(why)
+}

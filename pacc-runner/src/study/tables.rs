@@ -1,0 +1,195 @@
+//! `runs.csv` (one row a run) and `table.csv` (one row a condition: mean, sample standard
+//! deviation, minimum and maximum over the completed repetitions of every metric).
+//!
+//! Only runs whose outcome is `completed` enter `table.csv`; the others are counted in its
+//! `n_not_completed` column and listed by name in `runs.csv`, never averaged.
+
+use super::error::StudyError;
+use super::folder::{write_atomic, RunState, StudyFolder};
+use super::spec::{Condition, StudyRun};
+use crate::summary::{Outcome, RunSummary};
+use pacc_metrics::{RepetitionStats, SummaryMetric};
+
+/// Every scalar metric of the tables, in column order.
+pub const TABLE_METRICS: [SummaryMetric; 10] = [
+    SummaryMetric::RmsQ1Rad,
+    SummaryMetric::RmsQ2Rad,
+    SummaryMetric::RmsQ3Rad,
+    SummaryMetric::A13Rad,
+    SummaryMetric::EeForceXyRmsN,
+    SummaryMetric::EeForceXyPeakN,
+    SummaryMetric::ZmpMarginMeanM,
+    SummaryMetric::ZmpMarginMinM,
+    SummaryMetric::PctTimeMarginBelow0_04,
+    SummaryMetric::PctTimeMarginBelow0,
+];
+
+/// The column name of a metric (`rms_q1_rad`, `a13_rad`, ...).
+pub fn metric_column(metric: SummaryMetric) -> &'static str {
+    match metric {
+        SummaryMetric::RmsQ1Rad => "rms_q1_rad",
+        SummaryMetric::RmsQ2Rad => "rms_q2_rad",
+        SummaryMetric::RmsQ3Rad => "rms_q3_rad",
+        other => other.name(),
+    }
+}
+
+/// One condition's repetitions.
+#[derive(Debug, Clone)]
+pub struct ConditionRuns<'a> {
+    /// The condition.
+    pub condition: &'a Condition,
+    /// Summaries of its completed runs.
+    pub completed: Vec<&'a RunSummary>,
+    /// Names of its runs that did not complete (ended early, failed or missing).
+    pub not_completed: Vec<String>,
+}
+
+impl ConditionRuns<'_> {
+    /// Statistics of `metric` over the completed runs; `None` when no run defines it.
+    pub fn stats(&self, metric: SummaryMetric) -> Option<RepetitionStats> {
+        RepetitionStats::from_values(
+            metric.name(),
+            self.completed.iter().map(|s| metric.value(&s.metrics)),
+        )
+        .ok()
+    }
+}
+
+/// The states of a folder's runs grouped by condition, in matrix order.
+pub fn group_by_condition<'a>(
+    folder: &'a StudyFolder,
+    states: &'a [(&'a StudyRun, RunState)],
+) -> Vec<ConditionRuns<'a>> {
+    folder
+        .study
+        .conditions()
+        .iter()
+        .map(|condition| {
+            let mut group = ConditionRuns {
+                condition,
+                completed: Vec::new(),
+                not_completed: Vec::new(),
+            };
+            for (run, state) in states.iter().filter(|(r, _)| &r.condition == condition) {
+                match state {
+                    RunState::Finished(s) if s.outcome == Outcome::Completed => {
+                        group.completed.push(s)
+                    }
+                    _ => group.not_completed.push(run.scenario.name.clone()),
+                }
+            }
+            group
+        })
+        .collect()
+}
+
+/// Quotes a CSV field when needed.
+fn field(text: &str) -> String {
+    if text.contains([',', '"', '\n']) {
+        format!("\"{}\"", text.replace('"', "\"\""))
+    } else {
+        text.to_string()
+    }
+}
+
+fn num(v: Option<f64>) -> String {
+    v.map_or(String::new(), |x| x.to_string())
+}
+
+/// The outcome column of a run: its summary's outcome, `failed` or `missing`.
+pub fn state_label(state: &RunState) -> &'static str {
+    match state {
+        RunState::Finished(s) => s.outcome.as_str(),
+        RunState::Failed(_) => "failed",
+        RunState::Missing => "missing",
+    }
+}
+
+/// Text of `runs.csv`.
+pub fn runs_csv(states: &[(&StudyRun, RunState)]) -> String {
+    let mut out = String::from(
+        "name,gait,payload_kg,arm,repetition,seed,outcome,outcome_detail,sim_time_s,\
+         wall_time_s,mean_forward_velocity_mps",
+    );
+    for m in TABLE_METRICS {
+        out.push(',');
+        out.push_str(metric_column(m));
+    }
+    out.push_str(",mpc_solve_us_median,mpc_solve_us_p99,mpc_failures\n");
+    for (run, state) in states {
+        let c = &run.condition;
+        let summary = match state {
+            RunState::Finished(s) => Some(s.as_ref()),
+            _ => None,
+        };
+        let detail = match state {
+            RunState::Finished(s) => s.outcome_detail.clone(),
+            RunState::Failed(why) => why.clone(),
+            RunState::Missing => String::new(),
+        };
+        let mut row = vec![
+            run.scenario.name.clone(),
+            c.gait.clone(),
+            c.payload_kg.to_string(),
+            c.arm.label().to_string(),
+            run.repetition.to_string(),
+            run.scenario.seed.to_string(),
+            state_label(state).to_string(),
+            field(&detail),
+            num(summary.map(|s| s.sim_time_s)),
+            num(summary.map(|s| s.wall_time_s)),
+            num(summary.and_then(|s| s.mean_forward_velocity_mps)),
+        ];
+        for m in TABLE_METRICS {
+            row.push(num(summary.and_then(|s| m.value(&s.metrics))));
+        }
+        row.push(num(summary.and_then(|s| s.mpc_solve_us_median)));
+        row.push(num(summary.and_then(|s| s.mpc_solve_us_p99)));
+        row.push(summary.map_or(String::new(), |s| s.mpc_failures.to_string()));
+        out.push_str(&row.join(","));
+        out.push('\n');
+    }
+    out
+}
+
+/// Text of `table.csv`.
+pub fn table_csv(groups: &[ConditionRuns<'_>]) -> String {
+    let mut out = String::from("gait,payload_kg,arm,n_completed,n_not_completed");
+    for m in TABLE_METRICS {
+        let c = metric_column(m);
+        out.push_str(&format!(",{c}_mean,{c}_std,{c}_min,{c}_max"));
+    }
+    out.push('\n');
+    for g in groups {
+        let c = g.condition;
+        out.push_str(&format!(
+            "{},{},{},{},{}",
+            c.gait,
+            c.payload_kg,
+            c.arm.label(),
+            g.completed.len(),
+            g.not_completed.len()
+        ));
+        for m in TABLE_METRICS {
+            let s = g.stats(m);
+            out.push_str(&format!(
+                ",{},{},{},{}",
+                num(s.map(|s| s.mean)),
+                num(s.and_then(|s| s.std_sample)),
+                num(s.map(|s| s.min)),
+                num(s.map(|s| s.max))
+            ));
+        }
+        out.push('\n');
+    }
+    out
+}
+
+/// Writes `runs.csv` and `table.csv` into the folder, for the runs it holds.
+pub fn write_tables(folder: &StudyFolder) -> Result<(), StudyError> {
+    let states = folder.states();
+    write_atomic(&folder.dir.join("runs.csv"), &runs_csv(&states))?;
+    let groups = group_by_condition(folder, &states);
+    write_atomic(&folder.dir.join("table.csv"), &table_csv(&groups))
+}
