@@ -25,28 +25,29 @@
 //! (100 Hz at 500 Hz, the reference rate) plus a solve at every lift-off/touchdown; swing
 //! apex 0.08 m (reference 0.07-0.09), Cartesian Kp 500 N/m, Kd 10 N s/m (reference), 0.6 kg
 //! lumped feed-forward mass; footholds follow the planner until 80 % of the swing; torques
-//! clamped at 0.9 x the limits (reference); 0.5 s of standing before the first lift-off;
-//! footholds centred on the CoM of robot and estimated payload, and the MPC's soft support
-//! constraint off (both measured, see [`ControllerConfig::mpc`]); an integral velocity
-//! correction of 0.3 /s ([`ControllerConfig::velocity_integral_gain_per_s`]); swing curves
-//! ending 0.03 m below the touchdown point ([`ControllerConfig::swing_touchdown_depth_m`]). The other MPC defaults
-//! (horizon, step, weights, tolerances) are documented on [`mpc::MpcConfig::default`]. Robot parameters: [`RobotParams::aliengo_with_arm`]
-//! (mass properties computed from the model tables), [`arm::ArmParams::pacc_default`].
+//! clamped at 0.9 x the limits (reference); 0.5 s of standing before the first lift-off.
+//! Chosen by MuJoCo runs (reasons and numbers on each field): footholds centred on the CoM
+//! of robot and estimated payload; the MPC's soft support constraint off and its roll
+//! weight 3000 ([`ControllerConfig::mpc`]); an integral velocity correction of 0.3 /s
+//! ([`ControllerConfig::velocity_integral_gain_per_s`]); swing curves ending 0.03 m below
+//! the touchdown point ([`ControllerConfig::swing_touchdown_depth_m`]). The other MPC
+//! defaults (horizon, step, weights, tolerances) are documented on
+//! [`mpc::MpcConfig::default`]. Robot parameters: [`RobotParams::aliengo_with_arm`] (mass
+//! properties computed from the model tables), [`arm::ArmParams::pacc_default`].
 //!
 //! # Measured
 //! - In MuJoCo with the defaults (`pacc-runner <scenario> --duration 30 --no-mcap`, 0.1 m/s,
-//!   statistics after the 10 s transient), damped arm, every gait completes with 2 and 5 kg:
+//!   statistics after the 10 s transient), damped arm:
 //!
 //!   | gait, payload | speed m/s | max roll, pitch rad | ZMP margin mean, min m; time < 0 |
 //!   |---|---|---|---|
-//!   | BDC 2 kg / 5 kg | 0.0997 / 0.0998 | 0.047, 0.045 / 0.049, 0.050 | 0.057, 0.021; 0 % / 0.060, 0.022; 0 % |
-//!   | CDC 2 kg / 5 kg | 0.0997 / 0.0997 | 0.034, 0.046 / 0.042, 0.050 | 0.055, 0.020; 0 % / 0.051, 0.015; 0 % |
-//!   | CC 2 kg / 5 kg | 0.0997 / 0.0997 | 0.051, 0.047 / 0.054, 0.051 | 0.050, 0.017; 0 % / 0.052, 0.016; 0 % |
-//!   | trot 2 kg / 5 kg | 0.0999 / 0.1000 | 0.012, 0.037 / 0.016, 0.042 | 0.114, -0.004; 0.1 % / 0.112, 0.003; 0 % |
+//!   | BDC 2 kg / 5 kg | 0.0997 / 0.0998 | 0.035, 0.045 / 0.037, 0.049 | 0.056, 0.021; 0 % / 0.059, 0.022; 0 % |
+//!   | CDC 2 kg / 5 kg | 0.0997 / 0.0997 | 0.028, 0.046 / 0.033, 0.050 | 0.055, 0.020; 0 % / 0.052, 0.017; 0 % |
+//!   | CC 2 kg / 5 kg | 0.0997 / 0.0997 | 0.037, 0.047 / 0.039, 0.051 | 0.050, 0.017; 0 % / 0.052, 0.015; 0 % |
+//!   | trot 2 kg / 5 kg | 0.0999 / 0.1000 | 0.008, 0.037 / 0.011, 0.041 | 0.114, -0.004; 0.1 % / 0.113, 0.002; 0 % |
 //!
-//!   Underdamped arm: all complete except the cross-diagonal crawl with 5 kg, which falls
-//!   sideways (the soft yaw joint, k1 = 0.5 N m/rad, lets the payload swing ~1 rad to one
-//!   side); max roll 0.07-0.16 rad in the others.
+//!   Underdamped arm: all eight complete too, max roll 0.028-0.065 rad, time with a negative
+//!   ZMP margin <= 0.08 % in the crawls and <= 1.2 % in trot.
 //! - Closed loop against a pure-Rust SRBD plant with massless legs
 //!   (`cargo test -p pacc-mpc --test controller_closed_loop -- --nocapture`): at 0.1 m/s
 //!   the crawls (BDC 2 kg, CDC 1 kg, CC 2 kg) and trot (2 kg) hold the trunk within 6 mm of

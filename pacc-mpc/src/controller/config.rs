@@ -107,7 +107,16 @@ pub struct ControllerConfig {
     /// The gait (default: back-diagonal crawl, the study's reference gait).
     pub gait: GaitParams,
     /// The MPC (horizon, step, weights, constraints, solver settings). Default: the MPC's
-    /// own defaults but with the soft support constraint off (`support_margin_m: None`).
+    /// own defaults but with the soft support constraint off (`support_margin_m: None`) and a
+    /// roll weight of 3000 instead of 500.
+    ///
+    /// Roll: the arm's yaw joint is vertical, so only its spring holds the payload's sideways
+    /// swing, and a rolled trunk tips the payload further to the low side (5 kg at 0.28 m
+    /// with 0.1 rad of roll: ~1.4 N m against the underdamped k1 = 0.5 N m/rad). In MuJoCo
+    /// with roll weight 500 the cross-diagonal crawl with 5 kg and the underdamped arm rolls
+    /// over after 4 s (the yaw joint drifts to 1.2 rad); with 3000 all 16 gait x payload (2,
+    /// 5 kg) x arm (D, UD) runs complete, max roll drops from 0.012-0.054 (D) and 0.07-0.16
+    /// rad (UD) to 0.008-0.039 and 0.028-0.065 rad, and speed and ZMP margins are unchanged.
     ///
     /// Why: that constraint keeps the robot's own CoM inside the crawl triangles, while with a
     /// front payload the point that must stay inside is the CoM of robot *and* payload (5 kg
@@ -179,9 +188,13 @@ impl Default for ControllerConfig {
     fn default() -> Self {
         Self {
             gait: GaitParams::bdc(),
-            mpc: MpcConfig {
-                support_margin_m: None,
-                ..MpcConfig::default()
+            mpc: {
+                let mut mpc = MpcConfig {
+                    support_margin_m: None,
+                    ..MpcConfig::default()
+                };
+                mpc.weights.rpy.x = 3000.0;
+                mpc
             },
             mpc_period_ticks: 5,
             solve_on_contact_change: true,
