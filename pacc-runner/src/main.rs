@@ -282,6 +282,16 @@ fn sweep_main(
     shard: Option<&str>,
 ) -> Result<ExitCode, study::StudyError> {
     let study = Study::from_file(path)?;
+    if let Some(run) = study.runs().first() {
+        let scene = resolve_scene(&run.scenario.sim.scene);
+        if !scene.exists() {
+            return Err(study::StudyError::File {
+                file: path.display().to_string(),
+                key: "base.sim.scene".into(),
+                message: format!("file {} not found", scene.display()),
+            });
+        }
+    }
     let shard = match shard {
         Some(text) => Shard::parse(text)?,
         None => Shard::from_slurm_env()?.unwrap_or(Shard::ALL),

@@ -39,4 +39,7 @@ pub use merge::{merge, MergeReport};
 pub use report::{report, ReportOutput};
 pub use shard::Shard;
 pub use spec::{Condition, Study, StudyRun, StudySpec};
-pub use sweep::{sweep, RunEvent, RunResult, SweepOptions, SweepPlan, SweepReport};
+pub use sweep::{
+    default_episode, sweep, sweep_with, EpisodeFn, RunEvent, RunResult, SweepOptions, SweepPlan,
+    SweepReport,
+};

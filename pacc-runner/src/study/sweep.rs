@@ -10,8 +10,9 @@ use super::folder::{write_atomic, RunState, StudyFolder, FAILURE_FILE};
 use super::shard::Shard;
 use super::spec::{Study, StudyRun};
 use super::tables::write_tables;
-use crate::episode::{resolve_scene, run_episode, EpisodeOptions};
-use crate::summary::Outcome;
+use crate::episode::{resolve_scene, run_episode, EpisodeError, EpisodeOptions};
+use crate::scenario::Scenario;
+use crate::summary::{Outcome, RunSummary};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::Path;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -86,6 +87,22 @@ impl SweepReport {
     }
 }
 
+/// Runs one scenario into a run folder and returns its summary (written there as
+/// `summary.json`, last).
+pub type EpisodeFn = dyn Fn(&Scenario, &Path) -> Result<RunSummary, EpisodeError> + Sync;
+
+/// The episode of a sweep: [`run_episode`] with the scenario's scene, writing into `run_dir`.
+pub fn default_episode(scenario: &Scenario, run_dir: &Path) -> Result<RunSummary, EpisodeError> {
+    run_episode(
+        scenario,
+        EpisodeOptions {
+            scene: resolve_scene(&scenario.sim.scene),
+            run_dir: Some(run_dir.to_path_buf()),
+            progress: None,
+        },
+    )
+}
+
 /// Runs `study` into `out` (see the module docs). `on_plan` is called once before the first
 /// run, `on_run` after each executed run (on the calling thread). Writes `runs.csv` and
 /// `table.csv` at the end for every run present in the folder.
@@ -93,6 +110,18 @@ pub fn sweep(
     study: &Study,
     out: &Path,
     options: SweepOptions,
+    on_plan: &mut dyn FnMut(&SweepPlan),
+    on_run: &mut dyn FnMut(&RunEvent),
+) -> Result<SweepReport, StudyError> {
+    sweep_with(study, out, options, &default_episode, on_plan, on_run)
+}
+
+/// As [`sweep`], with `episode` running each run instead of [`default_episode`].
+pub fn sweep_with(
+    study: &Study,
+    out: &Path,
+    options: SweepOptions,
+    episode: &EpisodeFn,
     on_plan: &mut dyn FnMut(&SweepPlan),
     on_run: &mut dyn FnMut(&RunEvent),
 ) -> Result<SweepReport, StudyError> {
@@ -135,7 +164,7 @@ pub fn sweep(
                 let k = next.fetch_add(1, Ordering::Relaxed);
                 let Some(run) = todo.get(k) else { break };
                 let t0 = Instant::now();
-                let result = execute(folder, run);
+                let result = execute(folder, run, episode);
                 if tx
                     .send((
                         run.scenario.name.clone(),
@@ -170,23 +199,13 @@ pub fn sweep(
 }
 
 /// Runs one episode into its folder; a panic or a set-up error becomes `failure.txt`.
-fn execute(folder: &StudyFolder, run: &StudyRun) -> RunResult {
+fn execute(folder: &StudyFolder, run: &StudyRun, episode: &EpisodeFn) -> RunResult {
     let dir = folder.run_dir(&run.scenario.name);
     // Stale files of an earlier, different or interrupted attempt.
     for f in ["summary.json", FAILURE_FILE] {
         let _ = std::fs::remove_file(dir.join(f));
     }
-    let scenario = &run.scenario;
-    let outcome = catch_unwind(AssertUnwindSafe(|| {
-        run_episode(
-            scenario,
-            EpisodeOptions {
-                scene: resolve_scene(&scenario.sim.scene),
-                run_dir: Some(dir.clone()),
-                progress: None,
-            },
-        )
-    }));
+    let outcome = catch_unwind(AssertUnwindSafe(|| episode(&run.scenario, &dir)));
     let why = match outcome {
         Ok(Ok(summary)) => return RunResult::Finished(summary.outcome),
         Ok(Err(e)) => format!("the run could not start or write its files: {e}"),

@@ -1,0 +1,211 @@
+//! `report` on a synthetic study folder: fake summaries (known values) and two small MCAP logs
+//! give every figure as valid SVG and PNG, with the design map's values printed, and the runs
+//! that did not complete listed instead of averaged (a condition without any shows `n/a`).
+
+mod study_support;
+
+use pacc_runner::study::{Study, StudyFolder};
+use pacc_runner::summary::Outcome;
+use std::collections::BTreeMap;
+use std::io::BufWriter;
+use std::path::Path;
+use study_support::*;
+
+const STUDY: &str = "name = \"synthetic\"\ngaits = [\"bdc\", \"cdc\", \"cc\", \"trot\"]\n\
+    payloads_kg = [2.0, 5.0]\nrepetitions = 2\nduration_s = 20.0\ntransient_s = 5.0\n";
+
+/// Writes an MCAP with `/arm` and `/zmp` JSON messages of a 1 s run at 100 Hz.
+fn write_mcap(path: &Path, amplitude_rad: f64) {
+    let file = std::fs::File::create(path).unwrap();
+    let mut w = mcap::Writer::new(BufWriter::new(file)).unwrap();
+    let schema = w.add_schema("any", "jsonschema", b"{}").unwrap();
+    let arm = w
+        .add_channel(schema, "/arm", "json", &BTreeMap::new())
+        .unwrap();
+    let zmp = w
+        .add_channel(schema, "/zmp", "json", &BTreeMap::new())
+        .unwrap();
+    for i in 0..100u32 {
+        let t = f64::from(i) * 0.01;
+        let q = amplitude_rad * (6.0 * t).sin();
+        let margin = if i % 25 < 3 { None } else { Some(0.05 + q) };
+        for (channel, msg) in [
+            (
+                arm,
+                serde_json::json!({"time_s": t, "arm_q_rad": [q, 0.4 + q, -0.2 - q]}),
+            ),
+            (
+                zmp,
+                serde_json::json!({"time_s": t, "zmp_margin_m": margin}),
+            ),
+        ] {
+            let header = mcap::records::MessageHeader {
+                channel_id: channel,
+                sequence: i,
+                log_time: u64::from(i) * 10_000_000,
+                publish_time: u64::from(i) * 10_000_000,
+            };
+            w.write_to_known_channel(&header, msg.to_string().as_bytes())
+                .unwrap();
+        }
+    }
+    w.finish().unwrap();
+}
+
+/// Checks that `text` is one `<svg>` element with balanced tags.
+fn assert_balanced_svg(text: &str, file: &str) {
+    assert!(text.trim_start().starts_with("<svg"), "{file}");
+    let mut stack: Vec<String> = Vec::new();
+    let mut rest = text;
+    while let Some(start) = rest.find('<') {
+        let end = rest[start..]
+            .find('>')
+            .unwrap_or_else(|| panic!("{file}: open tag"))
+            + start;
+        let tag = &rest[start + 1..end];
+        if let Some(name) = tag.strip_prefix('/') {
+            assert_eq!(
+                stack.pop().as_deref(),
+                Some(name.trim()),
+                "{file}: unbalanced"
+            );
+        } else if !tag.ends_with('/') && !tag.starts_with('?') && !tag.starts_with('!') {
+            stack.push(tag.split_whitespace().next().unwrap().to_string());
+        }
+        rest = &rest[end + 1..];
+    }
+    assert!(stack.is_empty(), "{file}: unclosed {stack:?}");
+}
+
+/// Width and height from a PNG's IHDR chunk, after checking the signature.
+fn png_size(bytes: &[u8]) -> (u32, u32) {
+    assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
+    assert_eq!(&bytes[12..16], b"IHDR");
+    let be = |b: &[u8]| u32::from_be_bytes([b[0], b[1], b[2], b[3]]);
+    (be(&bytes[16..20]), be(&bytes[20..24]))
+}
+
+#[test]
+fn report_draws_every_panel_from_summaries_and_logs() {
+    let dir = tempfile::tempdir().unwrap();
+    let study = Study::from_toml_str(STUDY, "synthetic.toml").unwrap();
+    let folder = StudyFolder::prepare(dir.path(), &study).unwrap();
+    for run in study.runs() {
+        let s = &run.scenario;
+        let name = s.name.as_str();
+        if name == "bdc_2kg_D_r1" || name.starts_with("cc_2kg_UD") {
+            continue; // missing
+        }
+        let ud = run.condition.arm.label() == "UD";
+        // A13: D = hypot(0.06, 0.08) = 0.1, UD = hypot(0.18, 0.24) = 0.3 -> Delta = +0.200.
+        let f = if ud { 3.0 } else { 1.0 };
+        let rms = [0.06 * f, 0.01 + 0.001 * f64::from(run.repetition), 0.08 * f];
+        let crawl = s.gait != "trot";
+        let pct04 = crawl.then_some(if ud { 30.0 } else { 20.0 } + f64::from(run.repetition));
+        let pct0 = crawl.then_some(if ud { 2.5 } else { 0.5 });
+        let outcome = if name == "cdc_5kg_UD_r0" {
+            Outcome::Fell
+        } else {
+            Outcome::Completed
+        };
+        let run_dir = folder.run_dir(name);
+        std::fs::create_dir_all(&run_dir).unwrap();
+        fake_summary(s, outcome, rms, pct04, pct0)
+            .write(&run_dir.join("summary.json"))
+            .unwrap();
+        if s.gait == "cc" && s.payload_kg == 5.0 && run.repetition == 0 {
+            write_mcap(&run_dir.join("run.mcap"), if ud { 0.3 } else { 0.1 });
+        }
+    }
+
+    let out = run(&["report", dir.path().to_str().unwrap()]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{stdout} {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let report = dir.path().join("report");
+    let expected = [
+        (
+            "crawl_margin",
+            (1260, 460),
+            vec!["bdc", "cdc", "cc", "2 kg", "5 kg", "n/a"],
+        ),
+        (
+            "arm_rms_2kg",
+            (1260, 460),
+            vec!["q1 (yaw)", "q2 (pitch)", "q3 (pitch)", "trot"],
+        ),
+        (
+            "design_map",
+            (1320, 400),
+            vec!["Delta A13", "+0.200", "+10.", "+2.00", "trot"],
+        ),
+        (
+            "time_series",
+            (1200, 980),
+            vec!["arm joint q1", "ZMP margin", "cc, 5 kg"],
+        ),
+    ];
+    for (stem, size, texts) in expected {
+        let svg = std::fs::read_to_string(report.join(format!("{stem}.svg"))).unwrap();
+        assert_balanced_svg(&svg, stem);
+        for t in texts {
+            assert!(svg.contains(t), "{stem}.svg lacks {t:?}");
+        }
+        let png = std::fs::read(report.join(format!("{stem}.png"))).unwrap();
+        assert_eq!(png_size(&png), size, "{stem}.png");
+        assert!(png.len() > 10_000, "{stem}.png is nearly empty");
+    }
+    // The time series has two lines (D, UD) per panel, the margin broken at its gaps.
+    let ts = std::fs::read_to_string(report.join("time_series.svg")).unwrap();
+    assert!(
+        ts.matches("<polyline").count() >= 3 * 2 + 2 * 4,
+        "too few lines"
+    );
+
+    let md = std::fs::read_to_string(report.join("report.md")).unwrap();
+    for stem in ["crawl_margin", "arm_rms_2kg", "design_map", "time_series"] {
+        assert!(md.contains(&format!("![{stem}]({stem}.png)")), "{md}");
+    }
+    assert!(md.contains("28 of 32 runs completed"), "{md}");
+    assert!(md.contains("`bdc_2kg_D_r1`: missing"), "{md}");
+    assert!(md.contains("`cdc_5kg_UD_r0`: fell"), "{md}");
+    // Design-map cells: bdc 2 kg D has one repetition left (20.0), UD two (30.0, 31.0).
+    assert!(md.contains("| bdc | +10.5000 |"), "{md}");
+    // cdc 5 kg UD keeps only its completed repetition (31.0): Delta = 31.0 - 20.5.
+    assert!(
+        md.contains("| cdc | +10.0000 ± 0.7071 | +10.5000 |"),
+        "{md}"
+    );
+    assert!(
+        md.contains("| trot | +0.2000 ± 0.0000 | +0.2000 ± 0.0000 |"),
+        "{md}"
+    );
+    assert!(stdout.contains("not completed: cdc_5kg_UD_r0"), "{stdout}");
+}
+
+#[test]
+fn report_without_logs_still_draws_the_summary_figures() {
+    let dir = tempfile::tempdir().unwrap();
+    let study = Study::from_toml_str(STUDY, "synthetic.toml").unwrap();
+    let folder = StudyFolder::prepare(dir.path(), &study).unwrap();
+    for run in study.runs().iter().filter(|r| r.condition.gait == "trot") {
+        let d = folder.run_dir(&run.scenario.name);
+        std::fs::create_dir_all(&d).unwrap();
+        fake_summary(&run.scenario, Outcome::Completed, [0.1; 3], None, None)
+            .write(&d.join("summary.json"))
+            .unwrap();
+    }
+    let r = pacc_runner::study::report(dir.path()).unwrap();
+    assert!(r
+        .time_series_missing
+        .as_deref()
+        .unwrap()
+        .contains("has no summary"));
+    assert_eq!(r.not_completed.len(), 24);
+    assert_eq!(r.files.len(), 3 * 2 + 1);
+    assert!(!dir.path().join("report/time_series.svg").exists());
+}

@@ -1,0 +1,314 @@
+//! Sweeps: resumed after a kill without redoing finished runs, sharded and merged, a failing
+//! run recorded without stopping the others, and foreign output folders refused untouched.
+
+mod study_support;
+
+use pacc_runner::study::{
+    sweep_with, RunResult, RunState, Shard, Study, StudyFolder, SweepOptions,
+};
+use pacc_runner::summary::Outcome;
+use std::path::Path;
+use std::time::{Duration, Instant};
+use study_support::*;
+
+#[test]
+fn a_killed_sweep_resumes_without_redoing_finished_runs() {
+    let dir = tempfile::tempdir().unwrap();
+    let study = write(
+        dir.path(),
+        "s.toml",
+        &tiny_study("resume", &["cdc", "trot"], 2, 2.0, true),
+    );
+    let out = dir.path().join("out");
+    let args = [
+        "sweep",
+        study.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--jobs",
+        "1",
+    ];
+    let mut child = runner()
+        .args(args)
+        .stdout(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let t0 = Instant::now();
+    while finished_runs(&out).is_empty() {
+        assert!(t0.elapsed() < Duration::from_secs(120), "no run finished");
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "the sweep ended before the kill"
+        );
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let before = finished_runs(&out);
+    assert!(
+        !before.is_empty() && before.len() < 8,
+        "killed midway: {before:?}"
+    );
+    let stamps: Vec<_> = before
+        .iter()
+        .map(|n| {
+            std::fs::metadata(out.join("runs").join(n).join("summary.json"))
+                .unwrap()
+                .modified()
+                .unwrap()
+        })
+        .collect();
+
+    let again = run(&args);
+    let stdout = String::from_utf8_lossy(&again.stdout);
+    assert_eq!(again.status.code(), Some(0), "{stdout}");
+    assert!(
+        stdout.contains(&format!(
+            "{} already finished (skipped), {} to run",
+            before.len(),
+            8 - before.len()
+        )),
+        "{stdout}"
+    );
+    for (n, t) in before.iter().zip(&stamps) {
+        let now = std::fs::metadata(out.join("runs").join(n).join("summary.json"))
+            .unwrap()
+            .modified()
+            .unwrap();
+        assert_eq!(now, *t, "{n} was redone");
+    }
+    let rows = runs_csv(&out);
+    assert_eq!(rows.len(), 8);
+    let mut names: Vec<&str> = rows.iter().map(|r| r.0.as_str()).collect();
+    names.sort();
+    names.dedup();
+    assert_eq!(names.len(), 8, "every run exactly once");
+    assert!(rows.iter().all(|r| r.1 == "completed"), "{rows:?}");
+    assert_eq!(finished_runs(&out).len(), 8);
+    // A third sweep has nothing to do.
+    let third = run(&args);
+    assert!(
+        String::from_utf8_lossy(&third.stdout).contains("8 already finished (skipped), 0 to run")
+    );
+    // The table has one row a condition with both repetitions.
+    let table = std::fs::read_to_string(out.join("table.csv")).unwrap();
+    assert_eq!(table.lines().count(), 1 + 4);
+    assert!(
+        table.lines().nth(1).unwrap().starts_with("cdc,2,D,2,0,"),
+        "{table}"
+    );
+}
+
+#[test]
+fn shards_cover_the_matrix_once_and_merge() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = tiny_study("shards", &["cc"], 2, 1.0, false);
+    let study = write(dir.path(), "s.toml", &text);
+    let s = study.to_str().unwrap();
+    let (a, b, merged) = (
+        dir.path().join("a"),
+        dir.path().join("b"),
+        dir.path().join("m"),
+    );
+    let out_a = run(&[
+        "sweep",
+        s,
+        "--out",
+        a.to_str().unwrap(),
+        "--shard",
+        "1/2",
+        "--jobs",
+        "2",
+    ]);
+    assert_eq!(
+        out_a.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out_a.stderr)
+    );
+    // The second shard from a Slurm job array's variables (1-based array).
+    let out_b = runner()
+        .args(["sweep", s, "--out", b.to_str().unwrap()])
+        .env("SLURM_ARRAY_TASK_ID", "2")
+        .env("SLURM_ARRAY_TASK_COUNT", "2")
+        .env("SLURM_ARRAY_TASK_MIN", "1")
+        .output()
+        .unwrap();
+    assert!(String::from_utf8_lossy(&out_b.stdout).contains("in shard 2/2"));
+    let (ra, rb) = (finished_runs(&a), finished_runs(&b));
+    assert_eq!(ra, ["cc_2kg_D_r0", "cc_2kg_UD_r0"]);
+    assert_eq!(rb, ["cc_2kg_D_r1", "cc_2kg_UD_r1"]);
+    // Each shard's runs.csv lists the whole matrix, the other shard's runs as missing.
+    assert_eq!(runs_csv(&a).iter().filter(|r| r.1 == "missing").count(), 2);
+
+    let m = run(&[
+        "merge",
+        a.to_str().unwrap(),
+        b.to_str().unwrap(),
+        "--out",
+        merged.to_str().unwrap(),
+    ]);
+    let stdout = String::from_utf8_lossy(&m.stdout);
+    assert_eq!(m.status.code(), Some(0), "{stdout}");
+    assert!(stdout.contains("4 runs copied"), "{stdout}");
+    assert_eq!(finished_runs(&merged).len(), 4);
+    assert!(runs_csv(&merged).iter().all(|r| r.1 == "completed"));
+    let folder = StudyFolder::open(&merged).unwrap();
+    assert!(folder
+        .states()
+        .iter()
+        .all(|(_, s)| matches!(s, RunState::Finished(_))));
+    // Merging again copies nothing.
+    let m2 = run(&[
+        "merge",
+        a.to_str().unwrap(),
+        b.to_str().unwrap(),
+        "--out",
+        merged.to_str().unwrap(),
+    ]);
+    assert!(String::from_utf8_lossy(&m2.stdout).contains("0 runs copied, 4 already there"));
+
+    // Another study (other seed) is refused into the same folder and in a merge, untouched.
+    let other = write(
+        dir.path(),
+        "o.toml",
+        &text.replace("base_seed = 5", "base_seed = 6"),
+    );
+    let before = snapshot(&merged);
+    let r = run(&[
+        "sweep",
+        other.to_str().unwrap(),
+        "--out",
+        merged.to_str().unwrap(),
+    ]);
+    let stderr = String::from_utf8_lossy(&r.stderr);
+    assert_eq!(r.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("different study") && stderr.contains("nothing was changed"),
+        "{stderr}"
+    );
+    assert_eq!(snapshot(&merged), before);
+    let c = dir.path().join("c");
+    run(&[
+        "sweep",
+        other.to_str().unwrap(),
+        "--out",
+        c.to_str().unwrap(),
+        "--shard",
+        "1/4",
+    ]);
+    let r = run(&[
+        "merge",
+        a.to_str().unwrap(),
+        c.to_str().unwrap(),
+        "--out",
+        merged.to_str().unwrap(),
+    ]);
+    assert_eq!(r.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&r.stderr).contains("only shards of one study"));
+    assert_eq!(snapshot(&merged), before);
+    // A folder that is not a study folder is refused too.
+    let junk = dir.path().join("junk");
+    std::fs::create_dir(&junk).unwrap();
+    write(&junk, "notes.txt", "mine");
+    let r = run(&["sweep", s, "--out", junk.to_str().unwrap()]);
+    assert_eq!(r.status.code(), Some(2));
+    assert_eq!(std::fs::read_dir(&junk).unwrap().count(), 1);
+}
+
+#[test]
+fn bad_study_files_and_arguments_are_refused_with_the_key() {
+    let dir = tempfile::tempdir().unwrap();
+    let good = tiny_study("bad", &["cc"], 1, 1.0, false);
+    let cases = [
+        (
+            good.replace("\"cc\"", "\"gallop\""),
+            "`gaits[0]`: unknown gait \"gallop\"",
+        ),
+        (
+            good.replace("[2.0]", "[12.0]"),
+            "`payloads_kg[0]`: value 12 is out of range, expected [0, 10]",
+        ),
+        (format!("{good}colour = 1\n"), "unknown field `colour`"),
+        (
+            format!("{good}[base.command]\nforward_mps = 2.0\n"),
+            "`base.command.forward_mps`",
+        ),
+        (
+            format!("{good}[base.sim]\nscene = \"nope.xml\"\n"),
+            "nope.xml not found",
+        ),
+    ];
+    for (i, (text, expected)) in cases.iter().enumerate() {
+        let file = write(dir.path(), &format!("bad{i}.toml"), text);
+        let out = dir.path().join(format!("out{i}"));
+        let r = run(&[
+            "sweep",
+            file.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        let stderr = String::from_utf8_lossy(&r.stderr);
+        assert_eq!(r.status.code(), Some(2), "case {i}: {stderr}");
+        assert!(
+            stderr.contains(expected) && stderr.contains(&format!("bad{i}.toml")),
+            "case {i}: {stderr}"
+        );
+        assert!(!out.exists(), "case {i}: output written");
+    }
+    let file = write(dir.path(), "good.toml", &good);
+    for shard in ["0/2", "3/2", "x"] {
+        let r = run(&["sweep", file.to_str().unwrap(), "--shard", shard]);
+        assert_eq!(r.status.code(), Some(2), "--shard {shard}");
+        assert!(String::from_utf8_lossy(&r.stderr).contains("1-based") || shard == "x");
+    }
+}
+
+#[test]
+fn a_panicking_run_is_recorded_and_the_sweep_goes_on() {
+    let dir = tempfile::tempdir().unwrap();
+    let study =
+        Study::from_toml_str(&tiny_study("panic", &["cc"], 2, 1.0, false), "p.toml").unwrap();
+    let out = dir.path().join("out");
+    let episode = |s: &pacc_runner::scenario::Scenario, run_dir: &Path| {
+        if s.name == "cc_2kg_UD_r0" {
+            panic!("synthetic failure");
+        }
+        let summary = fake_summary(
+            s,
+            Outcome::Completed,
+            [0.1, 0.02, 0.05],
+            Some(10.0),
+            Some(0.0),
+        );
+        std::fs::create_dir_all(run_dir).unwrap();
+        summary.write(&run_dir.join("summary.json")).unwrap();
+        Ok(summary)
+    };
+    let mut events = Vec::new();
+    let options = SweepOptions {
+        jobs: 2,
+        shard: Shard::ALL,
+    };
+    let report = sweep_with(&study, &out, options, &episode, &mut |_| {}, &mut |e| {
+        events.push((e.name.clone(), e.result.clone()))
+    })
+    .unwrap();
+    assert_eq!(report.completed, 3);
+    assert_eq!(report.failed.len(), 1);
+    assert!(report.failed[0].1.contains("synthetic failure"));
+    assert_eq!(events.len(), 4);
+    assert!(events
+        .iter()
+        .any(|(n, r)| n == "cc_2kg_UD_r0" && matches!(r, RunResult::Failed(_))));
+    let rows = runs_csv(&out);
+    assert_eq!(rows.iter().filter(|r| r.1 == "failed").count(), 1);
+    assert_eq!(rows.iter().filter(|r| r.1 == "completed").count(), 3);
+    // Failed runs are redone by the next sweep; finished ones are not.
+    let mut redone = Vec::new();
+    sweep_with(&study, &out, options, &episode, &mut |_| {}, &mut |e| {
+        redone.push(e.name.clone())
+    })
+    .unwrap();
+    assert_eq!(redone, ["cc_2kg_UD_r0"]);
+}
