@@ -57,7 +57,10 @@ fn leg_kinematics_match_mujoco() {
             let mj_b = r_t * (site_w - base_w);
             let ql = [q[3 * leg], q[3 * leg + 1], q[3 * leg + 2]];
             let (foot_b, jac_b) = legs.foot_kinematics_b(leg, &ql);
-            assert!((foot_b - mj_b).amax() < 1e-6, "leg {leg}: {foot_b} vs {mj_b}");
+            assert!(
+                (foot_b - mj_b).amax() < 1e-6,
+                "leg {leg}: {foot_b} vs {mj_b}"
+            );
             d.jac_site(sites[leg], &mut jacp, &mut jacr).unwrap();
             let mut jw = Matrix3::zeros();
             for c in 0..3 {
@@ -67,7 +70,10 @@ fn leg_kinematics_match_mujoco() {
                 }
             }
             let mj_jac_b = r_t.matrix() * jw;
-            assert!((jac_b - mj_jac_b).amax() < 1e-6, "leg {leg}: {jac_b} vs {mj_jac_b}");
+            assert!(
+                (jac_b - mj_jac_b).amax() < 1e-6,
+                "leg {leg}: {jac_b} vs {mj_jac_b}"
+            );
         }
     }
 }
@@ -103,7 +109,10 @@ fn zmp_equals_centre_of_pressure_standing() {
             if step < 1000 {
                 continue; // let the stance settle (2 s)
             }
-            assert!(t.foot_contact.iter().all(|c| *c), "{payload_kg} kg: a foot lost contact");
+            assert!(
+                t.foot_contact.iter().all(|c| *c),
+                "{payload_kg} kg: a foot lost contact"
+            );
             let zmp = pacc_metrics::zmp_on_ground(
                 &ZmpInput {
                     robot_mass_kg: t.robot_mass_kg,
@@ -119,7 +128,8 @@ fn zmp_equals_centre_of_pressure_standing() {
             .unwrap();
             let mut grf = GroundReaction::new();
             for leg in 0..4 {
-                grf.add_force(t.foot_ground_w_m[leg], t.grf_w_n[leg]).unwrap();
+                grf.add_force(t.foot_ground_w_m[leg], t.grf_w_n[leg])
+                    .unwrap();
             }
             let cop = grf.zero_moment_point(&ZmpConfig::default()).xy_w().unwrap();
             let err = ((zmp[0] - cop[0]).powi(2) + (zmp[1] - cop[1]).powi(2)).sqrt();
@@ -131,7 +141,10 @@ fn zmp_equals_centre_of_pressure_standing() {
                 "{payload_kg} kg: hook force {f:?}"
             );
         }
-        assert!(worst_m < 0.005, "{payload_kg} kg: |ZMP - CoP| up to {worst_m} m");
+        assert!(
+            worst_m < 0.005,
+            "{payload_kg} kg: |ZMP - CoP| up to {worst_m} m"
+        );
     }
 }
 
@@ -141,7 +154,11 @@ fn robot_mass_excludes_the_payload() {
     for payload_kg in [0.0, 2.0, 5.0] {
         let p = plant(&scenario("trot", payload_kg));
         let t = p.truth();
-        assert!((t.robot_mass_kg - 26.138).abs() < 0.01, "{}", t.robot_mass_kg);
+        assert!(
+            (t.robot_mass_kg - 26.138).abs() < 0.01,
+            "{}",
+            t.robot_mass_kg
+        );
         assert!((p.model().total_mass_kg() - 26.138 - payload_kg).abs() < 0.01);
     }
     // The trunk starts level at the keyframe.
