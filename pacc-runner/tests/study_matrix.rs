@@ -44,12 +44,11 @@ fn the_shipped_study_is_the_protocols_96_runs() {
         );
         assert_eq!((s.duration_s, s.transient_s), (60.0, 10.0));
         // k2 follows the protocol's payload rule, the same for D and UD.
-        let k2 = match s.payload_kg {
-            p if p == 0.0 || p == 1.0 => 5.0,
-            p if p == 2.0 => 10.0,
-            p if p == 5.0 => 25.0,
-            p => panic!("unexpected payload {p}"),
-        };
+        let k2 = [(0.0, 5.0), (1.0, 5.0), (2.0, 10.0), (5.0, 25.0)]
+            .iter()
+            .find(|(p, _)| *p == s.payload_kg)
+            .unwrap_or_else(|| panic!("unexpected payload {}", s.payload_kg))
+            .1;
         let imp = s.arm_impedance();
         assert_eq!(imp.k_nm_per_rad[1], k2, "{}", s.name);
         let (k13, d13) = match s.arm.preset {

@@ -58,8 +58,18 @@ impl StudyFolder {
         if fp_path.exists() {
             let found = read_fingerprint(dir)?;
             if found != fingerprint {
-                let other = std::fs::read_to_string(dir.join(STUDY_FILE))
-                    .ok()
+                let other_text = std::fs::read_to_string(dir.join(STUDY_FILE)).ok();
+                if other_text.as_deref() == Some(study.source_text.as_str()) {
+                    return Err(StudyError::Folder {
+                        dir: dir.to_path_buf(),
+                        message: format!(
+                            "holds this study file expanded by another software version \
+                             (fingerprint {found}, now {fingerprint}: scenario defaults \
+                             changed); nothing was changed, choose another output folder"
+                        ),
+                    });
+                }
+                let other = other_text
                     .and_then(|t| toml::from_str::<toml::Table>(&t).ok())
                     .and_then(|t| t.get("name").and_then(|n| n.as_str().map(String::from)))
                     .unwrap_or_else(|| "?".into());
