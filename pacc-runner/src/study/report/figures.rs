@@ -304,7 +304,7 @@ fn draw_bar_panel<DB: DrawingBackend>(
 
 impl Figure for BarFigure {
     fn size(&self) -> (u32, u32) {
-        (420 * self.panels.len().max(1) as u32, 460)
+        ((420 * self.panels.len().max(1) as u32).max(760), 460)
     }
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult {
         let body = header(root, &self.title, &self.series)?;
@@ -370,10 +370,15 @@ fn draw_heat_map<DB: DrawingBackend>(
         let y0 = (nr - 1 - r) as f64;
         for (c, cell) in row.iter().enumerate() {
             let x0 = c as f64;
-            let (fill, text) = match cell {
-                Some(v) => (diverging(v / scale_or_one), format_delta(*v, scale)),
-                None => (MISSING, "n/a".to_string()),
+            let (fill, text, dark) = match cell {
+                Some(v) => (
+                    diverging(v / scale_or_one),
+                    format_delta(*v, scale),
+                    v.abs() > 0.6 * scale_or_one,
+                ),
+                None => (MISSING, "n/a".to_string(), false),
             };
+            let ink = if dark { WHITE } else { BLACK };
             chart
                 .draw_series([Rectangle::new(
                     [(x0, y0), (x0 + 1.0, y0 + 1.0)],
@@ -390,7 +395,7 @@ fn draw_heat_map<DB: DrawingBackend>(
                 .draw_series([Text::new(
                     text,
                     (x0 + 0.5, y0 + 0.5),
-                    text_style(15, Pos::new(HPos::Center, VPos::Center)),
+                    text_style(15, Pos::new(HPos::Center, VPos::Center)).color(&ink),
                 )])
                 .map_err(e)?;
         }
@@ -418,7 +423,7 @@ fn draw_heat_map<DB: DrawingBackend>(
 
 impl Figure for HeatMapFigure {
     fn size(&self) -> (u32, u32) {
-        (440 * self.maps.len().max(1) as u32, 400)
+        ((440 * self.maps.len().max(1) as u32).max(760), 400)
     }
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult {
         let body = header(root, &self.title, &[])?;
