@@ -61,9 +61,9 @@ enum StudyCommand {
         /// Output folder [default: out/<study name>].
         #[arg(long)]
         out: Option<PathBuf>,
-        /// Worker threads [default: the available cores].
-        #[arg(long)]
-        jobs: Option<usize>,
+        /// Worker threads, >= 1 [default: the available cores].
+        #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
+        jobs: Option<u32>,
         /// Run only slice I of N (1-based, round-robin over the run list); inside a Slurm
         /// job array SLURM_ARRAY_TASK_ID/COUNT are used when this is absent.
         #[arg(long)]
@@ -278,7 +278,7 @@ fn study_main(command: &StudyCommand) -> ExitCode {
 fn sweep_main(
     path: &std::path::Path,
     out: Option<&PathBuf>,
-    jobs: Option<usize>,
+    jobs: Option<u32>,
     shard: Option<&str>,
 ) -> Result<ExitCode, study::StudyError> {
     let study = Study::from_file(path)?;
@@ -296,13 +296,10 @@ fn sweep_main(
         Some(text) => Shard::parse(text)?,
         None => Shard::from_slurm_env()?.unwrap_or(Shard::ALL),
     };
-    if jobs == Some(0) {
-        return Err(study::StudyError::Shard {
-            value: "--jobs 0".into(),
-            message: "needs at least one worker".into(),
-        });
-    }
-    let jobs = jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let jobs = jobs.map_or_else(
+        || std::thread::available_parallelism().map_or(1, |n| n.get()),
+        |j| j as usize,
+    );
     let out = out
         .cloned()
         .unwrap_or_else(|| PathBuf::from("out").join(&study.spec.name));
@@ -339,12 +336,13 @@ fn sweep_main(
             RunResult::Finished(o) => o.as_str().to_string(),
             RunResult::Failed(why) => format!("failed: {why}"),
         };
-        if !matches!(ev.result, RunResult::Finished(Outcome::Completed)) {
+        let completed = matches!(ev.result, RunResult::Finished(Outcome::Completed));
+        if !completed {
             failures += 1;
         }
         match &bar {
             Some(b) => {
-                if failures > 0 && !matches!(ev.result, RunResult::Finished(Outcome::Completed)) {
+                if !completed {
                     b.println(format!("{}: {what}", ev.name));
                 }
                 b.set_message(format!("failures: {failures}"));
