@@ -8,23 +8,31 @@
 //! timer map lazily).
 
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::cell::Cell;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 use pacc_mpc::{Command, Controller, ControllerConfig, RobotParams, RobotState};
 
 struct CountingAllocator;
 
-static COUNTING: AtomicBool = AtomicBool::new(false);
+thread_local! {
+    /// Counting is per thread: the test harness's own threads allocate at any time.
+    static COUNTING: Cell<bool> = const { Cell::new(false) };
+}
 static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+fn count_allocation() {
+    if COUNTING.try_with(Cell::get).unwrap_or(false) {
+        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+    }
+}
 
 /// Allocations Clarabel's timers make in each solve.
 const CLARABEL_TIMER_ALLOCATIONS_PER_SOLVE: usize = 1;
 
 unsafe impl GlobalAlloc for CountingAllocator {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        if COUNTING.load(Ordering::SeqCst) {
-            ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
-        }
+        count_allocation();
         unsafe { System.alloc(layout) }
     }
 
@@ -33,9 +41,7 @@ unsafe impl GlobalAlloc for CountingAllocator {
     }
 
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        if COUNTING.load(Ordering::SeqCst) {
-            ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
-        }
+        count_allocation();
         unsafe { System.realloc(ptr, layout, new_size) }
     }
 }
@@ -60,7 +66,7 @@ fn tick_does_not_allocate() {
         let ticks = 1500;
         let mut liftoffs = 0;
         let mut was_stance = [true; 4];
-        COUNTING.store(true, Ordering::SeqCst);
+        COUNTING.with(|c| c.set(true));
         for tick in 0..ticks {
             state.time_s = tick as f64 * dt_s;
             let before = ALLOCATIONS.load(Ordering::SeqCst);
@@ -84,7 +90,7 @@ fn tick_does_not_allocate() {
             }
             was_stance = contact;
         }
-        COUNTING.store(false, Ordering::SeqCst);
+        COUNTING.with(|c| c.set(false));
         assert!(liftoffs >= 4, "{gait}: only {liftoffs} lift-offs");
         assert!(controller.mpc_stats().solves >= ticks / 5);
     }
