@@ -24,7 +24,7 @@
 //!
 //! After [`Controller::new`], `tick` does not allocate, except inside Clarabel 0.11, whose
 //! internal timers re-create one hash-map table per MPC solve (not avoidable through its API;
-//! `tests/controller_no_alloc.rs` pins this down).
+//! `tests/no_allocation.rs` pins this down).
 //!
 //! The forces applied between MPC solves are those of the last solve's first step; a leg that
 //! has lifted off since gets none, and a lift-off or touchdown triggers a new solve
