@@ -21,8 +21,9 @@
 //! Legs FL, FR, RL, RR (index 0..3), joints per leg hip (x), thigh (y), calf (y).
 //!
 //! # Defaults (and why)
-//! Controller level ([`ControllerConfig::default`]): back-diagonal crawl; MPC every 5 ticks
-//! (100 Hz at 500 Hz, the reference rate) plus a solve at every lift-off/touchdown; swing
+//! Controller level ([`ControllerConfig::default`]): back-diagonal crawl; MPC every 10 ticks
+//! (50 Hz at 500 Hz; 100 Hz walks the same at twice the cost) plus a solve at every
+//! lift-off/touchdown; swing
 //! apex 0.08 m (reference 0.07-0.09), Cartesian Kp 500 N/m, Kd 10 N s/m (reference), 0.6 kg
 //! lumped feed-forward mass; footholds follow the planner until 80 % of the swing; torques
 //! clamped at 0.9 x the limits (reference); 0.5 s of standing before the first lift-off.
@@ -36,8 +37,9 @@
 //! properties computed from the model tables), [`arm::ArmParams::pacc_default`].
 //!
 //! # Measured
-//! - In MuJoCo with the defaults (`pacc-runner <scenario> --duration 30 --no-mcap`, 0.1 m/s,
-//!   statistics after the 10 s transient), damped arm:
+//! - In MuJoCo (`pacc-runner <scenario> --duration 30 --no-mcap`, 0.1 m/s, statistics after
+//!   the 10 s transient; MPC at 100 Hz: the 50 Hz default walks every one of these as well, see
+//!   the study results in the README), damped arm:
 //!
 //!   | gait, payload | speed m/s | max roll, pitch rad | ZMP margin mean, min m; time < 0 |
 //!   |---|---|---|---|

@@ -100,7 +100,7 @@ fn tick_does_not_allocate() {
         }
         COUNTING.with(|c| c.set(false));
         assert!(liftoffs >= 4, "{gait}: only {liftoffs} lift-offs");
-        assert!(controller.mpc_stats().solves >= ticks / 5);
+        assert!(controller.mpc_stats().solves >= ticks / 10);
     }
 }
 

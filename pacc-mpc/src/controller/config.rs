@@ -130,8 +130,11 @@ pub struct ControllerConfig {
     /// speed (0.10 instead of 0.09 m/s). With 2 kg both centres give 1.3-1.4 %. Re-enable the
     /// constraint once it constrains the loaded CoM.
     pub mpc: MpcConfig,
-    /// Solve the MPC every this many control ticks. Default 5: 100 Hz at the 500 Hz control
-    /// rate, the reference implementation's MPC rate.
+    /// Solve the MPC every this many control ticks (and at every lift-off and touchdown, see
+    /// `solve_on_contact_change`). Default 10: 50 Hz at the 500 Hz control rate, inside the
+    /// 20-100 Hz range common for convex MPC. Measured in MuJoCo (`pacc-runner`, 20 s, every
+    /// gait x payload x arm configuration): every episode completes at 50 Hz as at 100 Hz, with
+    /// the same mean velocity (0.099-0.100 m/s) and attitude bounds, at half the MPC cost.
     pub mpc_period_ticks: u32,
     /// Also solve at a tick where a leg lifts off or touches down. Default true: otherwise a
     /// new stance leg carries no force for up to one MPC period.
@@ -196,7 +199,7 @@ impl Default for ControllerConfig {
                 mpc.weights.rpy.x = 3000.0;
                 mpc
             },
-            mpc_period_ticks: 5,
+            mpc_period_ticks: 10,
             solve_on_contact_change: true,
             swing_height_m: 0.08,
             swing_touchdown_depth_m: 0.03,
