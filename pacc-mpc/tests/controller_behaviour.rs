@@ -404,12 +404,12 @@ fn forced_solver_failure_degrades_and_is_counted() {
     config.mpc.max_iter = 1;
     let mut c = controller(config);
     let state = standing_state();
-    for _ in 0..20 {
+    for _ in 0..40 {
         let torques = c.tick(DT_S, &state, &Command::stand()).unwrap();
         assert!(torques.iter().all(|t| t.is_finite()));
     }
     let stats = c.mpc_stats();
-    assert!(stats.solves >= 4);
+    assert!(stats.solves >= 4, "{} solves", stats.solves);
     assert_eq!(stats.failures, stats.solves);
     // The fallback plan still holds the robot up.
     let fz: f64 = c.telemetry().forces_w.iter().map(|f| f.z).sum();
