@@ -419,6 +419,23 @@ fn main() {
                 },
             ));
             v.push(variant(
+                "no_support_tol_1e-4",
+                MpcConfig {
+                    support_margin_m: None,
+                    tol: 1e-4,
+                    ..default.clone()
+                },
+            ));
+            v.push(variant(
+                "no_support_8x0.0625",
+                MpcConfig {
+                    support_margin_m: None,
+                    horizon_steps: 8,
+                    dt_s: 0.0625,
+                    ..default.clone()
+                },
+            ));
+            v.push(variant(
                 "margin_0.04",
                 MpcConfig {
                     support_margin_m: Some(0.04),

@@ -129,6 +129,12 @@ pub struct ControllerConfig {
     /// 3.3-7.9 % (trunk-centred) to 1.3-1.4 % for the three crawls and give trot its commanded
     /// speed (0.10 instead of 0.09 m/s). With 2 kg both centres give 1.3-1.4 %. Re-enable the
     /// constraint once it constrains the loaded CoM.
+    ///
+    /// Solver tolerance 1e-4 (the MPC's own default is 1e-5): in MuJoCo (20 s, every gait x
+    /// payload x arm configuration) walking, attitude and ZMP margins are unchanged while the
+    /// median solve drops from ~480 to ~420 us; a shorter horizon (8 x 0.0625 s, ~320 us)
+    /// let the crawls with 5 kg and the underdamped arm leave the support polygon up to 2 %
+    /// of the time and was not taken.
     pub mpc: MpcConfig,
     /// Solve the MPC every this many control ticks (and at every lift-off and touchdown, see
     /// `solve_on_contact_change`). Default 10: 50 Hz at the 500 Hz control rate, inside the
@@ -194,6 +200,7 @@ impl Default for ControllerConfig {
             mpc: {
                 let mut mpc = MpcConfig {
                     support_margin_m: None,
+                    tol: 1e-4,
                     ..MpcConfig::default()
                 };
                 mpc.weights.rpy.x = 3000.0;
