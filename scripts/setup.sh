@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Installs the system packages the project needs on Debian 12 (run as root): MuJoCo 2.2.2 and
-# libclang (bindgen) for the -sys crate, Python with venv for the MCAP reader check.
+# libclang (bindgen) for the -sys crate, Python with venv for the MCAP reader check, and a
+# TrueType font for the report figures.
 set -euo pipefail
-pkgs=(libmujoco-dev libclang-dev clang python3 python3-venv python3-pip)
+pkgs=(libmujoco-dev libclang-dev clang python3 python3-venv python3-pip fonts-dejavu-core)
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
