@@ -5,9 +5,9 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
-cargo test --workspace
 out="$(mktemp -d)"
 trap 'rm -rf "$out"' EXIT
+cargo test --workspace 2>&1 | tee "$out/cargo-test.log"
 cargo run -q -p pacc-runner -- scenarios/cdc_2kg.toml --duration 4 --out "$out"
 bash scripts/check-mcap.sh "$out/cdc_2kg/run.mcap" \
   --expect-channel /tf --expect-channel /scene --expect-channel /arm --expect-channel /zmp
@@ -15,3 +15,4 @@ cargo run -q -p pacc-runner -- sweep scenarios/study_smoke.toml --out "$out/smok
 cargo run -q -p pacc-runner -- report "$out/smoke"
 test -s "$out/smoke/report/report.md"
 echo "scripts/test.sh: all checks passed"
+grep '^test result' "$out/cargo-test.log" | awk '{p += $4; f += $6} END {print "tests: " p " passed, " f " failed"}'
