@@ -53,6 +53,20 @@ pub enum SummaryMetric {
 }
 
 impl SummaryMetric {
+    /// Every metric, in the order of the study's tables.
+    pub const ALL: [SummaryMetric; 10] = [
+        SummaryMetric::RmsQ1Rad,
+        SummaryMetric::RmsQ2Rad,
+        SummaryMetric::RmsQ3Rad,
+        SummaryMetric::A13Rad,
+        SummaryMetric::EeForceXyRmsN,
+        SummaryMetric::EeForceXyPeakN,
+        SummaryMetric::ZmpMarginMeanM,
+        SummaryMetric::ZmpMarginMinM,
+        SummaryMetric::PctTimeMarginBelow0_04,
+        SummaryMetric::PctTimeMarginBelow0,
+    ];
+
     /// The three quantities of the study's design map, in its panel order: % time with margin
     /// below 0.04 m, % time below 0 (both meaningful for crawls only), A13 (all gaits).
     pub const DESIGN_MAP: [SummaryMetric; 3] = [

@@ -57,15 +57,8 @@ fn main() -> Result<(), String> {
             (0.5 * duration_s).min(10.0)
         );
         let scenario = Scenario::from_toml_str(&text, "episode_cost").map_err(|e| e.to_string())?;
-        let summary = run_episode(
-            &scenario,
-            EpisodeOptions {
-                scene: resolve_scene(&scenario.sim.scene),
-                run_dir: None,
-                progress: None,
-            },
-        )
-        .map_err(|e| e.to_string())?;
+        let summary = run_episode(&scenario, EpisodeOptions::headless(&scenario))
+            .map_err(|e| e.to_string())?;
         let physics_s = physics_floor_s(&scenario, summary.steps)?;
         println!(
             "gait={gait} outcome={} sim_s={:.1} steps={} episode_s={:.3} physics_s={:.3} \

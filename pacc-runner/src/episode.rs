@@ -40,6 +40,18 @@ pub struct EpisodeOptions<'a> {
     pub progress: Option<&'a mut dyn FnMut(f64, f64)>,
 }
 
+impl EpisodeOptions<'_> {
+    /// The scenario's own scene ([`resolve_scene`]), no files, no progress reports: for tests,
+    /// benchmarks and embedding.
+    pub fn headless(scenario: &Scenario) -> Self {
+        EpisodeOptions {
+            scene: resolve_scene(&scenario.sim.scene),
+            run_dir: None,
+            progress: None,
+        }
+    }
+}
+
 /// Errors that prevent an episode from starting (a run that starts always yields a summary).
 #[derive(Debug)]
 pub enum EpisodeError {

@@ -1,7 +1,7 @@
 //! The `pacc-runner` command line: bad scenarios are refused before anything runs, a good one
 //! writes a summary and a readable MCAP log, and a seed reproduces a run exactly.
 
-use pacc_runner::episode::{resolve_scene, run_episode, EpisodeOptions};
+use pacc_runner::episode::{run_episode, EpisodeOptions};
 use pacc_runner::scenario::Scenario;
 use pacc_runner::summary::RunSummary;
 use std::path::Path;
@@ -158,15 +158,7 @@ fn the_same_seed_reproduces_the_metrics_and_another_seed_differs() {
             "gait = \"trot\"\npayload_kg = 2\nduration_s = 3\ntransient_s = 1\nseed = {seed}\n"
         );
         let s = Scenario::from_toml_str(&text, "t").unwrap();
-        run_episode(
-            &s,
-            EpisodeOptions {
-                scene: resolve_scene(&s.sim.scene),
-                run_dir: None,
-                progress: None,
-            },
-        )
-        .unwrap()
+        run_episode(&s, EpisodeOptions::headless(&s)).unwrap()
     };
     let (a, b, c) = (run(7), run(7), run(8));
     assert_eq!(

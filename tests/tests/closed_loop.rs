@@ -9,7 +9,7 @@
 //! - crawls: never fewer than three feet in contact for longer than a touchdown instant
 //!   (`MAX_BELOW_THREE_S`).
 
-use pacc_runner::episode::{resolve_scene, run_episode, EpisodeOptions};
+use pacc_runner::episode::{run_episode, EpisodeOptions};
 use pacc_runner::scenario::Scenario;
 use pacc_runner::summary::{Outcome, RunSummary};
 
@@ -26,15 +26,7 @@ fn run(gait: &str, payload_kg: f64, preset: &str) -> RunSummary {
          [arm]\npreset = \"{preset}\"\n"
     );
     let s = Scenario::from_toml_str(&text, "closed_loop.rs").unwrap();
-    run_episode(
-        &s,
-        EpisodeOptions {
-            scene: resolve_scene(&s.sim.scene),
-            run_dir: None,
-            progress: None,
-        },
-    )
-    .unwrap()
+    run_episode(&s, EpisodeOptions::headless(&s)).unwrap()
 }
 
 fn check(gait: &str) {

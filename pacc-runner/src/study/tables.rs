@@ -11,18 +11,7 @@ use crate::summary::{Outcome, RunSummary};
 use pacc_metrics::{RepetitionStats, SummaryMetric};
 
 /// Every scalar metric of the tables, in column order.
-pub const TABLE_METRICS: [SummaryMetric; 10] = [
-    SummaryMetric::RmsQ1Rad,
-    SummaryMetric::RmsQ2Rad,
-    SummaryMetric::RmsQ3Rad,
-    SummaryMetric::A13Rad,
-    SummaryMetric::EeForceXyRmsN,
-    SummaryMetric::EeForceXyPeakN,
-    SummaryMetric::ZmpMarginMeanM,
-    SummaryMetric::ZmpMarginMinM,
-    SummaryMetric::PctTimeMarginBelow0_04,
-    SummaryMetric::PctTimeMarginBelow0,
-];
+pub const TABLE_METRICS: [SummaryMetric; 10] = SummaryMetric::ALL;
 
 /// The column name of a metric (`rms_q1_rad`, `a13_rad`, ...).
 pub fn metric_column(metric: SummaryMetric) -> &'static str {
