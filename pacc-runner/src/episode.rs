@@ -185,7 +185,6 @@ pub fn run_episode(
     let mut solved_this_step;
     let started = Instant::now();
     let mut steps = 0u64;
-    let mut last_truth = Truth::default();
 
     for step in 0..n_steps {
         solved_this_step = false;
@@ -225,7 +224,6 @@ pub fn run_episode(
         }
         steps += 1;
         let truth = plant.truth();
-        last_truth = truth;
         let (base_pos, base_quat) = plant.base_pose_w();
 
         // Ground-truth ZMP and its margin.
@@ -334,7 +332,7 @@ pub fn run_episode(
         name: scenario.name.clone(),
         outcome,
         outcome_detail: detail,
-        sim_time_s: last_truth.time_s + dt_s,
+        sim_time_s: steps as f64 * dt_s,
         wall_time_s,
         steps,
         mean_forward_velocity_mps: (g.n > 0).then(|| g.v_fwd / n),
