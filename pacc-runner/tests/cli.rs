@@ -169,3 +169,35 @@ fn the_same_seed_reproduces_the_metrics_and_another_seed_differs() {
     assert_eq!(a.max_abs_roll_rad, b.max_abs_roll_rad);
     assert_ne!(a.metrics.rms_q_rad, c.metrics.rms_q_rad);
 }
+
+#[test]
+fn a_fall_ends_the_run_cleanly_with_its_summary_and_a_complete_log() {
+    // A controller ticking at 50 Hz cannot hold the trot: the robot falls within seconds.
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("falls.toml");
+    std::fs::write(
+        &file,
+        "gait = \"trot\"\npayload_kg = 5\nduration_s = 10\ntransient_s = 2\n\
+         [controller]\ncontrol_every_n_steps = 10\n",
+    )
+    .unwrap();
+    let out_dir = dir.path().join("out");
+    let out = runner(
+        &[file.to_str().unwrap(), "--out", out_dir.to_str().unwrap()],
+        dir.path(),
+    );
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(out.status.code(), Some(1), "{stdout}");
+    let s = RunSummary::read(&out_dir.join("falls/summary.json")).unwrap();
+    assert_eq!(s.outcome.as_str(), "fell");
+    assert!(s.outcome_detail.contains("rad") || s.outcome_detail.contains("height"));
+    assert!(
+        s.sim_time_s > 0.0 && s.sim_time_s < 10.0,
+        "{}",
+        s.sim_time_s
+    );
+    assert!(stdout.contains("outcome        fell"), "{stdout}");
+    let bytes = std::fs::read(out_dir.join("falls/run.mcap")).unwrap();
+    let summary = mcap::Summary::read(&bytes).unwrap().expect("finished file");
+    assert!(summary.stats.unwrap().message_count > 0);
+}
