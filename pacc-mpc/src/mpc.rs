@@ -32,7 +32,9 @@
 //!
 //! Optional soft support constraint ([`MpcConfig::support_margin_m`]): for each predicted
 //! state x_k (k = 1..N) whose step (k, or N-1 for x_N) has three or four planned contacts,
-//! the CoM xy is kept inside the convex hull of those feet shrunk by the margin, up to one
+//! the static ZMP (the CoM xy shifted by the external force's moment,
+//! `((c - e)_xy F_z + (e_z - h) F_xy) / (m g - F_z)`, held over the horizon: a front payload
+//! moves it forward) is kept inside the convex hull of those feet shrunk by the margin, up to one
 //! nonnegative slack per step (the largest violation over the edges) penalised linearly
 //! (exact penalty) and slightly quadratically.
 //! With fewer feet, the rows are disabled (pattern unchanged).
@@ -91,7 +93,7 @@ use clarabel::solver::{
     DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
 };
 use model::{ExtWrench, StepModel, ANGVEL, POS, RPY, VEL};
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::{Matrix3, Vector2, Vector3};
 use qp::{CostWeights, ForceLimits, Layout, PatternRecorder, ValueWriter};
 use std::time::Instant;
 use support::SupportPolygon;
@@ -522,6 +524,19 @@ impl Mpc {
         let vel_xy = Vector3::new(input.com_vel_ref_w.x, input.com_vel_ref_w.y, 0.0);
         let ground_z = ground_height(&input.foot_pos_w[0], &input.contact_plan[0]);
         let weight_n = self.srbd.mass_kg * GRAVITY_MPS2 - input.ext_force_w.z;
+        // Static ZMP of the body with the external force: the CoM shifted by
+        // ((c - e)_xy F_z + (e_z - h) F_xy) / (m g - F_z). The support constraint keeps this
+        // point, not the bare CoM, inside the polygon (a front payload moves it forward).
+        let zmp_shift_xy = if weight_n > 1.0 {
+            let f = &input.ext_force_w;
+            let e_h = input.ext_point_w.z - ground_z;
+            Vector2::new(
+                (-lever_e.x * f.z + e_h * f.x) / weight_n,
+                (-lever_e.y * f.z + e_h * f.y) / weight_n,
+            )
+        } else {
+            Vector2::zeros()
+        };
         for k in 0..n {
             let t_s = k as f64 * dt;
             let yaw = input.rpy_ref_rad.z + input.yaw_rate_ref_radps * t_s;
@@ -567,7 +582,8 @@ impl Mpc {
             if self.layout.support {
                 let ks = (k + 1).min(n - 1);
                 self.support[k] =
-                    SupportPolygon::of_contacts(&input.foot_pos_w[ks], &input.contact_plan[ks]);
+                    SupportPolygon::of_contacts(&input.foot_pos_w[ks], &input.contact_plan[ks])
+                        .shifted_by(-zmp_shift_xy);
             }
         }
         let mut writer = ValueWriter {

@@ -359,6 +359,42 @@ fn support_constraint_moves_the_com_into_the_triangle() {
     );
 }
 
+/// With a payload force ahead of the CoM, the constraint holds the static ZMP (the CoM shifted
+/// towards the hook by the force's moment), not the bare CoM, inside the triangle.
+#[test]
+fn support_constraint_keeps_the_static_zmp_with_the_payload_inside() {
+    let margin = 0.03;
+    let four_foot_steps = 5;
+    let mut mpc = mpc_with(MpcConfig {
+        support_margin_m: Some(margin),
+        ..MpcConfig::default()
+    });
+    let n = mpc.config().horizon_steps;
+    let mut sc = Scenario::standing(n);
+    sc.contact_plan = one_swing_plan(n, four_foot_steps, 1);
+    sc.ext_force_w = Vector3::new(0.0, 0.0, -5.0 * 9.81);
+    sc.ext_point_w = sc.com_pos_w + Vector3::new(0.55, 0.0, 0.05);
+    let weight_n = mpc.srbd().mass_kg * 9.81 - sc.ext_force_w.z;
+    let sol = mpc.solve(&sc.input()).unwrap().clone();
+    assert!(sol.status.is_ok());
+    for k in four_foot_steps..=n {
+        let c = sol.predicted_states()[k].com_pos_w;
+        // F_xy = 0: shift = (c - e)_xy F_z / (m g - F_z), 0.55 m x 49 N / 305 N ahead.
+        let shift = (sc.com_pos_w - sc.ext_point_w) * sc.ext_force_w.z / weight_n;
+        let zmp = Vector3::new(c.x + shift.x, c.y + shift.y, 0.0);
+        let depth_zmp = depth_in_fr_swing_triangle(&zmp);
+        assert!(
+            depth_zmp > margin - 0.005,
+            "step {k}: static ZMP depth {depth_zmp}"
+        );
+        // The bare CoM is held further back than the margin alone would ask.
+        assert!(
+            depth_in_fr_swing_triangle(&c) > depth_zmp + 0.02,
+            "step {k}"
+        );
+    }
+}
+
 #[test]
 fn forced_failure_keeps_the_shifted_plan_and_is_counted() {
     let mut mpc = mpc_with(MpcConfig::default());

@@ -127,8 +127,14 @@ pub struct ControllerConfig {
     /// 0.04 m margin fails sooner; without the constraint every gait at 2 and 5 kg completes.
     /// Loaded-CoM footholds then cut the time with a negative ZMP margin with 5 kg from
     /// 3.3-7.9 % (trunk-centred) to 1.3-1.4 % for the three crawls and give trot its commanded
-    /// speed (0.10 instead of 0.09 m/s). With 2 kg both centres give 1.3-1.4 %. Re-enable the
-    /// constraint once it constrains the loaded CoM.
+    /// speed (0.10 instead of 0.09 m/s). With 2 kg both centres give 1.3-1.4 %.
+    ///
+    /// The constraint now keeps the static ZMP with the payload force inside (see
+    /// [`MpcConfig::support_margin_m`]). Turned on with a 0.02 m margin (MuJoCo, 20 s, every
+    /// gait x payload x arm configuration) it cuts the crawls' time within 0.04 m of the edge
+    /// from 35-70 % to 17-42 %, but the back-diagonal crawl with 5 kg and the underdamped arm
+    /// puts the payload on the floor after 7.9 s and the cross-diagonal one slows to
+    /// 0.089 m/s, so it stays off.
     ///
     /// Solver tolerance 1e-4 (the MPC's own default is 1e-5): in MuJoCo (20 s, every gait x
     /// payload x arm configuration) walking, attitude and ZMP margins are unchanged while the

@@ -28,6 +28,16 @@ impl SupportPolygon {
         active: [false; MAX_EDGES],
     };
 
+    /// The same polygon translated by `offset_xy_m` (inactive edges stay inactive).
+    pub fn shifted_by(mut self, offset_xy_m: Vector2<f64>) -> Self {
+        for e in 0..MAX_EDGES {
+            if self.active[e] {
+                self.offset_m[e] += self.normal[e].dot(&offset_xy_m);
+            }
+        }
+        self
+    }
+
     /// The convex hull of the xy positions of the feet in contact, when three or four feet are
     /// in contact; otherwise [`SupportPolygon::INACTIVE`].
     pub fn of_contacts(feet_w: &[Vector3<f64>; 4], contact: &[bool; 4]) -> Self {
