@@ -362,15 +362,8 @@ mod tests {
     fn metric_names_are_summary_json_keys() {
         let summary = run(0.1, &[0.1], SupportKind::Polygon);
         let json = serde_json::to_value(&summary).unwrap();
-        for metric in [
-            SummaryMetric::A13Rad,
-            SummaryMetric::EeForceXyRmsN,
-            SummaryMetric::EeForceXyPeakN,
-            SummaryMetric::ZmpMarginMeanM,
-            SummaryMetric::ZmpMarginMinM,
-            SummaryMetric::PctTimeMarginBelow0_04,
-            SummaryMetric::PctTimeMarginBelow0,
-        ] {
+        // Every scalar metric after the three RMS entries of the `rms_q_rad` array.
+        for &metric in &SummaryMetric::ALL[3..] {
             assert_eq!(
                 json[metric.name()].as_f64(),
                 metric.value(&summary),

@@ -290,6 +290,13 @@ mod tests {
     use super::*;
 
     const STAND: [f64; 3] = [0.0, 0.9, -1.8];
+    /// Poses of the kinematics tests: standing, and three far from it.
+    const POSES: [[f64; 3]; 4] = [
+        STAND,
+        [0.3, 0.4, -1.2],
+        [-0.5, 1.4, -2.3],
+        [0.1, -0.6, -0.8],
+    ];
 
     #[test]
     fn standing_pose_feet_match_the_model() {
@@ -322,14 +329,8 @@ mod tests {
     #[test]
     fn jacobian_matches_finite_differences() {
         let p = LegParams::aliengo();
-        let poses = [
-            STAND,
-            [0.3, 0.4, -1.2],
-            [-0.5, 1.4, -2.3],
-            [0.1, -0.6, -0.8],
-        ];
         for leg in 0..NUM_LEGS {
-            for q in &poses {
+            for q in &POSES {
                 let (_, jac) = p.foot_kinematics_b(leg, q);
                 for i in 0..3 {
                     let (mut qp, mut qm) = (*q, *q);
@@ -349,14 +350,8 @@ mod tests {
     #[test]
     fn inverse_kinematics_inverts_forward_kinematics() {
         let p = LegParams::aliengo();
-        let poses = [
-            STAND,
-            [0.3, 0.4, -1.2],
-            [-0.5, 1.4, -2.3],
-            [0.1, -0.6, -0.8],
-        ];
         for leg in 0..NUM_LEGS {
-            for q in &poses {
+            for q in &POSES {
                 let (foot, _) = p.foot_kinematics_b(leg, q);
                 let q_ik = p.inverse_kinematics(leg, &foot).expect("reachable");
                 for i in 0..3 {
