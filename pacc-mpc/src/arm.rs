@@ -225,6 +225,29 @@ impl ArmParams {
         }
         tau
     }
+
+    /// The same arm with its spring references preloaded so that `q_rad` is the static
+    /// equilibrium while holding `payload_kg` at the hook with the trunk level
+    /// (`-k (q - q_ref) + tau_g(q) + J^T m_p g = 0`). The project's scene uses spring
+    /// reference 0 instead (the arm sags); this is for robots whose arm is preloaded.
+    ///
+    /// ```
+    /// use pacc_mpc::arm::ArmParams;
+    /// let q = [0.0, 0.3, -0.2];
+    /// let arm = ArmParams::pacc_default().with_spring_ref_holding(2.0, &q);
+    /// assert!(arm.spring_ref_rad[1] < q[1]); // the spring pushes the load up
+    /// ```
+    pub fn with_spring_ref_holding(mut self, payload_kg: f64, q_rad: &[f64; 3]) -> Self {
+        let kin = self.kinematics(q_rad);
+        let g_b = Vector3::new(0.0, 0.0, -GRAVITY_MPS2);
+        let tau_g = self.gravity_torques_nm(&kin, &g_b);
+        let tau_load = kin.hook_jacobian_b().transpose() * (g_b * payload_kg);
+        for i in 0..3 {
+            self.spring_ref_rad[i] =
+                q_rad[i] - (tau_g[i] + tau_load[i]) / self.stiffness_nm_per_rad[i];
+        }
+        self
+    }
 }
 
 const LINK_FIELD_NAMES: [[&str; 5]; 3] = [

@@ -238,18 +238,9 @@ fn standing_forces_carry_the_weight() {
     assert!(t.contact.iter().all(|c| *c));
 }
 
-/// The arm with its spring reference set so that q is the static pose holding `payload_kg`.
+/// The arm with its spring reference set so that `q` is the static pose holding `payload_kg`.
 fn arm_holding(payload_kg: f64, q: &[f64; 3]) -> ArmParams {
-    let mut arm = ArmParams::pacc_default();
-    let kin = arm.kinematics(q);
-    let g_b = Vector3::new(0.0, 0.0, -GRAVITY_MPS2);
-    let tau_g = arm.gravity_torques_nm(&kin, &g_b);
-    let tau_load = kin.hook_jacobian_b().transpose() * (g_b * payload_kg);
-    for i in 0..3 {
-        // -k (q - q_ref) + tau_g + tau_load = 0
-        arm.spring_ref_rad[i] = q[i] - (tau_g[i] + tau_load[i]) / arm.stiffness_nm_per_rad[i];
-    }
-    arm
+    ArmParams::pacc_default().with_spring_ref_holding(payload_kg, q)
 }
 
 #[test]
