@@ -53,7 +53,7 @@ mod error;
 mod foot_plan;
 mod state;
 
-pub use config::{ControllerConfig, FootholdCentre, RobotParams};
+pub use config::{ControllerConfig, ControllerProfile, FootholdCentre, RobotParams};
 pub use error::ControllerError;
 pub use state::{Command, JointTorques, RobotState, NUM_LEG_JOINTS};
 

@@ -84,7 +84,8 @@ mod qp;
 mod support;
 
 pub use config::{
-    MpcConfig, MpcConfigError, MpcInputError, MpcWeights, SrbdParams, MAX_HORIZON_STEPS,
+    MpcConfig, MpcConfigError, MpcInputError, MpcWeights, SrbdParams, SupportPhases, SupportZmp,
+    MAX_HORIZON_STEPS,
 };
 pub use model::{SrbdState, GRAVITY_MPS2, NU, NX};
 
@@ -264,6 +265,7 @@ pub struct Mpc {
     b: Vec<f64>,
     steps: Vec<StepModel>,
     support: Vec<SupportPolygon>,
+    zmp_force_gain_m_per_n: f64,
     x_ref: Vec<[f64; NX]>,
     u_ref_z: Vec<[f64; 4]>,
     solution: MpcSolution,
@@ -295,6 +297,7 @@ impl Mpc {
             n,
             support: config.support_margin_m.is_some(),
             f_min_row: config.f_min_n > 0.0,
+            dynamic_support: config.support_zmp == SupportZmp::Dynamic,
         };
         let limits = ForceLimits {
             mu: config.mu,
@@ -345,7 +348,15 @@ impl Mpc {
         let support = vec![nominal_poly; n];
 
         let mut recorder = PatternRecorder::default();
-        qp::fill_constraint_matrix(&layout, &limits, &steps, &support, &mut recorder);
+        let nominal_zmp_gain_m_per_n = nominal_height_m / (srbd.mass_kg * GRAVITY_MPS2);
+        qp::fill_constraint_matrix(
+            &layout,
+            &limits,
+            &steps,
+            &support,
+            nominal_zmp_gain_m_per_n,
+            &mut recorder,
+        );
         let n_rows = layout.n_eq() + layout.n_ineq();
         let pattern = recorder.into_csc(n_rows, layout.n_var());
         let p: CscMatrix<f64> = qp::cost_matrix(&layout, &weights);
@@ -419,6 +430,7 @@ impl Mpc {
             b,
             steps,
             support,
+            zmp_force_gain_m_per_n: nominal_zmp_gain_m_per_n,
             x_ref,
             u_ref_z,
             solution,
@@ -524,19 +536,27 @@ impl Mpc {
         let vel_xy = Vector3::new(input.com_vel_ref_w.x, input.com_vel_ref_w.y, 0.0);
         let ground_z = ground_height(&input.foot_pos_w[0], &input.contact_plan[0]);
         let weight_n = self.srbd.mass_kg * GRAVITY_MPS2 - input.ext_force_w.z;
-        // Static ZMP of the body with the external force: the CoM shifted by
-        // ((c - e)_xy F_z + (e_z - h) F_xy) / (m g - F_z). The support constraint keeps this
-        // point, not the bare CoM, inside the polygon (a front payload moves it forward).
-        let zmp_shift_xy = if weight_n > 1.0 {
+        // The ZMP of the body with the external force, relative to the CoM xy:
+        // ((c - e)_xy F_z + (e_z - h_F) F_xy - h sum f_xy) / (m g - F_z), heights above the
+        // ground. The static ZMP takes the ground forces at rest (sum f_xy = -F_xy, so
+        // h_F = 0); the dynamic ZMP keeps them as variables (h_F = h, the force term in the
+        // rows). The support constraint keeps this point, not the bare CoM, inside the polygon
+        // (a front payload moves it forward).
+        let dynamic = self.layout.dynamic_support;
+        let com_h_m = input.com_height_ref_m;
+        let (zmp_shift_xy, zmp_gain) = if weight_n > 1.0 {
             let f = &input.ext_force_w;
-            let e_h = input.ext_point_w.z - ground_z;
-            Vector2::new(
+            let e_h = input.ext_point_w.z - ground_z - if dynamic { com_h_m } else { 0.0 };
+            let shift = Vector2::new(
                 (-lever_e.x * f.z + e_h * f.x) / weight_n,
                 (-lever_e.y * f.z + e_h * f.y) / weight_n,
-            )
+            );
+            (shift, com_h_m / weight_n)
         } else {
-            Vector2::zeros()
+            (Vector2::zeros(), 0.0)
         };
+        self.zmp_force_gain_m_per_n = zmp_gain;
+        let phases = self.config.support_phases;
         for k in 0..n {
             let t_s = k as f64 * dt;
             let yaw = input.rpy_ref_rad.z + input.yaw_rate_ref_radps * t_s;
@@ -580,10 +600,17 @@ impl Mpc {
                 xr[VEL + j] = input.com_vel_ref_w[j];
             }
             if self.layout.support {
-                let ks = (k + 1).min(n - 1);
-                self.support[k] =
-                    SupportPolygon::of_contacts(&input.foot_pos_w[ks], &input.contact_plan[ks])
-                        .shifted_by(-zmp_shift_xy);
+                // Support group k + 1: x_{k+1} with step k + 1's contacts (static), or x_k and
+                // u_k with step k's (dynamic).
+                let ks = if dynamic { k } else { (k + 1).min(n - 1) };
+                let contact = &input.contact_plan[ks];
+                let stance = contact.iter().filter(|c| **c).count();
+                self.support[k] = if phases.applies_to(stance) {
+                    SupportPolygon::of_contacts(&input.foot_pos_w[ks], contact)
+                        .shifted_by(-zmp_shift_xy)
+                } else {
+                    SupportPolygon::INACTIVE
+                };
             }
         }
         let mut writer = ValueWriter {
@@ -597,6 +624,7 @@ impl Mpc {
             &self.limits,
             &self.steps,
             &self.support,
+            self.zmp_force_gain_m_per_n,
             &mut writer,
         );
         debug_assert_eq!(writer.next, self.a_slot.len());

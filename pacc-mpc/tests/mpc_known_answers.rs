@@ -3,7 +3,8 @@
 
 use nalgebra::{Matrix3, Rotation3, Vector3};
 use pacc_mpc::mpc::{
-    Mpc, MpcConfig, MpcInput, MpcInputError, SolveStatus, SrbdParams, SrbdState, GRAVITY_MPS2,
+    Mpc, MpcConfig, MpcInput, MpcInputError, SolveStatus, SrbdParams, SrbdState, SupportPhases,
+    SupportZmp, GRAVITY_MPS2,
 };
 
 const FOOT_X_M: f64 = 0.2399;
@@ -566,4 +567,94 @@ fn default_tolerance_forces_match_a_tight_solve() {
     }
     // Measured 0.008 N; the defaults' docs promise 0.01 N.
     assert!(max_diff < 0.02, "{max_diff} N");
+}
+
+/// The dynamic ZMP of plan step k: the CoM of x_k shifted by the payload force's moment and
+/// by the horizontal ground forces of step k, `-h sum f_xy / (m g - F_z)` (the linearisation
+/// the MPC's rows use, with h the commanded CoM height).
+fn dynamic_zmp(
+    sol: &pacc_mpc::mpc::MpcSolution,
+    sc: &Scenario,
+    k: usize,
+    weight_n: f64,
+) -> Vector3<f64> {
+    let c = sol.predicted_states()[k].com_pos_w;
+    let f_sum: Vector3<f64> = sol.force_plan_w()[k].iter().sum();
+    let f = sc.ext_force_w;
+    let h = HEIGHT_M; // feet on z = 0
+    let e_h = sc.ext_point_w.z - h;
+    let shift_x = ((sc.com_pos_w.x - sc.ext_point_w.x) * f.z + e_h * f.x - h * f_sum.x) / weight_n;
+    let shift_y = ((sc.com_pos_w.y - sc.ext_point_w.y) * f.z + e_h * f.y - h * f_sum.y) / weight_n;
+    Vector3::new(c.x + shift_x, c.y + shift_y, 0.0)
+}
+
+/// The dynamic-ZMP constraint holds the CoM-plus-acceleration point (with the payload force)
+/// inside the three-foot triangle at the margin, including step 0, whose forces are applied now.
+#[test]
+fn dynamic_support_constraint_keeps_the_dynamic_zmp_inside() {
+    let margin = 0.03;
+    let four_foot_steps = 5;
+    let mut mpc = mpc_with(MpcConfig {
+        support_margin_m: Some(margin),
+        support_zmp: SupportZmp::Dynamic,
+        support_phases: SupportPhases::ThreeFeet,
+        ..MpcConfig::default()
+    });
+    let n = mpc.config().horizon_steps;
+    let mut sc = Scenario::standing(n);
+    sc.contact_plan = one_swing_plan(n, four_foot_steps, 1);
+    sc.ext_force_w = Vector3::new(-3.0, 2.0, -5.0 * 9.81);
+    sc.ext_point_w = sc.com_pos_w + Vector3::new(0.55, 0.0, 0.05);
+    let weight_n = mpc.srbd().mass_kg * 9.81 - sc.ext_force_w.z;
+    let sol = mpc.solve(&sc.input()).unwrap().clone();
+    assert!(sol.status.is_ok());
+    assert!(
+        sol.support_slack_max_m < 1e-3,
+        "{}",
+        sol.support_slack_max_m
+    );
+    let mut moved = false;
+    for k in four_foot_steps..n {
+        let zmp = dynamic_zmp(&sol, &sc, k, weight_n);
+        let depth = depth_in_fr_swing_triangle(&zmp);
+        assert!(depth > margin - 2e-3, "step {k}: dynamic ZMP depth {depth}");
+        // The ground forces do shift the ZMP away from the static one.
+        let f_sum: Vector3<f64> = sol.force_plan_w()[k].iter().sum();
+        moved |= (f_sum.xy() + sc.ext_force_w.xy()).norm() > 1.0;
+    }
+    assert!(moved, "the plan never accelerates the body sideways");
+    // Four-foot steps are left free by the three-feet-only rule: the same plan with the
+    // constraint on three or four feet differs in the four-foot phase.
+    let mut both = mpc_with(MpcConfig {
+        support_margin_m: Some(0.12),
+        support_zmp: SupportZmp::Dynamic,
+        support_phases: SupportPhases::ThreeOrFourFeet,
+        ..MpcConfig::default()
+    });
+    let mut three = mpc_with(MpcConfig {
+        support_margin_m: Some(0.12),
+        support_zmp: SupportZmp::Dynamic,
+        support_phases: SupportPhases::ThreeFeet,
+        ..MpcConfig::default()
+    });
+    let mut sc4 = Scenario::standing(n);
+    sc4.com_pos_w.y = 0.05; // 0.084 m from the left edge: inside a 0.12 m margin only when moved
+    let free = three.solve(&sc4.input()).unwrap().clone();
+    let held = both.solve(&sc4.input()).unwrap().clone();
+    assert!(
+        free.support_slack_max_m < 1e-6,
+        "{}",
+        free.support_slack_max_m
+    );
+    // Step 0's dynamic ZMP (its forces are applied now): free near the CoM (y = 0.05), held
+    // within the rectangle shrunk by 0.12 m (|y| <= 0.014) up to the slack.
+    let weight_n = mpc.srbd().mass_kg * 9.81;
+    let y_free = dynamic_zmp(&free, &sc4, 0, weight_n).y;
+    let y_held = dynamic_zmp(&held, &sc4, 0, weight_n).y;
+    assert!(y_free > 0.04, "unconstrained ZMP at y = {y_free}");
+    assert!(
+        y_held < FOOT_Y_M - 0.12 + held.support_slack_max_m + 1e-3,
+        "four-foot constraint left the ZMP at y = {y_held} (slack {})",
+        held.support_slack_max_m
+    );
 }

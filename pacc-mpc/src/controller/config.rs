@@ -6,7 +6,7 @@ use pacc_gait::{FootholdParams, GaitParams};
 use super::ControllerError;
 use crate::arm::{ArmEstimatorConfig, ArmParams};
 use crate::leg::{LegParams, SwingGains};
-use crate::mpc::{MpcConfig, SrbdParams};
+use crate::mpc::{MpcConfig, MpcWeights, SrbdParams, SupportPhases, SupportZmp};
 
 /// Everything the controller needs to know about the robot.
 #[derive(Debug, Clone, PartialEq)]
@@ -199,8 +199,100 @@ pub struct ControllerConfig {
     pub stand_time_s: f64,
 }
 
-impl Default for ControllerConfig {
-    fn default() -> Self {
+/// Named controller settings.
+///
+/// - [`ControllerProfile::Pacc`]: the payload-aware collaborative controller of the study, as
+///   close as its published settings allow (see [`ControllerConfig::pacc`]).
+/// - [`ControllerProfile::Robust`]: a tuning for robustness across every gait, payload and arm
+///   (see [`ControllerConfig::robust`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum ControllerProfile {
+    /// The study's controller.
+    Pacc,
+    /// Robustness tuning (high roll weight, no support constraint, 50 Hz MPC).
+    Robust,
+}
+
+impl ControllerProfile {
+    /// Every profile, in documentation order.
+    pub const ALL: [ControllerProfile; 2] = [ControllerProfile::Pacc, ControllerProfile::Robust];
+
+    /// The name users type (`"pacc"`, `"robust"`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Pacc => "pacc",
+            Self::Robust => "robust",
+        }
+    }
+
+    /// The profile of a name (exact, lower case), or `None`.
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|p| p.name() == name)
+    }
+
+    /// The profile's settings (back-diagonal crawl; set [`ControllerConfig::gait`] for others).
+    pub fn config(self) -> ControllerConfig {
+        match self {
+            Self::Pacc => ControllerConfig::pacc(),
+            Self::Robust => ControllerConfig::robust(),
+        }
+    }
+}
+
+impl ControllerConfig {
+    /// The study's controller ([`ControllerProfile::Pacc`]): the settings its authors
+    /// published, and our choice where they are silent or disagree.
+    ///
+    /// - MPC weights roll/pitch/yaw (1000, 1200, 0) 1/rad^2, angular velocity (20, 20, 600)
+    ///   s^2/rad^2, position (0, 0, 1500) 1/m^2, velocity 200 s^2/m^2 per axis, forces 1e-3
+    ///   1/N^2 (the collaborative variant's weights).
+    /// - Horizon 25 x 0.02 s, solved at 100 Hz (`mpc_period_ticks = 5` at 500 Hz) and at
+    ///   every contact change. The authors' simulation used 25 x 0.02 s; the 12 x 0.02 s of
+    ///   their nominal controller sees 0.24 s, less than one crawl swing (0.4 s), so the support
+    ///   constraint of the next three-foot phase would enter the plan too late.
+    /// - Soft support constraint on the dynamic ZMP with the arm's force
+    ///   ([`crate::mpc::SupportZmp::Dynamic`]), in three-foot phases only, margin 0.02 m (the
+    ///   value of the study's own code; 0.03 and 0.04 m also walk every condition, see the
+    ///   project's docs), linear slack cost 1000 per metre and step (the top of the published
+    ///   100-1000: the constraint is the point of the profile) plus the quadratic 1e3 that keeps
+    ///   the slack problem strictly convex.
+    /// - Footholds 0.1 m outboard of the hip joint (+-0.151 m from the trunk axis),
+    ///   centred on the CoM of robot and estimated payload.
+    /// - Everything else as [`ControllerConfig::robust`]: swing apex 0.08 m, Cartesian gains
+    ///   500 N/m and 10 N s/m, swing curves ending 0.03 m below the touchdown point, the
+    ///   arm's wrench estimate in the MPC unfiltered, the integral velocity correction, solver
+    ///   tolerance 1e-4.
+    pub fn pacc() -> Self {
+        let robust = Self::robust();
+        let mpc = MpcConfig {
+            horizon_steps: 25,
+            dt_s: 0.02,
+            weights: MpcWeights {
+                rpy: Vector3::new(1000.0, 1200.0, 0.0),
+                angvel: Vector3::new(20.0, 20.0, 600.0),
+                ..MpcWeights::default()
+            },
+            support_margin_m: Some(0.02),
+            support_slack_weight: 1000.0,
+            support_slack_quadratic_weight: 1e3,
+            support_zmp: SupportZmp::Dynamic,
+            support_phases: SupportPhases::ThreeFeet,
+            ..robust.mpc.clone()
+        };
+        Self {
+            mpc,
+            mpc_period_ticks: 5,
+            footholds: FootholdParams {
+                lateral_offset_m: 0.1,
+                ..robust.footholds
+            },
+            ..robust
+        }
+    }
+
+    /// The robustness tuning ([`ControllerProfile::Robust`]); the reasons and measurements
+    /// behind each value are on the fields.
+    pub fn robust() -> Self {
         Self {
             gait: GaitParams::bdc(),
             mpc: {
@@ -228,6 +320,13 @@ impl Default for ControllerConfig {
             velocity_integral_limit_mps: 0.05,
             stand_time_s: 0.5,
         }
+    }
+}
+
+impl Default for ControllerConfig {
+    /// [`ControllerConfig::robust`].
+    fn default() -> Self {
+        Self::robust()
     }
 }
 

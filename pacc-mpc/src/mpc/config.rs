@@ -81,6 +81,43 @@ impl Default for MpcWeights {
     }
 }
 
+/// Which zero-moment point the soft support constraint keeps inside the support polygon.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum SupportZmp {
+    /// The static ZMP: the CoM shifted by the external force's moment, as if the body were at
+    /// rest (`((c - e)_xy F_z + (e_z - h) F_xy) / (m g - F_z)` added to the CoM xy). Rows on the
+    /// predicted CoM of x_k, k = 1..N, against the polygon of step k (x_N: step N - 1).
+    #[default]
+    Static,
+    /// The dynamic ZMP of the single rigid body with the external force, linearised about the
+    /// static normal load: `c_xy + ((c - e)_xy F_z + (e_z - h) F_xy - h sum f_xy) / (m g - F_z)`,
+    /// h the CoM height above the ground. The horizontal ground forces of step k enter the rows
+    /// of step k (k = 0..N-1, with the CoM of x_k; x_0 is the measured state), so the
+    /// constraint also shapes the forces applied now. The angular-momentum rate is neglected,
+    /// as in the study's ZMP metric.
+    Dynamic,
+}
+
+/// In which planned support phases the soft support constraint is active.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum SupportPhases {
+    /// Steps with exactly three planned contacts (a crawl's swing phases).
+    ThreeFeet,
+    /// Steps with three or four planned contacts.
+    #[default]
+    ThreeOrFourFeet,
+}
+
+impl SupportPhases {
+    /// Whether a step with `stance_feet` planned contacts is constrained.
+    pub fn applies_to(self, stance_feet: usize) -> bool {
+        match self {
+            Self::ThreeFeet => stance_feet == 3,
+            Self::ThreeOrFourFeet => stance_feet >= 3,
+        }
+    }
+}
+
 /// Configuration of the MPC. All fields are public; [`MpcConfig::default`] documents the
 /// reason for each default value.
 #[derive(Debug, Clone, PartialEq)]
@@ -107,6 +144,10 @@ pub struct MpcConfig {
     pub support_slack_weight: f64,
     /// Quadratic cost of a support slack \[1/m^2\] (>= 0), keeps the slack problem strictly convex.
     pub support_slack_quadratic_weight: f64,
+    /// Which ZMP the support constraint keeps inside (see [`SupportZmp`]).
+    pub support_zmp: SupportZmp,
+    /// Which support phases are constrained (see [`SupportPhases`]).
+    pub support_phases: SupportPhases,
     /// Clarabel iteration limit (>= 1). Reaching it counts as a failed solve.
     pub max_iter: u32,
     /// Optional wall-time limit of one solve \[s\] (> 0); reaching it counts as a failed solve
@@ -156,6 +197,8 @@ impl Default for MpcConfig {
             support_margin_m: Some(0.02),
             support_slack_weight: 1e4,
             support_slack_quadratic_weight: 1e3,
+            support_zmp: SupportZmp::Static,
+            support_phases: SupportPhases::ThreeOrFourFeet,
             max_iter: 40,
             time_limit_s: None,
             tol: 1e-5,

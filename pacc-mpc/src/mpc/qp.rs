@@ -5,7 +5,8 @@
 //! the dynamics equalities, five force rows per leg and step (four pyramid faces and the upper
 //! bound; a sixth for the lower bound when `f_min > 0`, otherwise the pyramid implies
 //! `f_z >= 0`), and (with the support constraint) four edge rows sharing one slack and the
-//! slack's sign row per step.
+//! slack's sign row per step. Support group k (k = 1..=N) constrains x_k with the static ZMP,
+//! or x_{k-1} and the horizontal forces of u_{k-1} with the dynamic ZMP (x_0 is data).
 //!
 //! The sparsity pattern never changes: [`fill_constraint_matrix`] emits every entry that can
 //! ever be non-zero, in a fixed order, whatever the values (zeros included). It is run once
@@ -35,6 +36,8 @@ pub(crate) struct Layout {
     pub support: bool,
     /// Whether each leg has a lower normal-force bound row (`f_min > 0`).
     pub f_min_row: bool,
+    /// Whether the support rows hold the dynamic ZMP (entries on the horizontal forces).
+    pub dynamic_support: bool,
 }
 
 impl Layout {
@@ -52,6 +55,19 @@ impl Layout {
     pub fn slack(&self, k: usize) -> usize {
         debug_assert!(self.support && k >= 1 && k <= self.n);
         self.n * (NX + NU) + (k - 1)
+    }
+    /// State whose CoM the support group k (1..=N) constrains: x_k (static ZMP) or x_{k-1}
+    /// (dynamic ZMP); `None` for the measured x_0.
+    pub fn support_state(&self, k: usize) -> Option<usize> {
+        if self.dynamic_support {
+            (k >= 2).then(|| k - 1)
+        } else {
+            Some(k)
+        }
+    }
+    /// Step whose forces enter support group k (dynamic ZMP only): k - 1.
+    pub fn support_force_step(&self, k: usize) -> Option<usize> {
+        self.dynamic_support.then(|| k - 1)
     }
     /// Force rows per leg.
     pub fn force_rows_per_leg(&self) -> usize {
@@ -185,12 +201,15 @@ pub(crate) struct ForceLimits {
 }
 
 /// Emits every entry of A. `steps\[k\]` is the model of step k (0..N), `support\[k - 1\]` the
-/// polygon constraining x_k (k in 1..=N; empty slice when the layout has no support rows).
+/// polygon of support group k (k in 1..=N; empty slice when the layout has no support rows).
+/// `zmp_force_gain_m_per_n` is the dynamic ZMP's sensitivity to the summed horizontal ground
+/// force, `h / (m g - F_z)` (unused with the static ZMP).
 pub(crate) fn fill_constraint_matrix(
     layout: &Layout,
     limits: &ForceLimits,
     steps: &[StepModel],
     support: &[SupportPolygon],
+    zmp_force_gain_m_per_n: f64,
     sink: &mut impl EntrySink,
 ) {
     let n = layout.n;
@@ -278,8 +297,19 @@ pub(crate) fn fill_constraint_matrix(
                     nalgebra::Vector2::zeros()
                 };
                 let row = layout.support_row(k, e);
-                sink.put(row, layout.x(k, POS), normal.x);
-                sink.put(row, layout.x(k, POS + 1), normal.y);
+                if let Some(ks) = layout.support_state(k) {
+                    sink.put(row, layout.x(ks, POS), normal.x);
+                    sink.put(row, layout.x(ks, POS + 1), normal.y);
+                }
+                if let Some(kf) = layout.support_force_step(k) {
+                    // The ZMP moves against the summed horizontal ground force.
+                    for leg in 0..4 {
+                        let on = if steps[kf].contact[leg] { 1.0 } else { 0.0 };
+                        let g = -zmp_force_gain_m_per_n * on;
+                        sink.put(row, layout.u(kf, leg, 0), g * normal.x);
+                        sink.put(row, layout.u(kf, leg, 1), g * normal.y);
+                    }
+                }
                 sink.put(row, layout.slack(k), -1.0);
             }
             sink.put(layout.slack_row(k), layout.slack(k), -1.0);
@@ -337,7 +367,12 @@ pub(crate) fn fill_rhs(
             let poly = &support[k - 1];
             for e in 0..MAX_EDGES {
                 b[layout.support_row(k, e)] = if poly.active[e] {
-                    poly.offset_m[e] - support_margin_m
+                    let measured = match layout.support_state(k) {
+                        Some(_) => 0.0,
+                        // The measured CoM of x_0 moves to the right-hand side.
+                        None => poly.normal[e].x * x0[POS] + poly.normal[e].y * x0[POS + 1],
+                    };
+                    poly.offset_m[e] - support_margin_m - measured
                 } else {
                     INACTIVE_ROW_RHS
                 };
