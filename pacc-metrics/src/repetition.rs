@@ -32,6 +32,27 @@ pub enum SummaryMetric {
     /// `a13_rad`, rad.
     #[serde(rename = "a13_rad")]
     A13Rad,
+    /// `mean_q_rad[0]`, rad: the post-transient mean of q1 (yaw).
+    #[serde(rename = "mean_q1_rad")]
+    MeanQ1Rad,
+    /// `mean_q_rad[1]`, rad.
+    #[serde(rename = "mean_q2_rad")]
+    MeanQ2Rad,
+    /// `mean_q_rad[2]`, rad.
+    #[serde(rename = "mean_q3_rad")]
+    MeanQ3Rad,
+    /// `rms_q_about_equilibrium_rad[0]`, rad.
+    #[serde(rename = "rms_eq_q1_rad")]
+    RmsEqQ1Rad,
+    /// `rms_q_about_equilibrium_rad[1]`, rad.
+    #[serde(rename = "rms_eq_q2_rad")]
+    RmsEqQ2Rad,
+    /// `rms_q_about_equilibrium_rad[2]`, rad.
+    #[serde(rename = "rms_eq_q3_rad")]
+    RmsEqQ3Rad,
+    /// `a13_about_equilibrium_rad`, rad.
+    #[serde(rename = "a13_eq_rad")]
+    A13EqRad,
     /// `ee_force_xy_rms_n`, N.
     #[serde(rename = "ee_force_xy_rms_n")]
     EeForceXyRmsN,
@@ -54,11 +75,18 @@ pub enum SummaryMetric {
 
 impl SummaryMetric {
     /// Every metric, in the order of the study's tables.
-    pub const ALL: [SummaryMetric; 10] = [
+    pub const ALL: [SummaryMetric; 17] = [
         SummaryMetric::RmsQ1Rad,
         SummaryMetric::RmsQ2Rad,
         SummaryMetric::RmsQ3Rad,
         SummaryMetric::A13Rad,
+        SummaryMetric::MeanQ1Rad,
+        SummaryMetric::MeanQ2Rad,
+        SummaryMetric::MeanQ3Rad,
+        SummaryMetric::RmsEqQ1Rad,
+        SummaryMetric::RmsEqQ2Rad,
+        SummaryMetric::RmsEqQ3Rad,
+        SummaryMetric::A13EqRad,
         SummaryMetric::EeForceXyRmsN,
         SummaryMetric::EeForceXyPeakN,
         SummaryMetric::ZmpMarginMeanM,
@@ -82,6 +110,13 @@ impl SummaryMetric {
             Self::RmsQ2Rad => "rms_q_rad[1]",
             Self::RmsQ3Rad => "rms_q_rad[2]",
             Self::A13Rad => "a13_rad",
+            Self::MeanQ1Rad => "mean_q_rad[0]",
+            Self::MeanQ2Rad => "mean_q_rad[1]",
+            Self::MeanQ3Rad => "mean_q_rad[2]",
+            Self::RmsEqQ1Rad => "rms_q_about_equilibrium_rad[0]",
+            Self::RmsEqQ2Rad => "rms_q_about_equilibrium_rad[1]",
+            Self::RmsEqQ3Rad => "rms_q_about_equilibrium_rad[2]",
+            Self::A13EqRad => "a13_about_equilibrium_rad",
             Self::EeForceXyRmsN => "ee_force_xy_rms_n",
             Self::EeForceXyPeakN => "ee_force_xy_peak_n",
             Self::ZmpMarginMeanM => "zmp_margin_mean_m",
@@ -98,6 +133,13 @@ impl SummaryMetric {
             Self::RmsQ2Rad => run.rms_q_rad.map(|q| q[1]),
             Self::RmsQ3Rad => run.rms_q_rad.map(|q| q[2]),
             Self::A13Rad => run.a13_rad,
+            Self::MeanQ1Rad => run.mean_q_rad.map(|q| q[0]),
+            Self::MeanQ2Rad => run.mean_q_rad.map(|q| q[1]),
+            Self::MeanQ3Rad => run.mean_q_rad.map(|q| q[2]),
+            Self::RmsEqQ1Rad => run.rms_q_about_equilibrium_rad.map(|q| q[0]),
+            Self::RmsEqQ2Rad => run.rms_q_about_equilibrium_rad.map(|q| q[1]),
+            Self::RmsEqQ3Rad => run.rms_q_about_equilibrium_rad.map(|q| q[2]),
+            Self::A13EqRad => run.a13_about_equilibrium_rad,
             Self::EeForceXyRmsN => run.ee_force_xy_rms_n,
             Self::EeForceXyPeakN => run.ee_force_xy_peak_n,
             Self::ZmpMarginMeanM => run.zmp_margin_mean_m,
@@ -362,24 +404,17 @@ mod tests {
     fn metric_names_are_summary_json_keys() {
         let summary = run(0.1, &[0.1], SupportKind::Polygon);
         let json = serde_json::to_value(&summary).unwrap();
-        // Every scalar metric after the three RMS entries of the `rms_q_rad` array.
-        for &metric in &SummaryMetric::ALL[3..] {
-            assert_eq!(
-                json[metric.name()].as_f64(),
-                metric.value(&summary),
-                "{}",
-                metric.name()
-            );
-        }
-        for (i, metric) in [
-            SummaryMetric::RmsQ1Rad,
-            SummaryMetric::RmsQ2Rad,
-            SummaryMetric::RmsQ3Rad,
-        ]
-        .into_iter()
-        .enumerate()
-        {
-            assert_eq!(json["rms_q_rad"][i].as_f64(), metric.value(&summary));
+        // `field` or `field[i]` (an entry of an array field).
+        for metric in SummaryMetric::ALL {
+            let name = metric.name();
+            let in_json = match name.split_once('[') {
+                Some((field, rest)) => {
+                    let i: usize = rest.trim_end_matches(']').parse().unwrap();
+                    json[field][i].as_f64()
+                }
+                None => json[name].as_f64(),
+            };
+            assert_eq!(in_json, metric.value(&summary), "{name}");
         }
     }
 }

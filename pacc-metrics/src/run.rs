@@ -54,6 +54,7 @@ pub struct RunMetricsConfig {
     transient_s: f64,
     near_boundary_margin_m: f64,
     violation_margin_m: f64,
+    arm_reference_rad: Option<[f64; 3]>,
 }
 
 impl RunMetricsConfig {
@@ -75,6 +76,24 @@ impl RunMetricsConfig {
             transient_s,
             near_boundary_margin_m: DEFAULT_NEAR_BOUNDARY_MARGIN_M,
             violation_margin_m: DEFAULT_VIOLATION_MARGIN_M,
+            arm_reference_rad: None,
+        })
+    }
+
+    /// Sets the arm's carrying equilibrium (q1, q2, q3, rad): the pose it rests in under its
+    /// payload. The summary then also reports each joint's RMS about it
+    /// ([`RunSummaryMetrics::rms_q_about_equilibrium_rad`]): unlike the RMS about the mean, it
+    /// shows a joint that parks away from its equilibrium (e.g. an arm yawed to one side).
+    ///
+    /// # Errors
+    /// A non-finite angle.
+    pub fn with_arm_equilibrium_rad(self, q_rad: [f64; 3]) -> Result<Self, MetricsError> {
+        for q in q_rad {
+            ensure_finite("arm_equilibrium_rad", q)?;
+        }
+        Ok(Self {
+            arm_reference_rad: Some(q_rad),
+            ..self
         })
     }
 
@@ -116,6 +135,11 @@ impl RunMetricsConfig {
     /// Violation margin threshold, in m.
     pub fn violation_margin_m(&self) -> f64 {
         self.violation_margin_m
+    }
+
+    /// The arm's carrying equilibrium, if set, in rad.
+    pub fn arm_equilibrium_rad(&self) -> Option<[f64; 3]> {
+        self.arm_reference_rad
     }
 }
 
@@ -281,6 +305,13 @@ impl RunMetrics {
             [Some(q1), Some(q2), Some(q3)] => Some([q1, q2, q3]),
             _ => None,
         };
+        // RMS about a fixed reference from the mean and the RMS about the mean:
+        // mean((q - r)^2) = var(q) + (mean(q) - r)^2.
+        let eq = self.config.arm_reference_rad;
+        let rms_eq: Option<[f64; 3]> = match (eq, mean_q, rms_q) {
+            (Some(r), Some(m), Some(s)) => Some([0, 1, 2].map(|i| s[i].hypot(m[i] - r[i]))),
+            _ => None,
+        };
         RunSummaryMetrics {
             transient_s: self.config.transient_s,
             first_used_time_s: self.first_used_time_s,
@@ -292,6 +323,9 @@ impl RunMetrics {
             mean_q_rad: mean_q,
             rms_q_rad: rms_q,
             a13_rad: rms_q.map(|[q1, _, q3]| q1.hypot(q3)),
+            arm_equilibrium_rad: eq,
+            rms_q_about_equilibrium_rad: rms_eq,
+            a13_about_equilibrium_rad: rms_eq.map(|[q1, _, q3]| q1.hypot(q3)),
             ee_force_xy_rms_n: self.ee_force_xy_n.rms(),
             ee_force_xy_peak_n: self.ee_force_xy_n.max(),
             ee_force_xy_mean_n: self.ee_force_xy_n.mean(),
@@ -341,6 +375,17 @@ pub struct RunSummaryMetrics {
     pub rms_q_rad: Option<[f64; 3]>,
     /// Horizontal-arm oscillation index `sqrt(rms_q1^2 + rms_q3^2)`, in rad.
     pub a13_rad: Option<f64>,
+    /// The arm's carrying equilibrium the next two fields refer to, in rad (when configured,
+    /// see [`RunMetricsConfig::with_arm_equilibrium_rad`]).
+    #[serde(default)]
+    pub arm_equilibrium_rad: Option<[f64; 3]>,
+    /// RMS of q1, q2, q3 about the carrying equilibrium, `sqrt(rms^2 + (mean - q_eq)^2)`, in
+    /// rad: the oscillation plus the offset of the mean pose.
+    #[serde(default)]
+    pub rms_q_about_equilibrium_rad: Option<[f64; 3]>,
+    /// `sqrt(rms_eq_q1^2 + rms_eq_q3^2)` about the carrying equilibrium, in rad.
+    #[serde(default)]
+    pub a13_about_equilibrium_rad: Option<f64>,
     /// RMS of the horizontal end-effector force magnitude `|f_xy|`, in N.
     pub ee_force_xy_rms_n: Option<f64>,
     /// Peak of `|f_xy|`, in N.
@@ -430,6 +475,46 @@ mod tests {
         assert!((s.ee_force_xy_peak_n.unwrap() - 2.0).abs() < 1e-6);
         assert_eq!(s.first_used_time_s, Some(5.0));
         assert!((s.last_used_time_s.unwrap() - 14.999).abs() < 1e-9);
+    }
+
+    #[test]
+    fn rms_about_the_equilibrium_adds_the_parked_offset() {
+        // q1 parks 0.2 rad beside its equilibrium and oscillates 0.1 sin about that mean; q3
+        // oscillates 0.3 sin about its equilibrium -0.5.
+        let eq = [0.0, 0.4, -0.5];
+        let config = RunMetricsConfig::new(0.0)
+            .unwrap()
+            .with_arm_equilibrium_rad(eq)
+            .unwrap();
+        assert!(RunMetricsConfig::new(0.0)
+            .unwrap()
+            .with_arm_equilibrium_rad([0.0, f64::NAN, 0.0])
+            .is_err());
+        let mut run = RunMetrics::new(config);
+        let w = 2.0 * std::f64::consts::PI;
+        for i in 0..10_000 {
+            let t = i as f64 * 1e-3;
+            let q = [0.2 + 0.1 * (w * t).sin(), 0.4, -0.5 + 0.3 * (w * t).sin()];
+            run.push(&sample(t, q, [0.0; 3], POLY, Some(0.1))).unwrap();
+        }
+        let s = run.summary();
+        let r = 0.5_f64.sqrt();
+        let expected = [(0.1 * r).hypot(0.2), 0.0, 0.3 * r];
+        let got = s.rms_q_about_equilibrium_rad.unwrap();
+        for i in 0..3 {
+            assert!(
+                (got[i] - expected[i]).abs() < 1e-9,
+                "q{}: {}",
+                i + 1,
+                got[i]
+            );
+        }
+        // About the mean the parked offset is invisible.
+        assert!((s.rms_q_rad.unwrap()[0] - 0.1 * r).abs() < 1e-9);
+        let a13_eq = s.a13_about_equilibrium_rad.unwrap();
+        assert!((a13_eq - expected[0].hypot(expected[2])).abs() < 1e-9);
+        assert!(a13_eq > s.a13_rad.unwrap() + 0.05); // 0.300 vs 0.224
+        assert_eq!(s.arm_equilibrium_rad, Some(eq));
     }
 
     #[test]
