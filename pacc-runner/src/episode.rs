@@ -15,12 +15,11 @@ use crate::plant::{configured_model, Plant, PlantError, Truth};
 use crate::scenario::Scenario;
 use crate::summary::{median_p99, Outcome, RunSummary};
 use nalgebra::Vector2;
-use pacc_gait::GaitParams;
 use pacc_metrics::{
     MetricsSample, RunMetrics, RunMetricsConfig, SignedMargin, SupportPolygon, ZmpConfig, ZmpInput,
 };
 use pacc_mpc::mpc::SolveStatus;
-use pacc_mpc::{Command, Controller, ControllerConfig, RobotParams, RobotState};
+use pacc_mpc::{Command, Controller, RobotParams, RobotState};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::Instant;
@@ -101,16 +100,12 @@ pub fn controller_for(scenario: &Scenario) -> Result<Controller, EpisodeError> {
     robot.arm.stiffness_nm_per_rad = imp.k_nm_per_rad;
     robot.arm.damping_nms_per_rad = imp.d_nms_per_rad;
     robot.arm.spring_ref_rad = [0.0; 3];
-    let gait = GaitParams::from_name(&scenario.gait)
-        .map_err(|e| EpisodeError::Controller(e.to_string()))?;
-    let mut config = ControllerConfig {
-        gait,
-        ..ControllerConfig::default()
-    };
-    let tick_s = scenario.sim.timestep_s * scenario.controller.control_every_n_steps as f64;
-    if let Some(hz) = scenario.controller.mpc_rate_hz {
-        config.mpc_period_ticks = ((1.0 / (hz * tick_s)).round() as u32).max(1);
-    }
+    let (mut config, _) = scenario
+        .controller
+        .build(&scenario.gait, scenario.control_tick_s())
+        .map_err(|(key, message)| {
+            EpisodeError::Controller(format!("controller.{key}: {message}"))
+        })?;
     config.stand_time_s = scenario.command.stand_s;
     Controller::new(robot, config).map_err(|e| EpisodeError::Controller(e.to_string()))
 }
@@ -147,7 +142,14 @@ pub fn run_episode(
         Plant::new(Arc::clone(&model), &scenario.noise, &mut rng).map_err(EpisodeError::Plant)?;
     let mut controller = controller_for(scenario)?;
     let metrics_cfg = RunMetricsConfig::new(scenario.transient_s)
+        .and_then(|c| c.with_arm_equilibrium_rad(plant.arm_equilibrium_rad()))
         .map_err(|e| EpisodeError::Controller(e.to_string()))?;
+    let controller_config = scenario
+        .controller
+        .resolved(&scenario.gait, scenario.control_tick_s())
+        .map_err(|(key, message)| {
+            EpisodeError::Controller(format!("controller.{key}: {message}"))
+        })?;
     let mut metrics = RunMetrics::new(metrics_cfg);
     let zmp_cfg = ZmpConfig::default();
 
@@ -349,6 +351,8 @@ pub fn run_episode(
         mpc_solves: stats.solves,
         mpc_failures: stats.failures,
         software: format!("{} {}", env!("CARGO_PKG_NAME"), env!("CARGO_PKG_VERSION")),
+        controller_profile: scenario.controller.profile.clone(),
+        controller_config,
         scenario: scenario.clone(),
     };
     if let Some(dir) = &opts.run_dir {

@@ -1,5 +1,6 @@
 //! pacc-runner: MuJoCo scene + controller + metrics in one process, headless.
 
+pub mod controller_spec;
 pub mod episode;
 pub mod log;
 pub mod noise;

@@ -182,6 +182,7 @@ pub struct Plant {
     dadr: [usize; 15],
     root_qadr: usize,
     root_dadr: usize,
+    arm_equilibrium_rad: [f64; 3],
 }
 
 /// Loads the scene and applies a scenario's payload and arm impedance.
@@ -254,11 +255,13 @@ impl Plant {
             dadr,
             root_qadr,
             root_dadr,
+            arm_equilibrium_rad: [0.0; 3],
         };
         // Start with the arm at rest in its static equilibrium under the payload (springs
         // against link and payload weight), then perturb it: the payload is not dropped
         // from q = 0 at t = 0.
         plant.settle_arm_statically()?;
+        plant.arm_equilibrium_rad = plant.arm_q_rad();
         for k in 12..15 {
             let a = plant.qadr[k];
             plant.data.qpos_mut()[a] += noise.init_arm_std_rad * rng.gaussian();
@@ -314,6 +317,13 @@ impl Plant {
             )));
         }
         Ok(())
+    }
+
+    /// The arm's static carrying equilibrium in the standing pose (joints 1..3, rad): where the
+    /// arm comes to rest under its payload with this scenario's impedance, before the
+    /// initial perturbation.
+    pub fn arm_equilibrium_rad(&self) -> [f64; 3] {
+        self.arm_equilibrium_rad
     }
 
     /// Read access to the simulator state (for cross-checks and tools).

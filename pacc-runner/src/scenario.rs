@@ -13,6 +13,7 @@
 //! assert_eq!(s.arm.preset, ArmPreset::Damped);
 //! ```
 
+pub use crate::controller_spec::ControllerSpec;
 use serde::{Deserialize, Serialize};
 use std::fmt;
 use std::path::{Path, PathBuf};
@@ -53,7 +54,7 @@ pub struct Scenario {
     /// Simulation settings.
     #[serde(default)]
     pub sim: SimSpec,
-    /// Controller rates.
+    /// The controller: profile and overrides (see [`ControllerSpec`]).
     #[serde(default)]
     pub controller: ControllerSpec,
     /// Sensor noise and initial-state perturbations.
@@ -191,29 +192,6 @@ impl Default for SimSpec {
         SimSpec {
             timestep_s: default_timestep(),
             scene: default_scene(),
-        }
-    }
-}
-
-/// `[controller]` table.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ControllerSpec {
-    /// Control ticks per physics step's inverse: the controller runs every
-    /// `control_every_n_steps` steps, in [1, 10].
-    #[serde(default = "one")]
-    pub control_every_n_steps: u32,
-    /// MPC solve rate, Hz, in [5, 500]; `None` keeps the controller's default.
-    pub mpc_rate_hz: Option<f64>,
-}
-fn one() -> u32 {
-    1
-}
-impl Default for ControllerSpec {
-    fn default() -> Self {
-        ControllerSpec {
-            control_every_n_steps: 1,
-            mpc_rate_hz: None,
         }
     }
 }
@@ -398,6 +376,11 @@ impl Scenario {
         Ok(s)
     }
 
+    /// The controller's tick: the physics step times `controller.control_every_n_steps`, s.
+    pub fn control_tick_s(&self) -> f64 {
+        self.sim.timestep_s * self.controller.control_every_n_steps as f64
+    }
+
     /// Serialises back to TOML (stored in the log's metadata and the summary).
     pub fn to_toml(&self) -> String {
         toml::to_string(self).expect("a scenario always serialises")
@@ -502,19 +485,16 @@ impl Scenario {
         if self.sim.scene.as_os_str().is_empty() {
             return Err(("sim.scene".into(), "must name an MJCF file".into()));
         }
-        let c = &self.controller;
-        if !(1..=10).contains(&c.control_every_n_steps) {
-            return Err((
-                "controller.control_every_n_steps".into(),
-                format!(
-                    "value {} is out of range, expected [1, 10]",
-                    c.control_every_n_steps
-                ),
-            ));
-        }
-        if let Some(r) = c.mpc_rate_hz {
-            range("controller.mpc_rate_hz", r, 5.0, 500.0, false)?;
-        }
+        self.controller
+            .build(&self.gait, self.control_tick_s())
+            .map_err(|(key, message)| {
+                let key = if key.is_empty() {
+                    "controller".to_string()
+                } else {
+                    format!("controller.{key}")
+                };
+                (key, message)
+            })?;
         let n = &self.noise;
         range("noise.encoder_std_rad", n.encoder_std_rad, 0.0, 0.05, false)?;
         range(

@@ -78,6 +78,11 @@ pub struct RunSummary {
     pub mpc_failures: u64,
     /// Software name and version.
     pub software: String,
+    /// The controller profile the run used (`pacc`, `robust`).
+    pub controller_profile: String,
+    /// The complete controller configuration the run used: the scenario's `[controller]`
+    /// table with every key resolved (profile values included).
+    pub controller_config: crate::controller_spec::ControllerSpec,
     /// The scenario that produced the run.
     pub scenario: Scenario,
 }

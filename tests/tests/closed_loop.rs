@@ -1,5 +1,7 @@
-//! Headless closed-loop episodes: every gait x every payload x both arm configurations, 20 s
-//! each, through the same entry point as the CLI (`run_episode`).
+//! Headless closed-loop episodes through the same entry point as the CLI (`run_episode`), 20 s
+//! each: the study's controller (profile `pacc`) in every gait x payload x arm configuration;
+//! the `robust` profile and the `pacc` profile with a 0.04 m support margin in the hardest
+//! conditions (5 kg).
 //!
 //! Pass criteria per episode (after the start-up interval of 8 s: 1 s standing, the gait's
 //! start and the arm's settling):
@@ -19,22 +21,27 @@ const TRANSIENT_S: f64 = 8.0;
 /// unload for a few steps around its neighbour's touchdown, never for a swing.
 const MAX_BELOW_THREE_S: f64 = 0.05;
 
-fn run(gait: &str, payload_kg: f64, preset: &str) -> RunSummary {
+/// The `[controller]` table of the profile runs.
+const PACC: &str = "profile = \"pacc\"";
+const ROBUST: &str = "profile = \"robust\"";
+const PACC_MARGIN_0_04: &str = "profile = \"pacc\"\nsupport.margin_m = 0.04";
+
+fn run(gait: &str, payload_kg: f64, preset: &str, controller: &str) -> RunSummary {
     let text = format!(
         "name = \"{gait}_{payload_kg}kg_{preset}\"\ngait = \"{gait}\"\npayload_kg = {payload_kg}\n\
          duration_s = {DURATION_S}\ntransient_s = {TRANSIENT_S}\nseed = 3\n\
-         [arm]\npreset = \"{preset}\"\n"
+         [arm]\npreset = \"{preset}\"\n[controller]\n{controller}\n"
     );
     let s = Scenario::from_toml_str(&text, "closed_loop.rs").unwrap();
     run_episode(&s, EpisodeOptions::headless(&s)).unwrap()
 }
 
-fn check(gait: &str) {
+fn check(gait: &str, payloads_kg: &[f64], controller: &str) {
     let mut failures = Vec::new();
     let mut table = String::new();
-    for payload_kg in [0.0, 1.0, 2.0, 5.0] {
+    for &payload_kg in payloads_kg {
         for preset in ["damped", "underdamped"] {
-            let s = run(gait, payload_kg, preset);
+            let s = run(gait, payload_kg, preset, controller);
             let v = s.mean_forward_velocity_mps.unwrap_or(f64::NAN);
             let roll = s.max_abs_roll_rad.unwrap_or(f64::NAN);
             let pitch = s.max_abs_pitch_rad.unwrap_or(f64::NAN);
@@ -70,22 +77,38 @@ fn check(gait: &str) {
     assert!(failures.is_empty(), "{}\n{table}", failures.join("\n"));
 }
 
+const ALL_PAYLOADS_KG: [f64; 4] = [0.0, 1.0, 2.0, 5.0];
+
 #[test]
 fn bdc_walks_with_every_payload_and_arm() {
-    check("bdc");
+    check("bdc", &ALL_PAYLOADS_KG, PACC);
 }
 
 #[test]
 fn cdc_walks_with_every_payload_and_arm() {
-    check("cdc");
+    check("cdc", &ALL_PAYLOADS_KG, PACC);
 }
 
 #[test]
 fn cc_walks_with_every_payload_and_arm() {
-    check("cc");
+    check("cc", &ALL_PAYLOADS_KG, PACC);
 }
 
 #[test]
 fn trot_walks_with_every_payload_and_arm() {
-    check("trot");
+    check("trot", &ALL_PAYLOADS_KG, PACC);
+}
+
+#[test]
+fn robust_profile_walks_every_gait_with_5kg() {
+    for gait in ["bdc", "cdc", "cc", "trot"] {
+        check(gait, &[5.0], ROBUST);
+    }
+}
+
+#[test]
+fn support_margin_0_04_walks_every_crawl_with_5kg() {
+    for gait in ["bdc", "cdc", "cc"] {
+        check(gait, &[5.0], PACC_MARGIN_0_04);
+    }
 }

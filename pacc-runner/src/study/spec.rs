@@ -62,9 +62,44 @@ pub struct StudySpec {
     /// Transient excluded from the metrics, s, in [0, duration_s).
     #[serde(default = "default_transient")]
     pub transient_s: f64,
+    /// Controllers to compare: profile names or named `[controller]` tables (a factor of the
+    /// matrix, after the arm). Empty: every run uses `[base.controller]` (default profile).
+    #[serde(default)]
+    pub controllers: Vec<ControllerEntry>,
     /// Scenario keys shared by every run (any scenario key but the matrix's own).
     #[serde(default)]
     pub base: toml::Table,
+}
+
+/// One level of the controller factor.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum ControllerEntry {
+    /// A profile by name (`"pacc"`, `"robust"`); the label is the name.
+    Profile(String),
+    /// `{ name = "label", profile = "...", <any [controller] key> }`: merged over
+    /// `[base.controller]`.
+    Table(toml::Table),
+}
+
+impl ControllerEntry {
+    /// The label (run names, tables, report) and the `[controller]` keys of this level.
+    fn label_and_table(&self) -> Result<(String, toml::Table), String> {
+        match self {
+            ControllerEntry::Profile(p) => {
+                let mut t = toml::Table::new();
+                t.insert("profile".into(), toml::Value::String(p.clone()));
+                Ok((p.clone(), t))
+            }
+            ControllerEntry::Table(t) => {
+                let mut t = t.clone();
+                match t.remove("name") {
+                    Some(toml::Value::String(name)) => Ok((name, t)),
+                    _ => Err("a controller table needs `name = \"<label>\"`".into()),
+                }
+            }
+        }
+    }
 }
 
 fn default_arms() -> Vec<ArmPreset> {
@@ -77,7 +112,8 @@ fn default_transient() -> f64 {
     10.0
 }
 
-/// One cell of the matrix without the repetition: gait x payload x arm configuration.
+/// One cell of the matrix without the repetition: gait x payload x arm configuration x
+/// controller.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Condition {
     /// Gait name.
@@ -86,12 +122,28 @@ pub struct Condition {
     pub payload_kg: f64,
     /// Arm configuration.
     pub arm: ArmPreset,
+    /// Controller label: the `controllers` entry, or the profile of `[base.controller]`.
+    pub controller: String,
+    /// Whether the controller is part of the run names (the study lists several).
+    #[serde(skip)]
+    pub controller_in_name: bool,
 }
 
 impl Condition {
-    /// `<gait>_<payload>kg_<D|UD>`, the run name without the repetition.
-    pub fn label(&self) -> String {
+    /// `<gait>_<payload>kg_<D|UD>`: the condition without the controller; runs that differ
+    /// only in their controller share their seeds (paired comparisons).
+    pub fn seed_label(&self) -> String {
         format!("{}_{}kg_{}", self.gait, self.payload_kg, self.arm.label())
+    }
+
+    /// The run name without the repetition: [`Condition::seed_label`], plus `_<controller>`
+    /// when the study compares controllers.
+    pub fn label(&self) -> String {
+        if self.controller_in_name {
+            format!("{}_{}", self.seed_label(), self.controller)
+        } else {
+            self.seed_label()
+        }
     }
 }
 
@@ -168,23 +220,32 @@ impl Study {
         validate(&spec).map_err(|(key, message)| err(&key, message))?;
         let mut runs = Vec::new();
         let mut conditions = Vec::new();
+        let levels = controller_levels(&spec).map_err(|(key, message)| err(&key, message))?;
+        let in_name = levels.len() > 1;
         for gait in &spec.gaits {
             for &payload_kg in &spec.payloads_kg {
                 for &arm in &spec.arms {
-                    let condition = Condition {
-                        gait: gait.clone(),
-                        payload_kg,
-                        arm,
-                    };
-                    for repetition in 0..spec.repetitions {
-                        let scenario = expand_one(&spec, &condition, repetition, label)?;
-                        runs.push(StudyRun {
-                            condition: condition.clone(),
-                            repetition,
-                            scenario,
-                        });
+                    for (controller, table) in &levels {
+                        let mut condition = Condition {
+                            gait: gait.clone(),
+                            payload_kg,
+                            arm,
+                            controller: controller.clone().unwrap_or_default(),
+                            controller_in_name: in_name,
+                        };
+                        for repetition in 0..spec.repetitions {
+                            let scenario = expand_one(&spec, &condition, table, repetition, label)?;
+                            if controller.is_none() {
+                                condition.controller = scenario.controller.profile.clone();
+                            }
+                            runs.push(StudyRun {
+                                condition: condition.clone(),
+                                repetition,
+                                scenario,
+                            });
+                        }
+                        conditions.push(condition);
                     }
-                    conditions.push(condition);
                 }
             }
         }
@@ -341,16 +402,78 @@ fn validate(spec: &StudySpec) -> Result<(), (String, String)> {
     Ok(())
 }
 
+/// The levels of the controller factor: (label, `[controller]` keys merged over the base's).
+/// A study without `controllers` has one level without a label (taken from the base's profile).
+fn controller_levels(
+    spec: &StudySpec,
+) -> Result<Vec<(Option<String>, toml::Table)>, (String, String)> {
+    if spec.controllers.is_empty() {
+        return Ok(vec![(None, toml::Table::new())]);
+    }
+    let mut levels: Vec<(Option<String>, toml::Table)> = Vec::new();
+    for (i, entry) in spec.controllers.iter().enumerate() {
+        let key = format!("controllers[{i}]");
+        let (name, table) = entry.label_and_table().map_err(|m| (key.clone(), m))?;
+        if name.is_empty()
+            || !name
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || "-.".contains(c))
+        {
+            return Err((
+                key,
+                format!("label {name:?} is not allowed, expected letters, digits, `-`, `.`"),
+            ));
+        }
+        if levels
+            .iter()
+            .any(|(l, _)| l.as_deref() == Some(name.as_str()))
+        {
+            return Err((key, format!("label {name:?} is listed twice")));
+        }
+        levels.push((Some(name), table));
+    }
+    Ok(levels)
+}
+
+/// Merges `over` into `base`, table by table (values of `over` win).
+fn merge_tables(base: &mut toml::Table, over: &toml::Table) {
+    for (k, v) in over {
+        match (base.get_mut(k), v) {
+            (Some(toml::Value::Table(b)), toml::Value::Table(o)) => merge_tables(b, o),
+            _ => {
+                base.insert(k.clone(), v.clone());
+            }
+        }
+    }
+}
+
 /// The scenario of one run: `[base]` plus the matrix's keys, validated like a scenario file.
 fn expand_one(
     spec: &StudySpec,
     condition: &Condition,
+    controller: &toml::Table,
     repetition: u32,
     label: &str,
 ) -> Result<Scenario, StudyError> {
     let name = format!("{}_r{repetition}", condition.label());
     let mut table = spec.base.clone();
-    let seed = run_seed(spec.base_seed, &name);
+    let seed = run_seed(
+        spec.base_seed,
+        &format!("{}_r{repetition}", condition.seed_label()),
+    );
+    if !controller.is_empty() {
+        let entry = table
+            .entry("controller")
+            .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+        let toml::Value::Table(base_controller) = entry else {
+            return Err(StudyError::File {
+                file: label.to_string(),
+                key: "base.controller".into(),
+                message: "must be a table".into(),
+            });
+        };
+        merge_tables(base_controller, controller);
+    }
     table.insert("name".into(), toml::Value::String(name.clone()));
     table.insert("gait".into(), toml::Value::String(condition.gait.clone()));
     table.insert(

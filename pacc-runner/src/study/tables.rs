@@ -11,7 +11,7 @@ use crate::summary::{Outcome, RunSummary};
 use pacc_metrics::{RepetitionStats, SummaryMetric};
 
 /// Every scalar metric of the tables, in column order.
-pub const TABLE_METRICS: [SummaryMetric; 10] = SummaryMetric::ALL;
+pub const TABLE_METRICS: [SummaryMetric; SummaryMetric::ALL.len()] = SummaryMetric::ALL;
 
 /// The column name of a metric (`rms_q1_rad`, `a13_rad`, ...).
 pub fn metric_column(metric: SummaryMetric) -> &'static str {
@@ -19,6 +19,13 @@ pub fn metric_column(metric: SummaryMetric) -> &'static str {
         SummaryMetric::RmsQ1Rad => "rms_q1_rad",
         SummaryMetric::RmsQ2Rad => "rms_q2_rad",
         SummaryMetric::RmsQ3Rad => "rms_q3_rad",
+        SummaryMetric::MeanQ1Rad => "mean_q1_rad",
+        SummaryMetric::MeanQ2Rad => "mean_q2_rad",
+        SummaryMetric::MeanQ3Rad => "mean_q3_rad",
+        SummaryMetric::RmsEqQ1Rad => "rms_eq_q1_rad",
+        SummaryMetric::RmsEqQ2Rad => "rms_eq_q2_rad",
+        SummaryMetric::RmsEqQ3Rad => "rms_eq_q3_rad",
+        SummaryMetric::A13EqRad => "a13_eq_rad",
         other => other.name(),
     }
 }
@@ -98,7 +105,7 @@ pub fn state_label(state: &RunState) -> &'static str {
 /// Text of `runs.csv`.
 pub fn runs_csv(states: &[(&StudyRun, RunState)]) -> String {
     let mut out = String::from(
-        "name,gait,payload_kg,arm,repetition,seed,outcome,outcome_detail,sim_time_s,\
+        "name,gait,payload_kg,arm,controller,repetition,seed,outcome,outcome_detail,sim_time_s,\
          wall_time_s,mean_forward_velocity_mps",
     );
     for m in TABLE_METRICS {
@@ -122,6 +129,7 @@ pub fn runs_csv(states: &[(&StudyRun, RunState)]) -> String {
             c.gait.clone(),
             c.payload_kg.to_string(),
             c.arm.label().to_string(),
+            c.controller.clone(),
             run.repetition.to_string(),
             run.scenario.seed.to_string(),
             state_label(state).to_string(),
@@ -144,7 +152,7 @@ pub fn runs_csv(states: &[(&StudyRun, RunState)]) -> String {
 
 /// Text of `table.csv`.
 pub fn table_csv(groups: &[ConditionRuns<'_>]) -> String {
-    let mut out = String::from("gait,payload_kg,arm,n_completed,n_not_completed");
+    let mut out = String::from("gait,payload_kg,arm,controller,n_completed,n_not_completed");
     for m in TABLE_METRICS {
         let c = metric_column(m);
         out.push_str(&format!(",{c}_mean,{c}_std,{c}_min,{c}_max"));
@@ -153,10 +161,11 @@ pub fn table_csv(groups: &[ConditionRuns<'_>]) -> String {
     for g in groups {
         let c = g.condition;
         out.push_str(&format!(
-            "{},{},{},{},{}",
+            "{},{},{},{},{},{}",
             c.gait,
             c.payload_kg,
             c.arm.label(),
+            c.controller,
             g.completed.len(),
             g.not_completed.len()
         ));

@@ -51,9 +51,10 @@ pub struct ReportOutput {
     pub time_series_missing: Option<String>,
 }
 
-/// Finds a condition's runs.
+/// Finds a condition's runs under one controller of the study.
 struct Lookup<'a> {
     groups: &'a [ConditionRuns<'a>],
+    controller: &'a str,
 }
 
 impl<'a> Lookup<'a> {
@@ -62,6 +63,7 @@ impl<'a> Lookup<'a> {
             g.condition.gait == gait
                 && g.condition.payload_kg == payload_kg
                 && g.condition.arm == arm
+                && g.condition.controller == self.controller
         })
     }
 
@@ -192,7 +194,10 @@ fn design_panels(study: &Study) -> [(&'static str, SummaryMetric, Vec<&str>); 3]
 
 fn design_map_figure(study: &Study, lookup: &Lookup) -> HeatMapFigure {
     HeatMapFigure {
-        title: "Design map: Delta = UD - D (mean over repetitions)".into(),
+        title: format!(
+            "Design map ({}): Delta = UD - D (mean over repetitions)",
+            lookup.controller
+        ),
         maps: design_panels(study)
             .into_iter()
             .map(|(title, metric, rows)| HeatMap {
@@ -213,6 +218,105 @@ fn design_map_figure(study: &Study, lookup: &Lookup) -> HeatMapFigure {
             })
             .collect(),
     }
+}
+
+/// The study's controllers (labels), in matrix order.
+fn controllers(study: &Study) -> Vec<&str> {
+    let mut out: Vec<&str> = Vec::new();
+    for c in study.conditions() {
+        if !out.contains(&c.controller.as_str()) {
+            out.push(&c.controller);
+        }
+    }
+    out
+}
+
+/// The controller of the single-controller figures: the first of the study.
+fn primary_controller(study: &Study) -> &str {
+    study
+        .conditions()
+        .first()
+        .map_or("", |c| c.controller.as_str())
+}
+
+/// One row of the robustness table: a metric at one payload, across the study's controllers.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RobustnessRow {
+    /// The metric.
+    pub metric: SummaryMetric,
+    /// Payload, kg.
+    pub payload_kg: f64,
+    /// Per controller: the crawls ordered by Delta = UD - D, largest first (`None` when a
+    /// crawl has no Delta under that controller).
+    pub ranking: Vec<Option<Vec<String>>>,
+    /// Per controller: the sign of each crawl's Delta (in the study's gait order): `+`, `-` or
+    /// `0` (|Delta| below 1e-9), `?` when undefined.
+    pub signs: Vec<Vec<char>>,
+}
+
+impl RobustnessRow {
+    /// Whether every controller ranks the crawls the same way.
+    pub fn ranking_holds(&self) -> bool {
+        self.ranking.iter().all(|r| r.is_some()) && self.ranking.windows(2).all(|w| w[0] == w[1])
+    }
+
+    /// Whether every controller gives every crawl's Delta the same sign.
+    pub fn signs_hold(&self) -> bool {
+        self.signs.iter().all(|s| !s.contains(&'?')) && self.signs.windows(2).all(|w| w[0] == w[1])
+    }
+}
+
+/// The robustness table: for every metric and payload, the crawls' ranking by Delta and the
+/// sign of each Delta under each controller.
+pub fn robustness_table(study: &Study, groups: &[ConditionRuns<'_>]) -> Vec<RobustnessRow> {
+    let ctrls = controllers(study);
+    let gaits = crawls(study);
+    let mut rows = Vec::new();
+    for metric in SummaryMetric::ALL {
+        for &p in &study.spec.payloads_kg {
+            let mut ranking = Vec::new();
+            let mut signs = Vec::new();
+            for c in &ctrls {
+                let lookup = Lookup {
+                    groups,
+                    controller: c,
+                };
+                let deltas: Vec<Option<f64>> = gaits
+                    .iter()
+                    .map(|g| lookup.delta(g, p, metric).map(|d| d.delta))
+                    .collect();
+                signs.push(
+                    deltas
+                        .iter()
+                        .map(|d| match d {
+                            None => '?',
+                            Some(x) if x.abs() < 1e-9 => '0',
+                            Some(x) if *x > 0.0 => '+',
+                            Some(_) => '-',
+                        })
+                        .collect(),
+                );
+                ranking.push(
+                    deltas
+                        .iter()
+                        .copied()
+                        .collect::<Option<Vec<f64>>>()
+                        .map(|d| {
+                            let mut order: Vec<usize> = (0..d.len()).collect();
+                            order.sort_by(|&a, &b| d[b].total_cmp(&d[a]));
+                            order.into_iter().map(|i| gaits[i].to_string()).collect()
+                        }),
+                );
+            }
+            rows.push(RobustnessRow {
+                metric,
+                payload_kg: p,
+                ranking,
+                signs,
+            });
+        }
+    }
+    rows
 }
 
 /// Gait, payload of the time-series figure.
@@ -266,6 +370,7 @@ fn time_series_figure(folder: &StudyFolder) -> Result<TimeSeriesFigure, String> 
                 r.condition.gait == gait
                     && r.condition.payload_kg == payload
                     && r.condition.arm == *arm
+                    && r.condition.controller == primary_controller(study)
                     && r.repetition == 0
             })
             .ok_or_else(|| {
@@ -399,23 +504,83 @@ fn markdown(
         }
         md.push('\n');
     }
+    let ctrls = controllers(study);
+    if ctrls.len() > 1 {
+        let _ = writeln!(
+            md,
+            "## Controllers compared: design maps\n\nThe figures above are for `{}`. Design \
+             maps of every controller of the study, side by side:\n",
+            primary_controller(study)
+        );
+        let mut head = String::from("|");
+        let mut rule = String::from("|");
+        let mut imgs = String::from("|");
+        for c in &ctrls {
+            let stem = format!("{}_{c}", FIGURES[2]);
+            let _ = write!(head, " `{c}` |");
+            rule.push_str("---|");
+            let _ = write!(imgs, " ![{stem}]({stem}.png) [SVG]({stem}.svg) |");
+        }
+        let _ = writeln!(md, "{head}\n{rule}\n{imgs}\n");
+        let _ = writeln!(
+            md,
+            "## Robustness of the conclusions across controllers\n\nFor every metric and \
+             payload: the crawls ranked by Delta = UD - D (largest first) and the sign of each \
+             crawl's Delta (in the order {}), under each controller; `yes` when every \
+             controller agrees.\n",
+            crawls(study).join(", ")
+        );
+        let mut head = String::from("| metric | payload |");
+        let mut rule = String::from("|---|---|");
+        for c in &ctrls {
+            let _ = write!(head, " ranking `{c}` | signs `{c}` |");
+            rule.push_str("---|---|");
+        }
+        let _ = writeln!(md, "{head} ranking holds | signs hold |\n{rule}---|---|");
+        for row in robustness_table(study, groups) {
+            let _ = write!(
+                md,
+                "| {} | {} |",
+                super::tables::metric_column(row.metric),
+                kg(row.payload_kg)
+            );
+            for (rank, signs) in row.ranking.iter().zip(&row.signs) {
+                let rank = rank.as_ref().map_or("n/a".to_string(), |r| r.join(" > "));
+                let signs: String = signs.iter().collect();
+                let _ = write!(md, " {rank} | {signs} |");
+            }
+            let yes = |b: bool| if b { "yes" } else { "no" };
+            let _ = writeln!(
+                md,
+                " {} | {} |",
+                yes(row.ranking_holds()),
+                yes(row.signs_hold())
+            );
+        }
+        md.push('\n');
+    }
     let _ = writeln!(
         md,
-        "## Conditions (mean ± sample std over completed repetitions; full table: `../table.csv`)\n"
+        "## Conditions (mean ± sample std over completed repetitions; full table: `../table.csv`)\n\n\
+         RMS about the mean removes each joint's post-transient mean; RMS about the equilibrium \
+         (eq) is taken about the arm's static carrying pose, so a joint that parks away from it \
+         shows there (and in its mean).\n"
     );
     let _ = writeln!(
         md,
-        "| gait | payload | arm | n | RMS q1 (rad) | RMS q2 (rad) | RMS q3 (rad) | A13 (rad) | \
-         % < 0.04 m | % < 0 | margin mean (m) |\n|---|---|---|---|---|---|---|---|---|---|---|"
+        "| gait | payload | arm | controller | n | RMS q1 (rad) | RMS q2 (rad) | RMS q3 (rad) | \
+         A13 (rad) | mean q1 (rad) | mean q3 (rad) | A13 eq (rad) | % < 0.04 m | % < 0 | \
+         margin mean (m) |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
     );
     for g in groups {
         let c = g.condition;
         let _ = write!(
             md,
-            "| {} | {} | {} | {} |",
+            "| {} | {} | {} | {} | {} |",
             c.gait,
             kg(c.payload_kg),
             c.arm.label(),
+            c.controller,
             g.completed.len()
         );
         for m in [
@@ -423,6 +588,9 @@ fn markdown(
             SummaryMetric::RmsQ2Rad,
             SummaryMetric::RmsQ3Rad,
             SummaryMetric::A13Rad,
+            SummaryMetric::MeanQ1Rad,
+            SummaryMetric::MeanQ3Rad,
+            SummaryMetric::A13EqRad,
             SummaryMetric::PctTimeMarginBelow0_04,
             SummaryMetric::PctTimeMarginBelow0,
             SummaryMetric::ZmpMarginMeanM,
@@ -439,7 +607,10 @@ pub fn report(dir: &Path) -> Result<ReportOutput, StudyError> {
     let folder = StudyFolder::open(dir)?;
     let states = folder.states();
     let groups = group_by_condition(&folder, &states);
-    let lookup = Lookup { groups: &groups };
+    let lookup = Lookup {
+        groups: &groups,
+        controller: primary_controller(&folder.study),
+    };
     let out = dir.join("report");
     std::fs::create_dir_all(&out).map_err(|e| StudyError::io(&out, e))?;
     let not_completed: Vec<(String, String)> = states
@@ -467,6 +638,17 @@ pub fn report(dir: &Path) -> Result<ReportOutput, StudyError> {
         &out,
         FIGURES[2],
     )?);
+    let ctrls = controllers(study);
+    if ctrls.len() > 1 {
+        for c in &ctrls {
+            let lookup = Lookup {
+                groups: &groups,
+                controller: c,
+            };
+            let stem = format!("{}_{c}", FIGURES[2]);
+            files.extend(render(&design_map_figure(study, &lookup), &out, &stem)?);
+        }
+    }
     let time_series_missing = match time_series_figure(&folder) {
         Ok(fig) => {
             files.extend(render(&fig, &out, FIGURES[3])?);
