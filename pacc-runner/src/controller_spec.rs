@@ -659,6 +659,39 @@ mod tests {
         assert_eq!(r.support.mode, Some(SupportMode::Off));
     }
 
+    /// The `robust` profile is the tuning the study ran with before profiles existed (its 96
+    /// runs are reproduced bit for bit by `robust` runs with the same seeds): pin its values.
+    #[test]
+    fn robust_profile_keeps_its_values() {
+        let r = spec("profile = \"robust\"").resolved("cdc", 0.002).unwrap();
+        assert_eq!(r.mpc_rate_hz, Some(50.0));
+        assert_eq!(r.mpc.horizon_steps, Some(10));
+        assert_eq!(r.mpc.step_s, Some(0.05));
+        assert_eq!(r.mpc.tolerance, Some(1e-4));
+        assert_eq!(r.weights.attitude_per_rad2, Some([3000.0, 500.0, 0.0]));
+        assert_eq!(
+            r.weights.angular_velocity_s2_per_rad2,
+            Some([20.0, 20.0, 50.0])
+        );
+        assert_eq!(r.support.mode, Some(SupportMode::Off));
+        assert_eq!(r.footholds.lateral_offset_m, Some(0.083));
+        assert_eq!(r.footholds.centre, Some(FootholdCentreName::LoadedCom));
+        assert_eq!(r.velocity_integral.gain_per_s, Some(0.3));
+        assert_eq!(r.swing.touchdown_depth_m, Some(0.03));
+        let p = spec("").resolved("cdc", 0.002).unwrap();
+        assert_eq!(p.profile, "pacc");
+        assert_eq!((p.mpc.horizon_steps, p.mpc.step_s), (Some(25), Some(0.02)));
+        assert_eq!(p.weights.attitude_per_rad2, Some([1000.0, 1200.0, 0.0]));
+        assert_eq!(
+            p.weights.angular_velocity_s2_per_rad2,
+            Some([20.0, 20.0, 600.0])
+        );
+        assert_eq!(p.support.margin_m, Some(0.02));
+        assert_eq!(p.support.phases, Some(SupportPhaseName::ThreeFeet));
+        assert_eq!(p.support.slack_cost_per_m, Some(1000.0));
+        assert_eq!(p.footholds.lateral_offset_m, Some(0.1));
+    }
+
     #[test]
     fn resolved_table_rebuilds_the_same_configuration() {
         let text = "profile = \"robust\"\nmpc_rate_hz = 80\n[support]\nmode = \"static\"\n\

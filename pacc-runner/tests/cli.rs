@@ -44,6 +44,22 @@ fn bad_scenarios_exit_nonzero_with_one_clear_message_and_write_nothing() {
             "nope.xml not found",
         ),
         ("gait = \"cdc\"\npayload_kg = \n", "line 2"),
+        (
+            "gait = \"cdc\"\npayload_kg = 1\n[controller]\nhorizon = 10\n",
+            "unknown field `horizon`",
+        ),
+        (
+            "gait = \"cdc\"\npayload_kg = 1\n[controller.swing]\napex_m = 0.1\n",
+            "unknown field `apex_m`",
+        ),
+        (
+            "gait = \"cdc\"\npayload_kg = 1\n[controller]\nprofile = \"paccc\"\n",
+            "`controller.profile`: unknown profile \"paccc\", expected one of pacc, robust",
+        ),
+        (
+            "gait = \"cdc\"\npayload_kg = 1\n[controller.support]\nmargin_m = 0.3\n",
+            "`controller.support.margin_m`: value 0.3 is out of range, expected [0, 0.2]",
+        ),
     ];
     for (i, (text, expected)) in cases.iter().enumerate() {
         let file = dir.path().join(format!("bad{i}.toml"));
@@ -98,6 +114,21 @@ fn a_short_run_writes_summary_and_log() {
     let s = RunSummary::read(&run.join("summary.json")).unwrap();
     assert_eq!(s.scenario.seed, 5);
     assert_eq!(s.scenario.duration_s, 3.0);
+    // The shipped scenario runs the study's controller, recorded in full.
+    assert_eq!(s.controller_profile, "pacc");
+    assert_eq!(s.controller_config.mpc.horizon_steps, Some(25));
+    assert_eq!(s.controller_config.mpc_rate_hz, Some(100.0));
+    assert_eq!(
+        s.controller_config.support.mode,
+        Some(pacc_runner::controller_spec::SupportMode::Dynamic)
+    );
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(run.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(json["controller_profile"], "pacc");
+    assert_eq!(
+        json["controller_config"]["weights"]["attitude_per_rad2"][1],
+        1200.0
+    );
     assert!((s.sim_time_s - 3.0).abs() < 1e-6, "{}", s.sim_time_s);
     assert!(s.metrics.samples_used > 0);
 
@@ -172,13 +203,14 @@ fn the_same_seed_reproduces_the_metrics_and_another_seed_differs() {
 
 #[test]
 fn a_fall_ends_the_run_cleanly_with_its_summary_and_a_complete_log() {
-    // A controller ticking at 50 Hz cannot hold the trot: the robot falls within seconds.
+    // A controller ticking at 50 Hz with a 5 Hz MPC cannot hold the trot: the robot falls
+    // within seconds.
     let dir = tempfile::tempdir().unwrap();
     let file = dir.path().join("falls.toml");
     std::fs::write(
         &file,
         "gait = \"trot\"\npayload_kg = 5\nduration_s = 10\ntransient_s = 2\n\
-         [controller]\ncontrol_every_n_steps = 10\n",
+         [controller]\nprofile = \"robust\"\ncontrol_every_n_steps = 10\nmpc_rate_hz = 5\n",
     )
     .unwrap();
     let out_dir = dir.path().join("out");

@@ -146,6 +146,11 @@ pub fn fake_summary(
         mpc_solves: 10,
         mpc_failures: 0,
         software: "test".into(),
+        controller_profile: scenario.controller.profile.clone(),
+        controller_config: scenario
+            .controller
+            .resolved(&scenario.gait, scenario.control_tick_s())
+            .unwrap(),
         scenario: scenario.clone(),
     }
 }
