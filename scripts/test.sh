@@ -8,6 +8,8 @@ bash scripts/setup.sh
 out="$(mktemp -d)"
 trap 'rm -rf "$out"' EXIT
 cargo test --workspace 2>&1 | tee "$out/cargo-test.log"
+# Another robot (12 kg, 0.21 m legs, no arm) embeds the controller without MuJoCo and walks.
+cargo run -q --release -p pacc-mpc --example other_robot
 cargo run -q -p pacc-runner -- scenarios/cdc_2kg.toml --duration 4 --out "$out"
 bash scripts/check-mcap.sh "$out/cdc_2kg/run.mcap" \
   --expect-channel /tf --expect-channel /scene --expect-channel /arm --expect-channel /zmp

@@ -6,7 +6,7 @@
 
 use std::time::Instant;
 
-use pacc_mpc::{Command, Controller, ControllerConfig, RobotParams, RobotState, GRAVITY_MPS2};
+use pacc_mpc::{Command, Controller, ControllerConfig, RobotParams, RobotState};
 
 fn percentile(sorted: &[f64], p: f64) -> f64 {
     if sorted.is_empty() {
@@ -19,14 +19,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut robot = RobotParams::aliengo_with_arm();
     // Spring reference so that q = (0, 0.3, -0.3) holds 2 kg at the hook.
     let q = [0.0, 0.3, -0.3];
-    let kin = robot.arm.kinematics(&q);
-    let g_b = nalgebra::Vector3::new(0.0, 0.0, -GRAVITY_MPS2);
-    let tau_g = robot.arm.gravity_torques_nm(&kin, &g_b);
-    let tau_load = kin.hook_jacobian_b().transpose() * (g_b * 2.0);
-    for i in 0..3 {
-        robot.arm.spring_ref_rad[i] =
-            q[i] - (tau_g[i] + tau_load[i]) / robot.arm.stiffness_nm_per_rad[i];
-    }
+    robot.arm = Some(pacc_mpc::arm::ArmParams::pacc_default().with_spring_ref_holding(2.0, &q));
     let mut state = RobotState::standing(&robot).ok_or("standing pose out of reach")?;
     state.arm_q_rad = q;
     let mut controller = Controller::new(robot, ControllerConfig::default())?;

@@ -136,6 +136,25 @@ impl Default for Telemetry {
     }
 }
 
+/// Refuses a configuration whose normal-force cap cannot carry the robot's weight on the
+/// fewest feet its gait stands on (the MPC would otherwise report solved plans that sag).
+fn check_weight_support(
+    robot: &RobotParams,
+    config: &ControllerConfig,
+) -> Result<(), ControllerError> {
+    let feet = config.gait.min_stance_feet().max(1) as f64;
+    let weight_n = robot.mass_kg * GRAVITY_MPS2;
+    let capacity_n = feet * config.mpc.f_max_n;
+    if capacity_n < weight_n {
+        return Err(ControllerError::CannotCarryWeight {
+            weight_n,
+            min_stance_feet: config.gait.min_stance_feet(),
+            f_max_n: config.mpc.f_max_n,
+        });
+    }
+    Ok(())
+}
+
 /// Geometry of one tick, computed once from the state.
 struct TickKinematics {
     rot_w: UnitQuaternion<f64>,
@@ -156,7 +175,10 @@ pub struct Controller {
     config: ControllerConfig,
     gait: GaitScheduler,
     footholds: FootholdPlanner,
-    arm: ArmWrenchEstimator,
+    /// The wrench estimator of the robot's passive arm (None: a robot without an arm).
+    arm: Option<ArmWrenchEstimator>,
+    /// The estimate reported without an arm: no force, hook at the trunk origin.
+    no_arm: ArmWrenchEstimate,
     mpc: Mpc,
     contact_plan: Vec<[bool; NUM_LEGS]>,
     foot_plan_w: Vec<[Vector3<f64>; NUM_LEGS]>,
@@ -179,13 +201,18 @@ impl Controller {
         config.validate()?;
         let gait = GaitScheduler::new(config.gait.clone())?;
         let footholds = FootholdPlanner::new(config.footholds)?;
-        let arm = ArmWrenchEstimator::new(robot.arm, config.arm_estimator)?;
+        let arm = match robot.arm {
+            Some(params) => Some(ArmWrenchEstimator::new(params, config.arm_estimator)?),
+            None => None,
+        };
+        check_weight_support(&robot, &config)?;
         let mpc = Mpc::new(robot.srbd(), config.mpc.clone())?;
         let n = config.mpc.horizon_steps;
         Ok(Self {
             gait,
             footholds,
             arm,
+            no_arm: ArmWrenchEstimate::default(),
             mpc,
             contact_plan: vec![[true; NUM_LEGS]; n],
             foot_plan_w: vec![[Vector3::zeros(); NUM_LEGS]; n],
@@ -222,12 +249,19 @@ impl Controller {
         let kin = self.kinematics(state);
         self.advance_gait(dt_s, command);
         self.update_ground_height(&kin);
-        let raw_wrench = self.arm.estimate(
-            &state.base_pos_w,
-            &kin.rot_w,
-            &state.arm_q_rad,
-            &state.arm_dq_radps,
-        );
+        let raw_wrench = match self.arm.as_mut() {
+            Some(arm) => arm.estimate(
+                &state.base_pos_w,
+                &kin.rot_w,
+                &state.arm_q_rad,
+                &state.arm_dq_radps,
+            ),
+            None => ArmWrenchEstimate {
+                hook_pos_w_m: state.base_pos_w,
+                ..ArmWrenchEstimate::default()
+            },
+        };
+        self.no_arm = raw_wrench;
         let wrench = self.filter_wrench(dt_s, &raw_wrench);
         let com_vel_ref_w = self.com_vel_ref_w(&kin, command);
         let mpc_vel_ref_w = self.integrate_velocity_error(dt_s, &kin, &com_vel_ref_w);
@@ -279,13 +313,17 @@ impl Controller {
     }
 
     /// The latest payload wrench estimate (before the low-pass filter).
+    /// (Zero force for a robot without an arm.)
     pub fn wrench_estimate(&self) -> &ArmWrenchEstimate {
-        self.arm.last()
+        match &self.arm {
+            Some(arm) => arm.last(),
+            None => &self.no_arm,
+        }
     }
 
-    /// The wrench estimator (for its near-singular count).
-    pub fn arm_estimator(&self) -> &ArmWrenchEstimator {
-        &self.arm
+    /// The wrench estimator (for its near-singular count); `None` without an arm.
+    pub fn arm_estimator(&self) -> Option<&ArmWrenchEstimator> {
+        self.arm.as_ref()
     }
 
     /// The MPC's solve statistics (solves, failures, timing, iterations).

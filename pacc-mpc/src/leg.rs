@@ -28,6 +28,8 @@ pub struct LegParams {
     pub foot_radius_m: f64,
     /// Actuator torque limits (hip, thigh, calf), N m.
     pub torque_limit_nm: [f64; 3],
+    /// Masses of the thigh and calf links, kg (for the swing feed-forward; 0 if unknown).
+    pub thigh_calf_mass_kg: [f64; 2],
 }
 
 /// A leg parameter out of range.
@@ -78,6 +80,7 @@ impl LegParams {
             calf_length_m: 0.25,
             foot_radius_m: 0.0265,
             torque_limit_nm: [35.278, 35.278, 44.4],
+            thigh_calf_mass_kg: [0.639, 0.267],
         }
     }
 
@@ -99,6 +102,8 @@ impl LegParams {
         let non_negative = [
             ("thigh_offset_m", self.thigh_offset_m),
             ("foot_radius_m", self.foot_radius_m),
+            ("thigh_calf_mass_kg", self.thigh_calf_mass_kg[0]),
+            ("thigh_calf_mass_kg", self.thigh_calf_mass_kg[1]),
         ];
         for (field, value) in non_negative {
             if !(value >= 0.0 && value.is_finite()) {

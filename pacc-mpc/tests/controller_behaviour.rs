@@ -158,7 +158,7 @@ fn bad_configuration_is_rejected() {
     legs.legs.thigh_length_m = -0.25;
     assert_eq!(build(legs, config()), "thigh_length_m");
     let mut arm = robot();
-    arm.arm.damping_nms_per_rad[1] = -1.0;
+    arm.arm.as_mut().unwrap().damping_nms_per_rad[1] = -1.0;
     assert_eq!(build(arm, config()), "damping_nms_per_rad");
 
     let mut horizon = config();
@@ -247,7 +247,7 @@ fn arm_holding(payload_kg: f64, q: &[f64; 3]) -> ArmParams {
 fn payload_seen_through_the_arm_loads_the_front_legs() {
     let q = [0.0, 0.3, -0.3];
     let robot = RobotParams {
-        arm: arm_holding(2.0, &q),
+        arm: Some(arm_holding(2.0, &q)),
         ..RobotParams::aliengo_with_arm()
     };
     let mut with = Controller::new(robot.clone(), ControllerConfig::default()).unwrap();
@@ -437,7 +437,7 @@ fn loaded_com_footholds_move_with_the_payload() {
     // (robot CoM and the 2 kg at the hook) relative to the trunk origin.
     let q = [0.0, 0.3, -0.3];
     let robot = RobotParams {
-        arm: arm_holding(2.0, &q),
+        arm: Some(arm_holding(2.0, &q)),
         ..RobotParams::aliengo_with_arm()
     };
     let mut state = standing_state();
@@ -509,7 +509,7 @@ fn clearing_walk_stops_the_gait_on_four_feet() {
 fn wrench_low_pass_follows_a_step_with_its_time_constant() {
     let q = [0.0, 0.3, -0.3];
     let robot = RobotParams {
-        arm: arm_holding(2.0, &q),
+        arm: Some(arm_holding(2.0, &q)),
         ..RobotParams::aliengo_with_arm()
     };
     let tau_s = 0.02;
@@ -582,4 +582,73 @@ fn velocity_integral_raises_the_mpc_reference_while_the_robot_lags() {
     }
     c.tick(DT_S, &state, &Command::stand()).unwrap();
     assert_eq!(c.telemetry().mpc_vel_ref_w, Vector3::zeros());
+}
+
+#[test]
+fn a_force_cap_that_cannot_carry_the_robot_is_refused() {
+    // A 60 kg robot trotting with Aliengo's 256 N cap: two feet give 512 N against 589 N.
+    let robot = RobotParams {
+        mass_kg: 60.0,
+        ..RobotParams::aliengo_with_arm()
+    };
+    let trot = ControllerConfig {
+        gait: pacc_gait::GaitParams::trot(),
+        ..ControllerConfig::default()
+    };
+    let err = Controller::new(robot.clone(), trot.clone()).unwrap_err();
+    assert!(
+        matches!(
+            err,
+            ControllerError::CannotCarryWeight {
+                min_stance_feet: 2,
+                ..
+            }
+        ),
+        "{err}"
+    );
+    assert!(err.to_string().contains("f_max_n = 256 N"), "{err}");
+    // The robot-derived configuration raises the cap to m g and is accepted.
+    let mut derived = ControllerConfig::for_robot(&robot, pacc_mpc::ControllerProfile::Robust);
+    derived.gait = pacc_gait::GaitParams::trot();
+    assert!((derived.mpc.f_max_n - 60.0 * GRAVITY_MPS2).abs() < 1e-9);
+    assert!(Controller::new(robot, derived).is_ok());
+}
+
+#[test]
+fn for_robot_keeps_the_aliengo_values_of_the_profiles() {
+    let robot = RobotParams::aliengo_with_arm();
+    for profile in pacc_mpc::ControllerProfile::ALL {
+        let named = profile.config();
+        let derived = ControllerConfig::for_robot(&robot, profile);
+        assert!(
+            (derived.mpc.f_max_n - named.mpc.f_max_n).abs() < 1.0,
+            "{profile:?}"
+        );
+        let d = &derived.footholds;
+        assert!((d.lateral_offset_m - named.footholds.lateral_offset_m).abs() < 1e-12);
+        assert_eq!(d.foot_radius_m, named.footholds.foot_radius_m);
+        assert!((d.velocity_term_clip_m - named.footholds.velocity_term_clip_m).abs() < 1e-12);
+        let ff = derived.swing_gains.feedforward_mass_kg;
+        assert!(
+            (ff - named.swing_gains.feedforward_mass_kg).abs() < 0.02,
+            "{ff}"
+        );
+    }
+}
+
+#[test]
+fn a_robot_without_an_arm_gets_no_payload_wrench() {
+    let robot = RobotParams {
+        arm: None,
+        ..RobotParams::aliengo_with_arm()
+    };
+    let mut state = RobotState::standing(&robot).unwrap();
+    state.arm_q_rad = [0.3, 0.2, 0.1]; // ignored without an arm
+    let mut c = Controller::new(robot, ControllerConfig::default()).unwrap();
+    c.tick(0.002, &state, &Command::stand()).unwrap();
+    assert_eq!(c.wrench_estimate().force_w_n, Vector3::zeros());
+    assert!(c.arm_estimator().is_none());
+    let fz: f64 = c.telemetry().forces_w.iter().map(|f| f.z).sum();
+    let weight = c.robot_params().mass_kg * GRAVITY_MPS2;
+    assert!((fz - weight).abs() < 0.02 * weight, "{fz} vs {weight}");
 }

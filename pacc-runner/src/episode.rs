@@ -97,9 +97,11 @@ pub fn resolve_scene(scene: &Path) -> PathBuf {
 pub fn controller_for(scenario: &Scenario) -> Result<Controller, EpisodeError> {
     let mut robot = RobotParams::aliengo_with_arm();
     let imp = scenario.arm_impedance();
-    robot.arm.stiffness_nm_per_rad = imp.k_nm_per_rad;
-    robot.arm.damping_nms_per_rad = imp.d_nms_per_rad;
-    robot.arm.spring_ref_rad = [0.0; 3];
+    if let Some(arm) = robot.arm.as_mut() {
+        arm.stiffness_nm_per_rad = imp.k_nm_per_rad;
+        arm.damping_nms_per_rad = imp.d_nms_per_rad;
+        arm.spring_ref_rad = [0.0; 3];
+    }
     let (mut config, _) = scenario
         .controller
         .build(&scenario.gait, scenario.control_tick_s())

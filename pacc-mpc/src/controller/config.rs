@@ -7,6 +7,7 @@ use super::ControllerError;
 use crate::arm::{ArmEstimatorConfig, ArmParams};
 use crate::leg::{LegParams, SwingGains};
 use crate::mpc::{MpcConfig, MpcWeights, SrbdParams, SupportPhases, SupportZmp};
+use crate::GRAVITY_MPS2;
 
 /// Everything the controller needs to know about the robot.
 #[derive(Debug, Clone, PartialEq)]
@@ -20,8 +21,8 @@ pub struct RobotParams {
     pub com_offset_b_m: Vector3<f64>,
     /// Leg geometry and torque limits.
     pub legs: LegParams,
-    /// The passive arm.
-    pub arm: ArmParams,
+    /// The passive arm; `None` for a robot without one (no payload wrench is estimated).
+    pub arm: Option<ArmParams>,
     /// Trunk height above the ground the controller holds, m.
     pub nominal_trunk_height_m: f64,
 }
@@ -51,7 +52,7 @@ impl RobotParams {
             inertia_b_kgm2,
             com_offset_b_m: Vector3::new(0.0211, 0.0020, -0.0015),
             legs: LegParams::aliengo(),
-            arm: ArmParams::pacc_default(),
+            arm: Some(ArmParams::pacc_default()),
             nominal_trunk_height_m: 0.35,
         }
     }
@@ -68,7 +69,9 @@ impl RobotParams {
     pub fn validate(&self) -> Result<(), ControllerError> {
         self.srbd().validate()?;
         self.legs.validate()?;
-        self.arm.validate()?;
+        if let Some(arm) = &self.arm {
+            arm.validate()?;
+        }
         if let Some(&value) = self.com_offset_b_m.iter().find(|v| !v.is_finite()) {
             return Err(ControllerError::InvalidParam {
                 field: "robot.com_offset_b_m",
@@ -288,6 +291,41 @@ impl ControllerConfig {
             },
             ..robust
         }
+    }
+
+    /// A profile's settings adapted to another robot: every value that depends on the robot is
+    /// derived from `robot` instead of being Aliengo's.
+    ///
+    /// - normal-force cap `mpc.f_max_n` = m g (Aliengo with the arm: 256 N), so that two
+    ///   feet can carry the weight in a trot;
+    /// - footholds: lateral offset from the legs (the thigh offset for `robust`; scaled by
+    ///   0.1 / 0.083 for `pacc`, whose 0.1 m is Aliengo's 0.083 m thigh offset widened),
+    ///   foot radius from the legs, velocity-term clip 1.5 x the nominal trunk height;
+    /// - swing feed-forward mass: the calf plus half the thigh (most of the thigh's mass sits
+    ///   near the hip), or the profile's 0.6 kg when the leg masses are unknown (zero).
+    ///
+    /// ```
+    /// use pacc_mpc::{Controller, ControllerConfig, ControllerProfile, RobotParams};
+    /// let mut robot = RobotParams::aliengo_with_arm();
+    /// robot.mass_kg = 60.0;
+    /// let config = ControllerConfig::for_robot(&robot, ControllerProfile::Robust);
+    /// assert!((config.mpc.f_max_n - 60.0 * 9.81).abs() < 1e-9);
+    /// assert!(Controller::new(robot, config).is_ok());
+    /// ```
+    pub fn for_robot(robot: &RobotParams, profile: ControllerProfile) -> Self {
+        let mut c = profile.config();
+        let legs = &robot.legs;
+        c.mpc.f_max_n = robot.mass_kg * GRAVITY_MPS2;
+        let aliengo_thigh_offset_m = 0.083;
+        let widening = c.footholds.lateral_offset_m / aliengo_thigh_offset_m;
+        c.footholds.lateral_offset_m = legs.thigh_offset_m * widening;
+        c.footholds.foot_radius_m = legs.foot_radius_m;
+        c.footholds.velocity_term_clip_m = 1.5 * robot.nominal_trunk_height_m;
+        let [thigh_kg, calf_kg] = legs.thigh_calf_mass_kg;
+        if thigh_kg + calf_kg > 0.0 {
+            c.swing_gains.feedforward_mass_kg = calf_kg + 0.5 * thigh_kg;
+        }
+        c
     }
 
     /// The robustness tuning ([`ControllerProfile::Robust`]); the reasons and measurements

@@ -49,6 +49,16 @@ pub enum ControllerError {
         /// The rejected value, s.
         dt_s: f64,
     },
+    /// The MPC's normal-force cap times the fewest feet the gait stands on is below the
+    /// robot's weight: raise `mpc.f_max_n` (e.g. with [`crate::ControllerConfig::for_robot`]).
+    CannotCarryWeight {
+        /// m g of the robot, N.
+        weight_n: f64,
+        /// Fewest feet in stance of the gait.
+        min_stance_feet: usize,
+        /// The per-foot cap, N.
+        f_max_n: f64,
+    },
     /// The MPC rejected its input (a defect: the controller validates the state first).
     MpcInput(MpcInputError),
     /// A computed joint torque was not finite (a defect; no torques are returned).
@@ -84,6 +94,17 @@ impl fmt::Display for ControllerError {
             Self::InvalidTimeStep { dt_s } => write!(
                 f,
                 "tick time step dt_s = {dt_s} is invalid (allowed: > 0 and finite)"
+            ),
+            Self::CannotCarryWeight {
+                weight_n,
+                min_stance_feet,
+                f_max_n,
+            } => write!(
+                f,
+                "the MPC's normal-force cap f_max_n = {f_max_n} N on {min_stance_feet} stance feet \
+                 cannot carry the robot's weight {weight_n:.1} N (allowed: f_max_n >= \
+                 {:.1} N)",
+                weight_n / (*min_stance_feet).max(1) as f64
             ),
             Self::MpcInput(e) => write!(f, "{e}"),
             Self::NonFiniteTorque { joint } => {
