@@ -1,6 +1,11 @@
 //! One closed-loop episode: stand, start the gait, walk; stop cleanly on a fall, a diverging
-//! simulation, the payload touching the floor or a controller error; write `summary.json` and
-//! `run.mcap`.
+//! simulation, the payload touching the floor, a controller error or a stop request (SIGINT,
+//! SIGTERM: [`crate::output::stop`]); write `summary.json` and `run.mcap`.
+//!
+//! The files are written under temporary names and renamed into place at the end
+//! ([`RunFolder`]): a run folder holds the files of one run, never a mix of two. A write
+//! failure does not stop the simulation; it is recorded in the summary's `output_error`, and
+//! whatever can still be written is (the summary first).
 //!
 //! Per physics step (the controller runs every `control_every_n_steps` steps):
 //!
@@ -11,6 +16,7 @@
 
 use crate::log::{LogFrame, LogMetadata, LogOptions, MpcSolveLog, RunLogger};
 use crate::noise::Rng;
+use crate::output::{error_chain, stop, OutputError, RunFolder};
 use crate::plant::{configured_model, Plant, PlantError, Truth};
 use crate::scenario::Scenario;
 use crate::summary::{median_p99, Outcome, RunSummary};
@@ -59,10 +65,17 @@ pub enum EpisodeError {
     Plant(PlantError),
     /// The controller refused its configuration.
     Controller(String),
-    /// Output files could not be written.
-    Io(PathBuf, std::io::Error),
-    /// The log could not be created.
+    /// The run folder could not be prepared (nothing was simulated).
+    Output(OutputError),
+    /// The log could not be created (nothing was simulated).
     Log(String),
+}
+
+impl EpisodeError {
+    /// True for errors of the output files (the scenario itself is fine).
+    pub fn is_output(&self) -> bool {
+        matches!(self, EpisodeError::Output(_) | EpisodeError::Log(_))
+    }
 }
 
 impl std::fmt::Display for EpisodeError {
@@ -70,7 +83,7 @@ impl std::fmt::Display for EpisodeError {
         match self {
             EpisodeError::Plant(e) => write!(f, "scene: {e}"),
             EpisodeError::Controller(e) => write!(f, "controller: {e}"),
-            EpisodeError::Io(p, e) => write!(f, "{}: {e}", p.display()),
+            EpisodeError::Output(e) => write!(f, "{e}"),
             EpisodeError::Log(e) => write!(f, "log: {e}"),
         }
     }
@@ -136,7 +149,8 @@ struct Gauges {
     est_err2: f64,
 }
 
-/// Runs one episode of `scenario`.
+/// Runs one episode of `scenario`. A run that starts always returns its summary: a write error
+/// of its files is in [`RunSummary::output_error`], not an `Err`.
 pub fn run_episode(
     scenario: &Scenario,
     mut opts: EpisodeOptions<'_>,
@@ -151,22 +165,30 @@ pub fn run_episode(
     let mut metrics = RunMetrics::new(metrics_cfg);
     let zmp_cfg = ZmpConfig::default();
 
-    let mut logger = match (&opts.run_dir, scenario.output.mcap) {
-        (Some(dir), true) => {
-            std::fs::create_dir_all(dir).map_err(|e| EpisodeError::Io(dir.clone(), e))?;
+    let folder = match &opts.run_dir {
+        Some(dir) => Some(RunFolder::prepare(dir).map_err(EpisodeError::Output)?),
+        None => None,
+    };
+    let mut logger = match (&folder, scenario.output.mcap) {
+        (Some(folder), true) => {
             let meta = LogMetadata::new(&scenario.name, &scenario.to_toml(), scenario.seed);
             let options = LogOptions {
                 scalar_every_n: scenario.output.scalar_every_n_steps,
                 scene_every_n: scenario.output.scene_every_n_steps,
                 compress: true,
             };
-            Some(
-                RunLogger::create_with_options(dir.join("run.mcap"), &meta, options)
-                    .map_err(|e| EpisodeError::Log(e.to_string()))?,
-            )
+            match RunLogger::create_with_options(folder.log_partial(), &meta, options) {
+                Ok(logger) => Some(logger),
+                Err(e) => {
+                    folder.discard_log();
+                    return Err(EpisodeError::Log(error_chain(&e)));
+                }
+            }
         }
         _ => None,
     };
+    // The first write error of the log; the log is then dropped and the run goes on.
+    let mut log_error: Option<String> = None;
 
     let dt_s = model.timestep_s();
     let every = scenario.controller.control_every_n_steps as u64;
@@ -187,6 +209,11 @@ pub fn run_episode(
     let mut steps = 0u64;
 
     for step in 0..n_steps {
+        if let Some(signal) = stop::requested() {
+            outcome = Outcome::Interrupted;
+            detail = format!("{} at t = {:.3} s", signal.name(), plant.time_s());
+            break;
+        }
         solved_this_step = false;
         if step % every == 0 {
             let s = plant.sensors(&scenario.noise, &mut rng);
@@ -293,8 +320,11 @@ pub fn run_episode(
             }
             .frame();
             if let Err(e) = log.log(&frame) {
-                eprintln!("warning: log write failed, logging stops: {e}");
+                log_error = Some(error_chain(&e));
                 logger = None;
+                if let Some(f) = &folder {
+                    f.discard_log();
+                }
             }
         }
 
@@ -320,15 +350,22 @@ pub fn run_episode(
         }
     }
     let wall_time_s = started.elapsed().as_secs_f64();
+    let mut has_log = false;
     if let Some(log) = logger.take() {
-        if let Err(e) = log.finish() {
-            eprintln!("warning: could not finish the log: {e}");
+        match log.finish() {
+            Ok(_) => has_log = true,
+            Err(e) => {
+                log_error.get_or_insert(error_chain(&e));
+                if let Some(f) = &folder {
+                    f.discard_log();
+                }
+            }
         }
     }
     let stats = controller.mpc_stats();
     let (med, p99) = median_p99(&mut solve_us);
     let n = g.n as f64;
-    let summary = RunSummary {
+    let mut summary = RunSummary {
         name: scenario.name.clone(),
         outcome,
         outcome_detail: detail,
@@ -349,14 +386,17 @@ pub fn run_episode(
         mpc_solves: stats.solves,
         mpc_failures: stats.failures,
         software: format!("{} {}", env!("CARGO_PKG_NAME"), env!("CARGO_PKG_VERSION")),
+        output_error: log_error,
         scenario: scenario.clone(),
     };
-    if let Some(dir) = &opts.run_dir {
-        std::fs::create_dir_all(dir).map_err(|e| EpisodeError::Io(dir.clone(), e))?;
-        let path = dir.join("summary.json");
-        summary
-            .write(&path)
-            .map_err(|e| EpisodeError::Io(path, e))?;
+    if let Some(folder) = &folder {
+        if let Err(e) = folder.commit(summary.to_json().as_bytes(), has_log) {
+            let e = e.to_string();
+            summary.output_error = Some(match summary.output_error.take() {
+                Some(first) => format!("{first}; {e}"),
+                None => e,
+            });
+        }
     }
     Ok(summary)
 }

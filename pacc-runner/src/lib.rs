@@ -3,6 +3,7 @@
 pub mod episode;
 pub mod log;
 pub mod noise;
+pub mod output;
 pub mod plant;
 pub mod scenario;
 pub mod study;

@@ -7,18 +7,63 @@
 //! pacc-runner report DIR
 //! ```
 //!
-//! Exit codes: 0 = every run completed (or the command succeeded), 1 = a run ended early or
-//! failed, 2 = the input or the output folder is wrong (nothing is written).
+//! Exit codes (README, "Exit codes and files on disk"): 0 = every run completed (or the command
+//! succeeded), 1 = a run ended early or failed, 2 = the input or the output folder is wrong or
+//! taken by another writer (nothing is written), 3 = a file could not be written (the message
+//! names it and the OS error), 130 / 143 = stopped by SIGINT / SIGTERM (files finished).
 
 use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 use pacc_runner::episode::{resolve_scene, run_episode, EpisodeOptions};
+use pacc_runner::output::files::check_real_dir;
+use pacc_runner::output::{stop, FolderLock};
 use pacc_runner::scenario::Scenario;
 use pacc_runner::study::{self, RunResult, Shard, Study, SweepOptions};
 use pacc_runner::summary::{Outcome, RunSummary};
 use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;
+
+/// Exit code: the input or the output folder is wrong, or another process writes into it.
+const EXIT_REFUSED: u8 = 2;
+/// Exit code: an output file could not be written.
+const EXIT_WRITE_FAILED: u8 = 3;
+
+/// `println!` that survives a closed stdout (`pacc-runner sweep ... | head -1`): the line is
+/// dropped instead of panicking, and the work goes on to its end (tables written, exit code
+/// unchanged). Defined before any use, it replaces the standard macro in this file.
+macro_rules! println {
+    ($($arg:tt)*) => {
+        console::line(console::Stream::Stdout, format_args!($($arg)*))
+    };
+}
+
+/// `eprintln!` that survives a closed stderr, as `println!` above.
+macro_rules! eprintln {
+    ($($arg:tt)*) => {
+        console::line(console::Stream::Stderr, format_args!($($arg)*))
+    };
+}
+
+/// Terminal output that never panics on a closed pipe.
+mod console {
+    use std::io::Write;
+
+    /// Where a line goes.
+    pub enum Stream {
+        Stdout,
+        Stderr,
+    }
+
+    /// Writes one line; a failed write (reader gone: `EPIPE`) is ignored, so the process goes
+    /// on and ends quietly.
+    pub fn line(stream: Stream, args: std::fmt::Arguments<'_>) {
+        let _ = match stream {
+            Stream::Stdout => writeln!(std::io::stdout().lock(), "{args}"),
+            Stream::Stderr => writeln!(std::io::stderr().lock(), "{args}"),
+        };
+    }
+}
 
 /// Runs one episode of the quadruped carrying a payload through the passive arm, headless, and
 /// writes `summary.json` and `run.mcap` into `<out>/<scenario name>/`; or runs, merges and
@@ -112,7 +157,12 @@ fn load(cli: &RunArgs) -> Result<Scenario, String> {
         }
     }
     if let Some(seed) = cli.seed {
-        let v = i64::try_from(seed).map_err(|_| format!("--seed {seed}: must be < 2^63"))?;
+        let v = i64::try_from(seed).map_err(|_| {
+            format!(
+                "--seed: {}",
+                pacc_runner::scenario::seed_range_message(seed)
+            )
+        })?;
         table.insert("seed".into(), toml::Value::Integer(v));
     }
     if cli.duration.is_some() || cli.seed.is_some() {
@@ -187,6 +237,9 @@ fn print_summary(s: &RunSummary, dir: &std::path::Path) {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    if let Err(e) = stop::install_handlers() {
+        eprintln!("warning: SIGINT / SIGTERM will not stop runs cleanly: {e}");
+    }
     match &cli.command {
         Some(command) => study_main(command),
         None => {
@@ -202,15 +255,48 @@ fn main() -> ExitCode {
     }
 }
 
+/// Locks the run folder `<out>/<name>` (created when missing) for this process.
+fn lock_run_dir(run_dir: &std::path::Path) -> Result<FolderLock, (u8, String)> {
+    check_real_dir(run_dir)
+        .map_err(|why| (EXIT_REFUSED, format!("{}: {why}", run_dir.display())))?;
+    FolderLock::whole(run_dir).map_err(|e| match e {
+        pacc_runner::output::LockError::Held { .. } => (EXIT_REFUSED, e.to_string()),
+        pacc_runner::output::LockError::Io { .. } => (EXIT_WRITE_FAILED, e.to_string()),
+    })
+}
+
+/// The exit code of a finished single run: a write error first, then a stop signal, then
+/// the outcome.
+fn run_exit_code(summary: &RunSummary) -> ExitCode {
+    if summary.output_error.is_some() {
+        return ExitCode::from(EXIT_WRITE_FAILED);
+    }
+    if let Some(signal) = stop::requested() {
+        return ExitCode::from(signal.exit_code());
+    }
+    if summary.outcome == Outcome::Completed {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    }
+}
+
 fn run_main(cli: &RunArgs) -> ExitCode {
     let scenario = match load(cli) {
         Ok(s) => s,
         Err(e) => {
             eprintln!("error: {e}");
-            return ExitCode::from(2);
+            return ExitCode::from(EXIT_REFUSED);
         }
     };
     let run_dir = scenario.output.dir.join(&scenario.name);
+    let _lock = match lock_run_dir(&run_dir) {
+        Ok(lock) => lock,
+        Err((code, e)) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(code);
+        }
+    };
     let bar = if std::io::stderr().is_terminal() {
         let b = ProgressBar::new((scenario.duration_s * 1000.0) as u64);
         b.set_style(
@@ -242,15 +328,18 @@ fn run_main(cli: &RunArgs) -> ExitCode {
     match result {
         Ok(summary) => {
             print_summary(&summary, &run_dir);
-            if summary.outcome == Outcome::Completed {
-                ExitCode::SUCCESS
-            } else {
-                ExitCode::from(1)
+            if let Some(e) = &summary.output_error {
+                eprintln!("error: {e}");
             }
+            run_exit_code(&summary)
         }
         Err(e) => {
             eprintln!("error: {e}");
-            ExitCode::from(2)
+            ExitCode::from(if e.is_output() {
+                EXIT_WRITE_FAILED
+            } else {
+                EXIT_REFUSED
+            })
         }
     }
 }
@@ -270,7 +359,10 @@ fn study_main(command: &StudyCommand) -> ExitCode {
         Ok(code) => code,
         Err(e) => {
             eprintln!("error: {e}");
-            ExitCode::from(2)
+            ExitCode::from(match e {
+                study::StudyError::Io { .. } => EXIT_WRITE_FAILED,
+                _ => EXIT_REFUSED,
+            })
         }
     }
 }
@@ -334,7 +426,7 @@ fn sweep_main(
     let mut on_run = |ev: &study::RunEvent| {
         let what = match &ev.result {
             RunResult::Finished(o) => o.as_str().to_string(),
-            RunResult::Failed(why) => format!("failed: {why}"),
+            RunResult::Failed(why) | RunResult::OutputError(why) => format!("failed: {why}"),
         };
         let completed = matches!(ev.result, RunResult::Finished(Outcome::Completed));
         if !completed {
@@ -381,11 +473,29 @@ fn sweep_main(
     for (name, why) in &report.failed {
         println!("  failed: {name} ({why})");
     }
-    Ok(if report.all_completed() {
+    Ok(sweep_exit_code(&report))
+}
+
+/// The exit code of a sweep: a write error first, then a stop signal, then the runs' outcomes.
+fn sweep_exit_code(report: &study::SweepReport) -> ExitCode {
+    if !report.output_errors.is_empty() {
+        return ExitCode::from(EXIT_WRITE_FAILED);
+    }
+    if let Some(signal) = report.stopped_by {
+        println!(
+            "stopped by {}: {} run(s) interrupted, {} not started; run the same command again \
+             to resume",
+            signal.name(),
+            report.interrupted.len(),
+            report.not_started
+        );
+        return ExitCode::from(signal.exit_code());
+    }
+    if report.all_completed() {
         ExitCode::SUCCESS
     } else {
         ExitCode::from(1)
-    })
+    }
 }
 
 fn merge_main(dirs: &[PathBuf], out: &std::path::Path) -> Result<ExitCode, study::StudyError> {
@@ -416,6 +526,16 @@ fn report_main(dir: &std::path::Path) -> Result<ExitCode, study::StudyError> {
     }
     for (name, state) in &r.not_completed {
         println!("  not completed: {name}: {state}");
+    }
+    if !r.unreadable.is_empty() || r.completed == 0 {
+        eprintln!(
+            "error: {} of {} runs completed, {} summaries damaged: the report shows no result \
+             for them",
+            r.completed,
+            r.completed + r.not_completed.len(),
+            r.unreadable.len()
+        );
+        return Ok(ExitCode::from(1));
     }
     Ok(ExitCode::SUCCESS)
 }

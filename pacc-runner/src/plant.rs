@@ -294,11 +294,11 @@ impl Plant {
                     jac[(row, c)] = (r[row] - r0[row]) / H;
                 }
             }
-            let Some(step) = jac.lu().solve(&-Vector3::from(r0)) else {
+            // Least squares (SVD): a joint without stiffness or gravity torque (a yaw joint with
+            // k = 0) is neutral, its column is zero, and it keeps its position.
+            let Ok(step) = jac.svd(true, true).solve(&-Vector3::from(r0), 1e-9) else {
                 return Err(PlantError::Diverged(
-                    "the arm's static equilibrium is singular (zero stiffness and no gravity \
-                     restoring torque?)"
-                        .into(),
+                    "the arm's static equilibrium cannot be computed".into(),
                 ));
             };
             // Limit the Newton step to keep the iteration in the basin of the hanging pose.

@@ -20,6 +20,74 @@ use std::path::{Path, PathBuf};
 /// Gait names a scenario may use (see `pacc_gait::GaitParams::from_name`).
 pub const GAIT_NAMES: [&str; 4] = ["bdc", "cdc", "cc", "trot"];
 
+/// Longest run or study name, in characters.
+pub const MAX_NAME_CHARS: usize = 100;
+
+/// Largest seed: TOML integers are signed 64-bit, so seeds (in files and on the command line)
+/// are in [0, 2^63 - 1].
+pub const MAX_SEED: u64 = i64::MAX as u64;
+
+/// Largest scenario or study file that is read, bytes (the shipped files are under 2 kB).
+pub const MAX_INPUT_BYTES: u64 = 1 << 20;
+
+/// A text shortened for an error message: at most 40 characters, quoted.
+pub fn shorten(text: &str) -> String {
+    const SHOWN: usize = 40;
+    if text.chars().count() <= SHOWN {
+        format!("{text:?}")
+    } else {
+        let head: String = text.chars().take(SHOWN).collect();
+        format!("{head:?}... ({} bytes)", text.len())
+    }
+}
+
+/// Checks a run or study name: 1 to [`MAX_NAME_CHARS`] letters, digits, `_`, `-`, `.`, not
+/// starting with `.`. Such a name is one plain folder name inside the output folder: never
+/// `..`, an absolute path, nested folders, a hidden file or control characters.
+///
+/// ```
+/// use pacc_runner::scenario::check_name;
+/// assert!(check_name("cc_2.5kg_UD_r0").is_ok());
+/// for bad in ["", "..", "../x", "/tmp/x", "a/b", ".hidden", "a\u{1}b"] {
+///     assert!(check_name(bad).is_err(), "{bad:?}");
+/// }
+/// ```
+pub fn check_name(name: &str) -> Result<(), String> {
+    let ok = !name.is_empty()
+        && name.chars().count() <= MAX_NAME_CHARS
+        && !name.starts_with('.')
+        && name
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || "_-.".contains(c));
+    if ok {
+        Ok(())
+    } else {
+        Err(format!(
+            "{} is not allowed, expected 1 to {MAX_NAME_CHARS} letters, digits, `_`, `-`, `.`, \
+             not starting with `.`",
+            shorten(name)
+        ))
+    }
+}
+
+/// Reads a scenario or study file of at most [`MAX_INPUT_BYTES`] (so that `/dev/zero` or a
+/// log given by mistake is refused instead of filling the memory).
+pub fn read_input_file(path: &Path) -> Result<String, String> {
+    use std::io::Read;
+    let file = std::fs::File::open(path).map_err(|e| format!("cannot read the file: {e}"))?;
+    let mut bytes = Vec::new();
+    file.take(MAX_INPUT_BYTES + 1)
+        .read_to_end(&mut bytes)
+        .map_err(|e| format!("cannot read the file: {e}"))?;
+    if bytes.len() as u64 > MAX_INPUT_BYTES {
+        return Err(format!(
+            "the file is larger than {MAX_INPUT_BYTES} bytes, which no scenario or study file \
+             is; is it the right file?"
+        ));
+    }
+    String::from_utf8(bytes).map_err(|e| format!("the file is not UTF-8 text: {e}"))
+}
+
 /// A validated scenario.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -361,10 +429,10 @@ impl Scenario {
     /// Reads and validates a scenario file.
     pub fn from_file(path: &Path) -> Result<Scenario, ScenarioError> {
         let label = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| ScenarioError {
+        let text = read_input_file(path).map_err(|message| ScenarioError {
             file: label.clone(),
             key: String::new(),
-            message: format!("cannot read the file: {e}"),
+            message,
         })?;
         let mut s = Scenario::from_toml_str(&text, &label)?;
         if s.name.is_empty() {
@@ -372,6 +440,13 @@ impl Scenario {
                 .file_stem()
                 .map(|x| x.to_string_lossy().into_owned())
                 .unwrap_or_else(|| "run".into());
+            check_name(&s.name).map_err(|message| ScenarioError {
+                file: label.clone(),
+                key: "name".into(),
+                message: format!(
+                    "{message} (the name comes from the file name; set `name` in the file)"
+                ),
+            })?;
         }
         Ok(s)
     }
@@ -379,15 +454,11 @@ impl Scenario {
     /// Parses and validates scenario text; `label` names it in errors.
     pub fn from_toml_str(text: &str, label: &str) -> Result<Scenario, ScenarioError> {
         let s: Scenario = toml::from_str(text).map_err(|e| {
-            let msg = e.message().to_string();
-            let line = e
-                .span()
-                .map(|sp| format!(" (line {})", text[..sp.start].lines().count().max(1)))
-                .unwrap_or_default();
+            let (key, message) = describe_toml_error(text, &e, allowed_values);
             ScenarioError {
                 file: label.to_string(),
-                key: String::new(),
-                message: format!("{msg}{line}"),
+                key,
+                message,
             }
         })?;
         s.validate().map_err(|(key, message)| ScenarioError {
@@ -427,6 +498,12 @@ impl Scenario {
 
     /// Checks every value; returns (key, message) for the first problem.
     fn validate(&self) -> Result<(), (String, String)> {
+        if !self.name.is_empty() {
+            check_name(&self.name).map_err(|m| ("name".to_string(), m))?;
+        }
+        if self.seed > MAX_SEED {
+            return Err(("seed".into(), seed_range_message(self.seed)));
+        }
         fn range(
             key: &str,
             v: f64,
@@ -464,6 +541,15 @@ impl Scenario {
                 format!(
                     "value {} must be shorter than duration_s = {}",
                     self.transient_s, self.duration_s
+                ),
+            ));
+        }
+        if self.duration_s < self.sim.timestep_s {
+            return Err((
+                "duration_s".into(),
+                format!(
+                    "value {} s is shorter than one physics step (sim.timestep_s = {} s)",
+                    self.duration_s, self.sim.timestep_s
                 ),
             ));
         }
@@ -601,6 +687,146 @@ impl Scenario {
     }
 }
 
+/// The message of a seed out of [0, [`MAX_SEED`]] (the same for files and the command line).
+pub fn seed_range_message(seed: impl fmt::Display) -> String {
+    format!("value {seed} is out of range, expected [0, {MAX_SEED}] (2^63 - 1)")
+}
+
+/// The key and the message of a TOML parse or type error: the dotted key the error is at
+/// (found from its position), the parser's message with the line, and for a value of the wrong
+/// type what `allowed(text, key)` says is allowed there.
+pub(crate) fn describe_toml_error(
+    text: &str,
+    e: &toml::de::Error,
+    allowed: fn(&str, &str) -> Option<String>,
+) -> (String, String) {
+    let mut message = e.message().trim_end().to_string();
+    let Some(span) = e.span() else {
+        return (String::new(), message);
+    };
+    let line = text[..span.start.min(text.len())].lines().count().max(1);
+    let key = key_at(text, span.start)
+        .or_else(|| key_token_at(text, span))
+        .unwrap_or_default();
+    if !key.is_empty() {
+        if let Some(a) = allowed(text, &key) {
+            message = format!("{message}; allowed: {a}");
+        }
+    }
+    (key, format!("{message} (line {line})"))
+}
+
+/// The dotted key path (`arm.k_nm_per_rad[1]`) whose key or value covers byte `pos` of `text`,
+/// as far as the text parses.
+fn key_at(text: &str, pos: usize) -> Option<String> {
+    use toml::de::{DeTable, DeValue};
+    use toml::Spanned;
+    fn walk(value: &DeValue<'_>, pos: usize, path: String, best: &mut Option<String>) {
+        let mut visit =
+            |key_span: Option<std::ops::Range<usize>>, v: &Spanned<DeValue<'_>>, p: String| {
+                let hit = v.span().contains(&pos) || key_span.is_some_and(|k| k.contains(&pos));
+                if hit && best.as_ref().is_none_or(|b| p.len() > b.len()) {
+                    *best = Some(p.clone());
+                }
+                walk(v.get_ref(), pos, p, best);
+            };
+        match value {
+            DeValue::Table(t) => {
+                for (k, v) in t.iter() {
+                    let p = if path.is_empty() {
+                        k.get_ref().to_string()
+                    } else {
+                        format!("{path}.{}", k.get_ref())
+                    };
+                    visit(Some(k.span()), v, p);
+                }
+            }
+            DeValue::Array(a) => {
+                for (i, v) in a.iter().enumerate() {
+                    visit(None, v, format!("{path}[{i}]"));
+                }
+            }
+            _ => {}
+        }
+    }
+    let (table, _) = DeTable::parse_recoverable(text);
+    let mut best = None;
+    walk(
+        &DeValue::Table(table.into_inner()),
+        pos,
+        String::new(),
+        &mut best,
+    );
+    best
+}
+
+/// The key written at `span` (e.g. a duplicate key, which the parser cannot place in its
+/// table), prefixed by the `[table]` header above it.
+fn key_token_at(text: &str, span: std::ops::Range<usize>) -> Option<String> {
+    let token = text.get(span.clone())?.trim().trim_matches('"');
+    let is_key = !token.is_empty()
+        && token
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || "_-.".contains(c));
+    if !is_key {
+        return None;
+    }
+    let header = text[..span.start]
+        .lines()
+        .rev()
+        .map(str::trim)
+        .find(|l| l.starts_with('['))
+        .map(|l| l.trim_matches(['[', ']', ' ']).to_string());
+    Some(match header {
+        Some(h) if !h.is_empty() => format!("{h}.{token}"),
+        _ => token.to_string(),
+    })
+}
+
+/// What a scenario allows at `key`, learnt from the validation itself: the value is replaced
+/// by one of the right type that every range refuses (NaN, 2^32 - 1, an empty text) and the
+/// validation's message for that key is kept.
+fn allowed_values(text: &str, key: &str) -> Option<String> {
+    if key == "seed" {
+        return Some(format!("[0, {MAX_SEED}]"));
+    }
+    let table: toml::Table = toml::from_str(text).ok()?;
+    let probes = [
+        toml::Value::Float(f64::NAN),
+        toml::Value::Integer(i64::from(u32::MAX)),
+        toml::Value::String(String::new()),
+    ];
+    probes.into_iter().find_map(|probe| {
+        let mut t = toml::Value::Table(table.clone());
+        *value_at_mut(&mut t, key)? = probe;
+        let s: Scenario = t.try_into().ok()?;
+        match s.validate() {
+            Err((k, m)) if k == key => m.find("expected ").map(|i| m[i + 9..].to_string()),
+            _ => None,
+        }
+    })
+}
+
+/// The value at a dotted key path with array indices (`arm.k_nm_per_rad[1]`).
+pub(crate) fn value_at_mut<'a>(
+    mut value: &'a mut toml::Value,
+    path: &str,
+) -> Option<&'a mut toml::Value> {
+    for part in path.split('.') {
+        let (name, indices) = match part.find('[') {
+            Some(i) => (&part[..i], &part[i..]),
+            None => (part, ""),
+        };
+        value = value.as_table_mut()?.get_mut(name)?;
+        for index in indices.split(['[', ']']).filter(|x| !x.is_empty()) {
+            value = value
+                .as_array_mut()?
+                .get_mut(index.parse::<usize>().ok()?)?;
+        }
+    }
+    Some(value)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -654,6 +880,59 @@ mod tests {
         assert!(e.message.contains("gyro_std"), "{e}");
         let e = err("gait = \"cdc\"\n");
         assert!(e.message.contains("payload_kg"), "{e}");
+    }
+
+    #[test]
+    fn type_errors_and_duplicate_keys_name_the_key_and_the_allowed_values() {
+        let e = err("gait = \"cdc\"\npayload_kg = \"heavy\"\n");
+        assert_eq!(e.key, "payload_kg");
+        assert!(e.message.contains("expected f64; allowed: [0, 10] (line 2)"), "{e}");
+        let e = err("gait = \"cdc\"\npayload_kg = 1\n[arm]\npreset = \"custom\"\n\
+                     k_nm_per_rad = [1, \"a\", 1]\nd_nms_per_rad = [1, 1, 1]\n");
+        assert_eq!(e.key, "arm.k_nm_per_rad[1]");
+        assert!(e.message.contains("allowed: [0, 1000]"), "{e}");
+        let e = err("gait = \"cdc\"\npayload_kg = 1\nrepetition = 1.5\n");
+        assert_eq!(e.key, "repetition");
+        assert!(e.message.contains("allowed: [0, 999]"), "{e}");
+        let e = err("gait = \"cdc\"\npayload_kg = 1\n[command]\nstand_s = 1\nstand_s = 2\n");
+        assert_eq!(e.key, "command.stand_s");
+        assert!(e.message.contains("duplicate key"), "{e}");
+    }
+
+    #[test]
+    fn the_seed_range_is_the_same_everywhere() {
+        let e = err("gait = \"cdc\"\npayload_kg = 1\nseed = -1\n");
+        assert_eq!(e.key, "seed");
+        assert!(e.message.contains("[0, 9223372036854775807]"), "{e}");
+        let max = format!("gait = \"cdc\"\npayload_kg = 1\nseed = {MAX_SEED}\n");
+        assert_eq!(Scenario::from_toml_str(&max, "t").unwrap().seed, MAX_SEED);
+        assert!(seed_range_message(u64::MAX).contains("[0, 9223372036854775807]"));
+    }
+
+    #[test]
+    fn a_duration_shorter_than_one_step_is_refused() {
+        let e = err("gait = \"cdc\"\npayload_kg = 1\nduration_s = 0.001\ntransient_s = 0\n");
+        assert_eq!(e.key, "duration_s");
+        assert!(e.message.contains("shorter than one physics step"), "{e}");
+    }
+
+    #[test]
+    fn names_stay_one_plain_folder_and_long_ones_are_not_echoed() {
+        for bad in ["../../x", "/tmp/x", "..", ".", "a/b", "a\u{1}b", ".hidden", "a b"] {
+            let e = err(&format!("gait = \"cdc\"\npayload_kg = 1\nname = {bad:?}\n"));
+            assert_eq!(e.key, "name", "{bad:?}");
+        }
+        let long = "x".repeat(500_000);
+        let e = err(&format!("gait = \"cdc\"\npayload_kg = 1\nname = \"{long}\"\n"));
+        assert_eq!(e.key, "name");
+        assert!(e.to_string().len() < 300, "{} bytes", e.to_string().len());
+        assert!(e.message.contains("(500000 bytes)"), "{e}");
+    }
+
+    #[test]
+    fn an_endless_input_file_is_refused_after_the_size_limit() {
+        let e = Scenario::from_file(Path::new("/dev/zero")).unwrap_err();
+        assert!(e.message.contains("larger than 1048576 bytes"), "{e}");
     }
 
     #[test]

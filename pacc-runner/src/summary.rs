@@ -1,5 +1,6 @@
 //! `summary.json`: one run's outcome, locomotion quality, the study's metrics and the scenario.
 
+use crate::output::{write_file, OutputError};
 use crate::scenario::Scenario;
 use pacc_metrics::RunSummaryMetrics;
 use serde::{Deserialize, Serialize};
@@ -19,6 +20,8 @@ pub enum Outcome {
     PayloadOnFloor,
     /// The controller refused its input (e.g. a non-finite state).
     ControllerError,
+    /// A SIGINT or SIGTERM stopped the run (a sweep redoes it).
+    Interrupted,
 }
 
 impl Outcome {
@@ -30,6 +33,7 @@ impl Outcome {
             Outcome::Diverged => "diverged",
             Outcome::PayloadOnFloor => "payload_on_floor",
             Outcome::ControllerError => "controller_error",
+            Outcome::Interrupted => "interrupted",
         }
     }
 }
@@ -78,18 +82,24 @@ pub struct RunSummary {
     pub mpc_failures: u64,
     /// Software name and version.
     pub software: String,
+    /// Output files of the run that could not be written (path and OS error); absent when
+    /// every file was written. A study redoes such a run.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub output_error: Option<String>,
     /// The scenario that produced the run.
     pub scenario: Scenario,
 }
 
 impl RunSummary {
-    /// Writes the summary as pretty JSON, atomically (temporary file + rename), so a reader
-    /// never sees a half-written summary.
-    pub fn write(&self, path: &Path) -> std::io::Result<()> {
-        let text = serde_json::to_string_pretty(self).map_err(std::io::Error::other)?;
-        let tmp = path.with_extension("json.tmp");
-        std::fs::write(&tmp, text)?;
-        std::fs::rename(&tmp, path)
+    /// The summary as pretty JSON (the content of `summary.json`).
+    pub fn to_json(&self) -> String {
+        serde_json::to_string_pretty(self).expect("a summary always serialises")
+    }
+
+    /// Writes the summary as pretty JSON, atomically (temporary file + rename, see
+    /// [`write_file`]), so a reader never sees a half-written summary.
+    pub fn write(&self, path: &Path) -> Result<(), OutputError> {
+        write_file(path, self.to_json().as_bytes())
     }
 
     /// Reads a summary written by [`RunSummary::write`].

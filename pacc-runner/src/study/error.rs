@@ -22,6 +22,8 @@ pub enum StudyError {
         /// Why it is refused.
         message: String,
     },
+    /// Another process is writing into the output folder (the message names it).
+    Locked(String),
     /// `--shard` (or the Slurm array variables) is malformed or out of range.
     Shard {
         /// The value as given.
@@ -63,6 +65,7 @@ impl fmt::Display for StudyError {
             }
             StudyError::File { file, key, message } => write!(f, "{file}: `{key}`: {message}"),
             StudyError::Folder { dir, message } => write!(f, "{}: {message}", dir.display()),
+            StudyError::Locked(message) => write!(f, "{message}"),
             StudyError::Shard { value, message } => write!(f, "shard {value:?}: {message}"),
             StudyError::Io { path, source } => write!(f, "{}: {source}", path.display()),
             StudyError::Report { what, message } => write!(f, "report: {what}: {message}"),

@@ -1,6 +1,7 @@
 //! The layout of a study's output folder, and what state each run is in.
 //!
 //! ```text
+//! <out>/.lock                   lock file of the writers (see `output::lock`)
 //! <out>/study.toml              the study file, as given
 //! <out>/fingerprint             hash of the expanded matrix (Study::fingerprint)
 //! <out>/runs/<name>/summary.json written last, atomically: its presence marks a finished run
@@ -8,18 +9,23 @@
 //! <out>/runs/<name>/failure.txt  why a run could not produce a summary (panic, set-up error)
 //! <out>/runs.csv, <out>/table.csv
 //! ```
+//!
+//! Every file is written under a temporary name and renamed into place
+//! ([`crate::output::files`]); a writer holds the folder's lock while it writes.
 
 use super::error::StudyError;
 use super::spec::{Study, StudyRun};
-use crate::summary::RunSummary;
+use crate::output::files::{check_real_dir, SUMMARY_FILE};
+use crate::output::{write_file, FolderLock};
+use crate::summary::{Outcome, RunSummary};
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 /// File holding the matrix fingerprint.
 pub const FINGERPRINT_FILE: &str = "fingerprint";
 /// Copy of the study file.
 pub const STUDY_FILE: &str = "study.toml";
-/// Written instead of a summary when a run could not finish.
-pub const FAILURE_FILE: &str = "failure.txt";
+pub use crate::output::files::FAILURE_FILE;
 
 /// A study output folder whose fingerprint matches its study.
 #[derive(Debug, Clone)]
@@ -28,33 +34,125 @@ pub struct StudyFolder {
     pub dir: PathBuf,
     /// The study it holds.
     pub study: Study,
+    /// The lock held while writing (none when opened for reading); released with the last
+    /// clone.
+    _lock: Option<Arc<FolderLock>>,
 }
 
 /// What a folder holds for one run.
 #[derive(Debug, Clone, PartialEq)]
 pub enum RunState {
-    /// A valid summary of exactly this run (whatever its outcome).
+    /// A valid summary of exactly this run, with all its files written (whatever its
+    /// outcome, but `interrupted`).
     Finished(Box<RunSummary>),
-    /// The run could not produce a summary; the reason.
+    /// The run was stopped by a signal (its summary says when); the next sweep redoes it.
+    Interrupted(String),
+    /// The run could not produce a summary or all its files; the reason. Redone by the next
+    /// sweep.
     Failed(String),
-    /// Nothing valid (never run, interrupted, or a summary of a different scenario).
+    /// A `summary.json` that cannot be read or parsed (damaged); the reason. Redone by the next
+    /// sweep.
+    Unreadable(String),
+    /// Nothing valid (never run, killed, or a summary of a different scenario).
     Missing,
+}
+
+impl RunState {
+    /// True when the run is finished and needs no redoing.
+    pub fn is_finished(&self) -> bool {
+        matches!(self, RunState::Finished(_))
+    }
 }
 
 /// Writes `text` to `path` atomically (a unique temporary file, then a rename).
 pub(crate) fn write_atomic(path: &Path, text: &str) -> Result<(), StudyError> {
-    let tmp = path.with_extension(format!("tmp{}", std::process::id()));
-    std::fs::write(&tmp, text).map_err(|e| StudyError::io(&tmp, e))?;
-    std::fs::rename(&tmp, path).map_err(|e| StudyError::io(path, e))
+    write_file(path, text.as_bytes()).map_err(|e| StudyError::Io {
+        path: e.path,
+        source: e.source,
+    })
+}
+
+/// Which part of a study folder a writer locks.
+enum LockScope<'a> {
+    /// Everything (merge).
+    Whole,
+    /// These runs (a sweep's shard), by position in the run list.
+    Runs(&'a [usize]),
 }
 
 impl StudyFolder {
-    /// Opens `dir` for writing `study`: creates it (with `study.toml` and `fingerprint`) when it
-    /// is new or empty, accepts it when it holds the same study, and refuses it, touching
-    /// nothing, when it holds a different study or anything else.
+    /// Opens `dir` for writing `study` and locks all of it: creates it (with `study.toml` and
+    /// `fingerprint`) when it is new or empty, accepts it when it holds the same study, and
+    /// refuses it, touching nothing, when it holds a different study or anything else, or
+    /// when another process writes into it.
     pub fn prepare(dir: &Path, study: &Study) -> Result<StudyFolder, StudyError> {
+        StudyFolder::prepare_locked(dir, study, LockScope::Whole)
+    }
+
+    /// As [`StudyFolder::prepare`], locking only the runs `indices` (positions in the study's
+    /// run list): other processes may write the other runs (disjoint shards).
+    pub fn prepare_for_runs(
+        dir: &Path,
+        study: &Study,
+        indices: &[usize],
+    ) -> Result<StudyFolder, StudyError> {
+        StudyFolder::prepare_locked(dir, study, LockScope::Runs(indices))
+    }
+
+    fn prepare_locked(
+        dir: &Path,
+        study: &Study,
+        scope: LockScope<'_>,
+    ) -> Result<StudyFolder, StudyError> {
+        check_real_dir(dir).map_err(|message| StudyError::Folder {
+            dir: dir.to_path_buf(),
+            message: message.to_string(),
+        })?;
+        // Checked before the lock file is created (a refused folder stays untouched), and
+        // again under the lock (another writer may have created the folder meanwhile).
+        StudyFolder::check_for(dir, study)?;
+        let locked = match scope {
+            LockScope::Whole => FolderLock::whole(dir),
+            LockScope::Runs(indices) => FolderLock::runs(dir, indices),
+        };
+        let lock = locked.map_err(|e| StudyError::Locked(e.to_string()))?;
+        StudyFolder::check_for(dir, study)?;
+        // In this order, so that a writer of another shard checking meanwhile sees a study
+        // folder (the study file, the fingerprint) before anything else.
+        write_atomic(&dir.join(STUDY_FILE), &study.source_text)?;
+        write_atomic(
+            &dir.join(FINGERPRINT_FILE),
+            &format!("{}\n", study.fingerprint()),
+        )?;
+        std::fs::create_dir_all(dir.join("runs")).map_err(|e| StudyError::io(dir, e))?;
+        Ok(StudyFolder {
+            dir: dir.to_path_buf(),
+            study: study.clone(),
+            _lock: Some(Arc::new(lock)),
+        })
+    }
+
+    /// Refuses `dir` for `study` when it holds another study or anything but a study.
+    fn check_for(dir: &Path, study: &Study) -> Result<(), StudyError> {
         let fp_path = dir.join(FINGERPRINT_FILE);
         let fingerprint = study.fingerprint();
+        if !fp_path.exists() && dir.join(STUDY_FILE).exists() {
+            // The fingerprint file was lost: the folder's own study file says what it holds.
+            let found = Study::from_file(&dir.join(STUDY_FILE))
+                .map(|s| s.fingerprint())
+                .unwrap_or_default();
+            if found == fingerprint {
+                return Ok(());
+            }
+            return Err(StudyError::Folder {
+                dir: dir.to_path_buf(),
+                message: format!(
+                    "has no `{FINGERPRINT_FILE}` and its `{STUDY_FILE}` is not this study \
+                     (fingerprint {fingerprint}); nothing was changed, choose another output \
+                     folder"
+                ),
+            });
+        }
         if fp_path.exists() {
             let found = read_fingerprint(dir)?;
             if found != fingerprint {
@@ -84,7 +182,13 @@ impl StudyFolder {
                 });
             }
         } else if dir.exists() {
-            let mut entries = std::fs::read_dir(dir).map_err(|e| StudyError::io(dir, e))?;
+            let entries = std::fs::read_dir(dir).map_err(|e| StudyError::io(dir, e))?;
+            // Hidden files do not count: the lock file and the temporary files of a writer
+            // that has just started (or was killed before it wrote anything).
+            let mut entries = entries.filter(|e| {
+                e.as_ref()
+                    .map_or(true, |e| !e.file_name().to_string_lossy().starts_with('.'))
+            });
             if entries.next().is_some() {
                 return Err(StudyError::Folder {
                     dir: dir.to_path_buf(),
@@ -94,13 +198,7 @@ impl StudyFolder {
                 });
             }
         }
-        std::fs::create_dir_all(dir.join("runs")).map_err(|e| StudyError::io(dir, e))?;
-        write_atomic(&dir.join(STUDY_FILE), &study.source_text)?;
-        write_atomic(&fp_path, &format!("{fingerprint}\n"))?;
-        Ok(StudyFolder {
-            dir: dir.to_path_buf(),
-            study: study.clone(),
-        })
+        Ok(())
     }
 
     /// Opens an existing study folder for reading: parses its `study.toml` and checks it
@@ -114,7 +212,13 @@ impl StudyFolder {
             });
         }
         let study = Study::from_file(&study_path)?;
-        let found = read_fingerprint(dir)?;
+        // A lost fingerprint file is rewritten by the next sweep; its study file still says
+        // what the folder holds.
+        let found = if dir.join(FINGERPRINT_FILE).exists() {
+            read_fingerprint(dir)?
+        } else {
+            study.fingerprint()
+        };
         if found != study.fingerprint() {
             return Err(StudyError::Folder {
                 dir: dir.to_path_buf(),
@@ -128,6 +232,7 @@ impl StudyFolder {
         Ok(StudyFolder {
             dir: dir.to_path_buf(),
             study,
+            _lock: None,
         })
     }
 
@@ -136,13 +241,26 @@ impl StudyFolder {
         self.dir.join("runs").join(name)
     }
 
-    /// What the folder holds for `run`. Only a summary that parses and embeds exactly the
-    /// run's scenario counts as finished.
+    /// What the folder holds for `run`. Only a summary that parses, embeds exactly the run's
+    /// scenario, was not interrupted and records no write error counts as finished.
     pub fn state(&self, run: &StudyRun) -> RunState {
         let dir = self.run_dir(&run.scenario.name);
-        match RunSummary::read(&dir.join("summary.json")) {
-            Ok(s) if s.scenario == run.scenario => return RunState::Finished(Box::new(s)),
-            _ => {}
+        let path = dir.join(SUMMARY_FILE);
+        match RunSummary::read(&path) {
+            Ok(s) if s.scenario == run.scenario => {
+                return match (&s.output_error, s.outcome) {
+                    (Some(e), _) => {
+                        RunState::Failed(format!("its files could not all be written: {e}"))
+                    }
+                    (None, Outcome::Interrupted) => RunState::Interrupted(s.outcome_detail),
+                    (None, _) => RunState::Finished(Box::new(s)),
+                }
+            }
+            Ok(_) => {}
+            Err(why) if std::fs::symlink_metadata(&path).is_ok() => {
+                return RunState::Unreadable(why)
+            }
+            Err(_) => {}
         }
         match std::fs::read_to_string(dir.join(FAILURE_FILE)) {
             Ok(reason) => RunState::Failed(reason.trim().to_string()),

@@ -20,7 +20,9 @@
 //! ```
 
 use super::error::StudyError;
-use crate::scenario::{ArmPreset, Scenario, GAIT_NAMES};
+use crate::scenario::{
+    check_name, describe_toml_error, read_input_file, ArmPreset, Scenario, GAIT_NAMES,
+};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -143,10 +145,10 @@ impl Study {
     /// Reads, validates and expands a study file.
     pub fn from_file(path: &Path) -> Result<Study, StudyError> {
         let label = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| StudyError::File {
+        let text = read_input_file(path).map_err(|message| StudyError::File {
             file: label.clone(),
             key: String::new(),
-            message: format!("cannot read the file: {e}"),
+            message,
         })?;
         Study::from_toml_str(&text, &label)
     }
@@ -159,11 +161,8 @@ impl Study {
             message,
         };
         let spec: StudySpec = toml::from_str(text).map_err(|e| {
-            let line = e
-                .span()
-                .map(|sp| format!(" (line {})", text[..sp.start].lines().count().max(1)))
-                .unwrap_or_default();
-            err("", format!("{}{line}", e.message()))
+            let (key, message) = describe_toml_error(text, &e, |_, _| None);
+            err(&key, message)
         })?;
         validate(&spec).map_err(|(key, message)| err(&key, message))?;
         let mut runs = Vec::new();
@@ -223,20 +222,7 @@ impl Study {
 /// Checks the matrix keys; returns (key, message) for the first problem.
 fn validate(spec: &StudySpec) -> Result<(), (String, String)> {
     let bad = |key: String, message: String| Err((key, message));
-    if spec.name.is_empty()
-        || !spec
-            .name
-            .chars()
-            .all(|c| c.is_ascii_alphanumeric() || "_-.".contains(c))
-    {
-        return bad(
-            "name".into(),
-            format!(
-                "{:?} is not allowed, expected letters, digits, `_`, `-`, `.`",
-                spec.name
-            ),
-        );
-    }
+    check_name(&spec.name).map_err(|m| ("name".to_string(), m))?;
     if spec.gaits.is_empty() {
         return bad("gaits".into(), "needs at least one gait".into());
     }
@@ -467,7 +453,7 @@ mod tests {
         assert_eq!(err(&MINI.replace("[1, 5]", "[1, 1]")).0, "payloads_kg[1]");
         assert_eq!(err(&MINI.replace("= 2\n", "= 0\n")).0, "repetitions");
         let (key, msg) = err(&format!("{MINI}colour = 1\n"));
-        assert!(key.is_empty() && msg.contains("colour"), "{msg}");
+        assert!(key == "colour" && msg.contains("unknown field"), "{key} {msg}");
         assert_eq!(err(&format!("{MINI}[base]\nseed = 3\n")).0, "base.seed");
         let (key, msg) = err(&format!("{MINI}[base]\ncommand.forward_mps = 3\n"));
         assert_eq!(key, "base.command.forward_mps");

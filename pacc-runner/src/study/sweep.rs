@@ -4,13 +4,19 @@
 //! other run of the shard is (re)done. `run_episode` writes `summary.json` last and atomically,
 //! so a run killed midway leaves no valid summary and is redone by the next sweep. A panic in
 //! one run is caught and recorded in its `failure.txt`; the sweep goes on.
+//!
+//! The sweep locks its shard's runs in the folder ([`StudyFolder::prepare_for_runs`]) for its
+//! whole duration. On a stop request (SIGINT, SIGTERM: [`crate::output::stop`]) it starts no
+//! more runs; the runs in flight end with the outcome `interrupted` and are redone by the next
+//! sweep; the tables are written as usual.
 
 use super::error::StudyError;
-use super::folder::{write_atomic, RunState, StudyFolder, FAILURE_FILE};
+use super::folder::{write_atomic, StudyFolder, FAILURE_FILE};
 use super::shard::Shard;
 use super::spec::{Study, StudyRun};
 use super::tables::write_tables;
 use crate::episode::{resolve_scene, run_episode, EpisodeError, EpisodeOptions};
+use crate::output::stop::{self, StopSignal};
 use crate::scenario::Scenario;
 use crate::summary::{Outcome, RunSummary};
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -35,6 +41,8 @@ pub enum RunResult {
     Finished(Outcome),
     /// No summary: the run panicked or could not start; the reason.
     Failed(String),
+    /// The run's files (or some of them) could not be written: the path and the OS error.
+    OutputError(String),
 }
 
 /// Reported once per run that was executed (skipped runs are counted in [`SweepPlan`]).
@@ -76,14 +84,26 @@ pub struct SweepReport {
     pub ended_early: Vec<(String, Outcome)>,
     /// Executed runs without a summary, by name, with the reason.
     pub failed: Vec<(String, String)>,
+    /// Executed runs whose files could not all be written, by name, with the path and the OS
+    /// error (also counted in `failed`).
+    pub output_errors: Vec<(String, String)>,
+    /// Runs stopped by a signal, by name.
+    pub interrupted: Vec<String>,
+    /// Runs of the plan not started because of a stop request.
+    pub not_started: usize,
+    /// The signal that stopped the sweep, if one did.
+    pub stopped_by: Option<StopSignal>,
     /// Wall time of the whole sweep, s.
     pub wall_time_s: f64,
 }
 
 impl SweepReport {
-    /// True when every executed run completed.
+    /// True when every run of the plan was executed and completed.
     pub fn all_completed(&self) -> bool {
-        self.ended_early.is_empty() && self.failed.is_empty()
+        self.ended_early.is_empty()
+            && self.failed.is_empty()
+            && self.interrupted.is_empty()
+            && self.not_started == 0
     }
 }
 
@@ -126,18 +146,15 @@ pub fn sweep_with(
     on_run: &mut dyn FnMut(&RunEvent),
 ) -> Result<SweepReport, StudyError> {
     let started = Instant::now();
-    let folder = StudyFolder::prepare(out, study)?;
-    let shard_runs: Vec<&StudyRun> = study
-        .runs()
-        .iter()
-        .enumerate()
-        .filter(|(k, _)| options.shard.contains(*k))
-        .map(|(_, r)| r)
+    let mine: Vec<usize> = (0..study.runs().len())
+        .filter(|k| options.shard.contains(*k))
         .collect();
+    let folder = StudyFolder::prepare_for_runs(out, study, &mine)?;
+    let shard_runs: Vec<&StudyRun> = mine.iter().map(|&k| &study.runs()[k]).collect();
     let todo: Vec<&StudyRun> = shard_runs
         .iter()
         .copied()
-        .filter(|r| !matches!(folder.state(r), RunState::Finished(_)))
+        .filter(|r| !folder.state(r).is_finished())
         .collect();
     let plan = SweepPlan {
         matrix_runs: study.runs().len(),
@@ -154,15 +171,24 @@ pub fn sweep_with(
         completed: 0,
         ended_early: Vec::new(),
         failed: Vec::new(),
+        output_errors: Vec::new(),
+        interrupted: Vec::new(),
+        not_started: 0,
+        stopped_by: None,
         wall_time_s: 0.0,
     };
+    let started_runs = AtomicUsize::new(0);
     std::thread::scope(|scope| {
         for _ in 0..options.jobs.max(1).min(todo.len().max(1)) {
             let tx = tx.clone();
-            let (todo, next, folder) = (&todo, &next, &folder);
+            let (todo, next, folder, started_runs) = (&todo, &next, &folder, &started_runs);
             scope.spawn(move || loop {
+                if stop::requested().is_some() {
+                    break;
+                }
                 let k = next.fetch_add(1, Ordering::Relaxed);
                 let Some(run) = todo.get(k) else { break };
+                started_runs.fetch_add(1, Ordering::Relaxed);
                 let t0 = Instant::now();
                 let result = execute(folder, run, episode);
                 if tx
@@ -181,7 +207,12 @@ pub fn sweep_with(
         for (done, (name, result, wall_time_s)) in rx.iter().enumerate() {
             match &result {
                 RunResult::Finished(Outcome::Completed) => report.completed += 1,
+                RunResult::Finished(Outcome::Interrupted) => report.interrupted.push(name.clone()),
                 RunResult::Finished(o) => report.ended_early.push((name.clone(), *o)),
+                RunResult::OutputError(why) => {
+                    report.output_errors.push((name.clone(), why.clone()));
+                    report.failed.push((name.clone(), why.clone()));
+                }
                 RunResult::Failed(why) => report.failed.push((name.clone(), why.clone())),
             }
             on_run(&RunEvent {
@@ -193,6 +224,8 @@ pub fn sweep_with(
             });
         }
     });
+    report.not_started = todo.len() - started_runs.load(Ordering::Relaxed);
+    report.stopped_by = stop::requested();
     write_tables(&folder)?;
     report.wall_time_s = started.elapsed().as_secs_f64();
     Ok(report)
@@ -201,14 +234,14 @@ pub fn sweep_with(
 /// Runs one episode into its folder; a panic or a set-up error becomes `failure.txt`.
 fn execute(folder: &StudyFolder, run: &StudyRun, episode: &EpisodeFn) -> RunResult {
     let dir = folder.run_dir(&run.scenario.name);
-    // Stale files of an earlier, different or interrupted attempt.
-    for f in ["summary.json", FAILURE_FILE] {
-        let _ = std::fs::remove_file(dir.join(f));
-    }
     let outcome = catch_unwind(AssertUnwindSafe(|| episode(&run.scenario, &dir)));
     let why = match outcome {
-        Ok(Ok(summary)) => return RunResult::Finished(summary.outcome),
-        Ok(Err(e)) => format!("the run could not start or write its files: {e}"),
+        Ok(Ok(summary)) => match summary.output_error {
+            Some(e) => return RunResult::OutputError(e),
+            None => return RunResult::Finished(summary.outcome),
+        },
+        Ok(Err(e)) if e.is_output() => return RunResult::OutputError(e.to_string()),
+        Ok(Err(e)) => format!("the run could not start: {e}"),
         Err(panic) => {
             let msg = panic
                 .downcast_ref::<String>()

@@ -86,12 +86,26 @@ fn num(v: Option<f64>) -> String {
     v.map_or(String::new(), |x| x.to_string())
 }
 
-/// The outcome column of a run: its summary's outcome, `failed` or `missing`.
+/// The outcome column of a run: its summary's outcome, `interrupted`, `failed`, `unreadable`
+/// or `missing`.
 pub fn state_label(state: &RunState) -> &'static str {
     match state {
         RunState::Finished(s) => s.outcome.as_str(),
+        RunState::Interrupted(_) => "interrupted",
         RunState::Failed(_) => "failed",
+        RunState::Unreadable(_) => "unreadable",
         RunState::Missing => "missing",
+    }
+}
+
+/// Why a run is in its state, in words (empty for a run that is missing or completed).
+pub fn state_detail(state: &RunState) -> String {
+    match state {
+        RunState::Finished(s) => s.outcome_detail.clone(),
+        RunState::Interrupted(why) | RunState::Failed(why) | RunState::Unreadable(why) => {
+            why.clone()
+        }
+        RunState::Missing => String::new(),
     }
 }
 
@@ -112,11 +126,7 @@ pub fn runs_csv(states: &[(&StudyRun, RunState)]) -> String {
             RunState::Finished(s) => Some(s.as_ref()),
             _ => None,
         };
-        let detail = match state {
-            RunState::Finished(s) => s.outcome_detail.clone(),
-            RunState::Failed(why) => why.clone(),
-            RunState::Missing => String::new(),
-        };
+        let detail = state_detail(state);
         let mut row = vec![
             run.scenario.name.clone(),
             c.gait.clone(),

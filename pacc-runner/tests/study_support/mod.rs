@@ -146,6 +146,7 @@ pub fn fake_summary(
         mpc_solves: 10,
         mpc_failures: 0,
         software: "test".into(),
+        output_error: None,
         scenario: scenario.clone(),
     }
 }

@@ -24,9 +24,9 @@ pub use font::{font_path, FONT_ENV};
 pub use timeseries::{read_time_series, RunTimeSeries};
 
 use super::error::StudyError;
-use super::folder::{RunState, StudyFolder};
+use super::folder::{write_atomic, RunState, StudyFolder};
 use super::spec::Study;
-use super::tables::{group_by_condition, state_label, ConditionRuns};
+use super::tables::{group_by_condition, state_detail, state_label, ConditionRuns};
 use crate::scenario::ArmPreset;
 use pacc_metrics::{DesignDelta, RepetitionStats, SummaryMetric};
 use std::fmt::Write as _;
@@ -49,6 +49,10 @@ pub struct ReportOutput {
     pub not_completed: Vec<(String, String)>,
     /// Why the time-series figure is absent, when it is.
     pub time_series_missing: Option<String>,
+    /// Runs whose `summary.json` is damaged, with the reason (they count as not completed).
+    pub unreadable: Vec<(String, String)>,
+    /// Completed runs (those every figure and table is drawn from).
+    pub completed: usize,
 }
 
 /// Finds a condition's runs.
@@ -447,9 +451,8 @@ pub fn report(dir: &Path) -> Result<ReportOutput, StudyError> {
         .filter(|(_, s)| !matches!(s, RunState::Finished(x) if x.outcome == crate::summary::Outcome::Completed))
         .map(|(r, s)| {
             let detail = match s {
-                RunState::Failed(why) => format!("failed ({why})"),
-                RunState::Finished(x) => format!("{} ({})", state_label(s), x.outcome_detail),
                 RunState::Missing => "missing".into(),
+                _ => format!("{} ({})", state_label(s), state_detail(s)),
             };
             (r.scenario.name.clone(), detail)
         })
@@ -482,12 +485,21 @@ pub fn report(dir: &Path) -> Result<ReportOutput, StudyError> {
         &not_completed,
         &time_series_missing,
     );
-    std::fs::write(&md_path, md).map_err(|e| StudyError::io(&md_path, e))?;
+    write_atomic(&md_path, &md)?;
     files.push(md_path);
+    let unreadable = states
+        .iter()
+        .filter_map(|(r, s)| match s {
+            RunState::Unreadable(why) => Some((r.scenario.name.clone(), why.clone())),
+            _ => None,
+        })
+        .collect();
     Ok(ReportOutput {
         dir: out,
         files,
+        completed: states.len() - not_completed.len(),
         not_completed,
         time_series_missing,
+        unreadable,
     })
 }
