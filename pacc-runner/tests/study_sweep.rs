@@ -312,3 +312,112 @@ fn a_panicking_run_is_recorded_and_the_sweep_goes_on() {
     .unwrap();
     assert_eq!(redone, ["cc_2kg_UD_r0"]);
 }
+
+/// Sweeps `study` into `out` with a fake episode writing a completed summary whose arm RMS is
+/// `rms_q1`; returns the names of the runs executed.
+fn fake_sweep(study: &Study, out: &Path, rms_q1: f64) -> Vec<String> {
+    let episode = move |s: &pacc_runner::scenario::Scenario, run_dir: &Path| {
+        let summary = fake_summary(
+            s,
+            Outcome::Completed,
+            [rms_q1, 0.02, 0.05],
+            Some(10.0),
+            Some(0.0),
+        );
+        std::fs::create_dir_all(run_dir).unwrap();
+        summary.write(&run_dir.join("summary.json")).unwrap();
+        Ok(summary)
+    };
+    let options = SweepOptions {
+        jobs: 1,
+        shard: Shard::ALL,
+    };
+    let mut names = Vec::new();
+    sweep_with(study, out, options, &episode, &mut |_| {}, &mut |e| {
+        names.push(e.name.clone())
+    })
+    .unwrap();
+    names
+}
+
+#[test]
+fn a_damaged_summary_is_named_and_redone_and_a_lost_fingerprint_is_rebuilt() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = tiny_study("damaged", &["cc"], 2, 1.0, false);
+    let study = Study::from_toml_str(&text, "d.toml").unwrap();
+    let out = dir.path().join("out");
+    assert_eq!(fake_sweep(&study, &out, 0.1).len(), 4);
+    let damaged = out.join("runs/cc_2kg_D_r0/summary.json");
+    std::fs::write(&damaged, "{\"name\": \"cc_2kg_D_r0\", \"outc").unwrap();
+    let folder = StudyFolder::open(&out).unwrap();
+    let state = folder.state(&study.runs()[0]);
+    assert!(
+        matches!(&state, RunState::Unreadable(why) if why.contains("summary.json")),
+        "{state:?}"
+    );
+    if pacc_runner::study::report::font_path().is_ok() {
+        let r = run(&["report", out.to_str().unwrap()]);
+        let stderr = String::from_utf8_lossy(&r.stderr);
+        assert_eq!(r.status.code(), Some(1), "{stderr}");
+        assert!(stderr.contains("1 summaries damaged"), "{stderr}");
+        let md = std::fs::read_to_string(out.join("report/report.md")).unwrap();
+        assert!(
+            md.contains("cc_2kg_D_r0") && md.contains("unreadable"),
+            "{md}"
+        );
+    }
+    // The next sweep redoes the damaged run only; without its fingerprint file the folder
+    // still resumes (its study file says what it holds) and gets the file back.
+    std::fs::remove_file(out.join("fingerprint")).unwrap();
+    assert_eq!(fake_sweep(&study, &out, 0.1), ["cc_2kg_D_r0"]);
+    assert_eq!(
+        std::fs::read_to_string(out.join("fingerprint"))
+            .unwrap()
+            .trim(),
+        study.fingerprint()
+    );
+    assert!(runs_csv(&out).iter().all(|r| r.1 == "completed"));
+}
+
+#[test]
+fn merge_refuses_two_sources_with_other_results_for_one_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = tiny_study("disagree", &["cc"], 1, 1.0, false);
+    let study = Study::from_toml_str(&text, "d.toml").unwrap();
+    let (a, b) = (dir.path().join("a"), dir.path().join("b"));
+    fake_sweep(&study, &a, 0.1);
+    fake_sweep(&study, &b, 0.3);
+    let merged = dir.path().join("m");
+    let r = run(&[
+        "merge",
+        a.to_str().unwrap(),
+        b.to_str().unwrap(),
+        "--out",
+        merged.to_str().unwrap(),
+    ]);
+    let stderr = String::from_utf8_lossy(&r.stderr);
+    assert_eq!(r.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("holds run cc_2kg_D_r0 with other results than")
+            && stderr.contains("nothing was changed"),
+        "{stderr}"
+    );
+    assert!(!merged.exists());
+    // Identical copies merge (timings aside).
+    let c = dir.path().join("c");
+    fake_sweep(&study, &c, 0.1);
+    let r = run(&[
+        "merge",
+        a.to_str().unwrap(),
+        c.to_str().unwrap(),
+        "--out",
+        merged.to_str().unwrap(),
+    ]);
+    assert_eq!(
+        r.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&r.stderr)
+    );
+    assert_eq!(finished_runs(&merged).len(), 2);
+}
