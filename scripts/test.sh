@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The full test suite: unit, property, physics cross-check and closed-loop tests, doc tests;
-# then one short CLI run whose MCAP log is read back with the official Python reader, and a
-# small study (8 runs of 4 s) swept and reported end to end.
+# then one short CLI run whose MCAP log is read back with the official Python reader, two runs
+# stopped by SIGINT and SIGTERM whose logs are read back the same way, and a small study (8 runs
+# of 4 s) swept and reported end to end.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
@@ -11,6 +12,22 @@ cargo test --workspace 2>&1 | tee "$out/cargo-test.log"
 cargo run -q -p pacc-runner -- scenarios/cdc_2kg.toml --duration 4 --out "$out"
 bash scripts/check-mcap.sh "$out/cdc_2kg/run.mcap" \
   --expect-channel /tf --expect-channel /scene --expect-channel /arm --expect-channel /zmp
+# SIGINT and SIGTERM mid-run: exit 130 / 143, outcome `interrupted`, and a finished log that the
+# Python reader reads in full (summary section, footer, every message).
+bin="${CARGO_TARGET_DIR:-target}/debug/pacc-runner"
+for sig in INT TERM; do
+  "$bin" scenarios/cdc_2kg.toml --out "$out/sig$sig" >/dev/null &
+  pid=$!
+  partial="$out/sig$sig/cdc_2kg/.run.mcap.partial"
+  for _ in $(seq 600); do [ -s "$partial" ] && break; sleep 0.05; done
+  sleep 0.5
+  kill -s "$sig" "$pid"
+  code=0; wait "$pid" || code=$?
+  want=$([ "$sig" = INT ] && echo 130 || echo 143)
+  [ "$code" = "$want" ] || { echo "SIG$sig: exit $code, expected $want"; exit 1; }
+  grep -q '"outcome": "interrupted"' "$out/sig$sig/cdc_2kg/summary.json"
+  bash scripts/check-mcap.sh "$out/sig$sig/cdc_2kg/run.mcap" --expect-channel /arm --expect-channel /zmp
+done
 cargo run -q -p pacc-runner -- sweep scenarios/study_smoke.toml --out "$out/smoke" --jobs 2
 cargo run -q -p pacc-runner -- report "$out/smoke"
 test -s "$out/smoke/report/report.md"
