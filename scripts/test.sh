@@ -19,8 +19,11 @@ for sig in INT TERM; do
   "$bin" scenarios/cdc_2kg.toml --out "$out/sig$sig" >/dev/null &
   pid=$!
   partial="$out/sig$sig/cdc_2kg/.run.mcap.partial"
-  for _ in $(seq 600); do [ -s "$partial" ] && break; sleep 0.05; done
-  sleep 0.5
+  # Signalled once the log holds 100 kB (the run is under way; it lasts a few seconds).
+  for _ in $(seq 2400); do
+    [ "$(stat -c %s "$partial" 2>/dev/null || echo 0)" -gt 100000 ] && break
+    sleep 0.05
+  done
   kill -s "$sig" "$pid"
   code=0; wait "$pid" || code=$?
   want=$([ "$sig" = INT ] && echo 130 || echo 143)

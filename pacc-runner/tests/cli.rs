@@ -201,3 +201,43 @@ fn a_fall_ends_the_run_cleanly_with_its_summary_and_a_complete_log() {
     let summary = mcap::Summary::read(&bytes).unwrap().expect("finished file");
     assert!(summary.stats.unwrap().message_count > 0);
 }
+
+#[test]
+fn an_arm_without_yaw_stiffness_runs_as_the_readme_allows() {
+    let s = Scenario::from_toml_str(
+        "gait = \"cdc\"\npayload_kg = 1\nduration_s = 2\ntransient_s = 1\n[arm]\n\
+         preset = \"custom\"\nk_nm_per_rad = [0, 10, 10]\nd_nms_per_rad = [1, 1.5, 1]\n",
+        "free_yaw.toml",
+    )
+    .unwrap();
+    let summary = run_episode(&s, EpisodeOptions::headless(&s)).unwrap();
+    assert_eq!(summary.outcome.as_str(), "completed");
+    assert_eq!(summary.steps, 1000);
+}
+
+#[test]
+fn a_seed_beyond_the_toml_range_is_refused_on_the_command_line_as_in_a_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("s.toml");
+    std::fs::write(&file, "gait = \"cdc\"\npayload_kg = 1\n").unwrap();
+    let out = runner(
+        &[file.to_str().unwrap(), "--seed", "9223372036854775808"],
+        dir.path(),
+    );
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains(
+            "--seed: value 9223372036854775808 is out of range, expected [0, 9223372036854775807]"
+        ),
+        "{stderr}"
+    );
+    std::fs::write(&file, "gait = \"cdc\"\npayload_kg = 1\nseed = -5\n").unwrap();
+    let out = runner(&[file.to_str().unwrap()], dir.path());
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("`seed`") && stderr.contains("[0, 9223372036854775807]"),
+        "{stderr}"
+    );
+    assert!(!dir.path().join("out").exists());
+}

@@ -44,6 +44,19 @@ fn wait_for(path: &Path, child: &mut Child) {
     }
 }
 
+/// Waits until the log `partial` being written by `child` holds `bytes` (the run is then
+/// well under way).
+fn wait_for_log(partial: &Path, bytes: u64, child: &mut Child) {
+    wait_for(partial, child);
+    while std::fs::metadata(partial).map_or(0, |m| m.len()) < bytes {
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "ended before the signal"
+        );
+        std::thread::sleep(Duration::from_millis(5));
+    }
+}
+
 /// Sends `signal` to the child process.
 fn send(child: &Child, signal: i32) {
     // SAFETY: kill(2) on the pid of our own child process.
@@ -63,8 +76,9 @@ fn mcap_messages(path: &Path) -> u64 {
         .unwrap_or_else(|| panic!("{}: no summary section", path.display()));
     let streamed = mcap::MessageStream::new(&bytes)
         .unwrap()
-        .map(|m| m.unwrap())
-        .count() as u64;
+        .collect::<Result<Vec<_>, _>>()
+        .unwrap()
+        .len() as u64;
     let counted = summary.stats.unwrap().message_count;
     assert_eq!(streamed, counted, "{}", path.display());
     counted
@@ -83,7 +97,8 @@ fn names(dir: &Path) -> Vec<String> {
 #[test]
 fn a_second_writer_on_a_run_folder_is_refused_and_the_first_log_stays_readable() {
     let dir = tempfile::tempdir().unwrap();
-    let file = scenario(dir.path(), "twice", 6.0);
+    // Long enough (about 1 s) for the second writer to start while the first writes.
+    let file = scenario(dir.path(), "twice", 30.0);
     let out = dir.path().join("out");
     let mut first = single(&file, &out, &[])
         .stdout(Stdio::null())
@@ -114,7 +129,7 @@ fn a_second_sweep_on_a_study_folder_is_refused_and_disjoint_shards_may_share_it(
     let study = write(
         dir.path(),
         "s.toml",
-        &tiny_study("busy", &["cc"], 1, 3.0, true),
+        &tiny_study("busy", &["cc"], 1, 20.0, true),
     );
     let out = dir.path().join("out");
     let sweep = |extra: &[&str]| {
@@ -225,14 +240,7 @@ fn stop_a_run_with(signal: i32, code: i32, name: &str) {
         .spawn()
         .unwrap();
     let partial = out.join(name).join(".run.mcap.partial");
-    wait_for(&partial, &mut child);
-    while std::fs::metadata(&partial).map_or(0, |m| m.len()) < 100_000 {
-        assert!(
-            child.try_wait().unwrap().is_none(),
-            "ended before the signal"
-        );
-        std::thread::sleep(Duration::from_millis(5));
-    }
+    wait_for_log(&partial, 100_000, &mut child);
     send(&child, signal);
     let r = child.wait_with_output().unwrap();
     let stdout = text(&r.stdout);
@@ -277,7 +285,7 @@ fn a_sweep_stopped_by_sigterm_marks_its_run_and_resumes() {
     let study = write(
         dir.path(),
         "s.toml",
-        &tiny_study("stop", &["cc", "trot"], 1, 4.0, true),
+        &tiny_study("stop", &["cc", "trot"], 1, 20.0, true),
     );
     let out = dir.path().join("out");
     let args = [
@@ -289,8 +297,9 @@ fn a_sweep_stopped_by_sigterm_marks_its_run_and_resumes() {
         "1",
     ];
     let mut child = runner().args(args).stdout(Stdio::piped()).spawn().unwrap();
-    wait_for(&out.join("runs/cc_2kg_D_r0/.run.mcap.partial"), &mut child);
-    std::thread::sleep(Duration::from_millis(200));
+    // Signalled while the first run (about 1 s) writes its log.
+    let partial = out.join("runs/cc_2kg_D_r0/.run.mcap.partial");
+    wait_for_log(&partial, 100_000, &mut child);
     send(&child, libc::SIGTERM);
     let r = child.wait_with_output().unwrap();
     let stdout = text(&r.stdout);
@@ -455,7 +464,7 @@ fn a_rerun_replaces_the_earlier_files_and_a_killed_one_leaves_them_whole() {
     let file = scenario(dir.path(), "stale", 1.0);
     let out = dir.path().join("out");
     let run_dir = out.join("stale");
-    assert!(single(&file, &out, &[]).status().unwrap().success());
+    assert!(single(&file, &out, &[]).output().unwrap().status.success());
     let (summary, log) = (
         std::fs::read(run_dir.join("summary.json")).unwrap(),
         std::fs::read(run_dir.join("run.mcap")).unwrap(),
@@ -475,8 +484,9 @@ fn a_rerun_replaces_the_earlier_files_and_a_killed_one_leaves_them_whole() {
     assert_eq!(std::fs::read(run_dir.join("run.mcap")).unwrap(), log);
     // A rerun without a log removes the earlier log (and the killed run's partial file).
     assert!(single(&file, &out, &["--no-mcap", "--seed", "3"])
-        .status()
+        .output()
         .unwrap()
+        .status
         .success());
     assert_eq!(names(&run_dir), [".lock", "summary.json"]);
     let s = RunSummary::read(&run_dir.join("summary.json")).unwrap();
@@ -493,7 +503,7 @@ fn symbolic_links_where_the_files_go_are_never_followed() {
     std::fs::create_dir_all(out.join("link")).unwrap();
     std::os::unix::fs::symlink(&victim, out.join("link/run.mcap")).unwrap();
     std::os::unix::fs::symlink(&victim, out.join("link/summary.json")).unwrap();
-    assert!(single(&file, &out, &[]).status().unwrap().success());
+    assert!(single(&file, &out, &[]).output().unwrap().status.success());
     assert_eq!(std::fs::read_to_string(&victim).unwrap(), "precious");
     assert!(!std::fs::symlink_metadata(out.join("link/run.mcap"))
         .unwrap()
