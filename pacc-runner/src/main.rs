@@ -237,9 +237,6 @@ fn print_summary(s: &RunSummary, dir: &std::path::Path) {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    if let Err(e) = stop::install_handlers() {
-        eprintln!("warning: SIGINT / SIGTERM will not stop runs cleanly: {e}");
-    }
     match &cli.command {
         Some(command) => study_main(command),
         None => {
@@ -252,6 +249,15 @@ fn main() -> ExitCode {
             };
             run_main(&args)
         }
+    }
+}
+
+/// Makes SIGINT / SIGTERM stop runs cleanly (the commands that run episodes call this; `merge`
+/// and `report` keep the default: a signal ends them at once, their files are written
+/// atomically).
+fn install_stop_handlers() {
+    if let Err(e) = stop::install_handlers() {
+        eprintln!("warning: SIGINT / SIGTERM will not stop runs cleanly: {e}");
     }
 }
 
@@ -282,6 +288,7 @@ fn run_exit_code(summary: &RunSummary) -> ExitCode {
 }
 
 fn run_main(cli: &RunArgs) -> ExitCode {
+    install_stop_handlers();
     let scenario = match load(cli) {
         Ok(s) => s,
         Err(e) => {
@@ -373,6 +380,7 @@ fn sweep_main(
     jobs: Option<u32>,
     shard: Option<&str>,
 ) -> Result<ExitCode, study::StudyError> {
+    install_stop_handlers();
     let study = Study::from_file(path)?;
     if let Some(run) = study.runs().first() {
         let scene = resolve_scene(&run.scenario.sim.scene);
@@ -458,7 +466,8 @@ fn sweep_main(
     }
     let report = report?;
     println!(
-        "ran {} runs in {:.1} s: {} completed, {} ended early, {} failed; tables {} and {}",
+        "ran {} of {} runs in {:.1} s: {} completed, {} ended early, {} failed; tables {} and {}",
+        report.plan.to_run - report.not_started,
         report.plan.to_run,
         report.wall_time_s,
         report.completed,
