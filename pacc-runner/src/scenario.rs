@@ -704,7 +704,11 @@ pub(crate) fn describe_toml_error(
     let Some(span) = e.span() else {
         return (String::new(), message);
     };
-    let line = text[..span.start.min(text.len())].lines().count().max(1);
+    let line = text.as_bytes()[..span.start.min(text.len())]
+        .iter()
+        .filter(|b| **b == b'\n')
+        .count()
+        + 1;
     let key = key_at(text, span.start)
         .or_else(|| key_token_at(text, span))
         .unwrap_or_default();
@@ -896,7 +900,10 @@ mod tests {
         assert!(e.message.contains("allowed: [0, 999]"), "{e}");
         let e = err("gait = \"cdc\"\npayload_kg = 1\n[command]\nstand_s = 1\nstand_s = 2\n");
         assert_eq!(e.key, "command.stand_s");
-        assert!(e.message.contains("duplicate key"), "{e}");
+        assert!(e.message.contains("duplicate key (line 5)"), "{e}");
+        let e = err("gait = \"cdc\"\npayload_kg = 1\npayload_kg = 2\n");
+        assert_eq!(e.key, "payload_kg");
+        assert!(e.message.contains("duplicate key (line 3)"), "{e}");
     }
 
     #[test]

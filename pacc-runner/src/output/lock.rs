@@ -17,8 +17,9 @@
 //! Limits: the locks are advisory (a program that does not take them is not stopped); they hold
 //! between processes, not between threads of one process; on NFS they work through the lock
 //! manager (NFSv4, or `lockd` for v3; a mount with `nolock` makes them local to each machine)
-//! and the holder's pid may be reported as 0 or as a pid on another machine; a few cluster file
-//! systems need a mount option for them (Lustre `flock`, BeeGFS `tuneUseGlobalFileLocks`).
+//! and the holder's pid may be reported as 0 or as a pid on another machine; some cluster file
+//! systems need a client setting for locks that hold across machines (Lustre's `flock` mount
+//! option where it is not the default, BeeGFS's `tuneUseGlobalFileLocks`).
 //!
 //! ```
 //! use pacc_runner::output::FolderLock;
