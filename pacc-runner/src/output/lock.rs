@@ -214,10 +214,54 @@ fn holder(file: &File, range: Range, exclusive: bool) -> Option<i32> {
 mod tests {
     use super::*;
 
-    // Record locks never conflict within one process, so the refusal of a second writer is
-    // tested with two `pacc-runner` processes (`tests/integrity.rs`); here, the lock file.
+    /// Another process (Python's `fcntl.lockf`, the same POSIX record locks) holds the bytes of
+    /// runs 0 and 1: those runs and the whole folder are refused with its pid, run 2 is free.
     #[test]
-    fn consecutive_runs_merge_into_ranges_and_the_file_is_not_followed() {
+    fn runs_held_by_another_process_are_refused_with_its_pid_and_the_others_are_free() {
+        let dir = tempfile::tempdir().unwrap();
+        drop(FolderLock::whole(dir.path()).unwrap()); // creates the lock file
+        let script = "import fcntl, sys\n\
+                      f = open(sys.argv[1], 'r+')\n\
+                      fcntl.lockf(f, fcntl.LOCK_EX | fcntl.LOCK_NB, 2, 1)\n\
+                      print('locked', flush=True)\n\
+                      sys.stdin.read()\n";
+        let Ok(mut holder) = std::process::Command::new("python3")
+            .args(["-c", script])
+            .arg(dir.path().join(LOCK_FILE))
+            .stdin(std::process::Stdio::piped())
+            .stdout(std::process::Stdio::piped())
+            .spawn()
+        else {
+            eprintln!("skipped: python3 is not available");
+            return;
+        };
+        let mut line = String::new();
+        std::io::BufRead::read_line(
+            &mut std::io::BufReader::new(holder.stdout.take().unwrap()),
+            &mut line,
+        )
+        .unwrap();
+        assert_eq!(line.trim(), "locked");
+        let pid = holder.id() as i32;
+        for refused in [
+            FolderLock::runs(dir.path(), &[1]),
+            FolderLock::whole(dir.path()),
+        ] {
+            match refused {
+                Err(LockError::Held { pid: p, .. }) => assert_eq!(p, pid),
+                other => panic!("{other:?}"),
+            }
+        }
+        let e = FolderLock::runs(dir.path(), &[0, 2]).unwrap_err();
+        assert!(e.to_string().contains(&format!("process {pid}")), "{e}");
+        assert!(FolderLock::runs(dir.path(), &[2, 3]).is_ok());
+        drop(holder.stdin.take()); // the holder ends, its locks go with it
+        holder.wait().unwrap();
+        assert!(FolderLock::whole(dir.path()).is_ok());
+    }
+
+    #[test]
+    fn the_lock_file_is_created_in_the_folder_and_never_followed_through_a_link() {
         let dir = tempfile::tempdir().unwrap();
         let lock = FolderLock::runs(dir.path(), &[3, 0, 1, 2, 7]).unwrap();
         assert_eq!(lock.path(), dir.path().join(LOCK_FILE));
