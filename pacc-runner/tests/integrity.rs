@@ -522,4 +522,11 @@ fn symbolic_links_where_the_files_go_are_never_followed() {
     assert_eq!(r.status.code(), Some(2), "{}", text(&r.stderr));
     assert!(text(&r.stderr).contains("is a symbolic link"));
     assert_eq!(std::fs::read_dir(&elsewhere).unwrap().count(), 0);
+
+    // `--out` itself may be a link (the user's choice): the run goes where it points.
+    let out3 = dir.path().join("out3");
+    std::os::unix::fs::symlink(&elsewhere, &out3).unwrap();
+    let r = single(&file, &out3, &["--no-mcap"]).output().unwrap();
+    assert!(r.status.success(), "{}", text(&r.stderr));
+    assert!(elsewhere.join("link/summary.json").is_file());
 }

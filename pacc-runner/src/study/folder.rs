@@ -15,7 +15,7 @@
 
 use super::error::StudyError;
 use super::spec::{Study, StudyRun};
-use crate::output::files::{check_real_dir, SUMMARY_FILE};
+use crate::output::files::SUMMARY_FILE;
 use crate::output::{write_file, FolderLock};
 use crate::summary::{Outcome, RunSummary};
 use std::path::{Path, PathBuf};
@@ -104,10 +104,6 @@ impl StudyFolder {
         study: &Study,
         scope: LockScope<'_>,
     ) -> Result<StudyFolder, StudyError> {
-        check_real_dir(dir).map_err(|message| StudyError::Folder {
-            dir: dir.to_path_buf(),
-            message: message.to_string(),
-        })?;
         // Checked before the lock file is created (a refused folder stays untouched), and
         // again under the lock (another writer may have created the folder meanwhile).
         StudyFolder::check_for(dir, study)?;
