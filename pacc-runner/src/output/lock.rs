@@ -7,7 +7,9 @@
 //! - a sweep locks one byte per run of its shard (byte `k + 1` for run `k` of the matrix), so
 //!   that shards of one study may share a folder while two sweeps of overlapping run sets (the
 //!   same array submitted twice) cannot;
-//! - `merge` locks the whole file of its target folder (no sweep may run into it meanwhile).
+//! - `merge` locks the whole file of its target folder (no sweep may run into it meanwhile);
+//! - byte 0 serialises the set-up of a study folder (its `study.toml` and `fingerprint`) between
+//!   shards that start together ([`FolderLock::during_setup`]).
 //!
 //! Locks are taken without waiting: a second writer is refused at once, and the error names the
 //! process that holds the lock (`F_GETLK`). The kernel drops the locks when the holder exits,
@@ -96,8 +98,10 @@ impl std::error::Error for LockError {
 pub struct FolderLock {
     /// The open lock file, kept open for the locks' lifetime (closing it releases every lock
     /// of this process on it).
-    _file: File,
+    file: File,
     path: PathBuf,
+    /// Whether the locks cover the whole file (byte 0, the set-up byte, included).
+    whole: bool,
 }
 
 /// A byte range of the lock file: `(start, len)`, `len == 0` meaning "to the end and beyond".
@@ -142,6 +146,22 @@ impl FolderLock {
         &self.path
     }
 
+    /// Runs `setup` holding the set-up byte of the folder, waiting (briefly: a set-up writes two
+    /// small files) for another process's set-up to end. A whole-folder lock holds it already.
+    pub fn during_setup<T>(&self, setup: impl FnOnce() -> T) -> Result<T, LockError> {
+        if self.whole {
+            return Ok(setup());
+        }
+        let io = |source| LockError::Io {
+            path: self.path.clone(),
+            source,
+        };
+        fcntl(&self.file, libc::F_SETLKW, (0, 1), libc::F_WRLCK).map_err(io)?;
+        let result = setup();
+        fcntl(&self.file, libc::F_SETLK, (0, 1), libc::F_UNLCK).map_err(io)?;
+        Ok(result)
+    }
+
     fn ranges(dir: &Path, ranges: &[Range], exclusive: bool) -> Result<FolderLock, LockError> {
         let path = dir.join(LOCK_FILE);
         let io = |source| LockError::Io {
@@ -172,39 +192,60 @@ impl FolderLock {
                 });
             }
         }
-        Ok(FolderLock { _file: file, path })
+        let whole = ranges.iter().any(|r| r.0 == 0);
+        Ok(FolderLock { file, path, whole })
     }
 }
 
-fn flock_of(range: Range, exclusive: bool) -> libc::flock {
+/// The `flock` record of `range` for a lock of `kind` (`F_WRLCK`, `F_RDLCK`, `F_UNLCK`).
+fn flock_of(range: Range, kind: libc::c_int) -> libc::flock {
     // SAFETY: `flock` is a plain C struct; all-zero is a valid value of every field.
     let mut fl: libc::flock = unsafe { std::mem::zeroed() };
-    fl.l_type = if exclusive {
-        libc::F_WRLCK
-    } else {
-        libc::F_RDLCK
-    } as libc::c_short;
+    fl.l_type = kind as libc::c_short;
     fl.l_whence = libc::SEEK_SET as libc::c_short;
     fl.l_start = range.0 as libc::off_t;
     fl.l_len = range.1 as libc::off_t;
     fl
 }
 
+fn kind(exclusive: bool) -> libc::c_int {
+    if exclusive {
+        libc::F_WRLCK
+    } else {
+        libc::F_RDLCK
+    }
+}
+
 /// `fcntl(F_SETLK)`: takes the lock or fails at once.
 fn set_lock(file: &File, range: Range, exclusive: bool) -> std::io::Result<()> {
-    let fl = flock_of(range, exclusive);
-    // SAFETY: the descriptor is open for the call's duration and `fl` is a valid `flock`.
-    let r = unsafe { libc::fcntl(file.as_raw_fd(), libc::F_SETLK, &fl) };
-    if r == -1 {
-        Err(std::io::Error::last_os_error())
-    } else {
-        Ok(())
+    fcntl(file, libc::F_SETLK, range, kind(exclusive))
+}
+
+/// `fcntl(command)` (`F_SETLK`, `F_SETLKW`) with a lock of `kind` on `range`.
+fn fcntl(
+    file: &File,
+    command: libc::c_int,
+    range: Range,
+    kind: libc::c_int,
+) -> std::io::Result<()> {
+    let fl = flock_of(range, kind);
+    loop {
+        // SAFETY: the descriptor is open for the call's duration and `fl` is a valid `flock`.
+        let r = unsafe { libc::fcntl(file.as_raw_fd(), command, &fl) };
+        if r != -1 {
+            return Ok(());
+        }
+        let e = std::io::Error::last_os_error();
+        // A signal (SIGINT, SIGTERM: handled, not fatal) interrupts a waiting F_SETLKW.
+        if e.kind() != std::io::ErrorKind::Interrupted {
+            return Err(e);
+        }
     }
 }
 
 /// `fcntl(F_GETLK)`: the pid of a process holding a lock that conflicts with `range`.
 fn holder(file: &File, range: Range, exclusive: bool) -> Option<i32> {
-    let mut fl = flock_of(range, exclusive);
+    let mut fl = flock_of(range, kind(exclusive));
     // SAFETY: as in `set_lock`; the kernel fills `fl` in.
     let r = unsafe { libc::fcntl(file.as_raw_fd(), libc::F_GETLK, &mut fl) };
     (r != -1 && fl.l_type != libc::F_UNLCK as libc::c_short).then_some(fl.l_pid)

@@ -16,6 +16,7 @@
 use super::error::StudyError;
 use super::spec::{Study, StudyRun};
 use crate::output::files::SUMMARY_FILE;
+use crate::output::lock::LOCK_FILE;
 use crate::output::{write_file, FolderLock};
 use crate::summary::{Outcome, RunSummary};
 use std::path::{Path, PathBuf};
@@ -104,23 +105,27 @@ impl StudyFolder {
         study: &Study,
         scope: LockScope<'_>,
     ) -> Result<StudyFolder, StudyError> {
-        // Checked before the lock file is created (a refused folder stays untouched), and
-        // again under the lock (another writer may have created the folder meanwhile).
-        StudyFolder::check_for(dir, study)?;
+        // Checked before the lock file is created (a refused folder stays untouched), then
+        // again during the set-up, which is serialised between the writers of one folder (a
+        // writer of another shard may be setting it up at this moment).
+        let first_writer = !dir.join(LOCK_FILE).exists();
+        StudyFolder::check_for(dir, study, first_writer)?;
         let locked = match scope {
             LockScope::Whole => FolderLock::whole(dir),
             LockScope::Runs(indices) => FolderLock::runs(dir, indices),
         };
         let lock = locked.map_err(|e| StudyError::Locked(e.to_string()))?;
-        StudyFolder::check_for(dir, study)?;
-        // In this order, so that a writer of another shard checking meanwhile sees a study
-        // folder (the study file, the fingerprint) before anything else.
-        write_atomic(&dir.join(STUDY_FILE), &study.source_text)?;
-        write_atomic(
-            &dir.join(FINGERPRINT_FILE),
-            &format!("{}\n", study.fingerprint()),
-        )?;
-        std::fs::create_dir_all(dir.join("runs")).map_err(|e| StudyError::io(dir, e))?;
+        let setup = || -> Result<(), StudyError> {
+            StudyFolder::check_for(dir, study, true)?;
+            write_atomic(&dir.join(STUDY_FILE), &study.source_text)?;
+            write_atomic(
+                &dir.join(FINGERPRINT_FILE),
+                &format!("{}\n", study.fingerprint()),
+            )?;
+            std::fs::create_dir_all(dir.join("runs")).map_err(|e| StudyError::io(dir, e))
+        };
+        lock.during_setup(setup)
+            .map_err(|e| StudyError::Locked(e.to_string()))??;
         Ok(StudyFolder {
             dir: dir.to_path_buf(),
             study: study.clone(),
@@ -128,8 +133,10 @@ impl StudyFolder {
         })
     }
 
-    /// Refuses `dir` for `study` when it holds another study or anything but a study.
-    fn check_for(dir: &Path, study: &Study) -> Result<(), StudyError> {
+    /// Refuses `dir` for `study` when it holds another study or (with `strict`) anything but a
+    /// study. Without `strict` a folder without a fingerprint passes: its lock file says a
+    /// writer is setting it up, the check under the set-up lock decides.
+    fn check_for(dir: &Path, study: &Study, strict: bool) -> Result<(), StudyError> {
         let fp_path = dir.join(FINGERPRINT_FILE);
         let fingerprint = study.fingerprint();
         if !fp_path.exists() && dir.join(STUDY_FILE).exists() {
@@ -177,7 +184,7 @@ impl StudyFolder {
                     ),
                 });
             }
-        } else if dir.exists() {
+        } else if strict && dir.exists() {
             let entries = std::fs::read_dir(dir).map_err(|e| StudyError::io(dir, e))?;
             // Hidden files do not count: the lock file and the temporary files of a writer
             // that has just started (or was killed before it wrote anything).
