@@ -55,6 +55,13 @@ mod console {
         Stderr,
     }
 
+    /// Prints `error: <e>` on stderr as one line: control characters that a hostile file or
+    /// path brings along are escaped, and a message longer than 2000 characters is cut.
+    pub fn error(e: &dyn std::fmt::Display) {
+        let text = pacc_runner::scenario::printable(&e.to_string(), 2000);
+        line(Stream::Stderr, format_args!("error: {text}"));
+    }
+
     /// Writes one line; a failed write (reader gone: `EPIPE`) is ignored, so the process goes
     /// on and ends quietly.
     pub fn line(stream: Stream, args: std::fmt::Arguments<'_>) {
@@ -292,7 +299,7 @@ fn run_main(cli: &RunArgs) -> ExitCode {
     let scenario = match load(cli) {
         Ok(s) => s,
         Err(e) => {
-            eprintln!("error: {e}");
+            console::error(&e);
             return ExitCode::from(EXIT_REFUSED);
         }
     };
@@ -300,7 +307,7 @@ fn run_main(cli: &RunArgs) -> ExitCode {
     let _lock = match lock_run_dir(&run_dir) {
         Ok(lock) => lock,
         Err((code, e)) => {
-            eprintln!("error: {e}");
+            console::error(&e);
             return ExitCode::from(code);
         }
     };
@@ -336,12 +343,12 @@ fn run_main(cli: &RunArgs) -> ExitCode {
         Ok(summary) => {
             print_summary(&summary, &run_dir);
             if let Some(e) = &summary.output_error {
-                eprintln!("error: {e}");
+                console::error(&e);
             }
             run_exit_code(&summary)
         }
         Err(e) => {
-            eprintln!("error: {e}");
+            console::error(&e);
             ExitCode::from(if e.is_output() {
                 EXIT_WRITE_FAILED
             } else {
@@ -365,7 +372,7 @@ fn study_main(command: &StudyCommand) -> ExitCode {
     match result {
         Ok(code) => code,
         Err(e) => {
-            eprintln!("error: {e}");
+            console::error(&e);
             ExitCode::from(match e {
                 study::StudyError::Io { .. } => EXIT_WRITE_FAILED,
                 _ => EXIT_REFUSED,

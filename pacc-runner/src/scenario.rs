@@ -41,6 +41,30 @@ pub fn shorten(text: &str) -> String {
     }
 }
 
+/// `text` fit for a one-line message: control characters escaped (`\n`, `\u{1}`), and
+/// shortened to `max_chars` characters (with its length in bytes) when longer.
+///
+/// ```
+/// use pacc_runner::scenario::printable;
+/// assert_eq!(printable("a\nb", 10), "a\\nb");
+/// assert_eq!(printable(&"x".repeat(50), 4), "xxxx... (50 bytes)");
+/// ```
+pub fn printable(text: &str, max_chars: usize) -> String {
+    let mut out = String::new();
+    for (i, c) in text.chars().enumerate() {
+        if i == max_chars {
+            out.push_str(&format!("... ({} bytes)", text.len()));
+            break;
+        }
+        if c.is_control() {
+            out.extend(c.escape_default());
+        } else {
+            out.push(c);
+        }
+    }
+    out
+}
+
 /// Checks a run or study name: 1 to [`MAX_NAME_CHARS`] letters, digits, `_`, `-`, `.`, not
 /// starting with `.`. Such a name is one plain folder name inside the output folder: never
 /// `..`, an absolute path, nested folders, a hidden file or control characters.
@@ -526,8 +550,8 @@ impl Scenario {
             return Err((
                 "gait".into(),
                 format!(
-                    "unknown gait {:?}, expected one of {}",
-                    self.gait,
+                    "unknown gait {}, expected one of {}",
+                    shorten(&self.gait),
                     GAIT_NAMES.join(", ")
                 ),
             ));
@@ -700,7 +724,8 @@ pub(crate) fn describe_toml_error(
     e: &toml::de::Error,
     allowed: fn(&str, &str) -> Option<String>,
 ) -> (String, String) {
-    let mut message = e.message().trim_end().to_string();
+    // The parser quotes the offending text as it is: it may hold line breaks or be huge.
+    let mut message = printable(e.message().trim_end(), 300);
     let Some(span) = e.span() else {
         return (String::new(), message);
     };
@@ -711,6 +736,7 @@ pub(crate) fn describe_toml_error(
         + 1;
     let key = key_at(text, span.start)
         .or_else(|| key_token_at(text, span))
+        .map(|k| printable(&k, 100))
         .unwrap_or_default();
     if !key.is_empty() {
         if let Some(a) = allowed(text, &key) {
@@ -890,9 +916,15 @@ mod tests {
     fn type_errors_and_duplicate_keys_name_the_key_and_the_allowed_values() {
         let e = err("gait = \"cdc\"\npayload_kg = \"heavy\"\n");
         assert_eq!(e.key, "payload_kg");
-        assert!(e.message.contains("expected f64; allowed: [0, 10] (line 2)"), "{e}");
-        let e = err("gait = \"cdc\"\npayload_kg = 1\n[arm]\npreset = \"custom\"\n\
-                     k_nm_per_rad = [1, \"a\", 1]\nd_nms_per_rad = [1, 1, 1]\n");
+        assert!(
+            e.message
+                .contains("expected f64; allowed: [0, 10] (line 2)"),
+            "{e}"
+        );
+        let e = err(
+            "gait = \"cdc\"\npayload_kg = 1\n[arm]\npreset = \"custom\"\n\
+                     k_nm_per_rad = [1, \"a\", 1]\nd_nms_per_rad = [1, 1, 1]\n",
+        );
         assert_eq!(e.key, "arm.k_nm_per_rad[1]");
         assert!(e.message.contains("allowed: [0, 1000]"), "{e}");
         let e = err("gait = \"cdc\"\npayload_kg = 1\nrepetition = 1.5\n");
@@ -925,15 +957,34 @@ mod tests {
 
     #[test]
     fn names_stay_one_plain_folder_and_long_ones_are_not_echoed() {
-        for bad in ["../../x", "/tmp/x", "..", ".", "a/b", "a\u{1}b", ".hidden", "a b"] {
+        for bad in [
+            "../../x", "/tmp/x", "..", ".", "a/b", "a\u{1}b", ".hidden", "a b",
+        ] {
             let e = err(&format!("gait = \"cdc\"\npayload_kg = 1\nname = {bad:?}\n"));
             assert_eq!(e.key, "name", "{bad:?}");
         }
         let long = "x".repeat(500_000);
-        let e = err(&format!("gait = \"cdc\"\npayload_kg = 1\nname = \"{long}\"\n"));
+        let e = err(&format!(
+            "gait = \"cdc\"\npayload_kg = 1\nname = \"{long}\"\n"
+        ));
         assert_eq!(e.key, "name");
         assert!(e.to_string().len() < 300, "{} bytes", e.to_string().len());
         assert!(e.message.contains("(500000 bytes)"), "{e}");
+    }
+
+    #[test]
+    fn values_with_line_breaks_or_of_any_length_give_one_short_line() {
+        let huge = "d".repeat(100_000);
+        for text in [
+            "gait = \"cdc\"\npayload_kg = 1\n[arm]\npreset = \"dam\\nped\"\n".to_string(),
+            format!("gait = \"cdc\"\npayload_kg = 1\n[arm]\npreset = \"{huge}\"\n"),
+            "gait = \"c\\ndc\"\npayload_kg = 1\n".to_string(),
+            format!("gait = \"{huge}\"\npayload_kg = 1\n"),
+        ] {
+            let e = err(&text).to_string();
+            assert_eq!(e.lines().count(), 1, "{e}");
+            assert!(e.len() < 500, "{} bytes", e.len());
+        }
     }
 
     #[test]

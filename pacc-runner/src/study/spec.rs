@@ -21,7 +21,7 @@
 
 use super::error::StudyError;
 use crate::scenario::{
-    check_name, describe_toml_error, read_input_file, ArmPreset, Scenario, GAIT_NAMES,
+    check_name, describe_toml_error, read_input_file, shorten, ArmPreset, Scenario, GAIT_NAMES,
 };
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -231,7 +231,8 @@ fn validate(spec: &StudySpec) -> Result<(), (String, String)> {
             return bad(
                 format!("gaits[{i}]"),
                 format!(
-                    "unknown gait {g:?}, expected one of {}",
+                    "unknown gait {}, expected one of {}",
+                    shorten(g),
                     GAIT_NAMES.join(", ")
                 ),
             );
@@ -453,7 +454,10 @@ mod tests {
         assert_eq!(err(&MINI.replace("[1, 5]", "[1, 1]")).0, "payloads_kg[1]");
         assert_eq!(err(&MINI.replace("= 2\n", "= 0\n")).0, "repetitions");
         let (key, msg) = err(&format!("{MINI}colour = 1\n"));
-        assert!(key == "colour" && msg.contains("unknown field"), "{key} {msg}");
+        assert!(
+            key == "colour" && msg.contains("unknown field"),
+            "{key} {msg}"
+        );
         assert_eq!(err(&format!("{MINI}[base]\nseed = 3\n")).0, "base.seed");
         let (key, msg) = err(&format!("{MINI}[base]\ncommand.forward_mps = 3\n"));
         assert_eq!(key, "base.command.forward_mps");
