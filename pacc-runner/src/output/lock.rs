@@ -67,7 +67,7 @@ impl fmt::Display for LockError {
                 let who = if *pid > 0 {
                     format!("process {pid}")
                 } else {
-                    "a process on another machine (pid unknown)".to_string()
+                    "another process (pid unknown: on another machine, or just ended)".to_string()
                 };
                 write!(
                     f,
