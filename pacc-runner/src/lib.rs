@@ -4,6 +4,7 @@ pub mod controller_spec;
 pub mod episode;
 pub mod log;
 pub mod noise;
+pub mod output;
 pub mod plant;
 pub mod scenario;
 pub mod study;

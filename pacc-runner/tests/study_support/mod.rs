@@ -151,6 +151,7 @@ pub fn fake_summary(
             .controller
             .resolved(&scenario.gait, scenario.control_tick_s())
             .unwrap(),
+        output_error: None,
         scenario: scenario.clone(),
     }
 }
