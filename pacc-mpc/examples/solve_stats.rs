@@ -1,9 +1,18 @@
 //! Times the SRBD MPC along a crawl with the arm's payload wrench.
 //!
 //! ```text
-//! cargo run --release -p pacc-mpc --example solve_stats             # default and 2x horizon
+//! cargo run --release -p pacc-mpc --example solve_stats             # backends, default and 2x horizon
 //! cargo run --release -p pacc-mpc --example solve_stats -- --sweep  # + settings sweep
+//! cargo run --release -p pacc-mpc --example solve_stats -- --backends-only [--repeats R]
 //! ```
+//!
+//! Backends: the closed loop below (driven by Clarabel) is recorded once per horizon
+//! (10 x 0.05 s, 12 x 0.02 s, 25 x 0.02 s) and the same sequence of MPC inputs is then solved
+//! with every backend in this process, `--repeats` times (default 3, the per-solve median and
+//! 99th percentile over all repeats). One line per backend,
+//! `backend=NAME solve_us_median=X solve_us_p99=Y iterations_median=Z`, then
+//! `speedup_median=R` (Clarabel's median over the Riccati backend's) and the largest force
+//! difference between the backends' step-0 forces.
 //!
 //! A closed loop on the MPC's own model: a 0.5 Hz crawl (duty 0.8, lift-off order FL, RR, FR,
 //! RL, 0.25 cycle apart, after 1 s of standing) at 0.1 m/s with a 2 kg payload at the hook,
@@ -16,7 +25,7 @@
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, SupportedConeT};
 use nalgebra::{DMatrix, Matrix3, Rotation3, Vector3};
-use pacc_mpc::mpc::{Mpc, MpcConfig, MpcInput, SrbdParams, GRAVITY_MPS2};
+use pacc_mpc::mpc::{Mpc, MpcConfig, MpcInput, QpBackend, SrbdParams, GRAVITY_MPS2};
 use std::time::Instant;
 
 /// Solves per run.
@@ -87,7 +96,47 @@ struct Body {
     com_vel_w: Vector3<f64>,
 }
 
+/// An owned copy of one MPC input (the replayed sequence).
+struct RecordedInput {
+    input: MpcInput<'static>,
+    contact_plan: Vec<[bool; 4]>,
+    foot_pos_w: Vec<[Vector3<f64>; 4]>,
+}
+
+impl RecordedInput {
+    fn of(input: &MpcInput) -> Self {
+        Self {
+            input: MpcInput {
+                com_pos_w: input.com_pos_w,
+                com_vel_w: input.com_vel_w,
+                rpy_rad: input.rpy_rad,
+                angvel_w: input.angvel_w,
+                com_vel_ref_w: input.com_vel_ref_w,
+                yaw_rate_ref_radps: input.yaw_rate_ref_radps,
+                com_height_ref_m: input.com_height_ref_m,
+                rpy_ref_rad: input.rpy_ref_rad,
+                contact_plan: &[],
+                foot_pos_w: &[],
+                ext_force_w: input.ext_force_w,
+                ext_point_w: input.ext_point_w,
+                ext_torque_w: input.ext_torque_w,
+            },
+            contact_plan: input.contact_plan.to_vec(),
+            foot_pos_w: input.foot_pos_w.to_vec(),
+        }
+    }
+
+    fn input(&self) -> MpcInput<'_> {
+        MpcInput {
+            contact_plan: &self.contact_plan,
+            foot_pos_w: &self.foot_pos_w,
+            ..self.input
+        }
+    }
+}
+
 struct RunStats {
+    inputs: Vec<RecordedInput>,
     solve_us: Vec<f64>,
     solver_us: Vec<f64>,
     iterations: Vec<u32>,
@@ -137,6 +186,7 @@ fn run(srbd: &SrbdParams, config: MpcConfig) -> RunStats {
     let payload_force_w = Vector3::new(0.0, 0.0, -35.0);
     let hook_offset_b = Vector3::new(0.55, 0.0, 0.05);
     let mut stats = RunStats {
+        inputs: Vec::with_capacity(SOLVES),
         solve_us: Vec::with_capacity(SOLVES),
         solver_us: Vec::with_capacity(SOLVES),
         iterations: Vec::with_capacity(SOLVES),
@@ -187,6 +237,7 @@ fn run(srbd: &SrbdParams, config: MpcConfig) -> RunStats {
             ext_point_w,
             ext_torque_w: Vector3::zeros(),
         };
+        stats.inputs.push(RecordedInput::of(&input));
         let sol = mpc.solve(&input).expect("finite input");
         stats.solve_us.push(sol.solve_time_s * 1e6);
         stats.solver_us.push(sol.solver_time_s * 1e6);
@@ -373,10 +424,127 @@ fn condensed_snapshot(srbd: &SrbdParams, config: &MpcConfig) -> (f64, u32, f64) 
     (percentile(&times, 0.5), iters[iters.len() / 2], condense_us)
 }
 
+/// Per-backend solve times [us], iterations and step-0 forces of a recorded sequence.
+struct Replay {
+    solve_us: Vec<f64>,
+    iterations: Vec<u32>,
+    failures: u64,
+    forces: Vec<[Vector3<f64>; 4]>,
+}
+
+fn replay(
+    srbd: &SrbdParams,
+    config: &MpcConfig,
+    inputs: &[RecordedInput],
+    repeats: usize,
+) -> Replay {
+    let mut out = Replay {
+        solve_us: Vec::with_capacity(inputs.len() * repeats),
+        iterations: Vec::with_capacity(inputs.len()),
+        failures: 0,
+        forces: Vec::with_capacity(inputs.len()),
+    };
+    for r in 0..repeats {
+        // A fresh MPC per repeat: every repeat sees the sequence from its start.
+        let mut mpc = Mpc::new(srbd.clone(), config.clone()).expect("valid config");
+        for rec in inputs {
+            let sol = mpc.solve(&rec.input()).expect("finite input");
+            out.solve_us.push(sol.solve_time_s * 1e6);
+            if r == 0 {
+                out.iterations.push(sol.iterations);
+                out.forces.push(sol.forces_w);
+            }
+        }
+        if r == 0 {
+            out.failures = mpc.stats().failures;
+        }
+    }
+    out
+}
+
+/// Solves the recorded sequence of `config` with every backend and prints one line each.
+fn compare_backends(
+    label: &str,
+    srbd: &SrbdParams,
+    config: &MpcConfig,
+    inputs: &[RecordedInput],
+    repeats: usize,
+) {
+    println!(
+        "run={label} horizon_steps={} dt_s={} solves={} repeats={repeats}",
+        config.horizon_steps,
+        config.dt_s,
+        inputs.len()
+    );
+    let mut medians = Vec::new();
+    let mut forces = Vec::new();
+    for backend in QpBackend::ALL {
+        let c = MpcConfig {
+            backend,
+            ..config.clone()
+        };
+        let mut r = replay(srbd, &c, inputs, repeats);
+        r.solve_us.sort_by(f64::total_cmp);
+        r.iterations.sort_unstable();
+        let median = percentile(&r.solve_us, 0.5);
+        println!(
+            "backend={} solve_us_median={median:.1} solve_us_p99={:.1} iterations_median={} \
+             iterations_max={} failures={}",
+            backend.name(),
+            percentile(&r.solve_us, 0.99),
+            r.iterations[r.iterations.len() / 2],
+            r.iterations[r.iterations.len() - 1],
+            r.failures
+        );
+        medians.push(median);
+        forces.push(r.forces);
+    }
+    let max_diff = forces[0]
+        .iter()
+        .zip(&forces[1])
+        .flat_map(|(a, b)| a.iter().zip(b).map(|(fa, fb)| (fa - fb).amax()))
+        .fold(0.0, f64::max);
+    println!(
+        "speedup_median={:.2} step0_force_max_diff_n={max_diff:.2e}",
+        medians[0] / medians[1]
+    );
+    println!();
+}
+
 fn main() {
-    let sweep = std::env::args().any(|a| a == "--sweep");
+    let args: Vec<String> = std::env::args().collect();
+    let sweep = args.iter().any(|a| a == "--sweep");
+    let backends_only = args.iter().any(|a| a == "--backends-only");
+    let repeats = match args.iter().position(|a| a == "--repeats") {
+        Some(i) => args
+            .get(i + 1)
+            .and_then(|v| v.parse::<usize>().ok())
+            .filter(|&r| r >= 1)
+            .unwrap_or_else(|| {
+                eprintln!("--repeats needs an integer >= 1");
+                std::process::exit(2)
+            }),
+        None => 3,
+    };
     let srbd = SrbdParams::aliengo_with_arm();
     let default = MpcConfig::default();
+    for (label, steps, dt_s) in [
+        ("backends_10x0.05", 10, 0.05),
+        ("backends_12x0.02", 12, 0.02),
+        ("backends_25x0.02", 25, 0.02),
+    ] {
+        let config = MpcConfig {
+            horizon_steps: steps,
+            dt_s,
+            backend: QpBackend::Clarabel,
+            ..default.clone()
+        };
+        let recorded = run(&srbd, config.clone());
+        compare_backends(label, &srbd, &config, &recorded.inputs, repeats);
+    }
+    if backends_only {
+        return;
+    }
     let runs: Vec<(String, MpcConfig)> = {
         let mut v = vec![
             ("default".to_string(), default.clone()),

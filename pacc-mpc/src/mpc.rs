@@ -81,10 +81,11 @@
 mod config;
 mod model;
 mod qp;
+mod riccati;
 mod support;
 
 pub use config::{
-    MpcConfig, MpcConfigError, MpcInputError, MpcWeights, SrbdParams, MAX_HORIZON_STEPS,
+    MpcConfig, MpcConfigError, MpcInputError, MpcWeights, QpBackend, SrbdParams, MAX_HORIZON_STEPS,
 };
 pub use model::{SrbdState, GRAVITY_MPS2, NU, NX};
 
@@ -95,6 +96,7 @@ use clarabel::solver::{
 use model::{ExtWrench, StepModel, ANGVEL, POS, RPY, VEL};
 use nalgebra::{Matrix3, Vector2, Vector3};
 use qp::{CostWeights, ForceLimits, Layout, PatternRecorder, ValueWriter};
+use riccati::{CscView, RiccatiSettings, RiccatiSolver, RiccatiStatus, VarRole};
 use std::time::Instant;
 use support::SupportPolygon;
 
@@ -257,6 +259,14 @@ pub struct Mpc {
     limits: ForceLimits,
     weights: CostWeights,
     solver: DefaultSolver<f64>,
+    riccati: RiccatiSolver,
+    /// The constant P (upper triangle), for objective values.
+    p: CscMatrix<f64>,
+    /// The variables of the last solve (either backend).
+    z: Vec<f64>,
+    /// Column pointers and row indices of A (CSC), for residuals.
+    a_colptr: Vec<usize>,
+    a_rowval: Vec<usize>,
     a_nzval: Vec<f64>,
     a_slot: Vec<usize>,
     a_coords: Vec<(usize, usize)>,
@@ -388,6 +398,7 @@ impl Mpc {
             .map_err(|e| MpcConfigError::SolverSetup(e.to_string()))?;
         let solver = DefaultSolver::new(&p, &q, &pattern.matrix, &b, &cones, settings)
             .map_err(|e| MpcConfigError::SolverSetup(e.to_string()))?;
+        let riccati = riccati_for(&layout, &pattern.matrix, &p, &config)?;
         if !solver.is_data_update_allowed() {
             return Err(MpcConfigError::SolverSetup(
                 "Clarabel does not accept data updates with these settings".into(),
@@ -412,6 +423,11 @@ impl Mpc {
             limits,
             weights,
             solver,
+            riccati,
+            z: vec![0.0; layout.n_var()],
+            a_colptr: pattern.matrix.colptr.clone(),
+            a_rowval: pattern.matrix.rowval.clone(),
+            p,
             a_nzval: pattern.matrix.nzval.clone(),
             a_slot: pattern.slot,
             a_coords: pattern.coords,
@@ -447,6 +463,7 @@ impl Mpc {
         self.solver
             .update_settings(settings)
             .map_err(|e| MpcConfigError::SolverSetup(e.to_string()))?;
+        self.riccati.set_max_iter(max_iter);
         self.config.max_iter = max_iter;
         Ok(())
     }
@@ -479,15 +496,17 @@ impl Mpc {
             angvel_w: input.angvel_w,
             com_vel_w: input.com_vel_w,
         };
-        let updated = self.push_data();
-        let status = match updated {
-            Ok(()) => {
-                let solver_start = Instant::now();
-                self.solver.solve();
-                self.solution.solver_time_s = solver_start.elapsed().as_secs_f64();
-                self.read_solution(&x0, input.contact_plan)
+        let solver_start = Instant::now();
+        let (status, iterations) = self.solve_qp(self.config.backend);
+        self.solution.solver_time_s = solver_start.elapsed().as_secs_f64();
+        let status = match status {
+            SolveStatus::Failed(_) => status,
+            _ => {
+                let z = std::mem::take(&mut self.z);
+                let read = self.read_solution(&z, &x0, input.contact_plan, status);
+                self.z = z;
+                read
             }
-            Err(reason) => SolveStatus::Failed(reason),
         };
         if !status.is_ok() {
             self.shift_previous_plan(input.contact_plan);
@@ -495,7 +514,7 @@ impl Mpc {
         let elapsed_s = start.elapsed().as_secs_f64();
         let sol = &mut self.solution;
         sol.status = status;
-        sol.iterations = self.solver.info.iterations;
+        sol.iterations = iterations;
         sol.solve_time_s = elapsed_s;
         let st = &mut self.stats;
         st.solves += 1;
@@ -632,6 +651,103 @@ impl Mpc {
         );
     }
 
+    /// Solves the current QP data (q, A, b) with `backend`; on success the variables are in
+    /// `self.z`. Returns the status and the iteration count.
+    fn solve_qp(&mut self, backend: QpBackend) -> (SolveStatus, u32) {
+        match backend {
+            QpBackend::Clarabel => {
+                let status = match self.push_data() {
+                    Ok(()) => {
+                        self.solver.solve();
+                        let status = clarabel_status(self.solver.solution.status);
+                        if status.is_ok() {
+                            self.z.copy_from_slice(&self.solver.solution.x);
+                        }
+                        status
+                    }
+                    Err(reason) => SolveStatus::Failed(reason),
+                };
+                (status, self.solver.info.iterations)
+            }
+            QpBackend::Riccati => {
+                let status = match self.riccati.load(&self.a_nzval, &self.q, &self.b) {
+                    Ok(()) => match self.riccati.solve() {
+                        RiccatiStatus::Solved => {
+                            self.riccati.write_solution(&mut self.z);
+                            SolveStatus::Solved
+                        }
+                        RiccatiStatus::Failed(reason) => SolveStatus::Failed(reason),
+                    },
+                    Err(reason) => SolveStatus::Failed(reason),
+                };
+                (status, self.riccati.iterations())
+            }
+        }
+    }
+
+    /// Solves the QP of the last [`Mpc::solve`] again with every backend (in
+    /// [`QpBackend::ALL`] order) and compares the answers: a cross-check of the backends on
+    /// real data for tests and benchmarks. Leaves the plan unchanged. Allocates.
+    pub fn compare_backends(&mut self) -> BackendComparison {
+        let l = self.layout;
+        let saved = self.z.clone();
+        let mut plans = Vec::new();
+        let mut results = Vec::new();
+        for backend in QpBackend::ALL {
+            let (status, iterations) = self.solve_qp(backend);
+            results.push(BackendResult {
+                backend,
+                status,
+                ok: status.is_ok() && self.z.iter().all(|v| v.is_finite()),
+                iterations,
+                objective: qp_objective(&self.p, &self.q, &self.z),
+                max_violation: self.max_violation(),
+            });
+            let mut plan = Vec::with_capacity(l.n * NU);
+            for (k, step) in self.steps.iter().enumerate().take(l.n) {
+                for leg in 0..4 {
+                    for c in 0..3 {
+                        let on = step.contact[leg];
+                        plan.push(if on { self.z[l.u(k, leg, c)] } else { 0.0 });
+                    }
+                }
+            }
+            plans.push(plan);
+        }
+        let max_force_diff_n = plans[0]
+            .iter()
+            .zip(&plans[1])
+            .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+        self.z = saved;
+        BackendComparison {
+            results,
+            max_force_diff_n,
+        }
+    }
+
+    /// Largest violation of the constraints by `self.z`: `|A z - b|` of the equality rows,
+    /// `max(0, A z - b)` of the inequality rows.
+    fn max_violation(&self) -> f64 {
+        let mut az = vec![0.0; self.b.len()];
+        for (col, zc) in self.z.iter().enumerate() {
+            for nz in self.a_colptr[col]..self.a_colptr[col + 1] {
+                az[self.a_rowval[nz]] += self.a_nzval[nz] * zc;
+            }
+        }
+        let n_eq = self.layout.n_eq();
+        az.iter()
+            .zip(&self.b)
+            .enumerate()
+            .map(|(row, (a, b))| {
+                if row < n_eq {
+                    (a - b).abs()
+                } else {
+                    (a - b).max(0.0)
+                }
+            })
+            .fold(0.0, f64::max)
+    }
+
     /// Hands q, A and b to Clarabel.
     fn push_data(&mut self) -> Result<(), &'static str> {
         self.solver
@@ -641,26 +757,14 @@ impl Mpc {
             .map_err(|_| "data update rejected")
     }
 
-    /// Reads Clarabel's result into the plan; returns the status.
-    fn read_solution(&mut self, x0: &SrbdState, plan: &[[bool; 4]]) -> SolveStatus {
-        let status = match self.solver.solution.status {
-            SolverStatus::Solved => SolveStatus::Solved,
-            SolverStatus::AlmostSolved => SolveStatus::AlmostSolved,
-            SolverStatus::MaxIterations => return SolveStatus::Failed("iteration limit"),
-            SolverStatus::MaxTime => return SolveStatus::Failed("time limit"),
-            SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
-                return SolveStatus::Failed("infeasible")
-            }
-            SolverStatus::DualInfeasible | SolverStatus::AlmostDualInfeasible => {
-                return SolveStatus::Failed("unbounded")
-            }
-            SolverStatus::NumericalError => return SolveStatus::Failed("numerical error"),
-            SolverStatus::InsufficientProgress => {
-                return SolveStatus::Failed("insufficient progress")
-            }
-            _ => return SolveStatus::Failed("not solved"),
-        };
-        let z = &self.solver.solution.x;
+    /// Reads a backend's variables `z` into the plan; returns the status.
+    fn read_solution(
+        &mut self,
+        z: &[f64],
+        x0: &SrbdState,
+        plan: &[[bool; 4]],
+        status: SolveStatus,
+    ) -> SolveStatus {
         if z.iter().any(|v| !v.is_finite()) {
             return SolveStatus::Failed("non-finite solution");
         }
@@ -704,6 +808,119 @@ impl Mpc {
         }
         sol.forces_w = sol.force_plan_w[0];
     }
+}
+
+/// One backend's answer in [`Mpc::compare_backends`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BackendResult {
+    /// The backend.
+    pub backend: QpBackend,
+    /// Its status.
+    pub status: SolveStatus,
+    /// Whether it solved the QP (finite variables).
+    pub ok: bool,
+    /// Its iterations.
+    pub iterations: u32,
+    /// `1/2 z'Pz + q'z` at its answer (without the constant of the tracking cost).
+    pub objective: f64,
+    /// Largest constraint violation of its answer (equality residual or inequality excess).
+    pub max_violation: f64,
+}
+
+/// Result of [`Mpc::compare_backends`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct BackendComparison {
+    /// One entry per backend, in [`QpBackend::ALL`] order.
+    pub results: Vec<BackendResult>,
+    /// Largest difference of any planned force component between the first two backends
+    /// (swing legs count as zero) \[N\].
+    pub max_force_diff_n: f64,
+}
+
+impl BackendComparison {
+    /// `|obj_a - obj_b| / max(1, |obj_a|)` of the first two backends.
+    pub fn objective_rel_diff(&self) -> f64 {
+        let (a, b) = (self.results[0].objective, self.results[1].objective);
+        (a - b).abs() / a.abs().max(1.0)
+    }
+}
+
+/// `1/2 z'Pz + q'z` with P given by its upper triangle.
+fn qp_objective(p: &CscMatrix<f64>, q: &[f64], z: &[f64]) -> f64 {
+    let mut obj: f64 = q.iter().zip(z).map(|(a, b)| a * b).sum();
+    for col in 0..p.n {
+        for nz in p.colptr[col]..p.colptr[col + 1] {
+            let row = p.rowval[nz];
+            let w = if row == col { 0.5 } else { 1.0 };
+            obj += w * p.nzval[nz] * z[row] * z[col];
+        }
+    }
+    obj
+}
+
+/// The MPC's status for Clarabel's.
+fn clarabel_status(status: SolverStatus) -> SolveStatus {
+    match status {
+        SolverStatus::Solved => SolveStatus::Solved,
+        SolverStatus::AlmostSolved => SolveStatus::AlmostSolved,
+        SolverStatus::MaxIterations => SolveStatus::Failed("iteration limit"),
+        SolverStatus::MaxTime => SolveStatus::Failed("time limit"),
+        SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
+            SolveStatus::Failed("infeasible")
+        }
+        SolverStatus::DualInfeasible | SolverStatus::AlmostDualInfeasible => {
+            SolveStatus::Failed("unbounded")
+        }
+        SolverStatus::NumericalError => SolveStatus::Failed("numerical error"),
+        SolverStatus::InsufficientProgress => SolveStatus::Failed("insufficient progress"),
+        _ => SolveStatus::Failed("not solved"),
+    }
+}
+
+/// The stage-wise solver for the MPC's QP: the stages of the state and force columns come
+/// from the layout, the slacks' from their rows.
+fn riccati_for(
+    layout: &Layout,
+    a: &CscMatrix<f64>,
+    p: &CscMatrix<f64>,
+    config: &MpcConfig,
+) -> Result<RiccatiSolver, MpcConfigError> {
+    let mut known = vec![None; layout.n_var()];
+    for k in 1..=layout.n {
+        for j in 0..NX {
+            known[layout.x(k, j)] = Some(VarRole::State { stage: k, index: j });
+        }
+    }
+    for k in 0..layout.n {
+        for leg in 0..4 {
+            for c in 0..3 {
+                known[layout.u(k, leg, c)] = Some(VarRole::Input { stage: k });
+            }
+        }
+    }
+    fn view(m: &CscMatrix<f64>) -> CscView<'_> {
+        CscView {
+            n_rows: m.m,
+            n_cols: m.n,
+            colptr: &m.colptr,
+            rowval: &m.rowval,
+            nzval: &m.nzval,
+        }
+    }
+    let settings = RiccatiSettings {
+        max_iter: config.max_iter,
+        tol: config.tol,
+        time_limit_s: config.time_limit_s,
+    };
+    RiccatiSolver::new(
+        layout.n + 1,
+        &known,
+        &view(a),
+        layout.n_eq(),
+        &view(p),
+        settings,
+    )
+    .map_err(|e| MpcConfigError::SolverSetup(format!("stage-wise QP: {e}")))
 }
 
 /// Mean height of the feet in contact (all feet if none is) \[m\].

@@ -117,6 +117,44 @@ pub struct MpcConfig {
     /// Clarabel's Ruiz equilibration. The scaling is computed once in [`crate::mpc::Mpc::new`]
     /// (data updates reuse it).
     pub equilibrate: bool,
+    /// The QP solver. `max_iter`, `time_limit_s` and `tol` apply to either.
+    pub backend: QpBackend,
+}
+
+/// The QP solver of the MPC. Both solve the same QP (same data).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum QpBackend {
+    /// Clarabel, a general sparse interior-point solver: the reference.
+    #[default]
+    Clarabel,
+    /// The stage-wise interior-point solver with a Riccati recursion per iteration (see the
+    /// [`crate::mpc`] module documentation).
+    Riccati,
+}
+
+impl QpBackend {
+    /// Every backend.
+    pub const ALL: [QpBackend; 2] = [QpBackend::Clarabel, QpBackend::Riccati];
+
+    /// Lower-case name (`clarabel`, `riccati`).
+    pub fn name(&self) -> &'static str {
+        match self {
+            QpBackend::Clarabel => "clarabel",
+            QpBackend::Riccati => "riccati",
+        }
+    }
+
+    /// The backend called `name` (see [`QpBackend::name`]).
+    pub fn from_name(name: &str) -> Result<Self, MpcConfigError> {
+        Self::ALL
+            .into_iter()
+            .find(|b| b.name() == name)
+            .ok_or_else(|| {
+                MpcConfigError::SolverSetup(format!(
+                    "backend = \"{name}\" is not a QP backend (allowed: clarabel, riccati)"
+                ))
+            })
+    }
 }
 
 impl Default for MpcConfig {
@@ -145,6 +183,7 @@ impl Default for MpcConfig {
     /// - `tol = 1e-5`: one iteration fewer than 1e-6; the forces are within 0.01 N of a 1e-9
     ///   solve (tested); 1e-8 (Clarabel's default) adds 1-2 iterations.
     /// - `equilibrate = true`: Ruiz scaling saves two iterations (9 instead of 11).
+    /// - `backend`: see [`QpBackend::default`].
     fn default() -> Self {
         Self {
             horizon_steps: 10,
@@ -160,6 +199,7 @@ impl Default for MpcConfig {
             time_limit_s: None,
             tol: 1e-5,
             equilibrate: true,
+            backend: QpBackend::default(),
         }
     }
 }

@@ -1,0 +1,1075 @@
+//! Stage-wise primal-dual interior-point QP solver with a Riccati recursion per iteration.
+//!
+//! # Problem
+//! The solver takes the MPC's QP exactly as it is handed to Clarabel (the same P, q, A, b and
+//! cone sizes) and reads its stage structure from the roles of the variables:
+//!
+//! ```text
+//! minimise   sum_k 1/2 z_k' H_k z_k + g_k' z_k          z_k = (u_k, x_k), stage k = 0..=N
+//! subject to E_k x_{k+1} + M_k z_k = b_k                 (equality rows, k = 0..N-1)
+//!            G_k z_k <= h_k                              (stage-local inequality rows)
+//! ```
+//!
+//! `x_k` are the states of stage k (stage 0 has none: x_0 is data), `u_k` every other
+//! variable of the stage (forces, slacks). The caller names the stage of the state and force
+//! columns; any other column (a slack) takes the stage of the inequality rows it appears in.
+//! An equality row belongs to the transition into the latest stage whose states it touches;
+//! an inequality row to the one stage all its variables belong to. Anything else (a row
+//! coupling two stages, P coupling two stages, a non-square or singular E_k) is rejected at
+//! set-up with a message naming the row or column, so a new kind of stage-local row or cost
+//! term needs no change here.
+//!
+//! # Method
+//! Each solve first eliminates E_k (a dense solve per transition): `x_{k+1} = F_k z_k + c_k`.
+//! The iterates stay on the dynamics: only u is free, x is simulated. Mehrotra's
+//! predictor-corrector interior-point method on the inequality rows; the Newton system of each
+//! iteration is an equality-constrained stage-wise QP with the stage Hessians
+//! `H_k + G_k' W_k G_k` (W the ratio of duals to slacks), solved by one backward Riccati
+//! recursion (one Cholesky factorisation of the input block per stage) and two cheap
+//! vector passes (predictor and corrector). Cost per iteration O(N). Rows whose coefficients
+//! are all zero in a solve (disabled force rows of swing legs, inactive support edges) are
+//! left out of that solve.
+//!
+//! Termination (all three): inequality residual `|G z + s - h|_inf <= tol (1 + |h|_inf)`,
+//! reduced gradient of the Lagrangian (the costates eliminated by a backward pass)
+//! `<= tol (1 + |g|_inf)`, and complementarity gap `s' lambda <= tol max(1, |objective|)`.
+//!
+//! All buffers are sized at set-up: a solve does not allocate.
+
+use std::time::Instant;
+
+/// Fraction of the largest feasible step taken (keeps slacks and duals strictly positive).
+const STEP_FRACTION: f64 = 0.99;
+/// A pivot of E_k smaller than this (relative to its row's largest entry) means E_k is singular.
+const PIVOT_MIN: f64 = 1e-12;
+
+/// The role of a QP variable in the stage structure.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum VarRole {
+    /// State component `index` of stage `stage` (1..=N).
+    State { stage: usize, index: usize },
+    /// An input of stage `stage` (0..=N): forces and any other non-state variable.
+    Input { stage: usize },
+}
+
+/// Iteration limits and tolerances.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct RiccatiSettings {
+    pub max_iter: u32,
+    pub tol: f64,
+    pub time_limit_s: Option<f64>,
+}
+
+/// Outcome of one solve.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum RiccatiStatus {
+    Solved,
+    Failed(&'static str),
+}
+
+/// Where an entry of A goes.
+#[derive(Debug, Clone, Copy)]
+enum Dest {
+    /// Augmented dynamics matrix `[E | M | b]` of transition `k`, flat index.
+    Dyn { k: usize, idx: usize },
+    /// Inequality matrix G of stage `k`, flat index.
+    Ineq { k: usize, idx: usize },
+}
+
+/// One stage: sizes, data, iterate and factorisation, all sized at set-up.
+#[derive(Debug, Clone)]
+struct Stage {
+    /// Inputs (first in z_k), states, inequality rows.
+    nu: usize,
+    nx: usize,
+    m: usize,
+    /// Hessian of z_k (nv x nv, row-major) from P, constant, and its non-zeros `(i, j, value)`.
+    h: Vec<f64>,
+    h_nz: Vec<(usize, usize, f64)>,
+    /// Linear cost of z_k.
+    g: Vec<f64>,
+    /// Inequality rows G (m x nv) and right-hand sides.
+    gm: Vec<f64>,
+    hr: Vec<f64>,
+    /// Structural non-zeros of each row of G: `gnz[gnz_start[i]..gnz_start[i + 1]]`.
+    gnz_start: Vec<usize>,
+    gnz: Vec<usize>,
+    /// Rows with a non-zero coefficient in this solve.
+    live: Vec<usize>,
+    /// `[E | M | b]` of the transition into stage k + 1 (nx1 x (nx1 + nv + 1)) as loaded
+    /// (empty at N), and its copy reduced by the elimination.
+    aug_raw: Vec<f64>,
+    aug: Vec<f64>,
+    /// States of stage k + 1 (0 at N).
+    nx1: usize,
+    /// `x_{k+1} = F z_k + c` (nx1 x nv, row-major), and its non-zeros per column.
+    f: Vec<f64>,
+    c: Vec<f64>,
+    fcol_start: Vec<usize>,
+    fcol_row: Vec<usize>,
+    fcol_val: Vec<f64>,
+    /// Iterate and step.
+    z: Vec<f64>,
+    dz: Vec<f64>,
+    s: Vec<f64>,
+    lam: Vec<f64>,
+    ds: Vec<f64>,
+    dlam: Vec<f64>,
+    ds_aff: Vec<f64>,
+    dlam_aff: Vec<f64>,
+    /// Inequality residual G z + s - h and complementarity target.
+    ri: Vec<f64>,
+    rc: Vec<f64>,
+    /// Weights of the rows in the Newton system (lambda / s).
+    wv: Vec<f64>,
+    /// Gradient of the Lagrangian H z + g + G' lambda.
+    rd: Vec<f64>,
+    /// Right-hand side of the Newton QP.
+    gh: Vec<f64>,
+    /// Factorisation: reduced Hessian (nv x nv), Cholesky factor of its input block, Y =
+    /// L^-1 H_ux, the cost-to-go P (nx x nx) and the vector parts.
+    hw: Vec<f64>,
+    pf: Vec<f64>,
+    l: Vec<f64>,
+    y: Vec<f64>,
+    p: Vec<f64>,
+    lv: Vec<f64>,
+    pv: Vec<f64>,
+    tmp: Vec<f64>,
+}
+
+impl Stage {
+    fn nv(&self) -> usize {
+        self.nu + self.nx
+    }
+}
+
+/// The solver; see the module documentation.
+#[derive(Debug, Clone)]
+pub(crate) struct RiccatiSolver {
+    settings: RiccatiSettings,
+    stages: Vec<Stage>,
+    /// Per variable: stage and index in z_k.
+    var_place: Vec<(usize, usize)>,
+    /// Per row of A: stage (transition for equality rows) and local row.
+    row_place: Vec<(usize, usize)>,
+    n_eq: usize,
+    /// Per non-zero of A (CSC order): destination.
+    a_dest: Vec<Dest>,
+    iterations: u32,
+    objective: f64,
+}
+
+/// The QP's sparse data in Clarabel's CSC form (A and the upper triangle of P).
+pub(crate) struct CscView<'a> {
+    pub n_rows: usize,
+    pub n_cols: usize,
+    pub colptr: &'a [usize],
+    pub rowval: &'a [usize],
+    pub nzval: &'a [f64],
+}
+
+impl CscView<'_> {
+    fn entries(&self) -> impl Iterator<Item = (usize, usize, usize)> + '_ {
+        (0..self.n_cols).flat_map(move |col| {
+            (self.colptr[col]..self.colptr[col + 1]).map(move |nz| (self.rowval[nz], col, nz))
+        })
+    }
+}
+
+impl RiccatiSolver {
+    /// Reads the stage structure from the pattern of A (the first `n_eq` rows are
+    /// equalities, the rest `<=` rows), the constant P and the known variable roles
+    /// (`None`: inferred from the inequality rows). `n_stages` = N + 1.
+    pub fn new(
+        n_stages: usize,
+        known: &[Option<VarRole>],
+        a: &CscView,
+        n_eq: usize,
+        p: &CscView,
+        settings: RiccatiSettings,
+    ) -> Result<Self, String> {
+        let n_var = a.n_cols;
+        if known.len() != n_var || p.n_cols != n_var {
+            return Err(format!(
+                "{} variable roles and a P of {} columns for {n_var} variables",
+                known.len(),
+                p.n_cols
+            ));
+        }
+        let mut rows: Vec<Vec<usize>> = vec![Vec::new(); a.n_rows];
+        for (row, col, _) in a.entries() {
+            rows[row].push(col);
+        }
+        let stage_of = |r: &VarRole| match *r {
+            VarRole::State { stage, .. } | VarRole::Input { stage } => stage,
+        };
+        // Roles of the remaining columns from the inequality rows they appear in.
+        let mut roles: Vec<Option<VarRole>> = known.to_vec();
+        loop {
+            let mut changed = false;
+            for cols in rows.iter().skip(n_eq) {
+                let stage = cols
+                    .iter()
+                    .filter_map(|&c| roles[c].as_ref().map(stage_of))
+                    .max();
+                if let Some(stage) = stage {
+                    for &c in cols {
+                        if roles[c].is_none() {
+                            roles[c] = Some(VarRole::Input { stage });
+                            changed = true;
+                        }
+                    }
+                }
+            }
+            if !changed {
+                break;
+            }
+        }
+        let roles: Vec<VarRole> = roles
+            .iter()
+            .enumerate()
+            .map(|(c, r)| r.ok_or(format!("column {c}: no stage (not in any stage-local row)")))
+            .collect::<Result<_, _>>()?;
+        for r in &roles {
+            if stage_of(r) >= n_stages {
+                return Err(format!(
+                    "a variable of stage {} beyond N = {}",
+                    stage_of(r),
+                    n_stages - 1
+                ));
+            }
+        }
+        // Sizes and places in z_k: inputs first (column order), then states by index.
+        let mut nu = vec![0usize; n_stages];
+        let mut nx = vec![0usize; n_stages];
+        for r in &roles {
+            match *r {
+                VarRole::Input { stage } => nu[stage] += 1,
+                VarRole::State { stage, index } => nx[stage] = nx[stage].max(index + 1),
+            }
+        }
+        let mut next_u = vec![0usize; n_stages];
+        let var_place: Vec<(usize, usize)> = roles
+            .iter()
+            .map(|r| match *r {
+                VarRole::Input { stage } => {
+                    next_u[stage] += 1;
+                    (stage, next_u[stage] - 1)
+                }
+                VarRole::State { stage, index } => (stage, nu[stage] + index),
+            })
+            .collect();
+        if nx[0] != 0 {
+            return Err("stage 0 must not have state variables (x_0 is data)".into());
+        }
+        // Rows: transitions and stage-local inequalities.
+        let mut row_place = vec![(0usize, 0usize); a.n_rows];
+        let mut n_dyn_rows = vec![0usize; n_stages];
+        let mut m = vec![0usize; n_stages];
+        for (row, cols) in rows.iter().enumerate() {
+            if row < n_eq {
+                let target = cols
+                    .iter()
+                    .filter_map(|&c| match roles[c] {
+                        VarRole::State { stage, .. } => Some(stage),
+                        VarRole::Input { .. } => None,
+                    })
+                    .max()
+                    .filter(|&t| t >= 1)
+                    .ok_or(format!(
+                        "equality row {row}: touches no state of stage 1..=N"
+                    ))?;
+                for &c in cols {
+                    let ok = match roles[c] {
+                        VarRole::State { stage, .. } => stage == target || stage + 1 == target,
+                        VarRole::Input { stage } => stage + 1 == target,
+                    };
+                    if !ok {
+                        return Err(format!(
+                            "equality row {row}: column {c} is not in stage {} or {target}",
+                            target - 1
+                        ));
+                    }
+                }
+                row_place[row] = (target - 1, n_dyn_rows[target - 1]);
+                n_dyn_rows[target - 1] += 1;
+            } else {
+                let stage = cols.iter().map(|&c| stage_of(&roles[c])).max().unwrap_or(0);
+                if let Some(&c) = cols.iter().find(|&&c| stage_of(&roles[c]) != stage) {
+                    return Err(format!(
+                        "inequality row {row}: column {c} is not in the row's stage {stage}"
+                    ));
+                }
+                row_place[row] = (stage, m[stage]);
+                m[stage] += 1;
+            }
+        }
+        for k in 0..n_stages - 1 {
+            if n_dyn_rows[k] != nx[k + 1] {
+                return Err(format!(
+                    "transition {k} -> {}: {} equality rows for {} states",
+                    k + 1,
+                    n_dyn_rows[k],
+                    nx[k + 1]
+                ));
+            }
+        }
+        if n_dyn_rows[n_stages - 1] != 0 {
+            return Err("equality rows after the last stage".into());
+        }
+        let mut stages: Vec<Stage> = (0..n_stages)
+            .map(|k| {
+                let nv = nu[k] + nx[k];
+                let nx1 = if k + 1 < n_stages { nx[k + 1] } else { 0 };
+                let nxp = nx[k];
+                Stage {
+                    nu: nu[k],
+                    nx: nx[k],
+                    m: m[k],
+                    h: vec![0.0; nv * nv],
+                    h_nz: Vec::new(),
+                    g: vec![0.0; nv],
+                    gm: vec![0.0; m[k] * nv],
+                    hr: vec![0.0; m[k]],
+                    gnz_start: vec![0; m[k] + 1],
+                    gnz: Vec::new(),
+                    live: Vec::with_capacity(m[k]),
+                    aug_raw: vec![0.0; nx1 * (nx1 + nv + 1)],
+                    aug: vec![0.0; nx1 * (nx1 + nv + 1)],
+                    nx1,
+                    f: vec![0.0; nx1 * nv],
+                    c: vec![0.0; nx1],
+                    fcol_start: vec![0; nv + 1],
+                    fcol_row: vec![0; nx1 * nv],
+                    fcol_val: vec![0.0; nx1 * nv],
+                    z: vec![0.0; nv],
+                    dz: vec![0.0; nv],
+                    s: vec![0.0; m[k]],
+                    lam: vec![0.0; m[k]],
+                    ds: vec![0.0; m[k]],
+                    dlam: vec![0.0; m[k]],
+                    ds_aff: vec![0.0; m[k]],
+                    dlam_aff: vec![0.0; m[k]],
+                    ri: vec![0.0; m[k]],
+                    rc: vec![0.0; m[k]],
+                    wv: vec![0.0; m[k]],
+                    rd: vec![0.0; nv],
+                    gh: vec![0.0; nv],
+                    hw: vec![0.0; nv * nv],
+                    pf: vec![0.0; nx1 * nv],
+                    l: vec![0.0; nu[k] * nu[k]],
+                    y: vec![0.0; nu[k] * nxp],
+                    p: vec![0.0; nxp * nxp],
+                    lv: vec![0.0; nu[k]],
+                    pv: vec![0.0; nxp],
+                    tmp: vec![0.0; nx1.max(nv)],
+                }
+            })
+            .collect();
+        // Structural pattern of the inequality rows.
+        let mut row_cols: Vec<Vec<Vec<usize>>> = m.iter().map(|&mk| vec![Vec::new(); mk]).collect();
+        let mut a_dest = Vec::with_capacity(a.nzval.len());
+        for (row, col, _) in a.entries() {
+            let (k, r) = row_place[row];
+            let (vs, vi) = var_place[col];
+            if row < n_eq {
+                let st = &stages[k];
+                let width = st.nx1 + st.nv() + 1;
+                let j = if vs == k + 1 {
+                    vi - nu[k + 1]
+                } else {
+                    st.nx1 + vi
+                };
+                a_dest.push(Dest::Dyn {
+                    k,
+                    idx: r * width + j,
+                });
+            } else {
+                let nv = stages[k].nv();
+                row_cols[k][r].push(vi);
+                a_dest.push(Dest::Ineq {
+                    k,
+                    idx: r * nv + vi,
+                });
+            }
+        }
+        for (st, rc) in stages.iter_mut().zip(&row_cols) {
+            for (i, cols) in rc.iter().enumerate() {
+                st.gnz.extend_from_slice(cols);
+                st.gnz_start[i + 1] = st.gnz.len();
+            }
+        }
+        // Constant Hessian.
+        for (row, col, nz) in p.entries() {
+            let (si, vi) = var_place[row];
+            let (sj, vj) = var_place[col];
+            if si != sj {
+                return Err(format!(
+                    "P couples column {row} (stage {si}) and {col} (stage {sj})"
+                ));
+            }
+            let st = &mut stages[si];
+            let nv = st.nv();
+            st.h[vi * nv + vj] = p.nzval[nz];
+            st.h[vj * nv + vi] = p.nzval[nz];
+        }
+        for st in &mut stages {
+            let nv = st.nv();
+            for i in 0..nv {
+                for j in 0..nv {
+                    if st.h[i * nv + j] != 0.0 {
+                        st.h_nz.push((i, j, st.h[i * nv + j]));
+                    }
+                }
+            }
+        }
+        Ok(Self {
+            settings,
+            stages,
+            var_place,
+            row_place,
+            n_eq,
+            a_dest,
+            iterations: 0,
+            objective: 0.0,
+        })
+    }
+
+    /// Iterations of the last solve.
+    pub fn iterations(&self) -> u32 {
+        self.iterations
+    }
+
+    /// Objective `1/2 z'Pz + q'z` of the last solve's final iterate.
+    #[allow(dead_code)]
+    pub fn objective(&self) -> f64 {
+        self.objective
+    }
+
+    /// Changes the iteration limit.
+    pub fn set_max_iter(&mut self, max_iter: u32) {
+        self.settings.max_iter = max_iter;
+    }
+
+    /// Loads the values of A (same pattern as at set-up), q and b, and eliminates E_k.
+    /// Returns an error when an E_k is singular.
+    pub fn load(&mut self, a_nzval: &[f64], q: &[f64], b: &[f64]) -> Result<(), &'static str> {
+        for (dest, &v) in self.a_dest.iter().zip(a_nzval) {
+            match *dest {
+                Dest::Dyn { k, idx } => self.stages[k].aug_raw[idx] = v,
+                Dest::Ineq { k, idx } => self.stages[k].gm[idx] = v,
+            }
+        }
+        for (&(k, i), &v) in self.var_place.iter().zip(q) {
+            self.stages[k].g[i] = v;
+        }
+        for (row, &v) in b.iter().enumerate() {
+            let (k, r) = self.row_place[row];
+            let st = &mut self.stages[k];
+            if row < self.n_eq {
+                let width = st.nx1 + st.nv() + 1;
+                st.aug_raw[r * width + width - 1] = v;
+            } else {
+                st.hr[r] = v;
+            }
+        }
+        for st in &mut self.stages {
+            st.live.clear();
+            for i in 0..st.m {
+                let nz = &st.gnz[st.gnz_start[i]..st.gnz_start[i + 1]];
+                let nv = st.nu + st.nx;
+                if nz.iter().any(|&j| st.gm[i * nv + j] != 0.0) {
+                    st.live.push(i);
+                } else if st.hr[i] < 0.0 {
+                    return Err("infeasible");
+                }
+            }
+            eliminate_transition(st)?;
+        }
+        Ok(())
+    }
+
+    /// Writes the last solve's variables in the QP's column order.
+    pub fn write_solution(&self, z: &mut [f64]) {
+        for (zi, &(k, i)) in z.iter_mut().zip(&self.var_place) {
+            *zi = self.stages[k].z[i];
+        }
+    }
+
+    /// Solves the loaded problem.
+    pub fn solve(&mut self) -> RiccatiStatus {
+        let start = Instant::now();
+        self.iterations = 0;
+        if let Err(reason) = self.initial_point() {
+            return RiccatiStatus::Failed(reason);
+        }
+        let m_live: usize = self.stages.iter().map(|s| s.live.len()).sum();
+        let (h_norm, g_norm) = self.data_norms();
+        loop {
+            let (ri_max, rd_max, gap) = self.residuals();
+            self.objective = self.objective_value();
+            if !(ri_max.is_finite() && rd_max.is_finite() && gap.is_finite()) {
+                return RiccatiStatus::Failed("numerical error");
+            }
+            let tol = self.settings.tol;
+            if ri_max <= tol * (1.0 + h_norm)
+                && rd_max <= tol * (1.0 + g_norm)
+                && gap <= tol * self.objective.abs().max(1.0)
+            {
+                return RiccatiStatus::Solved;
+            }
+            if self.iterations >= self.settings.max_iter {
+                return RiccatiStatus::Failed("iteration limit");
+            }
+            if let Some(limit) = self.settings.time_limit_s {
+                if start.elapsed().as_secs_f64() > limit {
+                    return RiccatiStatus::Failed("time limit");
+                }
+            }
+            self.iterations += 1;
+            if m_live == 0 {
+                // No inequality: one Newton step is the solution.
+                if self.factorise_newton().is_err() {
+                    return RiccatiStatus::Failed("numerical error");
+                }
+                self.newton_direction(false, 0.0);
+                self.take_step(1.0);
+                continue;
+            }
+            let mu = gap / m_live as f64;
+            if self.factorise_newton().is_err() {
+                return RiccatiStatus::Failed("numerical error");
+            }
+            // Predictor (affine scaling).
+            self.newton_direction(false, 0.0);
+            let alpha_aff = self.max_step();
+            let mut gap_aff = 0.0;
+            for st in &mut self.stages {
+                for &i in &st.live {
+                    gap_aff +=
+                        (st.s[i] + alpha_aff * st.ds[i]) * (st.lam[i] + alpha_aff * st.dlam[i]);
+                    st.ds_aff[i] = st.ds[i];
+                    st.dlam_aff[i] = st.dlam[i];
+                }
+            }
+            let sigma = (gap_aff / gap).clamp(0.0, 1.0).powi(3);
+            // Corrector and centring.
+            self.newton_direction(true, sigma * mu);
+            let alpha = (STEP_FRACTION * self.max_step()).min(1.0);
+            self.take_step(alpha);
+        }
+    }
+
+    /// `|h|_inf` and `|g|_inf` of the live data.
+    fn data_norms(&self) -> (f64, f64) {
+        let mut hn: f64 = 0.0;
+        let mut gn: f64 = 0.0;
+        for st in &self.stages {
+            for &i in &st.live {
+                hn = hn.max(st.hr[i].abs());
+            }
+            for v in &st.g {
+                gn = gn.max(v.abs());
+            }
+        }
+        (hn, gn)
+    }
+
+    /// Objective of the current iterate.
+    fn objective_value(&self) -> f64 {
+        let mut obj = 0.0;
+        for st in &self.stages {
+            for (i, j, v) in &st.h_nz {
+                obj += 0.5 * v * st.z[*i] * st.z[*j];
+            }
+            obj += st.g.iter().zip(&st.z).map(|(a, b)| a * b).sum::<f64>();
+        }
+        obj
+    }
+
+    /// Start: the minimiser of the cost plus `1/2 |G z - h|^2` on the dynamics, then the
+    /// slacks `max(h - G z, 1)` and unit duals.
+    fn initial_point(&mut self) -> Result<(), &'static str> {
+        for st in &mut self.stages {
+            st.z.iter_mut().for_each(|v| *v = 0.0);
+            for &i in &st.live {
+                st.s[i] = 1.0;
+                st.lam[i] = 1.0;
+            }
+        }
+        for st in &mut self.stages {
+            st.wv.iter_mut().for_each(|w| *w = 1.0);
+        }
+        factorise(&mut self.stages).map_err(|_| "numerical error")?;
+        for st in &mut self.stages {
+            let nv = st.nv();
+            st.gh.copy_from_slice(&st.g);
+            for &i in &st.live {
+                for &j in &st.gnz[st.gnz_start[i]..st.gnz_start[i + 1]] {
+                    st.gh[j] -= st.gm[i * nv + j] * st.hr[i];
+                }
+            }
+        }
+        solve_vectors(&mut self.stages, true);
+        for st in &mut self.stages {
+            st.z.copy_from_slice(&st.dz);
+            let nv = st.nv();
+            for &i in &st.live {
+                let gz = row_dot(st, i, &st.z, nv);
+                st.s[i] = (st.hr[i] - gz).max(1.0);
+                st.lam[i] = 1.0;
+            }
+        }
+        self.simulate();
+        Ok(())
+    }
+
+    /// Re-simulates the states from the inputs (removes round-off drift from the dynamics).
+    fn simulate(&mut self) {
+        for k in 0..self.stages.len() - 1 {
+            let (head, tail) = self.stages.split_at_mut(k + 1);
+            let st = &head[k];
+            let next = &mut tail[0];
+            let x1 = &mut next.z[next.nu..];
+            x1.copy_from_slice(&st.c);
+            for (j, &zj) in st.z.iter().enumerate() {
+                for e in st.fcol_start[j]..st.fcol_start[j + 1] {
+                    x1[st.fcol_row[e]] += st.fcol_val[e] * zj;
+                }
+            }
+        }
+    }
+
+    /// Residuals at the current iterate: `max |G z + s - h|`, max reduced gradient, gap.
+    fn residuals(&mut self) -> (f64, f64, f64) {
+        let mut ri_max: f64 = 0.0;
+        let mut gap = 0.0;
+        for st in &mut self.stages {
+            let nv = st.nv();
+            st.rd.copy_from_slice(&st.g);
+            for &(i, j, v) in &st.h_nz {
+                st.rd[i] += v * st.z[j];
+            }
+            for idx in 0..st.live.len() {
+                let i = st.live[idx];
+                let gz = row_dot(st, i, &st.z, nv);
+                st.ri[i] = gz + st.s[i] - st.hr[i];
+                ri_max = ri_max.max(st.ri[i].abs());
+                gap += st.s[i] * st.lam[i];
+                for e in st.gnz_start[i]..st.gnz_start[i + 1] {
+                    let j = st.gnz[e];
+                    st.rd[j] += st.gm[i * nv + j] * st.lam[i];
+                }
+            }
+        }
+        // Reduced gradient: costates from a backward pass.
+        let mut rd_max: f64 = 0.0;
+        let n = self.stages.len();
+        for k in (0..n).rev() {
+            let (head, tail) = self.stages.split_at_mut(k + 1);
+            let st = &mut head[k];
+            let nv = st.nv();
+            st.tmp[..nv].copy_from_slice(&st.rd);
+            if k + 1 < n {
+                let next = &tail[0];
+                // pi_k = the state part of the next stage's total gradient.
+                let pi = &next.tmp[next.nu..next.nu + st.nx1];
+                for j in 0..nv {
+                    for e in st.fcol_start[j]..st.fcol_start[j + 1] {
+                        st.tmp[j] += st.fcol_val[e] * pi[st.fcol_row[e]];
+                    }
+                }
+            }
+            for j in 0..st.nu {
+                rd_max = rd_max.max(st.tmp[j].abs());
+            }
+        }
+        (ri_max, rd_max, gap)
+    }
+
+    /// Factorises the Newton system at the current iterate (W = lambda / s).
+    fn factorise_newton(&mut self) -> Result<(), ()> {
+        for st in &mut self.stages {
+            for &i in &st.live {
+                st.wv[i] = st.lam[i] / st.s[i];
+            }
+        }
+        factorise(&mut self.stages)
+    }
+
+    /// Newton direction for the complementarity target `s lambda (+ ds_aff dlam_aff) - target`.
+    fn newton_direction(&mut self, corrector: bool, target: f64) {
+        for st in &mut self.stages {
+            let nv = st.nv();
+            st.gh.copy_from_slice(&st.rd);
+            for idx in 0..st.live.len() {
+                let i = st.live[idx];
+                let mut rc = st.s[i] * st.lam[i] - target;
+                if corrector {
+                    rc += st.ds_aff[i] * st.dlam_aff[i];
+                }
+                st.rc[i] = rc;
+                let w = (st.lam[i] * st.ri[i] - rc) / st.s[i];
+                for e in st.gnz_start[i]..st.gnz_start[i + 1] {
+                    let j = st.gnz[e];
+                    st.gh[j] += st.gm[i * nv + j] * w;
+                }
+            }
+        }
+        solve_vectors(&mut self.stages, false);
+        for st in &mut self.stages {
+            let nv = st.nv();
+            for idx in 0..st.live.len() {
+                let i = st.live[idx];
+                let gdz = row_dot(st, i, &st.dz, nv);
+                st.ds[i] = -st.ri[i] - gdz;
+                st.dlam[i] = (st.lam[i] * st.ri[i] - st.rc[i] + st.lam[i] * gdz) / st.s[i];
+            }
+        }
+    }
+
+    /// Largest step in (0, 1] keeping s and lambda non-negative.
+    fn max_step(&self) -> f64 {
+        let mut alpha: f64 = 1.0;
+        for st in &self.stages {
+            for &i in &st.live {
+                if st.ds[i] < 0.0 {
+                    alpha = alpha.min(-st.s[i] / st.ds[i]);
+                }
+                if st.dlam[i] < 0.0 {
+                    alpha = alpha.min(-st.lam[i] / st.dlam[i]);
+                }
+            }
+        }
+        alpha
+    }
+
+    fn take_step(&mut self, alpha: f64) {
+        for st in &mut self.stages {
+            for j in 0..st.nu {
+                st.z[j] += alpha * st.dz[j];
+            }
+            for &i in &st.live {
+                st.s[i] += alpha * st.ds[i];
+                st.lam[i] += alpha * st.dlam[i];
+            }
+        }
+        self.simulate();
+    }
+}
+
+/// `G_i . v` over the row's structural non-zeros.
+fn row_dot(st: &Stage, i: usize, v: &[f64], nv: usize) -> f64 {
+    st.gnz[st.gnz_start[i]..st.gnz_start[i + 1]]
+        .iter()
+        .map(|&j| st.gm[i * nv + j] * v[j])
+        .sum()
+}
+
+/// Solves `E x_{k+1} = b - M z_k` for `F = -E^-1 M`, `c = E^-1 b` (partial pivoting) and
+/// records the non-zeros of F by column.
+fn eliminate_transition(st: &mut Stage) -> Result<(), &'static str> {
+    let n = st.nx1;
+    if n == 0 {
+        return Ok(());
+    }
+    let nv = st.nu + st.nx;
+    let width = n + nv + 1;
+    st.aug.copy_from_slice(&st.aug_raw);
+    let a = &mut st.aug;
+    for col in 0..n {
+        let mut piv = col;
+        let mut best = a[col * width + col].abs();
+        for r in col + 1..n {
+            let v = a[r * width + col].abs();
+            if v > best {
+                best = v;
+                piv = r;
+            }
+        }
+        let row_scale = (0..n).map(|j| a[piv * width + j].abs()).fold(0.0, f64::max);
+        if !(best > PIVOT_MIN * row_scale) || !best.is_finite() {
+            return Err("singular dynamics");
+        }
+        if piv != col {
+            for j in 0..width {
+                a.swap(col * width + j, piv * width + j);
+            }
+        }
+        let d = 1.0 / a[col * width + col];
+        for j in col..width {
+            a[col * width + j] *= d;
+        }
+        for r in 0..n {
+            if r != col {
+                let factor = a[r * width + col];
+                if factor != 0.0 {
+                    for j in col..width {
+                        a[r * width + j] -= factor * a[col * width + j];
+                    }
+                }
+            }
+        }
+    }
+    for r in 0..n {
+        for j in 0..nv {
+            st.f[r * nv + j] = -a[r * width + n + j];
+        }
+        st.c[r] = a[r * width + width - 1];
+    }
+    let mut e = 0;
+    for j in 0..nv {
+        st.fcol_start[j] = e;
+        for r in 0..n {
+            let v = st.f[r * nv + j];
+            if v != 0.0 {
+                st.fcol_row[e] = r;
+                st.fcol_val[e] = v;
+                e += 1;
+            }
+        }
+    }
+    st.fcol_start[nv] = e;
+    Ok(())
+}
+
+/// Backward Riccati recursion of the matrices: per stage `H + G' W G + F' P_{k+1} F` (W in
+/// `wv`), the Cholesky factor L of its input block, `Y = L^-1 H_ux` and `P_k = H_xx - Y'Y`.
+fn factorise(stages: &mut [Stage]) -> Result<(), ()> {
+    let n = stages.len();
+    for k in (0..n).rev() {
+        let (head, tail) = stages.split_at_mut(k + 1);
+        let st = &mut head[k];
+        let (nu, nx, nx1) = (st.nu, st.nx, st.nx1);
+        let nv = nu + nx;
+        let Stage {
+            h,
+            gm,
+            gnz,
+            gnz_start,
+            live,
+            wv,
+            hw,
+            pf,
+            fcol_start,
+            fcol_row,
+            fcol_val,
+            l,
+            y,
+            p,
+            ..
+        } = st;
+        hw.copy_from_slice(h);
+        for &i in live.iter() {
+            let w = wv[i];
+            let nz = &gnz[gnz_start[i]..gnz_start[i + 1]];
+            let row = &gm[i * nv..(i + 1) * nv];
+            for &a in nz {
+                let ga = row[a] * w;
+                let hrow = &mut hw[a * nv..(a + 1) * nv];
+                for &b in nz {
+                    hrow[b] += ga * row[b];
+                }
+            }
+        }
+        if k + 1 < n {
+            let pn = &tail[0].p[..];
+            // PF by columns (pf[j nx1 + i]), P symmetric: column j of PF is a combination of
+            // rows of P.
+            for j in 0..nv {
+                let col = &mut pf[j * nx1..(j + 1) * nx1];
+                col.fill(0.0);
+                for e in fcol_start[j]..fcol_start[j + 1] {
+                    let (r, v) = (fcol_row[e], fcol_val[e]);
+                    for (c, pr) in col.iter_mut().zip(&pn[r * nx1..(r + 1) * nx1]) {
+                        *c += pr * v;
+                    }
+                }
+            }
+            for a in 0..nv {
+                let (s0, s1) = (fcol_start[a], fcol_start[a + 1]);
+                if s0 == s1 {
+                    continue;
+                }
+                let rows = &fcol_row[s0..s1];
+                let vals = &fcol_val[s0..s1];
+                for b in a..nv {
+                    let col = &pf[b * nx1..(b + 1) * nx1];
+                    let v: f64 = rows.iter().zip(vals).map(|(&r, fv)| fv * col[r]).sum();
+                    hw[a * nv + b] += v;
+                    if b != a {
+                        hw[b * nv + a] += v;
+                    }
+                }
+            }
+        }
+        // Cholesky of the input block (l row-major, lower).
+        for j in 0..nu {
+            let (above, rest) = l.split_at_mut(j * nu);
+            let lj = &mut rest[..nu];
+            let mut d = hw[j * nv + j];
+            for v in &lj[..j] {
+                d -= v * v;
+            }
+            let _ = above;
+            if !(d > 0.0) || !d.is_finite() {
+                return Err(());
+            }
+            lj[j] = d.sqrt();
+            for i in j + 1..nu {
+                let (top, bottom) = l.split_at_mut(i * nu);
+                let lj = &top[j * nu..j * nu + j + 1];
+                let li = &mut bottom[..nu];
+                let dot: f64 = li[..j].iter().zip(&lj[..j]).map(|(a, b)| a * b).sum();
+                li[j] = (hw[i * nv + j] - dot) / lj[j];
+            }
+        }
+        // Y = L^-1 H_ux (row-major nu x nx), by rows.
+        for i in 0..nu {
+            let (done, rest) = y.split_at_mut(i * nx);
+            let yi = &mut rest[..nx];
+            yi.copy_from_slice(&hw[i * nv + nu..(i + 1) * nv]);
+            for q in 0..i {
+                let lip = l[i * nu + q];
+                if lip != 0.0 {
+                    for (a, b) in yi.iter_mut().zip(&done[q * nx..(q + 1) * nx]) {
+                        *a -= lip * b;
+                    }
+                }
+            }
+            let d = 1.0 / l[i * nu + i];
+            yi.iter_mut().for_each(|v| *v *= d);
+        }
+        // P_k = H_xx - Y'Y.
+        for a in 0..nx {
+            p[a * nx..(a + 1) * nx].copy_from_slice(&hw[(nu + a) * nv + nu..(nu + a + 1) * nv]);
+        }
+        for i in 0..nu {
+            let yi = &y[i * nx..(i + 1) * nx];
+            for a in 0..nx {
+                let ya = yi[a];
+                if ya != 0.0 {
+                    for (pv, yb) in p[a * nx..(a + 1) * nx].iter_mut().zip(yi) {
+                        *pv -= ya * yb;
+                    }
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Backward and forward vector passes: the step dz of the Newton QP with gradient `gh` at
+/// dz = 0 and the dynamics `dx_{k+1} = F dz_k (+ c_k if `affine`)`.
+fn solve_vectors(stages: &mut [Stage], affine: bool) {
+    let n = stages.len();
+    for k in (0..n).rev() {
+        let (head, tail) = stages.split_at_mut(k + 1);
+        let st = &mut head[k];
+        let (nu, nx, nx1) = (st.nu, st.nx, st.nx1);
+        let Stage {
+            gh,
+            tmp,
+            c,
+            fcol_start,
+            fcol_row,
+            fcol_val,
+            l,
+            y,
+            lv,
+            pv,
+            ..
+        } = st;
+        if k + 1 < n {
+            let next = &tail[0];
+            // t = p_{k+1} + P_{k+1} c (c only for the affine dynamics).
+            let t = &mut tmp[..nx1];
+            t.copy_from_slice(&next.pv);
+            if affine {
+                for (r, &cr) in c.iter().enumerate() {
+                    for (ti, pr) in t.iter_mut().zip(&next.p[r * nx1..(r + 1) * nx1]) {
+                        *ti += pr * cr;
+                    }
+                }
+            }
+            for (j, g) in gh.iter_mut().enumerate() {
+                let (s0, s1) = (fcol_start[j], fcol_start[j + 1]);
+                let v: f64 = fcol_row[s0..s1]
+                    .iter()
+                    .zip(&fcol_val[s0..s1])
+                    .map(|(&r, fv)| fv * t[r])
+                    .sum();
+                *g += v;
+            }
+        }
+        for i in 0..nu {
+            let dot: f64 = l[i * nu..i * nu + i]
+                .iter()
+                .zip(&lv[..i])
+                .map(|(a, b)| a * b)
+                .sum();
+            lv[i] = (gh[i] - dot) / l[i * nu + i];
+        }
+        pv.copy_from_slice(&gh[nu..nu + nx]);
+        for i in 0..nu {
+            let li = lv[i];
+            for (p, yv) in pv.iter_mut().zip(&y[i * nx..(i + 1) * nx]) {
+                *p -= yv * li;
+            }
+        }
+    }
+    for k in 0..n {
+        let (head, tail) = stages.split_at_mut(k + 1);
+        let st = &mut head[k];
+        let (nu, nx) = (st.nu, st.nx);
+        let Stage {
+            dz,
+            tmp,
+            l,
+            y,
+            lv,
+            c,
+            fcol_start,
+            fcol_row,
+            fcol_val,
+            ..
+        } = st;
+        // du = -L^-T (l + Y dx); dx was set by the previous stage.
+        let (du, dx) = dz.split_at_mut(nu);
+        for i in 0..nu {
+            let yx: f64 = y[i * nx..(i + 1) * nx]
+                .iter()
+                .zip(dx.iter())
+                .map(|(a, b)| a * b)
+                .sum();
+            tmp[i] = lv[i] + yx;
+        }
+        for i in (0..nu).rev() {
+            let mut v = tmp[i];
+            for q in i + 1..nu {
+                v -= l[q * nu + i] * tmp[q];
+            }
+            tmp[i] = v / l[i * nu + i];
+        }
+        for (d, t) in du.iter_mut().zip(tmp.iter()) {
+            *d = -t;
+        }
+        if k + 1 < n {
+            let next = &mut tail[0];
+            let nxt = &mut next.dz[next.nu..];
+            if affine {
+                nxt.copy_from_slice(c);
+            } else {
+                nxt.fill(0.0);
+            }
+            for (j, &dzj) in dz.iter().enumerate() {
+                if dzj != 0.0 {
+                    for e in fcol_start[j]..fcol_start[j + 1] {
+                        nxt[fcol_row[e]] += fcol_val[e] * dzj;
+                    }
+                }
+            }
+        }
+    }
+}

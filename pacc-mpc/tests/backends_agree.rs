@@ -1,0 +1,210 @@
+//! The QP backends give the same answers on the same data: forces within 0.01 N of each other
+//! and objectives within 1e-6 (relative), over plans with every swing leg, payloads, moving
+//! and tilted states, with and without the support constraint, at the three horizons the
+//! controller uses. Closed-loop data from MuJoCo episodes is checked in pacc-runner's tests.
+
+use nalgebra::Vector3;
+use pacc_mpc::mpc::{
+    BackendComparison, Mpc, MpcConfig, MpcInput, QpBackend, SolveStatus, SrbdParams,
+};
+
+const HEIGHT_M: f64 = 0.35;
+/// Tolerance of both backends for the comparison.
+const TIGHT_TOL: f64 = 1e-10;
+const FORCE_TOL_N: f64 = 0.01;
+const OBJECTIVE_REL_TOL: f64 = 1e-6;
+/// Largest constraint violation of a full-accuracy reference answer.
+const REFERENCE_VIOLATION_MAX: f64 = 1e-8;
+
+/// Nominal feet, shifted by `dx` along x.
+fn feet(dx: f64) -> [Vector3<f64>; 4] {
+    [
+        Vector3::new(0.2399 + dx, 0.134, 0.0),
+        Vector3::new(0.2399 + dx, -0.134, 0.0),
+        Vector3::new(-0.2399 + dx, 0.134, 0.0),
+        Vector3::new(-0.2399 + dx, -0.134, 0.0),
+    ]
+}
+
+/// Case `i` of a deterministic family: a crawl-like plan (leg `i % 4` swings from step
+/// `i % 3`, a second leg near the end in odd cases, none every fifth case), a payload of
+/// 0-50 N ahead of the CoM, a moving and slightly tilted state.
+fn case_input(
+    i: usize,
+    n: usize,
+    plan: &mut Vec<[bool; 4]>,
+    foot_pos: &mut Vec<[Vector3<f64>; 4]>,
+) {
+    plan.clear();
+    foot_pos.clear();
+    let swing = i % 4;
+    for k in 0..n {
+        let mut c = [true; 4];
+        if i % 5 != 0 && k >= i % 3 && k < n - 1 {
+            c[swing] = false;
+        }
+        if i % 2 == 1 && k + 2 >= n {
+            c[(swing + 2) % 4] = false;
+        }
+        plan.push(c);
+        let mut f = feet(0.0);
+        if !c[swing] {
+            f[swing].x += 0.08;
+        }
+        foot_pos.push(f);
+    }
+}
+
+fn input_for<'a>(
+    i: usize,
+    plan: &'a [[bool; 4]],
+    foot_pos: &'a [[Vector3<f64>; 4]],
+) -> MpcInput<'a> {
+    let s = i as f64;
+    let com = Vector3::new(
+        0.01 * (s * 0.7).sin(),
+        0.005 * (s * 1.3).cos(),
+        HEIGHT_M - 0.01,
+    );
+    MpcInput {
+        com_pos_w: com,
+        com_vel_w: Vector3::new(0.1 + 0.05 * (s * 0.9).sin(), 0.02 * s.cos(), 0.01),
+        rpy_rad: Vector3::new(0.02 * s.sin(), -0.03 * (0.5 * s).cos(), 0.1 * s.sin()),
+        angvel_w: Vector3::new(0.1 * (2.0 * s).sin(), 0.05, -0.1 * s.cos()),
+        com_vel_ref_w: Vector3::new(0.1, 0.0, 0.0),
+        yaw_rate_ref_radps: if i % 3 == 0 { 0.2 } else { 0.0 },
+        com_height_ref_m: HEIGHT_M,
+        rpy_ref_rad: Vector3::new(0.0, 0.0, 0.1 * s.sin()),
+        contact_plan: plan,
+        foot_pos_w: foot_pos,
+        ext_force_w: Vector3::new(0.0, 0.0, -10.0 * (i % 6) as f64),
+        ext_point_w: com + Vector3::new(0.55, 0.0, 0.05),
+        ext_torque_w: Vector3::zeros(),
+    }
+}
+
+/// Running comparison of Clarabel (reference) and the Riccati backend.
+#[derive(Default)]
+struct Agreement {
+    worst_force_n: f64,
+    worst_objective: f64,
+    /// Cases where Clarabel's answer is not a full-accuracy reference (status `AlmostSolved`
+    /// or a constraint violation above 1e-8).
+    reference_inaccurate: usize,
+}
+
+impl Agreement {
+    /// Checks one comparison: both solved, objectives within 1e-6; forces within 0.01 N when
+    /// Clarabel's answer is accurate. When it is not (measured: violations up to 3e-7 after
+    /// 39 iterations, its objective then below the feasible optimum), only the objectives
+    /// are compared, and the Riccati answer must be feasible.
+    fn add(&mut self, what: &str, cmp: &BackendComparison) {
+        let (clarabel, riccati) = (&cmp.results[0], &cmp.results[1]);
+        assert_eq!(clarabel.backend, QpBackend::Clarabel);
+        assert!(clarabel.ok, "{what}: Clarabel failed: {clarabel:?}");
+        assert_eq!(riccati.status, SolveStatus::Solved, "{what}: {riccati:?}");
+        assert!(riccati.max_violation < 1e-8, "{what}: {riccati:?}");
+        let obj = cmp.objective_rel_diff();
+        assert!(
+            obj < OBJECTIVE_REL_TOL,
+            "{what}: objectives {:?}",
+            cmp.results
+        );
+        self.worst_objective = self.worst_objective.max(obj);
+        if clarabel.status == SolveStatus::Solved
+            && clarabel.max_violation < REFERENCE_VIOLATION_MAX
+        {
+            assert!(
+                cmp.max_force_diff_n < FORCE_TOL_N,
+                "{what}: forces differ by {} N ({:?})",
+                cmp.max_force_diff_n,
+                cmp.results
+            );
+            self.worst_force_n = self.worst_force_n.max(cmp.max_force_diff_n);
+        } else {
+            self.reference_inaccurate += 1;
+        }
+    }
+
+    /// Prints the worst differences; at most a tenth of the cases may lack a full-accuracy
+    /// reference.
+    fn finish(&self, label: &str, cases: usize) {
+        println!(
+            "{label}: {cases} QPs, max force difference {:.2e} N, max objective difference \
+             {:.2e}, {} without a full-accuracy reference",
+            self.worst_force_n, self.worst_objective, self.reference_inaccurate
+        );
+        assert!(
+            self.reference_inaccurate * 10 <= cases,
+            "{label}: Clarabel reached full accuracy in only {} of {cases} QPs",
+            cases - self.reference_inaccurate
+        );
+    }
+}
+
+fn check_config(label: &str, config: MpcConfig, cases: usize) {
+    let mut mpc = Mpc::new(SrbdParams::aliengo_with_arm(), config).unwrap();
+    let n = mpc.config().horizon_steps;
+    let (mut plan, mut foot_pos) = (Vec::new(), Vec::new());
+    let mut check = Agreement::default();
+    for i in 0..cases {
+        case_input(i, n, &mut plan, &mut foot_pos);
+        mpc.solve(&input_for(i, &plan, &foot_pos)).unwrap();
+        check.add(&format!("{label} case {i}"), &mpc.compare_backends());
+    }
+    check.finish(label, cases);
+}
+
+#[test]
+fn backends_agree_at_every_horizon_with_and_without_support() {
+    for (steps, dt_s) in [(10, 0.05), (12, 0.02), (25, 0.02)] {
+        for support in [Some(0.02), None] {
+            let config = MpcConfig {
+                horizon_steps: steps,
+                dt_s,
+                support_margin_m: support,
+                tol: TIGHT_TOL,
+                ..MpcConfig::default()
+            };
+            check_config(&format!("{steps}x{dt_s} support {support:?}"), config, 24);
+        }
+    }
+}
+
+#[test]
+fn backends_agree_with_a_lower_force_bound() {
+    // f_min > 0 adds the sixth force row per leg.
+    let config = MpcConfig {
+        f_min_n: 5.0,
+        tol: TIGHT_TOL,
+        ..MpcConfig::default()
+    };
+    check_config("f_min 5 N", config, 12);
+}
+
+#[test]
+fn riccati_iteration_limit_fails_cleanly_with_the_shifted_plan() {
+    let config = MpcConfig {
+        backend: QpBackend::Riccati,
+        ..MpcConfig::default()
+    };
+    let mut mpc = Mpc::new(SrbdParams::aliengo_with_arm(), config).unwrap();
+    let n = mpc.config().horizon_steps;
+    let (mut plan, mut foot_pos) = (Vec::new(), Vec::new());
+    case_input(1, n, &mut plan, &mut foot_pos);
+    let first = mpc.solve(&input_for(1, &plan, &foot_pos)).unwrap().clone();
+    assert_eq!(first.status, SolveStatus::Solved);
+    mpc.set_max_iter(1).unwrap();
+    let failed = mpc.solve(&input_for(1, &plan, &foot_pos)).unwrap().clone();
+    assert_eq!(failed.status, SolveStatus::Failed("iteration limit"));
+    assert_eq!(mpc.stats().failures, 1);
+    // The previous plan advanced by one step (legs in swing now zeroed).
+    for (leg, f) in failed.forces_w.iter().enumerate() {
+        let expected = if plan[0][leg] {
+            first.force_plan_w()[1][leg]
+        } else {
+            Vector3::zeros()
+        };
+        assert_eq!(*f, expected, "leg {leg}");
+    }
+}
