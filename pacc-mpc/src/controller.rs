@@ -65,7 +65,7 @@ use pacc_gait::{
 
 use crate::arm::{ArmWrenchEstimate, ArmWrenchEstimator};
 use crate::leg::{stance_torques_nm, swing_torques_nm, FootTargetB, NUM_LEGS};
-use crate::mpc::{Mpc, MpcInput, MpcSolution, MpcStats, SrbdState};
+use crate::mpc::{BackendComparison, Mpc, MpcInput, MpcSolution, MpcStats, SrbdState};
 use crate::GRAVITY_MPS2;
 
 /// What the controller computed in its last tick, for logging.
@@ -296,6 +296,12 @@ impl Controller {
     /// The last MPC solution (force plan, status, iterations, time).
     pub fn mpc_solution(&self) -> &MpcSolution {
         self.mpc.solution()
+    }
+
+    /// Solves the last MPC QP again with every QP backend and compares the answers (for
+    /// cross-checks on closed-loop data; see [`Mpc::compare_backends`]). Allocates.
+    pub fn compare_mpc_backends(&mut self) -> BackendComparison {
+        self.mpc.compare_backends()
     }
 
     /// The SRBD states the last MPC solve predicted (x_0 .. x_N); CoM positions are

@@ -146,7 +146,8 @@ pub struct MpcInput<'a> {
 pub enum SolveStatus {
     /// Solved to the configured tolerance.
     Solved,
-    /// Solved to Clarabel's reduced tolerance; the plan is used.
+    /// Stopped early (iteration limit, numerical trouble) at a point that meets the backend's
+    /// reduced tolerance (Clarabel's; the Riccati backend uses the same 5e-5); the plan is used.
     AlmostSolved,
     /// The solver failed (reason given); the previous plan, shifted by one step, is kept.
     Failed(&'static str),
@@ -676,6 +677,10 @@ impl Mpc {
                             self.riccati.write_solution(&mut self.z);
                             SolveStatus::Solved
                         }
+                        RiccatiStatus::AlmostSolved => {
+                            self.riccati.write_solution(&mut self.z);
+                            SolveStatus::AlmostSolved
+                        }
                         RiccatiStatus::Failed(reason) => SolveStatus::Failed(reason),
                     },
                     Err(reason) => SolveStatus::Failed(reason),
@@ -837,11 +842,62 @@ pub struct BackendComparison {
     pub max_force_diff_n: f64,
 }
 
+/// Verdict of [`BackendComparison::verdict`].
+#[derive(Debug, Clone, PartialEq)]
+pub enum BackendVerdict {
+    /// Same forces and objective within the tolerances.
+    Agree,
+    /// The reference (the first backend, Clarabel) stopped with a constraint violation above
+    /// the given bound or at reduced accuracy; the objectives agree and the other answer is
+    /// feasible, but the forces are not compared.
+    ReferenceInaccurate,
+    /// A failure or a difference beyond the tolerances (explained).
+    Disagree(String),
+}
+
 impl BackendComparison {
     /// `|obj_a - obj_b| / max(1, |obj_a|)` of the first two backends.
     pub fn objective_rel_diff(&self) -> f64 {
         let (a, b) = (self.results[0].objective, self.results[1].objective);
         (a - b).abs() / a.abs().max(1.0)
+    }
+
+    /// Whether the second backend reproduces the first (the reference): both solved (fully or
+    /// almost), the
+    /// second's answer violates no constraint by more than `violation_max`, objectives within
+    /// `objective_rel_tol` ([`Self::objective_rel_diff`]), and, when the reference itself is
+    /// accurate (fully solved, violation at most `violation_max`), every planned force within
+    /// `force_tol_n`.
+    pub fn verdict(
+        &self,
+        force_tol_n: f64,
+        objective_rel_tol: f64,
+        violation_max: f64,
+    ) -> BackendVerdict {
+        let (reference, other) = (&self.results[0], &self.results[1]);
+        if !reference.ok || !other.ok {
+            return BackendVerdict::Disagree(format!("not solved: {:?}", self.results));
+        }
+        if other.max_violation > violation_max {
+            return BackendVerdict::Disagree(format!("infeasible answer: {other:?}"));
+        }
+        let obj = self.objective_rel_diff();
+        if obj > objective_rel_tol {
+            return BackendVerdict::Disagree(format!(
+                "objectives differ by {obj:.2e} (relative): {:?}",
+                self.results
+            ));
+        }
+        if reference.status != SolveStatus::Solved || reference.max_violation > violation_max {
+            return BackendVerdict::ReferenceInaccurate;
+        }
+        if self.max_force_diff_n > force_tol_n {
+            return BackendVerdict::Disagree(format!(
+                "forces differ by {:.4} N: {:?}",
+                self.max_force_diff_n, self.results
+            ));
+        }
+        BackendVerdict::Agree
     }
 }
 

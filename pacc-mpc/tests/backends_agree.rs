@@ -5,7 +5,7 @@
 
 use nalgebra::Vector3;
 use pacc_mpc::mpc::{
-    BackendComparison, Mpc, MpcConfig, MpcInput, QpBackend, SolveStatus, SrbdParams,
+    BackendComparison, BackendVerdict, Mpc, MpcConfig, MpcInput, QpBackend, SolveStatus, SrbdParams,
 };
 
 const HEIGHT_M: f64 = 0.35;
@@ -88,42 +88,23 @@ fn input_for<'a>(
 struct Agreement {
     worst_force_n: f64,
     worst_objective: f64,
-    /// Cases where Clarabel's answer is not a full-accuracy reference (status `AlmostSolved`
-    /// or a constraint violation above 1e-8).
+    /// Cases where Clarabel's answer is not a full-accuracy reference (measured: constraint
+    /// violations up to 3e-7 after 39 iterations, its objective then below the feasible
+    /// optimum): only the objectives are compared.
     reference_inaccurate: usize,
 }
 
 impl Agreement {
-    /// Checks one comparison: both solved, objectives within 1e-6; forces within 0.01 N when
-    /// Clarabel's answer is accurate. When it is not (measured: violations up to 3e-7 after
-    /// 39 iterations, its objective then below the feasible optimum), only the objectives
-    /// are compared, and the Riccati answer must be feasible.
     fn add(&mut self, what: &str, cmp: &BackendComparison) {
-        let (clarabel, riccati) = (&cmp.results[0], &cmp.results[1]);
-        assert_eq!(clarabel.backend, QpBackend::Clarabel);
-        assert!(clarabel.ok, "{what}: Clarabel failed: {clarabel:?}");
-        assert_eq!(riccati.status, SolveStatus::Solved, "{what}: {riccati:?}");
-        assert!(riccati.max_violation < 1e-8, "{what}: {riccati:?}");
-        let obj = cmp.objective_rel_diff();
-        assert!(
-            obj < OBJECTIVE_REL_TOL,
-            "{what}: objectives {:?}",
-            cmp.results
-        );
-        self.worst_objective = self.worst_objective.max(obj);
-        if clarabel.status == SolveStatus::Solved
-            && clarabel.max_violation < REFERENCE_VIOLATION_MAX
-        {
-            assert!(
-                cmp.max_force_diff_n < FORCE_TOL_N,
-                "{what}: forces differ by {} N ({:?})",
-                cmp.max_force_diff_n,
-                cmp.results
-            );
-            self.worst_force_n = self.worst_force_n.max(cmp.max_force_diff_n);
-        } else {
-            self.reference_inaccurate += 1;
+        assert_eq!(cmp.results[0].backend, QpBackend::Clarabel);
+        match cmp.verdict(FORCE_TOL_N, OBJECTIVE_REL_TOL, REFERENCE_VIOLATION_MAX) {
+            BackendVerdict::Agree => {
+                self.worst_force_n = self.worst_force_n.max(cmp.max_force_diff_n)
+            }
+            BackendVerdict::ReferenceInaccurate => self.reference_inaccurate += 1,
+            BackendVerdict::Disagree(why) => panic!("{what}: {why}"),
         }
+        self.worst_objective = self.worst_objective.max(cmp.objective_rel_diff());
     }
 
     /// Prints the worst differences; at most a tenth of the cases may lack a full-accuracy

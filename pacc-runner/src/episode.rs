@@ -96,6 +96,14 @@ pub fn resolve_scene(scene: &Path) -> PathBuf {
 /// The controller's robot description for a scenario: the default Aliengo-with-arm, with the
 /// arm's actual stiffness and damping (the estimator needs them; the payload stays unknown).
 pub fn controller_for(scenario: &Scenario) -> Result<Controller, EpisodeError> {
+    controller_with(scenario, &|_| {})
+}
+
+/// [`controller_for`] with the configuration changed by `configure` before construction.
+pub fn controller_with(
+    scenario: &Scenario,
+    configure: &dyn Fn(&mut ControllerConfig),
+) -> Result<Controller, EpisodeError> {
     let mut robot = RobotParams::aliengo_with_arm();
     let imp = scenario.arm_impedance();
     robot.arm.stiffness_nm_per_rad = imp.k_nm_per_rad;
@@ -112,6 +120,7 @@ pub fn controller_for(scenario: &Scenario) -> Result<Controller, EpisodeError> {
         config.mpc_period_ticks = ((1.0 / (hz * tick_s)).round() as u32).max(1);
     }
     config.stand_time_s = scenario.command.stand_s;
+    configure(&mut config);
     Controller::new(robot, config).map_err(|e| EpisodeError::Controller(e.to_string()))
 }
 
@@ -136,16 +145,38 @@ struct Gauges {
     est_err2: f64,
 }
 
-/// Runs one episode of `scenario`.
+/// Optional callbacks into an episode, for tests and benchmarks ([`run_episode_with`]).
+#[derive(Default)]
+pub struct EpisodeHooks<'a> {
+    /// Changes the controller's configuration before the episode.
+    pub configure: Option<&'a dyn Fn(&mut ControllerConfig)>,
+    /// Called after every controller tick that solved the MPC (e.g. to cross-check the
+    /// MPC's QP backends on the episode's own QPs). Runs inside the episode's timed loop.
+    pub after_mpc_solve: Option<&'a mut dyn FnMut(&mut Controller)>,
+    /// Called after every physics step with the joint torques applied in that step and the
+    /// plant.
+    pub after_step: Option<&'a mut dyn FnMut(&[f64; 12], &Plant)>,
+}
+
+/// Runs one episode of `scenario` ([`run_episode_with`] without hooks).
 pub fn run_episode(
     scenario: &Scenario,
+    opts: EpisodeOptions<'_>,
+) -> Result<RunSummary, EpisodeError> {
+    run_episode_with(scenario, opts, EpisodeHooks::default())
+}
+
+/// Runs one episode of `scenario` with `hooks`.
+pub fn run_episode_with(
+    scenario: &Scenario,
     mut opts: EpisodeOptions<'_>,
+    mut hooks: EpisodeHooks<'_>,
 ) -> Result<RunSummary, EpisodeError> {
     let model = Arc::new(configured_model(&opts.scene, scenario).map_err(EpisodeError::Plant)?);
     let mut rng = Rng::new(scenario.seed);
     let mut plant =
         Plant::new(Arc::clone(&model), &scenario.noise, &mut rng).map_err(EpisodeError::Plant)?;
-    let mut controller = controller_for(scenario)?;
+    let mut controller = controller_with(scenario, hooks.configure.unwrap_or(&|_| {}))?;
     let metrics_cfg = RunMetricsConfig::new(scenario.transient_s)
         .map_err(|e| EpisodeError::Controller(e.to_string()))?;
     let mut metrics = RunMetrics::new(metrics_cfg);
@@ -214,6 +245,9 @@ pub fn run_episode(
                 last_solves = stats.solves;
                 solve_us.push(stats.last_solve_time_s * 1e6);
                 solved_this_step = true;
+                if let Some(f) = hooks.after_mpc_solve.as_mut() {
+                    f(&mut controller);
+                }
             }
         }
         plant.apply_torques(&tau);
@@ -223,6 +257,9 @@ pub fn run_episode(
             break;
         }
         steps += 1;
+        if let Some(f) = hooks.after_step.as_mut() {
+            f(&tau, &plant);
+        }
         let truth = plant.truth();
         let (base_pos, base_quat) = plant.base_pose_w();
 

@@ -40,6 +40,11 @@ use std::time::Instant;
 
 /// Fraction of the largest feasible step taken (keeps slacks and duals strictly positive).
 const STEP_FRACTION: f64 = 0.99;
+/// Reduced tolerance: a solve that stops early (iteration limit, numerical trouble) at a
+/// point meeting it is "almost solved" (the value of Clarabel's reduced gap tolerance).
+const REDUCED_TOL: f64 = 5e-5;
+/// Smallest Cholesky pivot of the Newton system, relative to its diagonal entry.
+const PIVOT_FLOOR_REL: f64 = 1e-13;
 /// A pivot of E_k smaller than this (relative to its row's largest entry) means E_k is singular.
 const PIVOT_MIN: f64 = 1e-12;
 
@@ -64,6 +69,9 @@ pub(crate) struct RiccatiSettings {
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) enum RiccatiStatus {
     Solved,
+    /// Stopped (iteration limit, numerical trouble) at a point that meets the reduced
+    /// tolerances.
+    AlmostSolved,
     Failed(&'static str),
 }
 
@@ -512,15 +520,24 @@ impl RiccatiSolver {
             if !(ri_max.is_finite() && rd_max.is_finite() && gap.is_finite()) {
                 return RiccatiStatus::Failed("numerical error");
             }
-            let tol = self.settings.tol;
-            if ri_max <= tol * (1.0 + h_norm)
-                && rd_max <= tol * (1.0 + g_norm)
-                && gap <= tol * self.objective.abs().max(1.0)
-            {
+            let meets = |tol: f64| {
+                ri_max <= tol * (1.0 + h_norm)
+                    && rd_max <= tol * (1.0 + g_norm)
+                    && gap <= tol * self.objective.abs().max(1.0)
+            };
+            if meets(self.settings.tol) {
                 return RiccatiStatus::Solved;
             }
+            let almost = meets(REDUCED_TOL.max(self.settings.tol));
+            let stop = |reason| {
+                if almost {
+                    RiccatiStatus::AlmostSolved
+                } else {
+                    RiccatiStatus::Failed(reason)
+                }
+            };
             if self.iterations >= self.settings.max_iter {
-                return RiccatiStatus::Failed("iteration limit");
+                return stop("iteration limit");
             }
             if let Some(limit) = self.settings.time_limit_s {
                 if start.elapsed().as_secs_f64() > limit {
@@ -531,7 +548,7 @@ impl RiccatiSolver {
             if m_live == 0 {
                 // No inequality: one Newton step is the solution.
                 if self.factorise_newton().is_err() {
-                    return RiccatiStatus::Failed("numerical error");
+                    return stop("numerical error");
                 }
                 self.newton_direction(false, 0.0);
                 self.take_step(1.0);
@@ -539,7 +556,8 @@ impl RiccatiSolver {
             }
             let mu = gap / m_live as f64;
             if self.factorise_newton().is_err() {
-                return RiccatiStatus::Failed("numerical error");
+                // Tight tolerances push lambda / s past what the factorisation resolves.
+                return stop("numerical error");
             }
             // Predictor (affine scaling).
             self.newton_direction(false, 0.0);
@@ -718,6 +736,11 @@ impl RiccatiSolver {
             }
         }
         solve_vectors(&mut self.stages, false);
+        self.inequality_steps();
+    }
+
+    /// ds and dlam of the rows for the step dz (residuals ri, complementarity target rc).
+    fn inequality_steps(&mut self) {
         for st in &mut self.stages {
             let nv = st.nv();
             for idx in 0..st.live.len() {
@@ -875,31 +898,24 @@ fn factorise(stages: &mut [Stage]) -> Result<(), ()> {
         }
         if k + 1 < n {
             let pn = &tail[0].p[..];
-            // PF by columns (pf[j nx1 + i]), P symmetric: column j of PF is a combination of
-            // rows of P.
+            // PF = P_{k+1} F (row-major nx1 x nv); column j is a combination of the columns
+            // (= rows, P symmetric) of P. Then F'PF by rows: row a is a combination of rows
+            // of PF, full (symmetric by construction).
+            pf.fill(0.0);
             for j in 0..nv {
-                let col = &mut pf[j * nx1..(j + 1) * nx1];
-                col.fill(0.0);
                 for e in fcol_start[j]..fcol_start[j + 1] {
                     let (r, v) = (fcol_row[e], fcol_val[e]);
-                    for (c, pr) in col.iter_mut().zip(&pn[r * nx1..(r + 1) * nx1]) {
-                        *c += pr * v;
+                    for (i, pr) in pn[r * nx1..(r + 1) * nx1].iter().enumerate() {
+                        pf[i * nv + j] += pr * v;
                     }
                 }
             }
             for a in 0..nv {
-                let (s0, s1) = (fcol_start[a], fcol_start[a + 1]);
-                if s0 == s1 {
-                    continue;
-                }
-                let rows = &fcol_row[s0..s1];
-                let vals = &fcol_val[s0..s1];
-                for b in a..nv {
-                    let col = &pf[b * nx1..(b + 1) * nx1];
-                    let v: f64 = rows.iter().zip(vals).map(|(&r, fv)| fv * col[r]).sum();
-                    hw[a * nv + b] += v;
-                    if b != a {
-                        hw[b * nv + a] += v;
+                let hrow = &mut hw[a * nv..(a + 1) * nv];
+                for e in fcol_start[a]..fcol_start[a + 1] {
+                    let (r, v) = (fcol_row[e], fcol_val[e]);
+                    for (hv, pv) in hrow.iter_mut().zip(&pf[r * nv..(r + 1) * nv]) {
+                        *hv += v * pv;
                     }
                 }
             }
@@ -913,9 +929,14 @@ fn factorise(stages: &mut [Stage]) -> Result<(), ()> {
                 d -= v * v;
             }
             let _ = above;
-            if !(d > 0.0) || !d.is_finite() {
+            // Late iterations weigh active rows by up to ~1e12: rounding can then turn a tiny
+            // positive pivot non-positive. A pivot floor relative to the diagonal keeps the
+            // Newton direction finite; the residuals are exact, so accuracy is unaffected.
+            let floor = PIVOT_FLOOR_REL * hw[j * nv + j];
+            if !d.is_finite() || !(floor > 0.0) {
                 return Err(());
             }
+            let d = d.max(floor);
             lj[j] = d.sqrt();
             for i in j + 1..nu {
                 let (top, bottom) = l.split_at_mut(i * nu);

@@ -1,0 +1,97 @@
+//! The MPC's QP backends give the same answers on the QPs of real MuJoCo episodes.
+//!
+//! Twelve short closed-loop episodes (every gait x the three horizons: 10 x 0.05 s at 50 Hz,
+//! 12 x 0.02 s and 25 x 0.02 s at 100 Hz; 0 and 5 kg, both arm presets and the support
+//! constraint on and off alternate so that every gait sees both of each). The controller runs
+//! with the default backend at a tight tolerance; after every fourth MPC solve the same QP
+//! is solved again with every backend ([`pacc_mpc::Controller::compare_mpc_backends`]):
+//! planned forces within 0.01 N of Clarabel's and objectives within 1e-6 (relative), see
+//! [`BackendComparison::verdict`].
+
+use pacc_mpc::mpc::{BackendComparison, BackendVerdict};
+use pacc_runner::episode::{run_episode_with, EpisodeHooks, EpisodeOptions};
+use pacc_runner::scenario::{Scenario, GAIT_NAMES};
+use pacc_runner::summary::Outcome;
+
+const DURATION_S: f64 = 3.0;
+const TIGHT_TOL: f64 = 1e-10;
+const COMPARE_EVERY: u64 = 4;
+const FORCE_TOL_N: f64 = 0.01;
+const OBJECTIVE_REL_TOL: f64 = 1e-6;
+const REFERENCE_VIOLATION_MAX: f64 = 1e-8;
+
+/// (steps, dt_s, MPC rate Hz).
+const HORIZONS: [(usize, f64, f64); 3] = [(10, 0.05, 50.0), (12, 0.02, 100.0), (25, 0.02, 100.0)];
+
+#[test]
+fn backends_agree_on_mujoco_episodes() {
+    let mut table = String::new();
+    let mut failures = Vec::new();
+    for (g, gait) in GAIT_NAMES.iter().enumerate() {
+        for (h, &(steps, dt_s, rate_hz)) in HORIZONS.iter().enumerate() {
+            let payload_kg = [0.0, 5.0][(g + h) % 2];
+            let preset = ["damped", "underdamped"][(h + g / 2) % 2];
+            let support = [Some(0.02), None][(h / 2 + g) % 2];
+            let name = format!("{gait}_{payload_kg}kg_{preset}_{steps}x{dt_s}_support_{support:?}");
+            let text = format!(
+                "name = \"{name}\"\ngait = \"{gait}\"\npayload_kg = {payload_kg}\n\
+                 duration_s = {DURATION_S}\ntransient_s = 1.0\nseed = 5\n\
+                 [arm]\npreset = \"{preset}\"\n[controller]\nmpc_rate_hz = {rate_hz}\n"
+            );
+            let scenario = Scenario::from_toml_str(&text, "qp_backends.rs").unwrap();
+            let configure = |c: &mut pacc_mpc::ControllerConfig| {
+                c.mpc.horizon_steps = steps;
+                c.mpc.dt_s = dt_s;
+                c.mpc.support_margin_m = support;
+                c.mpc.tol = TIGHT_TOL;
+            };
+            let (mut solves, mut compared, mut inaccurate) = (0u64, 0usize, 0usize);
+            let (mut worst_force, mut worst_obj) = (0.0f64, 0.0f64);
+            let mut disagreements = Vec::new();
+            let mut compare = |c: &mut pacc_mpc::Controller| {
+                solves += 1;
+                if solves % COMPARE_EVERY != 0 {
+                    return;
+                }
+                let cmp: BackendComparison = c.compare_mpc_backends();
+                compared += 1;
+                worst_obj = worst_obj.max(cmp.objective_rel_diff());
+                match cmp.verdict(FORCE_TOL_N, OBJECTIVE_REL_TOL, REFERENCE_VIOLATION_MAX) {
+                    BackendVerdict::Agree => worst_force = worst_force.max(cmp.max_force_diff_n),
+                    BackendVerdict::ReferenceInaccurate => inaccurate += 1,
+                    BackendVerdict::Disagree(why) => {
+                        disagreements.push(format!("solve {solves}: {why}"))
+                    }
+                }
+            };
+            let hooks = EpisodeHooks {
+                configure: Some(&configure),
+                after_mpc_solve: Some(&mut compare),
+                after_step: None,
+            };
+            let summary =
+                run_episode_with(&scenario, EpisodeOptions::headless(&scenario), hooks).unwrap();
+            table += &format!(
+                "{name:<58} {:<10} {compared:>4} QPs, max force diff {worst_force:.2e} N, \
+                 max objective diff {worst_obj:.2e}, {inaccurate} without accurate reference\n",
+                summary.outcome.as_str()
+            );
+            if summary.outcome != Outcome::Completed {
+                failures.push(format!("{name}: {}", summary.outcome.as_str()));
+            }
+            if compared < 20 || inaccurate * 10 > compared {
+                failures.push(format!(
+                    "{name}: {compared} QPs compared, {inaccurate} without an accurate reference"
+                ));
+            }
+            failures.extend(
+                disagreements
+                    .into_iter()
+                    .take(3)
+                    .map(|d| format!("{name}: {d}")),
+            );
+        }
+    }
+    println!("{table}");
+    assert!(failures.is_empty(), "{}\n{table}", failures.join("\n"));
+}
