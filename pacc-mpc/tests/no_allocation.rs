@@ -3,16 +3,17 @@
 //! time) watches MPC solves over changing contact plans, and a controller run through standing,
 //! the gait start, lift-offs, touchdowns and MPC solves.
 //!
-//! The one exception is inside Clarabel 0.11: its internal timers re-create one hash-map
-//! table per solve (`clarabel::timers`, not avoidable through its API). Ticks without an MPC
-//! solve must not allocate at all, ticks with one at most that many times (the very first
-//! solve once more: Clarabel creates its root timer map lazily).
+//! Both QP backends are checked. The one exception is inside Clarabel 0.11: its internal
+//! timers re-create one hash-map table per solve (`clarabel::timers`, not avoidable through
+//! its API). Ticks without an MPC solve must not allocate at all, ticks with one at most that
+//! many times (the very first solve once more: Clarabel creates its root timer map lazily);
+//! with the Riccati backend no tick allocates.
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
 use nalgebra::Vector3;
-use pacc_mpc::mpc::{Mpc, MpcConfig, MpcInput, SrbdParams};
+use pacc_mpc::mpc::{Mpc, MpcConfig, MpcInput, QpBackend, SrbdParams};
 use pacc_mpc::{Command, Controller, ControllerConfig, RobotParams, RobotState};
 
 struct CountingAllocator;
@@ -35,8 +36,14 @@ fn allocations() -> usize {
     COUNT.with(Cell::get)
 }
 
-/// Allocations Clarabel's timers make in each solve.
-const CLARABEL_TIMER_ALLOCATIONS_PER_SOLVE: usize = 1;
+/// Allocations the backend makes in each solve (Clarabel's timers), and once more in its
+/// first solve.
+fn allocations_per_solve(backend: QpBackend) -> (usize, usize) {
+    match backend {
+        QpBackend::Clarabel => (1, 1),
+        QpBackend::Riccati => (0, 0),
+    }
+}
 
 unsafe impl GlobalAlloc for CountingAllocator {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
@@ -59,12 +66,17 @@ static GLOBAL: CountingAllocator = CountingAllocator;
 
 #[test]
 fn tick_does_not_allocate() {
-    for gait in ["bdc", "trot"] {
-        let config = ControllerConfig {
+    for (gait, backend) in ["bdc", "trot"]
+        .into_iter()
+        .flat_map(|g| QpBackend::ALL.map(|b| (g, b)))
+    {
+        let (per_solve, first_extra) = allocations_per_solve(backend);
+        let mut config = ControllerConfig {
             gait: pacc_gait::GaitParams::from_name(gait).unwrap(),
             stand_time_s: 0.1,
             ..ControllerConfig::default()
         };
+        config.mpc.backend = backend;
         let mut controller = Controller::new(RobotParams::aliengo_with_arm(), config).unwrap();
         let mut state = RobotState::standing(&RobotParams::aliengo_with_arm()).unwrap();
         state.arm_q_rad = [0.05, 0.3, -0.2];
@@ -81,13 +93,13 @@ fn tick_does_not_allocate() {
             let torques = controller.tick(dt_s, &state, &command).unwrap();
             let allocations = allocations() - before;
             let allowed = match (tick, controller.telemetry().mpc_solved) {
-                (0, _) => CLARABEL_TIMER_ALLOCATIONS_PER_SOLVE + 1,
-                (_, true) => CLARABEL_TIMER_ALLOCATIONS_PER_SOLVE,
+                (0, _) => per_solve + first_extra,
+                (_, true) => per_solve,
                 (_, false) => 0,
             };
             assert!(
                 allocations <= allowed,
-                "{gait}: tick {tick} allocated {allocations} times (allowed {allowed})"
+                "{gait} {backend:?}: tick {tick} allocated {allocations} times (allowed {allowed})"
             );
             assert!(torques.iter().all(|t| t.is_finite()));
             let contact = controller.telemetry().contact;
@@ -106,7 +118,17 @@ fn tick_does_not_allocate() {
 
 #[test]
 fn solve_does_not_allocate() {
-    let mut mpc = Mpc::new(SrbdParams::aliengo_with_arm(), MpcConfig::default()).unwrap();
+    for backend in QpBackend::ALL {
+        solves_do_not_allocate(backend);
+    }
+}
+
+fn solves_do_not_allocate(backend: QpBackend) {
+    let config = MpcConfig {
+        backend,
+        ..MpcConfig::default()
+    };
+    let mut mpc = Mpc::new(SrbdParams::aliengo_with_arm(), config).unwrap();
     let n = mpc.config().horizon_steps;
     let feet = [
         Vector3::new(0.24, 0.134, 0.0),
@@ -157,8 +179,8 @@ fn solve_does_not_allocate() {
     COUNTING.with(|c| c.set(false));
     let solves = plans.len();
     assert!(
-        after - before <= CLARABEL_TIMER_ALLOCATIONS_PER_SOLVE * solves,
-        "{solves} solves allocated {} times",
+        after - before <= allocations_per_solve(backend).0 * solves,
+        "{backend:?}: {solves} solves allocated {} times",
         after - before
     );
 }

@@ -125,10 +125,13 @@ pub struct MpcConfig {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum QpBackend {
     /// Clarabel, a general sparse interior-point solver: the reference.
-    #[default]
     Clarabel,
     /// The stage-wise interior-point solver with a Riccati recursion per iteration (see the
-    /// [`crate::mpc`] module documentation).
+    /// [`crate::mpc`] module documentation). The default: the same answers as Clarabel on
+    /// the QPs of MuJoCo episodes (forces within 0.01 N, objectives within 1e-6; tested),
+    /// the same closed-loop walking (tested), no allocation per solve, and faster (figures
+    /// in docs/benchmarks.md).
+    #[default]
     Riccati,
 }
 
