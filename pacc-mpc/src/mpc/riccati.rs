@@ -39,7 +39,13 @@
 use std::time::Instant;
 
 /// Fraction of the largest feasible step taken (keeps slacks and duals strictly positive).
+/// Measured with `solve_stats --backends-only`: 0.995 and 0.999 take 1-2 more iterations
+/// (median) and 0.995 hit the iteration limit 43 times in 3000 solves.
 const STEP_FRACTION: f64 = 0.99;
+/// Smallest initial slack of a row (the duals start at 1). Measured with `solve_stats
+/// --backends-only` (median iterations at 10 x 0.05 / 12 x 0.02 / 25 x 0.02): 1.0 gives
+/// 12 / 11 / 12, 0.3 12 / 13 / 12, 0.1 8 / 8 / 9, 0.03 10 / 13 / 10, 0.01 11 / 13 / 11.
+const INITIAL_SLACK_MIN: f64 = 0.1;
 /// Reduced tolerance: a solve that stops early (iteration limit, numerical trouble) at a
 /// point meeting it is "almost solved" (the value of Clarabel's reduced gap tolerance).
 const REDUCED_TOL: f64 = 5e-5;
@@ -607,7 +613,7 @@ impl RiccatiSolver {
     }
 
     /// Start: the minimiser of the cost plus `1/2 |G z - h|^2` on the dynamics, then the
-    /// slacks `max(h - G z, 1)` and unit duals.
+    /// slacks `max(h - G z, INITIAL_SLACK_MIN)` and unit duals.
     fn initial_point(&mut self) -> Result<(), &'static str> {
         for st in &mut self.stages {
             st.z.iter_mut().for_each(|v| *v = 0.0);
@@ -635,7 +641,7 @@ impl RiccatiSolver {
             let nv = st.nv();
             for &i in &st.live {
                 let gz = row_dot(st, i, &st.z, nv);
-                st.s[i] = (st.hr[i] - gz).max(1.0);
+                st.s[i] = (st.hr[i] - gz).max(INITIAL_SLACK_MIN);
                 st.lam[i] = 1.0;
             }
         }
