@@ -49,6 +49,10 @@ const INITIAL_SLACK_MIN: f64 = 0.1;
 /// Reduced tolerance: a solve that stops early (iteration limit, numerical trouble) at a
 /// point meeting it is "almost solved" (the value of Clarabel's reduced gap tolerance).
 const REDUCED_TOL: f64 = 5e-5;
+/// Near convergence (best merit within the reduced tolerance), an iterate whose merit
+/// (largest scaled residual) is this many times the best so far ends the solve (with the
+/// best iterate).
+const DEGRADATION: f64 = 1e3;
 /// Smallest Cholesky pivot of the Newton system, relative to its diagonal entry.
 const PIVOT_FLOOR_REL: f64 = 1e-13;
 /// A pivot of E_k smaller than this (relative to its row's largest entry) means E_k is singular.
@@ -125,6 +129,10 @@ struct Stage {
     /// Iterate and step.
     z: Vec<f64>,
     dz: Vec<f64>,
+    /// The best iterate so far.
+    z_best: Vec<f64>,
+    s_best: Vec<f64>,
+    lam_best: Vec<f64>,
     s: Vec<f64>,
     lam: Vec<f64>,
     ds: Vec<f64>,
@@ -359,6 +367,9 @@ impl RiccatiSolver {
                     fcol_val: vec![0.0; nx1 * nv],
                     z: vec![0.0; nv],
                     dz: vec![0.0; nv],
+                    z_best: vec![0.0; nv],
+                    s_best: vec![0.0; m[k]],
+                    lam_best: vec![0.0; m[k]],
                     s: vec![0.0; m[k]],
                     lam: vec![0.0; m[k]],
                     ds: vec![0.0; m[k]],
@@ -520,30 +531,38 @@ impl RiccatiSolver {
         }
         let m_live: usize = self.stages.iter().map(|s| s.live.len()).sum();
         let (h_norm, g_norm) = self.data_norms();
+        let mut best_merit = f64::INFINITY;
         loop {
             let (ri_max, rd_max, gap) = self.residuals();
             self.objective = self.objective_value();
-            if !(ri_max.is_finite() && rd_max.is_finite() && gap.is_finite()) {
-                return RiccatiStatus::Failed("numerical error");
-            }
-            let meets = |tol: f64| {
-                ri_max <= tol * (1.0 + h_norm)
-                    && rd_max <= tol * (1.0 + g_norm)
-                    && gap <= tol * self.objective.abs().max(1.0)
-            };
-            if meets(self.settings.tol) {
+            // The largest residual relative to its tolerance scale: tolerance 1 would be met.
+            let merit = (ri_max / (1.0 + h_norm))
+                .max(rd_max / (1.0 + g_norm))
+                .max(gap / self.objective.abs().max(1.0));
+            if merit <= self.settings.tol {
                 return RiccatiStatus::Solved;
             }
-            let almost = meets(REDUCED_TOL.max(self.settings.tol));
-            let stop = |reason| {
-                if almost {
+            if merit < best_merit {
+                best_merit = merit;
+                self.save_best();
+            }
+            // Stops early with the best iterate so far: almost solved if that meets the
+            // reduced tolerance. Tight tolerances push lambda / s past what the
+            // factorisation resolves; the iterates then degrade (or turn non-finite).
+            let stop = |this: &mut Self, reason| {
+                this.restore_best();
+                if best_merit <= REDUCED_TOL.max(this.settings.tol) {
                     RiccatiStatus::AlmostSolved
                 } else {
                     RiccatiStatus::Failed(reason)
                 }
             };
+            if !merit.is_finite() || (best_merit <= REDUCED_TOL && merit > DEGRADATION * best_merit)
+            {
+                return stop(self, "numerical error");
+            }
             if self.iterations >= self.settings.max_iter {
-                return stop("iteration limit");
+                return stop(self, "iteration limit");
             }
             if let Some(limit) = self.settings.time_limit_s {
                 if start.elapsed().as_secs_f64() > limit {
@@ -554,7 +573,7 @@ impl RiccatiSolver {
             if m_live == 0 {
                 // No inequality: one Newton step is the solution.
                 if self.factorise_newton().is_err() {
-                    return stop("numerical error");
+                    return stop(self, "numerical error");
                 }
                 self.newton_direction(false, 0.0);
                 self.take_step(1.0);
@@ -563,11 +582,14 @@ impl RiccatiSolver {
             let mu = gap / m_live as f64;
             if self.factorise_newton().is_err() {
                 // Tight tolerances push lambda / s past what the factorisation resolves.
-                return stop("numerical error");
+                return stop(self, "numerical error");
             }
             // Predictor (affine scaling).
             self.newton_direction(false, 0.0);
             let alpha_aff = self.max_step();
+            if alpha_aff.is_nan() {
+                return stop(self, "numerical error");
+            }
             let mut gap_aff = 0.0;
             for st in &mut self.stages {
                 for &i in &st.live {
@@ -581,6 +603,9 @@ impl RiccatiSolver {
             // Corrector and centring.
             self.newton_direction(true, sigma * mu);
             let alpha = (STEP_FRACTION * self.max_step()).min(1.0);
+            if alpha.is_nan() {
+                return stop(self, "numerical error");
+            }
             self.take_step(alpha);
         }
     }
@@ -647,6 +672,25 @@ impl RiccatiSolver {
         }
         self.simulate();
         Ok(())
+    }
+
+    /// Keeps the current iterate as the best so far.
+    fn save_best(&mut self) {
+        for st in &mut self.stages {
+            st.z_best.copy_from_slice(&st.z);
+            st.s_best.copy_from_slice(&st.s);
+            st.lam_best.copy_from_slice(&st.lam);
+        }
+    }
+
+    /// Returns to the best iterate and its objective.
+    fn restore_best(&mut self) {
+        for st in &mut self.stages {
+            st.z.copy_from_slice(&st.z_best);
+            st.s.copy_from_slice(&st.s_best);
+            st.lam.copy_from_slice(&st.lam_best);
+        }
+        self.objective = self.objective_value();
     }
 
     /// Re-simulates the states from the inputs (removes round-off drift from the dynamics).
@@ -758,11 +802,15 @@ impl RiccatiSolver {
         }
     }
 
-    /// Largest step in (0, 1] keeping s and lambda non-negative.
+    /// Largest step in (0, 1] keeping s and lambda non-negative; NaN when the step is not
+    /// finite.
     fn max_step(&self) -> f64 {
         let mut alpha: f64 = 1.0;
+        let mut sum = 0.0;
         for st in &self.stages {
+            sum += st.dz.iter().sum::<f64>();
             for &i in &st.live {
+                sum += st.ds[i] + st.dlam[i];
                 if st.ds[i] < 0.0 {
                     alpha = alpha.min(-st.s[i] / st.ds[i]);
                 }
@@ -771,7 +819,11 @@ impl RiccatiSolver {
                 }
             }
         }
-        alpha
+        if sum.is_finite() {
+            alpha
+        } else {
+            f64::NAN
+        }
     }
 
     fn take_step(&mut self, alpha: f64) {
