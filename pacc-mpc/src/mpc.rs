@@ -17,7 +17,11 @@
 //! always feasible: failures can only be iteration limits or numerical trouble.
 //!
 //! # QP
-//! Sparse form (states are variables, the dynamics are equality rows), solved with Clarabel.
+//! Sparse form (states are variables, the dynamics are equality rows), solved by the backend
+//! of [`MpcConfig::backend`]: the stage-wise interior point with a Riccati recursion (default,
+//! module `riccati`: it reads the stage structure from the same P, q, A, b) or Clarabel (the
+//! reference). [`Mpc::compare_backends`] solves one QP with both; figures and the commands
+//! that reproduce them are in `docs/benchmarks.md`.
 //! Per stance leg and step: the friction pyramid `|f_x|, |f_y| <= mu f_z` and
 //! `f_min <= f_z <= f_max`; a swing leg's force rows are disabled and its dynamics columns
 //! zeroed, so its force is decoupled and reported as exactly zero. The sparsity pattern is
@@ -47,6 +51,7 @@
 //! m g over four legs. Non-finite input is rejected with [`MpcInputError`].
 //!
 //! # Speed
+//! (Clarabel backend; both backends: `docs/benchmarks.md`.)
 //! `cargo run --release -p pacc-mpc --example solve_stats [-- --sweep]`: 3000 solves at 50 Hz
 //! along a 0.5 Hz crawl at 0.1 m/s with a 2 kg payload wrench ((0, 0, -35) N at
 //! (0.55, 0, 0.05) m from the CoM), closed loop on the model. On the 2-core development machine
@@ -168,11 +173,11 @@ pub struct MpcSolution {
     pub forces_w: [Vector3<f64>; 4],
     /// Outcome of the solve.
     pub status: SolveStatus,
-    /// Clarabel iterations of this solve.
+    /// Iterations of the QP backend in this solve.
     pub iterations: u32,
     /// Wall time of [`Mpc::solve`] (data update and solver) \[s\].
     pub solve_time_s: f64,
-    /// Time Clarabel spent in its own `solve` (factorisations and iterations) \[s\]; the
+    /// Time spent in the QP backend (data hand-over, factorisations and iterations) \[s\]; the
     /// rest of `solve_time_s` is the data update.
     pub solver_time_s: f64,
     /// Largest support-constraint slack of the plan \[m\] (0 when disabled or satisfied).

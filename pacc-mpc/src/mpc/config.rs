@@ -107,12 +107,14 @@ pub struct MpcConfig {
     pub support_slack_weight: f64,
     /// Quadratic cost of a support slack \[1/m^2\] (>= 0), keeps the slack problem strictly convex.
     pub support_slack_quadratic_weight: f64,
-    /// Clarabel iteration limit (>= 1). Reaching it counts as a failed solve.
+    /// Iteration limit of the QP backend (>= 1). Reaching it counts as a failed solve (an
+    /// almost-solved one when the reduced tolerance is met).
     pub max_iter: u32,
     /// Optional wall-time limit of one solve \[s\] (> 0); reaching it counts as a failed solve
     /// (previous plan kept). `None`: only `max_iter` bounds the solve.
     pub time_limit_s: Option<f64>,
-    /// Clarabel gap and feasibility tolerance (absolute and relative), in (0, 1e-2].
+    /// Gap and feasibility tolerance of the QP backend, in (0, 1e-2] (Clarabel: absolute and
+    /// relative; Riccati: relative to the data's scale, see `riccati.rs`).
     pub tol: f64,
     /// Clarabel's Ruiz equilibration. The scaling is computed once in [`crate::mpc::Mpc::new`]
     /// (data updates reuse it).
