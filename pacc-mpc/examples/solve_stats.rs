@@ -284,7 +284,8 @@ fn report(label: &str, config: &MpcConfig, s: &RunStats) {
     println!("solve_us_max={:.1}", us[us.len() - 1]);
     println!("iterations_median={}", it[it.len() / 2]);
     println!("iterations_max={}", it[it.len() - 1]);
-    println!("clarabel_wall_us_median={:.1}", percentile(&solver, 0.5));
+    println!("backend={}", config.backend.name());
+    println!("solver_wall_us_median={:.1}", percentile(&solver, 0.5));
     println!("failures={}", s.failures);
     println!("mean_speed_mps={:.4}", s.mean_speed_mps);
     println!("support_slack_max_m={:.4}", s.max_slack_m);
