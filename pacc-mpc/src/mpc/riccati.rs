@@ -33,6 +33,10 @@
 //! Termination (all three): inequality residual `|G z + s - h|_inf <= tol (1 + |h|_inf)`,
 //! reduced gradient of the Lagrangian (the costates eliminated by a backward pass)
 //! `<= tol (1 + |g|_inf)`, and complementarity gap `s' lambda <= tol max(1, |objective|)`.
+//! A solve that stops early (iteration limit; near convergence, iterates that degrade or a
+//! step that is not finite, which very tight tolerances provoke: lambda / s then exceeds what
+//! the factorisation resolves) returns the best iterate, as almost solved if it meets the
+//! reduced tolerance 5e-5, else as failed.
 //!
 //! All buffers are sized at set-up: a solve does not allocate.
 
@@ -464,12 +468,6 @@ impl RiccatiSolver {
     /// Iterations of the last solve.
     pub fn iterations(&self) -> u32 {
         self.iterations
-    }
-
-    /// Objective `1/2 z'Pz + q'z` of the last solve's final iterate.
-    #[allow(dead_code)]
-    pub fn objective(&self) -> f64 {
-        self.objective
     }
 
     /// Changes the iteration limit.
@@ -1150,5 +1148,76 @@ fn solve_vectors(stages: &mut [Stage], affine: bool) {
                 }
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const SETTINGS: RiccatiSettings = RiccatiSettings {
+        max_iter: 40,
+        tol: 1e-9,
+        time_limit_s: None,
+    };
+
+    /// min 1/2 (x1^2 + u0^2) s.t. x1 - u0 = 1 and -u0 <= h; columns (x1, u0).
+    fn toy(ineq_on_x1: bool) -> Result<RiccatiSolver, String> {
+        let known = [
+            Some(VarRole::State { stage: 1, index: 0 }),
+            Some(VarRole::Input { stage: 0 }),
+        ];
+        let (colptr, rowval): (Vec<usize>, Vec<usize>) = if ineq_on_x1 {
+            (vec![0, 2, 4], vec![0, 1, 0, 1])
+        } else {
+            (vec![0, 1, 3], vec![0, 0, 1])
+        };
+        let nzval = vec![1.0; rowval.len()];
+        let a = CscView {
+            n_rows: 2,
+            n_cols: 2,
+            colptr: &colptr,
+            rowval: &rowval,
+            nzval: &nzval,
+        };
+        let p = CscView {
+            n_rows: 2,
+            n_cols: 2,
+            colptr: &[0, 1, 2],
+            rowval: &[0, 1],
+            nzval: &[1.0, 1.0],
+        };
+        RiccatiSolver::new(2, &known, &a, 1, &p, SETTINGS)
+    }
+
+    fn solve_toy(h: f64) -> [f64; 2] {
+        let mut solver = toy(false).unwrap();
+        // A values in CSC order: (0, x1) = 1, (0, u0) = -1, (1, u0) = -1.
+        solver
+            .load(&[1.0, -1.0, -1.0], &[0.0, 0.0], &[1.0, h])
+            .unwrap();
+        assert_eq!(solver.solve(), RiccatiStatus::Solved);
+        let mut z = [0.0; 2];
+        solver.write_solution(&mut z);
+        z
+    }
+
+    #[test]
+    fn toy_problem_known_answers() {
+        // Inactive bound: u0 = -1/2, x1 = 1/2.
+        let z = solve_toy(10.0);
+        assert!(
+            (z[0] - 0.5).abs() < 1e-7 && (z[1] + 0.5).abs() < 1e-7,
+            "{z:?}"
+        );
+        // u0 >= 0 active: u0 = 0, x1 = 1.
+        let z = solve_toy(0.0);
+        assert!((z[0] - 1.0).abs() < 1e-7 && z[1].abs() < 1e-7, "{z:?}");
+    }
+
+    #[test]
+    fn a_row_coupling_two_stages_is_rejected() {
+        let err = toy(true).unwrap_err();
+        assert!(err.contains("inequality row 1"), "{err}");
     }
 }
