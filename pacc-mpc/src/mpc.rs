@@ -17,7 +17,11 @@
 //! always feasible: failures can only be iteration limits or numerical trouble.
 //!
 //! # QP
-//! Sparse form (states are variables, the dynamics are equality rows), solved with Clarabel.
+//! Sparse form (states are variables, the dynamics are equality rows), solved by the backend
+//! of [`MpcConfig::backend`]: the stage-wise interior point with a Riccati recursion (default,
+//! module `riccati`: it reads the stage structure from the same P, q, A, b) or Clarabel (the
+//! reference). [`Mpc::compare_backends`] solves one QP with both; figures and the commands
+//! that reproduce them are in `docs/benchmarks.md`.
 //! Per stance leg and step: the friction pyramid `|f_x|, |f_y| <= mu f_z` and
 //! `f_min <= f_z <= f_max`; a swing leg's force rows are disabled and its dynamics columns
 //! zeroed, so its force is decoupled and reported as exactly zero. The sparsity pattern is
@@ -47,6 +51,7 @@
 //! m g over four legs. Non-finite input is rejected with [`MpcInputError`].
 //!
 //! # Speed
+//! (Clarabel backend; both backends: `docs/benchmarks.md`.)
 //! `cargo run --release -p pacc-mpc --example solve_stats [-- --sweep]`: 3000 solves at 50 Hz
 //! along a 0.5 Hz crawl at 0.1 m/s with a 2 kg payload wrench ((0, 0, -35) N at
 //! (0.55, 0, 0.05) m from the CoM), closed loop on the model. On the 2-core development machine
@@ -81,11 +86,12 @@
 mod config;
 mod model;
 mod qp;
+mod riccati;
 mod support;
 
 pub use config::{
-    MpcConfig, MpcConfigError, MpcInputError, MpcWeights, SrbdParams, SupportPhases, SupportZmp,
-    MAX_HORIZON_STEPS,
+    MpcConfig, MpcConfigError, MpcInputError, MpcWeights, QpBackend, SrbdParams, SupportPhases,
+    SupportZmp, MAX_HORIZON_STEPS,
 };
 pub use model::{SrbdState, GRAVITY_MPS2, NU, NX};
 
@@ -96,6 +102,7 @@ use clarabel::solver::{
 use model::{ExtWrench, StepModel, ANGVEL, POS, RPY, VEL};
 use nalgebra::{Matrix3, Vector2, Vector3};
 use qp::{CostWeights, ForceLimits, Layout, PatternRecorder, ValueWriter};
+use riccati::{CscView, RiccatiSettings, RiccatiSolver, RiccatiStatus, VarRole};
 use std::time::Instant;
 use support::SupportPolygon;
 
@@ -145,7 +152,8 @@ pub struct MpcInput<'a> {
 pub enum SolveStatus {
     /// Solved to the configured tolerance.
     Solved,
-    /// Solved to Clarabel's reduced tolerance; the plan is used.
+    /// Stopped early (iteration limit, numerical trouble) at a point that meets the backend's
+    /// reduced tolerance (Clarabel's; the Riccati backend uses the same 5e-5); the plan is used.
     AlmostSolved,
     /// The solver failed (reason given); the previous plan, shifted by one step, is kept.
     Failed(&'static str),
@@ -166,11 +174,11 @@ pub struct MpcSolution {
     pub forces_w: [Vector3<f64>; 4],
     /// Outcome of the solve.
     pub status: SolveStatus,
-    /// Clarabel iterations of this solve.
+    /// Iterations of the QP backend in this solve.
     pub iterations: u32,
     /// Wall time of [`Mpc::solve`] (data update and solver) \[s\].
     pub solve_time_s: f64,
-    /// Time Clarabel spent in its own `solve` (factorisations and iterations) \[s\]; the
+    /// Time spent in the QP backend (data hand-over, factorisations and iterations) \[s\]; the
     /// rest of `solve_time_s` is the data update.
     pub solver_time_s: f64,
     /// Largest support-constraint slack of the plan \[m\] (0 when disabled or satisfied).
@@ -258,6 +266,14 @@ pub struct Mpc {
     limits: ForceLimits,
     weights: CostWeights,
     solver: DefaultSolver<f64>,
+    riccati: RiccatiSolver,
+    /// The constant P (upper triangle), for objective values.
+    p: CscMatrix<f64>,
+    /// The variables of the last solve (either backend).
+    z: Vec<f64>,
+    /// Column pointers and row indices of A (CSC), for residuals.
+    a_colptr: Vec<usize>,
+    a_rowval: Vec<usize>,
     a_nzval: Vec<f64>,
     a_slot: Vec<usize>,
     a_coords: Vec<(usize, usize)>,
@@ -399,6 +415,7 @@ impl Mpc {
             .map_err(|e| MpcConfigError::SolverSetup(e.to_string()))?;
         let solver = DefaultSolver::new(&p, &q, &pattern.matrix, &b, &cones, settings)
             .map_err(|e| MpcConfigError::SolverSetup(e.to_string()))?;
+        let riccati = riccati_for(&layout, &pattern.matrix, &p, &config)?;
         if !solver.is_data_update_allowed() {
             return Err(MpcConfigError::SolverSetup(
                 "Clarabel does not accept data updates with these settings".into(),
@@ -423,6 +440,11 @@ impl Mpc {
             limits,
             weights,
             solver,
+            riccati,
+            z: vec![0.0; layout.n_var()],
+            a_colptr: pattern.matrix.colptr.clone(),
+            a_rowval: pattern.matrix.rowval.clone(),
+            p,
             a_nzval: pattern.matrix.nzval.clone(),
             a_slot: pattern.slot,
             a_coords: pattern.coords,
@@ -459,6 +481,7 @@ impl Mpc {
         self.solver
             .update_settings(settings)
             .map_err(|e| MpcConfigError::SolverSetup(e.to_string()))?;
+        self.riccati.set_max_iter(max_iter);
         self.config.max_iter = max_iter;
         Ok(())
     }
@@ -491,15 +514,17 @@ impl Mpc {
             angvel_w: input.angvel_w,
             com_vel_w: input.com_vel_w,
         };
-        let updated = self.push_data();
-        let status = match updated {
-            Ok(()) => {
-                let solver_start = Instant::now();
-                self.solver.solve();
-                self.solution.solver_time_s = solver_start.elapsed().as_secs_f64();
-                self.read_solution(&x0, input.contact_plan)
+        let solver_start = Instant::now();
+        let (status, iterations) = self.solve_qp(self.config.backend);
+        self.solution.solver_time_s = solver_start.elapsed().as_secs_f64();
+        let status = match status {
+            SolveStatus::Failed(_) => status,
+            _ => {
+                let z = std::mem::take(&mut self.z);
+                let read = self.read_solution(&z, &x0, input.contact_plan, status);
+                self.z = z;
+                read
             }
-            Err(reason) => SolveStatus::Failed(reason),
         };
         if !status.is_ok() {
             self.shift_previous_plan(input.contact_plan);
@@ -507,7 +532,7 @@ impl Mpc {
         let elapsed_s = start.elapsed().as_secs_f64();
         let sol = &mut self.solution;
         sol.status = status;
-        sol.iterations = self.solver.info.iterations;
+        sol.iterations = iterations;
         sol.solve_time_s = elapsed_s;
         let st = &mut self.stats;
         st.solves += 1;
@@ -660,6 +685,107 @@ impl Mpc {
         );
     }
 
+    /// Solves the current QP data (q, A, b) with `backend`; on success the variables are in
+    /// `self.z`. Returns the status and the iteration count.
+    fn solve_qp(&mut self, backend: QpBackend) -> (SolveStatus, u32) {
+        match backend {
+            QpBackend::Clarabel => {
+                let status = match self.push_data() {
+                    Ok(()) => {
+                        self.solver.solve();
+                        let status = clarabel_status(self.solver.solution.status);
+                        if status.is_ok() {
+                            self.z.copy_from_slice(&self.solver.solution.x);
+                        }
+                        status
+                    }
+                    Err(reason) => SolveStatus::Failed(reason),
+                };
+                (status, self.solver.info.iterations)
+            }
+            QpBackend::Riccati => {
+                let status = match self.riccati.load(&self.a_nzval, &self.q, &self.b) {
+                    Ok(()) => match self.riccati.solve() {
+                        RiccatiStatus::Solved => {
+                            self.riccati.write_solution(&mut self.z);
+                            SolveStatus::Solved
+                        }
+                        RiccatiStatus::AlmostSolved => {
+                            self.riccati.write_solution(&mut self.z);
+                            SolveStatus::AlmostSolved
+                        }
+                        RiccatiStatus::Failed(reason) => SolveStatus::Failed(reason),
+                    },
+                    Err(reason) => SolveStatus::Failed(reason),
+                };
+                (status, self.riccati.iterations())
+            }
+        }
+    }
+
+    /// Solves the QP of the last [`Mpc::solve`] again with every backend (in
+    /// [`QpBackend::ALL`] order) and compares the answers: a cross-check of the backends on
+    /// real data for tests and benchmarks. Leaves the plan unchanged. Allocates.
+    pub fn compare_backends(&mut self) -> BackendComparison {
+        let l = self.layout;
+        let saved = self.z.clone();
+        let mut plans = Vec::new();
+        let mut results = Vec::new();
+        for backend in QpBackend::ALL {
+            let (status, iterations) = self.solve_qp(backend);
+            results.push(BackendResult {
+                backend,
+                status,
+                ok: status.is_ok() && self.z.iter().all(|v| v.is_finite()),
+                iterations,
+                objective: qp_objective(&self.p, &self.q, &self.z),
+                max_violation: self.max_violation(),
+            });
+            let mut plan = Vec::with_capacity(l.n * NU);
+            for (k, step) in self.steps.iter().enumerate().take(l.n) {
+                for leg in 0..4 {
+                    for c in 0..3 {
+                        let on = step.contact[leg];
+                        plan.push(if on { self.z[l.u(k, leg, c)] } else { 0.0 });
+                    }
+                }
+            }
+            plans.push(plan);
+        }
+        let max_force_diff_n = plans[0]
+            .iter()
+            .zip(&plans[1])
+            .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+        self.z = saved;
+        BackendComparison {
+            results,
+            max_force_diff_n,
+        }
+    }
+
+    /// Largest violation of the constraints by `self.z`: `|A z - b|` of the equality rows,
+    /// `max(0, A z - b)` of the inequality rows.
+    fn max_violation(&self) -> f64 {
+        let mut az = vec![0.0; self.b.len()];
+        for (col, zc) in self.z.iter().enumerate() {
+            for nz in self.a_colptr[col]..self.a_colptr[col + 1] {
+                az[self.a_rowval[nz]] += self.a_nzval[nz] * zc;
+            }
+        }
+        let n_eq = self.layout.n_eq();
+        az.iter()
+            .zip(&self.b)
+            .enumerate()
+            .map(|(row, (a, b))| {
+                if row < n_eq {
+                    (a - b).abs()
+                } else {
+                    (a - b).max(0.0)
+                }
+            })
+            .fold(0.0, f64::max)
+    }
+
     /// Hands q, A and b to Clarabel.
     fn push_data(&mut self) -> Result<(), &'static str> {
         self.solver
@@ -669,26 +795,14 @@ impl Mpc {
             .map_err(|_| "data update rejected")
     }
 
-    /// Reads Clarabel's result into the plan; returns the status.
-    fn read_solution(&mut self, x0: &SrbdState, plan: &[[bool; 4]]) -> SolveStatus {
-        let status = match self.solver.solution.status {
-            SolverStatus::Solved => SolveStatus::Solved,
-            SolverStatus::AlmostSolved => SolveStatus::AlmostSolved,
-            SolverStatus::MaxIterations => return SolveStatus::Failed("iteration limit"),
-            SolverStatus::MaxTime => return SolveStatus::Failed("time limit"),
-            SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
-                return SolveStatus::Failed("infeasible")
-            }
-            SolverStatus::DualInfeasible | SolverStatus::AlmostDualInfeasible => {
-                return SolveStatus::Failed("unbounded")
-            }
-            SolverStatus::NumericalError => return SolveStatus::Failed("numerical error"),
-            SolverStatus::InsufficientProgress => {
-                return SolveStatus::Failed("insufficient progress")
-            }
-            _ => return SolveStatus::Failed("not solved"),
-        };
-        let z = &self.solver.solution.x;
+    /// Reads a backend's variables `z` into the plan; returns the status.
+    fn read_solution(
+        &mut self,
+        z: &[f64],
+        x0: &SrbdState,
+        plan: &[[bool; 4]],
+        status: SolveStatus,
+    ) -> SolveStatus {
         if z.iter().any(|v| !v.is_finite()) {
             return SolveStatus::Failed("non-finite solution");
         }
@@ -732,6 +846,170 @@ impl Mpc {
         }
         sol.forces_w = sol.force_plan_w[0];
     }
+}
+
+/// One backend's answer in [`Mpc::compare_backends`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BackendResult {
+    /// The backend.
+    pub backend: QpBackend,
+    /// Its status.
+    pub status: SolveStatus,
+    /// Whether it solved the QP (finite variables).
+    pub ok: bool,
+    /// Its iterations.
+    pub iterations: u32,
+    /// `1/2 z'Pz + q'z` at its answer (without the constant of the tracking cost).
+    pub objective: f64,
+    /// Largest constraint violation of its answer (equality residual or inequality excess).
+    pub max_violation: f64,
+}
+
+/// Result of [`Mpc::compare_backends`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct BackendComparison {
+    /// One entry per backend, in [`QpBackend::ALL`] order.
+    pub results: Vec<BackendResult>,
+    /// Largest difference of any planned force component between the first two backends
+    /// (swing legs count as zero) \[N\].
+    pub max_force_diff_n: f64,
+}
+
+/// Verdict of [`BackendComparison::verdict`].
+#[derive(Debug, Clone, PartialEq)]
+pub enum BackendVerdict {
+    /// Same forces and objective within the tolerances.
+    Agree,
+    /// The reference (the first backend, Clarabel) stopped with a constraint violation above
+    /// the given bound or at reduced accuracy; the objectives agree and the other answer is
+    /// feasible, but the forces are not compared.
+    ReferenceInaccurate,
+    /// A failure or a difference beyond the tolerances (explained).
+    Disagree(String),
+}
+
+impl BackendComparison {
+    /// `|obj_a - obj_b| / max(1, |obj_a|)` of the first two backends.
+    pub fn objective_rel_diff(&self) -> f64 {
+        let (a, b) = (self.results[0].objective, self.results[1].objective);
+        (a - b).abs() / a.abs().max(1.0)
+    }
+
+    /// Whether the second backend reproduces the first (the reference): both solved (fully or
+    /// almost), the
+    /// second's answer violates no constraint by more than `violation_max`, objectives within
+    /// `objective_rel_tol` ([`Self::objective_rel_diff`]), and, when the reference itself is
+    /// accurate (fully solved, violation at most `violation_max`), every planned force within
+    /// `force_tol_n`.
+    pub fn verdict(
+        &self,
+        force_tol_n: f64,
+        objective_rel_tol: f64,
+        violation_max: f64,
+    ) -> BackendVerdict {
+        let (reference, other) = (&self.results[0], &self.results[1]);
+        if !reference.ok || !other.ok {
+            return BackendVerdict::Disagree(format!("not solved: {:?}", self.results));
+        }
+        if other.max_violation > violation_max {
+            return BackendVerdict::Disagree(format!("infeasible answer: {other:?}"));
+        }
+        let obj = self.objective_rel_diff();
+        if obj > objective_rel_tol {
+            return BackendVerdict::Disagree(format!(
+                "objectives differ by {obj:.2e} (relative): {:?}",
+                self.results
+            ));
+        }
+        if reference.status != SolveStatus::Solved || reference.max_violation > violation_max {
+            return BackendVerdict::ReferenceInaccurate;
+        }
+        if self.max_force_diff_n > force_tol_n {
+            return BackendVerdict::Disagree(format!(
+                "forces differ by {:.4} N: {:?}",
+                self.max_force_diff_n, self.results
+            ));
+        }
+        BackendVerdict::Agree
+    }
+}
+
+/// `1/2 z'Pz + q'z` with P given by its upper triangle.
+fn qp_objective(p: &CscMatrix<f64>, q: &[f64], z: &[f64]) -> f64 {
+    let mut obj: f64 = q.iter().zip(z).map(|(a, b)| a * b).sum();
+    for col in 0..p.n {
+        for nz in p.colptr[col]..p.colptr[col + 1] {
+            let row = p.rowval[nz];
+            let w = if row == col { 0.5 } else { 1.0 };
+            obj += w * p.nzval[nz] * z[row] * z[col];
+        }
+    }
+    obj
+}
+
+/// The MPC's status for Clarabel's.
+fn clarabel_status(status: SolverStatus) -> SolveStatus {
+    match status {
+        SolverStatus::Solved => SolveStatus::Solved,
+        SolverStatus::AlmostSolved => SolveStatus::AlmostSolved,
+        SolverStatus::MaxIterations => SolveStatus::Failed("iteration limit"),
+        SolverStatus::MaxTime => SolveStatus::Failed("time limit"),
+        SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
+            SolveStatus::Failed("infeasible")
+        }
+        SolverStatus::DualInfeasible | SolverStatus::AlmostDualInfeasible => {
+            SolveStatus::Failed("unbounded")
+        }
+        SolverStatus::NumericalError => SolveStatus::Failed("numerical error"),
+        SolverStatus::InsufficientProgress => SolveStatus::Failed("insufficient progress"),
+        _ => SolveStatus::Failed("not solved"),
+    }
+}
+
+/// The stage-wise solver for the MPC's QP: the stages of the state and force columns come
+/// from the layout, the slacks' from their rows.
+fn riccati_for(
+    layout: &Layout,
+    a: &CscMatrix<f64>,
+    p: &CscMatrix<f64>,
+    config: &MpcConfig,
+) -> Result<RiccatiSolver, MpcConfigError> {
+    let mut known = vec![None; layout.n_var()];
+    for k in 1..=layout.n {
+        for j in 0..NX {
+            known[layout.x(k, j)] = Some(VarRole::State { stage: k, index: j });
+        }
+    }
+    for k in 0..layout.n {
+        for leg in 0..4 {
+            for c in 0..3 {
+                known[layout.u(k, leg, c)] = Some(VarRole::Input { stage: k });
+            }
+        }
+    }
+    fn view(m: &CscMatrix<f64>) -> CscView<'_> {
+        CscView {
+            n_rows: m.m,
+            n_cols: m.n,
+            colptr: &m.colptr,
+            rowval: &m.rowval,
+            nzval: &m.nzval,
+        }
+    }
+    let settings = RiccatiSettings {
+        max_iter: config.max_iter,
+        tol: config.tol,
+        time_limit_s: config.time_limit_s,
+    };
+    RiccatiSolver::new(
+        layout.n + 1,
+        &known,
+        &view(a),
+        layout.n_eq(),
+        &view(p),
+        settings,
+    )
+    .map_err(|e| MpcConfigError::SolverSetup(format!("stage-wise QP: {e}")))
 }
 
 /// Mean height of the feet in contact (all feet if none is) \[m\].

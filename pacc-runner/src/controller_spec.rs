@@ -17,7 +17,7 @@
 //! ```
 
 use pacc_gait::{FootholdParams, GaitParams};
-use pacc_mpc::mpc::{SupportPhases, SupportZmp};
+use pacc_mpc::mpc::{QpBackend, SupportPhases, SupportZmp};
 use pacc_mpc::{ControllerConfig, ControllerProfile, FootholdCentre};
 use serde::{Deserialize, Serialize};
 
@@ -108,6 +108,8 @@ pub struct MpcSpec {
     pub tolerance: Option<f64>,
     /// Solver iteration limit, in [1, 500].
     pub max_iterations: Option<u32>,
+    /// QP solver: `riccati` (stage-wise interior point, default) or `clarabel` (reference).
+    pub backend: Option<String>,
 }
 
 /// `[controller.weights]`: diagonal MPC cost weights.
@@ -340,6 +342,18 @@ impl ControllerSpec {
         if let Some(v) = m.max_iterations {
             c.mpc.max_iter = check_count("mpc.max_iterations", v, 1, 500)?;
         }
+        if let Some(v) = &m.backend {
+            c.mpc.backend = QpBackend::from_name(v).map_err(|_| {
+                let names: Vec<&str> = QpBackend::ALL.iter().map(|b| b.name()).collect();
+                (
+                    "mpc.backend".to_string(),
+                    format!(
+                        "unknown backend {v:?}, expected one of {}",
+                        names.join(", ")
+                    ),
+                )
+            })?;
+        }
 
         let w = &self.weights;
         let big = 1e6;
@@ -562,6 +576,7 @@ impl ControllerSpec {
                 solve_on_contact_change: Some(c.solve_on_contact_change),
                 tolerance: Some(mpc.tol),
                 max_iterations: Some(mpc.max_iter),
+                backend: Some(mpc.backend.name().to_string()),
             },
             weights: WeightsSpec {
                 position_per_m2: Some(mpc.weights.pos.into()),
@@ -732,6 +747,11 @@ mod tests {
             .unwrap_err();
         assert_eq!(e.0, "support.margin_m");
         assert!(toml::from_str::<ControllerSpec>("[support]\nmode = \"on\"").is_err());
+        let e = spec("[mpc]\nbackend = \"osqp\"")
+            .build("cc", 0.002)
+            .unwrap_err();
+        assert_eq!(e.0, "mpc.backend");
+        assert!(e.1.contains("clarabel, riccati"), "{}", e.1);
         let unknown = toml::from_str::<ControllerSpec>("[swing]\napex_m = 0.1").unwrap_err();
         assert!(unknown.to_string().contains("apex_m"), "{unknown}");
     }

@@ -1,7 +1,7 @@
 //! Headless closed-loop episodes through the same entry point as the CLI (`run_episode`), 20 s
-//! each: the study's controller (profile `pacc`) in every gait x payload x arm configuration;
-//! the `robust` profile and the `pacc` profile with a 0.04 m support margin in the hardest
-//! conditions (5 kg).
+//! each: the study's controller (profile `pacc`) in every gait x payload x arm configuration
+//! with each of the MPC's QP backends; the `robust` profile and the `pacc` profile with a
+//! 0.04 m support margin in the hardest conditions (5 kg).
 //!
 //! Pass criteria per episode (after the start-up interval of 8 s: 1 s standing, the gait's
 //! start and the arm's settling):
@@ -25,6 +25,8 @@ const MAX_BELOW_THREE_S: f64 = 0.05;
 const PACC: &str = "profile = \"pacc\"";
 const ROBUST: &str = "profile = \"robust\"";
 const PACC_MARGIN_0_04: &str = "profile = \"pacc\"\nsupport.margin_m = 0.04";
+/// The study's controller with the reference QP backend.
+const PACC_CLARABEL: &str = "profile = \"pacc\"\nmpc.backend = \"clarabel\"";
 
 fn run(gait: &str, payload_kg: f64, preset: &str, controller: &str) -> RunSummary {
     let text = format!(
@@ -85,8 +87,18 @@ fn bdc_walks_with_every_payload_and_arm() {
 }
 
 #[test]
+fn bdc_walks_with_every_payload_and_arm_clarabel() {
+    check("bdc", &ALL_PAYLOADS_KG, PACC_CLARABEL);
+}
+
+#[test]
 fn cdc_walks_with_every_payload_and_arm() {
     check("cdc", &ALL_PAYLOADS_KG, PACC);
+}
+
+#[test]
+fn cdc_walks_with_every_payload_and_arm_clarabel() {
+    check("cdc", &ALL_PAYLOADS_KG, PACC_CLARABEL);
 }
 
 #[test]
@@ -95,8 +107,18 @@ fn cc_walks_with_every_payload_and_arm() {
 }
 
 #[test]
+fn cc_walks_with_every_payload_and_arm_clarabel() {
+    check("cc", &ALL_PAYLOADS_KG, PACC_CLARABEL);
+}
+
+#[test]
 fn trot_walks_with_every_payload_and_arm() {
     check("trot", &ALL_PAYLOADS_KG, PACC);
+}
+
+#[test]
+fn trot_walks_with_every_payload_and_arm_clarabel() {
+    check("trot", &ALL_PAYLOADS_KG, PACC_CLARABEL);
 }
 
 #[test]

@@ -148,16 +148,59 @@ pub struct MpcConfig {
     pub support_zmp: SupportZmp,
     /// Which support phases are constrained (see [`SupportPhases`]).
     pub support_phases: SupportPhases,
-    /// Clarabel iteration limit (>= 1). Reaching it counts as a failed solve.
+    /// Iteration limit of the QP backend (>= 1). Reaching it counts as a failed solve (an
+    /// almost-solved one when the reduced tolerance is met).
     pub max_iter: u32,
     /// Optional wall-time limit of one solve \[s\] (> 0); reaching it counts as a failed solve
     /// (previous plan kept). `None`: only `max_iter` bounds the solve.
     pub time_limit_s: Option<f64>,
-    /// Clarabel gap and feasibility tolerance (absolute and relative), in (0, 1e-2].
+    /// Gap and feasibility tolerance of the QP backend, in (0, 1e-2] (Clarabel: absolute and
+    /// relative; Riccati: relative to the data's scale, see `riccati.rs`).
     pub tol: f64,
     /// Clarabel's Ruiz equilibration. The scaling is computed once in [`crate::mpc::Mpc::new`]
     /// (data updates reuse it).
     pub equilibrate: bool,
+    /// The QP solver. `max_iter`, `time_limit_s` and `tol` apply to either.
+    pub backend: QpBackend,
+}
+
+/// The QP solver of the MPC. Both solve the same QP (same data).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum QpBackend {
+    /// Clarabel, a general sparse interior-point solver: the reference.
+    Clarabel,
+    /// The stage-wise interior-point solver with a Riccati recursion per iteration (see the
+    /// [`crate::mpc`] module documentation). The default: the same answers as Clarabel on
+    /// the QPs of MuJoCo episodes (forces within 0.01 N, objectives within 1e-6; tested),
+    /// the same closed-loop walking (tested), no allocation per solve, and faster (figures
+    /// in docs/benchmarks.md).
+    #[default]
+    Riccati,
+}
+
+impl QpBackend {
+    /// Every backend.
+    pub const ALL: [QpBackend; 2] = [QpBackend::Clarabel, QpBackend::Riccati];
+
+    /// Lower-case name (`clarabel`, `riccati`).
+    pub fn name(&self) -> &'static str {
+        match self {
+            QpBackend::Clarabel => "clarabel",
+            QpBackend::Riccati => "riccati",
+        }
+    }
+
+    /// The backend called `name` (see [`QpBackend::name`]).
+    pub fn from_name(name: &str) -> Result<Self, MpcConfigError> {
+        Self::ALL
+            .into_iter()
+            .find(|b| b.name() == name)
+            .ok_or_else(|| {
+                MpcConfigError::SolverSetup(format!(
+                    "backend = \"{name}\" is not a QP backend (allowed: clarabel, riccati)"
+                ))
+            })
+    }
 }
 
 impl Default for MpcConfig {
@@ -186,6 +229,7 @@ impl Default for MpcConfig {
     /// - `tol = 1e-5`: one iteration fewer than 1e-6; the forces are within 0.01 N of a 1e-9
     ///   solve (tested); 1e-8 (Clarabel's default) adds 1-2 iterations.
     /// - `equilibrate = true`: Ruiz scaling saves two iterations (9 instead of 11).
+    /// - `backend`: see [`QpBackend::default`].
     fn default() -> Self {
         Self {
             horizon_steps: 10,
@@ -203,6 +247,7 @@ impl Default for MpcConfig {
             time_limit_s: None,
             tol: 1e-5,
             equilibrate: true,
+            backend: QpBackend::default(),
         }
     }
 }

@@ -1,0 +1,1223 @@
+//! Stage-wise primal-dual interior-point QP solver with a Riccati recursion per iteration.
+//!
+//! # Problem
+//! The solver takes the MPC's QP exactly as it is handed to Clarabel (the same P, q, A, b and
+//! cone sizes) and reads its stage structure from the roles of the variables:
+//!
+//! ```text
+//! minimise   sum_k 1/2 z_k' H_k z_k + g_k' z_k          z_k = (u_k, x_k), stage k = 0..=N
+//! subject to E_k x_{k+1} + M_k z_k = b_k                 (equality rows, k = 0..N-1)
+//!            G_k z_k <= h_k                              (stage-local inequality rows)
+//! ```
+//!
+//! `x_k` are the states of stage k (stage 0 has none: x_0 is data), `u_k` every other
+//! variable of the stage (forces, slacks). The caller names the stage of the state and force
+//! columns; any other column (a slack) takes the stage of the inequality rows it appears in.
+//! An equality row belongs to the transition into the latest stage whose states it touches;
+//! an inequality row to the one stage all its variables belong to. Anything else (a row
+//! coupling two stages, P coupling two stages, a non-square or singular E_k) is rejected at
+//! set-up with a message naming the row or column, so a new kind of stage-local row or cost
+//! term needs no change here.
+//!
+//! # Method
+//! Each solve first eliminates E_k (a dense solve per transition): `x_{k+1} = F_k z_k + c_k`.
+//! The iterates stay on the dynamics: only u is free, x is simulated. Mehrotra's
+//! predictor-corrector interior-point method on the inequality rows; the Newton system of each
+//! iteration is an equality-constrained stage-wise QP with the stage Hessians
+//! `H_k + G_k' W_k G_k` (W the ratio of duals to slacks), solved by one backward Riccati
+//! recursion (one Cholesky factorisation of the input block per stage) and two cheap
+//! vector passes (predictor and corrector). Cost per iteration O(N). Rows whose coefficients
+//! are all zero in a solve (disabled force rows of swing legs, inactive support edges) are
+//! left out of that solve.
+//!
+//! Termination (all three): inequality residual `|G z + s - h|_inf <= tol (1 + |h|_inf)`,
+//! reduced gradient of the Lagrangian (the costates eliminated by a backward pass)
+//! `<= tol (1 + |g|_inf)`, and complementarity gap `s' lambda <= tol max(1, |objective|)`.
+//! A solve that stops early (iteration limit; near convergence, iterates that degrade or a
+//! step that is not finite, which very tight tolerances provoke: lambda / s then exceeds what
+//! the factorisation resolves) returns the best iterate, as almost solved if it meets the
+//! reduced tolerance 5e-5, else as failed.
+//!
+//! All buffers are sized at set-up: a solve does not allocate.
+
+use std::time::Instant;
+
+/// Fraction of the largest feasible step taken (keeps slacks and duals strictly positive).
+/// Measured with `solve_stats --backends-only`: 0.995 and 0.999 take 1-2 more iterations
+/// (median) and 0.995 hit the iteration limit 43 times in 3000 solves.
+const STEP_FRACTION: f64 = 0.99;
+/// Smallest initial slack of a row (the duals start at 1). Measured with `solve_stats
+/// --backends-only` (median iterations at 10 x 0.05 / 12 x 0.02 / 25 x 0.02): 1.0 gives
+/// 12 / 11 / 12, 0.3 12 / 13 / 12, 0.1 8 / 8 / 9, 0.03 10 / 13 / 10, 0.01 11 / 13 / 11.
+const INITIAL_SLACK_MIN: f64 = 0.1;
+/// Reduced tolerance: a solve that stops early (iteration limit, numerical trouble) at a
+/// point meeting it is "almost solved" (the value of Clarabel's reduced gap tolerance).
+const REDUCED_TOL: f64 = 5e-5;
+/// Near convergence (best merit within the reduced tolerance), an iterate whose merit
+/// (largest scaled residual) is this many times the best so far ends the solve (with the
+/// best iterate).
+const DEGRADATION: f64 = 1e3;
+/// Smallest Cholesky pivot of the Newton system, relative to its diagonal entry.
+const PIVOT_FLOOR_REL: f64 = 1e-13;
+/// A pivot of E_k smaller than this (relative to its row's largest entry) means E_k is singular.
+const PIVOT_MIN: f64 = 1e-12;
+
+/// The role of a QP variable in the stage structure.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum VarRole {
+    /// State component `index` of stage `stage` (1..=N).
+    State { stage: usize, index: usize },
+    /// An input of stage `stage` (0..=N): forces and any other non-state variable.
+    Input { stage: usize },
+}
+
+/// Iteration limits and tolerances.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct RiccatiSettings {
+    pub max_iter: u32,
+    pub tol: f64,
+    pub time_limit_s: Option<f64>,
+}
+
+/// Outcome of one solve.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum RiccatiStatus {
+    Solved,
+    /// Stopped (iteration limit, numerical trouble) at a point that meets the reduced
+    /// tolerances.
+    AlmostSolved,
+    Failed(&'static str),
+}
+
+/// Where an entry of A goes.
+#[derive(Debug, Clone, Copy)]
+enum Dest {
+    /// Augmented dynamics matrix `[E | M | b]` of transition `k`, flat index.
+    Dyn { k: usize, idx: usize },
+    /// Inequality matrix G of stage `k`, flat index.
+    Ineq { k: usize, idx: usize },
+}
+
+/// One stage: sizes, data, iterate and factorisation, all sized at set-up.
+#[derive(Debug, Clone)]
+struct Stage {
+    /// Inputs (first in z_k), states, inequality rows.
+    nu: usize,
+    nx: usize,
+    m: usize,
+    /// Hessian of z_k (nv x nv, row-major) from P, constant, and its non-zeros `(i, j, value)`.
+    h: Vec<f64>,
+    h_nz: Vec<(usize, usize, f64)>,
+    /// Linear cost of z_k.
+    g: Vec<f64>,
+    /// Inequality rows G (m x nv) and right-hand sides.
+    gm: Vec<f64>,
+    hr: Vec<f64>,
+    /// Structural non-zeros of each row of G: `gnz[gnz_start[i]..gnz_start[i + 1]]`.
+    gnz_start: Vec<usize>,
+    gnz: Vec<usize>,
+    /// Rows with a non-zero coefficient in this solve.
+    live: Vec<usize>,
+    /// `[E | M | b]` of the transition into stage k + 1 (nx1 x (nx1 + nv + 1)) as loaded
+    /// (empty at N), and its copy reduced by the elimination.
+    aug_raw: Vec<f64>,
+    aug: Vec<f64>,
+    /// States of stage k + 1 (0 at N).
+    nx1: usize,
+    /// `x_{k+1} = F z_k + c` (nx1 x nv, row-major), and its non-zeros per column.
+    f: Vec<f64>,
+    c: Vec<f64>,
+    fcol_start: Vec<usize>,
+    fcol_row: Vec<usize>,
+    fcol_val: Vec<f64>,
+    /// Iterate and step.
+    z: Vec<f64>,
+    dz: Vec<f64>,
+    /// The best iterate so far.
+    z_best: Vec<f64>,
+    s_best: Vec<f64>,
+    lam_best: Vec<f64>,
+    s: Vec<f64>,
+    lam: Vec<f64>,
+    ds: Vec<f64>,
+    dlam: Vec<f64>,
+    ds_aff: Vec<f64>,
+    dlam_aff: Vec<f64>,
+    /// Inequality residual G z + s - h and complementarity target.
+    ri: Vec<f64>,
+    rc: Vec<f64>,
+    /// Weights of the rows in the Newton system (lambda / s).
+    wv: Vec<f64>,
+    /// Gradient of the Lagrangian H z + g + G' lambda.
+    rd: Vec<f64>,
+    /// Right-hand side of the Newton QP.
+    gh: Vec<f64>,
+    /// Factorisation: reduced Hessian (nv x nv), Cholesky factor of its input block, Y =
+    /// L^-1 H_ux, the cost-to-go P (nx x nx) and the vector parts.
+    hw: Vec<f64>,
+    pf: Vec<f64>,
+    l: Vec<f64>,
+    y: Vec<f64>,
+    p: Vec<f64>,
+    lv: Vec<f64>,
+    pv: Vec<f64>,
+    tmp: Vec<f64>,
+}
+
+impl Stage {
+    fn nv(&self) -> usize {
+        self.nu + self.nx
+    }
+}
+
+/// The solver; see the module documentation.
+#[derive(Debug, Clone)]
+pub(crate) struct RiccatiSolver {
+    settings: RiccatiSettings,
+    stages: Vec<Stage>,
+    /// Per variable: stage and index in z_k.
+    var_place: Vec<(usize, usize)>,
+    /// Per row of A: stage (transition for equality rows) and local row.
+    row_place: Vec<(usize, usize)>,
+    n_eq: usize,
+    /// Per non-zero of A (CSC order): destination.
+    a_dest: Vec<Dest>,
+    iterations: u32,
+    objective: f64,
+}
+
+/// The QP's sparse data in Clarabel's CSC form (A and the upper triangle of P).
+pub(crate) struct CscView<'a> {
+    pub n_rows: usize,
+    pub n_cols: usize,
+    pub colptr: &'a [usize],
+    pub rowval: &'a [usize],
+    pub nzval: &'a [f64],
+}
+
+impl CscView<'_> {
+    fn entries(&self) -> impl Iterator<Item = (usize, usize, usize)> + '_ {
+        (0..self.n_cols).flat_map(move |col| {
+            (self.colptr[col]..self.colptr[col + 1]).map(move |nz| (self.rowval[nz], col, nz))
+        })
+    }
+}
+
+impl RiccatiSolver {
+    /// Reads the stage structure from the pattern of A (the first `n_eq` rows are
+    /// equalities, the rest `<=` rows), the constant P and the known variable roles
+    /// (`None`: inferred from the inequality rows). `n_stages` = N + 1.
+    pub fn new(
+        n_stages: usize,
+        known: &[Option<VarRole>],
+        a: &CscView,
+        n_eq: usize,
+        p: &CscView,
+        settings: RiccatiSettings,
+    ) -> Result<Self, String> {
+        let n_var = a.n_cols;
+        if known.len() != n_var || p.n_cols != n_var {
+            return Err(format!(
+                "{} variable roles and a P of {} columns for {n_var} variables",
+                known.len(),
+                p.n_cols
+            ));
+        }
+        let mut rows: Vec<Vec<usize>> = vec![Vec::new(); a.n_rows];
+        for (row, col, _) in a.entries() {
+            rows[row].push(col);
+        }
+        let stage_of = |r: &VarRole| match *r {
+            VarRole::State { stage, .. } | VarRole::Input { stage } => stage,
+        };
+        // Roles of the remaining columns from the inequality rows they appear in.
+        let mut roles: Vec<Option<VarRole>> = known.to_vec();
+        loop {
+            let mut changed = false;
+            for cols in rows.iter().skip(n_eq) {
+                let stage = cols
+                    .iter()
+                    .filter_map(|&c| roles[c].as_ref().map(stage_of))
+                    .max();
+                if let Some(stage) = stage {
+                    for &c in cols {
+                        if roles[c].is_none() {
+                            roles[c] = Some(VarRole::Input { stage });
+                            changed = true;
+                        }
+                    }
+                }
+            }
+            if !changed {
+                break;
+            }
+        }
+        let roles: Vec<VarRole> = roles
+            .iter()
+            .enumerate()
+            .map(|(c, r)| r.ok_or(format!("column {c}: no stage (not in any stage-local row)")))
+            .collect::<Result<_, _>>()?;
+        for r in &roles {
+            if stage_of(r) >= n_stages {
+                return Err(format!(
+                    "a variable of stage {} beyond N = {}",
+                    stage_of(r),
+                    n_stages - 1
+                ));
+            }
+        }
+        // Sizes and places in z_k: inputs first (column order), then states by index.
+        let mut nu = vec![0usize; n_stages];
+        let mut nx = vec![0usize; n_stages];
+        for r in &roles {
+            match *r {
+                VarRole::Input { stage } => nu[stage] += 1,
+                VarRole::State { stage, index } => nx[stage] = nx[stage].max(index + 1),
+            }
+        }
+        let mut next_u = vec![0usize; n_stages];
+        let var_place: Vec<(usize, usize)> = roles
+            .iter()
+            .map(|r| match *r {
+                VarRole::Input { stage } => {
+                    next_u[stage] += 1;
+                    (stage, next_u[stage] - 1)
+                }
+                VarRole::State { stage, index } => (stage, nu[stage] + index),
+            })
+            .collect();
+        if nx[0] != 0 {
+            return Err("stage 0 must not have state variables (x_0 is data)".into());
+        }
+        // Rows: transitions and stage-local inequalities.
+        let mut row_place = vec![(0usize, 0usize); a.n_rows];
+        let mut n_dyn_rows = vec![0usize; n_stages];
+        let mut m = vec![0usize; n_stages];
+        for (row, cols) in rows.iter().enumerate() {
+            if row < n_eq {
+                let target = cols
+                    .iter()
+                    .filter_map(|&c| match roles[c] {
+                        VarRole::State { stage, .. } => Some(stage),
+                        VarRole::Input { .. } => None,
+                    })
+                    .max()
+                    .filter(|&t| t >= 1)
+                    .ok_or(format!(
+                        "equality row {row}: touches no state of stage 1..=N"
+                    ))?;
+                for &c in cols {
+                    let ok = match roles[c] {
+                        VarRole::State { stage, .. } => stage == target || stage + 1 == target,
+                        VarRole::Input { stage } => stage + 1 == target,
+                    };
+                    if !ok {
+                        return Err(format!(
+                            "equality row {row}: column {c} is not in stage {} or {target}",
+                            target - 1
+                        ));
+                    }
+                }
+                row_place[row] = (target - 1, n_dyn_rows[target - 1]);
+                n_dyn_rows[target - 1] += 1;
+            } else {
+                let stage = cols.iter().map(|&c| stage_of(&roles[c])).max().unwrap_or(0);
+                if let Some(&c) = cols.iter().find(|&&c| stage_of(&roles[c]) != stage) {
+                    return Err(format!(
+                        "inequality row {row}: column {c} is not in the row's stage {stage}"
+                    ));
+                }
+                row_place[row] = (stage, m[stage]);
+                m[stage] += 1;
+            }
+        }
+        for k in 0..n_stages - 1 {
+            if n_dyn_rows[k] != nx[k + 1] {
+                return Err(format!(
+                    "transition {k} -> {}: {} equality rows for {} states",
+                    k + 1,
+                    n_dyn_rows[k],
+                    nx[k + 1]
+                ));
+            }
+        }
+        if n_dyn_rows[n_stages - 1] != 0 {
+            return Err("equality rows after the last stage".into());
+        }
+        let mut stages: Vec<Stage> = (0..n_stages)
+            .map(|k| {
+                let nv = nu[k] + nx[k];
+                let nx1 = if k + 1 < n_stages { nx[k + 1] } else { 0 };
+                let nxp = nx[k];
+                Stage {
+                    nu: nu[k],
+                    nx: nx[k],
+                    m: m[k],
+                    h: vec![0.0; nv * nv],
+                    h_nz: Vec::new(),
+                    g: vec![0.0; nv],
+                    gm: vec![0.0; m[k] * nv],
+                    hr: vec![0.0; m[k]],
+                    gnz_start: vec![0; m[k] + 1],
+                    gnz: Vec::new(),
+                    live: Vec::with_capacity(m[k]),
+                    aug_raw: vec![0.0; nx1 * (nx1 + nv + 1)],
+                    aug: vec![0.0; nx1 * (nx1 + nv + 1)],
+                    nx1,
+                    f: vec![0.0; nx1 * nv],
+                    c: vec![0.0; nx1],
+                    fcol_start: vec![0; nv + 1],
+                    fcol_row: vec![0; nx1 * nv],
+                    fcol_val: vec![0.0; nx1 * nv],
+                    z: vec![0.0; nv],
+                    dz: vec![0.0; nv],
+                    z_best: vec![0.0; nv],
+                    s_best: vec![0.0; m[k]],
+                    lam_best: vec![0.0; m[k]],
+                    s: vec![0.0; m[k]],
+                    lam: vec![0.0; m[k]],
+                    ds: vec![0.0; m[k]],
+                    dlam: vec![0.0; m[k]],
+                    ds_aff: vec![0.0; m[k]],
+                    dlam_aff: vec![0.0; m[k]],
+                    ri: vec![0.0; m[k]],
+                    rc: vec![0.0; m[k]],
+                    wv: vec![0.0; m[k]],
+                    rd: vec![0.0; nv],
+                    gh: vec![0.0; nv],
+                    hw: vec![0.0; nv * nv],
+                    pf: vec![0.0; nx1 * nv],
+                    l: vec![0.0; nu[k] * nu[k]],
+                    y: vec![0.0; nu[k] * nxp],
+                    p: vec![0.0; nxp * nxp],
+                    lv: vec![0.0; nu[k]],
+                    pv: vec![0.0; nxp],
+                    tmp: vec![0.0; nx1.max(nv)],
+                }
+            })
+            .collect();
+        // Structural pattern of the inequality rows.
+        let mut row_cols: Vec<Vec<Vec<usize>>> = m.iter().map(|&mk| vec![Vec::new(); mk]).collect();
+        let mut a_dest = Vec::with_capacity(a.nzval.len());
+        for (row, col, _) in a.entries() {
+            let (k, r) = row_place[row];
+            let (vs, vi) = var_place[col];
+            if row < n_eq {
+                let st = &stages[k];
+                let width = st.nx1 + st.nv() + 1;
+                let j = if vs == k + 1 {
+                    vi - nu[k + 1]
+                } else {
+                    st.nx1 + vi
+                };
+                a_dest.push(Dest::Dyn {
+                    k,
+                    idx: r * width + j,
+                });
+            } else {
+                let nv = stages[k].nv();
+                row_cols[k][r].push(vi);
+                a_dest.push(Dest::Ineq {
+                    k,
+                    idx: r * nv + vi,
+                });
+            }
+        }
+        for (st, rc) in stages.iter_mut().zip(&row_cols) {
+            for (i, cols) in rc.iter().enumerate() {
+                st.gnz.extend_from_slice(cols);
+                st.gnz_start[i + 1] = st.gnz.len();
+            }
+        }
+        // Constant Hessian.
+        for (row, col, nz) in p.entries() {
+            let (si, vi) = var_place[row];
+            let (sj, vj) = var_place[col];
+            if si != sj {
+                return Err(format!(
+                    "P couples column {row} (stage {si}) and {col} (stage {sj})"
+                ));
+            }
+            let st = &mut stages[si];
+            let nv = st.nv();
+            st.h[vi * nv + vj] = p.nzval[nz];
+            st.h[vj * nv + vi] = p.nzval[nz];
+        }
+        for st in &mut stages {
+            let nv = st.nv();
+            for i in 0..nv {
+                for j in 0..nv {
+                    if st.h[i * nv + j] != 0.0 {
+                        st.h_nz.push((i, j, st.h[i * nv + j]));
+                    }
+                }
+            }
+        }
+        Ok(Self {
+            settings,
+            stages,
+            var_place,
+            row_place,
+            n_eq,
+            a_dest,
+            iterations: 0,
+            objective: 0.0,
+        })
+    }
+
+    /// Iterations of the last solve.
+    pub fn iterations(&self) -> u32 {
+        self.iterations
+    }
+
+    /// Changes the iteration limit.
+    pub fn set_max_iter(&mut self, max_iter: u32) {
+        self.settings.max_iter = max_iter;
+    }
+
+    /// Loads the values of A (same pattern as at set-up), q and b, and eliminates E_k.
+    /// Returns an error when an E_k is singular.
+    pub fn load(&mut self, a_nzval: &[f64], q: &[f64], b: &[f64]) -> Result<(), &'static str> {
+        for (dest, &v) in self.a_dest.iter().zip(a_nzval) {
+            match *dest {
+                Dest::Dyn { k, idx } => self.stages[k].aug_raw[idx] = v,
+                Dest::Ineq { k, idx } => self.stages[k].gm[idx] = v,
+            }
+        }
+        for (&(k, i), &v) in self.var_place.iter().zip(q) {
+            self.stages[k].g[i] = v;
+        }
+        for (row, &v) in b.iter().enumerate() {
+            let (k, r) = self.row_place[row];
+            let st = &mut self.stages[k];
+            if row < self.n_eq {
+                let width = st.nx1 + st.nv() + 1;
+                st.aug_raw[r * width + width - 1] = v;
+            } else {
+                st.hr[r] = v;
+            }
+        }
+        for st in &mut self.stages {
+            st.live.clear();
+            for i in 0..st.m {
+                let nz = &st.gnz[st.gnz_start[i]..st.gnz_start[i + 1]];
+                let nv = st.nu + st.nx;
+                if nz.iter().any(|&j| st.gm[i * nv + j] != 0.0) {
+                    st.live.push(i);
+                } else if st.hr[i] < 0.0 {
+                    return Err("infeasible");
+                }
+            }
+            eliminate_transition(st)?;
+        }
+        Ok(())
+    }
+
+    /// Writes the last solve's variables in the QP's column order.
+    pub fn write_solution(&self, z: &mut [f64]) {
+        for (zi, &(k, i)) in z.iter_mut().zip(&self.var_place) {
+            *zi = self.stages[k].z[i];
+        }
+    }
+
+    /// Solves the loaded problem.
+    pub fn solve(&mut self) -> RiccatiStatus {
+        let start = Instant::now();
+        self.iterations = 0;
+        if let Err(reason) = self.initial_point() {
+            return RiccatiStatus::Failed(reason);
+        }
+        let m_live: usize = self.stages.iter().map(|s| s.live.len()).sum();
+        let (h_norm, g_norm) = self.data_norms();
+        let mut best_merit = f64::INFINITY;
+        loop {
+            let (ri_max, rd_max, gap) = self.residuals();
+            self.objective = self.objective_value();
+            // The largest residual relative to its tolerance scale: tolerance 1 would be met.
+            let merit = (ri_max / (1.0 + h_norm))
+                .max(rd_max / (1.0 + g_norm))
+                .max(gap / self.objective.abs().max(1.0));
+            if merit <= self.settings.tol {
+                return RiccatiStatus::Solved;
+            }
+            if merit < best_merit {
+                best_merit = merit;
+                self.save_best();
+            }
+            // Stops early with the best iterate so far: almost solved if that meets the
+            // reduced tolerance. Tight tolerances push lambda / s past what the
+            // factorisation resolves; the iterates then degrade (or turn non-finite).
+            let stop = |this: &mut Self, reason| {
+                this.restore_best();
+                if best_merit <= REDUCED_TOL.max(this.settings.tol) {
+                    RiccatiStatus::AlmostSolved
+                } else {
+                    RiccatiStatus::Failed(reason)
+                }
+            };
+            if !merit.is_finite() || (best_merit <= REDUCED_TOL && merit > DEGRADATION * best_merit)
+            {
+                return stop(self, "numerical error");
+            }
+            if self.iterations >= self.settings.max_iter {
+                return stop(self, "iteration limit");
+            }
+            if let Some(limit) = self.settings.time_limit_s {
+                if start.elapsed().as_secs_f64() > limit {
+                    return RiccatiStatus::Failed("time limit");
+                }
+            }
+            self.iterations += 1;
+            if m_live == 0 {
+                // No inequality: one Newton step is the solution.
+                if self.factorise_newton().is_err() {
+                    return stop(self, "numerical error");
+                }
+                self.newton_direction(false, 0.0);
+                self.take_step(1.0);
+                continue;
+            }
+            let mu = gap / m_live as f64;
+            if self.factorise_newton().is_err() {
+                // Tight tolerances push lambda / s past what the factorisation resolves.
+                return stop(self, "numerical error");
+            }
+            // Predictor (affine scaling).
+            self.newton_direction(false, 0.0);
+            let alpha_aff = self.max_step();
+            if alpha_aff.is_nan() {
+                return stop(self, "numerical error");
+            }
+            let mut gap_aff = 0.0;
+            for st in &mut self.stages {
+                for &i in &st.live {
+                    gap_aff +=
+                        (st.s[i] + alpha_aff * st.ds[i]) * (st.lam[i] + alpha_aff * st.dlam[i]);
+                    st.ds_aff[i] = st.ds[i];
+                    st.dlam_aff[i] = st.dlam[i];
+                }
+            }
+            let sigma = (gap_aff / gap).clamp(0.0, 1.0).powi(3);
+            // Corrector and centring.
+            self.newton_direction(true, sigma * mu);
+            let alpha = (STEP_FRACTION * self.max_step()).min(1.0);
+            if alpha.is_nan() {
+                return stop(self, "numerical error");
+            }
+            self.take_step(alpha);
+        }
+    }
+
+    /// `|h|_inf` and `|g|_inf` of the live data.
+    fn data_norms(&self) -> (f64, f64) {
+        let mut hn: f64 = 0.0;
+        let mut gn: f64 = 0.0;
+        for st in &self.stages {
+            for &i in &st.live {
+                hn = hn.max(st.hr[i].abs());
+            }
+            for v in &st.g {
+                gn = gn.max(v.abs());
+            }
+        }
+        (hn, gn)
+    }
+
+    /// Objective of the current iterate.
+    fn objective_value(&self) -> f64 {
+        let mut obj = 0.0;
+        for st in &self.stages {
+            for (i, j, v) in &st.h_nz {
+                obj += 0.5 * v * st.z[*i] * st.z[*j];
+            }
+            obj += st.g.iter().zip(&st.z).map(|(a, b)| a * b).sum::<f64>();
+        }
+        obj
+    }
+
+    /// Start: the minimiser of the cost plus `1/2 |G z - h|^2` on the dynamics, then the
+    /// slacks `max(h - G z, INITIAL_SLACK_MIN)` and unit duals.
+    fn initial_point(&mut self) -> Result<(), &'static str> {
+        for st in &mut self.stages {
+            st.z.iter_mut().for_each(|v| *v = 0.0);
+            for &i in &st.live {
+                st.s[i] = 1.0;
+                st.lam[i] = 1.0;
+            }
+        }
+        for st in &mut self.stages {
+            st.wv.iter_mut().for_each(|w| *w = 1.0);
+        }
+        factorise(&mut self.stages).map_err(|_| "numerical error")?;
+        for st in &mut self.stages {
+            let nv = st.nv();
+            st.gh.copy_from_slice(&st.g);
+            for &i in &st.live {
+                for &j in &st.gnz[st.gnz_start[i]..st.gnz_start[i + 1]] {
+                    st.gh[j] -= st.gm[i * nv + j] * st.hr[i];
+                }
+            }
+        }
+        solve_vectors(&mut self.stages, true);
+        for st in &mut self.stages {
+            st.z.copy_from_slice(&st.dz);
+            let nv = st.nv();
+            for &i in &st.live {
+                let gz = row_dot(st, i, &st.z, nv);
+                st.s[i] = (st.hr[i] - gz).max(INITIAL_SLACK_MIN);
+                st.lam[i] = 1.0;
+            }
+        }
+        self.simulate();
+        Ok(())
+    }
+
+    /// Keeps the current iterate as the best so far.
+    fn save_best(&mut self) {
+        for st in &mut self.stages {
+            st.z_best.copy_from_slice(&st.z);
+            st.s_best.copy_from_slice(&st.s);
+            st.lam_best.copy_from_slice(&st.lam);
+        }
+    }
+
+    /// Returns to the best iterate and its objective.
+    fn restore_best(&mut self) {
+        for st in &mut self.stages {
+            st.z.copy_from_slice(&st.z_best);
+            st.s.copy_from_slice(&st.s_best);
+            st.lam.copy_from_slice(&st.lam_best);
+        }
+        self.objective = self.objective_value();
+    }
+
+    /// Re-simulates the states from the inputs (removes round-off drift from the dynamics).
+    fn simulate(&mut self) {
+        for k in 0..self.stages.len() - 1 {
+            let (head, tail) = self.stages.split_at_mut(k + 1);
+            let st = &head[k];
+            let next = &mut tail[0];
+            let x1 = &mut next.z[next.nu..];
+            x1.copy_from_slice(&st.c);
+            for (j, &zj) in st.z.iter().enumerate() {
+                for e in st.fcol_start[j]..st.fcol_start[j + 1] {
+                    x1[st.fcol_row[e]] += st.fcol_val[e] * zj;
+                }
+            }
+        }
+    }
+
+    /// Residuals at the current iterate: `max |G z + s - h|`, max reduced gradient, gap.
+    fn residuals(&mut self) -> (f64, f64, f64) {
+        let mut ri_max: f64 = 0.0;
+        let mut gap = 0.0;
+        for st in &mut self.stages {
+            let nv = st.nv();
+            st.rd.copy_from_slice(&st.g);
+            for &(i, j, v) in &st.h_nz {
+                st.rd[i] += v * st.z[j];
+            }
+            for idx in 0..st.live.len() {
+                let i = st.live[idx];
+                let gz = row_dot(st, i, &st.z, nv);
+                st.ri[i] = gz + st.s[i] - st.hr[i];
+                ri_max = ri_max.max(st.ri[i].abs());
+                gap += st.s[i] * st.lam[i];
+                for e in st.gnz_start[i]..st.gnz_start[i + 1] {
+                    let j = st.gnz[e];
+                    st.rd[j] += st.gm[i * nv + j] * st.lam[i];
+                }
+            }
+        }
+        // Reduced gradient: costates from a backward pass.
+        let mut rd_max: f64 = 0.0;
+        let n = self.stages.len();
+        for k in (0..n).rev() {
+            let (head, tail) = self.stages.split_at_mut(k + 1);
+            let st = &mut head[k];
+            let nv = st.nv();
+            st.tmp[..nv].copy_from_slice(&st.rd);
+            if k + 1 < n {
+                let next = &tail[0];
+                // pi_k = the state part of the next stage's total gradient.
+                let pi = &next.tmp[next.nu..next.nu + st.nx1];
+                for j in 0..nv {
+                    for e in st.fcol_start[j]..st.fcol_start[j + 1] {
+                        st.tmp[j] += st.fcol_val[e] * pi[st.fcol_row[e]];
+                    }
+                }
+            }
+            for j in 0..st.nu {
+                rd_max = rd_max.max(st.tmp[j].abs());
+            }
+        }
+        (ri_max, rd_max, gap)
+    }
+
+    /// Factorises the Newton system at the current iterate (W = lambda / s).
+    fn factorise_newton(&mut self) -> Result<(), ()> {
+        for st in &mut self.stages {
+            for &i in &st.live {
+                st.wv[i] = st.lam[i] / st.s[i];
+            }
+        }
+        factorise(&mut self.stages)
+    }
+
+    /// Newton direction for the complementarity target `s lambda (+ ds_aff dlam_aff) - target`.
+    fn newton_direction(&mut self, corrector: bool, target: f64) {
+        for st in &mut self.stages {
+            let nv = st.nv();
+            st.gh.copy_from_slice(&st.rd);
+            for idx in 0..st.live.len() {
+                let i = st.live[idx];
+                let mut rc = st.s[i] * st.lam[i] - target;
+                if corrector {
+                    rc += st.ds_aff[i] * st.dlam_aff[i];
+                }
+                st.rc[i] = rc;
+                let w = (st.lam[i] * st.ri[i] - rc) / st.s[i];
+                for e in st.gnz_start[i]..st.gnz_start[i + 1] {
+                    let j = st.gnz[e];
+                    st.gh[j] += st.gm[i * nv + j] * w;
+                }
+            }
+        }
+        solve_vectors(&mut self.stages, false);
+        self.inequality_steps();
+    }
+
+    /// ds and dlam of the rows for the step dz (residuals ri, complementarity target rc).
+    fn inequality_steps(&mut self) {
+        for st in &mut self.stages {
+            let nv = st.nv();
+            for idx in 0..st.live.len() {
+                let i = st.live[idx];
+                let gdz = row_dot(st, i, &st.dz, nv);
+                st.ds[i] = -st.ri[i] - gdz;
+                st.dlam[i] = (st.lam[i] * st.ri[i] - st.rc[i] + st.lam[i] * gdz) / st.s[i];
+            }
+        }
+    }
+
+    /// Largest step in (0, 1] keeping s and lambda non-negative; NaN when the step is not
+    /// finite.
+    fn max_step(&self) -> f64 {
+        let mut alpha: f64 = 1.0;
+        let mut sum = 0.0;
+        for st in &self.stages {
+            sum += st.dz.iter().sum::<f64>();
+            for &i in &st.live {
+                sum += st.ds[i] + st.dlam[i];
+                if st.ds[i] < 0.0 {
+                    alpha = alpha.min(-st.s[i] / st.ds[i]);
+                }
+                if st.dlam[i] < 0.0 {
+                    alpha = alpha.min(-st.lam[i] / st.dlam[i]);
+                }
+            }
+        }
+        if sum.is_finite() {
+            alpha
+        } else {
+            f64::NAN
+        }
+    }
+
+    fn take_step(&mut self, alpha: f64) {
+        for st in &mut self.stages {
+            for j in 0..st.nu {
+                st.z[j] += alpha * st.dz[j];
+            }
+            for &i in &st.live {
+                st.s[i] += alpha * st.ds[i];
+                st.lam[i] += alpha * st.dlam[i];
+            }
+        }
+        self.simulate();
+    }
+}
+
+/// `G_i . v` over the row's structural non-zeros.
+fn row_dot(st: &Stage, i: usize, v: &[f64], nv: usize) -> f64 {
+    st.gnz[st.gnz_start[i]..st.gnz_start[i + 1]]
+        .iter()
+        .map(|&j| st.gm[i * nv + j] * v[j])
+        .sum()
+}
+
+/// Solves `E x_{k+1} = b - M z_k` for `F = -E^-1 M`, `c = E^-1 b` (partial pivoting) and
+/// records the non-zeros of F by column.
+fn eliminate_transition(st: &mut Stage) -> Result<(), &'static str> {
+    let n = st.nx1;
+    if n == 0 {
+        return Ok(());
+    }
+    let nv = st.nu + st.nx;
+    let width = n + nv + 1;
+    st.aug.copy_from_slice(&st.aug_raw);
+    let a = &mut st.aug;
+    for col in 0..n {
+        let mut piv = col;
+        let mut best = a[col * width + col].abs();
+        for r in col + 1..n {
+            let v = a[r * width + col].abs();
+            if v > best {
+                best = v;
+                piv = r;
+            }
+        }
+        let row_scale = (0..n).map(|j| a[piv * width + j].abs()).fold(0.0, f64::max);
+        if !(best > PIVOT_MIN * row_scale) || !best.is_finite() {
+            return Err("singular dynamics");
+        }
+        if piv != col {
+            for j in 0..width {
+                a.swap(col * width + j, piv * width + j);
+            }
+        }
+        let d = 1.0 / a[col * width + col];
+        for j in col..width {
+            a[col * width + j] *= d;
+        }
+        for r in 0..n {
+            if r != col {
+                let factor = a[r * width + col];
+                if factor != 0.0 {
+                    for j in col..width {
+                        a[r * width + j] -= factor * a[col * width + j];
+                    }
+                }
+            }
+        }
+    }
+    for r in 0..n {
+        for j in 0..nv {
+            st.f[r * nv + j] = -a[r * width + n + j];
+        }
+        st.c[r] = a[r * width + width - 1];
+    }
+    let mut e = 0;
+    for j in 0..nv {
+        st.fcol_start[j] = e;
+        for r in 0..n {
+            let v = st.f[r * nv + j];
+            if v != 0.0 {
+                st.fcol_row[e] = r;
+                st.fcol_val[e] = v;
+                e += 1;
+            }
+        }
+    }
+    st.fcol_start[nv] = e;
+    Ok(())
+}
+
+/// Backward Riccati recursion of the matrices: per stage `H + G' W G + F' P_{k+1} F` (W in
+/// `wv`), the Cholesky factor L of its input block, `Y = L^-1 H_ux` and `P_k = H_xx - Y'Y`.
+fn factorise(stages: &mut [Stage]) -> Result<(), ()> {
+    let n = stages.len();
+    for k in (0..n).rev() {
+        let (head, tail) = stages.split_at_mut(k + 1);
+        let st = &mut head[k];
+        let (nu, nx, nx1) = (st.nu, st.nx, st.nx1);
+        let nv = nu + nx;
+        let Stage {
+            h,
+            gm,
+            gnz,
+            gnz_start,
+            live,
+            wv,
+            hw,
+            pf,
+            fcol_start,
+            fcol_row,
+            fcol_val,
+            l,
+            y,
+            p,
+            ..
+        } = st;
+        hw.copy_from_slice(h);
+        for &i in live.iter() {
+            let w = wv[i];
+            let nz = &gnz[gnz_start[i]..gnz_start[i + 1]];
+            let row = &gm[i * nv..(i + 1) * nv];
+            for &a in nz {
+                let ga = row[a] * w;
+                let hrow = &mut hw[a * nv..(a + 1) * nv];
+                for &b in nz {
+                    hrow[b] += ga * row[b];
+                }
+            }
+        }
+        if k + 1 < n {
+            let pn = &tail[0].p[..];
+            // PF = P_{k+1} F (row-major nx1 x nv); column j is a combination of the columns
+            // (= rows, P symmetric) of P. Then F'PF by rows: row a is a combination of rows
+            // of PF, full (symmetric by construction).
+            pf.fill(0.0);
+            for j in 0..nv {
+                for e in fcol_start[j]..fcol_start[j + 1] {
+                    let (r, v) = (fcol_row[e], fcol_val[e]);
+                    for (i, pr) in pn[r * nx1..(r + 1) * nx1].iter().enumerate() {
+                        pf[i * nv + j] += pr * v;
+                    }
+                }
+            }
+            for a in 0..nv {
+                let hrow = &mut hw[a * nv..(a + 1) * nv];
+                for e in fcol_start[a]..fcol_start[a + 1] {
+                    let (r, v) = (fcol_row[e], fcol_val[e]);
+                    for (hv, pv) in hrow.iter_mut().zip(&pf[r * nv..(r + 1) * nv]) {
+                        *hv += v * pv;
+                    }
+                }
+            }
+        }
+        // Cholesky of the input block (l row-major, lower).
+        for j in 0..nu {
+            let (above, rest) = l.split_at_mut(j * nu);
+            let lj = &mut rest[..nu];
+            let mut d = hw[j * nv + j];
+            for v in &lj[..j] {
+                d -= v * v;
+            }
+            let _ = above;
+            // Late iterations weigh active rows by up to ~1e12: rounding can then turn a tiny
+            // positive pivot non-positive. A pivot floor relative to the diagonal keeps the
+            // Newton direction finite; the residuals are exact, so accuracy is unaffected.
+            let floor = PIVOT_FLOOR_REL * hw[j * nv + j];
+            if !d.is_finite() || !(floor > 0.0) {
+                return Err(());
+            }
+            let d = d.max(floor);
+            lj[j] = d.sqrt();
+            for i in j + 1..nu {
+                let (top, bottom) = l.split_at_mut(i * nu);
+                let lj = &top[j * nu..j * nu + j + 1];
+                let li = &mut bottom[..nu];
+                let dot: f64 = li[..j].iter().zip(&lj[..j]).map(|(a, b)| a * b).sum();
+                li[j] = (hw[i * nv + j] - dot) / lj[j];
+            }
+        }
+        // Y = L^-1 H_ux (row-major nu x nx), by rows.
+        for i in 0..nu {
+            let (done, rest) = y.split_at_mut(i * nx);
+            let yi = &mut rest[..nx];
+            yi.copy_from_slice(&hw[i * nv + nu..(i + 1) * nv]);
+            for q in 0..i {
+                let lip = l[i * nu + q];
+                if lip != 0.0 {
+                    for (a, b) in yi.iter_mut().zip(&done[q * nx..(q + 1) * nx]) {
+                        *a -= lip * b;
+                    }
+                }
+            }
+            let d = 1.0 / l[i * nu + i];
+            yi.iter_mut().for_each(|v| *v *= d);
+        }
+        // P_k = H_xx - Y'Y.
+        for a in 0..nx {
+            p[a * nx..(a + 1) * nx].copy_from_slice(&hw[(nu + a) * nv + nu..(nu + a + 1) * nv]);
+        }
+        for i in 0..nu {
+            let yi = &y[i * nx..(i + 1) * nx];
+            for a in 0..nx {
+                let ya = yi[a];
+                if ya != 0.0 {
+                    for (pv, yb) in p[a * nx..(a + 1) * nx].iter_mut().zip(yi) {
+                        *pv -= ya * yb;
+                    }
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Backward and forward vector passes: the step dz of the Newton QP with gradient `gh` at
+/// dz = 0 and the dynamics `dx_{k+1} = F dz_k (+ c_k if `affine`)`.
+fn solve_vectors(stages: &mut [Stage], affine: bool) {
+    let n = stages.len();
+    for k in (0..n).rev() {
+        let (head, tail) = stages.split_at_mut(k + 1);
+        let st = &mut head[k];
+        let (nu, nx, nx1) = (st.nu, st.nx, st.nx1);
+        let Stage {
+            gh,
+            tmp,
+            c,
+            fcol_start,
+            fcol_row,
+            fcol_val,
+            l,
+            y,
+            lv,
+            pv,
+            ..
+        } = st;
+        if k + 1 < n {
+            let next = &tail[0];
+            // t = p_{k+1} + P_{k+1} c (c only for the affine dynamics).
+            let t = &mut tmp[..nx1];
+            t.copy_from_slice(&next.pv);
+            if affine {
+                for (r, &cr) in c.iter().enumerate() {
+                    for (ti, pr) in t.iter_mut().zip(&next.p[r * nx1..(r + 1) * nx1]) {
+                        *ti += pr * cr;
+                    }
+                }
+            }
+            for (j, g) in gh.iter_mut().enumerate() {
+                let (s0, s1) = (fcol_start[j], fcol_start[j + 1]);
+                let v: f64 = fcol_row[s0..s1]
+                    .iter()
+                    .zip(&fcol_val[s0..s1])
+                    .map(|(&r, fv)| fv * t[r])
+                    .sum();
+                *g += v;
+            }
+        }
+        for i in 0..nu {
+            let dot: f64 = l[i * nu..i * nu + i]
+                .iter()
+                .zip(&lv[..i])
+                .map(|(a, b)| a * b)
+                .sum();
+            lv[i] = (gh[i] - dot) / l[i * nu + i];
+        }
+        pv.copy_from_slice(&gh[nu..nu + nx]);
+        for i in 0..nu {
+            let li = lv[i];
+            for (p, yv) in pv.iter_mut().zip(&y[i * nx..(i + 1) * nx]) {
+                *p -= yv * li;
+            }
+        }
+    }
+    for k in 0..n {
+        let (head, tail) = stages.split_at_mut(k + 1);
+        let st = &mut head[k];
+        let (nu, nx) = (st.nu, st.nx);
+        let Stage {
+            dz,
+            tmp,
+            l,
+            y,
+            lv,
+            c,
+            fcol_start,
+            fcol_row,
+            fcol_val,
+            ..
+        } = st;
+        // du = -L^-T (l + Y dx); dx was set by the previous stage.
+        let (du, dx) = dz.split_at_mut(nu);
+        for i in 0..nu {
+            let yx: f64 = y[i * nx..(i + 1) * nx]
+                .iter()
+                .zip(dx.iter())
+                .map(|(a, b)| a * b)
+                .sum();
+            tmp[i] = lv[i] + yx;
+        }
+        for i in (0..nu).rev() {
+            let mut v = tmp[i];
+            for q in i + 1..nu {
+                v -= l[q * nu + i] * tmp[q];
+            }
+            tmp[i] = v / l[i * nu + i];
+        }
+        for (d, t) in du.iter_mut().zip(tmp.iter()) {
+            *d = -t;
+        }
+        if k + 1 < n {
+            let next = &mut tail[0];
+            let nxt = &mut next.dz[next.nu..];
+            if affine {
+                nxt.copy_from_slice(c);
+            } else {
+                nxt.fill(0.0);
+            }
+            for (j, &dzj) in dz.iter().enumerate() {
+                if dzj != 0.0 {
+                    for e in fcol_start[j]..fcol_start[j + 1] {
+                        nxt[fcol_row[e]] += fcol_val[e] * dzj;
+                    }
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const SETTINGS: RiccatiSettings = RiccatiSettings {
+        max_iter: 40,
+        tol: 1e-9,
+        time_limit_s: None,
+    };
+
+    /// min 1/2 (x1^2 + u0^2) s.t. x1 - u0 = 1 and -u0 <= h; columns (x1, u0).
+    fn toy(ineq_on_x1: bool) -> Result<RiccatiSolver, String> {
+        let known = [
+            Some(VarRole::State { stage: 1, index: 0 }),
+            Some(VarRole::Input { stage: 0 }),
+        ];
+        let (colptr, rowval): (Vec<usize>, Vec<usize>) = if ineq_on_x1 {
+            (vec![0, 2, 4], vec![0, 1, 0, 1])
+        } else {
+            (vec![0, 1, 3], vec![0, 0, 1])
+        };
+        let nzval = vec![1.0; rowval.len()];
+        let a = CscView {
+            n_rows: 2,
+            n_cols: 2,
+            colptr: &colptr,
+            rowval: &rowval,
+            nzval: &nzval,
+        };
+        let p = CscView {
+            n_rows: 2,
+            n_cols: 2,
+            colptr: &[0, 1, 2],
+            rowval: &[0, 1],
+            nzval: &[1.0, 1.0],
+        };
+        RiccatiSolver::new(2, &known, &a, 1, &p, SETTINGS)
+    }
+
+    fn solve_toy(h: f64) -> [f64; 2] {
+        let mut solver = toy(false).unwrap();
+        // A values in CSC order: (0, x1) = 1, (0, u0) = -1, (1, u0) = -1.
+        solver
+            .load(&[1.0, -1.0, -1.0], &[0.0, 0.0], &[1.0, h])
+            .unwrap();
+        assert_eq!(solver.solve(), RiccatiStatus::Solved);
+        let mut z = [0.0; 2];
+        solver.write_solution(&mut z);
+        z
+    }
+
+    #[test]
+    fn toy_problem_known_answers() {
+        // Inactive bound: u0 = -1/2, x1 = 1/2.
+        let z = solve_toy(10.0);
+        assert!(
+            (z[0] - 0.5).abs() < 1e-7 && (z[1] + 0.5).abs() < 1e-7,
+            "{z:?}"
+        );
+        // u0 >= 0 active: u0 = 0, x1 = 1.
+        let z = solve_toy(0.0);
+        assert!((z[0] - 1.0).abs() < 1e-7 && z[1].abs() < 1e-7, "{z:?}");
+    }
+
+    #[test]
+    fn a_row_coupling_two_stages_is_rejected() {
+        let err = toy(true).unwrap_err();
+        assert!(err.contains("inequality row 1"), "{err}");
+    }
+}
