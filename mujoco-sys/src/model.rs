@@ -49,6 +49,28 @@ impl JointType {
     }
 }
 
+/// Geom shapes (`mjtGeom`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum GeomType {
+    /// Infinite plane (size: half extents of the drawn rectangle, grid spacing).
+    Plane,
+    /// Height field.
+    HeightField,
+    /// Sphere (size\[0\]: radius).
+    Sphere,
+    /// Capsule along the geom's z axis (size\[0\]: radius, size\[1\]: half length of the
+    /// cylinder part).
+    Capsule,
+    /// Ellipsoid (size: the three semi-axes).
+    Ellipsoid,
+    /// Cylinder along the geom's z axis (size\[0\]: radius, size\[1\]: half length).
+    Cylinder,
+    /// Box (size: the three half sizes).
+    Box,
+    /// Triangle mesh.
+    Mesh,
+}
+
 /// A compiled MuJoCo model.
 ///
 /// Load it once, edit parameters if needed (`&mut self` methods), then share it read-only as
@@ -531,6 +553,42 @@ impl Model {
         BodyId(usize_of(
             unsafe { raw_slice(self.raw().geom_bodyid, self.ngeom()) }[geom.0],
         ))
+    }
+
+    /// Shape of a geom.
+    pub fn geom_type(&self, geom: GeomId) -> GeomType {
+        // SAFETY: geom_type has ngeom entries.
+        match unsafe { raw_slice(self.raw().geom_type, self.ngeom()) }[geom.0] {
+            0 => GeomType::Plane,
+            1 => GeomType::HeightField,
+            2 => GeomType::Sphere,
+            3 => GeomType::Capsule,
+            4 => GeomType::Ellipsoid,
+            5 => GeomType::Cylinder,
+            6 => GeomType::Box,
+            _ => GeomType::Mesh,
+        }
+    }
+
+    /// Position of a geom in its body's frame, m.
+    pub fn geom_pos_b_m(&self, geom: GeomId) -> [f64; 3] {
+        // SAFETY: geom_pos has 3 * ngeom entries.
+        let s = unsafe { raw_slice(self.raw().geom_pos, 3 * self.ngeom()) };
+        [s[3 * geom.0], s[3 * geom.0 + 1], s[3 * geom.0 + 2]]
+    }
+
+    /// Orientation of a geom in its body's frame, unit quaternion (w, x, y, z).
+    pub fn geom_quat_b(&self, geom: GeomId) -> [f64; 4] {
+        // SAFETY: geom_quat has 4 * ngeom entries.
+        let s = unsafe { raw_slice(self.raw().geom_quat, 4 * self.ngeom()) };
+        std::array::from_fn(|i| s[4 * geom.0 + i])
+    }
+
+    /// Colour of a geom (red, green, blue, alpha in [0, 1]; float precision).
+    pub fn geom_rgba(&self, geom: GeomId) -> [f32; 4] {
+        // SAFETY: geom_rgba has 4 * ngeom entries.
+        let s = unsafe { raw_slice(self.raw().geom_rgba, 4 * self.ngeom()) };
+        std::array::from_fn(|i| s[4 * geom.0 + i])
     }
 
     /// Geom size parameters (meaning depends on the geom type), m.

@@ -5,7 +5,7 @@ mod common;
 use std::sync::Arc;
 
 use common::*;
-use mujoco_sys::{Data, JointType, Model};
+use mujoco_sys::{Data, GeomType, JointType, Model};
 
 fn assert_close(what: &str, actual: f64, expected: f64, tol: f64) {
     assert!(
@@ -309,4 +309,73 @@ fn body_com_acceleration_is_zero_at_rest() {
         (imu[2] - GRAVITY_MPS2).abs() < 1e-2,
         "accelerometer reads +g at rest: {imu:?}"
     );
+}
+
+/// Rotates `v` by the unit quaternion `q` (w, x, y, z).
+fn rotate(q: [f64; 4], v: [f64; 3]) -> [f64; 3] {
+    let [w, x, y, z] = q;
+    let u = [x, y, z];
+    let cross = |a: [f64; 3], b: [f64; 3]| {
+        [
+            a[1] * b[2] - a[2] * b[1],
+            a[2] * b[0] - a[0] * b[2],
+            a[0] * b[1] - a[1] * b[0],
+        ]
+    };
+    let t = cross(u, v).map(|c| 2.0 * c);
+    let ut = cross(u, t);
+    std::array::from_fn(|i| v[i] + w * t[i] + ut[i])
+}
+
+#[test]
+fn geom_shapes_and_local_poses_match_the_xml_and_the_world_poses() {
+    let (model, _) = load();
+    let geom = |name: &str| model.geom(name).unwrap();
+    assert_eq!(model.geom_type(geom("floor")), GeomType::Plane);
+    assert_eq!(model.geom_type(geom("trunk_geom")), GeomType::Box);
+    assert_eq!(model.geom_size_m(geom("trunk_geom")), [0.18, 0.075, 0.056]);
+    assert_eq!(model.geom_type(geom("FL_hip_geom")), GeomType::Capsule);
+    assert_eq!(model.geom_type(geom("FL_foot")), GeomType::Sphere);
+    assert_eq!(model.geom_type(geom("payload_geom")), GeomType::Sphere);
+    assert_eq!(model.geom_pos_b_m(geom("FL_foot")), [0.0, 0.0, -0.25]);
+    assert_eq!(model.geom_rgba(geom("payload_geom")), [0.2, 0.5, 0.9, 1.0]);
+    // `fromto="0 0 0 0.045 0 -0.295"`: a capsule centred half way, its z axis along the segment.
+    let link3 = geom("arm_link3_geom");
+    assert_eq!(model.geom_type(link3), GeomType::Capsule);
+    let half_length = 0.5 * 0.045_f64.hypot(0.295);
+    assert_close(
+        "half length",
+        model.geom_size_m(link3)[1],
+        half_length,
+        1e-12,
+    );
+    let pos = model.geom_pos_b_m(link3);
+    assert_close("centre x", pos[0], 0.0225, 1e-12);
+    assert_close("centre z", pos[2], -0.1475, 1e-12);
+    let axis = rotate(model.geom_quat_b(link3), [0.0, 0.0, 1.0]);
+    assert_close("axis x", axis[0], 0.045 / (2.0 * half_length), 1e-9);
+    assert_close("axis z", axis[2], -0.295 / (2.0 * half_length), 1e-9);
+
+    // Every geom's world pose is its body's pose composed with the local pose.
+    let model = Arc::new(model);
+    let mut data = Data::new(Arc::clone(&model)).unwrap();
+    data.qpos_mut()[7..]
+        .iter_mut()
+        .enumerate()
+        .for_each(|(i, q)| *q = 0.1 * i as f64 - 0.5);
+    data.forward();
+    for index in 0..model.ngeom() {
+        let g: mujoco_sys::GeomId = model.id_from_index(index).unwrap();
+        let body = model.geom_body(g);
+        let q_body = data.body_xquat_w(body);
+        let offset = rotate(q_body, model.geom_pos_b_m(g));
+        let expected: [f64; 3] = std::array::from_fn(|i| data.body_xpos_w_m(body)[i] + offset[i]);
+        let actual = data.geom_xpos_w_m(g);
+        for i in 0..3 {
+            assert_close("geom centre", actual[i], expected[i], 1e-9);
+        }
+        let q = model.geom_quat_b(g);
+        let norm = q.iter().map(|c| c * c).sum::<f64>().sqrt();
+        assert_close("unit quaternion", norm, 1.0, 1e-9);
+    }
 }

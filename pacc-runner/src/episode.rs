@@ -9,7 +9,10 @@
 //!   -> plant.truth() (state the step started from) -> ZMP, margin -> metrics, log
 //! ```
 
-use crate::log::{LogFrame, LogMetadata, LogOptions, MpcSolveLog, RunLogger};
+use crate::log::{
+    BodyPose, LiveOptions, LogFrame, LogMetadata, LogOptions, LogTarget, MpcSolveLog, Pacer,
+    RunLogger,
+};
 use crate::noise::Rng;
 use crate::plant::{configured_model, Plant, PlantError, Truth};
 use crate::scenario::Scenario;
@@ -38,6 +41,9 @@ pub struct EpisodeOptions<'a> {
     pub run_dir: Option<PathBuf>,
     /// Called now and then with (simulated time, duration), s.
     pub progress: Option<&'a mut dyn FnMut(f64, f64)>,
+    /// Serve the log's channels live (Foxglove WebSocket on 127.0.0.1) and pace the run to
+    /// the given real-time factor; `None`: as fast as possible, no server.
+    pub live: Option<LiveOptions>,
 }
 
 impl EpisodeOptions<'_> {
@@ -48,6 +54,7 @@ impl EpisodeOptions<'_> {
             scene: resolve_scene(&scenario.sim.scene),
             run_dir: None,
             progress: None,
+            live: None,
         }
     }
 }
@@ -151,22 +158,15 @@ pub fn run_episode(
     let mut metrics = RunMetrics::new(metrics_cfg);
     let zmp_cfg = ZmpConfig::default();
 
-    let mut logger = match (&opts.run_dir, scenario.output.mcap) {
-        (Some(dir), true) => {
-            std::fs::create_dir_all(dir).map_err(|e| EpisodeError::Io(dir.clone(), e))?;
-            let meta = LogMetadata::new(&scenario.name, &scenario.to_toml(), scenario.seed);
-            let options = LogOptions {
-                scalar_every_n: scenario.output.scalar_every_n_steps,
-                scene_every_n: scenario.output.scene_every_n_steps,
-                compress: true,
-            };
-            Some(
-                RunLogger::create_with_options(dir.join("run.mcap"), &meta, options)
-                    .map_err(|e| EpisodeError::Log(e.to_string()))?,
-            )
-        }
-        _ => None,
-    };
+    let mut logger = open_logger(scenario, &opts, &plant)?;
+    if let Some(live) = logger.as_ref().and_then(RunLogger::live) {
+        eprintln!(
+            "live view: {} (Foxglove: Open connection > Foxglove WebSocket)",
+            live.url()
+        );
+    }
+    let mut pacer = opts.live.map(|l| Pacer::new(l.realtime_factor));
+    let mut body_poses: Vec<BodyPose> = Vec::new();
 
     let dt_s = model.timestep_s();
     let every = scenario.controller.control_every_n_steps as u64;
@@ -281,6 +281,7 @@ pub fn run_episode(
         }
 
         if let Some(log) = logger.as_mut() {
+            plant.body_poses_w(&mut body_poses);
             let frame = LogInputs {
                 plant: &plant,
                 controller: &controller,
@@ -292,7 +293,7 @@ pub fn run_episode(
                 solved: solved_this_step,
             }
             .frame();
-            if let Err(e) = log.log(&frame) {
+            if let Err(e) = log.log_with_bodies(&frame, &body_poses) {
                 eprintln!("warning: log write failed, logging stops: {e}");
                 logger = None;
             }
@@ -312,6 +313,9 @@ pub fn run_episode(
             outcome = Outcome::PayloadOnFloor;
             detail = format!("payload touched the floor at t = {:.3} s", truth.time_s);
             break;
+        }
+        if let Some(p) = pacer.as_mut() {
+            p.wait_for(truth.time_s);
         }
         if let Some(p) = opts.progress.as_mut() {
             if step % 500 == 0 {
@@ -359,6 +363,38 @@ pub fn run_episode(
             .map_err(|e| EpisodeError::Io(path, e))?;
     }
     Ok(summary)
+}
+
+/// The run's logger: a file when the run has a folder and `output.mcap` is on, the live view
+/// when asked for; `None` when neither.
+fn open_logger(
+    scenario: &Scenario,
+    opts: &EpisodeOptions<'_>,
+    plant: &Plant,
+) -> Result<Option<RunLogger>, EpisodeError> {
+    let mcap_path = match (&opts.run_dir, scenario.output.mcap) {
+        (Some(dir), true) => {
+            std::fs::create_dir_all(dir).map_err(|e| EpisodeError::Io(dir.clone(), e))?;
+            Some(dir.join("run.mcap"))
+        }
+        _ => None,
+    };
+    if mcap_path.is_none() && opts.live.is_none() {
+        return Ok(None);
+    }
+    let meta = LogMetadata::new(&scenario.name, &scenario.to_toml(), scenario.seed);
+    let options = LogOptions {
+        scalar_every_n: scenario.output.scalar_every_n_steps,
+        scene_every_n: scenario.output.scene_every_n_steps,
+        compress: true,
+    };
+    let target = LogTarget {
+        mcap_path,
+        live: opts.live,
+    };
+    RunLogger::open(&target, &meta, options, plant.robot_model())
+        .map(Some)
+        .map_err(|e| EpisodeError::Log(e.to_string()))
 }
 
 /// What one log frame is assembled from.
@@ -431,8 +467,6 @@ impl LogInputs<'_> {
             contact_planned: tel.contact,
             grf_true_w: t.grf_w_n,
             grf_mpc_w: tel.forces_w.map(|f| f.into()),
-            leg_chain_w: t.leg_chain_w_m,
-            arm_chain_w: t.arm_chain_w_m,
             mpc: self.solved.then_some(MpcSolveLog {
                 solve_time_us: solution.solve_time_s * 1e6,
                 iterations: solution.iterations,

@@ -2,13 +2,16 @@
 //!
 //! ```text
 //! pacc-runner scenarios/cdc_2kg.toml [--out DIR] [--duration S] [--seed N] [--no-mcap]
-//! pacc-runner sweep scenarios/study.toml [--out DIR] [--jobs N] [--shard I/N]
+//!     [--live [--live-port P] [--realtime-factor F]]
+//! pacc-runner sweep scenarios/study.toml [--out DIR] [--jobs N] [--shard I/N] [--dry-run]
 //! pacc-runner merge DIR... --out DIR
 //! pacc-runner report DIR
 //! ```
 //!
 //! Exit codes: 0 = every run completed (or the command succeeded), 1 = a run ended early or
 //! failed, 2 = the input or the output folder is wrong (nothing is written).
+
+mod cli_help;
 
 use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -29,7 +32,8 @@ use std::process::ExitCode;
     version,
     about,
     args_conflicts_with_subcommands = true,
-    subcommand_negates_reqs = true
+    subcommand_negates_reqs = true,
+    after_help = cli_help::RUN_HELP
 )]
 struct Cli {
     #[command(subcommand)]
@@ -49,12 +53,52 @@ struct Cli {
     /// Do not write the MCAP log.
     #[arg(long)]
     no_mcap: bool,
+    #[command(flatten)]
+    live: LiveArgs,
+}
+
+/// Live view options of the single-run form.
+#[derive(clap::Args, Debug)]
+struct LiveArgs {
+    /// Serve the run live to Foxglove (WebSocket on 127.0.0.1) while it goes, paced to real
+    /// time; the MCAP log is written as well unless --no-mcap.
+    #[arg(long)]
+    live: bool,
+    /// Port of the live view on 127.0.0.1 (0: any free port, printed at the start).
+    #[arg(long, default_value_t = 8765, requires = "live")]
+    live_port: u16,
+    /// Simulated seconds per wall-clock second in the live view, in (0, 100].
+    #[arg(long, default_value_t = 1.0, requires = "live")]
+    realtime_factor: f64,
+}
+
+impl LiveArgs {
+    /// The episode's live options, checked; `None` without `--live`.
+    fn options(&self) -> Result<Option<pacc_runner::log::LiveOptions>, String> {
+        if !self.live {
+            return Ok(None);
+        }
+        let options = pacc_runner::log::LiveOptions {
+            port: self.live_port,
+            realtime_factor: self.realtime_factor,
+        };
+        options
+            .validate()
+            .map_err(|_| {
+                format!(
+                    "--realtime-factor {}: must be a number in (0, 100]",
+                    self.realtime_factor
+                )
+            })
+            .map(|()| Some(options))
+    }
 }
 
 /// Study commands (documented in docs/study.md).
 #[derive(Subcommand, Debug)]
 enum StudyCommand {
     /// Run a study's matrix in parallel, resumably: finished runs are skipped.
+    #[command(after_help = cli_help::SWEEP_HELP)]
     Sweep {
         /// Study file (TOML).
         study: PathBuf,
@@ -68,8 +112,13 @@ enum StudyCommand {
         /// job array SLURM_ARRAY_TASK_ID/COUNT are used when this is absent.
         #[arg(long)]
         shard: Option<String>,
+        /// List the shard's runs, their seeds and what the output folder already holds;
+        /// run and write nothing.
+        #[arg(long)]
+        dry_run: bool,
     },
     /// Combine the output folders of one study's shards into one folder.
+    #[command(after_help = cli_help::MERGE_HELP)]
     Merge {
         /// Shard output folders.
         #[arg(required = true)]
@@ -79,6 +128,7 @@ enum StudyCommand {
         out: PathBuf,
     },
     /// Draw the figures and write report.md into DIR/report/.
+    #[command(after_help = cli_help::REPORT_HELP)]
     Report {
         /// Study output folder.
         dir: PathBuf,
@@ -92,6 +142,7 @@ struct RunArgs<'a> {
     duration: Option<f64>,
     seed: Option<u64>,
     no_mcap: bool,
+    live: &'a LiveArgs,
 }
 
 fn load(cli: &RunArgs) -> Result<Scenario, String> {
@@ -196,6 +247,7 @@ fn main() -> ExitCode {
                 duration: cli.duration,
                 seed: cli.seed,
                 no_mcap: cli.no_mcap,
+                live: &cli.live,
             };
             run_main(&args)
         }
@@ -203,8 +255,8 @@ fn main() -> ExitCode {
 }
 
 fn run_main(cli: &RunArgs) -> ExitCode {
-    let scenario = match load(cli) {
-        Ok(s) => s,
+    let (scenario, live) = match load(cli).and_then(|s| Ok((s, cli.live.options()?))) {
+        Ok(loaded) => loaded,
         Err(e) => {
             eprintln!("error: {e}");
             return ExitCode::from(2);
@@ -234,6 +286,7 @@ fn run_main(cli: &RunArgs) -> ExitCode {
             scene: resolve_scene(&scenario.sim.scene),
             run_dir: Some(run_dir.clone()),
             progress: Some(&mut progress),
+            live,
         },
     );
     if let Some(b) = &bar {
@@ -262,7 +315,14 @@ fn study_main(command: &StudyCommand) -> ExitCode {
             out,
             jobs,
             shard,
-        } => sweep_main(study, out.as_ref(), *jobs, shard.as_deref()),
+            dry_run,
+        } => {
+            if *dry_run {
+                dry_run_main(study, out.as_ref(), shard.as_deref())
+            } else {
+                sweep_main(study, out.as_ref(), *jobs, shard.as_deref())
+            }
+        }
         StudyCommand::Merge { dirs, out } => merge_main(dirs, out),
         StudyCommand::Report { dir } => report_main(dir),
     };
@@ -273,6 +333,33 @@ fn study_main(command: &StudyCommand) -> ExitCode {
             ExitCode::from(2)
         }
     }
+}
+
+/// The shard: `--shard I/N`, else the Slurm array task, else every run.
+fn shard_of(shard: Option<&str>) -> Result<Shard, study::StudyError> {
+    match shard {
+        Some(text) => Shard::parse(text),
+        None => Ok(Shard::from_slurm_env()?.unwrap_or(Shard::ALL)),
+    }
+}
+
+/// The output folder: `--out`, else `out/<study name>`.
+fn out_of(study: &Study, out: Option<&PathBuf>) -> PathBuf {
+    out.cloned()
+        .unwrap_or_else(|| PathBuf::from("out").join(&study.spec.name))
+}
+
+/// `sweep --dry-run`: list the runs, touch nothing.
+fn dry_run_main(
+    path: &std::path::Path,
+    out: Option<&PathBuf>,
+    shard: Option<&str>,
+) -> Result<ExitCode, study::StudyError> {
+    let study = Study::from_file(path)?;
+    let out = out_of(&study, out);
+    let planned = study::plan(&study, &out, shard_of(shard)?)?;
+    cli_help::print_dry_run(&study, &out, &planned);
+    Ok(ExitCode::SUCCESS)
 }
 
 fn sweep_main(
@@ -292,17 +379,12 @@ fn sweep_main(
             });
         }
     }
-    let shard = match shard {
-        Some(text) => Shard::parse(text)?,
-        None => Shard::from_slurm_env()?.unwrap_or(Shard::ALL),
-    };
+    let shard = shard_of(shard)?;
     let jobs = jobs.map_or_else(
         || std::thread::available_parallelism().map_or(1, |n| n.get()),
         |j| j as usize,
     );
-    let out = out
-        .cloned()
-        .unwrap_or_else(|| PathBuf::from("out").join(&study.spec.name));
+    let out = out_of(&study, out);
     let bar: Option<ProgressBar> = std::io::stderr().is_terminal().then(|| {
         let b = ProgressBar::new(0);
         b.set_style(

@@ -11,9 +11,10 @@
 //!   them with that time stamp, so CoM, CoM acceleration, contact forces and hook force are
 //!   mutually consistent.
 
+use crate::log::{Body, BodyPose, FixedFrame, Part, RobotModel, Shape};
 use crate::noise::Rng;
 use crate::scenario::{NoiseSpec, Scenario};
-use mujoco_sys::{ActuatorId, BodyId, Data, GeomId, JointId, Model, SensorId, SiteId};
+use mujoco_sys::{ActuatorId, BodyId, Data, GeomId, GeomType, JointId, Model, SensorId, SiteId};
 use nalgebra::{UnitQuaternion, Vector3};
 use std::path::Path;
 use std::sync::Arc;
@@ -74,10 +75,6 @@ pub struct Truth {
     pub payload_on_floor: bool,
     /// Contacts of the floor with anything else than the feet and the payload (trunk, knees).
     pub body_floor_contacts: usize,
-    /// Per leg: hip, thigh, calf origins and the foot centre, world, m (for the 3D view).
-    pub leg_chain_w_m: [[[f64; 3]; 4]; 4],
-    /// Arm: link 1, link 2, link 3 origins and the hook, world, m (for the 3D view).
-    pub arm_chain_w_m: [[f64; 3]; 4],
 }
 
 /// Errors of the plant: loading, configuring and stepping the scene.
@@ -109,11 +106,8 @@ impl From<mujoco_sys::Error> for PlantError {
 struct SceneIds {
     root: JointId,
     leg_joints: [JointId; 12],
-    leg_bodies: [[BodyId; 3]; 4],
     motors: [ActuatorId; 12],
     arm_joints: [JointId; 3],
-    arm_bodies: [BodyId; 3],
-    hook: BodyId,
     payload: BodyId,
     feet: [GeomId; 4],
     floor: GeomId,
@@ -127,18 +121,12 @@ impl SceneIds {
     fn look_up(m: &Model) -> Result<SceneIds, mujoco_sys::Error> {
         let mut leg_joints = Vec::with_capacity(12);
         let mut motors = Vec::with_capacity(12);
-        let mut leg_bodies = Vec::with_capacity(4);
         let mut feet = Vec::with_capacity(4);
         for leg in LEG_NAMES {
             for j in LEG_JOINTS {
                 leg_joints.push(m.joint(&format!("{leg}_{j}_joint"))?);
                 motors.push(m.actuator(&format!("{leg}_{j}_motor"))?);
             }
-            leg_bodies.push([
-                m.body(&format!("{leg}_hip"))?,
-                m.body(&format!("{leg}_thigh"))?,
-                m.body(&format!("{leg}_calf"))?,
-            ]);
             feet.push(m.geom(&format!("{leg}_foot"))?);
         }
         let payload = m.body("payload")?;
@@ -149,19 +137,12 @@ impl SceneIds {
         Ok(SceneIds {
             root: m.joint("root")?,
             leg_joints: leg_joints.try_into().expect("12 joints"),
-            leg_bodies: leg_bodies.try_into().expect("4 legs"),
             motors: motors.try_into().expect("12 motors"),
             arm_joints: [
                 m.joint("arm_joint1")?,
                 m.joint("arm_joint2")?,
                 m.joint("arm_joint3")?,
             ],
-            arm_bodies: [
-                m.body("arm_link1")?,
-                m.body("arm_link2")?,
-                m.body("arm_link3")?,
-            ],
-            hook: m.body("hook")?,
             payload,
             feet: feet.try_into().expect("4 feet"),
             floor: m.geom("floor")?,
@@ -434,6 +415,30 @@ impl Plant {
             .map_err(|e| PlantError::Diverged(e.to_string()))
     }
 
+    /// The 3D view's description of this plant's scene ([`robot_model`]).
+    pub fn robot_model(&self) -> RobotModel {
+        robot_model(
+            self.data.model(),
+            &self.ids.leg_joints,
+            &self.ids.arm_joints,
+        )
+    }
+
+    /// World poses of every body but the world, in [`Plant::robot_model`]'s order, at the
+    /// same instant as [`Plant::truth`]; `out` is cleared first.
+    pub fn body_poses_w(&self, out: &mut Vec<BodyPose>) {
+        let m = self.data.model();
+        out.clear();
+        out.extend(
+            (1..m.nbody())
+                .filter_map(|i| m.id_from_index::<BodyId>(i))
+                .map(|b| BodyPose {
+                    pos_m: self.data.body_xpos_w_m(b),
+                    quat_wxyz: self.data.body_xquat_w(b),
+                }),
+        );
+    }
+
     /// Ground truth of the state the last [`Plant::step`] started from (or, before any step,
     /// of the initial state after `forward`).
     pub fn truth(&self) -> Truth {
@@ -477,20 +482,7 @@ impl Plant {
             let p = d.geom_xpos_w_m(ids.feet[leg]);
             t.feet_w_m[leg] = p;
             t.foot_ground_w_m[leg] = [p[0], p[1], 0.0];
-            let [hip, thigh, calf] = ids.leg_bodies[leg];
-            t.leg_chain_w_m[leg] = [
-                d.body_xpos_w_m(hip),
-                d.body_xpos_w_m(thigh),
-                d.body_xpos_w_m(calf),
-                p,
-            ];
         }
-        t.arm_chain_w_m = [
-            d.body_xpos_w_m(ids.arm_bodies[0]),
-            d.body_xpos_w_m(ids.arm_bodies[1]),
-            d.body_xpos_w_m(ids.arm_bodies[2]),
-            d.body_xpos_w_m(ids.hook),
-        ];
         let mut contact_points = [0usize; 4];
         for c in d.contacts() {
             if !c.involves(ids.floor) {
@@ -519,6 +511,78 @@ impl Plant {
             }
         }
         t
+    }
+}
+
+/// The 3D view's description of a scene: every body but the world (its frame id = the body's
+/// name), each sphere geom whose name ends in `foot` as a frame fixed to its body, every geom of
+/// those bodies with its shape, local pose and colour (planes, height fields and meshes are not
+/// drawn: the shipped scene has none on the robot), and the names of the given joints.
+pub fn robot_model(m: &Model, leg_joints: &[JointId; 12], arm_joints: &[JointId; 3]) -> RobotModel {
+    let name_of = |b: BodyId| {
+        m.name(b)
+            .map_or_else(|| format!("body{}", b.index()), str::to_owned)
+    };
+    // Body i of the model is entry i - 1 (the world is not listed).
+    let bodies = (1..m.nbody())
+        .filter_map(|i| m.id_from_index::<BodyId>(i))
+        .map(|b| Body {
+            name: name_of(b),
+            parent: m.body_parent(b).index().checked_sub(1),
+        })
+        .collect();
+    let mut parts = Vec::new();
+    let mut fixed_frames = Vec::new();
+    for g in (0..m.ngeom()).filter_map(|i| m.id_from_index::<GeomId>(i)) {
+        let Some(body) = m.geom_body(g).index().checked_sub(1) else {
+            continue;
+        };
+        let pose_b = BodyPose {
+            pos_m: m.geom_pos_b_m(g),
+            quat_wxyz: m.geom_quat_b(g),
+        };
+        let [a, b, c] = m.geom_size_m(g);
+        let shape = match m.geom_type(g) {
+            GeomType::Box => Shape::Box {
+                half_sizes_m: [a, b, c],
+            },
+            GeomType::Sphere => Shape::Sphere { radius_m: a },
+            GeomType::Ellipsoid => Shape::Ellipsoid {
+                semi_axes_m: [a, b, c],
+            },
+            GeomType::Cylinder => Shape::Cylinder {
+                radius_m: a,
+                half_length_m: b,
+            },
+            GeomType::Capsule => Shape::Capsule {
+                radius_m: a,
+                half_length_m: b,
+            },
+            GeomType::Plane | GeomType::HeightField | GeomType::Mesh => continue,
+        };
+        if let (Shape::Sphere { .. }, Some(name)) = (shape, m.name(g)) {
+            if name.ends_with("foot") {
+                fixed_frames.push(FixedFrame {
+                    name: name.to_owned(),
+                    body,
+                    pose_b,
+                });
+            }
+        }
+        parts.push(Part {
+            body,
+            pose_b,
+            shape,
+            rgba: m.geom_rgba(g).map(f64::from),
+        });
+    }
+    let joint_name = |j: &JointId| m.name(*j).unwrap_or("joint").to_owned();
+    RobotModel {
+        bodies,
+        fixed_frames,
+        parts,
+        leg_joint_names: std::array::from_fn(|k| joint_name(&leg_joints[k])),
+        arm_joint_names: std::array::from_fn(|k| joint_name(&arm_joints[k])),
     }
 }
 

@@ -109,9 +109,10 @@ fn a_short_run_writes_summary_and_log() {
     let topics: Vec<String> = summary.channels.values().map(|c| c.topic.clone()).collect();
     for t in [
         "/tf",
+        "/robot",
         "/scene",
+        "/joint_states",
         "/base",
-        "/joints",
         "/arm",
         "/ee_force",
         "/zmp",
@@ -130,6 +131,8 @@ fn a_short_run_writes_summary_and_log() {
     };
     assert_eq!(schema_of("/tf"), "foxglove.FrameTransforms");
     assert_eq!(schema_of("/scene"), "foxglove.SceneUpdate");
+    assert_eq!(schema_of("/robot"), "foxglove.SceneUpdate");
+    assert_eq!(schema_of("/joint_states"), "foxglove.JointStates");
     let stats = summary.stats.as_ref().unwrap();
     // 3 s at 500 Hz, scalar channels every 5th step: 300 messages each.
     let arm_id = summary

@@ -1,12 +1,16 @@
 //! The run log read back with the `mcap` crate's reader: channels, schemas, message counts,
-//! metadata and decoded values, for finished, dropped, panicking and non-finite runs.
+//! metadata and decoded values (JSON, and protobuf with Foxglove's own message types), for
+//! finished, dropped, panicking and non-finite runs.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::PathBuf;
 
+use foxglove::messages::{FrameTransforms, JointStates, SceneUpdate};
 use pacc_runner::log::{
-    LogError, LogFrame, LogMetadata, LogOptions, MpcSolveLog, RunLogger, SupportKind, Topic,
+    Body, BodyPose, Encoding, FixedFrame, LogError, LogFrame, LogMetadata, LogOptions, LogTarget,
+    MpcSolveLog, Part, RobotModel, RunLogger, Shape, SupportKind, Topic,
 };
+use prost::Message as _;
 use serde_json::Value;
 
 const DT_S: f64 = 0.002;
@@ -76,24 +80,12 @@ fn frame_at(k: u64) -> LogFrame {
         f.contact_planned[leg] = f.contact_true[leg];
         f.grf_true_w[leg] = [1.0, 0.5, 110.0 + 5.0 * phase.sin()];
         f.grf_mpc_w[leg] = [0.9, 0.4, 108.0];
-        f.leg_chain_w[leg] = [
-            [x + sx, sy * 0.38, 0.35],
-            [x + sx, sy, 0.35],
-            [x + sx - 0.1, sy, 0.19],
-            foot,
-        ];
     }
     f.support_polygon_w[..3].copy_from_slice(&[
         [x + 0.2399, 0.134],
         [x - 0.2399, 0.134],
         [x - 0.2399, -0.134],
     ]);
-    f.arm_chain_w = [
-        [x + 0.285, 0.0, 0.48],
-        [x + 0.33, 0.0, 0.48],
-        [x + 0.5, 0.0, 0.66],
-        f.hook_pos_w,
-    ];
     if k % 5 == 0 {
         f.mpc = Some(MpcSolveLog {
             solve_time_us: 800.0 + k as f64,
@@ -116,9 +108,15 @@ fn write_run(name: &str, n_frames: u64, options: LogOptions) -> (PathBuf, RunLog
 /// Everything read back from a file.
 struct ReadBack {
     summary: mcap::Summary,
-    /// Per topic, the messages as (log time ns, publish time ns, sequence, JSON).
+    /// Per JSON topic, the messages as (log time ns, publish time ns, sequence, JSON).
     messages: BTreeMap<String, Vec<(u64, u64, u32, Value)>>,
+    /// Per protobuf topic, the messages as (log time ns, publish time ns, sequence, bytes).
+    protobuf: BTreeMap<String, Vec<(u64, u64, u32, Vec<u8>)>>,
     metadata: BTreeMap<String, BTreeMap<String, String>>,
+}
+
+fn topic_of(name: &str) -> Topic {
+    Topic::ALL.into_iter().find(|t| t.name() == name).unwrap()
 }
 
 fn read_back(path: &PathBuf) -> ReadBack {
@@ -127,18 +125,24 @@ fn read_back(path: &PathBuf) -> ReadBack {
         .expect("summary parses")
         .expect("the file has a summary section");
     let mut messages: BTreeMap<String, Vec<_>> = BTreeMap::new();
+    let mut protobuf: BTreeMap<String, Vec<_>> = BTreeMap::new();
     for message in mcap::MessageStream::new(&bytes).unwrap() {
         let message = message.expect("message parses");
-        let value: Value = serde_json::from_slice(&message.data).expect("message is JSON");
-        messages
-            .entry(message.channel.topic.clone())
-            .or_default()
-            .push((
-                message.log_time,
-                message.publish_time,
-                message.sequence,
-                value,
-            ));
+        let (log, publish, sequence) = (message.log_time, message.publish_time, message.sequence);
+        let topic = message.channel.topic.clone();
+        if topic_of(&topic).encoding() == Encoding::Protobuf {
+            let data = message.data.to_vec();
+            protobuf
+                .entry(topic)
+                .or_default()
+                .push((log, publish, sequence, data));
+        } else {
+            let value: Value = serde_json::from_slice(&message.data).expect("message is JSON");
+            messages
+                .entry(topic)
+                .or_default()
+                .push((log, publish, sequence, value));
+        }
     }
     let metadata = summary
         .metadata_indexes
@@ -151,12 +155,27 @@ fn read_back(path: &PathBuf) -> ReadBack {
     ReadBack {
         summary,
         messages,
+        protobuf,
         metadata,
     }
 }
 
 fn count(read: &ReadBack, topic: Topic) -> usize {
-    read.messages.get(topic.name()).map_or(0, Vec::len)
+    read.messages
+        .get(topic.name())
+        .map(Vec::len)
+        .or_else(|| read.protobuf.get(topic.name()).map(Vec::len))
+        .unwrap_or(0)
+}
+
+/// The protobuf message of `topic` at `log_time_ns`, decoded as `T`.
+fn decoded_at<T: prost::Message + Default>(read: &ReadBack, topic: Topic, log_time_ns: u64) -> T {
+    let data = &read.protobuf[topic.name()]
+        .iter()
+        .find(|m| m.0 == log_time_ns)
+        .unwrap_or_else(|| panic!("no {} message at {log_time_ns} ns", topic.name()))
+        .3;
+    T::decode(data.as_slice()).expect("message decodes with Foxglove's type")
 }
 
 fn message_at(read: &ReadBack, topic: Topic, log_time_ns: u64) -> &Value {
@@ -277,9 +296,9 @@ fn assert_matches_schema(value: &Value, schema: &Value, path: &str) {
 }
 
 /// Every message of `read` matches its channel's schema, except on the channels `skip` selects.
-fn assert_messages_match_schemas(read: &ReadBack, skip: impl Fn(&str) -> bool) {
+fn assert_messages_match_schemas(read: &ReadBack) {
     for channel in read.summary.channels.values() {
-        if skip(&channel.topic) {
+        if topic_of(&channel.topic).encoding() == Encoding::Protobuf {
             continue;
         }
         let schema: Value = serde_json::from_slice(&channel.schema.as_ref().unwrap().data).unwrap();
@@ -289,12 +308,14 @@ fn assert_messages_match_schemas(read: &ReadBack, skip: impl Fn(&str) -> bool) {
     }
 }
 
-/// 100 frames: scalar channels at every 2nd (50), scene every 10th (10), MPC every 5th (20).
-const EXPECTED_100: [(Topic, usize); 9] = [
+/// 100 frames: scalar channels at every 2nd (50), scene every 10th (10), MPC every 5th (20),
+/// the robot once.
+const EXPECTED_100: [(Topic, usize); 10] = [
     (Topic::Tf, 10),
+    (Topic::Robot, 1),
     (Topic::Scene, 10),
+    (Topic::JointStates, 50),
     (Topic::Base, 50),
-    (Topic::Joints, 50),
     (Topic::Arm, 50),
     (Topic::EeForce, 50),
     (Topic::Zmp, 50),
@@ -310,7 +331,7 @@ fn finished_log_reads_back_with_channels_schemas_counts_metadata_and_values() {
     for (topic, n) in EXPECTED_100 {
         assert_eq!(stats.messages(topic), n as u64, "{}", topic.name());
     }
-    assert_eq!(stats.total_messages(), 340);
+    assert_eq!(stats.total_messages(), 341);
     assert_eq!(
         stats.file_size_bytes,
         std::fs::metadata(&path).unwrap().len()
@@ -335,12 +356,21 @@ fn finished_log_reads_back_with_channels_schemas_counts_metadata_and_values() {
             .into_iter()
             .find(|t| t.name() == channel.topic)
             .unwrap();
-        assert_eq!(channel.message_encoding, "json");
         let schema = channel.schema.as_ref().expect("channel has a schema");
         assert_eq!(schema.name, topic.schema_name());
-        assert_eq!(schema.encoding, "jsonschema");
-        let schema_json: Value = serde_json::from_slice(&schema.data).unwrap();
-        assert_eq!(schema_json["title"], topic.schema_name());
+        match topic.encoding() {
+            Encoding::Json => {
+                assert_eq!(channel.message_encoding, "json");
+                assert_eq!(schema.encoding, "jsonschema");
+                let schema_json: Value = serde_json::from_slice(&schema.data).unwrap();
+                assert_eq!(schema_json["title"], topic.schema_name());
+            }
+            Encoding::Protobuf => {
+                assert_eq!(channel.message_encoding, "protobuf");
+                assert_eq!(schema.encoding, "protobuf");
+                assert_defines_message(&schema.data, &schema.name);
+            }
+        }
     }
     assert_eq!(
         read.summary
@@ -358,7 +388,7 @@ fn finished_log_reads_back_with_channels_schemas_counts_metadata_and_values() {
         assert_eq!(chunk.compression, "zstd");
     }
 
-    assert_messages_match_schemas(&read, |_| false);
+    assert_messages_match_schemas(&read);
 
     // Metadata.
     let scenario = &read.metadata["scenario"];
@@ -379,16 +409,26 @@ fn finished_log_reads_back_with_channels_schemas_counts_metadata_and_values() {
             }
         }
     }
-    let joint_times: Vec<u64> = read.messages["/joints"].iter().map(|m| m.0).collect();
+    for messages in read.protobuf.values() {
+        for (i, (log_time, publish_time, sequence, _)) in messages.iter().enumerate() {
+            assert_eq!(log_time, publish_time);
+            assert_eq!(*sequence as usize, i);
+        }
+    }
+    let joint_times: Vec<u64> = read.protobuf["/joint_states"].iter().map(|m| m.0).collect();
     assert_eq!(joint_times[..3], [0, 4_000_000, 8_000_000]);
 
     // Decoded values equal what was written (tick 42, t = 84 ms).
     let written = frame_at(42);
-    let joints = message_at(&read, Topic::Joints, 84_000_000);
+    let joints: JointStates = decoded_at(&read, Topic::JointStates, 84_000_000);
+    assert_eq!(joints.timestamp.unwrap().nsec(), 84_000_000);
+    assert_eq!(joints.joints.len(), 15);
     for j in 0..12 {
-        assert_close(&joints["joint_q_rad"][j], written.joint_q_rad[j]);
-        assert_close(&joints["joint_tau_nm"][j], written.joint_tau_nm[j]);
+        assert_eq!(joints.joints[j].position, Some(written.joint_q_rad[j]));
+        assert_eq!(joints.joints[j].effort, Some(written.joint_tau_nm[j]));
     }
+    assert_eq!(joints.joints[13].name, "arm_joint2");
+    assert_eq!(joints.joints[13].position, Some(written.arm_q_rad[1]));
     let zmp = message_at(&read, Topic::Zmp, 84_000_000);
     assert_eq!(zmp["support_kind"], "polygon");
     assert_eq!(zmp["support_polygon_w"].as_array().unwrap().len(), 3);
@@ -401,21 +441,140 @@ fn finished_log_reads_back_with_channels_schemas_counts_metadata_and_values() {
     assert_eq!(mpc["iterations"], 9);
     assert_close(&mpc["solve_time_us"], 845.0);
 
-    // The 3D view at tick 40 (t = 80 ms).
+    // The 3D view at tick 40 (t = 80 ms): without a robot model, the trunk frame only.
     let written = frame_at(40);
-    let tf = &message_at(&read, Topic::Tf, 80_000_000)["transforms"][0];
-    assert_eq!(tf["parent_frame_id"], "world");
-    assert_eq!(tf["child_frame_id"], "trunk");
-    assert_eq!(tf["timestamp"]["nsec"], 80_000_000);
-    assert_close(&tf["translation"]["x"], written.base_pos_w[0]);
-    assert_close(&tf["rotation"]["w"], written.base_quat_wxyz[0]);
-    assert_close(&tf["rotation"]["z"], written.base_quat_wxyz[3]);
-    let scene = message_at(&read, Topic::Scene, 80_000_000);
-    let payload = &scene["entities"][2]["spheres"][0];
-    assert_close(&payload["pose"]["position"]["x"], written.payload_pos_w[0]);
-    assert_close(&payload["size"]["x"], 0.1);
-    let knee = &scene["entities"][1]["lines"][3]["points"][2];
-    assert_close(&knee["x"], written.leg_chain_w[3][2][0]);
+    let tf: FrameTransforms = decoded_at(&read, Topic::Tf, 80_000_000);
+    let tf = &tf.transforms[0];
+    assert_eq!(tf.parent_frame_id, "world");
+    assert_eq!(tf.child_frame_id, "trunk");
+    assert_eq!(tf.timestamp.unwrap().nsec(), 80_000_000);
+    assert_eq!(tf.translation.unwrap().x, written.base_pos_w[0]);
+    assert_eq!(tf.rotation.unwrap().w, written.base_quat_wxyz[0]);
+    assert_eq!(tf.rotation.unwrap().z, written.base_quat_wxyz[3]);
+    let scene: SceneUpdate = decoded_at(&read, Topic::Scene, 80_000_000);
+    let ids: Vec<&str> = scene.entities.iter().map(|e| e.id.as_str()).collect();
+    assert_eq!(ids, ["contacts", "support", "zmp", "ee_force"]);
+    let zmp = scene.entities[2].spheres[0].pose.unwrap().position.unwrap();
+    assert_eq!(zmp.x, written.zmp_w.unwrap()[0]);
+    let stance = written.contact_true.iter().filter(|c| **c).count();
+    assert_eq!(scene.entities[0].spheres.len(), stance);
+    let robot: SceneUpdate = decoded_at(&read, Topic::Robot, 0);
+    assert!(robot.entities.is_empty(), "no robot model given");
+}
+
+/// The schema data is a protobuf `FileDescriptorSet` that defines `name` (`package.Message`).
+fn assert_defines_message(data: &[u8], name: &str) {
+    let set = prost_types::FileDescriptorSet::decode(data).expect("a FileDescriptorSet");
+    let (package, message) = name.rsplit_once('.').unwrap();
+    assert!(
+        set.file
+            .iter()
+            .any(|f| f.package() == package && f.message_type.iter().any(|m| m.name() == message)),
+        "{name} not defined by its schema"
+    );
+}
+
+/// A two-body robot: a trunk box and a leg capsule with a foot frame.
+fn small_robot() -> RobotModel {
+    let mut robot = RobotModel::default();
+    robot.bodies = vec![
+        Body {
+            name: "trunk".into(),
+            parent: None,
+        },
+        Body {
+            name: "leg".into(),
+            parent: Some(0),
+        },
+    ];
+    robot.fixed_frames = vec![FixedFrame {
+        name: "foot".into(),
+        body: 1,
+        pose_b: BodyPose {
+            pos_m: [0.0, 0.0, -0.2],
+            ..BodyPose::IDENTITY
+        },
+    }];
+    robot.parts = vec![
+        Part {
+            body: 0,
+            pose_b: BodyPose::IDENTITY,
+            shape: Shape::Box {
+                half_sizes_m: [0.2, 0.1, 0.05],
+            },
+            rgba: [0.5, 0.5, 0.5, 1.0],
+        },
+        Part {
+            body: 1,
+            pose_b: BodyPose::IDENTITY,
+            shape: Shape::Capsule {
+                radius_m: 0.02,
+                half_length_m: 0.1,
+            },
+            rgba: [0.9, 0.5, 0.1, 1.0],
+        },
+    ];
+    robot
+}
+
+#[test]
+fn robot_model_is_drawn_once_and_every_body_gets_a_frame() {
+    let path = out_path("mcap_log_robot");
+    let target = LogTarget {
+        mcap_path: Some(path.clone()),
+        live: None,
+    };
+    let mut logger = RunLogger::open(&target, &metadata(), OPTIONS, small_robot()).unwrap();
+    let wrong = logger.log_with_bodies(&frame_at(0), &[BodyPose::IDENTITY]);
+    assert!(matches!(
+        wrong,
+        Err(LogError::InvalidFrame {
+            field: "bodies_w",
+            ..
+        })
+    ));
+    for k in 0..30 {
+        let x = 0.001 * k as f64;
+        let trunk = BodyPose {
+            pos_m: [x, 0.0, 0.35],
+            ..BodyPose::IDENTITY
+        };
+        let leg = BodyPose {
+            pos_m: [x + 0.2, 0.1, 0.35],
+            ..BodyPose::IDENTITY
+        };
+        logger.log_with_bodies(&frame_at(k), &[trunk, leg]).unwrap();
+    }
+    let stats = logger.finish().unwrap();
+    assert_eq!(stats.messages(Topic::Robot), 1);
+    let read = read_back(&path);
+    let robot: SceneUpdate = decoded_at(&read, Topic::Robot, 0);
+    assert_eq!(robot.entities.len(), 2);
+    assert!(robot
+        .entities
+        .iter()
+        .all(|e| e.frame_locked && e.lifetime.is_none()));
+    assert_eq!(robot.entities[0].frame_id, "trunk");
+    assert_eq!(robot.entities[0].cubes.len(), 1);
+    // A capsule: a cylinder and two end spheres.
+    assert_eq!(robot.entities[1].cylinders.len(), 1);
+    assert_eq!(robot.entities[1].spheres.len(), 2);
+    let tf: FrameTransforms = decoded_at(&read, Topic::Tf, 40_000_000);
+    let pairs: Vec<(&str, &str)> = tf
+        .transforms
+        .iter()
+        .map(|t| (t.parent_frame_id.as_str(), t.child_frame_id.as_str()))
+        .collect();
+    assert_eq!(
+        pairs,
+        [("world", "trunk"), ("trunk", "leg"), ("leg", "foot")]
+    );
+    let leg = tf.transforms[1].translation.unwrap();
+    assert!(
+        (leg.x - 0.2).abs() < 1e-12 && (leg.y - 0.1).abs() < 1e-12,
+        "{leg:?}"
+    );
+    assert!((tf.transforms[0].translation.unwrap().x - 0.02).abs() < 1e-12);
 }
 
 #[test]
@@ -427,7 +586,8 @@ fn dropped_logger_leaves_a_complete_file() {
     assert_counts(
         &read,
         &[
-            (Topic::Joints, 19),
+            (Topic::JointStates, 19),
+            (Topic::Robot, 1),
             (Topic::Scene, 4),
             (Topic::Tf, 4),
             (Topic::Mpc, 8),
@@ -468,7 +628,6 @@ fn non_finite_frames_are_written_as_null_and_stay_readable() {
         frame.ee_force_true_w = [f64::NEG_INFINITY, 0.0, f64::NAN];
         frame.zmp_w = Some([f64::NAN, f64::NAN]);
         frame.zmp_margin_m = Some(f64::NAN);
-        frame.leg_chain_w = [[[f64::NAN; 3]; 4]; 4];
         frame.mpc = frame.mpc.map(|m| MpcSolveLog {
             solve_time_us: f64::NAN,
             ..m
@@ -476,19 +635,22 @@ fn non_finite_frames_are_written_as_null_and_stay_readable() {
         logger.log(&frame).unwrap();
     }
     let stats = logger.finish().unwrap();
-    assert_eq!(stats.messages(Topic::Joints), 10);
+    assert_eq!(stats.messages(Topic::JointStates), 10);
 
     let read = read_back(&path);
     assert_counts(
         &read,
-        &[(Topic::Joints, 10), (Topic::Scene, 2), (Topic::Mpc, 4)],
+        &[(Topic::JointStates, 10), (Topic::Scene, 2), (Topic::Mpc, 4)],
     );
-    // The project schemas admit null numbers; Foxglove's do not (nor can a null be drawn).
-    assert_messages_match_schemas(&read, |topic| topic.starts_with("/tf") || topic == "/scene");
-    let joints = message_at(&read, Topic::Joints, 4_000_000);
-    assert!(joints["joint_q_rad"][0].is_null());
-    assert!(joints["joint_tau_nm"][11].is_null());
-    assert_close(&joints["joint_dq_radps"][0], frame_at(2).joint_dq_radps[0]);
+    // The project schemas admit null numbers.
+    assert_messages_match_schemas(&read);
+    let joints: JointStates = decoded_at(&read, Topic::JointStates, 4_000_000);
+    assert!(joints.joints[0].position.unwrap().is_nan());
+    assert_eq!(joints.joints[11].effort, Some(f64::INFINITY));
+    assert_eq!(
+        joints.joints[0].velocity,
+        Some(frame_at(2).joint_dq_radps[0])
+    );
     let base = message_at(&read, Topic::Base, 4_000_000);
     assert!(base["base_rpy_rad"][1].is_null());
     let zmp = message_at(&read, Topic::Zmp, 4_000_000);
@@ -497,10 +659,11 @@ fn non_finite_frames_are_written_as_null_and_stay_readable() {
     let ee = message_at(&read, Topic::EeForce, 4_000_000);
     assert!(ee["ee_force_true_w"][0].is_null());
     assert!(ee["ee_force_true_xy_n"].is_null());
-    let scene = message_at(&read, Topic::Scene, 20_000_000);
-    // Non-finite force: only the estimated force gets an arrow.
-    assert_eq!(scene["entities"][5]["arrows"].as_array().unwrap().len(), 1);
-    assert!(scene["entities"][1]["lines"][0]["points"][0]["x"].is_null());
+    let scene: SceneUpdate = decoded_at(&read, Topic::Scene, 20_000_000);
+    // Non-finite force: only the estimated force gets an arrow; a NaN ZMP is written as NaN.
+    assert_eq!(scene.entities[3].arrows.len(), 1);
+    let zmp = scene.entities[2].spheres[0].pose.unwrap().position.unwrap();
+    assert!(zmp.x.is_nan());
     assert!(message_at(&read, Topic::Mpc, 10_000_000)["solve_time_us"].is_null());
 }
 
@@ -530,7 +693,7 @@ fn invalid_frames_are_rejected_and_not_counted() {
     assert_eq!(logger.frames(), 0);
     logger.log(&frame_at(0)).unwrap();
     assert_eq!(logger.frames(), 1);
-    assert_eq!(logger.finish().unwrap().messages(Topic::Joints), 1);
+    assert_eq!(logger.finish().unwrap().messages(Topic::JointStates), 1);
 }
 
 #[test]
@@ -582,8 +745,8 @@ fn uncompressed_log_reads_back_the_same() {
     for chunk in &read.summary.chunk_indexes {
         assert_eq!(chunk.compression, "");
     }
-    let joints = message_at(&read, Topic::Joints, 84_000_000);
-    assert_close(&joints["joint_q_rad"][4], frame_at(42).joint_q_rad[4]);
+    let joints: JointStates = decoded_at(&read, Topic::JointStates, 84_000_000);
+    assert_eq!(joints.joints[4].position, Some(frame_at(42).joint_q_rad[4]));
 }
 
 /// Size and write time of a 60 s run at 500 Hz for several decimations (prints a table; run

@@ -1,18 +1,27 @@
 //! The catalogue of channels a run log contains: topic, schema name and how often each is
 //! written.
 
-/// One channel of the run log. Every channel carries JSON messages described by a JSON Schema.
+/// One channel of the run log.
+///
+/// The 3D-view channels (`/tf`, `/robot`, `/scene`, `/joint_states`) carry Foxglove's official
+/// well-known message types, protobuf-encoded with the schemas the `foxglove` crate ships; the
+/// time series (`/base` .. `/mpc`) are JSON messages with the project's JSON Schemas (`pacc.*`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum Topic {
-    /// `/tf`: the world -> trunk transform (`foxglove.FrameTransforms`), at the scene rate.
+    /// `/tf`: a frame per body (parent body -> body) and per foot (`foxglove.FrameTransforms`),
+    /// at the scene rate.
     Tf,
-    /// `/scene`: robot, arm, payload, support polygon, ZMP and hook force for the 3D view
+    /// `/robot`: the robot's shapes, each in its body's frame (`foxglove.SceneUpdate`), once at
+    /// the start (and again for each new live-view subscriber).
+    Robot,
+    /// `/scene`: contacts, support polygon, ZMP, CoM and hook forces for the 3D view
     /// (`foxglove.SceneUpdate`), at the scene rate.
     Scene,
+    /// `/joint_states`: leg and arm joint positions, velocities and leg torques
+    /// (`foxglove.JointStates`), at the scalar rate.
+    JointStates,
     /// `/base`: trunk pose and twist, roll/pitch/yaw and the robot CoM, at the scalar rate.
     Base,
-    /// `/joints`: leg joint positions, velocities and torques, at the scalar rate.
-    Joints,
     /// `/arm`: passive-arm joint positions and velocities, hook and payload positions, at the
     /// scalar rate.
     Arm,
@@ -27,16 +36,44 @@ pub enum Topic {
     Mpc,
 }
 
+/// How a channel's messages are encoded.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Encoding {
+    /// Protobuf messages, schema = a protobuf `FileDescriptorSet` (Foxglove's types).
+    Protobuf,
+    /// JSON messages, schema = a JSON Schema (the project's types).
+    Json,
+}
+
+impl Encoding {
+    /// MCAP message encoding (`protobuf`, `json`).
+    pub fn message_encoding(self) -> &'static str {
+        match self {
+            Encoding::Protobuf => "protobuf",
+            Encoding::Json => "json",
+        }
+    }
+
+    /// MCAP schema encoding (`protobuf`, `jsonschema`).
+    pub fn schema_encoding(self) -> &'static str {
+        match self {
+            Encoding::Protobuf => "protobuf",
+            Encoding::Json => "jsonschema",
+        }
+    }
+}
+
 impl Topic {
     /// Number of channels.
-    pub const COUNT: usize = 9;
+    pub const COUNT: usize = 10;
 
     /// Every channel, in the order of their channel ids.
     pub const ALL: [Topic; Topic::COUNT] = [
         Topic::Tf,
+        Topic::Robot,
         Topic::Scene,
+        Topic::JointStates,
         Topic::Base,
-        Topic::Joints,
         Topic::Arm,
         Topic::EeForce,
         Topic::Zmp,
@@ -48,9 +85,10 @@ impl Topic {
     pub fn name(self) -> &'static str {
         match self {
             Topic::Tf => "/tf",
+            Topic::Robot => "/robot",
             Topic::Scene => "/scene",
+            Topic::JointStates => "/joint_states",
             Topic::Base => "/base",
-            Topic::Joints => "/joints",
             Topic::Arm => "/arm",
             Topic::EeForce => "/ee_force",
             Topic::Zmp => "/zmp",
@@ -63,9 +101,9 @@ impl Topic {
     pub fn schema_name(self) -> &'static str {
         match self {
             Topic::Tf => "foxglove.FrameTransforms",
-            Topic::Scene => "foxglove.SceneUpdate",
+            Topic::Robot | Topic::Scene => "foxglove.SceneUpdate",
+            Topic::JointStates => "foxglove.JointStates",
             Topic::Base => "pacc.Base",
-            Topic::Joints => "pacc.Joints",
             Topic::Arm => "pacc.Arm",
             Topic::EeForce => "pacc.EeForce",
             Topic::Zmp => "pacc.Zmp",
@@ -74,16 +112,19 @@ impl Topic {
         }
     }
 
+    /// Encoding of the channel's messages and schema.
+    pub fn encoding(self) -> Encoding {
+        match self {
+            Topic::Tf | Topic::Robot | Topic::Scene | Topic::JointStates => Encoding::Protobuf,
+            _ => Encoding::Json,
+        }
+    }
+
     /// Index of the channel in [`Topic::ALL`].
     pub fn index(self) -> usize {
         self as usize
     }
 }
-
-/// MCAP message encoding of every channel.
-pub const MESSAGE_ENCODING: &str = "json";
-/// MCAP schema encoding of every channel.
-pub const SCHEMA_ENCODING: &str = "jsonschema";
 
 #[cfg(test)]
 mod tests {
@@ -102,7 +143,6 @@ mod tests {
             for b in Topic::ALL {
                 if a != b {
                     assert_ne!(a.name(), b.name());
-                    assert_ne!(a.schema_name(), b.schema_name());
                 }
             }
         }

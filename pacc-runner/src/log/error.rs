@@ -24,12 +24,19 @@ pub enum LogError {
         /// Underlying error.
         source: mcap::McapError,
     },
-    /// A message could not be encoded as JSON.
+    /// A message could not be encoded (JSON or protobuf).
     Encode {
         /// Channel of the message.
         topic: &'static str,
         /// Underlying error.
-        source: serde_json::Error,
+        source: Box<dyn std::error::Error + Send + Sync>,
+    },
+    /// The live-view server could not start.
+    Live {
+        /// Port asked for.
+        port: u16,
+        /// What the server reported.
+        message: String,
     },
     /// A logging option is out of range.
     InvalidOption {
@@ -65,11 +72,13 @@ impl fmt::Display for LogError {
                 source,
             } => write!(f, "run log {}: {action}: {source}", path.display()),
             LogError::Encode { topic, source } => {
-                write!(
-                    f,
-                    "run log: cannot encode a {topic} message as JSON: {source}"
-                )
+                write!(f, "run log: cannot encode a {topic} message: {source}")
             }
+            LogError::Live { port, message } => write!(
+                f,
+                "live view: cannot serve on {}:{port}: {message}",
+                super::live::LIVE_HOST
+            ),
             LogError::InvalidOption {
                 field,
                 value,
@@ -95,8 +104,10 @@ impl std::error::Error for LogError {
         match self {
             LogError::Io { source, .. } => Some(source),
             LogError::Mcap { source, .. } => Some(source),
-            LogError::Encode { source, .. } => Some(source),
-            LogError::InvalidOption { .. } | LogError::InvalidFrame { .. } => None,
+            LogError::Encode { source, .. } => Some(source.as_ref()),
+            LogError::Live { .. }
+            | LogError::InvalidOption { .. }
+            | LogError::InvalidFrame { .. } => None,
         }
     }
 }

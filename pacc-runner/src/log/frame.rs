@@ -57,9 +57,8 @@ pub struct MpcSolveLog {
 
 /// Everything logged for one control tick.
 ///
-/// Chain points are for the 3D view: `leg_chain_w[leg]` holds, in order, the hip joint, the thigh
-/// origin (thigh joint), the knee (calf joint) and the foot centre; `arm_chain_w` holds arm
-/// joints 1, 2, 3 and the hook.
+/// The robot's body poses for `/tf` are passed next to the frame
+/// ([`super::RunLogger::log_with_bodies`]).
 ///
 /// [`Default`] is a robot at rest at the world origin with an identity orientation, every other
 /// quantity zero and no support.
@@ -117,10 +116,6 @@ pub struct LogFrame {
     pub grf_true_w: [[f64; 3]; N_LEGS],
     /// Ground reaction force on each foot commanded by the MPC, world frame (N).
     pub grf_mpc_w: [[f64; 3]; N_LEGS],
-    /// Per leg: hip joint, thigh joint, knee, foot centre, world frame (m).
-    pub leg_chain_w: [[[f64; 3]; 4]; N_LEGS],
-    /// Arm joints 1, 2, 3 and the hook, world frame (m).
-    pub arm_chain_w: [[f64; 3]; 4],
     /// Statistics of the MPC solve done on this tick, if any.
     pub mpc: Option<MpcSolveLog>,
     /// Number of failed MPC solves since the start of the run.
@@ -156,8 +151,6 @@ impl Default for LogFrame {
             contact_planned: [false; N_LEGS],
             grf_true_w: [[0.0; 3]; N_LEGS],
             grf_mpc_w: [[0.0; 3]; N_LEGS],
-            leg_chain_w: [[[0.0; 3]; 4]; N_LEGS],
-            arm_chain_w: [[0.0; 3]; 4],
             mpc: None,
             mpc_failures_total: 0,
         }

@@ -1,11 +1,37 @@
-//! JSON bodies of the project channels (`/base`, `/joints`, `/arm`, `/ee_force`, `/zmp`,
-//! `/contacts`, `/mpc`), borrowed from a [`LogFrame`] so that encoding does not copy or
-//! allocate. `serde_json` writes non-finite numbers as `null`.
+//! JSON bodies of the project channels (`/base`, `/arm`, `/ee_force`, `/zmp`, `/contacts`,
+//! `/mpc`), borrowed from a [`LogFrame`] so that encoding does not copy or allocate.
+//! `serde_json` writes non-finite numbers as `null`. Also the `/joint_states` message
+//! (`foxglove.JointStates`).
 
+use foxglove::messages::{JointState, JointStates, Timestamp};
 use nalgebra::{Quaternion, UnitQuaternion};
 use serde::Serialize;
 
 use super::frame::{LogFrame, MpcSolveLog};
+use super::robot::RobotModel;
+
+/// `/joint_states`: the 12 leg joints (position, velocity, applied torque) then the 3 passive
+/// arm joints (position, velocity; no actuator, so no effort), named after `robot`.
+pub fn joint_states(robot: &RobotModel, f: &LogFrame, stamp: Timestamp) -> JointStates {
+    let legs = (0..f.joint_q_rad.len()).map(|j| JointState {
+        name: robot.leg_joint_names[j].clone(),
+        position: Some(f.joint_q_rad[j]),
+        velocity: Some(f.joint_dq_radps[j]),
+        acceleration: None,
+        effort: Some(f.joint_tau_nm[j]),
+    });
+    let arm = (0..f.arm_q_rad.len()).map(|j| JointState {
+        name: robot.arm_joint_names[j].clone(),
+        position: Some(f.arm_q_rad[j]),
+        velocity: Some(f.arm_dq_radps[j]),
+        acceleration: None,
+        effort: None,
+    });
+    JointStates {
+        timestamp: Some(stamp),
+        joints: legs.chain(arm).collect(),
+    }
+}
 
 #[derive(Serialize)]
 pub struct Base<'a> {
@@ -41,25 +67,6 @@ impl<'a> Base<'a> {
             base_linvel_w: &f.base_linvel_w,
             base_angvel_b: &f.base_angvel_b,
             com_w: &f.com_w,
-        }
-    }
-}
-
-#[derive(Serialize)]
-pub struct Joints<'a> {
-    time_s: f64,
-    joint_q_rad: &'a [f64; 12],
-    joint_dq_radps: &'a [f64; 12],
-    joint_tau_nm: &'a [f64; 12],
-}
-
-impl<'a> Joints<'a> {
-    pub fn new(f: &'a LogFrame) -> Self {
-        Self {
-            time_s: f.time_s,
-            joint_q_rad: &f.joint_q_rad,
-            joint_dq_radps: &f.joint_dq_radps,
-            joint_tau_nm: &f.joint_tau_nm,
         }
     }
 }
@@ -200,14 +207,31 @@ mod tests {
     #[test]
     fn non_finite_numbers_encode_as_null() {
         let frame = LogFrame {
-            joint_q_rad: [f64::NAN; 12],
-            joint_tau_nm: [f64::INFINITY; 12],
+            arm_q_rad: [f64::NAN; 3],
+            arm_dq_radps: [f64::INFINITY; 3],
             ..LogFrame::default()
         };
-        let text = serde_json::to_string(&Joints::new(&frame)).unwrap();
+        let text = serde_json::to_string(&Arm::new(&frame)).unwrap();
         let value: serde_json::Value = serde_json::from_str(&text).unwrap();
-        assert!(value["joint_q_rad"][0].is_null());
-        assert!(value["joint_tau_nm"][11].is_null());
-        assert_eq!(value["joint_dq_radps"][3], 0.0);
+        assert!(value["arm_q_rad"][0].is_null());
+        assert!(value["arm_dq_radps"][2].is_null());
+        assert_eq!(value["hook_pos_w"][1], 0.0);
+    }
+
+    #[test]
+    fn joint_states_name_legs_then_arm() {
+        let mut frame = LogFrame::default();
+        frame.joint_q_rad[4] = 0.9;
+        frame.joint_tau_nm[4] = -3.0;
+        frame.arm_q_rad[2] = -0.2;
+        let robot = RobotModel::default();
+        let js = joint_states(&robot, &frame, Timestamp::new(1, 0));
+        assert_eq!(js.joints.len(), 15);
+        assert_eq!(js.joints[4].name, "FR_thigh_joint");
+        assert_eq!(js.joints[4].position, Some(0.9));
+        assert_eq!(js.joints[4].effort, Some(-3.0));
+        assert_eq!(js.joints[14].name, "arm_joint3");
+        assert_eq!(js.joints[14].position, Some(-0.2));
+        assert_eq!(js.joints[14].effort, None);
     }
 }

@@ -1,45 +1,38 @@
-//! MCAP run log: the time series of one episode, readable by any MCAP tool and viewable in
-//! Foxglove with a 3D view of the robot, arm, payload, support polygon and ZMP.
+//! MCAP run log and live view: the time series of one episode, readable by any MCAP tool and
+//! viewable in Foxglove: the robot drawn from its model's own shapes on a frame per body, the
+//! arm and payload, joint states, support polygon, ZMP, CoM and hook force.
 //!
-//! The logger takes plain data only ([`LogFrame`], filled by the episode loop from the
-//! simulator and the controller's public outputs) and knows nothing of either.
+//! The logger takes plain data only ([`LogFrame`] and [`BodyPose`]s per tick, a [`RobotModel`]
+//! once, filled by the episode loop from the simulator and the controller's public outputs) and
+//! knows nothing of either.
+//!
+//! # Choice: Foxglove's official SDK
+//! The 3D-view channels use the message types and schemas of the official `foxglove` crate
+//! (`foxglove::messages`, protobuf-encoded, with the `FileDescriptorSet` schemas it ships), and
+//! the live view its WebSocket server; only its `websocket` and `zstd` features are enabled (no
+//! TLS, no lz4, no derive macros). The file itself is written with the `mcap` crate (the same
+//! version the SDK uses) so that write errors reach the caller, sequences count from 0 and the
+//! metadata records come first; each message is encoded once and the same bytes go to the file
+//! and to the live view. The time series stay JSON with the project's JSON Schemas (`pacc.*`),
+//! so that any MCAP reader and Foxglove's plots read them without a protobuf decoder.
 //!
 //! # File layout
 //! - Metadata records `scenario` (`name`, `toml`, `seed`) and `software` (`name`, `version`),
 //!   written at the start of the data section.
-//! - Channels, all JSON messages with a JSON Schema, log time = publish time = simulation time
-//!   (ns): see [`Topic`] for the list (`/tf` and `/scene` use Foxglove's well-known schemas
-//!   `foxglove.FrameTransforms` and `foxglove.SceneUpdate`; the others are `pacc.*`).
-//!   Non-finite numbers are written as `null`.
+//! - Channels: see [`Topic`] for the list; log time = publish time = simulation time (ns).
+//!   Non-finite numbers are written as `null` in JSON.
+//! - `/robot` holds one message (the robot's shapes, kept by Foxglove); `/tf` moves them.
 //! - Chunks compressed with zstd (bundled C library, no system dependency), indexed, with a
 //!   summary, so that the file can be read by time ranges.
 //!
 //! # Rates and size
-//! [`LogOptions`] decimates by frame count; with one frame per 2 ms tick the defaults write
-//! the scalar channels at 250 Hz, `/tf` and `/scene` at 50 Hz and `/mpc` at every solve.
-//! Measured on a synthetic 60 s walk (30 000 frames, MPC every 5th frame; the ignored test
-//! `measure_size_of_a_60_s_run` in `tests/mcap_log.rs`), file size and time to write it:
+//! [`LogOptions`] decimates by frame count; with one frame per 2 ms physics step the scenario
+//! defaults write the scalar channels at 100 Hz, `/tf` and `/scene` at 50 Hz and `/mpc` at
+//! every solve. The 60 s `scenarios/cdc_2kg.toml` run writes about 6 MB (see the README for
+//! the command and the per-channel split).
 //!
-//! | scalar rate | scene rate | compression | size    | write time |
-//! |-------------|------------|-------------|---------|------------|
-//! | 500 Hz      | 500 Hz     | zstd        | 34.3 MB | 1.6 s      |
-//! | 500 Hz      | 50 Hz      | zstd        | 23.6 MB | 1.2 s      |
-//! | 250 Hz      | 50 Hz      | zstd        | 12.4 MB | 0.7 s      |
-//! | 250 Hz      | 50 Hz      | none        | 58.2 MB | 0.4 s      |
-//! | 100 Hz      | 50 Hz      | zstd        | 5.4 MB  | 0.5 s      |
-//!
-//! Real runs compress less than this smooth synthetic data: the 60 s `scenarios/cdc_2kg.toml`
-//! run with the defaults (100 Hz scalars, 50 Hz scene) writes 11.1 MB (`trot_2kg`: 10.9 MB),
-//! and logging adds about 1 s to its 13.5 s wall time. Per channel (10 s of that run, zstd):
-//! `/scene` 0.49 MB, `/joints` 0.35, `/contacts` 0.32, `/base` 0.20, `/zmp` 0.12, `/arm` 0.10,
-//! `/ee_force` 0.09, `/tf` 0.04, `/mpc` 0.01. Higher zstd levels gain under 10 % (level 9).
-//!
-//! The default keeps 100 Hz scalars (one sample per MPC solve, 20 per cycle of a 5 Hz arm
-//! oscillation) and a 50 Hz scene; the run's metrics are computed in-process at the full rate,
-//! the log is for inspection and plots.
-//!
-//! Encoding a frame does not allocate (messages borrow the frame and are serialised into one
-//! reused buffer); the MCAP writer's chunk and index buffers grow amortised.
+//! Encoding a JSON frame does not allocate (messages borrow the frame and are serialised into
+//! one reused buffer); the protobuf messages are built per sample (a few small allocations).
 //!
 //! # Early ends
 //! Dropping the [`RunLogger`] without calling [`RunLogger::finish`] (an error return, or a panic
@@ -49,19 +42,21 @@
 mod channel;
 mod error;
 mod frame;
+mod live;
 mod logger;
 mod messages;
+mod robot;
 mod scene;
 mod schema;
 
-pub use channel::{Topic, MESSAGE_ENCODING, SCHEMA_ENCODING};
+pub use channel::{Encoding, Topic};
 pub use error::LogError;
 pub use frame::{
     LogFrame, LogMetadata, MpcSolveLog, SupportKind, MAX_SUPPORT_POINTS, N_ARM_JOINTS, N_LEGS,
     N_LEG_JOINTS,
 };
-pub use logger::{LogOptions, LogStats, RunLogger};
-pub use scene::{
-    FOOT_RADIUS_M, FORCE_ARROW_M_PER_N, GROUND_OFFSET_M, PAYLOAD_RADIUS_M, TRUNK_FRAME,
-    TRUNK_HALF_SIZES_M, WORLD_FRAME,
-};
+pub use live::{LiveOptions, LiveServer, Pacer, LIVE_HOST};
+pub use logger::{LogOptions, LogStats, LogTarget, RunLogger};
+pub use robot::{compose, relative_pose, Body, BodyPose, FixedFrame, Part, RobotModel, Shape};
+pub use scene::{FORCE_ARROW_M_PER_N, GROUND_OFFSET_M, TRUNK_FRAME, WORLD_FRAME};
+pub use schema::{channel_schema, json_schema};

@@ -1,484 +1,331 @@
-//! JSON bodies of the 3D-view channels: `/tf` (`foxglove.FrameTransforms`, world -> trunk) and
-//! `/scene` (`foxglove.SceneUpdate`).
+//! The 3D-view messages, built from Foxglove's official message types (`foxglove` crate):
 //!
-//! The scene has one entity per group so that each can be told apart in Foxglove:
-//! - `trunk` (frame `trunk`, follows `/tf`): a box with the trunk's collision half-sizes;
-//! - `legs` (frame `world`): one line strip per leg through hip, thigh, knee and foot, and the
-//!   feet as spheres, green in contact and grey in swing (ground truth);
-//! - `arm` (frame `world`): a line strip through the arm joints to the hook, and the payload as a
-//!   sphere of radius [`PAYLOAD_RADIUS_M`] at its centre of mass;
-//! - `support` (frame `world`): the support polygon as a closed line on the ground;
-//! - `zmp` (frame `world`): the true ZMP (red), the estimated ZMP (orange) and the robot CoM
-//!   (blue) as spheres;
-//! - `ee_force` (frame `world`): the true (red) and estimated (green) force on the robot at the
-//!   hook as arrows from the hook, [`FORCE_ARROW_M_PER_N`] metres per newton.
+//! - `/tf` (`foxglove.FrameTransforms`): one transform per body of the [`RobotModel`], parent
+//!   body -> body (the root body's parent is [`WORLD_FRAME`]), plus the frames fixed to bodies
+//!   (the feet). Without bodies, world -> [`TRUNK_FRAME`] from the frame's base pose.
+//! - `/robot` (`foxglove.SceneUpdate`, written once at the start and kept: lifetime 0): one
+//!   entity per body, in the body's frame and locked to it, with the body's shapes (boxes,
+//!   spheres, ellipsoids, cylinders; a capsule is a cylinder and two spheres).
+//! - `/scene` (`foxglove.SceneUpdate`, at the scene rate; each message replaces the entities of
+//!   the previous one, same ids):
+//!   - `contacts` (frame `world`): a green disc under each foot in contact (ground truth);
+//!   - `support`: the support polygon as a closed line on the ground;
+//!   - `zmp`: the true ZMP (red), the estimated ZMP (orange) and the robot CoM (blue) as spheres;
+//!   - `ee_force`: the true (red) and estimated (green) force on the robot at the hook as arrows
+//!     from the hook, [`FORCE_ARROW_M_PER_N`] metres per newton.
 //!
-//! Ground drawings sit [`GROUND_OFFSET_M`] above z = 0 so that they are not hidden by the floor.
-//! Non-finite coordinates are written as `null` like everywhere in the log (Foxglove does not
-//! draw such a primitive); a non-finite or negligible force gets no arrow.
+//! Ground drawings sit [`GROUND_OFFSET_M`] above z = 0 so that the floor does not hide them. A
+//! non-finite or negligible force gets no arrow, an undefined ZMP no sphere.
 
+use foxglove::messages::{
+    line_primitive, ArrowPrimitive, Color, CubePrimitive, CylinderPrimitive, FrameTransform,
+    FrameTransforms, LinePrimitive, Point3, Pose, Quaternion, SceneEntity, SceneUpdate,
+    SpherePrimitive, Timestamp, Vector3 as FgVector3,
+};
 use nalgebra::{UnitQuaternion, Vector3};
-use serde::Serialize;
 
-use super::frame::{LogFrame, MAX_SUPPORT_POINTS};
+use super::frame::LogFrame;
+use super::robot::{compose, relative_pose, BodyPose, RobotModel, Shape};
 
-/// Half sizes of the trunk box (m), the trunk's collision box.
-pub const TRUNK_HALF_SIZES_M: [f64; 3] = [0.18, 0.075, 0.056];
-/// Radius of the payload sphere (m).
-pub const PAYLOAD_RADIUS_M: f64 = 0.05;
-/// Radius of the foot spheres (m), the feet's collision radius.
-pub const FOOT_RADIUS_M: f64 = 0.0265;
 /// Length of the force arrows per newton (m/N).
 pub const FORCE_ARROW_M_PER_N: f64 = 0.01;
 /// Height of the ground drawings above z = 0 (m).
 pub const GROUND_OFFSET_M: f64 = 0.002;
 /// Frame id of the world.
 pub const WORLD_FRAME: &str = "world";
-/// Frame id of the trunk.
+/// Frame id of the trunk (the root body when the robot model has none).
 pub const TRUNK_FRAME: &str = "trunk";
 
-const LINK_THICKNESS_M: f64 = 0.02;
 const MARKER_DIAMETER_M: f64 = 0.03;
+const CONTACT_DISC_DIAMETER_M: f64 = 0.07;
 /// Forces below this magnitude (N) get no arrow.
 const MIN_ARROW_FORCE_N: f64 = 1e-3;
 
-/// Seconds and nanoseconds (Foxglove `time` and `duration`).
-#[derive(Serialize, Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Stamp {
-    sec: u64,
-    nsec: u32,
+/// A log time (ns) as a Foxglove timestamp.
+pub fn timestamp(ns: u64) -> Timestamp {
+    Timestamp::new(
+        u32::try_from(ns / 1_000_000_000).unwrap_or(u32::MAX),
+        (ns % 1_000_000_000) as u32,
+    )
 }
 
-impl Stamp {
-    /// Split a time in nanoseconds.
-    pub fn from_ns(ns: u64) -> Self {
-        Self {
-            sec: ns / 1_000_000_000,
-            nsec: (ns % 1_000_000_000) as u32,
-        }
-    }
-
-    const ZERO: Stamp = Stamp { sec: 0, nsec: 0 };
-}
-
-#[derive(Serialize, Clone, Copy)]
-struct Vec3 {
-    x: f64,
-    y: f64,
-    z: f64,
-}
-
-impl Vec3 {
-    fn new(p: &[f64; 3]) -> Self {
-        Self {
-            x: p[0],
-            y: p[1],
-            z: p[2],
-        }
-    }
-
-    fn ground(p: &[f64; 2]) -> Self {
-        Self {
-            x: p[0],
-            y: p[1],
-            z: GROUND_OFFSET_M,
-        }
-    }
-
-    const ZERO: Vec3 = Vec3 {
-        x: 0.0,
-        y: 0.0,
-        z: 0.0,
-    };
-}
-
-#[derive(Serialize, Clone, Copy)]
-struct Quat {
-    x: f64,
-    y: f64,
-    z: f64,
-    w: f64,
-}
-
-impl Quat {
-    const IDENTITY: Quat = Quat {
-        x: 0.0,
-        y: 0.0,
-        z: 0.0,
-        w: 1.0,
-    };
-
-    fn from_wxyz(q: &[f64; 4]) -> Self {
-        Self {
-            w: q[0],
-            x: q[1],
-            y: q[2],
-            z: q[3],
-        }
+fn vec3(p: &[f64; 3]) -> FgVector3 {
+    FgVector3 {
+        x: p[0],
+        y: p[1],
+        z: p[2],
     }
 }
 
-#[derive(Serialize, Clone, Copy)]
-struct Pose {
-    position: Vec3,
-    orientation: Quat,
-}
-
-impl Pose {
-    fn at(position: Vec3) -> Self {
-        Self {
-            position,
-            orientation: Quat::IDENTITY,
-        }
+fn point(p: &[f64; 3]) -> Point3 {
+    Point3 {
+        x: p[0],
+        y: p[1],
+        z: p[2],
     }
 }
 
-#[derive(Serialize, Clone, Copy)]
-struct Color {
-    r: f64,
-    g: f64,
-    b: f64,
-    a: f64,
+fn quat(q: &[f64; 4]) -> Quaternion {
+    Quaternion {
+        w: q[0],
+        x: q[1],
+        y: q[2],
+        z: q[3],
+    }
+}
+
+fn pose(p: &BodyPose) -> Option<Pose> {
+    Some(Pose {
+        position: Some(vec3(&p.pos_m)),
+        orientation: Some(quat(&p.quat_wxyz)),
+    })
+}
+
+fn at(position: [f64; 3]) -> Option<Pose> {
+    pose(&BodyPose {
+        pos_m: position,
+        ..BodyPose::IDENTITY
+    })
 }
 
 const fn rgba(r: f64, g: f64, b: f64, a: f64) -> Color {
     Color { r, g, b, a }
 }
 
-const TRUNK_COLOR: Color = rgba(0.55, 0.57, 0.62, 0.9);
-const LEG_COLOR: Color = rgba(0.25, 0.25, 0.3, 1.0);
-const STANCE_COLOR: Color = rgba(0.1, 0.75, 0.2, 1.0);
-const SWING_COLOR: Color = rgba(0.6, 0.6, 0.6, 1.0);
-const ARM_COLOR: Color = rgba(0.9, 0.6, 0.1, 1.0);
-const PAYLOAD_COLOR: Color = rgba(0.45, 0.3, 0.15, 1.0);
+const STANCE_COLOR: Color = rgba(0.1, 0.75, 0.2, 0.8);
 const SUPPORT_COLOR: Color = rgba(0.1, 0.45, 0.95, 1.0);
 const TRUE_COLOR: Color = rgba(0.9, 0.1, 0.1, 1.0);
 const ESTIMATE_COLOR: Color = rgba(1.0, 0.55, 0.0, 1.0);
 const FORCE_ESTIMATE_COLOR: Color = rgba(0.1, 0.7, 0.3, 1.0);
 const COM_COLOR: Color = rgba(0.1, 0.2, 0.9, 1.0);
 
-/// A cube or a sphere (same fields in Foxglove).
-#[derive(Serialize, Clone, Copy)]
-struct Solid {
-    pose: Pose,
-    size: Vec3,
-    color: Color,
-}
-
-impl Solid {
-    fn sphere(centre: Vec3, diameter_m: f64, color: Color) -> Self {
-        Self {
-            pose: Pose::at(centre),
-            size: Vec3 {
-                x: diameter_m,
-                y: diameter_m,
-                z: diameter_m,
-            },
-            color,
-        }
+fn sphere(centre: [f64; 3], diameters_m: [f64; 3], color: Color) -> SpherePrimitive {
+    SpherePrimitive {
+        pose: at(centre),
+        size: Some(vec3(&diameters_m)),
+        color: Some(color),
     }
-
-    const HIDDEN: Solid = Solid {
-        pose: Pose {
-            position: Vec3::ZERO,
-            orientation: Quat::IDENTITY,
-        },
-        size: Vec3::ZERO,
-        color: rgba(0.0, 0.0, 0.0, 0.0),
-    };
 }
 
-#[derive(Serialize, Clone, Copy)]
-struct Arrow {
-    pose: Pose,
-    shaft_length: f64,
-    shaft_diameter: f64,
-    head_length: f64,
-    head_diameter: f64,
-    color: Color,
-}
-
-impl Arrow {
-    /// An arrow from `tail` along `force_n`, or `None` for a negligible or non-finite force.
-    fn force(tail: &[f64; 3], force_n: &[f64; 3], color: Color) -> Option<Self> {
-        let force = Vector3::from(*force_n);
-        let magnitude = force.norm();
-        if !magnitude.is_finite() || magnitude < MIN_ARROW_FORCE_N {
-            return None;
-        }
-        let rotation = x_axis_to(&(force / magnitude));
-        let length = magnitude * FORCE_ARROW_M_PER_N;
-        let head_length = (0.3 * length).min(0.04);
-        Some(Self {
-            pose: Pose {
-                position: Vec3::new(tail),
-                orientation: Quat {
-                    x: rotation.i,
-                    y: rotation.j,
-                    z: rotation.k,
-                    w: rotation.w,
-                },
-            },
-            shaft_length: length - head_length,
-            shaft_diameter: 0.01,
-            head_length,
-            head_diameter: 0.025,
-            color,
-        })
+fn entity(stamp: Timestamp, frame_id: &str, id: &str) -> SceneEntity {
+    SceneEntity {
+        timestamp: Some(stamp),
+        frame_id: frame_id.to_owned(),
+        id: id.to_owned(),
+        ..SceneEntity::default()
     }
-
-    const HIDDEN: Arrow = Arrow {
-        pose: Pose {
-            position: Vec3::ZERO,
-            orientation: Quat::IDENTITY,
-        },
-        shaft_length: 0.0,
-        shaft_diameter: 0.0,
-        head_length: 0.0,
-        head_diameter: 0.0,
-        color: rgba(0.0, 0.0, 0.0, 0.0),
-    };
 }
 
-/// The rotation taking +x onto the unit vector `direction` (a half turn about z if opposite).
-fn x_axis_to(direction: &Vector3<f64>) -> UnitQuaternion<f64> {
-    UnitQuaternion::rotation_between(&Vector3::x(), direction).unwrap_or_else(|| {
-        UnitQuaternion::from_axis_angle(&Vector3::z_axis(), std::f64::consts::PI)
+/// An arrow from `tail` along `force_n`, or `None` for a negligible or non-finite force.
+fn force_arrow(tail: &[f64; 3], force_n: &[f64; 3], color: Color) -> Option<ArrowPrimitive> {
+    let force = Vector3::from(*force_n);
+    let magnitude = force.norm();
+    if !magnitude.is_finite() || magnitude < MIN_ARROW_FORCE_N {
+        return None;
+    }
+    // The rotation taking +x onto the force (a half turn about z if opposite).
+    let rotation = UnitQuaternion::rotation_between(&Vector3::x(), &(force / magnitude))
+        .unwrap_or_else(|| {
+            UnitQuaternion::from_axis_angle(&Vector3::z_axis(), std::f64::consts::PI)
+        });
+    let length = magnitude * FORCE_ARROW_M_PER_N;
+    let head_length = (0.3 * length).min(0.04);
+    Some(ArrowPrimitive {
+        pose: pose(&BodyPose {
+            pos_m: *tail,
+            quat_wxyz: [rotation.w, rotation.i, rotation.j, rotation.k],
+        }),
+        shaft_length: length - head_length,
+        shaft_diameter: 0.01,
+        head_length,
+        head_diameter: 0.025,
+        color: Some(color),
     })
 }
 
-#[derive(Serialize, Clone, Copy)]
-struct Line<'a> {
-    #[serde(rename = "type")]
-    kind: u8,
-    pose: Pose,
-    thickness: f64,
-    scale_invariant: bool,
-    points: &'a [Vec3],
-    color: Color,
-    colors: [Color; 0],
-    indices: [u32; 0],
-}
-
-const LINE_STRIP: u8 = 0;
-const LINE_LOOP: u8 = 1;
-
-impl<'a> Line<'a> {
-    fn new(kind: u8, points: &'a [Vec3], thickness: f64, color: Color) -> Self {
-        Self {
-            kind,
-            pose: Pose::at(Vec3::ZERO),
-            thickness,
-            scale_invariant: false,
-            points,
-            color,
-            colors: [],
-            indices: [],
-        }
-    }
-}
-
-/// Placeholder element type of the primitive lists this log never fills.
-type Unused = [(); 0];
-
-#[derive(Serialize)]
-struct Entity<'a> {
-    timestamp: Stamp,
-    frame_id: &'static str,
-    id: &'static str,
-    lifetime: Stamp,
-    frame_locked: bool,
-    metadata: Unused,
-    arrows: &'a [Arrow],
-    cubes: &'a [Solid],
-    spheres: &'a [Solid],
-    cylinders: Unused,
-    lines: &'a [Line<'a>],
-    triangles: Unused,
-    texts: Unused,
-    models: Unused,
-}
-
-impl<'a> Entity<'a> {
-    fn world(stamp: Stamp, id: &'static str) -> Self {
-        Self {
-            timestamp: stamp,
-            frame_id: WORLD_FRAME,
-            id,
-            lifetime: Stamp::ZERO,
-            frame_locked: false,
-            metadata: [],
-            arrows: &[],
-            cubes: &[],
-            spheres: &[],
-            cylinders: [],
-            lines: &[],
-            triangles: [],
-            texts: [],
-            models: [],
-        }
-    }
-}
-
-#[derive(Serialize)]
-struct SceneUpdate<'a> {
-    deletions: Unused,
-    entities: &'a [Entity<'a>],
-}
-
-#[derive(Serialize)]
-struct FrameTransform {
-    timestamp: Stamp,
-    parent_frame_id: &'static str,
-    child_frame_id: &'static str,
-    translation: Vec3,
-    rotation: Quat,
-}
-
-#[derive(Serialize)]
-struct FrameTransforms {
-    transforms: [FrameTransform; 1],
-}
-
-/// Encode the world -> trunk transform of `frame` into `out`.
-pub fn write_tf(frame: &LogFrame, stamp: Stamp, out: &mut Vec<u8>) -> serde_json::Result<()> {
-    let message = FrameTransforms {
-        transforms: [FrameTransform {
-            timestamp: stamp,
-            parent_frame_id: WORLD_FRAME,
-            child_frame_id: TRUNK_FRAME,
-            translation: Vec3::new(&frame.base_pos_w),
-            rotation: Quat::from_wxyz(&frame.base_quat_wxyz),
-        }],
+/// `/tf` for one tick: `bodies_w` holds the world pose of every body of `robot` (same order),
+/// or is empty (then the trunk's pose comes from `frame`).
+pub fn frame_transforms(
+    robot: &RobotModel,
+    frame: &LogFrame,
+    bodies_w: &[BodyPose],
+    stamp: Timestamp,
+) -> FrameTransforms {
+    let transform = |parent: &str, child: &str, p: &BodyPose| FrameTransform {
+        timestamp: Some(stamp),
+        parent_frame_id: parent.to_owned(),
+        child_frame_id: child.to_owned(),
+        translation: Some(vec3(&p.pos_m)),
+        rotation: Some(quat(&p.quat_wxyz)),
     };
-    serde_json::to_writer(out, &message)
+    if bodies_w.is_empty() {
+        let base = BodyPose {
+            pos_m: frame.base_pos_w,
+            quat_wxyz: frame.base_quat_wxyz,
+        };
+        return FrameTransforms {
+            transforms: vec![transform(WORLD_FRAME, TRUNK_FRAME, &base)],
+        };
+    }
+    let mut transforms = Vec::with_capacity(robot.bodies.len() + robot.fixed_frames.len());
+    for (body, pose_w) in robot.bodies.iter().zip(bodies_w) {
+        transforms.push(match body.parent {
+            None => transform(WORLD_FRAME, &body.name, pose_w),
+            Some(p) => transform(
+                &robot.bodies[p].name,
+                &body.name,
+                &relative_pose(&bodies_w[p], pose_w),
+            ),
+        });
+    }
+    for fixed in &robot.fixed_frames {
+        transforms.push(transform(
+            &robot.bodies[fixed.body].name,
+            &fixed.name,
+            &fixed.pose_b,
+        ));
+    }
+    FrameTransforms { transforms }
 }
 
-/// Encode the scene of `frame` into `out`.
-pub fn write_scene(frame: &LogFrame, stamp: Stamp, out: &mut Vec<u8>) -> serde_json::Result<()> {
-    let [hx, hy, hz] = TRUNK_HALF_SIZES_M;
-    let trunk_box = [Solid {
-        pose: Pose::at(Vec3::ZERO),
-        size: Vec3 {
-            x: 2.0 * hx,
-            y: 2.0 * hy,
-            z: 2.0 * hz,
-        },
-        color: TRUNK_COLOR,
-    }];
-
-    let leg_points = frame.leg_chain_w.map(|chain| chain.map(|p| Vec3::new(&p)));
-    let leg_lines: [Line; 4] = std::array::from_fn(|leg| {
-        Line::new(LINE_STRIP, &leg_points[leg], LINK_THICKNESS_M, LEG_COLOR)
-    });
-    let feet: [Solid; 4] = std::array::from_fn(|leg| {
-        let color = if frame.contact_true[leg] {
-            STANCE_COLOR
-        } else {
-            SWING_COLOR
-        };
-        Solid::sphere(
-            Vec3::new(&frame.feet_pos_w[leg]),
-            2.0 * FOOT_RADIUS_M,
+/// `/robot`: the robot's shapes, one entity per body, locked to the body's frame, kept.
+pub fn robot_scene(robot: &RobotModel, stamp: Timestamp) -> SceneUpdate {
+    let mut entities: Vec<SceneEntity> = robot
+        .bodies
+        .iter()
+        .map(|b| SceneEntity {
+            frame_locked: true,
+            ..entity(stamp, &b.name, &b.name)
+        })
+        .collect();
+    for part in &robot.parts {
+        let e = &mut entities[part.body];
+        let [r, g, b, a] = part.rgba;
+        let color = Some(rgba(r, g, b, a));
+        let solid = |diameters: [f64; 3]| SpherePrimitive {
+            pose: pose(&part.pose_b),
+            size: Some(vec3(&diameters)),
             color,
-        )
-    });
-
-    let arm_points = frame.arm_chain_w.map(|p| Vec3::new(&p));
-    let arm_lines = [Line::new(
-        LINE_STRIP,
-        &arm_points,
-        LINK_THICKNESS_M,
-        ARM_COLOR,
-    )];
-    let payload = [Solid::sphere(
-        Vec3::new(&frame.payload_pos_w),
-        2.0 * PAYLOAD_RADIUS_M,
-        PAYLOAD_COLOR,
-    )];
-
-    let mut support_points = [Vec3::ZERO; MAX_SUPPORT_POINTS];
-    let support = frame.support_points();
-    for (dst, src) in support_points.iter_mut().zip(support) {
-        *dst = Vec3::ground(src);
-    }
-    let support_lines = [Line::new(
-        LINE_LOOP,
-        &support_points[..support.len()],
-        0.01,
-        SUPPORT_COLOR,
-    )];
-
-    let mut markers = [Solid::HIDDEN; 3];
-    let mut n_markers = 0;
-    for (point, color) in [(frame.zmp_w, TRUE_COLOR), (frame.zmp_est_w, ESTIMATE_COLOR)] {
-        if let Some(p) = point {
-            markers[n_markers] = Solid::sphere(Vec3::ground(&p), MARKER_DIAMETER_M, color);
-            n_markers += 1;
+        };
+        let cylinder = |radius: f64, half_length: f64| CylinderPrimitive {
+            pose: pose(&part.pose_b),
+            size: Some(vec3(&[2.0 * radius, 2.0 * radius, 2.0 * half_length])),
+            bottom_scale: 1.0,
+            top_scale: 1.0,
+            color,
+        };
+        match part.shape {
+            Shape::Box { half_sizes_m } => e.cubes.push(CubePrimitive {
+                pose: pose(&part.pose_b),
+                size: Some(vec3(&half_sizes_m.map(|h| 2.0 * h))),
+                color,
+            }),
+            Shape::Sphere { radius_m } => e.spheres.push(solid([2.0 * radius_m; 3])),
+            Shape::Ellipsoid { semi_axes_m } => e.spheres.push(solid(semi_axes_m.map(|h| 2.0 * h))),
+            Shape::Cylinder {
+                radius_m,
+                half_length_m,
+            } => e.cylinders.push(cylinder(radius_m, half_length_m)),
+            Shape::Capsule {
+                radius_m,
+                half_length_m,
+            } => {
+                e.cylinders.push(cylinder(radius_m, half_length_m));
+                for end in [-half_length_m, half_length_m] {
+                    let cap = compose(
+                        &part.pose_b,
+                        &BodyPose {
+                            pos_m: [0.0, 0.0, end],
+                            ..BodyPose::IDENTITY
+                        },
+                    );
+                    e.spheres.push(SpherePrimitive {
+                        pose: pose(&cap),
+                        ..solid([2.0 * radius_m; 3])
+                    });
+                }
+            }
         }
     }
-    markers[n_markers] = Solid::sphere(Vec3::new(&frame.com_w), MARKER_DIAMETER_M, COM_COLOR);
-    n_markers += 1;
+    SceneUpdate {
+        deletions: Vec::new(),
+        entities,
+    }
+}
 
-    let mut arrows = [Arrow::HIDDEN; 2];
-    let mut n_arrows = 0;
-    for (force, color) in [
+/// `/scene` for one tick: contacts, support polygon, ZMP and CoM markers, hook forces.
+pub fn dynamic_scene(frame: &LogFrame, stamp: Timestamp) -> SceneUpdate {
+    let ground = |p: &[f64; 2]| [p[0], p[1], GROUND_OFFSET_M];
+    let contacts = frame
+        .feet_pos_w
+        .iter()
+        .zip(frame.contact_true)
+        .filter(|(_, c)| *c)
+        .map(|(p, _)| {
+            let d = CONTACT_DISC_DIAMETER_M;
+            sphere([p[0], p[1], GROUND_OFFSET_M], [d, d, 0.004], STANCE_COLOR)
+        })
+        .collect();
+    let support = LinePrimitive {
+        r#type: line_primitive::Type::LineLoop as i32,
+        pose: at([0.0; 3]),
+        thickness: 0.01,
+        scale_invariant: false,
+        points: frame
+            .support_points()
+            .iter()
+            .map(|p| point(&ground(p)))
+            .collect(),
+        color: Some(SUPPORT_COLOR),
+        colors: Vec::new(),
+        indices: Vec::new(),
+    };
+    let d = [MARKER_DIAMETER_M; 3];
+    let mut markers: Vec<SpherePrimitive> =
+        [(frame.zmp_w, TRUE_COLOR), (frame.zmp_est_w, ESTIMATE_COLOR)]
+            .into_iter()
+            .filter_map(|(p, color)| p.map(|p| sphere(ground(&p), d, color)))
+            .collect();
+    markers.push(sphere(frame.com_w, d, COM_COLOR));
+    let arrows = [
         (&frame.ee_force_true_w, TRUE_COLOR),
         (&frame.ee_force_est_w, FORCE_ESTIMATE_COLOR),
-    ] {
-        if let Some(arrow) = Arrow::force(&frame.hook_pos_w, force, color) {
-            arrows[n_arrows] = arrow;
-            n_arrows += 1;
-        }
+    ]
+    .into_iter()
+    .filter_map(|(f, color)| force_arrow(&frame.hook_pos_w, f, color))
+    .collect();
+    SceneUpdate {
+        deletions: Vec::new(),
+        entities: vec![
+            SceneEntity {
+                spheres: contacts,
+                ..entity(stamp, WORLD_FRAME, "contacts")
+            },
+            SceneEntity {
+                lines: vec![support],
+                ..entity(stamp, WORLD_FRAME, "support")
+            },
+            SceneEntity {
+                spheres: markers,
+                ..entity(stamp, WORLD_FRAME, "zmp")
+            },
+            SceneEntity {
+                arrows,
+                ..entity(stamp, WORLD_FRAME, "ee_force")
+            },
+        ],
     }
-
-    let entities = [
-        Entity {
-            frame_id: TRUNK_FRAME,
-            frame_locked: true,
-            cubes: &trunk_box,
-            ..Entity::world(stamp, "trunk")
-        },
-        Entity {
-            lines: &leg_lines,
-            spheres: &feet,
-            ..Entity::world(stamp, "legs")
-        },
-        Entity {
-            lines: &arm_lines,
-            spheres: &payload,
-            ..Entity::world(stamp, "arm")
-        },
-        Entity {
-            lines: &support_lines,
-            ..Entity::world(stamp, "support")
-        },
-        Entity {
-            spheres: &markers[..n_markers],
-            ..Entity::world(stamp, "zmp")
-        },
-        Entity {
-            arrows: &arrows[..n_arrows],
-            ..Entity::world(stamp, "ee_force")
-        },
-    ];
-    serde_json::to_writer(
-        out,
-        &SceneUpdate {
-            deletions: [],
-            entities: &entities,
-        },
-    )
 }
 
 #[cfg(test)]
 mod tests {
+    use super::super::robot::{Body, FixedFrame, Part};
     use super::*;
-    use serde_json::Value;
 
     #[test]
-    fn stamp_splits_nanoseconds() {
-        assert_eq!(Stamp::from_ns(61_000_000_123), Stamp { sec: 61, nsec: 123 });
+    fn timestamp_splits_nanoseconds() {
+        let t = timestamp(61_000_000_123);
+        assert_eq!((t.sec(), t.nsec()), (61, 123));
     }
 
     #[test]
@@ -489,8 +336,8 @@ mod tests {
             [-5.0, 0.0, 0.0],
             [0.0, 0.0, -19.6],
         ] {
-            let arrow = Arrow::force(&[0.0; 3], &force, TRUE_COLOR).unwrap();
-            let o = arrow.pose.orientation;
+            let arrow = force_arrow(&[0.0; 3], &force, TRUE_COLOR).unwrap();
+            let o = arrow.pose.unwrap().orientation.unwrap();
             let q = UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(o.w, o.x, o.y, o.z));
             let f = Vector3::from(force);
             let tip = q * Vector3::x();
@@ -498,35 +345,149 @@ mod tests {
             let length = arrow.shaft_length + arrow.head_length;
             assert!((length - f.norm() * FORCE_ARROW_M_PER_N).abs() < 1e-12);
         }
-        assert!(Arrow::force(&[0.0; 3], &[0.0; 3], TRUE_COLOR).is_none());
-        assert!(Arrow::force(&[0.0; 3], &[f64::NAN, 0.0, 1.0], TRUE_COLOR).is_none());
+        assert!(force_arrow(&[0.0; 3], &[0.0; 3], TRUE_COLOR).is_none());
+        assert!(force_arrow(&[0.0; 3], &[f64::NAN, 0.0, 1.0], TRUE_COLOR).is_none());
     }
 
     #[test]
-    fn scene_has_the_documented_entities() {
+    fn dynamic_scene_has_the_documented_entities() {
         let frame = LogFrame {
             support_count: 3,
             support_polygon_w: [[0.2, 0.1], [0.2, -0.1], [-0.2, 0.1], [9.0, 9.0]],
             zmp_w: Some([0.05, 0.0]),
             ee_force_true_w: [0.0, 0.0, -19.6],
+            contact_true: [true, false, true, true],
             ..LogFrame::default()
         };
-        let mut out = Vec::new();
-        write_scene(&frame, Stamp::from_ns(2_000_000), &mut out).unwrap();
-        let scene: Value = serde_json::from_slice(&out).unwrap();
-        let entities = scene["entities"].as_array().unwrap();
-        let ids: Vec<&str> = entities.iter().map(|e| e["id"].as_str().unwrap()).collect();
-        assert_eq!(ids, ["trunk", "legs", "arm", "support", "zmp", "ee_force"]);
-        let trunk = &entities[0];
-        assert_eq!(trunk["frame_id"], "trunk");
-        assert_eq!(trunk["cubes"][0]["size"]["y"], 0.15);
-        assert_eq!(entities[1]["lines"].as_array().unwrap().len(), 4);
-        assert_eq!(entities[2]["spheres"][0]["size"]["x"], 0.1);
-        let support = &entities[3]["lines"][0];
-        assert_eq!(support["type"], 1);
-        assert_eq!(support["points"].as_array().unwrap().len(), 3);
-        assert_eq!(entities[4]["spheres"].as_array().unwrap().len(), 2);
-        assert_eq!(entities[5]["arrows"].as_array().unwrap().len(), 1);
-        assert_eq!(trunk["timestamp"]["nsec"], 2_000_000);
+        let scene = dynamic_scene(&frame, timestamp(2_000_000));
+        let ids: Vec<&str> = scene.entities.iter().map(|e| e.id.as_str()).collect();
+        assert_eq!(ids, ["contacts", "support", "zmp", "ee_force"]);
+        assert_eq!(scene.entities[0].spheres.len(), 3);
+        let support = &scene.entities[1].lines[0];
+        assert_eq!(support.r#type, line_primitive::Type::LineLoop as i32);
+        assert_eq!(support.points.len(), 3);
+        assert_eq!(support.points[1].y, -0.1);
+        assert_eq!(support.points[1].z, GROUND_OFFSET_M);
+        // True ZMP and CoM (no estimated ZMP).
+        assert_eq!(scene.entities[2].spheres.len(), 2);
+        assert_eq!(scene.entities[3].arrows.len(), 1);
+        assert!(scene.entities.iter().all(|e| e.frame_id == WORLD_FRAME));
+        assert_eq!(scene.entities[0].timestamp.unwrap().nsec(), 2_000_000);
+    }
+
+    /// A trunk at (1, 0, 0.3) turned a quarter about z, with a leg 0.2 m to its left.
+    fn two_bodies() -> (RobotModel, [BodyPose; 2]) {
+        let mut robot = RobotModel::default();
+        robot.bodies = vec![
+            Body {
+                name: "trunk".into(),
+                parent: None,
+            },
+            Body {
+                name: "leg".into(),
+                parent: Some(0),
+            },
+        ];
+        robot.fixed_frames = vec![FixedFrame {
+            name: "foot".into(),
+            body: 1,
+            pose_b: BodyPose {
+                pos_m: [0.0, 0.0, -0.25],
+                ..BodyPose::IDENTITY
+            },
+        }];
+        robot.parts = vec![
+            Part {
+                body: 0,
+                pose_b: BodyPose::IDENTITY,
+                shape: Shape::Box {
+                    half_sizes_m: [0.2, 0.1, 0.05],
+                },
+                rgba: [0.5, 0.5, 0.5, 1.0],
+            },
+            Part {
+                body: 1,
+                pose_b: BodyPose {
+                    pos_m: [0.0, 0.0, -0.1],
+                    ..BodyPose::IDENTITY
+                },
+                shape: Shape::Capsule {
+                    radius_m: 0.02,
+                    half_length_m: 0.1,
+                },
+                rgba: [1.0, 0.5, 0.0, 1.0],
+            },
+        ];
+        let q = std::f64::consts::FRAC_PI_4;
+        let turn = [q.cos(), 0.0, 0.0, q.sin()];
+        let trunk = BodyPose {
+            pos_m: [1.0, 0.0, 0.3],
+            quat_wxyz: turn,
+        };
+        // 0.2 m along the trunk's +x, which points along world +y.
+        let leg = BodyPose {
+            pos_m: [1.0, 0.2, 0.3],
+            quat_wxyz: turn,
+        };
+        (robot, [trunk, leg])
+    }
+
+    #[test]
+    fn transforms_are_parent_relative_and_include_fixed_frames() {
+        let (robot, poses) = two_bodies();
+        let tf = frame_transforms(&robot, &LogFrame::default(), &poses, timestamp(0));
+        let names: Vec<(&str, &str)> = tf
+            .transforms
+            .iter()
+            .map(|t| (t.parent_frame_id.as_str(), t.child_frame_id.as_str()))
+            .collect();
+        assert_eq!(
+            names,
+            [("world", "trunk"), ("trunk", "leg"), ("leg", "foot")]
+        );
+        let leg = tf.transforms[1].translation.unwrap();
+        assert!(
+            (leg.x - 0.2).abs() < 1e-12 && leg.y.abs() < 1e-12,
+            "{leg:?}"
+        );
+        assert!((tf.transforms[1].rotation.unwrap().w - 1.0).abs() < 1e-12);
+        assert_eq!(tf.transforms[2].translation.unwrap().z, -0.25);
+        // Without body poses: the trunk from the frame's base pose.
+        let frame = LogFrame {
+            base_pos_w: [0.5, 0.0, 0.35],
+            ..LogFrame::default()
+        };
+        let tf = frame_transforms(&robot, &frame, &[], timestamp(0));
+        assert_eq!(tf.transforms.len(), 1);
+        assert_eq!(tf.transforms[0].child_frame_id, TRUNK_FRAME);
+        assert_eq!(tf.transforms[0].translation.unwrap().x, 0.5);
+    }
+
+    #[test]
+    fn robot_scene_draws_each_part_on_its_body() {
+        let (robot, _) = two_bodies();
+        let scene = robot_scene(&robot, timestamp(0));
+        assert_eq!(scene.entities.len(), 2);
+        let trunk = &scene.entities[0];
+        assert_eq!(
+            (trunk.frame_id.as_str(), trunk.frame_locked),
+            ("trunk", true)
+        );
+        assert_eq!(trunk.lifetime, None, "kept until replaced");
+        assert_eq!(trunk.cubes[0].size.unwrap().x, 0.4);
+        let leg = &scene.entities[1];
+        assert_eq!(leg.cylinders.len(), 1);
+        assert_eq!(leg.cylinders[0].size.unwrap().z, 0.2);
+        let caps: Vec<f64> = leg
+            .spheres
+            .iter()
+            .map(|s| s.pose.unwrap().position.unwrap().z)
+            .collect();
+        assert_eq!(caps.len(), 2);
+        assert!(
+            (caps[0] + 0.2).abs() < 1e-12 && caps[1].abs() < 1e-12,
+            "{caps:?}"
+        );
+        assert_eq!(leg.spheres[0].size.unwrap().x, 0.04);
     }
 }

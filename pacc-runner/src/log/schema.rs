@@ -1,21 +1,38 @@
-//! JSON Schemas of the channels.
+//! Schemas of the channels.
 //!
-//! The two Foxglove schemas (`foxglove.FrameTransforms`, `foxglove.SceneUpdate`) follow the
-//! field definitions documented for Foxglove's well-known message schemas, so that Foxglove's
-//! 3D panel renders the log. The project schemas (`pacc.*`) describe the time series; numbers are
-//! nullable because non-finite values (a diverging run) are written as `null`.
+//! The 3D-view channels use the protobuf schemas (`FileDescriptorSet`s) of Foxglove's
+//! well-known types as the `foxglove` crate ships them: nothing of them is written here. The
+//! project schemas (`pacc.*`) are JSON Schemas of the time series; numbers are nullable because
+//! non-finite values (a diverging run) are written as `null`.
 
+use std::borrow::Cow;
+
+use foxglove::messages::{FrameTransforms, JointStates, SceneUpdate};
+use foxglove::{Encode, Schema};
 use serde_json::{json, Map, Value};
 
 use super::channel::Topic;
 
-/// The JSON Schema of a channel, as a JSON value.
-pub fn schema(topic: Topic) -> Value {
+/// The schema of a channel, as written to the file and advertised to live-view clients.
+pub fn channel_schema(topic: Topic) -> Schema {
+    let well_known = match topic {
+        Topic::Tf => FrameTransforms::get_schema(),
+        Topic::Robot | Topic::Scene => SceneUpdate::get_schema(),
+        Topic::JointStates => JointStates::get_schema(),
+        _ => None,
+    };
+    well_known.unwrap_or_else(|| Schema {
+        name: topic.schema_name().to_owned(),
+        encoding: topic.encoding().schema_encoding().to_owned(),
+        data: Cow::Owned(json_schema(topic).to_string().into_bytes()),
+    })
+}
+
+/// The JSON Schema of a project channel (`Value::Null` for the Foxglove channels).
+pub fn json_schema(topic: Topic) -> Value {
     match topic {
-        Topic::Tf => foxglove::frame_transforms(),
-        Topic::Scene => foxglove::scene_update(),
+        Topic::Tf | Topic::Robot | Topic::Scene | Topic::JointStates => Value::Null,
         Topic::Base => project::base(),
-        Topic::Joints => project::joints(),
         Topic::Arm => project::arm(),
         Topic::EeForce => project::ee_force(),
         Topic::Zmp => project::zmp(),
@@ -33,312 +50,8 @@ fn object(title: &str, description: &str, properties: Value) -> Value {
     })
 }
 
-fn array_of(items: Value, description: &str) -> Value {
-    json!({ "type": "array", "items": items, "description": description })
-}
-
 fn typed(kind: &str, description: &str) -> Value {
     json!({ "type": kind, "description": description })
-}
-
-/// Foxglove's well-known schemas (only the parts this log uses, complete for those types).
-mod foxglove {
-    use super::*;
-
-    fn time(description: &str) -> Value {
-        json!({
-            "type": "object",
-            "title": "time",
-            "description": description,
-            "properties": {
-                "sec": { "type": "integer", "minimum": 0 },
-                "nsec": { "type": "integer", "minimum": 0, "maximum": 999_999_999 },
-            },
-        })
-    }
-
-    fn duration(description: &str) -> Value {
-        json!({
-            "type": "object",
-            "title": "duration",
-            "description": description,
-            "properties": {
-                "sec": { "type": "integer" },
-                "nsec": { "type": "integer", "minimum": 0, "maximum": 999_999_999 },
-            },
-        })
-    }
-
-    fn xyz(title: &str, description: &str) -> Value {
-        object(
-            title,
-            description,
-            json!({
-                "x": typed("number", "x coordinate"),
-                "y": typed("number", "y coordinate"),
-                "z": typed("number", "z coordinate"),
-            }),
-        )
-    }
-
-    fn vector3(description: &str) -> Value {
-        xyz("foxglove.Vector3", description)
-    }
-
-    fn point3(description: &str) -> Value {
-        xyz("foxglove.Point3", description)
-    }
-
-    fn quaternion(description: &str) -> Value {
-        object(
-            "foxglove.Quaternion",
-            description,
-            json!({
-                "x": typed("number", "x value"),
-                "y": typed("number", "y value"),
-                "z": typed("number", "z value"),
-                "w": typed("number", "w value"),
-            }),
-        )
-    }
-
-    fn pose(description: &str) -> Value {
-        object(
-            "foxglove.Pose",
-            description,
-            json!({
-                "position": vector3("Position in 3D space"),
-                "orientation": quaternion("Orientation in 3D space"),
-            }),
-        )
-    }
-
-    fn color(description: &str) -> Value {
-        object(
-            "foxglove.Color",
-            description,
-            json!({
-                "r": typed("number", "Red value between 0 and 1"),
-                "g": typed("number", "Green value between 0 and 1"),
-                "b": typed("number", "Blue value between 0 and 1"),
-                "a": typed("number", "Alpha value between 0 and 1"),
-            }),
-        )
-    }
-
-    fn enumeration(title: &str, description: &str, values: &[(&str, u32, &str)]) -> Value {
-        let one_of: Vec<Value> = values
-            .iter()
-            .map(
-                |(name, value, text)| json!({ "title": name, "const": value, "description": text }),
-            )
-            .collect();
-        json!({ "title": title, "description": description, "oneOf": one_of })
-    }
-
-    fn index_array(description: &str) -> Value {
-        array_of(json!({ "type": "integer", "minimum": 0 }), description)
-    }
-
-    fn key_value_pair() -> Value {
-        object(
-            "foxglove.KeyValuePair",
-            "A key with its associated value",
-            json!({
-                "key": typed("string", "Key"),
-                "value": typed("string", "Value"),
-            }),
-        )
-    }
-
-    fn arrow() -> Value {
-        object(
-            "foxglove.ArrowPrimitive",
-            "A primitive representing an arrow",
-            json!({
-                "pose": pose("Position of the arrow's tail and orientation of the arrow; identity points along +x"),
-                "shaft_length": typed("number", "Length of the arrow shaft"),
-                "shaft_diameter": typed("number", "Diameter of the arrow shaft"),
-                "head_length": typed("number", "Length of the arrow head"),
-                "head_diameter": typed("number", "Diameter of the arrow head"),
-                "color": color("Color of the arrow"),
-            }),
-        )
-    }
-
-    fn sized(title: &str, description: &str, size_description: &str) -> Value {
-        object(
-            title,
-            description,
-            json!({
-                "pose": pose("Position of the centre and orientation"),
-                "size": vector3(size_description),
-                "color": color("Color"),
-            }),
-        )
-    }
-
-    fn cylinder() -> Value {
-        object(
-            "foxglove.CylinderPrimitive",
-            "A primitive representing a cylinder, elliptic cylinder, or truncated cone",
-            json!({
-                "pose": pose("Position of the centre and orientation; the flat faces are perpendicular to z"),
-                "size": vector3("Size of the cylinder's bounding box"),
-                "bottom_scale": typed("number", "0-1, ratio of the bottom face diameter (min z) to the bounding box"),
-                "top_scale": typed("number", "0-1, ratio of the top face diameter (max z) to the bounding box"),
-                "color": color("Color of the cylinder"),
-            }),
-        )
-    }
-
-    fn line() -> Value {
-        object(
-            "foxglove.LinePrimitive",
-            "A primitive representing a series of points connected by lines",
-            json!({
-                "type": enumeration(
-                    "foxglove.LineType",
-                    "Drawing primitive to use for lines",
-                    &[
-                        ("LINE_STRIP", 0, "Connected line segments: 0-1, 1-2, ..., (n-1)-n"),
-                        ("LINE_LOOP", 1, "Closed polygon: 0-1, 1-2, ..., (n-1)-n, n-0"),
-                        ("LINE_LIST", 2, "Individual line segments: 0-1, 2-3, 4-5, ..."),
-                    ],
-                ),
-                "pose": pose("Origin of lines relative to reference frame"),
-                "thickness": typed("number", "Line thickness"),
-                "scale_invariant": typed("boolean", "Whether thickness is in screen pixels (true) or world units (false)"),
-                "points": array_of(point3("A point in 3D space"), "Points along the line"),
-                "color": color("Solid color for the whole line"),
-                "colors": array_of(color("A color in RGBA format"), "Per-point colors"),
-                "indices": index_array("Indices into points and colors"),
-            }),
-        )
-    }
-
-    fn triangles() -> Value {
-        object(
-            "foxglove.TriangleListPrimitive",
-            "A primitive representing a set of triangles or a surface tiled by triangles",
-            json!({
-                "pose": pose("Origin of triangles relative to reference frame"),
-                "points": array_of(point3("A point in 3D space"), "Vertices, as a list of triples"),
-                "color": color("Solid color for the whole shape"),
-                "colors": array_of(color("A color in RGBA format"), "Per-vertex colors"),
-                "indices": index_array("Indices into points and colors"),
-            }),
-        )
-    }
-
-    fn text() -> Value {
-        object(
-            "foxglove.TextPrimitive",
-            "A primitive representing a text label",
-            json!({
-                "pose": pose("Position of the centre of the text box and orientation of the text"),
-                "billboard": typed("boolean", "Whether the text always faces the camera"),
-                "font_size": typed("number", "Font size (height of one line of text)"),
-                "scale_invariant": typed("boolean", "Whether font_size is in screen pixels (true) or world units (false)"),
-                "color": color("Color of the text"),
-                "text": typed("string", "Text"),
-            }),
-        )
-    }
-
-    fn model() -> Value {
-        object(
-            "foxglove.ModelPrimitive",
-            "A primitive representing a 3D model file loaded from an external URL or embedded data",
-            json!({
-                "pose": pose("Origin of model relative to reference frame"),
-                "scale": vector3("Scale factor to apply to the model along each axis"),
-                "color": color("Solid color to use for the whole model if override_color is true"),
-                "override_color": typed("boolean", "Whether to use the color instead of the model's own"),
-                "url": typed("string", "URL pointing to model file"),
-                "media_type": typed("string", "MIME type of the model data"),
-                "data": { "type": "string", "contentEncoding": "base64", "description": "Embedded model data" },
-            }),
-        )
-    }
-
-    fn scene_entity_deletion() -> Value {
-        object(
-            "foxglove.SceneEntityDeletion",
-            "Command to remove previously published entities",
-            json!({
-                "timestamp": time("Only matching entities earlier than this timestamp are deleted"),
-                "type": enumeration(
-                    "foxglove.SceneEntityDeletionType",
-                    "Type of deletion action to perform",
-                    &[
-                        ("MATCHING_ID", 0, "Delete the existing entity on the same topic that has the provided id"),
-                        ("ALL", 1, "Delete all existing entities on the same topic"),
-                    ],
-                ),
-                "id": typed("string", "Identifier which must match if type is MATCHING_ID"),
-            }),
-        )
-    }
-
-    fn scene_entity() -> Value {
-        object(
-            "foxglove.SceneEntity",
-            "A visual element in a 3D scene, made of primitives sharing one frame of reference",
-            json!({
-                "timestamp": time("Timestamp of the entity"),
-                "frame_id": typed("string", "Frame of reference"),
-                "id": typed("string", "Identifier; replaces any prior entity on the same topic with the same id"),
-                "lifetime": duration("Time after timestamp after which the entity is removed; zero keeps it until replaced"),
-                "frame_locked": typed("boolean", "Whether the entity follows frame_id as it moves relative to the fixed frame"),
-                "metadata": array_of(key_value_pair(), "Additional user-provided metadata"),
-                "arrows": array_of(arrow(), "Arrow primitives"),
-                "cubes": array_of(
-                    sized("foxglove.CubePrimitive", "A primitive representing a cube or rectangular prism", "Size of the cube along each axis"),
-                    "Cube primitives",
-                ),
-                "spheres": array_of(
-                    sized("foxglove.SpherePrimitive", "A primitive representing a sphere or ellipsoid", "Size (diameter) of the sphere along each axis"),
-                    "Sphere primitives",
-                ),
-                "cylinders": array_of(cylinder(), "Cylinder primitives"),
-                "lines": array_of(line(), "Line primitives"),
-                "triangles": array_of(triangles(), "Triangle list primitives"),
-                "texts": array_of(text(), "Text primitives"),
-                "models": array_of(model(), "Model primitives"),
-            }),
-        )
-    }
-
-    pub fn scene_update() -> Value {
-        object(
-            "foxglove.SceneUpdate",
-            "An update to the entities displayed in a 3D scene",
-            json!({
-                "deletions": array_of(scene_entity_deletion(), "Scene entities to delete"),
-                "entities": array_of(scene_entity(), "Scene entities to add or replace"),
-            }),
-        )
-    }
-
-    pub fn frame_transforms() -> Value {
-        let transform = object(
-            "foxglove.FrameTransform",
-            "A transform between two reference frames in 3D space",
-            json!({
-                "timestamp": time("Timestamp of transform"),
-                "parent_frame_id": typed("string", "Name of the parent frame"),
-                "child_frame_id": typed("string", "Name of the child frame"),
-                "translation": vector3("Translation component of the transform"),
-                "rotation": quaternion("Rotation component of the transform"),
-            }),
-        );
-        object(
-            "foxglove.FrameTransforms",
-            "An array of FrameTransform messages",
-            json!({ "transforms": array_of(transform, "Array of transforms") }),
-        )
-    }
 }
 
 /// Schemas of the project's time-series channels.
@@ -346,7 +59,6 @@ mod project {
     use super::*;
 
     const LEGS: &str = "legs FL, FR, RL, RR";
-    const JOINTS: &str = "FL, FR, RL, RR x hip, thigh, calf";
 
     fn number(description: &str) -> Value {
         json!({ "type": ["number", "null"], "description": description })
@@ -414,27 +126,6 @@ mod project {
                         3,
                         "Robot centre of mass without the payload, world frame (m)",
                     ),
-                ),
-            ],
-        )
-    }
-
-    pub fn joints() -> Value {
-        record(
-            "pacc.Joints",
-            "Leg joint states and torques",
-            &[
-                (
-                    "joint_q_rad",
-                    numbers(12, &format!("Joint positions (rad), {JOINTS}")),
-                ),
-                (
-                    "joint_dq_radps",
-                    numbers(12, &format!("Joint velocities (rad/s), {JOINTS}")),
-                ),
-                (
-                    "joint_tau_nm",
-                    numbers(12, &format!("Joint torques (N m), {JOINTS}")),
                 ),
             ],
         )
@@ -580,42 +271,36 @@ mod project {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::log::channel::Encoding;
 
     #[test]
-    fn titles_are_the_schema_names() {
+    fn schema_names_and_encodings_match_the_topics() {
         for topic in Topic::ALL {
-            assert_eq!(schema(topic)["title"], topic.schema_name(), "{topic:?}");
-        }
-    }
-
-    #[test]
-    fn scene_entity_lists_every_primitive_kind() {
-        let entity = &schema(Topic::Scene)["properties"]["entities"]["items"]["properties"];
-        for key in [
-            "timestamp",
-            "frame_id",
-            "id",
-            "lifetime",
-            "frame_locked",
-            "metadata",
-            "arrows",
-            "cubes",
-            "spheres",
-            "cylinders",
-            "lines",
-            "triangles",
-            "texts",
-            "models",
-        ] {
-            assert!(entity.get(key).is_some(), "SceneEntity.{key} missing");
+            let schema = channel_schema(topic);
+            assert_eq!(schema.name, topic.schema_name(), "{topic:?}");
+            assert_eq!(
+                schema.encoding,
+                topic.encoding().schema_encoding(),
+                "{topic:?}"
+            );
+            assert!(!schema.data.is_empty(), "{topic:?}");
+            if topic.encoding() == Encoding::Json {
+                assert_eq!(
+                    json_schema(topic)["title"],
+                    topic.schema_name(),
+                    "{topic:?}"
+                );
+            }
         }
     }
 
     #[test]
     fn project_schemas_require_time() {
-        for topic in &Topic::ALL[2..] {
-            let required = schema(*topic)["required"].as_array().unwrap().clone();
-            assert!(required.contains(&Value::from("time_s")), "{topic:?}");
+        for topic in Topic::ALL {
+            if topic.encoding() == Encoding::Json {
+                let required = json_schema(topic)["required"].as_array().unwrap().clone();
+                assert!(required.contains(&Value::from("time_s")), "{topic:?}");
+            }
         }
     }
 }

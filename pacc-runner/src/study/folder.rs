@@ -53,54 +53,70 @@ impl StudyFolder {
     /// is new or empty, accepts it when it holds the same study, and refuses it, touching
     /// nothing, when it holds a different study or anything else.
     pub fn prepare(dir: &Path, study: &Study) -> Result<StudyFolder, StudyError> {
-        let fp_path = dir.join(FINGERPRINT_FILE);
-        let fingerprint = study.fingerprint();
-        if fp_path.exists() {
-            let found = read_fingerprint(dir)?;
-            if found != fingerprint {
-                let other_text = std::fs::read_to_string(dir.join(STUDY_FILE)).ok();
-                if other_text.as_deref() == Some(study.source_text.as_str()) {
-                    return Err(StudyError::Folder {
-                        dir: dir.to_path_buf(),
-                        message: format!(
-                            "holds this study file expanded by another software version \
-                             (fingerprint {found}, now {fingerprint}: scenario defaults \
-                             changed); nothing was changed, choose another output folder"
-                        ),
-                    });
-                }
-                let other = other_text
-                    .and_then(|t| toml::from_str::<toml::Table>(&t).ok())
-                    .and_then(|t| t.get("name").and_then(|n| n.as_str().map(String::from)))
-                    .unwrap_or_else(|| "?".into());
-                return Err(StudyError::Folder {
-                    dir: dir.to_path_buf(),
-                    message: format!(
-                        "holds the results of a different study ({other:?}, fingerprint \
-                         {found}), not of {:?} (fingerprint {fingerprint}); nothing was \
-                         changed, choose another output folder",
-                        study.spec.name
-                    ),
-                });
-            }
-        } else if dir.exists() {
-            let mut entries = std::fs::read_dir(dir).map_err(|e| StudyError::io(dir, e))?;
-            if entries.next().is_some() {
-                return Err(StudyError::Folder {
-                    dir: dir.to_path_buf(),
-                    message: "is not empty and holds no study (no `fingerprint` file); \
-                              nothing was changed, choose another output folder"
-                        .into(),
-                });
-            }
-        }
+        Self::check(dir, study)?;
         std::fs::create_dir_all(dir.join("runs")).map_err(|e| StudyError::io(dir, e))?;
         write_atomic(&dir.join(STUDY_FILE), &study.source_text)?;
-        write_atomic(&fp_path, &format!("{fingerprint}\n"))?;
+        write_atomic(
+            &dir.join(FINGERPRINT_FILE),
+            &format!("{}\n", study.fingerprint()),
+        )?;
         Ok(StudyFolder {
             dir: dir.to_path_buf(),
             study: study.clone(),
         })
+    }
+
+    /// Whether [`StudyFolder::prepare`] would accept `dir` for `study`, touching nothing:
+    /// `Ok(Some(folder))` when it already holds this study, `Ok(None)` when it is absent or
+    /// empty, an error naming the reason otherwise.
+    pub fn check(dir: &Path, study: &Study) -> Result<Option<StudyFolder>, StudyError> {
+        let fp_path = dir.join(FINGERPRINT_FILE);
+        let fingerprint = study.fingerprint();
+        if !fp_path.exists() {
+            if dir.exists() {
+                let mut entries = std::fs::read_dir(dir).map_err(|e| StudyError::io(dir, e))?;
+                if entries.next().is_some() {
+                    return Err(StudyError::Folder {
+                        dir: dir.to_path_buf(),
+                        message: "is not empty and holds no study (no `fingerprint` file); \
+                                  nothing was changed, choose another output folder"
+                            .into(),
+                    });
+                }
+            }
+            return Ok(None);
+        }
+        let found = read_fingerprint(dir)?;
+        if found != fingerprint {
+            let other_text = std::fs::read_to_string(dir.join(STUDY_FILE)).ok();
+            if other_text.as_deref() == Some(study.source_text.as_str()) {
+                return Err(StudyError::Folder {
+                    dir: dir.to_path_buf(),
+                    message: format!(
+                        "holds this study file expanded by another software version \
+                         (fingerprint {found}, now {fingerprint}: scenario defaults \
+                         changed); nothing was changed, choose another output folder"
+                    ),
+                });
+            }
+            let other = other_text
+                .and_then(|t| toml::from_str::<toml::Table>(&t).ok())
+                .and_then(|t| t.get("name").and_then(|n| n.as_str().map(String::from)))
+                .unwrap_or_else(|| "?".into());
+            return Err(StudyError::Folder {
+                dir: dir.to_path_buf(),
+                message: format!(
+                    "holds the results of a different study ({other:?}, fingerprint \
+                     {found}), not of {:?} (fingerprint {fingerprint}); nothing was \
+                     changed, choose another output folder",
+                    study.spec.name
+                ),
+            });
+        }
+        Ok(Some(StudyFolder {
+            dir: dir.to_path_buf(),
+            study: study.clone(),
+        }))
     }
 
     /// Opens an existing study folder for reading: parses its `study.toml` and checks it

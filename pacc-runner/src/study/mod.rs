@@ -40,6 +40,6 @@ pub use report::{report, ReportOutput};
 pub use shard::Shard;
 pub use spec::{Condition, Study, StudyRun, StudySpec};
 pub use sweep::{
-    default_episode, sweep, sweep_with, EpisodeFn, RunEvent, RunResult, SweepOptions, SweepPlan,
-    SweepReport,
+    default_episode, plan, sweep, sweep_with, EpisodeFn, PlannedRun, RunEvent, RunResult,
+    SweepOptions, SweepPlan, SweepReport,
 };

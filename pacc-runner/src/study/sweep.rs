@@ -99,6 +99,7 @@ pub fn default_episode(scenario: &Scenario, run_dir: &Path) -> Result<RunSummary
             scene: resolve_scene(&scenario.sim.scene),
             run_dir: Some(run_dir.to_path_buf()),
             progress: None,
+            live: None,
         },
     )
 }
@@ -127,22 +128,16 @@ pub fn sweep_with(
 ) -> Result<SweepReport, StudyError> {
     let started = Instant::now();
     let folder = StudyFolder::prepare(out, study)?;
-    let shard_runs: Vec<&StudyRun> = study
-        .runs()
+    let planned = plan(study, out, options.shard)?;
+    let todo: Vec<&StudyRun> = planned
         .iter()
-        .enumerate()
-        .filter(|(k, _)| options.shard.contains(*k))
-        .map(|(_, r)| r)
-        .collect();
-    let todo: Vec<&StudyRun> = shard_runs
-        .iter()
-        .copied()
-        .filter(|r| !matches!(folder.state(r), RunState::Finished(_)))
+        .filter(|p| !matches!(p.state, RunState::Finished(_)))
+        .map(|p| p.run)
         .collect();
     let plan = SweepPlan {
         matrix_runs: study.runs().len(),
-        shard_runs: shard_runs.len(),
-        skipped: shard_runs.len() - todo.len(),
+        shard_runs: planned.len(),
+        skipped: planned.len() - todo.len(),
         to_run: todo.len(),
     };
     on_plan(&plan);
@@ -196,6 +191,54 @@ pub fn sweep_with(
     write_tables(&folder)?;
     report.wall_time_s = started.elapsed().as_secs_f64();
     Ok(report)
+}
+
+/// One run of a shard and what the output folder already holds for it.
+#[derive(Debug, Clone)]
+pub struct PlannedRun<'a> {
+    /// Position in the matrix (0-based).
+    pub index: usize,
+    /// The run (its scenario holds the name and the seed).
+    pub run: &'a StudyRun,
+    /// What `out` holds for it ([`RunState::Missing`] when `out` does not exist yet).
+    pub state: RunState,
+}
+
+/// The runs of `shard`, in matrix order, with what `out` already holds for each; creates and
+/// changes nothing. An error when `out` holds something else than this study (as [`sweep`]
+/// would refuse it).
+///
+/// ```
+/// use pacc_runner::study::{sweep::plan, RunState, Shard, Study};
+/// let study = Study::from_toml_str(
+///     "name = \"s\"\ngaits = [\"cc\"]\npayloads_kg = [0, 5]\nrepetitions = 2\n",
+///     "s.toml",
+/// )?;
+/// let out = std::env::temp_dir().join("pacc_plan_doc_missing");
+/// let runs = plan(&study, &out, Shard::parse("1/2")?)?;
+/// assert_eq!(runs.len(), 4); // 1 gait x 2 payloads x D/UD x 2 reps = 8, every 2nd
+/// assert!(runs.iter().all(|p| p.state == RunState::Missing));
+/// assert_eq!(runs[1].index, 2);
+/// assert!(!out.exists());
+/// # Ok::<(), pacc_runner::study::StudyError>(())
+/// ```
+pub fn plan<'a>(
+    study: &'a Study,
+    out: &Path,
+    shard: Shard,
+) -> Result<Vec<PlannedRun<'a>>, StudyError> {
+    let folder = StudyFolder::check(out, study)?;
+    Ok(study
+        .runs()
+        .iter()
+        .enumerate()
+        .filter(|(k, _)| shard.contains(*k))
+        .map(|(index, run)| PlannedRun {
+            index,
+            run,
+            state: folder.as_ref().map_or(RunState::Missing, |f| f.state(run)),
+        })
+        .collect())
 }
 
 /// Runs one episode into its folder; a panic or a set-up error becomes `failure.txt`.

@@ -1,0 +1,184 @@
+#!/usr/bin/env python3
+"""A minimal Foxglove WebSocket client that checks a pacc-runner live view.
+
+Usage: python3 check_live.py --port P [--expect-channel NAME ...] [--timeout S]
+
+Connects to ws://127.0.0.1:P with the `foxglove.sdk.v1` subprotocol (retrying until the server
+is up or the timeout passes), reads the server's `serverInfo` and `advertise` messages,
+subscribes to every advertised channel and reads message data until each expected channel (all
+advertised channels if none is given) has delivered a message. Every message is decoded with
+the schema the server advertised: JSON channels must hold a JSON object whose top-level fields
+are those of its JSON Schema, protobuf channels must parse with the advertised
+FileDescriptorSet (base64) as the advertised message type, and `/robot` must hold entities.
+Exits 0 with one line per channel, 1 with one line per failure (2: a package is missing).
+"""
+
+import argparse
+import base64
+import json
+import struct
+import sys
+import time
+
+try:
+    from google.protobuf import descriptor_pb2, descriptor_pool, message_factory
+    from websockets.sync.client import connect
+except ImportError as error:
+    print(f"check_live: missing Python package ({error}); pip install websockets protobuf",
+          file=sys.stderr)
+    sys.exit(2)
+
+SUBPROTOCOL = "foxglove.sdk.v1"
+MESSAGE_DATA = 0x01
+TIME = 0x02
+
+
+def protobuf_class(schema_name, schema_b64):
+    """The message class `schema_name` built from a base64 FileDescriptorSet."""
+    files = descriptor_pb2.FileDescriptorSet.FromString(base64.b64decode(schema_b64)).file
+    pool = descriptor_pool.DescriptorPool()
+    pending = list(files)
+    added = set()
+    while pending:
+        ready = [f for f in pending if all(d in added for d in f.dependency)]
+        if not ready:
+            raise ValueError(f"{schema_name}: unresolved dependencies")
+        for f in ready:
+            pool.Add(f)
+            added.add(f.name)
+            pending.remove(f)
+    return message_factory.GetMessageClass(pool.FindMessageTypeByName(schema_name))
+
+
+def decoder(channel):
+    """A function that decodes one message of `channel` and returns (fields, failure)."""
+    encoding = channel["encoding"]
+    if encoding == "json":
+        listed = set(json.loads(channel["schema"]).get("properties", {}))
+
+        def decode_json(data):
+            value = json.loads(data)
+            if not isinstance(value, dict):
+                return None, "not a JSON object"
+            if set(value) != listed:
+                return None, f"fields {sorted(set(value) ^ listed)} differ from the schema's"
+            return sorted(value), None
+
+        return decode_json
+    if encoding == "protobuf":
+        cls = protobuf_class(channel["schemaName"], channel["schema"])
+
+        def decode_protobuf(data):
+            message = cls.FromString(data)
+            fields = sorted(f.name for f, _ in message.ListFields())
+            if channel["topic"] == "/robot" and not list(message.entities):
+                return None, "no entity"
+            return fields, None
+
+        return decode_protobuf
+    raise ValueError(f"{channel['topic']}: unexpected encoding {encoding!r}")
+
+
+def connect_with_retry(url, timeout_s):
+    deadline = time.monotonic() + timeout_s
+    while True:
+        try:
+            return connect(url, subprotocols=[SUBPROTOCOL], open_timeout=5, max_size=None)
+        except OSError:
+            if time.monotonic() > deadline:
+                raise
+            time.sleep(0.2)
+
+
+def check(port, expected, timeout_s):
+    failures, lines = [], []
+    url = f"ws://127.0.0.1:{port}"
+    deadline = time.monotonic() + timeout_s
+    with connect_with_retry(url, timeout_s) as ws:
+        if ws.subprotocol != SUBPROTOCOL:
+            return [f"subprotocol {ws.subprotocol!r}, expected {SUBPROTOCOL!r}"], lines
+        channels = {}
+        server_info = None
+        # Text messages until the advertisement.
+        while not channels:
+            message = ws.recv(timeout=max(deadline - time.monotonic(), 0.1))
+            if isinstance(message, bytes):
+                continue
+            op = json.loads(message)
+            if op.get("op") == "serverInfo":
+                server_info = op
+            elif op.get("op") == "advertise":
+                channels = {c["id"]: c for c in op["channels"]}
+        if server_info is None:
+            failures.append("no serverInfo before the advertisement")
+        topics = {c["topic"] for c in channels.values()}
+        wanted = set(expected) if expected else topics
+        for topic in sorted(wanted - topics):
+            failures.append(f"channel {topic} is not advertised")
+        subscriptions = {}
+        for sub_id, channel in enumerate(channels.values(), start=1):
+            subscriptions[sub_id] = (channel, decoder(channel))
+        ws.send(json.dumps({
+            "op": "subscribe",
+            "subscriptions": [{"id": s, "channelId": c["id"]} for s, (c, _) in subscriptions.items()],
+        }))
+        received = {}
+        clock_ns = None
+        while not wanted <= set(received):
+            remaining = deadline - time.monotonic()
+            if remaining <= 0:
+                break
+            try:
+                message = ws.recv(timeout=remaining)
+            except TimeoutError:
+                break
+            if not isinstance(message, bytes) or not message:
+                continue
+            if message[0] == TIME:
+                (clock_ns,) = struct.unpack_from("<Q", message, 1)
+                continue
+            if message[0] != MESSAGE_DATA:
+                continue
+            sub_id, log_time = struct.unpack_from("<IQ", message, 1)
+            channel, decode = subscriptions[sub_id]
+            fields, failure = decode(message[13:])
+            topic = channel["topic"]
+            if failure:
+                failures.append(f"channel {topic}: {failure}")
+            elif topic not in received:
+                received[topic] = (log_time, fields, channel["schemaName"])
+        for topic in sorted(wanted - set(received)):
+            failures.append(f"channel {topic}: no message within {timeout_s} s")
+        for topic, (log_time, fields, schema) in sorted(received.items()):
+            lines.append(f"{topic:<14} {schema:<26} first at {log_time * 1e-9:8.3f} s, "
+                         f"{len(fields)} fields")
+        if clock_ns is None:
+            failures.append("no time message (the server should broadcast the run's clock)")
+        else:
+            lines.append(f"server clock {clock_ns * 1e-9:.3f} s")
+    return failures, lines
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--port", type=int, required=True, help="live-view port on 127.0.0.1")
+    parser.add_argument("--expect-channel", action="append", default=[], metavar="NAME",
+                        help="topic that must deliver a message (repeatable; default: all)")
+    parser.add_argument("--timeout", type=float, default=60.0, help="seconds (default 60)")
+    args = parser.parse_args()
+    try:
+        failures, lines = check(args.port, args.expect_channel, args.timeout)
+    except Exception as error:  # noqa: BLE001 - any connection or decoding error fails
+        failures, lines = [f"{type(error).__name__}: {error}"], []
+    for line in lines:
+        print(line)
+    if failures:
+        for failure in failures:
+            print(f"check_live: port {args.port}: FAIL: {failure}", file=sys.stderr)
+        return 1
+    print(f"check_live: port {args.port}: OK")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

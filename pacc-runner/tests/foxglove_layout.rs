@@ -1,0 +1,110 @@
+//! The shipped Foxglove layout (`assets/foxglove_layout.json`) refers only to channels and
+//! fields that the run log has: every plotted path names a JSON channel and a field path its
+//! schema lists, every panel of the layout tree is configured, the 3D view follows a frame
+//! the log publishes.
+
+use pacc_runner::log::{json_schema, Encoding, Topic, TRUNK_FRAME};
+use serde_json::Value;
+
+fn layout() -> Value {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../assets/foxglove_layout.json"
+    );
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).expect("the layout is JSON")
+}
+
+/// The schema of `field` (`a.b[2].c`) under `schema`, following objects and arrays.
+fn field_schema<'a>(schema: &'a Value, field: &str) -> Option<&'a Value> {
+    let mut current = schema;
+    for part in field.split('.') {
+        let (name, indices) = part.split_once('[').map_or((part, ""), |(n, i)| (n, i));
+        current = current.get("properties")?.get(name)?;
+        for _ in indices.matches(']') {
+            current = current.get("items")?;
+        }
+    }
+    Some(current)
+}
+
+/// Panel ids of a layout tree.
+fn leaves(node: &Value, out: &mut Vec<String>) {
+    match node {
+        Value::String(id) => out.push(id.clone()),
+        Value::Object(split) => {
+            leaves(&split["first"], out);
+            leaves(&split["second"], out);
+        }
+        other => panic!("unexpected layout node {other}"),
+    }
+}
+
+#[test]
+fn plotted_paths_exist_in_the_log_schemas() {
+    let layout = layout();
+    let configs = layout["configById"].as_object().unwrap();
+    let mut plotted = 0;
+    for (id, config) in configs {
+        let Some(paths) = config.get("paths") else {
+            continue;
+        };
+        for path in paths.as_array().unwrap() {
+            let value = path["value"].as_str().unwrap();
+            let (topic_name, field) = value.split_once('.').unwrap();
+            let topic = Topic::ALL
+                .into_iter()
+                .find(|t| t.name() == topic_name)
+                .unwrap_or_else(|| panic!("{id}: {topic_name} is not a channel of the log"));
+            assert_eq!(topic.encoding(), Encoding::Json, "{id}: {value}");
+            let schema = json_schema(topic);
+            let leaf = field_schema(&schema, field).unwrap_or_else(|| {
+                panic!("{id}: {value}: no such field in {}", topic.schema_name())
+            });
+            let kind = leaf["type"].to_string();
+            assert!(
+                kind.contains("number"),
+                "{id}: {value} is not a number ({kind})"
+            );
+            plotted += 1;
+        }
+    }
+    assert!(plotted >= 8, "{plotted} plotted paths");
+}
+
+#[test]
+fn every_panel_is_configured_and_the_3d_view_follows_the_trunk() {
+    let layout = layout();
+    let mut ids = Vec::new();
+    leaves(&layout["layout"], &mut ids);
+    let configs = layout["configById"].as_object().unwrap();
+    for id in &ids {
+        assert!(configs.contains_key(id), "{id} has no configuration");
+    }
+    assert_eq!(ids.len(), configs.len());
+    let three_d = ids
+        .iter()
+        .find(|id| id.starts_with("3D!"))
+        .expect("a 3D panel");
+    let config = &configs[three_d];
+    assert_eq!(config["followTf"], TRUNK_FRAME);
+    for topic in [Topic::Robot, Topic::Scene] {
+        assert_eq!(
+            config["topics"][topic.name()]["visible"],
+            true,
+            "{}",
+            topic.name()
+        );
+    }
+    // Plots of margin, arm joints, forces and MPC timing.
+    for needle in [
+        "/zmp.zmp_margin_m",
+        "/arm.arm_q_rad",
+        "/ee_force.",
+        "/mpc.solve_time_us",
+    ] {
+        assert!(
+            layout.to_string().contains(needle),
+            "no plot of {needle} in the layout"
+        );
+    }
+}
