@@ -3,12 +3,15 @@
 
 Usage: python3 check_mcap.py FILE [--expect-channel NAME ...]
 
-Checks that the file has a summary (it was finished), statistics, JSON channels with JSON
-Schemas whose title is the schema name, the `scenario` and `software` metadata records, that
-every message decodes as a JSON object, that the per-channel message counts read match the
-statistics, that log time equals publish time, that `time_s` (where present) equals the log
-time, that each channel's first message has exactly the top-level fields its schema lists, and
-that every expected channel holds at least one message.
+Checks that the file has a summary (it was finished), statistics, the `scenario` and
+`software` metadata records, that every channel is either JSON with a JSON Schema whose title is
+the schema name or protobuf with a FileDescriptorSet schema (Foxglove's well-known types), that
+every message decodes with its channel's schema (JSON object; protobuf message of the schema's
+type, parsed with the `protobuf` package from the file's own descriptors), that the per-channel
+message counts read match the statistics, that log time equals publish time, that `time_s`
+(where present) equals the log time, that each JSON channel's first message has exactly the
+top-level fields its schema lists, and that every expected channel holds at least one message.
+Prints, per channel, the message count and the bytes of message data (uncompressed).
 Exits 0 and prints one line per channel on success; exits 1 with one line per failure
 otherwise (2 if the `mcap` package is missing or the arguments are wrong).
 """
@@ -18,19 +21,36 @@ import json
 import sys
 
 try:
+    from google.protobuf import descriptor_pb2, descriptor_pool, message_factory
     from mcap.reader import make_reader
 except ImportError:
-    print("check_mcap: the Python package `mcap` is missing (pip install mcap)", file=sys.stderr)
+    print("check_mcap: the Python package `mcap` is missing (pip install mcap protobuf)",
+          file=sys.stderr)
     sys.exit(2)
 
 REQUIRED_METADATA = {
     "scenario": ("name", "toml", "seed"),
     "software": ("name", "version"),
 }
-SCHEMA_ENCODING = "jsonschema"
-MESSAGE_ENCODING = "json"
+ENCODINGS = {"json": "jsonschema", "protobuf": "protobuf"}
 # Tolerance between a message's `time_s` and its log time (s): well below one 2 ms tick.
 TIME_TOLERANCE_S = 1e-6
+
+
+def protobuf_class(schema):
+    """The message class of a protobuf schema record (name + FileDescriptorSet)."""
+    files = list(descriptor_pb2.FileDescriptorSet.FromString(schema.data).file)
+    pool = descriptor_pool.DescriptorPool()
+    added = set()
+    while files:
+        ready = [f for f in files if all(d in added for d in f.dependency)]
+        if not ready:
+            raise ValueError(f"schema {schema.name}: unresolved dependencies")
+        for f in ready:
+            pool.Add(f)
+            added.add(f.name)
+            files.remove(f)
+    return message_factory.GetMessageClass(pool.FindMessageTypeByName(schema.name))
 
 
 def check(path, expected_channels):
@@ -49,27 +69,36 @@ def check(path, expected_channels):
             failures.append("the file holds no message")
 
         fields = {}
+        decoders = {}
         for channel in summary.channels.values():
             schema = summary.schemas.get(channel.schema_id)
             where = f"channel {channel.topic}"
-            if channel.message_encoding != MESSAGE_ENCODING:
-                failures.append(
-                    f"{where}: message encoding {channel.message_encoding!r}, "
-                    f"expected {MESSAGE_ENCODING!r}"
-                )
+            expected_schema_encoding = ENCODINGS.get(channel.message_encoding)
+            if expected_schema_encoding is None:
+                failures.append(f"{where}: message encoding {channel.message_encoding!r}")
+                continue
             if schema is None:
                 failures.append(f"{where}: no schema")
                 continue
-            if schema.encoding != SCHEMA_ENCODING:
+            if schema.encoding != expected_schema_encoding:
                 failures.append(
-                    f"{where}: schema encoding {schema.encoding!r}, expected {SCHEMA_ENCODING!r}"
+                    f"{where}: schema encoding {schema.encoding!r}, "
+                    f"expected {expected_schema_encoding!r}"
                 )
+                continue
+            if channel.message_encoding == "protobuf":
+                try:
+                    decoders[channel.id] = protobuf_class(schema).FromString
+                except Exception as error:  # noqa: BLE001 - a bad schema is a failure
+                    failures.append(f"{where}: schema {schema.name}: {error}")
+                continue
             try:
                 schema_json = json.loads(schema.data)
             except ValueError as error:
                 failures.append(f"{where}: schema {schema.name} is not JSON ({error})")
                 continue
             fields[channel.id] = set(schema_json.get("properties", {}))
+            decoders[channel.id] = json.loads
             title = schema_json.get("title")
             if title != schema.name:
                 failures.append(f"{where}: schema title {title!r} differs from name {schema.name!r}")
@@ -84,16 +113,24 @@ def check(path, expected_channels):
                     failures.append(f"metadata record {name!r} has no key {key!r}")
 
         counts = {channel_id: 0 for channel_id in summary.channels}
+        sizes = {channel_id: 0 for channel_id in summary.channels}
         first = {}
         for _schema, channel, message in reader.iter_messages(log_time_order=False):
             counts[channel.id] = counts.get(channel.id, 0) + 1
+            sizes[channel.id] = sizes.get(channel.id, 0) + len(message.data)
             where = f"channel {channel.topic}, sequence {message.sequence}"
             if message.log_time != message.publish_time:
                 failures.append(f"{where}: log time {message.log_time} != publish time")
+            decode = decoders.get(channel.id)
+            if decode is None:
+                continue
             try:
-                value = json.loads(message.data)
-            except ValueError as error:
-                failures.append(f"{where}: message is not JSON ({error})")
+                value = decode(message.data)
+            except Exception as error:  # noqa: BLE001 - any decoding error is a failure
+                failures.append(f"{where}: message does not decode with its schema ({error})")
+                continue
+            if channel.message_encoding == "protobuf":
+                first.setdefault(channel.id, {f.name: v for f, v in value.ListFields()})
                 continue
             if not isinstance(value, dict):
                 failures.append(f"{where}: message is not a JSON object")
@@ -120,8 +157,9 @@ def check(path, expected_channels):
                 )
             schema = summary.schemas.get(channel.schema_id)
             lines.append(
-                f"{channel.topic:<12} {schema.name if schema else '-':<26} "
-                f"{counts[channel_id]:>8} messages, {len(first.get(channel_id, {}))} fields"
+                f"{channel.topic:<14} {schema.name if schema else '-':<26} "
+                f"{counts[channel_id]:>8} messages, {sizes[channel_id] / 1e6:8.3f} MB, "
+                f"{len(first.get(channel_id, {}))} fields"
             )
         for topic in expected_channels:
             if topic not in by_topic:

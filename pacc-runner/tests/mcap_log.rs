@@ -448,14 +448,16 @@ fn finished_log_reads_back_with_channels_schemas_counts_metadata_and_values() {
     assert_eq!(tf.parent_frame_id, "world");
     assert_eq!(tf.child_frame_id, "trunk");
     assert_eq!(tf.timestamp.unwrap().nsec(), 80_000_000);
-    assert_eq!(tf.translation.unwrap().x, written.base_pos_w[0]);
-    assert_eq!(tf.rotation.unwrap().w, written.base_quat_wxyz[0]);
-    assert_eq!(tf.rotation.unwrap().z, written.base_quat_wxyz[3]);
+    // The 3D view is written at single precision.
+    let single = |x: f64| x as f32 as f64;
+    assert_eq!(tf.translation.unwrap().x, single(written.base_pos_w[0]));
+    assert_eq!(tf.rotation.unwrap().w, single(written.base_quat_wxyz[0]));
+    assert_eq!(tf.rotation.unwrap().z, single(written.base_quat_wxyz[3]));
     let scene: SceneUpdate = decoded_at(&read, Topic::Scene, 80_000_000);
     let ids: Vec<&str> = scene.entities.iter().map(|e| e.id.as_str()).collect();
     assert_eq!(ids, ["contacts", "support", "zmp", "ee_force"]);
     let zmp = scene.entities[2].spheres[0].pose.unwrap().position.unwrap();
-    assert_eq!(zmp.x, written.zmp_w.unwrap()[0]);
+    assert_eq!(zmp.x, single(written.zmp_w.unwrap()[0]));
     let stance = written.contact_true.iter().filter(|c| **c).count();
     assert_eq!(scene.entities[0].spheres.len(), stance);
     let robot: SceneUpdate = decoded_at(&read, Topic::Robot, 0);

@@ -14,7 +14,8 @@
 //!   - `ee_force`: the true (red) and estimated (green) force on the robot at the hook as arrows
 //!     from the hook, [`FORCE_ARROW_M_PER_N`] metres per newton.
 //!
-//! Ground drawings sit [`GROUND_OFFSET_M`] above z = 0 so that the floor does not hide them. A
+//! Coordinates are written at single precision (see `view`). Ground drawings sit
+//! [`GROUND_OFFSET_M`] above z = 0 so that the floor does not hide them. A
 //! non-finite or negligible force gets no arrow, an undefined ZMP no sphere.
 
 use foxglove::messages::{
@@ -49,28 +50,35 @@ pub fn timestamp(ns: u64) -> Timestamp {
     )
 }
 
+/// A coordinate of the 3D view at single precision (about 1e-7 relative, 0.1 um at 1 m): the
+/// view needs no more, and the zero low mantissa bits halve the compressed size of `/tf`. The
+/// time series keep full precision.
+fn view(x: f64) -> f64 {
+    x as f32 as f64
+}
+
 fn vec3(p: &[f64; 3]) -> FgVector3 {
     FgVector3 {
-        x: p[0],
-        y: p[1],
-        z: p[2],
+        x: view(p[0]),
+        y: view(p[1]),
+        z: view(p[2]),
     }
 }
 
 fn point(p: &[f64; 3]) -> Point3 {
     Point3 {
-        x: p[0],
-        y: p[1],
-        z: p[2],
+        x: view(p[0]),
+        y: view(p[1]),
+        z: view(p[2]),
     }
 }
 
 fn quat(q: &[f64; 4]) -> Quaternion {
     Quaternion {
-        w: q[0],
-        x: q[1],
-        y: q[2],
-        z: q[3],
+        w: view(q[0]),
+        x: view(q[1]),
+        y: view(q[2]),
+        z: view(q[3]),
     }
 }
 
@@ -366,8 +374,9 @@ mod tests {
         let support = &scene.entities[1].lines[0];
         assert_eq!(support.r#type, line_primitive::Type::LineLoop as i32);
         assert_eq!(support.points.len(), 3);
-        assert_eq!(support.points[1].y, -0.1);
-        assert_eq!(support.points[1].z, GROUND_OFFSET_M);
+        assert_eq!(support.points[1].y, view(-0.1));
+        assert_eq!(support.points[1].z, view(GROUND_OFFSET_M));
+        assert!((view(-0.1) + 0.1).abs() < 1e-8);
         // True ZMP and CoM (no estimated ZMP).
         assert_eq!(scene.entities[2].spheres.len(), 2);
         assert_eq!(scene.entities[3].arrows.len(), 1);
@@ -451,7 +460,7 @@ mod tests {
             "{leg:?}"
         );
         assert!((tf.transforms[1].rotation.unwrap().w - 1.0).abs() < 1e-12);
-        assert_eq!(tf.transforms[2].translation.unwrap().z, -0.25);
+        assert_eq!(tf.transforms[2].translation.unwrap().z, -0.25); // exact in f32
         // Without body poses: the trunk from the frame's base pose.
         let frame = LogFrame {
             base_pos_w: [0.5, 0.0, 0.35],
