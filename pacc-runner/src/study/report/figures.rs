@@ -116,19 +116,49 @@ pub struct BarFigure {
     pub series: Vec<SeriesStyle>,
     /// Panels, left to right.
     pub panels: Vec<BarPanel>,
+    /// One y range for every panel (panels that compare the same quantity).
+    pub shared_y: bool,
 }
 
-/// One heat map: rows x columns of values, `None` = missing.
+/// One heat map: rows x columns of values, `None` = missing. [`draw_heat_map`] draws one on any
+/// area, so that several maps (for example one per controller profile) can share a figure.
 #[derive(Debug, Clone)]
 pub struct HeatMap {
-    /// Caption (with unit).
+    /// Caption.
     pub title: String,
+    /// Title of the colour bar (quantity and unit).
+    pub value_label: String,
+    /// Title of the row axis.
+    pub rows_title: String,
     /// Row labels, top to bottom.
     pub rows: Vec<String>,
+    /// Title of the column axis.
+    pub cols_title: String,
     /// Column labels, left to right.
     pub cols: Vec<String>,
     /// `cells[row][col]`.
     pub cells: Vec<Vec<Option<f64>>>,
+    /// Colour range +- this value; `None`: the largest |value| of the map (maps compared side
+    /// by side pass the same value).
+    pub color_scale: Option<f64>,
+}
+
+impl HeatMap {
+    /// The symmetric colour range: [`HeatMap::color_scale`] or the largest |value| (1 when
+    /// every cell is 0 or missing).
+    pub fn scale(&self) -> f64 {
+        let largest = self
+            .cells
+            .iter()
+            .flatten()
+            .flatten()
+            .fold(0.0f64, |m, v| m.max(v.abs()));
+        match self.color_scale {
+            Some(s) if s > 0.0 => s,
+            _ if largest > 0.0 => largest,
+            _ => 1.0,
+        }
+    }
 }
 
 /// Heat maps side by side, diverging colours centred on 0, values printed in the cells.
@@ -167,14 +197,54 @@ pub struct TimePanel {
 pub struct TimeSeriesFigure {
     /// Figure title.
     pub title: String,
+    /// Initial interval excluded from the metrics (s), shaded in every panel.
+    pub transient_s: Option<f64>,
     /// Series (legend).
     pub series: Vec<SeriesStyle>,
     /// Panels, top to bottom.
     pub panels: Vec<TimePanel>,
 }
 
+/// Scale of every text size and the room kept for labels: the figures are drawn about 1400
+/// pixels wide and printed at a paper's full text width (about 17 cm), where 13 px scaled by
+/// this is about 7 pt.
+const TEXT_SCALE: f64 = 1.45;
+
+/// A text size or label room (pixels) scaled by [`TEXT_SCALE`].
+fn sz(size: u32) -> u32 {
+    (size as f64 * TEXT_SCALE).round() as u32
+}
+
 fn text_style(size: u32, pos: Pos) -> TextStyle<'static> {
     TextStyle::from((FONT, size).into_font()).pos(pos)
+}
+
+/// Colour of the major grid lines (no minor grid is drawn).
+const GRID: RGBColor = RGBColor(228, 228, 228);
+/// Fill of the transient interval in the time series.
+const TRANSIENT_FILL: RGBColor = RGBColor(236, 236, 236);
+
+/// `v` with `decimals` decimals, never "-0" (a value that rounds to zero prints unsigned).
+pub fn format_number(v: f64, decimals: usize) -> String {
+    let text = format!("{v:.decimals$}");
+    if text
+        .trim_start_matches('-')
+        .bytes()
+        .all(|b| b == b'0' || b == b'.')
+    {
+        text.trim_start_matches('-').to_string()
+    } else {
+        text
+    }
+}
+
+/// Decimals that tell apart ticks about `span / 6` apart.
+fn tick_decimals(span: f64) -> usize {
+    let step = span.abs() / 6.0;
+    if !(step.is_finite() && step > 0.0) {
+        return 1;
+    }
+    (-step.log10().floor()).clamp(0.0, 5.0) as usize
 }
 
 /// Title and legend across the top; returns the area below.
@@ -187,23 +257,25 @@ fn header<DB: DrawingBackend>(
     let (w, _) = root.dim_in_pixel();
     root.draw(&Text::new(
         title.to_string(),
-        (w as i32 / 2, 8),
-        text_style(22, Pos::new(HPos::Center, VPos::Top)),
+        (w as i32 / 2, 6),
+        text_style(sz(22), Pos::new(HPos::Center, VPos::Top)),
     ))
     .map_err(e)?;
     let mut x = 16;
+    let legend_y = sz(22) as i32 + 22;
     for s in series {
-        root.draw(&Rectangle::new([(x, 40), (x + 14, 52)], s.color.filled()))
-            .map_err(e)?;
-        root.draw(&Text::new(
-            s.label.clone(),
-            (x + 20, 46),
-            text_style(15, Pos::new(HPos::Left, VPos::Center)),
+        let style = text_style(sz(15), Pos::new(HPos::Left, VPos::Center));
+        root.draw(&Rectangle::new(
+            [(x, legend_y - 7), (x + 14, legend_y + 7)],
+            s.color.filled(),
         ))
         .map_err(e)?;
-        x += 30 + 9 * s.label.len() as i32;
+        let (text_w, _) = root.estimate_text_size(&s.label, &style).map_err(e)?;
+        root.draw(&Text::new(s.label.clone(), (x + 20, legend_y), style))
+            .map_err(e)?;
+        x += 20 + text_w as i32 + 24;
     }
-    Ok(root.clone().split_vertically(60).1)
+    Ok(root.clone().split_vertically(legend_y as u32 + 16).1)
 }
 
 /// y range covering every value, whisker and zero, with 15 % head room.
@@ -230,23 +302,28 @@ fn draw_bar_panel<DB: DrawingBackend>(
     panel: &BarPanel,
     y_label: &str,
     series: &[SeriesStyle],
+    (y_lo, y_hi): (f64, f64),
 ) -> DrawResult {
     let n = panel.groups.len().max(1) as f64;
-    let (y_lo, y_hi) = bar_range(panel);
+    let decimals = tick_decimals(y_hi - y_lo);
     let mut chart = ChartBuilder::on(area)
-        .caption(&panel.title, (FONT, 18))
+        .caption(&panel.title, (FONT, sz(18)))
         .margin(10)
-        .x_label_area_size(34)
-        .y_label_area_size(64)
+        .x_label_area_size(sz(34))
+        .y_label_area_size(sz(64))
         .build_cartesian_2d(0f64..n, y_lo..y_hi)
         .map_err(e)?;
     chart
         .configure_mesh()
         .disable_x_mesh()
         .x_labels(0)
+        .y_labels(6)
+        .y_label_formatter(&|v| format_number(*v, decimals))
+        .bold_line_style(GRID)
+        .light_line_style(TRANSPARENT)
         .y_desc(y_label)
-        .label_style((FONT, 13))
-        .axis_desc_style((FONT, 14))
+        .label_style((FONT, sz(13)))
+        .axis_desc_style((FONT, sz(14)))
         .draw()
         .map_err(e)?;
     let width = 0.8 / series.len().max(1) as f64;
@@ -260,7 +337,7 @@ fn draw_bar_panel<DB: DrawingBackend>(
                     .draw_series([Text::new(
                         "n/a".to_string(),
                         (xc, y_lo + 0.03 * (y_hi - y_lo)),
-                        text_style(12, Pos::new(HPos::Center, VPos::Bottom)),
+                        text_style(sz(12), Pos::new(HPos::Center, VPos::Bottom)),
                     )])
                     .map_err(e)?;
                 continue;
@@ -295,7 +372,7 @@ fn draw_bar_panel<DB: DrawingBackend>(
         root.draw(&Text::new(
             group.label.clone(),
             (px, py + 8),
-            text_style(14, Pos::new(HPos::Center, VPos::Top)),
+            text_style(sz(14), Pos::new(HPos::Center, VPos::Top)),
         ))
         .map_err(e)?;
     }
@@ -304,13 +381,22 @@ fn draw_bar_panel<DB: DrawingBackend>(
 
 impl Figure for BarFigure {
     fn size(&self) -> (u32, u32) {
-        ((420 * self.panels.len().max(1) as u32).max(760), 460)
+        ((430 * self.panels.len().max(1) as u32).max(760), 520)
     }
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult {
         let body = header(root, &self.title, &self.series)?;
         let areas = body.split_evenly((1, self.panels.len().max(1)));
+        let shared = self
+            .panels
+            .iter()
+            .map(bar_range)
+            .reduce(|a, b| (a.0.min(b.0), a.1.max(b.1)));
         for (panel, area) in self.panels.iter().zip(&areas) {
-            draw_bar_panel(root, area, panel, &self.y_label, &self.series)?;
+            let range = match shared {
+                Some(r) if self.shared_y => r,
+                _ => bar_range(panel),
+            };
+            draw_bar_panel(root, area, panel, &self.y_label, &self.series, range)?;
         }
         Ok(())
     }
@@ -328,28 +414,45 @@ fn diverging(t: f64) -> RGBColor {
     RGBColor(mix(end.0), mix(end.1), mix(end.2))
 }
 
-/// A signed value with a number of decimals suited to the map's scale.
-pub fn format_delta(v: f64, scale: f64) -> String {
-    let decimals = match scale {
+/// Decimals of the values of a map whose largest |value| is `scale`: three significant digits
+/// of the largest value.
+fn delta_decimals(scale: f64) -> usize {
+    match scale {
+        s if s == 0.0 => 1,
         s if s >= 10.0 => 1,
         s if s >= 1.0 => 2,
         s if s >= 0.1 => 3,
         _ => 4,
-    };
-    format!("{v:+.decimals$}")
+    }
 }
 
-fn draw_heat_map<DB: DrawingBackend>(
+/// A signed value with a number of decimals suited to the map's scale; a value that rounds to
+/// zero prints as an unsigned zero.
+pub fn format_delta(v: f64, scale: f64) -> String {
+    let text = format_number(v, delta_decimals(scale));
+    if v > 0.0 && text != format_number(0.0, delta_decimals(scale)) {
+        format!("+{text}")
+    } else {
+        text
+    }
+}
+
+/// Draws `map` into `area` (`root` is the figure's whole area, for labels outside the plot):
+/// the cells with their values, row and column labels and titles, and a colour bar.
+pub fn draw_heat_map<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     area: &DrawingArea<DB, Shift>,
     map: &HeatMap,
 ) -> DrawResult {
     let (nr, nc) = (map.rows.len().max(1), map.cols.len().max(1));
-    let mut chart = ChartBuilder::on(area)
-        .caption(&map.title, (FONT, 17))
+    let (w, _) = area.dim_in_pixel();
+    let (cells_area, bar_area) = area.split_horizontally(w.saturating_sub(sz(100)));
+    let mut chart = ChartBuilder::on(&cells_area)
+        .caption(&map.title, (FONT, sz(15)))
         .margin(10)
-        .x_label_area_size(30)
-        .y_label_area_size(56)
+        .margin_left(sz(30))
+        .x_label_area_size(sz(46))
+        .y_label_area_size(sz(44))
         .build_cartesian_2d(0f64..nc as f64, 0f64..nr as f64)
         .map_err(e)?;
     chart
@@ -359,22 +462,22 @@ fn draw_heat_map<DB: DrawingBackend>(
         .y_labels(0)
         .draw()
         .map_err(e)?;
-    let scale = map
+    let scale = map.scale();
+    let largest = map
         .cells
         .iter()
         .flatten()
         .flatten()
         .fold(0.0f64, |m, v| m.max(v.abs()));
-    let scale_or_one = if scale > 0.0 { scale } else { 1.0 };
     for (r, row) in map.cells.iter().enumerate() {
         let y0 = (nr - 1 - r) as f64;
         for (c, cell) in row.iter().enumerate() {
             let x0 = c as f64;
             let (fill, text, dark) = match cell {
                 Some(v) => (
-                    diverging(v / scale_or_one),
-                    format_delta(*v, scale),
-                    v.abs() > 0.6 * scale_or_one,
+                    diverging(v / scale),
+                    format_delta(*v, largest),
+                    v.abs() > 0.6 * scale,
                 ),
                 None => (MISSING, "n/a".to_string(), false),
             };
@@ -395,7 +498,7 @@ fn draw_heat_map<DB: DrawingBackend>(
                 .draw_series([Text::new(
                     text,
                     (x0 + 0.5, y0 + 0.5),
-                    text_style(15, Pos::new(HPos::Center, VPos::Center)).color(&ink),
+                    text_style(sz(12), Pos::new(HPos::Center, VPos::Center)).color(&ink),
                 )])
                 .map_err(e)?;
         }
@@ -404,8 +507,8 @@ fn draw_heat_map<DB: DrawingBackend>(
         let (px, py) = chart.backend_coord(&(0.0, (nr - r) as f64 - 0.5));
         root.draw(&Text::new(
             label.clone(),
-            (px - 8, py),
-            text_style(14, Pos::new(HPos::Right, VPos::Center)),
+            (px - 6, py),
+            text_style(sz(13), Pos::new(HPos::Right, VPos::Center)),
         ))
         .map_err(e)?;
     }
@@ -413,17 +516,90 @@ fn draw_heat_map<DB: DrawingBackend>(
         let (px, py) = chart.backend_coord(&(c as f64 + 0.5, 0.0));
         root.draw(&Text::new(
             label.clone(),
-            (px, py + 8),
-            text_style(14, Pos::new(HPos::Center, VPos::Top)),
+            (px, py + 6),
+            text_style(sz(13), Pos::new(HPos::Center, VPos::Top)),
         ))
         .map_err(e)?;
     }
-    Ok(())
+    // Axis titles: columns under their labels, rows turned along the left edge.
+    let (left, bottom) = chart.backend_coord(&(0.0, 0.0));
+    let (right, top) = chart.backend_coord(&(nc as f64, nr as f64));
+    root.draw(&Text::new(
+        map.cols_title.clone(),
+        ((left + right) / 2, bottom + sz(24) as i32),
+        text_style(sz(14), Pos::new(HPos::Center, VPos::Top)),
+    ))
+    .map_err(e)?;
+    root.draw(&Text::new(
+        map.rows_title.clone(),
+        (left - sz(46) as i32, (top + bottom) / 2),
+        text_style(sz(14), Pos::new(HPos::Center, VPos::Center))
+            .transform(FontTransform::Rotate270),
+    ))
+    .map_err(e)?;
+    draw_color_bar(&bar_area, map, scale, (top, bottom))
+}
+
+/// A vertical colour bar from -scale to +scale with its ticks and title, its ends at the
+/// pixel rows `top` and `bottom` of the cells.
+fn draw_color_bar<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    map: &HeatMap,
+    scale: f64,
+    (top, bottom): (i32, i32),
+) -> DrawResult {
+    let (x0, y0) = area.get_base_pixel();
+    let (bar_left, bar_right) = (x0 + 6, x0 + 22);
+    const STEPS: i32 = 64;
+    for k in 0..STEPS {
+        let t = -1.0 + (2.0 * k as f64 + 1.0) / STEPS as f64;
+        let y_hi = bottom - (bottom - top) * (k + 1) / STEPS;
+        let y_lo = bottom - (bottom - top) * k / STEPS;
+        area.draw(&Rectangle::new(
+            [(bar_left - x0, y_hi - y0), (bar_right - x0, y_lo - y0)],
+            diverging(t).filled(),
+        ))
+        .map_err(e)?;
+    }
+    area.draw(&Rectangle::new(
+        [(bar_left - x0, top - y0), (bar_right - x0, bottom - y0)],
+        BLACK.mix(0.6).stroke_width(1),
+    ))
+    .map_err(e)?;
+    let decimals = delta_decimals(scale);
+    for t in [-1.0, -0.5, 0.0, 0.5, 1.0] {
+        let y = bottom - ((t + 1.0) / 2.0 * (bottom - top) as f64).round() as i32;
+        area.draw(&PathElement::new(
+            vec![(bar_right - x0, y - y0), (bar_right - x0 + 4, y - y0)],
+            BLACK,
+        ))
+        .map_err(e)?;
+        let value = t * scale;
+        let text = if value > 0.0 {
+            format!("+{}", format_number(value, decimals))
+        } else {
+            format_number(value, decimals)
+        };
+        area.draw(&Text::new(
+            text,
+            (bar_right - x0 + 6, y - y0),
+            text_style(sz(12), Pos::new(HPos::Left, VPos::Center)),
+        ))
+        .map_err(e)?;
+    }
+    let (w, _) = area.dim_in_pixel();
+    area.draw(&Text::new(
+        map.value_label.clone(),
+        (w as i32 - sz(10) as i32, (top + bottom) / 2 - y0),
+        text_style(sz(13), Pos::new(HPos::Center, VPos::Center))
+            .transform(FontTransform::Rotate270),
+    ))
+    .map_err(e)
 }
 
 impl Figure for HeatMapFigure {
     fn size(&self) -> (u32, u32) {
-        ((440 * self.maps.len().max(1) as u32).max(760), 400)
+        ((560 * self.maps.len().max(1) as u32).max(760), 460)
     }
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult {
         let body = header(root, &self.title, &[])?;
@@ -452,43 +628,71 @@ fn time_range(panel: &TimePanel) -> ((f64, f64), (f64, f64)) {
         let c = if y.0.is_finite() { y.0 } else { 0.0 };
         y = (c - 1.0, c + 1.0);
     }
-    let pad = 0.05 * (y.1 - y.0);
+    let pad = 0.08 * (y.1 - y.0);
     (t, (y.0 - pad, y.1 + pad))
 }
 
 impl Figure for TimeSeriesFigure {
     fn size(&self) -> (u32, u32) {
-        (1200, 60 + 230 * self.panels.len().max(1) as u32)
+        (1300, 80 + 250 * self.panels.len().max(1) as u32)
     }
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult {
         let body = header(root, &self.title, &self.series)?;
         let areas = body.split_evenly((self.panels.len().max(1), 1));
         for (panel, area) in self.panels.iter().zip(&areas) {
             let ((t0, t1), (y0, y1)) = time_range(panel);
+            let (x_decimals, y_decimals) = (tick_decimals(t1 - t0), tick_decimals(y1 - y0));
             let mut chart = ChartBuilder::on(area)
-                .caption(&panel.title, (FONT, 16))
+                .caption(&panel.title, (FONT, sz(16)))
                 .margin(8)
-                .x_label_area_size(30)
-                .y_label_area_size(70)
+                .margin_right(16)
+                .x_label_area_size(sz(40))
+                .y_label_area_size(sz(70))
                 .build_cartesian_2d(t0..t1, y0..y1)
                 .map_err(e)?;
+            if let Some(tr) = self.transient_s.filter(|tr| *tr > t0) {
+                let end = tr.min(t1);
+                chart
+                    .draw_series([Rectangle::new(
+                        [(t0, y0), (end, y1)],
+                        TRANSIENT_FILL.filled(),
+                    )])
+                    .map_err(e)?;
+                chart
+                    .draw_series([Text::new(
+                        "transient".to_string(),
+                        (t0 + 0.01 * (t1 - t0), y1 - 0.03 * (y1 - y0)),
+                        text_style(sz(12), Pos::new(HPos::Left, VPos::Top)).color(&BLACK.mix(0.6)),
+                    )])
+                    .map_err(e)?;
+            }
             chart
                 .configure_mesh()
                 .x_desc("time (s)")
                 .y_desc(panel.y_label.as_str())
-                .label_style((FONT, 12))
-                .axis_desc_style((FONT, 13))
+                .x_label_formatter(&|v| format_number(*v, x_decimals))
+                .y_label_formatter(&|v| format_number(*v, y_decimals))
+                .bold_line_style(GRID)
+                .light_line_style(TRANSPARENT)
+                .label_style((FONT, sz(12)))
+                .axis_desc_style((FONT, sz(13)))
                 .draw()
                 .map_err(e)?;
             for (v, label) in &panel.references {
                 chart
-                    .draw_series(LineSeries::new([(t0, *v), (t1, *v)], BLACK.mix(0.5)))
+                    .draw_series(LineSeries::new(
+                        [(t0, *v), (t1, *v)],
+                        BLACK.mix(0.5).stroke_width(1),
+                    ))
                     .map_err(e)?;
+                // Above the line, or below it when the line is near the top.
+                let near_top = *v > y1 - 0.15 * (y1 - y0);
+                let vpos = if near_top { VPos::Top } else { VPos::Bottom };
                 chart
                     .draw_series([Text::new(
                         label.clone(),
-                        (t1, *v),
-                        text_style(12, Pos::new(HPos::Right, VPos::Bottom)),
+                        (t1 - 0.005 * (t1 - t0), *v),
+                        text_style(sz(12), Pos::new(HPos::Right, vpos)),
                     )])
                     .map_err(e)?;
             }
@@ -516,5 +720,13 @@ mod tests {
         assert_eq!(diverging(-2.0), RGBColor(33, 102, 172));
         assert_eq!(format_delta(1.234, 5.0), "+1.23");
         assert_eq!(format_delta(-0.01234, 0.05), "-0.0123");
+        // Never "-0.0" nor "+0.0".
+        assert_eq!(format_delta(-0.0001, 5.0), "0.00");
+        assert_eq!(format_delta(0.0001, 5.0), "0.00");
+        assert_eq!(format_delta(0.0, 0.05), "0.0000");
+        assert_eq!(format_number(-0.04, 1), "0.0");
+        assert_eq!(format_number(-0.06, 1), "-0.1");
+        assert_eq!(tick_decimals(60.0), 0);
+        assert_eq!(tick_decimals(0.12), 2);
     }
 }

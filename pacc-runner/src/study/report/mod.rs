@@ -17,8 +17,8 @@ mod font;
 mod timeseries;
 
 pub use figures::{
-    render, Bar, BarFigure, BarGroup, BarPanel, Figure, HeatMap, HeatMapFigure, Line, SeriesStyle,
-    TimePanel, TimeSeriesFigure,
+    draw_heat_map, format_delta, format_number, render, Bar, BarFigure, BarGroup, BarPanel, Figure,
+    HeatMap, HeatMapFigure, Line, SeriesStyle, TimePanel, TimeSeriesFigure,
 };
 pub use font::{font_path, FONT_ENV};
 pub use timeseries::{read_time_series, RunTimeSeries};
@@ -140,6 +140,7 @@ fn crawl_margin_figure(study: &Study, lookup: &Lookup) -> BarFigure {
                     .collect(),
             })
             .collect(),
+        shared_y: true,
     }
 }
 
@@ -169,48 +170,77 @@ fn arm_rms_figure(study: &Study, lookup: &Lookup) -> BarFigure {
                     .collect(),
             })
             .collect(),
+        // Different joints, different magnitudes: each panel its own range.
+        shared_y: false,
     }
 }
 
-/// The design map's three panels: (title, unit, metric, rows).
-fn design_panels(study: &Study) -> [(&'static str, SummaryMetric, Vec<&str>); 3] {
+/// One design-map panel: caption, colour-bar title (quantity, unit), metric, gaits drawn.
+struct DesignPanel<'a> {
+    title: &'static str,
+    value_label: &'static str,
+    metric: SummaryMetric,
+    rows: Vec<&'a str>,
+}
+
+/// The design map's three panels.
+fn design_panels(study: &Study) -> [DesignPanel<'_>; 3] {
     let all: Vec<&str> = study.spec.gaits.iter().map(String::as_str).collect();
     [
-        (
-            "% time margin < 0.04 m (crawls), %",
-            SummaryMetric::PctTimeMarginBelow0_04,
-            crawls(study),
-        ),
-        (
-            "% time margin < 0 (crawls), %",
-            SummaryMetric::PctTimeMarginBelow0,
-            crawls(study),
-        ),
-        ("A13 (all gaits), rad", SummaryMetric::A13Rad, all),
+        DesignPanel {
+            title: "% time margin < 0.04 m (crawls)",
+            value_label: "Delta time (percentage points)",
+            metric: SummaryMetric::PctTimeMarginBelow0_04,
+            rows: crawls(study),
+        },
+        DesignPanel {
+            title: "% time margin < 0 (crawls)",
+            value_label: "Delta time (percentage points)",
+            metric: SummaryMetric::PctTimeMarginBelow0,
+            rows: crawls(study),
+        },
+        DesignPanel {
+            title: "A13 (all gaits)",
+            value_label: "Delta A13 (rad)",
+            metric: SummaryMetric::A13Rad,
+            rows: all,
+        },
     ]
+}
+
+/// The cells of one design-map panel: Delta = UD - D of the repetition means, one row per
+/// gait, one column per payload (called once per panel; a study with more factors calls it
+/// once per level and draws the maps side by side).
+fn design_map(study: &Study, lookup: &Lookup, panel: &DesignPanel<'_>) -> HeatMap {
+    HeatMap {
+        title: panel.title.to_string(),
+        value_label: panel.value_label.to_string(),
+        rows_title: "gait".into(),
+        cols_title: "payload".into(),
+        cols: study.spec.payloads_kg.iter().map(|&p| kg(p)).collect(),
+        cells: panel
+            .rows
+            .iter()
+            .map(|g| {
+                study
+                    .spec
+                    .payloads_kg
+                    .iter()
+                    .map(|&p| lookup.delta(g, p, panel.metric).map(|d| d.delta))
+                    .collect()
+            })
+            .collect(),
+        rows: panel.rows.iter().map(|g| g.to_string()).collect(),
+        color_scale: None,
+    }
 }
 
 fn design_map_figure(study: &Study, lookup: &Lookup) -> HeatMapFigure {
     HeatMapFigure {
         title: "Design map: Delta = UD - D (mean over repetitions)".into(),
         maps: design_panels(study)
-            .into_iter()
-            .map(|(title, metric, rows)| HeatMap {
-                title: format!("Delta {title}"),
-                cols: study.spec.payloads_kg.iter().map(|&p| kg(p)).collect(),
-                cells: rows
-                    .iter()
-                    .map(|g| {
-                        study
-                            .spec
-                            .payloads_kg
-                            .iter()
-                            .map(|&p| lookup.delta(g, p, metric).map(|d| d.delta))
-                            .collect()
-                    })
-                    .collect(),
-                rows: rows.iter().map(|g| g.to_string()).collect(),
-            })
+            .iter()
+            .map(|panel| design_map(study, lookup, panel))
             .collect(),
     }
 }
@@ -302,18 +332,49 @@ fn time_series_figure(folder: &StudyFolder) -> Result<TimeSeriesFigure, String> 
     }
     Ok(TimeSeriesFigure {
         title: format!("{gait}, {}, repetition 0: D vs UD", kg(payload)),
+        transient_s: Some(study.spec.transient_s),
         series: figures::d_ud_styles(),
         panels,
     })
 }
 
-fn mean_std(s: Option<RepetitionStats>) -> String {
+/// Decimals of a metric in report.md: percentages of time to 0.1 percentage point (a sample
+/// is 0.002 % of 50 s, the spread between repetitions is larger), angles to 0.1 mrad,
+/// distances to 0.1 mm.
+fn decimals(metric: SummaryMetric) -> usize {
+    match metric {
+        SummaryMetric::PctTimeMarginBelow0_04 | SummaryMetric::PctTimeMarginBelow0 => 1,
+        _ => 4,
+    }
+}
+
+fn mean_std(s: Option<RepetitionStats>, metric: SummaryMetric) -> String {
+    let d = decimals(metric);
     match s {
         None => "n/a".into(),
         Some(s) => match s.std_sample {
-            Some(sd) => format!("{:.4} ± {:.4}", s.mean, sd),
-            None => format!("{:.4}", s.mean),
+            Some(sd) => format!(
+                "{} ± {}",
+                figures::format_number(s.mean, d),
+                figures::format_number(sd, d)
+            ),
+            None => figures::format_number(s.mean, d),
         },
+    }
+}
+
+/// A signed difference with its standard error, at the metric's precision, never "-0".
+fn signed(delta: f64, std_error: Option<f64>, metric: SummaryMetric) -> String {
+    let d = decimals(metric);
+    let text = figures::format_number(delta, d);
+    let text = if delta > 0.0 && text != figures::format_number(0.0, d) {
+        format!("+{text}")
+    } else {
+        text
+    };
+    match std_error {
+        Some(se) => format!("{text} ± {}", figures::format_number(se, d)),
+        None => text,
     }
 }
 
@@ -374,8 +435,14 @@ fn markdown(
         md,
         "## Design map values (Delta = UD - D, ± standard error)\n"
     );
-    for (title, metric, rows) in design_panels(study) {
-        let _ = writeln!(md, "{title}\n");
+    for DesignPanel {
+        title,
+        value_label,
+        metric,
+        rows,
+    } in design_panels(study)
+    {
+        let _ = writeln!(md, "Delta {title} ({value_label})\n");
         let mut head = String::from("| gait |");
         let mut rule = String::from("|---|");
         for p in &study.spec.payloads_kg {
@@ -388,10 +455,7 @@ fn markdown(
             for &p in &study.spec.payloads_kg {
                 let cell = match lookup.delta(g, p, metric) {
                     None => "n/a".to_string(),
-                    Some(d) => match d.delta_std_error {
-                        Some(se) => format!("{:+.4} ± {:.4}", d.delta, se),
-                        None => format!("{:+.4}", d.delta),
-                    },
+                    Some(d) => signed(d.delta, d.delta_std_error, metric),
                 };
                 let _ = write!(row, " {cell} |");
             }
@@ -427,7 +491,7 @@ fn markdown(
             SummaryMetric::PctTimeMarginBelow0,
             SummaryMetric::ZmpMarginMeanM,
         ] {
-            let _ = write!(md, " {} |", mean_std(g.stats(m)));
+            let _ = write!(md, " {} |", mean_std(g.stats(m), m));
         }
         md.push('\n');
     }
