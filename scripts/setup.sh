@@ -14,6 +14,6 @@ if [ ${#missing[@]} -gt 0 ]; then
   apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
 if ! command -v cargo >/dev/null 2>&1; then
-  echo "setup: cargo (Rust >= 1.85) is required: install it with rustup or Debian's cargo" >&2
+  echo "setup: cargo (Rust >= 1.88) is required: install it with rustup or Debian's cargo" >&2
   exit 1
 fi

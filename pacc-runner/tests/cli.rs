@@ -204,3 +204,94 @@ fn a_fall_ends_the_run_cleanly_with_its_summary_and_a_complete_log() {
     let summary = mcap::Summary::read(&bytes).unwrap().expect("finished file");
     assert!(summary.stats.unwrap().message_count > 0);
 }
+
+#[test]
+fn every_help_has_examples_and_names_the_environment_it_reads() {
+    let dir = tempfile::tempdir().unwrap();
+    for (args, needles) in [
+        (vec!["--help"], vec!["Examples:", "--live", "Environment:"]),
+        (
+            vec!["sweep", "--help"],
+            vec![
+                "Examples:",
+                "--dry-run",
+                "SLURM_ARRAY_TASK_ID",
+                "SLURM_ARRAY_TASK_COUNT",
+                "SLURM_ARRAY_TASK_MIN",
+            ],
+        ),
+        (vec!["merge", "--help"], vec!["Examples:", "Environment:"]),
+        (
+            vec!["report", "--help"],
+            vec!["Examples:", "PACC_REPORT_FONT"],
+        ),
+    ] {
+        let out = runner(&args, dir.path());
+        assert!(out.status.success(), "{args:?}");
+        let text = String::from_utf8_lossy(&out.stdout);
+        for needle in needles {
+            assert!(text.contains(needle), "{args:?}: no {needle:?} in\n{text}");
+        }
+    }
+}
+
+#[test]
+fn sweep_dry_run_lists_runs_seeds_and_states_and_writes_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let study_path = dir.path().join("tiny.toml");
+    std::fs::write(
+        &study_path,
+        "name = \"tiny\"\ngaits = [\"cc\"]\npayloads_kg = [0.0]\nrepetitions = 1\n\
+         duration_s = 0.4\ntransient_s = 0.2\n[base.output]\nmcap = false\n",
+    )
+    .unwrap();
+    let study = pacc_runner::study::Study::from_file(&study_path).unwrap();
+    let out = dir.path().join("out");
+    let study_arg = study_path.to_str().unwrap();
+    let out_arg = out.to_str().unwrap();
+    let dry = |dir: &Path| {
+        let o = runner(&["sweep", study_arg, "--out", out_arg, "--dry-run"], dir);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        String::from_utf8_lossy(&o.stdout).into_owned()
+    };
+    let text = dry(dir.path());
+    assert!(!out.exists(), "a dry run creates nothing");
+    assert_eq!(study.runs().len(), 2);
+    for run in study.runs() {
+        let line = text
+            .lines()
+            .find(|l| l.contains(&run.scenario.name))
+            .unwrap_or_else(|| panic!("{} not listed in\n{text}", run.scenario.name));
+        assert!(line.contains(&run.scenario.seed.to_string()), "{line}");
+        assert!(line.ends_with("to run"), "{line}");
+    }
+    assert!(text.contains("0 finished (skipped), 2 to run"), "{text}");
+
+    // Run the first half, then the dry run shows it finished.
+    let o = runner(
+        &["sweep", study_arg, "--out", out_arg, "--shard", "1/2"],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = dry(dir.path());
+    let first = &study.runs()[0].scenario.name;
+    let line = text.lines().find(|l| l.contains(first.as_str())).unwrap();
+    assert!(line.ends_with("finished (completed)"), "{line}");
+    assert!(text.contains("1 finished (skipped), 1 to run"), "{text}");
+    // Only the shard's runs are listed with --shard.
+    let o = runner(
+        &[
+            "sweep",
+            study_arg,
+            "--out",
+            out_arg,
+            "--dry-run",
+            "--shard",
+            "2/2",
+        ],
+        dir.path(),
+    );
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(!text.contains(first.as_str()), "{text}");
+    assert!(text.contains("1 of 2 runs in this shard"), "{text}");
+}
