@@ -352,9 +352,12 @@ fn geom_shapes_and_local_poses_match_the_xml_and_the_world_poses() {
     let pos = model.geom_pos_b_m(link3);
     assert_close("centre x", pos[0], 0.0225, 1e-12);
     assert_close("centre z", pos[2], -0.1475, 1e-12);
+    // The capsule's z axis lies along the segment (MuJoCo points it from `to` to `from`; a
+    // capsule is symmetric).
     let axis = rotate(model.geom_quat_b(link3), [0.0, 0.0, 1.0]);
-    assert_close("axis x", axis[0], 0.045 / (2.0 * half_length), 1e-9);
-    assert_close("axis z", axis[2], -0.295 / (2.0 * half_length), 1e-9);
+    let along = [0.045, 0.0, -0.295].map(|c| c / (2.0 * half_length));
+    let dot: f64 = axis.iter().zip(along).map(|(a, b)| a * b).sum();
+    assert_close("|axis . segment|", dot.abs(), 1.0, 1e-9);
 
     // Every geom's world pose is its body's pose composed with the local pose.
     let model = Arc::new(model);

@@ -670,6 +670,7 @@ impl Figure for TimeSeriesFigure {
                 .configure_mesh()
                 .x_desc("time (s)")
                 .y_desc(panel.y_label.as_str())
+                .y_labels(6)
                 .x_label_formatter(&|v| format_number(*v, x_decimals))
                 .y_label_formatter(&|v| format_number(*v, y_decimals))
                 .bold_line_style(GRID)
