@@ -349,7 +349,8 @@ mod tests {
             let q = UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(o.w, o.x, o.y, o.z));
             let f = Vector3::from(force);
             let tip = q * Vector3::x();
-            assert!((tip - f.normalize()).norm() < 1e-12, "{force:?}");
+            // Single precision in the view.
+            assert!((tip - f.normalize()).norm() < 1e-6, "{force:?}");
             let length = arrow.shaft_length + arrow.head_length;
             assert!((length - f.norm() * FORCE_ARROW_M_PER_N).abs() < 1e-12);
         }
@@ -455,13 +456,10 @@ mod tests {
             [("world", "trunk"), ("trunk", "leg"), ("leg", "foot")]
         );
         let leg = tf.transforms[1].translation.unwrap();
-        assert!(
-            (leg.x - 0.2).abs() < 1e-12 && leg.y.abs() < 1e-12,
-            "{leg:?}"
-        );
-        assert!((tf.transforms[1].rotation.unwrap().w - 1.0).abs() < 1e-12);
+        assert!((leg.x - 0.2).abs() < 1e-7 && leg.y.abs() < 1e-7, "{leg:?}");
+        assert!((tf.transforms[1].rotation.unwrap().w - 1.0).abs() < 1e-7);
         assert_eq!(tf.transforms[2].translation.unwrap().z, -0.25); // exact in f32
-        // Without body poses: the trunk from the frame's base pose.
+                                                                    // Without body poses: the trunk from the frame's base pose.
         let frame = LogFrame {
             base_pos_w: [0.5, 0.0, 0.35],
             ..LogFrame::default()
@@ -469,7 +467,7 @@ mod tests {
         let tf = frame_transforms(&robot, &frame, &[], timestamp(0));
         assert_eq!(tf.transforms.len(), 1);
         assert_eq!(tf.transforms[0].child_frame_id, TRUNK_FRAME);
-        assert_eq!(tf.transforms[0].translation.unwrap().x, 0.5);
+        assert_eq!(tf.transforms[0].translation.unwrap().x, 0.5); // exact in f32
     }
 
     #[test]
@@ -483,10 +481,10 @@ mod tests {
             ("trunk", true)
         );
         assert_eq!(trunk.lifetime, None, "kept until replaced");
-        assert_eq!(trunk.cubes[0].size.unwrap().x, 0.4);
+        assert_eq!(trunk.cubes[0].size.unwrap().x, view(0.4));
         let leg = &scene.entities[1];
         assert_eq!(leg.cylinders.len(), 1);
-        assert_eq!(leg.cylinders[0].size.unwrap().z, 0.2);
+        assert_eq!(leg.cylinders[0].size.unwrap().z, view(0.2));
         let caps: Vec<f64> = leg
             .spheres
             .iter()
@@ -494,9 +492,9 @@ mod tests {
             .collect();
         assert_eq!(caps.len(), 2);
         assert!(
-            (caps[0] + 0.2).abs() < 1e-12 && caps[1].abs() < 1e-12,
+            (caps[0] + 0.2).abs() < 1e-7 && caps[1].abs() < 1e-7,
             "{caps:?}"
         );
-        assert_eq!(leg.spheres[0].size.unwrap().x, 0.04);
+        assert_eq!(leg.spheres[0].size.unwrap().x, view(0.04));
     }
 }
