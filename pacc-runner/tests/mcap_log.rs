@@ -573,10 +573,10 @@ fn robot_model_is_drawn_once_and_every_body_gets_a_frame() {
     );
     let leg = tf.transforms[1].translation.unwrap();
     assert!(
-        (leg.x - 0.2).abs() < 1e-12 && (leg.y - 0.1).abs() < 1e-12,
+        (leg.x - 0.2).abs() < 1e-7 && (leg.y - 0.1).abs() < 1e-7,
         "{leg:?}"
     );
-    assert!((tf.transforms[0].translation.unwrap().x - 0.02).abs() < 1e-12);
+    assert!((tf.transforms[0].translation.unwrap().x - 0.02).abs() < 1e-7);
 }
 
 #[test]

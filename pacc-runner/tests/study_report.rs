@@ -130,23 +130,32 @@ fn report_draws_every_panel_from_summaries_and_logs() {
     let expected = [
         (
             "crawl_margin",
-            (1260, 460),
+            (1290, 520),
             vec!["bdc", "cdc", "cc", "2 kg", "5 kg", "n/a"],
         ),
         (
             "arm_rms_2kg",
-            (1260, 460),
+            (1290, 520),
             vec!["q1 (yaw)", "q2 (pitch)", "q3 (pitch)", "trot"],
         ),
         (
             "design_map",
-            (1320, 400),
-            vec!["Delta A13", "+0.200", "+10.", "+2.00", "trot"],
+            (1680, 460),
+            vec![
+                "Delta A13 (rad)",
+                "Delta time (percentage points)",
+                "payload",
+                "gait",
+                "+0.200",
+                "+10.",
+                "+2.00",
+                "trot",
+            ],
         ),
         (
             "time_series",
-            (1200, 980),
-            vec!["arm joint q1", "ZMP margin", "cc, 5 kg"],
+            (1300, 1080),
+            vec!["arm joint q1", "ZMP margin", "cc, 5 kg", "transient"],
         ),
     ];
     for (stem, size, texts) in expected {
@@ -154,6 +163,12 @@ fn report_draws_every_panel_from_summaries_and_logs() {
         assert_balanced_svg(&svg, stem);
         for t in texts {
             assert!(svg.contains(t), "{stem}.svg lacks {t:?}");
+        }
+        // No negative zero anywhere ("-0", "-0.0", ...): text content is on its own line.
+        for line in svg.lines().map(str::trim) {
+            let negative_zero =
+                line.starts_with("-0") && line[1..].bytes().all(|b| b == b'0' || b == b'.');
+            assert!(!negative_zero, "{stem}.svg prints {line:?}");
         }
         let png = std::fs::read(report.join(format!("{stem}.png"))).unwrap();
         assert_eq!(png_size(&png), size, "{stem}.png");
@@ -174,12 +189,10 @@ fn report_draws_every_panel_from_summaries_and_logs() {
     assert!(md.contains("`bdc_2kg_D_r1`: missing"), "{md}");
     assert!(md.contains("`cdc_5kg_UD_r0`: fell"), "{md}");
     // Design-map cells: bdc 2 kg D has one repetition left (20.0), UD two (30.0, 31.0).
-    assert!(md.contains("| bdc | +10.5000 |"), "{md}");
+    // Percentages of time to 0.1 percentage point.
+    assert!(md.contains("| bdc | +10.5 |"), "{md}");
     // cdc 5 kg UD keeps only its completed repetition (31.0): Delta = 31.0 - 20.5.
-    assert!(
-        md.contains("| cdc | +10.0000 ± 0.7071 | +10.5000 |"),
-        "{md}"
-    );
+    assert!(md.contains("| cdc | +10.0 ± 0.7 | +10.5 |"), "{md}");
     assert!(
         md.contains("| trot | +0.2000 ± 0.0000 | +0.2000 ± 0.0000 |"),
         "{md}"
