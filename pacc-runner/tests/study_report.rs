@@ -189,10 +189,10 @@ fn report_draws_every_panel_from_summaries_and_logs() {
     assert!(md.contains("`bdc_2kg_D_r1`: missing"), "{md}");
     assert!(md.contains("`cdc_5kg_UD_r0`: fell"), "{md}");
     // Design-map cells: bdc 2 kg D has one repetition left (20.0), UD two (30.0, 31.0).
-    // Percentages of time to 0.1 percentage point.
-    assert!(md.contains("| bdc | +10.5 |"), "{md}");
+    // Percentages of time to 0.01 percentage point.
+    assert!(md.contains("| bdc | +10.50 |"), "{md}");
     // cdc 5 kg UD keeps only its completed repetition (31.0): Delta = 31.0 - 20.5.
-    assert!(md.contains("| cdc | +10.0 ± 0.7 | +10.5 |"), "{md}");
+    assert!(md.contains("| cdc | +10.00 ± 0.71 | +10.50 |"), "{md}");
     assert!(
         md.contains("| trot | +0.2000 ± 0.0000 | +0.2000 ± 0.0000 |"),
         "{md}"

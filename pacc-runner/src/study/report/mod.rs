@@ -179,6 +179,7 @@ fn arm_rms_figure(study: &Study, lookup: &Lookup) -> BarFigure {
 struct DesignPanel<'a> {
     title: &'static str,
     value_label: &'static str,
+    unit: &'static str,
     metric: SummaryMetric,
     rows: Vec<&'a str>,
 }
@@ -190,18 +191,21 @@ fn design_panels(study: &Study) -> [DesignPanel<'_>; 3] {
         DesignPanel {
             title: "% time margin < 0.04 m (crawls)",
             value_label: "Delta time (percentage points)",
+            unit: "percentage points",
             metric: SummaryMetric::PctTimeMarginBelow0_04,
             rows: crawls(study),
         },
         DesignPanel {
             title: "% time margin < 0 (crawls)",
             value_label: "Delta time (percentage points)",
+            unit: "percentage points",
             metric: SummaryMetric::PctTimeMarginBelow0,
             rows: crawls(study),
         },
         DesignPanel {
             title: "A13 (all gaits)",
             value_label: "Delta A13 (rad)",
+            unit: "rad",
             metric: SummaryMetric::A13Rad,
             rows: all,
         },
@@ -338,12 +342,11 @@ fn time_series_figure(folder: &StudyFolder) -> Result<TimeSeriesFigure, String> 
     })
 }
 
-/// Decimals of a metric in report.md: percentages of time to 0.1 percentage point (a sample
-/// is 0.002 % of 50 s, the spread between repetitions is larger), angles to 0.1 mrad,
-/// distances to 0.1 mm.
+/// Decimals of a metric in report.md: percentages of time to 0.01 percentage point (one 2 ms
+/// sample is 0.004 % of 50 s), angles to 0.1 mrad, distances to 0.1 mm.
 fn decimals(metric: SummaryMetric) -> usize {
     match metric {
-        SummaryMetric::PctTimeMarginBelow0_04 | SummaryMetric::PctTimeMarginBelow0 => 1,
+        SummaryMetric::PctTimeMarginBelow0_04 | SummaryMetric::PctTimeMarginBelow0 => 2,
         _ => 4,
     }
 }
@@ -437,12 +440,13 @@ fn markdown(
     );
     for DesignPanel {
         title,
-        value_label,
+        unit,
         metric,
         rows,
+        ..
     } in design_panels(study)
     {
-        let _ = writeln!(md, "Delta {title} ({value_label})\n");
+        let _ = writeln!(md, "Delta {title}, {unit}\n");
         let mut head = String::from("| gait |");
         let mut rule = String::from("|---|");
         for p in &study.spec.payloads_kg {
