@@ -105,13 +105,16 @@ fn write_run(name: &str, n_frames: u64, options: LogOptions) -> (PathBuf, RunLog
     (path, logger)
 }
 
+/// A protobuf message as read: (log time ns, publish time ns, sequence, bytes).
+type Raw = (u64, u64, u32, Vec<u8>);
+
 /// Everything read back from a file.
 struct ReadBack {
     summary: mcap::Summary,
     /// Per JSON topic, the messages as (log time ns, publish time ns, sequence, JSON).
     messages: BTreeMap<String, Vec<(u64, u64, u32, Value)>>,
     /// Per protobuf topic, the messages as (log time ns, publish time ns, sequence, bytes).
-    protobuf: BTreeMap<String, Vec<(u64, u64, u32, Vec<u8>)>>,
+    protobuf: BTreeMap<String, Vec<Raw>>,
     metadata: BTreeMap<String, BTreeMap<String, String>>,
 }
 
@@ -478,45 +481,46 @@ fn assert_defines_message(data: &[u8], name: &str) {
 
 /// A two-body robot: a trunk box and a leg capsule with a foot frame.
 fn small_robot() -> RobotModel {
-    let mut robot = RobotModel::default();
-    robot.bodies = vec![
-        Body {
-            name: "trunk".into(),
-            parent: None,
-        },
-        Body {
-            name: "leg".into(),
-            parent: Some(0),
-        },
-    ];
-    robot.fixed_frames = vec![FixedFrame {
-        name: "foot".into(),
-        body: 1,
-        pose_b: BodyPose {
-            pos_m: [0.0, 0.0, -0.2],
-            ..BodyPose::IDENTITY
-        },
-    }];
-    robot.parts = vec![
-        Part {
-            body: 0,
-            pose_b: BodyPose::IDENTITY,
-            shape: Shape::Box {
-                half_sizes_m: [0.2, 0.1, 0.05],
+    RobotModel {
+        bodies: vec![
+            Body {
+                name: "trunk".into(),
+                parent: None,
             },
-            rgba: [0.5, 0.5, 0.5, 1.0],
-        },
-        Part {
+            Body {
+                name: "leg".into(),
+                parent: Some(0),
+            },
+        ],
+        fixed_frames: vec![FixedFrame {
+            name: "foot".into(),
             body: 1,
-            pose_b: BodyPose::IDENTITY,
-            shape: Shape::Capsule {
-                radius_m: 0.02,
-                half_length_m: 0.1,
+            pose_b: BodyPose {
+                pos_m: [0.0, 0.0, -0.2],
+                ..BodyPose::IDENTITY
             },
-            rgba: [0.9, 0.5, 0.1, 1.0],
-        },
-    ];
-    robot
+        }],
+        parts: vec![
+            Part {
+                body: 0,
+                pose_b: BodyPose::IDENTITY,
+                shape: Shape::Box {
+                    half_sizes_m: [0.2, 0.1, 0.05],
+                },
+                rgba: [0.5, 0.5, 0.5, 1.0],
+            },
+            Part {
+                body: 1,
+                pose_b: BodyPose::IDENTITY,
+                shape: Shape::Capsule {
+                    radius_m: 0.02,
+                    half_length_m: 0.1,
+                },
+                rgba: [0.9, 0.5, 0.1, 1.0],
+            },
+        ],
+        ..RobotModel::default()
+    }
 }
 
 #[test]

@@ -387,47 +387,49 @@ mod tests {
 
     /// A trunk at (1, 0, 0.3) turned a quarter about z, with a leg 0.2 m to its left.
     fn two_bodies() -> (RobotModel, [BodyPose; 2]) {
-        let mut robot = RobotModel::default();
-        robot.bodies = vec![
-            Body {
-                name: "trunk".into(),
-                parent: None,
-            },
-            Body {
-                name: "leg".into(),
-                parent: Some(0),
-            },
-        ];
-        robot.fixed_frames = vec![FixedFrame {
-            name: "foot".into(),
-            body: 1,
-            pose_b: BodyPose {
-                pos_m: [0.0, 0.0, -0.25],
-                ..BodyPose::IDENTITY
-            },
-        }];
-        robot.parts = vec![
-            Part {
-                body: 0,
-                pose_b: BodyPose::IDENTITY,
-                shape: Shape::Box {
-                    half_sizes_m: [0.2, 0.1, 0.05],
+        let robot = RobotModel {
+            bodies: vec![
+                Body {
+                    name: "trunk".into(),
+                    parent: None,
                 },
-                rgba: [0.5, 0.5, 0.5, 1.0],
-            },
-            Part {
+                Body {
+                    name: "leg".into(),
+                    parent: Some(0),
+                },
+            ],
+            fixed_frames: vec![FixedFrame {
+                name: "foot".into(),
                 body: 1,
                 pose_b: BodyPose {
-                    pos_m: [0.0, 0.0, -0.1],
+                    pos_m: [0.0, 0.0, -0.25],
                     ..BodyPose::IDENTITY
                 },
-                shape: Shape::Capsule {
-                    radius_m: 0.02,
-                    half_length_m: 0.1,
+            }],
+            parts: vec![
+                Part {
+                    body: 0,
+                    pose_b: BodyPose::IDENTITY,
+                    shape: Shape::Box {
+                        half_sizes_m: [0.2, 0.1, 0.05],
+                    },
+                    rgba: [0.5, 0.5, 0.5, 1.0],
                 },
-                rgba: [1.0, 0.5, 0.0, 1.0],
-            },
-        ];
+                Part {
+                    body: 1,
+                    pose_b: BodyPose {
+                        pos_m: [0.0, 0.0, -0.1],
+                        ..BodyPose::IDENTITY
+                    },
+                    shape: Shape::Capsule {
+                        radius_m: 0.02,
+                        half_length_m: 0.1,
+                    },
+                    rgba: [1.0, 0.5, 0.0, 1.0],
+                },
+            ],
+            ..RobotModel::default()
+        };
         let q = std::f64::consts::FRAC_PI_4;
         let turn = [q.cos(), 0.0, 0.0, q.sin()];
         let trunk = BodyPose {

@@ -418,7 +418,7 @@ fn diverging(t: f64) -> RGBColor {
 /// of the largest value.
 fn delta_decimals(scale: f64) -> usize {
     match scale {
-        s if s == 0.0 => 1,
+        s if s <= 0.0 => 1,
         s if s >= 10.0 => 1,
         s if s >= 1.0 => 2,
         s if s >= 0.1 => 3,
