@@ -164,11 +164,19 @@ fn report_draws_every_panel_from_summaries_and_logs() {
         for t in texts {
             assert!(svg.contains(t), "{stem}.svg lacks {t:?}");
         }
-        // No negative zero anywhere ("-0", "-0.0", ...): text content is on its own line.
-        for line in svg.lines().map(str::trim) {
+        // The text is drawn as glyph outlines (no font needed to view it), each with its
+        // text as a title; no negative zero anywhere ("-0", "-0.0", ...).
+        assert!(!svg.contains("<text"), "{stem}.svg has a <text> element");
+        let titles: Vec<&str> = svg
+            .split("<title>")
+            .skip(1)
+            .map(|t| &t[..t.find("</title>").unwrap()])
+            .collect();
+        assert!(titles.len() > 20, "{stem}.svg: {} titles", titles.len());
+        for t in &titles {
             let negative_zero =
-                line.starts_with("-0") && line[1..].bytes().all(|b| b == b'0' || b == b'.');
-            assert!(!negative_zero, "{stem}.svg prints {line:?}");
+                t.starts_with("-0") && t[1..].bytes().all(|b| b == b'0' || b == b'.');
+            assert!(!negative_zero, "{stem}.svg prints {t:?}");
         }
         let png = std::fs::read(report.join(format!("{stem}.png"))).unwrap();
         assert_eq!(png_size(&png), size, "{stem}.png");

@@ -1,9 +1,11 @@
 //! The report's figures as data, and one drawing code for SVG and PNG.
 //!
 //! Each figure type implements [`Figure`]; [`render`] draws it twice, into `<stem>.svg`
-//! (plotters' SVG backend) and `<stem>.png` (plotters' bitmap backend).
+//! (plotters' SVG backend, its text then turned into glyph outlines) and `<stem>.png`
+//! (plotters' bitmap backend).
 
 use super::font::ensure_font;
+use super::svg_text::outline_texts;
 use crate::study::error::StudyError;
 use pacc_metrics::RepetitionStats;
 use plotters::coord::Shift;
@@ -34,7 +36,7 @@ pub trait Figure {
 
 /// Draws `figure` into `<dir>/<stem>.svg` and `<dir>/<stem>.png`; returns both paths.
 pub fn render<F: Figure>(figure: &F, dir: &Path, stem: &str) -> Result<[PathBuf; 2], StudyError> {
-    ensure_font()?;
+    let font_bytes = ensure_font()?;
     let svg = dir.join(format!("{stem}.svg"));
     let png = dir.join(format!("{stem}.png"));
     let fail = |path: &Path, message: String| StudyError::Report {
@@ -46,6 +48,10 @@ pub fn render<F: Figure>(figure: &F, dir: &Path, stem: &str) -> Result<[PathBuf;
         figure.draw(&root).map_err(|m| fail(&svg, m))?;
         root.present().map_err(|x| fail(&svg, e(x)))?;
     }
+    // The SVG text as glyph outlines of the same font: the same look in every viewer.
+    let font = ab_glyph::FontRef::try_from_slice(font_bytes).map_err(|x| fail(&svg, e(x)))?;
+    let text = std::fs::read_to_string(&svg).map_err(|x| StudyError::io(&svg, x))?;
+    std::fs::write(&svg, outline_texts(&text, &font)).map_err(|x| StudyError::io(&svg, x))?;
     {
         let root = BitMapBackend::new(&png, figure.size()).into_drawing_area();
         figure.draw(&root).map_err(|m| fail(&png, m))?;

@@ -2,8 +2,9 @@
 //!
 //! Search order: the file named by `PACC_REPORT_FONT`, then DejaVu Sans, Liberation Sans or
 //! FreeSans at the usual Linux locations (Debian: package `fonts-dejavu-core`), then Arial on
-//! macOS. The font is registered with plotters as `sans-serif`; SVG files name that family and
-//! let the viewer pick its own sans-serif font.
+//! macOS. The font is registered with plotters as `sans-serif` for the PNG files; in the SVG
+//! files the text is replaced by the same font's glyph outlines (`svg_text`), so that every
+//! viewer shows the same glyphs.
 
 use crate::study::error::StudyError;
 use std::path::{Path, PathBuf};
@@ -46,16 +47,18 @@ pub fn font_path() -> Result<PathBuf, String> {
         })
 }
 
-/// Registers the font once per process (the bytes live for the rest of the process).
-pub fn ensure_font() -> Result<(), StudyError> {
-    static REGISTERED: OnceLock<Result<(), String>> = OnceLock::new();
+/// Registers the font once per process (the bytes live for the rest of the process) and
+/// returns its bytes.
+pub fn ensure_font() -> Result<&'static [u8], StudyError> {
+    static REGISTERED: OnceLock<Result<&'static [u8], String>> = OnceLock::new();
     REGISTERED
         .get_or_init(|| {
             let path = font_path()?;
             let bytes = std::fs::read(&path).map_err(|e| format!("{}: {e}", path.display()))?;
             let bytes: &'static [u8] = Box::leak(bytes.into_boxed_slice());
             plotters::style::register_font("sans-serif", plotters::style::FontStyle::Normal, bytes)
-                .map_err(|_| format!("{}: not a usable TrueType font", path.display()))
+                .map_err(|_| format!("{}: not a usable TrueType font", path.display()))?;
+            Ok(bytes)
         })
         .clone()
         .map_err(|message| StudyError::Report {

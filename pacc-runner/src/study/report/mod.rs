@@ -14,6 +14,7 @@
 
 mod figures;
 mod font;
+mod svg_text;
 mod timeseries;
 
 pub use figures::{
