@@ -70,13 +70,17 @@ fn text_path(tag: &str, content: &str, font: &FontRef<'_>) -> String {
         _ => x,
     };
     let em = font.units_per_em().unwrap_or(1000.0) * scale;
-    let x_height = font
-        .outline(font.glyph_id('x'))
-        .map_or(0.5 * em, |o| (o.bounds.max.y - o.bounds.min.y) * scale);
+    // Vertical centring on the capital height, as the bitmap backend centres its text.
+    let cap_height = font
+        .outline(font.glyph_id('H'))
+        // (ab_glyph's outline bounds may list the larger y as `min`.)
+        .map_or(0.7 * em, |o| {
+            (o.bounds.max.y - o.bounds.min.y).abs() * scale
+        });
     let baseline = y + match attr(tag, "dy") {
         Some("0.76em") => 0.76 * em,
-        Some("0.5ex") => 0.5 * x_height,
-        Some("-0.5ex") => -0.5 * x_height,
+        Some("0.5ex") => 0.5 * cap_height,
+        Some("-0.5ex") => -0.5 * cap_height,
         _ => 0.0,
     };
     let mut d = String::new();
@@ -167,5 +171,44 @@ mod tests {
         assert!(xs.iter().all(|x| *x <= 100.5), "{xs:?}");
         assert!(xs.iter().any(|x| *x < 80.0), "{xs:?}");
         assert!(out.starts_with("<svg>\n<path") && out.ends_with("</path>\n</svg>\n"));
+    }
+}
+
+#[cfg(test)]
+mod centring {
+    use super::*;
+
+    /// The y range of the points of a path.
+    fn y_range(d: &str) -> (f64, f64) {
+        let numbers: Vec<f64> = d
+            .split(|c: char| c.is_ascii_alphabetic() || c == ' ')
+            .filter(|s| !s.is_empty())
+            .map(|s| s.parse().unwrap())
+            .collect();
+        numbers
+            .iter()
+            .skip(1)
+            .step_by(2)
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), y| {
+                (lo.min(*y), hi.max(*y))
+            })
+    }
+
+    #[test]
+    fn centred_text_is_centred_on_its_y_and_top_text_hangs_below_it() {
+        let Ok(path) = super::super::font::font_path() else {
+            return;
+        };
+        let bytes = std::fs::read(path).unwrap();
+        let font = FontRef::try_from_slice(&bytes).unwrap();
+        let tag = |dy: &str| {
+            format!("<text x=\"10\" y=\"100\" dy=\"{dy}\" text-anchor=\"start\" font-size=\"20\"")
+        };
+        let centre = text_path(&tag("0.5ex"), "H", &font);
+        let (lo, hi) = y_range(attr(&centre, "d").unwrap());
+        assert!(((lo + hi) / 2.0 - 100.0).abs() < 1.0, "{lo} {hi}");
+        let top = text_path(&tag("0.76em"), "H", &font);
+        let (lo, _) = y_range(attr(&top, "d").unwrap());
+        assert!(lo > 100.0 && lo < 106.0, "{lo}");
     }
 }
