@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The full test suite: unit, property, physics cross-check and closed-loop tests, doc tests;
-# then one short CLI run whose MCAP log is read back with the official Python reader, two runs
-# stopped by SIGINT and SIGTERM whose logs are read back the same way, and a small study (8 runs
-# of 4 s) swept and reported end to end.
+# then one short CLI run whose MCAP log is read back with the official Python reader (protobuf
+# channels decoded with their own schemas), the live view checked with a real Foxglove WebSocket
+# client, two runs stopped by SIGINT and SIGTERM whose logs are read back the same way, and a
+# small study swept and reported end to end.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
@@ -13,7 +14,9 @@ cargo test --workspace 2>&1 | tee "$out/cargo-test.log"
 cargo run -q --release -p pacc-mpc --example other_robot
 cargo run -q -p pacc-runner -- scenarios/cdc_2kg.toml --duration 4 --out "$out"
 bash scripts/check-mcap.sh "$out/cdc_2kg/run.mcap" \
-  --expect-channel /tf --expect-channel /scene --expect-channel /arm --expect-channel /zmp
+  --expect-channel /tf --expect-channel /robot --expect-channel /scene \
+  --expect-channel /joint_states --expect-channel /arm --expect-channel /zmp
+bash scripts/check-live.sh
 # SIGINT and SIGTERM mid-run: exit 130 / 143, outcome `interrupted`, and a finished log that the
 # Python reader reads in full (summary section, footer, every message).
 bin="${CARGO_TARGET_DIR:-target}/debug/pacc-runner"

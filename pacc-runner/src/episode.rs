@@ -14,7 +14,10 @@
 //!   -> plant.truth() (state the step started from) -> ZMP, margin -> metrics, log
 //! ```
 
-use crate::log::{LogFrame, LogMetadata, LogOptions, MpcSolveLog, RunLogger};
+use crate::log::{
+    BodyPose, LiveOptions, LogFrame, LogMetadata, LogOptions, LogTarget, MpcSolveLog, Pacer,
+    RunLogger,
+};
 use crate::noise::Rng;
 use crate::output::{error_chain, stop, OutputError, RunFolder};
 use crate::plant::{configured_model, Plant, PlantError, Truth};
@@ -43,6 +46,9 @@ pub struct EpisodeOptions<'a> {
     pub run_dir: Option<PathBuf>,
     /// Called now and then with (simulated time, duration), s.
     pub progress: Option<&'a mut dyn FnMut(f64, f64)>,
+    /// Serve the log's channels live (Foxglove WebSocket on 127.0.0.1) and pace the run to
+    /// the given real-time factor; `None`: as fast as possible, no server.
+    pub live: Option<LiveOptions>,
 }
 
 impl EpisodeOptions<'_> {
@@ -53,6 +59,7 @@ impl EpisodeOptions<'_> {
             scene: resolve_scene(&scenario.sim.scene),
             run_dir: None,
             progress: None,
+            live: None,
         }
     }
 }
@@ -205,24 +212,15 @@ pub fn run_episode_with(
         Some(dir) => Some(RunFolder::prepare(dir).map_err(EpisodeError::Output)?),
         None => None,
     };
-    let mut logger = match (&folder, scenario.output.mcap) {
-        (Some(folder), true) => {
-            let meta = LogMetadata::new(&scenario.name, &scenario.to_toml(), scenario.seed);
-            let options = LogOptions {
-                scalar_every_n: scenario.output.scalar_every_n_steps,
-                scene_every_n: scenario.output.scene_every_n_steps,
-                compress: true,
-            };
-            match RunLogger::create_with_options(folder.log_partial(), &meta, options) {
-                Ok(logger) => Some(logger),
-                Err(e) => {
-                    folder.discard_log();
-                    return Err(EpisodeError::Log(error_chain(&e)));
-                }
-            }
-        }
-        _ => None,
-    };
+    let mut logger = open_logger(scenario, &opts, &plant, folder.as_ref())?;
+    if let Some(live) = logger.as_ref().and_then(RunLogger::live) {
+        eprintln!(
+            "live view: {} (Foxglove: Open connection > Foxglove WebSocket)",
+            live.url()
+        );
+    }
+    let mut pacer = opts.live.map(|l| Pacer::new(l.realtime_factor));
+    let mut body_poses: Vec<BodyPose> = Vec::new();
     // The first write error of the log; the log is then dropped and the run goes on.
     let mut log_error: Option<String> = None;
 
@@ -350,6 +348,7 @@ pub fn run_episode_with(
         }
 
         if let Some(log) = logger.as_mut() {
+            plant.body_poses_w(&mut body_poses);
             let frame = LogInputs {
                 plant: &plant,
                 controller: &controller,
@@ -361,7 +360,7 @@ pub fn run_episode_with(
                 solved: solved_this_step,
             }
             .frame();
-            if let Err(e) = log.log(&frame) {
+            if let Err(e) = log.log_with_bodies(&frame, &body_poses) {
                 log_error = Some(error_chain(&e));
                 logger = None;
                 if let Some(f) = &folder {
@@ -384,6 +383,9 @@ pub fn run_episode_with(
             outcome = Outcome::PayloadOnFloor;
             detail = format!("payload touched the floor at t = {:.3} s", truth.time_s);
             break;
+        }
+        if let Some(p) = pacer.as_mut() {
+            p.wait_for(truth.time_s);
         }
         if let Some(p) = opts.progress.as_mut() {
             if step % 500 == 0 {
@@ -443,6 +445,43 @@ pub fn run_episode_with(
         }
     }
     Ok(summary)
+}
+
+/// The run's logger: a file when the run has a folder and `output.mcap` is on, the live view
+/// when asked for; `None` when neither.
+fn open_logger(
+    scenario: &Scenario,
+    opts: &EpisodeOptions<'_>,
+    plant: &Plant,
+    folder: Option<&RunFolder>,
+) -> Result<Option<RunLogger>, EpisodeError> {
+    // The log is written under a temporary name and renamed into place with the summary.
+    let mcap_path = match (folder, scenario.output.mcap) {
+        (Some(folder), true) => Some(folder.log_partial()),
+        _ => None,
+    };
+    if mcap_path.is_none() && opts.live.is_none() {
+        return Ok(None);
+    }
+    let meta = LogMetadata::new(&scenario.name, &scenario.to_toml(), scenario.seed);
+    let options = LogOptions {
+        scalar_every_n: scenario.output.scalar_every_n_steps,
+        scene_every_n: scenario.output.scene_every_n_steps,
+        compress: true,
+    };
+    let target = LogTarget {
+        mcap_path,
+        live: opts.live,
+    };
+    match RunLogger::open(&target, &meta, options, plant.robot_model()) {
+        Ok(logger) => Ok(Some(logger)),
+        Err(e) => {
+            if let Some(folder) = folder {
+                folder.discard_log();
+            }
+            Err(EpisodeError::Log(error_chain(&e)))
+        }
+    }
 }
 
 /// What one log frame is assembled from.
@@ -515,8 +554,6 @@ impl LogInputs<'_> {
             contact_planned: tel.contact,
             grf_true_w: t.grf_w_n,
             grf_mpc_w: tel.forces_w.map(|f| f.into()),
-            leg_chain_w: t.leg_chain_w_m,
-            arm_chain_w: t.arm_chain_w_m,
             mpc: self.solved.then_some(MpcSolveLog {
                 solve_time_us: solution.solve_time_s * 1e6,
                 iterations: solution.iterations,

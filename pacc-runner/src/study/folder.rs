@@ -204,6 +204,22 @@ impl StudyFolder {
         Ok(())
     }
 
+    /// Whether [`StudyFolder::prepare`] would accept `dir` for `study`, touching nothing:
+    /// `Ok(Some(folder))` when it already holds this study, `Ok(None)` when it is absent or
+    /// empty, an error naming the reason otherwise.
+    pub fn check(dir: &Path, study: &Study) -> Result<Option<StudyFolder>, StudyError> {
+        StudyFolder::check_for(dir, study, true)?;
+        if dir.join(FINGERPRINT_FILE).exists() || dir.join(STUDY_FILE).exists() {
+            Ok(Some(StudyFolder {
+                dir: dir.to_path_buf(),
+                study: study.clone(),
+                _lock: None,
+            }))
+        } else {
+            Ok(None)
+        }
+    }
+
     /// Opens an existing study folder for reading: parses its `study.toml` and checks it
     /// against its `fingerprint`.
     pub fn open(dir: &Path) -> Result<StudyFolder, StudyError> {

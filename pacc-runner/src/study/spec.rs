@@ -434,6 +434,25 @@ fn merge_tables(base: &mut toml::Table, over: &toml::Table) {
     }
 }
 
+/// The table `[base.<key>]` of a run's scenario, created when absent.
+fn sub_table<'t>(
+    table: &'t mut toml::Table,
+    key: &str,
+    label: &str,
+) -> Result<&'t mut toml::Table, StudyError> {
+    match table
+        .entry(key)
+        .or_insert_with(|| toml::Value::Table(toml::Table::new()))
+    {
+        toml::Value::Table(t) => Ok(t),
+        _ => Err(StudyError::File {
+            file: label.to_string(),
+            key: format!("base.{key}"),
+            message: "must be a table".into(),
+        }),
+    }
+}
+
 /// The scenario of one run: `[base]` plus the matrix's keys, validated like a scenario file.
 fn expand_one(
     spec: &StudySpec,
@@ -449,17 +468,7 @@ fn expand_one(
         &format!("{}_r{repetition}", condition.seed_label()),
     );
     if !controller.is_empty() {
-        let entry = table
-            .entry("controller")
-            .or_insert_with(|| toml::Value::Table(toml::Table::new()));
-        let toml::Value::Table(base_controller) = entry else {
-            return Err(StudyError::File {
-                file: label.to_string(),
-                key: "base.controller".into(),
-                message: "must be a table".into(),
-            });
-        };
-        merge_tables(base_controller, controller);
+        merge_tables(sub_table(&mut table, "controller", label)?, controller);
     }
     table.insert("name".into(), toml::Value::String(name.clone()));
     table.insert("gait".into(), toml::Value::String(condition.gait.clone()));
@@ -477,16 +486,7 @@ fn expand_one(
         "seed".into(),
         toml::Value::Integer(i64::try_from(seed).expect("seeds are below 2^63")),
     );
-    let arm = table
-        .entry("arm")
-        .or_insert_with(|| toml::Value::Table(toml::Table::new()));
-    let toml::Value::Table(arm) = arm else {
-        return Err(StudyError::File {
-            file: label.to_string(),
-            key: "base.arm".into(),
-            message: "must be a table".into(),
-        });
-    };
+    let arm = sub_table(&mut table, "arm", label)?;
     let preset = match condition.arm {
         ArmPreset::Damped => "damped",
         ArmPreset::Underdamped => "underdamped",
