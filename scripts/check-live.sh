@@ -23,7 +23,7 @@ trap cleanup EXIT
 cargo build -q -p pacc-runner --manifest-path "$root/Cargo.toml"
 # Port 0: the system picks a free port; the runner prints it. 8 s simulated at 2x real time.
 "$root/target/debug/pacc-runner" "$scenario" --live --live-port 0 --realtime-factor 2 \
-  --duration 8 --no-mcap >"$work/stdout" 2>"$work/stderr" &
+  --duration 8 --no-mcap --out "$work/out" >"$work/stdout" 2>"$work/stderr" &
 runner_pid=$!
 port=""
 for _ in $(seq 1 300); do

@@ -394,10 +394,13 @@ pub fn run_episode_with(
         }
     }
     let wall_time_s = started.elapsed().as_secs_f64();
+    // Whether a finished MCAP file waits to be renamed into place (a live view alone writes
+    // none).
     let mut has_log = false;
+    let writes_file = folder.is_some() && scenario.output.mcap;
     if let Some(log) = logger.take() {
         match log.finish() {
-            Ok(_) => has_log = true,
+            Ok(_) => has_log = writes_file,
             Err(e) => {
                 log_error.get_or_insert(error_chain(&e));
                 if let Some(f) = &folder {
