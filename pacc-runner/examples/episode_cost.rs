@@ -7,11 +7,12 @@
 //! exactly: `replay_base_diff_m` (the distance between the trunk's final positions, expected
 //! 0) checks it. `ratio` = `episode_s / physics_s`, the cost of everything above the physics
 //! (controller, MPC, metrics); the MPC solve-time median and 99th percentile come from the
-//! run's summary. `--backend NAME` picks the MPC's QP backend (default: the controller's).
+//! run's summary. `--backend NAME` picks the MPC's QP backend (default: the controller's),
+//! `--profile NAME` the controller profile (default `pacc`, the scenarios' default).
 //! One line of `key=value` pairs per gait:
 //!
 //! ```text
-//! cargo run --release -p pacc-runner --example episode_cost -- [--duration S] [--backend NAME] [gait...]
+//! cargo run --release -p pacc-runner --example episode_cost -- [--duration S] [--backend NAME] [--profile NAME] [gait...]
 //! ```
 
 use nalgebra::Vector3;
@@ -47,6 +48,7 @@ fn main() -> Result<(), String> {
     let mut duration_s: f64 = 60.0;
     let mut gaits = Vec::new();
     let mut backend: Option<QpBackend> = None;
+    let mut profile = "pacc".to_string();
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         if a == "--backend" {
@@ -54,6 +56,8 @@ fn main() -> Result<(), String> {
                 .next()
                 .ok_or("--backend needs a name (clarabel, riccati)")?;
             backend = Some(QpBackend::from_name(&v).map_err(|e| e.to_string())?);
+        } else if a == "--profile" {
+            profile = args.next().ok_or("--profile needs a name (pacc, robust)")?;
         } else if a == "--duration" {
             let v = args.next().ok_or("--duration needs a value in s")?;
             duration_s = v
@@ -70,7 +74,8 @@ fn main() -> Result<(), String> {
     for gait in &gaits {
         let text = format!(
             "name = \"cost_{gait}\"\ngait = \"{gait}\"\npayload_kg = 2.0\nduration_s = \
-             {duration_s}\ntransient_s = {}\nseed = 1\n[output]\nmcap = false\n",
+             {duration_s}\ntransient_s = {}\nseed = 1\n[output]\nmcap = false\n\
+             [controller]\nprofile = \"{profile}\"\n",
             (0.5 * duration_s).min(10.0)
         );
         let scenario = Scenario::from_toml_str(&text, "episode_cost").map_err(|e| e.to_string())?;
