@@ -94,7 +94,11 @@ fn a_killed_sweep_resumes_without_redoing_finished_runs() {
     let table = std::fs::read_to_string(out.join("table.csv")).unwrap();
     assert_eq!(table.lines().count(), 1 + 4);
     assert!(
-        table.lines().nth(1).unwrap().starts_with("cdc,2,D,pacc,2,0,"),
+        table
+            .lines()
+            .nth(1)
+            .unwrap()
+            .starts_with("cdc,2,D,pacc,2,0,"),
         "{table}"
     );
 }
