@@ -39,7 +39,7 @@
 //! # The scene `assets/aliengo_arm.xml`
 //!
 //! Aliengo (24.638 kg) with a 1.5 kg passive yaw-pitch-pitch arm at the front of the trunk and a
-//! payload body at the hook, written from the project's robot-model facts (primitive geoms).
+//! payload body at the hook, written from the robot's facts in `docs/robot.md` (primitive geoms).
 //! The choices made where the facts were silent are documented in the XML header; the most
 //! important ones: the arm joints' spring reference is 0 (the arm sags under the payload to its
 //! static equilibrium, which is removed before RMS), the payload body ships with mass 0 and is

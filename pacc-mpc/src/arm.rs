@@ -83,7 +83,7 @@ impl std::fmt::Display for ArmParamError {
 impl std::error::Error for ArmParamError {}
 
 impl ArmParams {
-    /// The front-mounted arm of our scene (`robot-model.md`), in its damped configuration
+    /// The front-mounted arm of our scene (facts: `docs/robot.md`), in its damped configuration
     /// (k = (10, 5, 10) N m/rad, d = (1, 1.5, 1) N m s/rad, the no-payload / 1 kg k2) and a zero
     /// spring reference: the arm sags to its static equilibrium under the payload.
     ///

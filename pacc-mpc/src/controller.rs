@@ -1,6 +1,6 @@
 //! The embeddable locomotion controller: robot state in, 12 joint torques out.
 //!
-//! One [`Controller::tick`] runs the pipeline of `controller.md`:
+//! One [`Controller::tick`] runs the pipeline of `docs/controller.md`:
 //!
 //! ```text
 //! gait advance -> arm wrench estimate -> footholds and swing curves

@@ -65,7 +65,7 @@ pub const fn lateral_sign(leg: usize) -> f64 {
 }
 
 impl LegParams {
-    /// The Unitree Aliengo (`robot-model.md`).
+    /// The Unitree Aliengo of our scene (facts: `docs/robot.md`).
     pub fn aliengo() -> Self {
         let (x, y) = (0.2399, 0.051);
         Self {

@@ -30,7 +30,7 @@ pub struct RobotParams {
 impl RobotParams {
     /// Unitree Aliengo (24.638 kg) with the front passive arm (1.5 kg) of our scene.
     ///
-    /// Mass properties computed from the link table of `robot-model.md` in the standing pose
+    /// Mass properties computed from the link tables of `docs/robot.md` in the standing pose
     /// (legs at (0, 0.9, -1.8) rad) with the arm at q = 0 (link inertias as listed, link 3's
     /// scaled to its 0.3 kg, the hook body a point mass):
     ///

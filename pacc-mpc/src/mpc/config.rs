@@ -65,7 +65,7 @@ pub struct MpcWeights {
 }
 
 impl Default for MpcWeights {
-    /// The weights of the reference NMPC (controller.md): position (0, 0, 1500) — x, y left free
+    /// The weights of the nominal reference NMPC (`docs/controller.md`): position (0, 0, 1500) — x, y left free
     /// so that the velocity command is tracked without a position spring; velocity 200 on each
     /// axis; roll/pitch 500 (the upper end of the reference's 200-500, because the arm's payload
     /// pitches the trunk), yaw 0 (heading is commanded through the yaw rate); angular rate
