@@ -256,12 +256,11 @@ impl Controller {
                 &state.arm_q_rad,
                 &state.arm_dq_radps,
             ),
-            None => ArmWrenchEstimate {
-                hook_pos_w_m: state.base_pos_w,
-                ..ArmWrenchEstimate::default()
-            },
+            None => {
+                self.no_arm.hook_pos_w_m = state.base_pos_w;
+                self.no_arm
+            }
         };
-        self.no_arm = raw_wrench;
         let wrench = self.filter_wrench(dt_s, &raw_wrench);
         let com_vel_ref_w = self.com_vel_ref_w(&kin, command);
         let mpc_vel_ref_w = self.integrate_velocity_error(dt_s, &kin, &com_vel_ref_w);

@@ -638,7 +638,8 @@ impl ControllerSpec {
         }
     }
 
-    /// [`ControllerSpec::build`]'s resolved table alone, for the summary.
+    /// [`ControllerSpec::build`]'s resolved table alone (tools and tests; an episode records
+    /// the one it built its controller from).
     pub fn resolved(&self, gait: &str, tick_s: f64) -> Result<ControllerSpec, KeyError> {
         self.build(gait, tick_s).map(|(_, r)| r)
     }

@@ -14,6 +14,7 @@
 //!   -> plant.truth() (state the step started from) -> ZMP, margin -> metrics, log
 //! ```
 
+use crate::controller_spec::ControllerSpec;
 use crate::log::{
     BodyPose, LiveOptions, LogFrame, LogMetadata, LogOptions, LogTarget, MpcSolveLog, Pacer,
     RunLogger,
@@ -123,6 +124,15 @@ pub fn controller_with(
     scenario: &Scenario,
     configure: &dyn Fn(&mut ControllerConfig),
 ) -> Result<Controller, EpisodeError> {
+    build_controller(scenario, configure).map(|(controller, _)| controller)
+}
+
+/// The controller of a scenario and its `[controller]` table resolved (recorded in the
+/// summary; `configure` changes are not in it).
+fn build_controller(
+    scenario: &Scenario,
+    configure: &dyn Fn(&mut ControllerConfig),
+) -> Result<(Controller, ControllerSpec), EpisodeError> {
     let mut robot = RobotParams::aliengo_with_arm();
     let imp = scenario.arm_impedance();
     if let Some(arm) = robot.arm.as_mut() {
@@ -130,7 +140,7 @@ pub fn controller_with(
         arm.damping_nms_per_rad = imp.d_nms_per_rad;
         arm.spring_ref_rad = [0.0; 3];
     }
-    let (mut config, _) = scenario
+    let (mut config, resolved) = scenario
         .controller
         .build(&scenario.gait, scenario.control_tick_s())
         .map_err(|(key, message)| {
@@ -138,7 +148,9 @@ pub fn controller_with(
         })?;
     config.stand_time_s = scenario.command.stand_s;
     configure(&mut config);
-    Controller::new(robot, config).map_err(|e| EpisodeError::Controller(e.to_string()))
+    let controller =
+        Controller::new(robot, config).map_err(|e| EpisodeError::Controller(e.to_string()))?;
+    Ok((controller, resolved))
 }
 
 /// Roll, pitch (ZYX) of a rotation.
@@ -195,16 +207,11 @@ pub fn run_episode_with(
     let mut rng = Rng::new(scenario.seed);
     let mut plant =
         Plant::new(Arc::clone(&model), &scenario.noise, &mut rng).map_err(EpisodeError::Plant)?;
-    let mut controller = controller_with(scenario, hooks.configure.unwrap_or(&|_| {}))?;
+    let (mut controller, controller_config) =
+        build_controller(scenario, hooks.configure.unwrap_or(&|_| {}))?;
     let metrics_cfg = RunMetricsConfig::new(scenario.transient_s)
         .and_then(|c| c.with_arm_equilibrium_rad(plant.arm_equilibrium_rad()))
         .map_err(|e| EpisodeError::Controller(e.to_string()))?;
-    let controller_config = scenario
-        .controller
-        .resolved(&scenario.gait, scenario.control_tick_s())
-        .map_err(|(key, message)| {
-            EpisodeError::Controller(format!("controller.{key}: {message}"))
-        })?;
     let mut metrics = RunMetrics::new(metrics_cfg);
     let zmp_cfg = ZmpConfig::default();
 
