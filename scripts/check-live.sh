@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Checks the live view end to end: runs a short episode with --live on a free loopback port and
-# connects a real Foxglove WebSocket client to it (pacc-runner/python/check_live.py, with the
+# connects a real Foxglove WebSocket client to it (pacc-sim/python/check_live.py, with the
 # PyPI packages `websockets` and `protobuf` in the private venv of check-mcap.sh) that
 # subscribes to every channel and decodes a message of each with the advertised schema.
 # Usage: scripts/check-live.sh [SCENARIO]   (default scenarios/cdc_2kg.toml; run after a build)
@@ -37,7 +37,7 @@ if [ -z "$port" ]; then
   cat "$work/stderr" >&2
   exit 1
 fi
-"$venv/bin/python" "$root/pacc-runner/python/check_live.py" --port "$port" --timeout 30
+"$venv/bin/python" "$root/pacc-sim/python/check_live.py" --port "$port" --timeout 30
 wait "$runner_pid"
 runner_pid=""
 grep -q "outcome        completed" "$work/stdout"

@@ -10,4 +10,4 @@ if [ ! -x "$venv/bin/python" ]; then
 fi
 "$venv/bin/python" -c "import mcap, google.protobuf" 2>/dev/null \
   || "$venv/bin/pip" install -q mcap "protobuf>=4.21"
-exec "$venv/bin/python" "$root/pacc-runner/python/check_mcap.py" "$@"
+exec "$venv/bin/python" "$root/pacc-sim/python/check_mcap.py" "$@"

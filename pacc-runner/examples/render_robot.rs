@@ -10,7 +10,7 @@
 use std::collections::HashMap;
 
 use foxglove::messages::{FrameTransforms, Pose, SceneUpdate};
-use pacc_runner::log::{compose, BodyPose, WORLD_FRAME};
+use pacc_sim::log::{compose, BodyPose, WORLD_FRAME};
 use plotters::prelude::*;
 use prost::Message as _;
 

@@ -1,11 +1,7 @@
-//! pacc-runner: MuJoCo scene + controller + metrics in one process, headless.
+//! The study's application layer on top of `pacc-sim`: study files, the resumable parallel
+//! sweep, merging shards, tables and the report with its figures.
+//!
+//! The `pacc-runner` binary (`src/main.rs`) is the command line over this library and
+//! `pacc-sim`.
 
-pub mod controller_spec;
-pub mod episode;
-pub mod log;
-pub mod noise;
-pub mod output;
-pub mod plant;
-pub mod scenario;
 pub mod study;
-pub mod summary;

@@ -17,12 +17,12 @@ mod cli_help;
 
 use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
-use pacc_runner::episode::{resolve_scene, run_episode, EpisodeOptions};
-use pacc_runner::output::files::check_real_dir;
-use pacc_runner::output::{stop, FolderLock};
-use pacc_runner::scenario::Scenario;
 use pacc_runner::study::{self, RunResult, Shard, Study, SweepOptions};
-use pacc_runner::summary::{Outcome, RunSummary};
+use pacc_sim::episode::{resolve_scene, run_episode, EpisodeOptions};
+use pacc_sim::output::files::check_real_dir;
+use pacc_sim::output::{stop, FolderLock};
+use pacc_sim::scenario::Scenario;
+use pacc_sim::summary::{Outcome, RunSummary};
 use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -61,7 +61,7 @@ mod console {
     /// Prints `error: <e>` on stderr as one line: control characters that a hostile file or
     /// path brings along are escaped, and a message longer than 2000 characters is cut.
     pub fn error(e: &dyn std::fmt::Display) {
-        let text = pacc_runner::scenario::printable(&e.to_string(), 2000);
+        let text = pacc_sim::scenario::printable(&e.to_string(), 2000);
         line(Stream::Stderr, format_args!("error: {text}"));
     }
 
@@ -126,11 +126,11 @@ struct LiveArgs {
 
 impl LiveArgs {
     /// The episode's live options, checked; `None` without `--live`.
-    fn options(&self) -> Result<Option<pacc_runner::log::LiveOptions>, String> {
+    fn options(&self) -> Result<Option<pacc_sim::log::LiveOptions>, String> {
         if !self.live {
             return Ok(None);
         }
-        let options = pacc_runner::log::LiveOptions {
+        let options = pacc_sim::log::LiveOptions {
             port: self.live_port,
             realtime_factor: self.realtime_factor,
         };
@@ -215,12 +215,8 @@ fn load(cli: &RunArgs) -> Result<Scenario, String> {
         }
     }
     if let Some(seed) = cli.seed {
-        let v = i64::try_from(seed).map_err(|_| {
-            format!(
-                "--seed: {}",
-                pacc_runner::scenario::seed_range_message(seed)
-            )
-        })?;
+        let v = i64::try_from(seed)
+            .map_err(|_| format!("--seed: {}", pacc_sim::scenario::seed_range_message(seed)))?;
         table.insert("seed".into(), toml::Value::Integer(v));
     }
     if cli.duration.is_some() || cli.seed.is_some() {
@@ -325,8 +321,8 @@ fn lock_run_dir(run_dir: &std::path::Path) -> Result<FolderLock, (u8, String)> {
     check_real_dir(run_dir)
         .map_err(|why| (EXIT_REFUSED, format!("{}: {why}", run_dir.display())))?;
     FolderLock::whole(run_dir).map_err(|e| match e {
-        pacc_runner::output::LockError::Held { .. } => (EXIT_REFUSED, e.to_string()),
-        pacc_runner::output::LockError::Io { .. } => (EXIT_WRITE_FAILED, e.to_string()),
+        pacc_sim::output::LockError::Held { .. } => (EXIT_REFUSED, e.to_string()),
+        pacc_sim::output::LockError::Io { .. } => (EXIT_WRITE_FAILED, e.to_string()),
     })
 }
 

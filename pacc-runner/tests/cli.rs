@@ -1,9 +1,9 @@
 //! The `pacc-runner` command line: bad scenarios are refused before anything runs, a good one
 //! writes a summary and a readable MCAP log, and a seed reproduces a run exactly.
 
-use pacc_runner::episode::{run_episode, EpisodeOptions};
-use pacc_runner::scenario::Scenario;
-use pacc_runner::summary::RunSummary;
+use pacc_sim::episode::{run_episode, EpisodeOptions};
+use pacc_sim::scenario::Scenario;
+use pacc_sim::summary::RunSummary;
 use std::path::Path;
 use std::process::Command;
 
@@ -120,7 +120,7 @@ fn a_short_run_writes_summary_and_log() {
     assert_eq!(s.controller_config.mpc_rate_hz, Some(100.0));
     assert_eq!(
         s.controller_config.support.mode,
-        Some(pacc_runner::controller_spec::SupportMode::Dynamic)
+        Some(pacc_sim::controller_spec::SupportMode::Dynamic)
     );
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(run.join("summary.json")).unwrap()).unwrap();

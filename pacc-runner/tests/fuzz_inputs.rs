@@ -5,8 +5,8 @@
 
 mod study_support;
 
-use pacc_runner::scenario::Scenario;
 use pacc_runner::study::Study;
+use pacc_sim::scenario::Scenario;
 use proptest::prelude::*;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};

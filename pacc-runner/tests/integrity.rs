@@ -4,7 +4,7 @@
 
 mod study_support;
 
-use pacc_runner::summary::{Outcome, RunSummary};
+use pacc_sim::summary::{Outcome, RunSummary};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output, Stdio};
 use std::time::{Duration, Instant};

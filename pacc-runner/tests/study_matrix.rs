@@ -1,7 +1,7 @@
 //! The shipped study files expand into the protocol's matrix; shards partition it.
 
-use pacc_runner::scenario::ArmPreset;
 use pacc_runner::study::{Shard, Study};
+use pacc_sim::scenario::ArmPreset;
 use std::collections::BTreeSet;
 use std::path::Path;
 

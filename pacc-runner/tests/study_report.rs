@@ -5,7 +5,7 @@
 mod study_support;
 
 use pacc_runner::study::{Study, StudyFolder};
-use pacc_runner::summary::Outcome;
+use pacc_sim::summary::Outcome;
 use std::collections::BTreeMap;
 use std::io::BufWriter;
 use std::path::Path;

@@ -6,7 +6,7 @@ mod study_support;
 use pacc_runner::study::{
     sweep_with, RunResult, RunState, Shard, Study, StudyFolder, SweepOptions,
 };
-use pacc_runner::summary::Outcome;
+use pacc_sim::summary::Outcome;
 use std::path::Path;
 use std::time::{Duration, Instant};
 use study_support::*;
@@ -274,7 +274,7 @@ fn a_panicking_run_is_recorded_and_the_sweep_goes_on() {
     let study =
         Study::from_toml_str(&tiny_study("panic", &["cc"], 2, 1.0, false), "p.toml").unwrap();
     let out = dir.path().join("out");
-    let episode = |s: &pacc_runner::scenario::Scenario, run_dir: &Path| {
+    let episode = |s: &pacc_sim::scenario::Scenario, run_dir: &Path| {
         if s.name == "cc_2kg_UD_r0" {
             panic!("synthetic failure");
         }
@@ -320,7 +320,7 @@ fn a_panicking_run_is_recorded_and_the_sweep_goes_on() {
 /// Sweeps `study` into `out` with a fake episode writing a completed summary whose arm RMS is
 /// `rms_q1`; returns the names of the runs executed.
 fn fake_sweep(study: &Study, out: &Path, rms_q1: f64) -> Vec<String> {
-    let episode = move |s: &pacc_runner::scenario::Scenario, run_dir: &Path| {
+    let episode = move |s: &pacc_sim::scenario::Scenario, run_dir: &Path| {
         let summary = fake_summary(
             s,
             Outcome::Completed,

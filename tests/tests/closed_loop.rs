@@ -11,9 +11,9 @@
 //! - crawls: never fewer than three feet in contact for longer than a touchdown instant
 //!   (`MAX_BELOW_THREE_S`).
 
-use pacc_runner::episode::{run_episode, EpisodeOptions};
-use pacc_runner::scenario::Scenario;
-use pacc_runner::summary::{Outcome, RunSummary};
+use pacc_sim::episode::{run_episode, EpisodeOptions};
+use pacc_sim::scenario::Scenario;
+use pacc_sim::summary::{Outcome, RunSummary};
 
 const DURATION_S: f64 = 20.0;
 const TRANSIENT_S: f64 = 8.0;

@@ -11,14 +11,14 @@
 //! ```
 //!
 //! Every file is written under a temporary name and renamed into place
-//! ([`crate::output::files`]); a writer holds the folder's lock while it writes.
+//! ([`pacc_sim::output::files`]); a writer holds the folder's lock while it writes.
 
 use super::error::StudyError;
 use super::spec::{Study, StudyRun};
-use crate::output::files::SUMMARY_FILE;
-use crate::output::lock::LOCK_FILE;
-use crate::output::{write_file, FolderLock};
-use crate::summary::{Outcome, RunSummary};
+use pacc_sim::output::files::SUMMARY_FILE;
+use pacc_sim::output::lock::LOCK_FILE;
+use pacc_sim::output::{write_file, FolderLock};
+use pacc_sim::summary::{Outcome, RunSummary};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
@@ -26,7 +26,7 @@ use std::sync::Arc;
 pub const FINGERPRINT_FILE: &str = "fingerprint";
 /// Copy of the study file.
 pub const STUDY_FILE: &str = "study.toml";
-pub use crate::output::files::FAILURE_FILE;
+pub use pacc_sim::output::files::FAILURE_FILE;
 
 /// A study output folder whose fingerprint matches its study.
 #[derive(Debug, Clone)]

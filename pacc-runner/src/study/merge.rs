@@ -4,9 +4,9 @@ use super::error::StudyError;
 use super::folder::{RunState, StudyFolder, FAILURE_FILE, STUDY_FILE};
 use super::spec::StudyRun;
 use super::tables::write_tables;
-use crate::output::files::{temp_path, SUMMARY_FILE};
-use crate::output::FolderLock;
-use crate::summary::RunSummary;
+use pacc_sim::output::files::{temp_path, SUMMARY_FILE};
+use pacc_sim::output::FolderLock;
+use pacc_sim::summary::RunSummary;
 use std::path::{Path, PathBuf};
 
 /// What a merge did.

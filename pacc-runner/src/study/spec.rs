@@ -20,7 +20,7 @@
 //! ```
 
 use super::error::StudyError;
-use crate::scenario::{
+use pacc_sim::scenario::{
     check_name, describe_toml_error, read_input_file, shorten, ArmPreset, Scenario, GAIT_NAMES,
 };
 use serde::{Deserialize, Serialize};

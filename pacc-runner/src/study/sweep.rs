@@ -6,7 +6,7 @@
 //! one run is caught and recorded in its `failure.txt`; the sweep goes on.
 //!
 //! The sweep locks its shard's runs in the folder ([`StudyFolder::prepare_for_runs`]) for its
-//! whole duration. On a stop request (SIGINT, SIGTERM: [`crate::output::stop`]) it starts no
+//! whole duration. On a stop request (SIGINT, SIGTERM: [`pacc_sim::output::stop`]) it starts no
 //! more runs; the runs in flight end with the outcome `interrupted` and are redone by the next
 //! sweep; the tables are written as usual.
 
@@ -15,10 +15,10 @@ use super::folder::{write_atomic, RunState, StudyFolder, FAILURE_FILE};
 use super::shard::Shard;
 use super::spec::{Study, StudyRun};
 use super::tables::write_tables;
-use crate::episode::{resolve_scene, run_episode, EpisodeError, EpisodeOptions};
-use crate::output::stop::{self, StopSignal};
-use crate::scenario::Scenario;
-use crate::summary::{Outcome, RunSummary};
+use pacc_sim::episode::{resolve_scene, run_episode, EpisodeError, EpisodeOptions};
+use pacc_sim::output::stop::{self, StopSignal};
+use pacc_sim::scenario::Scenario;
+use pacc_sim::summary::{Outcome, RunSummary};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::Path;
 use std::sync::atomic::{AtomicUsize, Ordering};

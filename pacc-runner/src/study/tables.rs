@@ -7,8 +7,8 @@
 use super::error::StudyError;
 use super::folder::{write_atomic, RunState, StudyFolder};
 use super::spec::{Condition, StudyRun};
-use crate::summary::{Outcome, RunSummary};
 use pacc_metrics::{RepetitionStats, SummaryMetric};
+use pacc_sim::summary::{Outcome, RunSummary};
 
 /// Every scalar metric of the tables, in column order.
 pub const TABLE_METRICS: [SummaryMetric; SummaryMetric::ALL.len()] = SummaryMetric::ALL;

@@ -91,8 +91,8 @@ pub fn runs_csv(out: &Path) -> Vec<(String, String)> {
 }
 
 use pacc_metrics::RunSummaryMetrics;
-use pacc_runner::scenario::Scenario;
-use pacc_runner::summary::{Outcome, RunSummary};
+use pacc_sim::scenario::Scenario;
+use pacc_sim::summary::{Outcome, RunSummary};
 
 /// A summary of `scenario` with the given metrics (A13 from q1 and q3), as a run would write.
 pub fn fake_summary(

@@ -28,8 +28,8 @@ use super::error::StudyError;
 use super::folder::{write_atomic, RunState, StudyFolder};
 use super::spec::Study;
 use super::tables::{group_by_condition, state_detail, state_label, ConditionRuns};
-use crate::scenario::ArmPreset;
 use pacc_metrics::{DesignDelta, RepetitionStats, SummaryMetric};
+use pacc_sim::scenario::ArmPreset;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -688,7 +688,7 @@ pub fn report(dir: &Path) -> Result<ReportOutput, StudyError> {
     std::fs::create_dir_all(&out).map_err(|e| StudyError::io(&out, e))?;
     let not_completed: Vec<(String, String)> = states
         .iter()
-        .filter(|(_, s)| !matches!(s, RunState::Finished(x) if x.outcome == crate::summary::Outcome::Completed))
+        .filter(|(_, s)| !matches!(s, RunState::Finished(x) if x.outcome == pacc_sim::summary::Outcome::Completed))
         .map(|(r, s)| {
             let detail = match s {
                 RunState::Missing => "missing".into(),

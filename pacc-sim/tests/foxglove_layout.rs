@@ -3,7 +3,7 @@
 //! schema lists, every panel of the layout tree is configured, the 3D view follows a frame
 //! the log publishes.
 
-use pacc_runner::log::{json_schema, Encoding, Topic, TRUNK_FRAME};
+use pacc_sim::log::{json_schema, Encoding, Topic, TRUNK_FRAME};
 use serde_json::Value;
 
 fn layout() -> Value {

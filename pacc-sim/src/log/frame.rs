@@ -184,9 +184,9 @@ impl LogMetadata {
     /// Metadata for a run of this crate's version.
     ///
     /// ```
-    /// use pacc_runner::log::LogMetadata;
+    /// use pacc_sim::log::LogMetadata;
     /// let meta = LogMetadata::new("cdc_2kg", "gait = \"crawl\"\n", 7);
-    /// assert_eq!(meta.software_name, "pacc-runner");
+    /// assert_eq!(meta.software_name, "pacc-sim");
     /// assert_eq!(meta.seed, 7);
     /// ```
     pub fn new(scenario_name: &str, scenario_toml: &str, seed: u64) -> Self {

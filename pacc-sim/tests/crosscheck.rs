@@ -5,10 +5,10 @@ use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 use pacc_metrics::{GroundReaction, ZmpConfig, ZmpInput};
 use pacc_mpc::leg::LegParams;
 use pacc_mpc::{Command, RobotState};
-use pacc_runner::episode::{controller_for, resolve_scene};
-use pacc_runner::noise::Rng;
-use pacc_runner::plant::{configured_model, Plant, LEG_NAMES};
-use pacc_runner::scenario::{NoiseSpec, Scenario};
+use pacc_sim::episode::{controller_for, resolve_scene};
+use pacc_sim::noise::Rng;
+use pacc_sim::plant::{configured_model, Plant, LEG_NAMES};
+use pacc_sim::scenario::{NoiseSpec, Scenario};
 use std::path::Path;
 use std::sync::Arc;
 

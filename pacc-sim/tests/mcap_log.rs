@@ -6,7 +6,7 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::path::PathBuf;
 
 use foxglove::messages::{FrameTransforms, JointStates, SceneUpdate};
-use pacc_runner::log::{
+use pacc_sim::log::{
     Body, BodyPose, Encoding, FixedFrame, LogError, LogFrame, LogMetadata, LogOptions, LogTarget,
     MpcSolveLog, Part, RobotModel, RunLogger, Shape, SupportKind, Topic,
 };
@@ -399,7 +399,7 @@ fn finished_log_reads_back_with_channels_schemas_counts_metadata_and_values() {
     assert_eq!(scenario["toml"], SCENARIO_TOML);
     assert_eq!(scenario["seed"], "42");
     let software = &read.metadata["software"];
-    assert_eq!(software["name"], "pacc-runner");
+    assert_eq!(software["name"], "pacc-sim");
     assert_eq!(software["version"], env!("CARGO_PKG_VERSION"));
 
     // Times and sequences.

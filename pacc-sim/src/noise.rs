@@ -4,7 +4,7 @@
 //! generator is defined here (no platform- or version-dependent algorithm choice).
 //!
 //! ```
-//! use pacc_runner::noise::Rng;
+//! use pacc_sim::noise::Rng;
 //! let mut a = Rng::new(42);
 //! let mut b = Rng::new(42);
 //! assert_eq!(a.gaussian(), b.gaussian());

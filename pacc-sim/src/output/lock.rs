@@ -24,7 +24,7 @@
 //! option where it is not the default, BeeGFS's `tuneUseGlobalFileLocks`).
 //!
 //! ```
-//! use pacc_runner::output::FolderLock;
+//! use pacc_sim::output::FolderLock;
 //! let dir = tempfile::tempdir().unwrap();
 //! let lock = FolderLock::whole(dir.path()).unwrap();
 //! assert!(dir.path().join(".lock").exists());

@@ -6,7 +6,7 @@
 //! its summary and can be pasted back into a scenario.
 //!
 //! ```
-//! use pacc_runner::controller_spec::ControllerSpec;
+//! use pacc_sim::controller_spec::ControllerSpec;
 //! let spec: ControllerSpec = toml::from_str(
 //!     "profile = \"pacc\"\n[support]\nmargin_m = 0.04\n",
 //! ).unwrap();

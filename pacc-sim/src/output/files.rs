@@ -7,7 +7,7 @@
 //! follow links either.
 //!
 //! ```
-//! use pacc_runner::output::write_file;
+//! use pacc_sim::output::write_file;
 //! let dir = tempfile::tempdir().unwrap();
 //! let victim = dir.path().join("victim.txt");
 //! std::fs::write(&victim, "keep").unwrap();
@@ -77,7 +77,7 @@ impl std::error::Error for OutputError {
 /// print their cause themselves, some, like the MCAP writer's I/O error, do not).
 ///
 /// ```
-/// use pacc_runner::output::error_chain;
+/// use pacc_sim::output::error_chain;
 /// let os = std::io::Error::from_raw_os_error(28);
 /// let e = mcap::McapError::Io(os);
 /// assert!(error_chain(&e).contains("No space left on device"));
@@ -98,7 +98,7 @@ pub fn error_chain(error: &dyn std::error::Error) -> String {
 
 /// The temporary name of `path` for this process: `.<name>.<pid>.partial`, in the same folder
 /// (so that the rename stays on one file system).
-pub(crate) fn temp_path(path: &Path) -> PathBuf {
+pub fn temp_path(path: &Path) -> PathBuf {
     let name = path
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())

@@ -43,7 +43,7 @@ impl LiveOptions {
     /// Check the real-time factor's range.
     ///
     /// ```
-    /// use pacc_runner::log::LiveOptions;
+    /// use pacc_sim::log::LiveOptions;
     /// assert!(LiveOptions::default().validate().is_ok());
     /// let bad = LiveOptions { realtime_factor: 0.0, ..LiveOptions::default() };
     /// assert!(bad.validate().unwrap_err().to_string().contains("realtime_factor"));
@@ -194,7 +194,7 @@ impl Pacer {
     /// Sleep until `sim_time_s` (counted from the first call) is due on the wall clock.
     ///
     /// ```
-    /// use pacc_runner::log::Pacer;
+    /// use pacc_sim::log::Pacer;
     /// let mut pacer = Pacer::new(10.0);
     /// let start = std::time::Instant::now();
     /// pacer.wait_for(0.0);

@@ -138,7 +138,7 @@ impl RobotModel {
     /// names an existing body, names are unique. Returns a message naming the culprit.
     ///
     /// ```
-    /// use pacc_runner::log::{Body, RobotModel};
+    /// use pacc_sim::log::{Body, RobotModel};
     /// let mut robot = RobotModel::default();
     /// robot.bodies.push(Body { name: "trunk".into(), parent: None });
     /// robot.bodies.push(Body { name: "hip".into(), parent: Some(0) });

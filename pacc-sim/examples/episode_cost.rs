@@ -12,16 +12,16 @@
 //! One line of `key=value` pairs per gait:
 //!
 //! ```text
-//! cargo run --release -p pacc-runner --example episode_cost -- [--duration S] [--backend NAME] [--profile NAME] [gait...]
+//! cargo run --release -p pacc-sim --example episode_cost -- [--duration S] [--backend NAME] [--profile NAME] [gait...]
 //! ```
 
 use nalgebra::Vector3;
 use pacc_mpc::mpc::QpBackend;
 use pacc_mpc::ControllerConfig;
-use pacc_runner::episode::{resolve_scene, run_episode_with, EpisodeHooks, EpisodeOptions};
-use pacc_runner::noise::Rng;
-use pacc_runner::plant::{configured_model, Plant};
-use pacc_runner::scenario::{Scenario, GAIT_NAMES};
+use pacc_sim::episode::{resolve_scene, run_episode_with, EpisodeHooks, EpisodeOptions};
+use pacc_sim::noise::Rng;
+use pacc_sim::plant::{configured_model, Plant};
+use pacc_sim::scenario::{Scenario, GAIT_NAMES};
 use std::sync::Arc;
 use std::time::Instant;
 

@@ -5,7 +5,7 @@
 //! range, so a wrong scenario never starts a run.
 //!
 //! ```
-//! use pacc_runner::scenario::{Scenario, ArmPreset};
+//! use pacc_sim::scenario::{Scenario, ArmPreset};
 //! let s = Scenario::from_toml_str("gait = \"cdc\"\npayload_kg = 2.0\n", "inline.toml").unwrap();
 //! assert_eq!(s.gait, "cdc");
 //! let arm = s.arm_impedance();
@@ -46,7 +46,7 @@ pub fn shorten(text: &str) -> String {
 /// shortened to `max_chars` characters (with its length in bytes) when longer.
 ///
 /// ```
-/// use pacc_runner::scenario::printable;
+/// use pacc_sim::scenario::printable;
 /// assert_eq!(printable("a\nb", 10), "a\\nb");
 /// assert_eq!(printable(&"x".repeat(50), 4), "xxxx... (50 bytes)");
 /// ```
@@ -71,7 +71,7 @@ pub fn printable(text: &str, max_chars: usize) -> String {
 /// `..`, an absolute path, nested folders, a hidden file or control characters.
 ///
 /// ```
-/// use pacc_runner::scenario::check_name;
+/// use pacc_sim::scenario::check_name;
 /// assert!(check_name("cc_2.5kg_UD_r0").is_ok());
 /// for bad in ["", "..", "../x", "/tmp/x", "a/b", ".hidden", "a\u{1}b"] {
 ///     assert!(check_name(bad).is_err(), "{bad:?}");
@@ -699,7 +699,7 @@ pub fn seed_range_message(seed: impl fmt::Display) -> String {
 /// The key and the message of a TOML parse or type error: the dotted key the error is at
 /// (found from its position), the parser's message with the line, and for a value of the wrong
 /// type what `allowed(text, key)` says is allowed there.
-pub(crate) fn describe_toml_error(
+pub fn describe_toml_error(
     text: &str,
     e: &toml::de::Error,
     allowed: fn(&str, &str) -> Option<String>,

@@ -11,9 +11,9 @@
 //! [`BackendComparison::verdict`].
 
 use pacc_mpc::mpc::{BackendComparison, BackendVerdict};
-use pacc_runner::episode::{run_episode_with, EpisodeHooks, EpisodeOptions};
-use pacc_runner::scenario::{Scenario, GAIT_NAMES};
-use pacc_runner::summary::Outcome;
+use pacc_sim::episode::{run_episode_with, EpisodeHooks, EpisodeOptions};
+use pacc_sim::scenario::{Scenario, GAIT_NAMES};
+use pacc_sim::summary::Outcome;
 
 const DURATION_S: f64 = 3.0;
 const TIGHT_TOL: f64 = 1e-10;

@@ -48,7 +48,7 @@ impl LogOptions {
     /// Check every option's range.
     ///
     /// ```
-    /// use pacc_runner::log::LogOptions;
+    /// use pacc_sim::log::LogOptions;
     /// assert!(LogOptions::default().validate().is_ok());
     /// let bad = LogOptions { scene_every_n: 0, ..LogOptions::default() };
     /// assert!(bad.validate().unwrap_err().to_string().contains("scene_every_n"));
@@ -106,7 +106,7 @@ pub struct LogTarget {
 /// that a run that ends badly still leaves a complete, indexed file.
 ///
 /// ```
-/// use pacc_runner::log::{LogFrame, LogMetadata, RunLogger, Topic};
+/// use pacc_sim::log::{LogFrame, LogMetadata, RunLogger, Topic};
 ///
 /// let path = std::env::temp_dir().join("pacc_run_logger_doc.mcap");
 /// let meta = LogMetadata::new("doc", "duration_s = 1.0\n", 1);
@@ -120,7 +120,7 @@ pub struct LogTarget {
 /// assert_eq!(stats.messages(Topic::Scene), 2); // every 10th frame
 /// assert_eq!(stats.messages(Topic::Robot), 1); // once
 /// # std::fs::remove_file(&path).unwrap();
-/// # Ok::<(), pacc_runner::log::LogError>(())
+/// # Ok::<(), pacc_sim::log::LogError>(())
 /// ```
 pub struct RunLogger {
     path: PathBuf,
