@@ -1,9 +1,10 @@
 //! Measurements of the passive-arm carrying study: zero-moment point, support polygon, signed
-//! ZMP margin, arm-oscillation and interaction-force statistics, run summaries and statistics
-//! over repetitions.
+//! ZMP margin, arm-oscillation and interaction-force statistics, run summaries, statistics
+//! over repetitions and power spectra of recorded signals.
 //!
 //! Pure Rust, no simulator and no controller: any live loop or log replay can feed it. Per-sample
 //! work never allocates (fixed-size arrays, streaming accumulators); construction validates.
+//! The power spectra ([`spectrum`]) work on a whole recorded signal after the run.
 //!
 //! # Conventions
 //! - World frame `w`: x forward, y left, z up; gravity `(0, 0, -9.81)` m/s^2; flat ground
@@ -28,6 +29,10 @@
 //!   `samples_margin_not_polygon`). See [`run`].
 //! - **Repetitions** ([`RepetitionStats`], [`DesignDelta`]): mean, sample standard deviation,
 //!   min, max over repetitions and the design map's `Delta = UD - D`.
+//! - **Power spectra** ([`Psd::welch`]): one-sided power spectral density by Welch's method
+//!   (Hann window, mean removed per segment), in the signal's unit squared per hertz, normalised
+//!   so that its integral over frequency is the signal's variance; band powers, the dominant
+//!   frequency and the power in the harmonics of a stride frequency. See [`spectrum`].
 //!
 //! # Choices where the protocol is silent
 //! - ZMP undefined below a normal load of 1 N ([`DEFAULT_MIN_NORMAL_LOAD_N`], configurable):
@@ -85,6 +90,7 @@
 pub mod error;
 pub mod repetition;
 pub mod run;
+pub mod spectrum;
 pub mod stats;
 pub mod support;
 pub mod zmp;
@@ -94,6 +100,10 @@ pub use repetition::{DesignDelta, RepetitionStats, SummaryMetric};
 pub use run::{
     MetricsSample, RunMetrics, RunMetricsConfig, RunSummaryMetrics, SampleClass,
     DEFAULT_NEAR_BOUNDARY_MARGIN_M, DEFAULT_VIOLATION_MARGIN_M,
+};
+pub use spectrum::{
+    Psd, SpectrumError, WelchSettings, DEFAULT_OVERLAP_FRACTION, DEFAULT_SEGMENT_LEN,
+    DOMINANT_SKIPPED_BINS, MIN_SEGMENT_LEN,
 };
 pub use stats::{FractionBelow, RunningStats};
 pub use support::{
