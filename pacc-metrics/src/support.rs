@@ -31,10 +31,11 @@ pub const MAX_SUPPORT_POINTS: usize = 4;
 pub const SUPPORT_TOLERANCE_M: f64 = 1e-9;
 
 /// Shape of the support region.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum SupportKind {
     /// No stance foot.
+    #[default]
     None,
     /// One contact point (or coincident points).
     Point,
@@ -42,6 +43,22 @@ pub enum SupportKind {
     Line,
     /// A polygon of finite area (3 or 4 vertices).
     Polygon,
+}
+
+impl SupportKind {
+    /// The kind's name as serialised: `none`, `point`, `line` or `polygon`.
+    ///
+    /// ```
+    /// assert_eq!(pacc_metrics::SupportKind::Line.as_str(), "line");
+    /// ```
+    pub fn as_str(self) -> &'static str {
+        match self {
+            SupportKind::None => "none",
+            SupportKind::Point => "point",
+            SupportKind::Line => "line",
+            SupportKind::Polygon => "polygon",
+        }
+    }
 }
 
 /// A signed margin together with the kind of support it was measured against.

@@ -19,7 +19,6 @@ use nalgebra::Vector3;
 use pacc_mpc::mpc::QpBackend;
 use pacc_mpc::ControllerConfig;
 use pacc_sim::episode::{resolve_scene, run_episode_with, EpisodeHooks, EpisodeOptions};
-use pacc_sim::noise::Rng;
 use pacc_sim::plant::{configured_model, Plant};
 use pacc_sim::scenario::{Scenario, GAIT_NAMES};
 use std::sync::Arc;
@@ -33,8 +32,7 @@ fn physics_floor_s(
 ) -> Result<(f64, Vector3<f64>), String> {
     let scene = resolve_scene(&scenario.sim.scene);
     let model = Arc::new(configured_model(&scene, scenario).map_err(|e| e.to_string())?);
-    let mut rng = Rng::new(scenario.seed);
-    let mut plant = Plant::new(model, &scenario.noise, &mut rng).map_err(|e| e.to_string())?;
+    let mut plant = Plant::new(model, &scenario.noise, scenario.seed).map_err(|e| e.to_string())?;
     let started = Instant::now();
     for tau in torques {
         plant.apply_torques(tau);

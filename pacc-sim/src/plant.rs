@@ -2,8 +2,9 @@
 //!
 //! - [`Plant::new`] loads the MJCF, applies the scenario's payload and arm impedance (one MJCF
 //!   serves every configuration) and the seeded initial perturbation.
-//! - [`Plant::sensors`] reads what a real robot's estimator would give the controller (base
-//!   pose and twist, leg and arm encoders), with seeded noise.
+//! - [`Plant::robot_state`] reads what a real robot's estimator would give the controller (base
+//!   pose and twist, leg and arm encoders) as the controller's own [`RobotState`], with the
+//!   plant's seeded sensor noise.
 //! - [`Plant::apply_torques`] + [`Plant::step`] advance the physics and detect divergence.
 //! - [`Plant::truth`] reads the simulator's ground truth for the metrics. After `mj_step`,
 //!   MuJoCo's derived quantities (body poses, `cacc`, contact forces, sensors) describe the
@@ -16,6 +17,7 @@ use crate::noise::Rng;
 use crate::scenario::{NoiseSpec, Scenario};
 use mujoco_sys::{ActuatorId, BodyId, Data, GeomId, GeomType, JointId, Model, SensorId, SiteId};
 use nalgebra::{UnitQuaternion, Vector3};
+use pacc_mpc::RobotState;
 use std::path::Path;
 use std::sync::Arc;
 
@@ -24,27 +26,6 @@ pub const LEG_NAMES: [&str; 4] = ["FL", "FR", "RL", "RR"];
 const LEG_JOINTS: [&str; 3] = ["hip", "thigh", "calf"];
 /// Payload sphere radius in the scene, m (its inertia is set with the mass).
 pub const PAYLOAD_RADIUS_M: f64 = 0.05;
-
-/// What the controller is given each tick (noisy "sensor" values).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct SensorReadings {
-    /// Trunk origin, world, m.
-    pub base_pos_w: Vector3<f64>,
-    /// Trunk orientation (trunk -> world).
-    pub base_quat_w: UnitQuaternion<f64>,
-    /// Trunk origin velocity, world, m/s.
-    pub base_linvel_w: Vector3<f64>,
-    /// Trunk angular velocity, trunk frame, rad/s.
-    pub base_angvel_b: Vector3<f64>,
-    /// Leg joints, FL, FR, RL, RR x (hip, thigh, calf), rad.
-    pub joint_q_rad: [f64; 12],
-    /// Leg joint rates, rad/s.
-    pub joint_dq_radps: [f64; 12],
-    /// Arm joints 1..3, rad.
-    pub arm_q_rad: [f64; 3],
-    /// Arm joint rates, rad/s.
-    pub arm_dq_radps: [f64; 3],
-}
 
 /// The simulator's ground truth at one instant.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -75,6 +56,20 @@ pub struct Truth {
     pub payload_on_floor: bool,
     /// Contacts of the floor with anything else than the feet and the payload (trunk, knees).
     pub body_floor_contacts: usize,
+}
+
+impl Truth {
+    /// The ZMP's input of this state: the robot without the payload, and the payload's force
+    /// on it at the hook.
+    pub fn zmp_input(&self) -> pacc_metrics::ZmpInput {
+        pacc_metrics::ZmpInput {
+            robot_mass_kg: self.robot_mass_kg,
+            com_w_m: self.com_w_m,
+            com_acc_w_mps2: self.com_acc_w_mps2,
+            hook_force_on_robot_w_n: self.hook_force_on_robot_w_n,
+            hook_w_m: self.hook_w_m,
+        }
+    }
 }
 
 /// Errors of the plant: loading, configuring and stepping the scene.
@@ -164,6 +159,10 @@ pub struct Plant {
     root_qadr: usize,
     root_dadr: usize,
     arm_equilibrium_rad: [f64; 3],
+    /// The sensor model: noise levels and the run's seeded generator (drawn first for the
+    /// initial perturbation, then for every reading).
+    noise: NoiseSpec,
+    rng: Rng,
 }
 
 /// Loads the scene and applies a scenario's payload and arm impedance.
@@ -188,8 +187,12 @@ pub fn configured_model(scene: &Path, scenario: &Scenario) -> Result<Model, Plan
 }
 
 impl Plant {
-    /// A plant in the standing keyframe with the seeded initial perturbation applied.
-    pub fn new(model: Arc<Model>, noise: &NoiseSpec, rng: &mut Rng) -> Result<Plant, PlantError> {
+    /// A plant in the standing keyframe with the initial perturbation of `noise` applied,
+    /// drawn from a generator seeded with `seed`; the same generator then draws the sensor
+    /// noise of [`Plant::robot_state`].
+    pub fn new(model: Arc<Model>, noise: &NoiseSpec, seed: u64) -> Result<Plant, PlantError> {
+        let mut rng = Rng::new(seed);
+        let rng = &mut rng;
         let ids = SceneIds::look_up(&model)?;
         let robot_mass_kg = ids
             .robot_bodies
@@ -237,6 +240,8 @@ impl Plant {
             root_qadr,
             root_dadr,
             arm_equilibrium_rad: [0.0; 3],
+            noise: noise.clone(),
+            rng: Rng::new(0),
         };
         // Start with the arm at rest in its static equilibrium under the payload (springs
         // against link and payload weight), then perturb it: the payload is not dropped
@@ -248,6 +253,7 @@ impl Plant {
             plant.data.qpos_mut()[a] += noise.init_arm_std_rad * rng.gaussian();
         }
         plant.data.forward();
+        plant.rng = rng.clone();
         Ok(plant)
     }
 
@@ -335,11 +341,24 @@ impl Plant {
         self.data.time_s()
     }
 
-    /// Noisy sensor readings of the current state.
-    pub fn sensors(&self, noise: &NoiseSpec, rng: &mut Rng) -> SensorReadings {
+    /// What the controller is given: the current state as the robot's estimator and encoders
+    /// would report it, with the scenario's seeded sensor noise.
+    pub fn robot_state(&mut self) -> RobotState {
+        let mut rng = self.rng.clone();
+        let state = self.read_state(&self.noise, &mut rng);
+        self.rng = rng;
+        state
+    }
+
+    /// The current state without noise (for logs and checks).
+    pub fn exact_state(&self) -> RobotState {
+        self.read_state(&NoiseSpec::none(), &mut Rng::new(0))
+    }
+
+    fn read_state(&self, noise: &NoiseSpec, rng: &mut Rng) -> RobotState {
         let q = self.data.qpos();
         let v = self.data.qvel();
-        let (qa, da) = (self.root_qadr, self.root_dadr);
+        let da = self.root_dadr;
         let mut joint_q_rad = [0.0; 12];
         let mut joint_dq_radps = [0.0; 12];
         for k in 0..12 {
@@ -358,14 +377,11 @@ impl Plant {
             lin[i] = v[da + i] + rng.normal(noise.linvel_std_mps);
             ang[i] = v[da + 3 + i] + rng.normal(noise.gyro_std_radps);
         }
-        SensorReadings {
-            base_pos_w: Vector3::new(q[qa], q[qa + 1], q[qa + 2]),
-            base_quat_w: UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
-                q[qa + 3],
-                q[qa + 4],
-                q[qa + 5],
-                q[qa + 6],
-            )),
+        let (base_pos_w, base_quat_w) = self.base_pose_w();
+        RobotState {
+            time_s: self.data.time_s(),
+            base_pos_w,
+            base_quat_w,
             base_linvel_w: Vector3::from(lin),
             base_angvel_b: Vector3::from(ang),
             joint_q_rad,
@@ -373,11 +389,6 @@ impl Plant {
             arm_q_rad,
             arm_dq_radps,
         }
-    }
-
-    /// Noise-free readings of the current state (for logs).
-    pub fn exact_sensors(&self) -> SensorReadings {
-        self.sensors(&NoiseSpec::none(), &mut Rng::new(0))
     }
 
     /// Exact (noise-free) trunk position and orientation of the current state.

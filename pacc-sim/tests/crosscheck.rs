@@ -4,7 +4,7 @@ use mujoco_sys::SiteId;
 use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 use pacc_metrics::{GroundReaction, ZmpConfig, ZmpInput};
 use pacc_mpc::leg::LegParams;
-use pacc_mpc::{Command, RobotState};
+use pacc_mpc::Command;
 use pacc_sim::episode::{controller_for, resolve_scene};
 use pacc_sim::noise::Rng;
 use pacc_sim::plant::{configured_model, Plant, LEG_NAMES};
@@ -22,7 +22,7 @@ fn scenario(gait: &str, payload_kg: f64) -> Scenario {
 fn plant(s: &Scenario) -> Plant {
     let scene = resolve_scene(&s.sim.scene);
     let model = Arc::new(configured_model(&scene, s).unwrap());
-    Plant::new(model, &s.noise, &mut Rng::new(0)).unwrap()
+    Plant::new(model, &s.noise, 0).unwrap()
 }
 
 /// The controller's analytic leg kinematics (trunk frame) equal MuJoCo's foot-site position and
@@ -90,18 +90,7 @@ fn zmp_equals_centre_of_pressure_standing() {
         let dt = p.model().timestep_s();
         let mut worst_m: f64 = 0.0;
         for step in 0..1500 {
-            let r = p.sensors(&s.noise, &mut Rng::new(0));
-            let state = RobotState {
-                time_s: p.time_s(),
-                base_pos_w: r.base_pos_w,
-                base_quat_w: r.base_quat_w,
-                base_linvel_w: r.base_linvel_w,
-                base_angvel_b: r.base_angvel_b,
-                joint_q_rad: r.joint_q_rad,
-                joint_dq_radps: r.joint_dq_radps,
-                arm_q_rad: r.arm_q_rad,
-                arm_dq_radps: r.arm_dq_radps,
-            };
+            let state = p.exact_state();
             let tau = c.tick(dt, &state, &Command::stand()).unwrap();
             p.apply_torques(&tau);
             p.step().unwrap();

@@ -1,10 +1,12 @@
 //! Plain-data inputs of the run log: one [`LogFrame`] per control tick and the file's
 //! [`LogMetadata`].
 //!
-//! Nothing here refers to the simulator or to controller types: the episode loop copies what it
-//! has into these fields. Units are SI; `_w` is the world frame (x forward, y left, z up, ground
+//! Nothing here refers to the simulator or to controller types (the support kind is the
+//! metrics' own): the episode loop copies what it has into these fields. Units are SI; `_w` is the world frame (x forward, y left, z up, ground
 //! at z = 0), `_b` the trunk (base) frame. Per-leg arrays are ordered FL, FR, RL, RR and per-leg
 //! joints hip (abduction), thigh, calf.
+
+pub use pacc_metrics::SupportKind;
 
 /// Number of legs.
 pub const N_LEGS: usize = 4;
@@ -14,35 +16,6 @@ pub const N_LEG_JOINTS: usize = 12;
 pub const N_ARM_JOINTS: usize = 3;
 /// Maximum number of vertices of the support polygon (one per stance foot).
 pub const MAX_SUPPORT_POINTS: usize = 4;
-
-/// Shape of the support region the ZMP margin is measured against.
-///
-/// The variants mirror the metrics' own classification so that the episode loop can map one to
-/// the other one to one.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum SupportKind {
-    /// No stance foot.
-    #[default]
-    None,
-    /// One contact point (or coincident points).
-    Point,
-    /// Collinear contact points: a segment (for example a trot's diagonal pair).
-    Line,
-    /// A polygon of finite area (3 or 4 vertices).
-    Polygon,
-}
-
-impl SupportKind {
-    /// Name written to the log (`none`, `point`, `line`, `polygon`).
-    pub fn as_str(self) -> &'static str {
-        match self {
-            SupportKind::None => "none",
-            SupportKind::Point => "point",
-            SupportKind::Line => "line",
-            SupportKind::Polygon => "polygon",
-        }
-    }
-}
 
 /// Statistics of one MPC solve, present on the ticks where the MPC ran.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -1,0 +1,573 @@
+//! One closed-loop episode: stand, start the gait, walk; stop cleanly on a fall, a diverging
+//! simulation, the payload touching the floor, a controller error or a stop request (SIGINT,
+//! SIGTERM: [`crate::output::stop`]); write `summary.json` and `run.mcap`.
+//!
+//! The files are written under temporary names and renamed into place at the end
+//! ([`RunFolder`]): a run folder holds the files of one run, never a mix of two. A write
+//! failure does not stop the simulation; it is recorded in the summary's `output_error`, and
+//! whatever can still be written is (the summary first).
+//!
+//! An [`Episode`] is a value that advances one physics step per [`Episode::step`]; data flows
+//! one way through a step, each part doing one thing:
+//!
+//! ```text
+//! plant.robot_state() -> controller.tick() -> plant.apply_torques() -> plant.step()
+//!   -> Observation::of(plant)      truth of the state the step started from, ZMP, margin
+//!   -> RunMetrics, LocomotionStats (after the transient)
+//!   -> log frame -> RunLogger      (when logging)
+//!   -> Termination::check          fall, payload on the floor
+//! ```
+//!
+//! [`run_episode`] runs an episode to its end and returns its [`RunSummary`].
+
+mod locomotion;
+mod log_frame;
+mod observation;
+mod termination;
+
+pub use locomotion::{LocomotionStats, LocomotionSummary};
+pub use log_frame::log_frame;
+pub use observation::Observation;
+pub use termination::{Ending, Termination};
+
+use crate::controller_spec::ControllerSpec;
+use crate::log::{
+    BodyPose, LiveOptions, LogError, LogMetadata, LogOptions, LogTarget, Pacer, RunLogger,
+};
+use crate::output::{error_chain, stop, OutputError, RunFolder};
+use crate::plant::{configured_model, Plant, PlantError};
+use crate::scenario::Scenario;
+use crate::summary::{median_p99, Outcome, RunSummary};
+use nalgebra::Vector2;
+use pacc_metrics::{MetricsError, MetricsSample, RunMetrics, RunMetricsConfig, ZmpConfig};
+use pacc_mpc::{Command, Controller, ControllerConfig, ControllerError, RobotParams};
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::time::Instant;
+
+/// The trunk lower than this (m) is a fall.
+pub const FALL_TRUNK_HEIGHT_M: f64 = 0.20;
+/// |roll| or |pitch| larger than this (rad) is a fall.
+pub const FALL_TILT_RAD: f64 = 0.7;
+
+/// Where an episode writes and what it reports while running.
+pub struct EpisodeOptions<'a> {
+    /// MJCF scene file.
+    pub scene: PathBuf,
+    /// Folder for `summary.json` and `run.mcap`; `None` writes nothing.
+    pub run_dir: Option<PathBuf>,
+    /// Called now and then with (simulated time, duration), s.
+    pub progress: Option<&'a mut dyn FnMut(f64, f64)>,
+    /// Serve the log's channels live (Foxglove WebSocket on 127.0.0.1) and pace the run to
+    /// the given real-time factor; `None`: as fast as possible, no server.
+    pub live: Option<LiveOptions>,
+}
+
+impl EpisodeOptions<'_> {
+    /// The scenario's own scene ([`resolve_scene`]), no files, no progress reports: for tests,
+    /// benchmarks and embedding.
+    pub fn headless(scenario: &Scenario) -> Self {
+        EpisodeOptions {
+            scene: resolve_scene(&scenario.sim.scene),
+            run_dir: None,
+            progress: None,
+            live: None,
+        }
+    }
+}
+
+/// Errors that prevent an episode from starting (a run that starts always yields a summary).
+#[derive(Debug)]
+pub enum EpisodeError {
+    /// The scene could not be loaded or configured.
+    Plant(PlantError),
+    /// A key of the scenario's `[controller]` table is out of range or unknown.
+    ControllerTable {
+        /// The key, as written under `controller.`.
+        key: String,
+        /// What is wrong with it and what is allowed.
+        message: String,
+    },
+    /// The controller refused its configuration or robot.
+    Controller(ControllerError),
+    /// The metrics refused their configuration (for example the transient length).
+    Metrics(MetricsError),
+    /// The run folder could not be prepared (nothing was simulated).
+    Output(OutputError),
+    /// The log could not be created (nothing was simulated).
+    Log(LogError),
+}
+
+impl EpisodeError {
+    /// True for errors of the output files (the scenario itself is fine).
+    pub fn is_output(&self) -> bool {
+        matches!(self, EpisodeError::Output(_) | EpisodeError::Log(_))
+    }
+}
+
+impl std::fmt::Display for EpisodeError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            EpisodeError::Plant(e) => write!(f, "scene: {e}"),
+            EpisodeError::ControllerTable { key, message } => {
+                write!(f, "controller.{key}: {message}")
+            }
+            EpisodeError::Controller(e) => write!(f, "controller: {e}"),
+            EpisodeError::Metrics(e) => write!(f, "metrics: {e}"),
+            EpisodeError::Output(e) => write!(f, "{e}"),
+            EpisodeError::Log(e) => write!(f, "log: {}", error_chain(e)),
+        }
+    }
+}
+
+impl std::error::Error for EpisodeError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            EpisodeError::Plant(e) => Some(e),
+            EpisodeError::ControllerTable { .. } => None,
+            EpisodeError::Controller(e) => Some(e),
+            EpisodeError::Metrics(e) => Some(e),
+            EpisodeError::Output(e) => Some(e),
+            EpisodeError::Log(e) => Some(e),
+        }
+    }
+}
+
+/// Finds the MJCF scene: absolute paths as given, relative ones in the workspace's `assets/`
+/// folder, then relative to the current directory.
+pub fn resolve_scene(scene: &Path) -> PathBuf {
+    if scene.is_absolute() {
+        return scene.to_path_buf();
+    }
+    let assets = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../assets")
+        .join(scene);
+    if assets.exists() {
+        assets
+    } else {
+        scene.to_path_buf()
+    }
+}
+
+/// The controller's robot description for a scenario: the default Aliengo-with-arm, with the
+/// arm's actual stiffness and damping (the estimator needs them; the payload stays unknown).
+pub fn controller_for(scenario: &Scenario) -> Result<Controller, EpisodeError> {
+    controller_with(scenario, &|_| {})
+}
+
+/// [`controller_for`] with the configuration changed by `configure` before construction.
+pub fn controller_with(
+    scenario: &Scenario,
+    configure: &dyn Fn(&mut ControllerConfig),
+) -> Result<Controller, EpisodeError> {
+    build_controller(scenario, configure).map(|(controller, _)| controller)
+}
+
+/// The controller of a scenario and its `[controller]` table resolved (recorded in the
+/// summary; `configure` changes are not in it).
+fn build_controller(
+    scenario: &Scenario,
+    configure: &dyn Fn(&mut ControllerConfig),
+) -> Result<(Controller, ControllerSpec), EpisodeError> {
+    let mut robot = RobotParams::aliengo_with_arm();
+    let imp = scenario.arm_impedance();
+    if let Some(arm) = robot.arm.as_mut() {
+        arm.stiffness_nm_per_rad = imp.k_nm_per_rad;
+        arm.damping_nms_per_rad = imp.d_nms_per_rad;
+        arm.spring_ref_rad = [0.0; 3];
+    }
+    let (mut config, resolved) = scenario
+        .controller
+        .build(&scenario.gait, scenario.control_tick_s())
+        .map_err(|(key, message)| EpisodeError::ControllerTable { key, message })?;
+    config.stand_time_s = scenario.command.stand_s;
+    configure(&mut config);
+    let controller = Controller::new(robot, config).map_err(EpisodeError::Controller)?;
+    Ok((controller, resolved))
+}
+
+/// Optional callbacks into an episode, for tests and benchmarks ([`run_episode_with`]).
+#[derive(Default)]
+pub struct EpisodeHooks<'a> {
+    /// Changes the controller's configuration before the episode.
+    pub configure: Option<&'a dyn Fn(&mut ControllerConfig)>,
+    /// Called after every controller tick that solved the MPC (e.g. to cross-check the
+    /// MPC's QP backends on the episode's own QPs). Runs inside the episode's timed loop.
+    pub after_mpc_solve: Option<&'a mut dyn FnMut(&mut Controller)>,
+    /// Called after every physics step with the joint torques applied in that step and the
+    /// plant.
+    pub after_step: Option<&'a mut dyn FnMut(&[f64; 12], &Plant)>,
+}
+
+/// Runs one episode of `scenario` ([`run_episode_with`] without hooks). A run that starts
+/// always returns its summary: a write error of its files is in [`RunSummary::output_error`],
+/// not an `Err`.
+pub fn run_episode(
+    scenario: &Scenario,
+    opts: EpisodeOptions<'_>,
+) -> Result<RunSummary, EpisodeError> {
+    run_episode_with(scenario, opts, EpisodeHooks::default())
+}
+
+/// Runs one episode of `scenario` with `hooks`.
+pub fn run_episode_with(
+    scenario: &Scenario,
+    opts: EpisodeOptions<'_>,
+    mut hooks: EpisodeHooks<'_>,
+) -> Result<RunSummary, EpisodeError> {
+    let mut episode = Episode::new(scenario, opts, hooks.configure.unwrap_or(&|_| {}))?;
+    while episode.step().is_none() {
+        if episode.ticked_mpc() {
+            if let Some(f) = hooks.after_mpc_solve.as_mut() {
+                f(&mut episode.controller);
+            }
+        }
+        if let Some(f) = hooks.after_step.as_mut() {
+            f(&episode.tau_nm, &episode.plant);
+        }
+    }
+    Ok(episode.finish())
+}
+
+/// Where an episode's log goes: the run folder's files and the live view, and the first write
+/// error (after which the log is dropped and the run goes on).
+struct Recorder {
+    folder: Option<RunFolder>,
+    logger: Option<RunLogger>,
+    body_poses: Vec<BodyPose>,
+    error: Option<String>,
+    writes_file: bool,
+}
+
+impl Recorder {
+    fn record(
+        &mut self,
+        obs: &Observation,
+        plant: &Plant,
+        controller: &Controller,
+        tau: &[f64; 12],
+        ticked: bool,
+    ) {
+        let Some(log) = self.logger.as_mut() else {
+            return;
+        };
+        plant.body_poses_w(&mut self.body_poses);
+        let frame = log_frame(obs, plant, controller, tau, ticked);
+        if let Err(e) = log.log_with_bodies(&frame, &self.body_poses) {
+            self.error = Some(error_chain(&e));
+            self.logger = None;
+            if let Some(f) = &self.folder {
+                f.discard_log();
+            }
+        }
+    }
+
+    /// Finishes the log; true when a finished MCAP file waits to be renamed into place (a live
+    /// view alone writes none).
+    fn finish_log(&mut self) -> bool {
+        let Some(log) = self.logger.take() else {
+            return false;
+        };
+        match log.finish() {
+            Ok(_) => self.writes_file,
+            Err(e) => {
+                self.error.get_or_insert(error_chain(&e));
+                if let Some(f) = &self.folder {
+                    f.discard_log();
+                }
+                false
+            }
+        }
+    }
+}
+
+/// One closed-loop episode of a scenario, advanced step by step.
+///
+/// ```no_run
+/// use pacc_sim::episode::{Episode, EpisodeOptions};
+/// use pacc_sim::scenario::Scenario;
+///
+/// let scenario = Scenario::from_file("scenarios/cdc_2kg.toml".as_ref())?;
+/// let mut episode = Episode::new(&scenario, EpisodeOptions::headless(&scenario), &|_| {})?;
+/// while episode.step().is_none() {
+///     let obs = episode.observation().expect("a step was taken");
+///     if obs.margin.margin_m.is_some_and(|m| m < 0.0) {
+///         println!("ZMP outside the support at {:.3} s", obs.truth.time_s);
+///     }
+/// }
+/// let summary = episode.finish();
+/// println!("{:?}", summary.outcome);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub struct Episode<'a> {
+    scenario: Scenario,
+    plant: Plant,
+    controller: Controller,
+    controller_config: ControllerSpec,
+    command: Command,
+    metrics: RunMetrics,
+    locomotion: LocomotionStats,
+    termination: Termination,
+    zmp_config: ZmpConfig,
+    recorder: Recorder,
+    pacer: Option<Pacer>,
+    progress: Option<&'a mut dyn FnMut(f64, f64)>,
+    control_every_n_steps: u64,
+    n_steps: u64,
+    steps: u64,
+    tau_nm: [f64; 12],
+    ticked_mpc: bool,
+    solve_us: Vec<f64>,
+    observation: Option<Observation>,
+    ending: Option<Ending>,
+    started: Instant,
+}
+
+impl<'a> Episode<'a> {
+    /// Sets up the plant, the controller (its configuration changed by `configure`), the
+    /// metrics and the outputs; nothing is simulated yet.
+    pub fn new(
+        scenario: &Scenario,
+        opts: EpisodeOptions<'a>,
+        configure: &dyn Fn(&mut ControllerConfig),
+    ) -> Result<Self, EpisodeError> {
+        let model = Arc::new(configured_model(&opts.scene, scenario).map_err(EpisodeError::Plant)?);
+        let plant = Plant::new(Arc::clone(&model), &scenario.noise, scenario.seed)
+            .map_err(EpisodeError::Plant)?;
+        let (controller, controller_config) = build_controller(scenario, configure)?;
+        let metrics_cfg = RunMetricsConfig::new(scenario.transient_s)
+            .and_then(|c| c.with_arm_equilibrium_rad(plant.arm_equilibrium_rad()))
+            .map_err(EpisodeError::Metrics)?;
+        let folder = match &opts.run_dir {
+            Some(dir) => Some(RunFolder::prepare(dir).map_err(EpisodeError::Output)?),
+            None => None,
+        };
+        let logger = open_logger(scenario, &opts, &plant, folder.as_ref())?;
+        if let Some(live) = logger.as_ref().and_then(RunLogger::live) {
+            eprintln!(
+                "live view: {} (Foxglove: Open connection > Foxglove WebSocket)",
+                live.url()
+            );
+        }
+        let dt_s = model.timestep_s();
+        Ok(Episode {
+            scenario: scenario.clone(),
+            command: Command {
+                vel_b_mps: Vector2::new(scenario.command.forward_mps, scenario.command.lateral_mps),
+                yaw_rate_radps: scenario.command.yaw_rate_radps,
+                walk: true,
+            },
+            metrics: RunMetrics::new(metrics_cfg),
+            locomotion: LocomotionStats::new(scenario.transient_s, dt_s),
+            termination: Termination::default(),
+            zmp_config: ZmpConfig::default(),
+            recorder: Recorder {
+                writes_file: folder.is_some() && scenario.output.mcap,
+                folder,
+                logger,
+                body_poses: Vec::new(),
+                error: None,
+            },
+            pacer: opts.live.map(|l| Pacer::new(l.realtime_factor)),
+            progress: opts.progress,
+            control_every_n_steps: scenario.controller.control_every_n_steps as u64,
+            n_steps: (scenario.duration_s / dt_s).round() as u64,
+            steps: 0,
+            tau_nm: [0.0; 12],
+            ticked_mpc: false,
+            solve_us: Vec::with_capacity((scenario.duration_s * 200.0) as usize),
+            observation: None,
+            ending: None,
+            started: Instant::now(),
+            plant,
+            controller,
+            controller_config,
+        })
+    }
+
+    /// Advances one physics step (the controller ticks every `control_every_n_steps` steps).
+    /// Returns how the episode ended, once it has (`None` while it runs); further calls
+    /// change nothing.
+    pub fn step(&mut self) -> Option<&Ending> {
+        if self.ending.is_none() {
+            self.ending = self.advance();
+        }
+        self.ending.as_ref()
+    }
+
+    fn advance(&mut self) -> Option<Ending> {
+        if self.steps >= self.n_steps {
+            return Some(Ending::new(Outcome::Completed, ""));
+        }
+        if let Some(signal) = stop::requested() {
+            return Some(Ending::new(
+                Outcome::Interrupted,
+                format!("{} at t = {:.3} s", signal.name(), self.plant.time_s()),
+            ));
+        }
+        let dt_s = self.plant.model().timestep_s();
+        let ticked = self.steps % self.control_every_n_steps == 0;
+        self.ticked_mpc = false;
+        if ticked {
+            let state = self.plant.robot_state();
+            let tick_s = dt_s * self.control_every_n_steps as f64;
+            match self.controller.tick(tick_s, &state, &self.command) {
+                Ok(t) => self.tau_nm = t,
+                Err(e) => return Some(Ending::new(Outcome::ControllerError, e.to_string())),
+            }
+            if self.controller.telemetry().mpc_solved {
+                self.ticked_mpc = true;
+                self.solve_us
+                    .push(self.controller.mpc_solution().solve_time_s * 1e6);
+            }
+        }
+        self.plant.apply_torques(&self.tau_nm);
+        if let Err(e) = self.plant.step() {
+            return Some(Ending::new(Outcome::Diverged, e.to_string()));
+        }
+        self.steps += 1;
+
+        let obs = Observation::of(&self.plant, &self.zmp_config);
+        let _ = self.metrics.push(&MetricsSample {
+            time_s: obs.truth.time_s,
+            arm_q_rad: obs.arm_q_rad,
+            ee_force_w_n: obs.truth.hook_force_on_robot_w_n,
+            zmp_margin: obs.margin,
+        });
+        let estimate_w_n: [f64; 3] = self.controller.wrench_estimate().force_w_n.into();
+        self.locomotion.push(&obs, estimate_w_n);
+        self.recorder.record(
+            &obs,
+            &self.plant,
+            &self.controller,
+            &self.tau_nm,
+            self.ticked_mpc,
+        );
+        let ending = self.termination.check(&obs);
+        if ending.is_none() {
+            if let Some(p) = self.pacer.as_mut() {
+                p.wait_for(obs.truth.time_s);
+            }
+            if let Some(p) = self.progress.as_mut() {
+                if self.steps % 500 == 1 {
+                    p(obs.truth.time_s, self.scenario.duration_s);
+                }
+            }
+        }
+        self.observation = Some(obs);
+        ending
+    }
+
+    /// The last step's observation (`None` before the first step).
+    pub fn observation(&self) -> Option<&Observation> {
+        self.observation.as_ref()
+    }
+
+    /// The plant.
+    pub fn plant(&self) -> &Plant {
+        &self.plant
+    }
+
+    /// The controller.
+    pub fn controller(&self) -> &Controller {
+        &self.controller
+    }
+
+    /// The joint torques applied in the last step, N m (FL, FR, RL, RR x hip, thigh, calf).
+    pub fn torques_nm(&self) -> &[f64; 12] {
+        &self.tau_nm
+    }
+
+    /// Whether the controller solved its MPC in the last step.
+    pub fn ticked_mpc(&self) -> bool {
+        self.ticked_mpc
+    }
+
+    /// Ends the episode (where it is, if it still runs: outcome `completed` up to the time
+    /// reached), writes its files and returns its summary.
+    pub fn finish(mut self) -> RunSummary {
+        let wall_time_s = self.started.elapsed().as_secs_f64();
+        let ending = self
+            .ending
+            .take()
+            .unwrap_or_else(|| Ending::new(Outcome::Completed, ""));
+        let has_log = self.recorder.finish_log();
+        let stats = self.controller.mpc_stats();
+        let (med, p99) = median_p99(&mut self.solve_us);
+        let loco = self.locomotion.summary();
+        let dt_s = self.plant.model().timestep_s();
+        let mut summary = RunSummary {
+            name: self.scenario.name.clone(),
+            outcome: ending.outcome,
+            outcome_detail: ending.detail,
+            sim_time_s: self.steps as f64 * dt_s,
+            wall_time_s,
+            steps: self.steps,
+            mean_forward_velocity_mps: loco.mean_forward_velocity_mps,
+            mean_lateral_velocity_mps: loco.mean_lateral_velocity_mps,
+            max_abs_roll_rad: loco.max_abs_roll_rad,
+            max_abs_pitch_rad: loco.max_abs_pitch_rad,
+            min_stance_feet: loco.min_stance_feet,
+            max_time_below_three_feet_s: loco.max_time_below_three_feet_s,
+            trunk_height_range_m: loco.trunk_height_range_m,
+            metrics: self.metrics.summary(),
+            ee_force_est_error_rms_n: loco.hook_force_estimate_error_rms_n,
+            mpc_solve_us_median: med,
+            mpc_solve_us_p99: p99,
+            mpc_solves: stats.solves,
+            mpc_failures: stats.failures,
+            software: format!("{} {}", env!("CARGO_PKG_NAME"), env!("CARGO_PKG_VERSION")),
+            controller_profile: self.scenario.controller.profile.clone(),
+            controller_config: self.controller_config,
+            output_error: self.recorder.error.take(),
+            scenario: self.scenario,
+        };
+        if let Some(folder) = &self.recorder.folder {
+            if let Err(e) = folder.commit(summary.to_json().as_bytes(), has_log) {
+                let e = e.to_string();
+                summary.output_error = Some(match summary.output_error.take() {
+                    Some(first) => format!("{first}; {e}"),
+                    None => e,
+                });
+            }
+        }
+        summary
+    }
+}
+
+/// The run's logger: a file when the run has a folder and `output.mcap` is on, the live view
+/// when asked for; `None` when neither.
+fn open_logger(
+    scenario: &Scenario,
+    opts: &EpisodeOptions<'_>,
+    plant: &Plant,
+    folder: Option<&RunFolder>,
+) -> Result<Option<RunLogger>, EpisodeError> {
+    // The log is written under a temporary name and renamed into place with the summary.
+    let mcap_path = match (folder, scenario.output.mcap) {
+        (Some(folder), true) => Some(folder.log_partial()),
+        _ => None,
+    };
+    if mcap_path.is_none() && opts.live.is_none() {
+        return Ok(None);
+    }
+    let meta = LogMetadata::new(&scenario.name, &scenario.to_toml(), scenario.seed);
+    let options = LogOptions {
+        scalar_every_n: scenario.output.scalar_every_n_steps,
+        scene_every_n: scenario.output.scene_every_n_steps,
+        compress: true,
+    };
+    let target = LogTarget {
+        mcap_path,
+        live: opts.live,
+    };
+    match RunLogger::open(&target, &meta, options, plant.robot_model()) {
+        Ok(logger) => Ok(Some(logger)),
+        Err(e) => {
+            if let Some(folder) = folder {
+                folder.discard_log();
+            }
+            Err(EpisodeError::Log(e))
+        }
+    }
+}

@@ -1,0 +1,63 @@
+//! What one physics step shows: the simulator's truth and what the study measures on it (ZMP,
+//! support polygon, signed margin), computed once and shared by the metrics, the termination
+//! policy and the log.
+
+use crate::plant::{Plant, Truth};
+use pacc_metrics::{SignedMargin, SupportPolygon, Zmp, ZmpConfig};
+
+/// One physics step's truth and measurements.
+#[derive(Debug, Clone)]
+pub struct Observation {
+    /// The simulator's ground truth of the state the step started from.
+    pub truth: Truth,
+    /// Trunk origin, world, m.
+    pub base_pos_w_m: [f64; 3],
+    /// Trunk orientation (trunk to world), quaternion w, x, y, z.
+    pub base_quat_wxyz: [f64; 4],
+    /// Trunk origin velocity, world, m/s.
+    pub base_linvel_w_mps: [f64; 3],
+    /// Roll, pitch, yaw of the trunk (ZYX), rad.
+    pub roll_rad: f64,
+    /// See `roll_rad`.
+    pub pitch_rad: f64,
+    /// See `roll_rad`.
+    pub yaw_rad: f64,
+    /// Exact arm joints q1..q3, rad.
+    pub arm_q_rad: [f64; 3],
+    /// The ZMP of the robot with the hook force (`None` when undefined).
+    pub zmp: Option<Zmp>,
+    /// The support polygon of the feet in contact.
+    pub support: SupportPolygon,
+    /// The ZMP's signed margin to that polygon.
+    pub margin: SignedMargin,
+}
+
+impl Observation {
+    /// Measures the plant's current truth.
+    pub fn of(plant: &Plant, zmp_config: &ZmpConfig) -> Self {
+        let truth = plant.truth();
+        let (pos, quat) = plant.base_pose_w();
+        let (roll_rad, pitch_rad, yaw_rad) = quat.euler_angles();
+        let zmp = pacc_metrics::zmp_on_ground(&truth.zmp_input(), zmp_config).ok();
+        let feet_xy = truth.foot_ground_w_m.map(|p| [p[0], p[1]]);
+        let support = SupportPolygon::from_stance(feet_xy, truth.foot_contact)
+            .unwrap_or_else(|_| SupportPolygon::empty());
+        let margin = match &zmp {
+            Some(z) => support.zmp_margin(z),
+            None => SignedMargin::undefined(support.kind()),
+        };
+        Observation {
+            truth,
+            base_pos_w_m: pos.into(),
+            base_quat_wxyz: [quat.w, quat.i, quat.j, quat.k],
+            base_linvel_w_mps: plant.base_linvel_w().into(),
+            roll_rad,
+            pitch_rad,
+            yaw_rad,
+            arm_q_rad: plant.arm_q_rad(),
+            zmp,
+            support,
+            margin,
+        }
+    }
+}
