@@ -28,6 +28,11 @@
 //!   `samples_margin_not_polygon`). See [`run`].
 //! - **Repetitions** ([`RepetitionStats`], [`DesignDelta`]): mean, sample standard deviation,
 //!   min, max over repetitions and the design map's `Delta = UD - D`.
+//! - **Arm response** ([`ArmLinearModel`]): the passive arm linearised about its carrying
+//!   equilibrium and driven by the base's acceleration and small rotation; natural frequencies,
+//!   frequency response, FFT prediction of the steady-state oscillation from a recorded base
+//!   motion, and a joint's spring/damper from a target frequency and damping ratio. Works on
+//!   whole records (it allocates), unlike the per-sample measurements. See [`arm_response`].
 //!
 //! # Choices where the protocol is silent
 //! - ZMP undefined below a normal load of 1 N ([`DEFAULT_MIN_NORMAL_LOAD_N`], configurable):
@@ -82,6 +87,7 @@
 //! # Ok::<(), MetricsError>(())
 //! ```
 
+pub mod arm_response;
 pub mod error;
 pub mod repetition;
 pub mod run;
@@ -89,6 +95,11 @@ pub mod stats;
 pub mod support;
 pub mod zmp;
 
+pub use arm_response::{
+    impedance_for_target, single_joint_frequency_hz, target_for_impedance, ArmFrequencyResponse,
+    ArmLinearModel, ArmMatrices, ArmModelError, InputChannel, OutputMatrices, Prediction,
+    INPUT_CHANNEL_COUNT, MASS_SYMMETRY_TOLERANCE,
+};
 pub use error::MetricsError;
 pub use repetition::{DesignDelta, RepetitionStats, SummaryMetric};
 pub use run::{
