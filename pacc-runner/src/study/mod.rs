@@ -2,6 +2,7 @@
 //! resumably, sharded across machines, merged, tabulated and drawn.
 //!
 //! - [`spec`]: the study file and its expansion into scenarios ([`Study`]);
+//! - [`grid`]: the `[impedance]` grid, the arm's stiffness and damping as a factor;
 //! - [`folder`]: the output folder's layout and each run's state ([`StudyFolder`]);
 //! - [`shard`]: deterministic slices of the run list ([`Shard`]);
 //! - [`sweep`](mod@sweep): worker threads, resume, failure capture ([`sweep()`]);
@@ -26,6 +27,7 @@
 
 pub mod error;
 pub mod folder;
+pub mod grid;
 pub mod merge;
 pub mod report;
 pub mod shard;
@@ -35,10 +37,11 @@ pub mod tables;
 
 pub use error::StudyError;
 pub use folder::{RunState, StudyFolder};
+pub use grid::{GridKind, GridPoint, ImpedanceGrid};
 pub use merge::{merge, MergeReport};
 pub use report::{report, ReportOutput};
 pub use shard::Shard;
-pub use spec::{Condition, Study, StudyRun, StudySpec};
+pub use spec::{ArmLevel, Condition, Study, StudyRun, StudySpec};
 pub use sweep::{
     default_episode, plan, sweep, sweep_with, EpisodeFn, PlannedRun, RunEvent, RunResult,
     SweepOptions, SweepPlan, SweepReport,

@@ -1,5 +1,6 @@
 //! Study files: the assessment matrix (gaits x payloads x arm configurations x repetitions) in
-//! TOML, validated, and expanded into one [`Scenario`] per run.
+//! TOML, validated, and expanded into one [`Scenario`] per run. The arm factor's levels are the
+//! presets of `arms` and the points of an `[impedance]` grid ([`super::grid`]).
 //!
 //! ```
 //! use pacc_runner::study::Study;
@@ -20,10 +21,16 @@
 //! ```
 
 use super::error::StudyError;
+use super::grid::{
+    explicit_impedance, round_significant, GridPoint, ImpedanceGrid, ImpedanceSpec, JointValue,
+    D_RANGE, K_RANGE, STORED_DIGITS,
+};
 use pacc_sim::scenario::{
-    check_name, describe_toml_error, read_input_file, shorten, ArmPreset, Scenario, GAIT_NAMES,
+    check_name, describe_toml_error, read_input_file, shorten, ArmImpedance, ArmPreset, Scenario,
+    GAIT_NAMES,
 };
 use serde::{Deserialize, Serialize};
+use std::collections::HashMap;
 use std::path::Path;
 
 /// Keys of a scenario that the matrix sets for every run, so `[base]` may not give them.
@@ -50,9 +57,15 @@ pub struct StudySpec {
     pub gaits: Vec<String>,
     /// Payload masses, kg, each in [0, 10].
     pub payloads_kg: Vec<f64>,
-    /// Arm configurations: `damped` (D) and/or `underdamped` (UD); k2 follows the payload rule.
-    #[serde(default = "default_arms")]
-    pub arms: Vec<ArmPreset>,
+    /// Arm presets: `damped` (D) and/or `underdamped` (UD); k2 follows the payload rule.
+    /// Absent: both, or none when the study has an `[impedance]` grid
+    /// ([`StudySpec::arm_presets`]).
+    #[serde(default)]
+    pub arms: Option<Vec<ArmPreset>>,
+    /// A grid over the arm's stiffness and damping: more levels of the arm factor, after the
+    /// presets.
+    #[serde(default)]
+    pub impedance: Option<ImpedanceSpec>,
     /// Repetitions per condition, in [1, 1000].
     pub repetitions: u32,
     /// Base seed; each run's seed is derived from it and the run's name.
@@ -104,8 +117,52 @@ impl ControllerEntry {
     }
 }
 
-fn default_arms() -> Vec<ArmPreset> {
-    vec![ArmPreset::Damped, ArmPreset::Underdamped]
+impl StudySpec {
+    /// The presets of the arm factor: `arms`, else D and UD without an `[impedance]` grid and
+    /// none with one.
+    pub fn arm_presets(&self) -> Vec<ArmPreset> {
+        match (&self.arms, &self.impedance) {
+            (Some(arms), _) => arms.clone(),
+            (None, None) => vec![ArmPreset::Damped, ArmPreset::Underdamped],
+            (None, Some(_)) => Vec::new(),
+        }
+    }
+}
+
+/// One level of the arm factor: a preset or a point of the impedance grid.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ArmLevel {
+    /// `damped` (D) or `underdamped` (UD).
+    Preset(ArmPreset),
+    /// A point of the `[impedance]` grid (its runs use `arm.preset = "custom"`).
+    Grid(GridPoint),
+}
+
+impl ArmLevel {
+    /// The label in run names and tables: `D`, `UD`, or the grid point's (`fr2_z0.3`).
+    pub fn label(&self) -> &str {
+        match self {
+            ArmLevel::Preset(p) => p.label(),
+            ArmLevel::Grid(g) => &g.label,
+        }
+    }
+
+    /// The preset, for a preset level.
+    pub fn preset(&self) -> Option<ArmPreset> {
+        match self {
+            ArmLevel::Preset(p) => Some(*p),
+            ArmLevel::Grid(_) => None,
+        }
+    }
+
+    /// The grid point, for a grid level.
+    pub fn grid_point(&self) -> Option<&GridPoint> {
+        match self {
+            ArmLevel::Preset(_) => None,
+            ArmLevel::Grid(g) => Some(g),
+        }
+    }
 }
 fn default_duration() -> f64 {
     60.0
@@ -122,8 +179,14 @@ pub struct Condition {
     pub gait: String,
     /// Payload mass, kg.
     pub payload_kg: f64,
-    /// Arm configuration.
-    pub arm: ArmPreset,
+    /// Arm configuration: a preset or a grid point.
+    pub arm: ArmLevel,
+    /// The arm's stiffness of joints 1..3 in this condition, N m/rad.
+    pub k_nm_per_rad: [f64; 3],
+    /// The arm's damping of joints 1..3 in this condition, N m s/rad.
+    pub d_nms_per_rad: [f64; 3],
+    /// The gait's stride frequency in this condition (its controller's), Hz.
+    pub stride_frequency_hz: f64,
     /// Controller label: the `controllers` entry, or the profile of `[base.controller]`.
     pub controller: String,
     /// Whether the controller is part of the run names (the study lists several).
@@ -132,8 +195,9 @@ pub struct Condition {
 }
 
 impl Condition {
-    /// `<gait>_<payload>kg_<D|UD>`: the condition without the controller; runs that differ
-    /// only in their controller share their seeds (paired comparisons).
+    /// `<gait>_<payload>kg_<arm>` (`<arm>`: `D`, `UD` or a grid label): the condition without
+    /// the controller; runs that differ only in their controller share their seeds (paired
+    /// comparisons).
     pub fn seed_label(&self) -> String {
         format!("{}_{}kg_{}", self.gait, self.payload_kg, self.arm.label())
     }
@@ -156,7 +220,7 @@ pub struct StudyRun {
     pub condition: Condition,
     /// Repetition index, 0-based.
     pub repetition: u32,
-    /// The complete scenario (name `<gait>_<payload>kg_<D|UD>_r<rep>`, derived seed).
+    /// The complete scenario (name `<gait>_<payload>kg_<arm>_r<rep>`, derived seed).
     pub scenario: Scenario,
 }
 
@@ -167,6 +231,8 @@ pub struct Study {
     pub spec: StudySpec,
     /// The file's text (copied into the output folder).
     pub source_text: String,
+    /// The validated `[impedance]` grid, if the study has one.
+    pub grid: Option<ImpedanceGrid>,
     runs: Vec<StudyRun>,
     conditions: Vec<Condition>,
 }
@@ -217,21 +283,52 @@ impl Study {
             err(&key, message)
         })?;
         validate(&spec).map_err(|(key, message)| err(&key, message))?;
+        let grid = spec
+            .impedance
+            .as_ref()
+            .map(ImpedanceGrid::from_spec)
+            .transpose()
+            .map_err(|(key, message)| err(&key, message))?;
+        let mut arm_levels: Vec<ArmLevel> = spec
+            .arm_presets()
+            .into_iter()
+            .map(ArmLevel::Preset)
+            .collect();
+        if let Some(g) = &grid {
+            arm_levels.extend(g.points().into_iter().map(ArmLevel::Grid));
+        }
         let mut runs = Vec::new();
         let mut conditions = Vec::new();
         let levels = controller_levels(&spec).map_err(|(key, message)| err(&key, message))?;
         let in_name = levels.len() > 1;
+        let mut converted = HashMap::new();
         for gait in &spec.gaits {
             for &payload_kg in &spec.payloads_kg {
-                for &arm in &spec.arms {
+                for arm in &arm_levels {
                     for (controller, table) in &levels {
                         let mut condition = Condition {
                             gait: gait.clone(),
                             payload_kg,
-                            arm,
+                            arm: arm.clone(),
+                            k_nm_per_rad: [0.0; 3],
+                            d_nms_per_rad: [0.0; 3],
+                            stride_frequency_hz: 0.0,
                             controller: controller.clone().unwrap_or_default(),
                             controller_in_name: in_name,
                         };
+                        // The condition's first scenario gives its stride frequency and, for a
+                        // grid point, the scene and payload its impedance is converted for.
+                        let probe = expand_one(&spec, &condition, table, 0, label)?;
+                        condition.stride_frequency_hz = stride_frequency_hz(&probe);
+                        let imp = match (arm, &grid) {
+                            (ArmLevel::Grid(point), Some(g)) => {
+                                grid_impedance(g, point, &probe, &condition, &mut converted)
+                                    .map_err(|(key, message)| err(&key, message))?
+                            }
+                            _ => probe.arm_impedance(),
+                        };
+                        condition.k_nm_per_rad = imp.k_nm_per_rad;
+                        condition.d_nms_per_rad = imp.d_nms_per_rad;
                         for repetition in 0..spec.repetitions {
                             let scenario = expand_one(&spec, &condition, table, repetition, label)?;
                             if controller.is_none() {
@@ -251,12 +348,14 @@ impl Study {
         Ok(Study {
             spec,
             source_text: text.to_string(),
+            grid,
             runs,
             conditions,
         })
     }
 
-    /// Every run, in matrix order: gait, payload, arm, repetition (each as listed in the file).
+    /// Every run, in matrix order: gait, payload, arm (presets, then the grid's points),
+    /// controller, repetition (each as listed in the file).
     pub fn runs(&self) -> &[StudyRun] {
         &self.runs
     }
@@ -316,10 +415,14 @@ fn validate(spec: &StudySpec) -> Result<(), (String, String)> {
             return bad(format!("payloads_kg[{i}]"), format!("{p} is listed twice"));
         }
     }
-    if spec.arms.is_empty() {
-        return bad("arms".into(), "needs at least one arm configuration".into());
+    let arms = spec.arm_presets();
+    if arms.is_empty() && spec.impedance.is_none() {
+        return bad(
+            "arms".into(),
+            "needs at least one arm configuration (or an [impedance] grid)".into(),
+        );
     }
-    for (i, a) in spec.arms.iter().enumerate() {
+    for (i, a) in arms.iter().enumerate() {
         if *a == ArmPreset::Custom {
             return bad(
                 format!("arms[{i}]"),
@@ -327,7 +430,7 @@ fn validate(spec: &StudySpec) -> Result<(), (String, String)> {
                     .into(),
             );
         }
-        if spec.arms[..i].contains(a) {
+        if arms[..i].contains(a) {
             return bad(format!("arms[{i}]"), format!("{a:?} is listed twice"));
         }
     }
@@ -374,8 +477,20 @@ fn validate(spec: &StudySpec) -> Result<(), (String, String)> {
         if arm.contains_key("preset") {
             return bad(
                 "base.arm.preset".into(),
-                "is set by the matrix, use `arms`".into(),
+                "is set by the matrix, use `arms` or `[impedance]`".into(),
             );
+        }
+        if spec.impedance.is_some() {
+            for key in ["k2_nm_per_rad", "k_nm_per_rad", "d_nms_per_rad"] {
+                if arm.contains_key(key) {
+                    return bad(
+                        format!("base.arm.{key}"),
+                        "is set by the matrix in a study with an [impedance] grid; give the \
+                         joints outside the grid in `impedance.joint1` .. `joint3`"
+                            .into(),
+                    );
+                }
+            }
         }
     }
     if let Some(toml::Value::Table(out)) = spec.base.get("output") {
@@ -389,15 +504,17 @@ fn validate(spec: &StudySpec) -> Result<(), (String, String)> {
     Ok(())
 }
 
+/// A level of the controller factor: its label (none: the base's profile) and its
+/// `[controller]` keys.
+type ControllerLevel = (Option<String>, toml::Table);
+
 /// The levels of the controller factor: (label, `[controller]` keys merged over the base's).
 /// A study without `controllers` has one level without a label (taken from the base's profile).
-fn controller_levels(
-    spec: &StudySpec,
-) -> Result<Vec<(Option<String>, toml::Table)>, (String, String)> {
+fn controller_levels(spec: &StudySpec) -> Result<Vec<ControllerLevel>, (String, String)> {
     if spec.controllers.is_empty() {
         return Ok(vec![(None, toml::Table::new())]);
     }
-    let mut levels: Vec<(Option<String>, toml::Table)> = Vec::new();
+    let mut levels: Vec<ControllerLevel> = Vec::new();
     for (i, entry) in spec.controllers.iter().enumerate() {
         let key = format!("controllers[{i}]");
         let (name, table) = entry.label_and_table().map_err(|m| (key.clone(), m))?;
@@ -488,11 +605,16 @@ fn expand_one(
     );
     let arm = sub_table(&mut table, "arm", label)?;
     let preset = match condition.arm {
-        ArmPreset::Damped => "damped",
-        ArmPreset::Underdamped => "underdamped",
-        ArmPreset::Custom => "custom",
+        ArmLevel::Preset(ArmPreset::Damped) => "damped",
+        ArmLevel::Preset(ArmPreset::Underdamped) => "underdamped",
+        ArmLevel::Preset(ArmPreset::Custom) | ArmLevel::Grid(_) => "custom",
     };
     arm.insert("preset".into(), toml::Value::String(preset.into()));
+    if let ArmLevel::Grid(_) = condition.arm {
+        let list = |v: [f64; 3]| toml::Value::Array(v.map(toml::Value::Float).to_vec());
+        arm.insert("k_nm_per_rad".into(), list(condition.k_nm_per_rad));
+        arm.insert("d_nms_per_rad".into(), list(condition.d_nms_per_rad));
+    }
     let text = toml::to_string(&table).map_err(|e| StudyError::File {
         file: label.to_string(),
         key: "base".into(),
@@ -507,6 +629,93 @@ fn expand_one(
         },
         message: format!("{} (run {name})", e.message),
     })
+}
+
+/// The stride frequency of a scenario's gait under its controller, Hz.
+fn stride_frequency_hz(scenario: &Scenario) -> f64 {
+    scenario
+        .controller
+        .resolved(&scenario.gait, scenario.control_tick_s())
+        .ok()
+        .and_then(|c| c.gait.frequency_hz)
+        .expect("a validated scenario resolves its gait's frequency")
+}
+
+/// The springs and dampers of a grid point in one condition: the explicit values, or the
+/// targets converted with the arm's linear model for the condition's scene and payload
+/// (rounded to [`STORED_DIGITS`] significant digits; `cache` keeps the conversions already
+/// made). Errors name the grid's axis key, the value, the condition and the allowed range.
+fn grid_impedance(
+    grid: &ImpedanceGrid,
+    point: &GridPoint,
+    scenario: &Scenario,
+    condition: &Condition,
+    cache: &mut HashMap<String, ArmImpedance>,
+) -> Result<ArmImpedance, (String, String)> {
+    let values = grid.joint_values(point, condition.payload_kg, condition.stride_frequency_hz);
+    let keys = grid.kind.keys();
+    let at = format!(
+        "value {} (with {} = {}) for {} at {} kg",
+        point.values[0], keys[1], point.values[1], condition.gait, condition.payload_kg
+    );
+    let axis_key = format!("impedance.{}", keys[0]);
+    let imp = match explicit_impedance(&values) {
+        Some(imp) => imp,
+        None => {
+            let cache_key = format!(
+                "{:?} {} {values:?}",
+                scenario.sim.scene, scenario.payload_kg
+            );
+            match cache.get(&cache_key) {
+                Some(imp) => *imp,
+                None => {
+                    let imp = convert_targets(scenario, &values)
+                        .map_err(|why| (axis_key.clone(), format!("{at}: {why}")))?;
+                    let rounded = ArmImpedance {
+                        k_nm_per_rad: imp
+                            .k_nm_per_rad
+                            .map(|k| round_significant(k, STORED_DIGITS)),
+                        d_nms_per_rad: imp
+                            .d_nms_per_rad
+                            .map(|d| round_significant(d, STORED_DIGITS)),
+                    };
+                    cache.insert(cache_key, rounded);
+                    rounded
+                }
+            }
+        }
+    };
+    for j in 0..3 {
+        for (name, v, bounds, unit) in [
+            ("k", imp.k_nm_per_rad[j], K_RANGE, "N m/rad"),
+            ("d", imp.d_nms_per_rad[j], D_RANGE, "N m s/rad"),
+        ] {
+            if !bounds.contains(v) {
+                return Err((
+                    axis_key,
+                    format!(
+                        "{at} gives {name}{} = {v} {unit}, out of range, expected {bounds}; \
+                         narrow the axis",
+                        j + 1
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(imp)
+}
+
+/// Springs and dampers for joint settings with targets (natural frequency and damping ratio
+/// about the carrying equilibrium).
+fn convert_targets(
+    _scenario: &Scenario,
+    _values: &[JointValue; 3],
+) -> Result<ArmImpedance, String> {
+    Err(
+        "target axes (frequency_hz, frequency_ratio) need the arm's linear model, which this \
+         build does not have; give k_nm_per_rad and d_nms_per_rad"
+            .into(),
+    )
 }
 
 #[cfg(test)]
@@ -590,5 +799,101 @@ mod tests {
             err(&format!("{MINI}duration_s = 5\ntransient_s = 5\n")).0,
             "transient_s"
         );
+    }
+
+    const GRID: &str =
+        "name = \"g\"\ngaits = [\"cc\", \"trot\"]\npayloads_kg = [2]\nrepetitions = 1\n\
+        [impedance]\njoints = [1, 3]\nk_nm_per_rad = [1, 10]\n\
+        d_nms_per_rad = { from = 0.1, to = 1, n = 3, scale = \"log\" }\n";
+
+    #[test]
+    fn an_impedance_grid_is_a_factor_of_custom_arms() {
+        let s = Study::from_toml_str(GRID, "g.toml").unwrap();
+        // No presets unless `arms` is given: 2 gaits x 1 payload x 2 x 3 points.
+        assert_eq!(s.runs().len(), 12);
+        assert_eq!(s.conditions().len(), 12);
+        let names: Vec<&str> = s.runs()[..6]
+            .iter()
+            .map(|r| r.scenario.name.as_str())
+            .collect();
+        assert_eq!(
+            names,
+            [
+                "cc_2kg_k1_d0.1_r0",
+                "cc_2kg_k1_d0.316_r0",
+                "cc_2kg_k1_d1_r0",
+                "cc_2kg_k10_d0.1_r0",
+                "cc_2kg_k10_d0.316_r0",
+                "cc_2kg_k10_d1_r0"
+            ]
+        );
+        let run = &s.runs()[1];
+        assert_eq!(run.scenario.arm.preset, ArmPreset::Custom);
+        let imp = run.scenario.arm_impedance();
+        assert_eq!(imp.k_nm_per_rad, [1.0, 10.0, 1.0]);
+        assert_eq!(imp.d_nms_per_rad, [0.316228, 1.5, 0.316228]);
+        let c = &run.condition;
+        assert_eq!(c.k_nm_per_rad, imp.k_nm_per_rad);
+        assert_eq!(c.d_nms_per_rad, imp.d_nms_per_rad);
+        assert_eq!(c.stride_frequency_hz, 0.5);
+        assert_eq!(s.runs()[6].condition.stride_frequency_hz, 1.4);
+        let g = c.arm.grid_point().unwrap();
+        assert_eq!(
+            (g.index, g.k_nm_per_rad(), g.d_nms_per_rad()),
+            ([0, 1], Some(1.0), Some(0.316228))
+        );
+        // The run's scenario is self-contained: it reads back as the same scenario.
+        let back = Scenario::from_toml_str(&run.scenario.to_toml(), "back").unwrap();
+        assert_eq!(back, run.scenario);
+        // Presets and grid together: presets first.
+        let both = GRID.replace("repetitions = 1", "repetitions = 2\narms = [\"damped\"]");
+        let s2 = Study::from_toml_str(&both, "g.toml").unwrap();
+        assert_eq!(s2.runs().len(), 2 * 7 * 2);
+        assert_eq!(s2.runs()[0].scenario.name, "cc_2kg_D_r0");
+        assert_eq!(s2.runs()[2].scenario.name, "cc_2kg_k1_d0.1_r0");
+        assert_eq!(s2.conditions()[0].k_nm_per_rad, [10.0, 10.0, 10.0]);
+        // A grid run keeps its seed when presets are added (seeds hash the run's name).
+        assert_eq!(s2.runs()[2].scenario.seed, s.runs()[0].scenario.seed);
+        assert_ne!(s.runs()[0].scenario.seed, s.runs()[1].scenario.seed);
+    }
+
+    #[test]
+    fn grid_seeds_are_paired_across_controllers() {
+        let text = GRID.replace(
+            "repetitions = 1",
+            "repetitions = 1\ncontrollers = [\"pacc\", \"robust\"]",
+        );
+        let s = Study::from_toml_str(&text, "g.toml").unwrap();
+        assert_eq!(s.runs().len(), 24);
+        let (a, b) = (&s.runs()[0], &s.runs()[1]);
+        assert_eq!(a.scenario.name, "cc_2kg_k1_d0.1_pacc_r0");
+        assert_eq!(b.scenario.name, "cc_2kg_k1_d0.1_robust_r0");
+        assert_eq!(a.scenario.seed, b.scenario.seed);
+        assert_eq!(a.condition.seed_label(), "cc_2kg_k1_d0.1");
+    }
+
+    #[test]
+    fn bad_grid_studies_name_the_key() {
+        let (key, msg) = err(&GRID.replace("[1, 10]", "[1, 1e4]"));
+        assert_eq!(key, "impedance.k_nm_per_rad[1]");
+        assert!(
+            msg.contains("value 10000 is out of range, expected [0, 1000]"),
+            "{msg}"
+        );
+        let (key, msg) = err(&format!("{GRID}colour = 1\n"));
+        assert_eq!(key, "impedance.colour");
+        assert!(msg.contains("unknown field"), "{msg}");
+        let (key, msg) = err(&GRID.replace("[1, 10]", "[1, \"a\"]"));
+        assert_eq!(key, "impedance.k_nm_per_rad[1]");
+        assert!(msg.contains("line 7"), "{msg}");
+        let base = GRID.replace("[impedance]", "[base.arm]\nk2_nm_per_rad = 5\n[impedance]");
+        assert_eq!(err(&base).0, "base.arm.k2_nm_per_rad");
+        let no_presets = GRID.replace("repetitions = 1", "repetitions = 1\narms = []");
+        assert_eq!(
+            Study::from_toml_str(&no_presets, "g").unwrap().runs().len(),
+            12
+        );
+        let (key, _) = err(&MINI.replace("repetitions = 2", "repetitions = 2\narms = []"));
+        assert_eq!(key, "arms");
     }
 }

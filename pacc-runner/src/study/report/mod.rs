@@ -67,7 +67,7 @@ impl<'a> Lookup<'a> {
         self.groups.iter().find(|g| {
             g.condition.gait == gait
                 && g.condition.payload_kg == payload_kg
-                && g.condition.arm == arm
+                && g.condition.arm.preset() == Some(arm)
                 && g.condition.controller == self.controller
         })
     }
@@ -408,7 +408,7 @@ fn time_series_figure(folder: &StudyFolder) -> Result<TimeSeriesFigure, String> 
             .find(|r| {
                 r.condition.gait == gait
                     && r.condition.payload_kg == payload
-                    && r.condition.arm == *arm
+                    && r.condition.arm.preset() == Some(*arm)
                     && r.condition.controller == primary_controller(study)
                     && r.repetition == 0
             })
@@ -511,7 +511,13 @@ fn markdown(
         total - not_completed.len(),
         study.spec.gaits.len(),
         study.spec.payloads_kg.len(),
-        study.spec.arms.len(),
+        study
+            .conditions()
+            .iter()
+            .filter(|c| c.gait == study.spec.gaits[0]
+                && c.payload_kg == study.spec.payloads_kg[0]
+                && c.controller == primary_controller(study))
+            .count(),
         study.spec.repetitions,
         study.spec.duration_s,
         study.spec.transient_s
