@@ -98,7 +98,7 @@ fn a_killed_sweep_resumes_without_redoing_finished_runs() {
             .lines()
             .nth(1)
             .unwrap()
-            .starts_with("cdc,2,D,pacc,2,0,"),
+            .starts_with("cdc,2,D,10,10,10,1,1.5,1,0.5,,,,,,pacc,2,0,"),
         "{table}"
     );
 }
@@ -320,6 +320,11 @@ fn a_panicking_run_is_recorded_and_the_sweep_goes_on() {
 /// Sweeps `study` into `out` with a fake episode writing a completed summary whose arm RMS is
 /// `rms_q1`; returns the names of the runs executed.
 fn fake_sweep(study: &Study, out: &Path, rms_q1: f64) -> Vec<String> {
+    fake_sweep_shard(study, out, rms_q1, Shard::ALL)
+}
+
+/// As [`fake_sweep`], for one shard.
+fn fake_sweep_shard(study: &Study, out: &Path, rms_q1: f64, shard: Shard) -> Vec<String> {
     let episode = move |s: &pacc_sim::scenario::Scenario, run_dir: &Path| {
         let summary = fake_summary(
             s,
@@ -332,10 +337,7 @@ fn fake_sweep(study: &Study, out: &Path, rms_q1: f64) -> Vec<String> {
         summary.write(&run_dir.join("summary.json")).unwrap();
         Ok(summary)
     };
-    let options = SweepOptions {
-        jobs: 1,
-        shard: Shard::ALL,
-    };
+    let options = SweepOptions { jobs: 1, shard };
     let mut names = Vec::new();
     sweep_with(study, out, options, &episode, &mut |_| {}, &mut |e| {
         names.push(e.name.clone())
@@ -424,4 +426,125 @@ fn merge_refuses_two_sources_with_other_results_for_one_run() {
         String::from_utf8_lossy(&r.stderr)
     );
     assert_eq!(finished_runs(&merged).len(), 2);
+}
+
+/// A grid study: D and a 2 x 2 stiffness x damping grid over joints 1 and 3.
+const GRID_STUDY: &str = "name = \"grid\"\ngaits = [\"cc\"]\npayloads_kg = [2.0]\n\
+    arms = [\"damped\"]\nrepetitions = 1\nbase_seed = 5\nduration_s = 1.0\ntransient_s = 0.5\n\
+    [base.output]\nmcap = false\n[impedance]\nk_nm_per_rad = [1, 10]\nd_nms_per_rad = [0.1, 1]\n";
+
+/// The column `name` of `row` in a CSV `text` with a header line.
+fn csv_cell<'a>(text: &'a str, row: usize, name: &str) -> &'a str {
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = header
+        .iter()
+        .position(|h| *h == name)
+        .unwrap_or_else(|| panic!("no {name}"));
+    lines.nth(row).unwrap().split(',').nth(col).unwrap()
+}
+
+#[test]
+fn an_impedance_grid_is_listed_sharded_merged_and_tabulated() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = write(dir.path(), "grid.toml", GRID_STUDY);
+    let study = Study::from_file(&file).unwrap();
+    assert_eq!(study.runs().len(), 5);
+    let (a, b, merged) = (
+        dir.path().join("a"),
+        dir.path().join("b"),
+        dir.path().join("m"),
+    );
+    // The dry run lists the grid's runs with their seeds.
+    let r = run(&[
+        "sweep",
+        file.to_str().unwrap(),
+        "--out",
+        a.to_str().unwrap(),
+        "--dry-run",
+    ]);
+    let stdout = String::from_utf8_lossy(&r.stdout);
+    assert_eq!(r.status.code(), Some(0), "{stdout}");
+    assert!(stdout.contains("5 of 5 runs"), "{stdout}");
+    for (run, name) in study.runs().iter().zip([
+        "cc_2kg_D_r0",
+        "cc_2kg_k1_d0.1_r0",
+        "cc_2kg_k1_d1_r0",
+        "cc_2kg_k10_d0.1_r0",
+        "cc_2kg_k10_d1_r0",
+    ]) {
+        assert_eq!(run.scenario.name, name);
+        let seed = run.scenario.seed.to_string();
+        assert!(
+            stdout.lines().any(|l| {
+                let cols: Vec<&str> = l.split_whitespace().collect();
+                cols.get(1..4) == Some(&[name, seed.as_str(), "to"][..])
+            }),
+            "{stdout}"
+        );
+    }
+    assert!(!a.exists());
+    // Two shards, merged, hold every run once; the merged folder resumes with nothing to do.
+    let shard = |text: &str| Shard::parse(text).unwrap();
+    assert_eq!(fake_sweep_shard(&study, &a, 0.1, shard("1/2")).len(), 3);
+    assert_eq!(fake_sweep_shard(&study, &b, 0.1, shard("2/2")).len(), 2);
+    let m = run(&[
+        "merge",
+        a.to_str().unwrap(),
+        b.to_str().unwrap(),
+        "--out",
+        merged.to_str().unwrap(),
+    ]);
+    assert_eq!(
+        m.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&m.stderr)
+    );
+    assert_eq!(finished_runs(&merged).len(), 5);
+    assert!(fake_sweep(&study, &merged, 0.1).is_empty());
+    // Every run folder is self-contained: its summary's scenario has the custom arm.
+    let summary =
+        pacc_sim::summary::RunSummary::read(&merged.join("runs/cc_2kg_k10_d0.1_r0/summary.json"))
+            .unwrap();
+    assert_eq!(
+        summary.scenario.arm.preset,
+        pacc_sim::scenario::ArmPreset::Custom
+    );
+    assert_eq!(summary.scenario.arm.k_nm_per_rad, Some([10.0, 10.0, 10.0]));
+    assert_eq!(summary.scenario.arm.d_nms_per_rad, Some([0.1, 1.5, 0.1]));
+    // Tables: the arm's label, springs, dampers, stride frequency and grid coordinates.
+    let runs = std::fs::read_to_string(merged.join("runs.csv")).unwrap();
+    let header = runs.lines().next().unwrap();
+    assert!(
+        header.starts_with(
+            "name,gait,payload_kg,arm,k1_nm_per_rad,k2_nm_per_rad,k3_nm_per_rad,d1_nms_per_rad,\
+             d2_nms_per_rad,d3_nms_per_rad,stride_frequency_hz,grid_k_nm_per_rad,\
+             grid_d_nms_per_rad,grid_frequency_hz,grid_frequency_ratio,grid_damping_ratio,\
+             controller,repetition,seed,outcome,"
+        ),
+        "{header}"
+    );
+    for (row, arm, k1, d3, grid_k, grid_d) in [
+        (0, "D", "10", "1", "", ""),
+        (3, "k10_d0.1", "10", "0.1", "10", "0.1"),
+        (2, "k1_d1", "1", "1", "1", "1"),
+    ] {
+        assert_eq!(csv_cell(&runs, row, "arm"), arm);
+        assert_eq!(csv_cell(&runs, row, "k1_nm_per_rad"), k1);
+        assert_eq!(csv_cell(&runs, row, "k2_nm_per_rad"), "10");
+        assert_eq!(csv_cell(&runs, row, "d3_nms_per_rad"), d3);
+        assert_eq!(csv_cell(&runs, row, "d2_nms_per_rad"), "1.5");
+        assert_eq!(csv_cell(&runs, row, "stride_frequency_hz"), "0.5");
+        assert_eq!(csv_cell(&runs, row, "grid_k_nm_per_rad"), grid_k);
+        assert_eq!(csv_cell(&runs, row, "grid_d_nms_per_rad"), grid_d);
+        assert_eq!(csv_cell(&runs, row, "grid_damping_ratio"), "");
+        assert_eq!(csv_cell(&runs, row, "outcome"), "completed");
+    }
+    let table = std::fs::read_to_string(merged.join("table.csv")).unwrap();
+    assert_eq!(table.lines().count(), 1 + 5);
+    assert_eq!(csv_cell(&table, 4, "arm"), "k10_d1");
+    assert_eq!(csv_cell(&table, 4, "grid_d_nms_per_rad"), "1");
+    assert_eq!(csv_cell(&table, 4, "n_completed"), "1");
+    assert_eq!(csv_cell(&table, 4, "rms_q1_rad_mean"), "0.1");
 }

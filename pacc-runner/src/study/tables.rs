@@ -80,6 +80,47 @@ pub fn group_by_condition<'a>(
         .collect()
 }
 
+/// The columns that describe a condition's arm after its `arm` label: the springs and dampers
+/// of the three joints, the gait's stride frequency and the grid coordinates (empty for a
+/// preset, and for the quantities the grid does not have).
+pub const ARM_COLUMNS: [&str; 12] = [
+    "k1_nm_per_rad",
+    "k2_nm_per_rad",
+    "k3_nm_per_rad",
+    "d1_nms_per_rad",
+    "d2_nms_per_rad",
+    "d3_nms_per_rad",
+    "stride_frequency_hz",
+    "grid_k_nm_per_rad",
+    "grid_d_nms_per_rad",
+    "grid_frequency_hz",
+    "grid_frequency_ratio",
+    "grid_damping_ratio",
+];
+
+/// The values of [`ARM_COLUMNS`] for a condition.
+pub fn arm_fields(c: &Condition) -> Vec<String> {
+    let g = c.arm.grid_point();
+    let f = c.stride_frequency_hz;
+    let mut out: Vec<String> = c
+        .k_nm_per_rad
+        .iter()
+        .chain(&c.d_nms_per_rad)
+        .map(|v| v.to_string())
+        .collect();
+    out.push(f.to_string());
+    for v in [
+        g.and_then(|g| g.k_nm_per_rad()),
+        g.and_then(|g| g.d_nms_per_rad()),
+        g.and_then(|g| g.frequency_hz(f)),
+        g.and_then(|g| g.frequency_ratio(f)),
+        g.and_then(|g| g.damping_ratio()),
+    ] {
+        out.push(num(v));
+    }
+    out
+}
+
 /// Quotes a CSV field when needed.
 fn field(text: &str) -> String {
     if text.contains([',', '"', '\n']) {
@@ -118,9 +159,10 @@ pub fn state_detail(state: &RunState) -> String {
 
 /// Text of `runs.csv`.
 pub fn runs_csv(states: &[(&StudyRun, RunState)]) -> String {
-    let mut out = String::from(
-        "name,gait,payload_kg,arm,controller,repetition,seed,outcome,outcome_detail,sim_time_s,\
-         wall_time_s,mean_forward_velocity_mps",
+    let mut out = format!(
+        "name,gait,payload_kg,arm,{},controller,repetition,seed,outcome,outcome_detail,\
+         sim_time_s,wall_time_s,mean_forward_velocity_mps",
+        ARM_COLUMNS.join(",")
     );
     for m in TABLE_METRICS {
         out.push(',');
@@ -139,6 +181,9 @@ pub fn runs_csv(states: &[(&StudyRun, RunState)]) -> String {
             c.gait.clone(),
             c.payload_kg.to_string(),
             c.arm.label().to_string(),
+        ];
+        row.extend(arm_fields(c));
+        row.extend([
             c.controller.clone(),
             run.repetition.to_string(),
             run.scenario.seed.to_string(),
@@ -147,7 +192,7 @@ pub fn runs_csv(states: &[(&StudyRun, RunState)]) -> String {
             num(summary.map(|s| s.sim_time_s)),
             num(summary.map(|s| s.wall_time_s)),
             num(summary.and_then(|s| s.mean_forward_velocity_mps)),
-        ];
+        ]);
         for m in TABLE_METRICS {
             row.push(num(summary.and_then(|s| m.value(&s.metrics))));
         }
@@ -162,7 +207,10 @@ pub fn runs_csv(states: &[(&StudyRun, RunState)]) -> String {
 
 /// Text of `table.csv`.
 pub fn table_csv(groups: &[ConditionRuns<'_>]) -> String {
-    let mut out = String::from("gait,payload_kg,arm,controller,n_completed,n_not_completed");
+    let mut out = format!(
+        "gait,payload_kg,arm,{},controller,n_completed,n_not_completed",
+        ARM_COLUMNS.join(",")
+    );
     for m in TABLE_METRICS {
         let c = metric_column(m);
         out.push_str(&format!(",{c}_mean,{c}_std,{c}_min,{c}_max"));
@@ -171,10 +219,11 @@ pub fn table_csv(groups: &[ConditionRuns<'_>]) -> String {
     for g in groups {
         let c = g.condition;
         out.push_str(&format!(
-            "{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{}",
             c.gait,
             c.payload_kg,
             c.arm.label(),
+            arm_fields(c).join(","),
             c.controller,
             g.completed.len(),
             g.not_completed.len()
