@@ -8,6 +8,8 @@
 //!   validation;
 //! - [`controller_spec`]: the `[controller]` table, its profiles and the resolved configuration;
 //! - [`plant`]: the MuJoCo scene configured for a scenario, its sensors and its truth;
+//! - [`arm_model`]: the arm linearised at its carrying equilibrium, and springs and dampers
+//!   designed for target frequencies;
 //! - [`noise`]: the seeded sensor model;
 //! - [`episode`]: one run from the standing pose to its end, with its termination rules;
 //! - [`summary`]: the run's `summary.json`;
@@ -25,6 +27,7 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+pub mod arm_model;
 pub mod controller_spec;
 pub mod episode;
 pub mod log;

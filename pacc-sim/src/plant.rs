@@ -14,7 +14,7 @@
 
 use crate::log::{Body, BodyPose, FixedFrame, Part, RobotModel, Shape};
 use crate::noise::Rng;
-use crate::scenario::{NoiseSpec, Scenario};
+use crate::scenario::{ArmImpedance, NoiseSpec, Scenario};
 use mujoco_sys::{ActuatorId, BodyId, Data, GeomId, GeomType, JointId, Model, SensorId, SiteId};
 use nalgebra::{UnitQuaternion, Vector3};
 use pacc_mpc::RobotState;
@@ -134,9 +134,9 @@ impl SceneIds {
             leg_joints: leg_joints.try_into().expect("12 joints"),
             motors: motors.try_into().expect("12 motors"),
             arm_joints: [
-                m.joint("arm_joint1")?,
-                m.joint("arm_joint2")?,
-                m.joint("arm_joint3")?,
+                m.joint(ARM_JOINT_NAMES[0])?,
+                m.joint(ARM_JOINT_NAMES[1])?,
+                m.joint(ARM_JOINT_NAMES[2])?,
             ],
             payload,
             feet: feet.try_into().expect("4 feet"),
@@ -172,18 +172,25 @@ pub fn configured_model(scene: &Path, scenario: &Scenario) -> Result<Model, Plan
     let m = scenario.payload_kg;
     let i = 0.4 * m * PAYLOAD_RADIUS_M * PAYLOAD_RADIUS_M;
     model.set_body_mass_inertia(payload, m, [i, i, i])?;
-    let imp = scenario.arm_impedance();
-    for (k, name) in ["arm_joint1", "arm_joint2", "arm_joint3"]
-        .iter()
-        .enumerate()
-    {
-        let j = model.joint(name)?;
-        model.set_joint_stiffness(j, imp.k_nm_per_rad[k])?;
-        model.set_joint_damping(j, imp.d_nms_per_rad[k])?;
-        model.set_joint_springref(j, 0.0)?;
-    }
+    apply_arm_impedance(&mut model, &scenario.arm_impedance())?;
     model.set_timestep_s(scenario.sim.timestep_s)?;
     Ok(model)
+}
+
+/// Names of the three arm joints in the scene, joint 1 (yaw) to joint 3.
+pub const ARM_JOINT_NAMES: [&str; 3] = ["arm_joint1", "arm_joint2", "arm_joint3"];
+
+/// Gives the scene's arm joints this stiffness and damping, with the spring reference at 0 (the
+/// arm sags to its carrying equilibrium under its own and the payload's weight). MuJoCo refuses
+/// negative or non-finite values ([`PlantError::Mujoco`], naming the joint).
+pub fn apply_arm_impedance(model: &mut Model, impedance: &ArmImpedance) -> Result<(), PlantError> {
+    for (k, name) in ARM_JOINT_NAMES.iter().enumerate() {
+        let j = model.joint(name)?;
+        model.set_joint_stiffness(j, impedance.k_nm_per_rad[k])?;
+        model.set_joint_damping(j, impedance.d_nms_per_rad[k])?;
+        model.set_joint_springref(j, 0.0)?;
+    }
+    Ok(())
 }
 
 impl Plant {
