@@ -98,7 +98,7 @@ fn a_killed_sweep_resumes_without_redoing_finished_runs() {
             .lines()
             .nth(1)
             .unwrap()
-            .starts_with("cdc,2,D,10,10,10,1,1.5,1,0.5,,,,,,pacc,2,0,"),
+            .starts_with("cdc,2,D,10,10,10,1,1.5,1,0.5,,,,,,,pacc,2,0,"),
         "{table}"
     );
 }
@@ -521,7 +521,7 @@ fn an_impedance_grid_is_listed_sharded_merged_and_tabulated() {
             "name,gait,payload_kg,arm,k1_nm_per_rad,k2_nm_per_rad,k3_nm_per_rad,d1_nms_per_rad,\
              d2_nms_per_rad,d3_nms_per_rad,stride_frequency_hz,grid_k_nm_per_rad,\
              grid_d_nms_per_rad,grid_frequency_hz,grid_frequency_ratio,grid_damping_ratio,\
-             controller,repetition,seed,outcome,"
+             grid_clamped_joints,controller,repetition,seed,outcome,"
         ),
         "{header}"
     );

@@ -16,9 +16,11 @@
 //! assert_eq!(labels, ["k2_d0.1", "k2_d0.316", "k2_d1", "k10_d0.1", "k10_d0.316", "k10_d1"]);
 //! ```
 
-use pacc_sim::scenario::{k2_for_payload, ArmImpedance};
+use pacc_sim::scenario::{k2_for_payload, ArmImpedance, Scenario};
 use serde::{Deserialize, Deserializer, Serialize};
+use std::collections::HashMap;
 use std::fmt;
+use std::path::Path;
 
 /// Most values of one axis.
 pub const MAX_AXIS_VALUES: usize = 100;
@@ -114,6 +116,10 @@ pub struct ImpedanceSpec {
     /// Joint 2's stiffness follows the payload rule (default true when joint 2 is not in
     /// `joints`).
     pub k2_rule: Option<bool>,
+    /// A target frequency below the one gravity alone gives a joint: an error (`error`,
+    /// default) or the softest spring, k = 0, with the damper of the target damping ratio at
+    /// that frequency (`clamp`). Target axes only.
+    pub gravity_floor: Option<GravityFloor>,
     /// Joint 1's spring and damper when the grid does not set it (default: the damped preset's).
     pub joint1: Option<FixedJoint>,
     /// Joint 2's, when the grid does not set it (default: the payload rule and 1.5 N m s/rad).
@@ -134,6 +140,19 @@ pub struct FixedJoint {
     pub k_nm_per_rad: Option<f64>,
     /// Damping, N m s/rad, in [0, 100].
     pub d_nms_per_rad: Option<f64>,
+}
+
+/// What a target below a joint's gravity floor does.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum GravityFloor {
+    /// The study file is refused, naming the joint, the target and the lowest reachable
+    /// frequency.
+    #[default]
+    Error,
+    /// The joint gets no spring (k = 0: the lowest frequency it can have) and the damper of the
+    /// target damping ratio at that frequency.
+    Clamp,
 }
 
 /// One axis of the grid: listed values, or a range.
@@ -332,6 +351,8 @@ pub struct ImpedanceGrid {
     pub k2_rule: bool,
     /// Springs and dampers of the other joints, where given.
     pub fixed: [FixedJoint; 3],
+    /// What a target below a joint's gravity floor does.
+    pub gravity_floor: GravityFloor,
 }
 
 /// `v` rounded to `digits` significant digits (the nearest double to that decimal).
@@ -586,6 +607,12 @@ impl ImpedanceGrid {
             (true, _) => false,
             (false, rule) => rule.unwrap_or(true),
         };
+        if spec.gravity_floor.is_some() && !kind.is_target() {
+            return Err((
+                key("gravity_floor"),
+                "applies to target axes only (frequency_hz, frequency_ratio); remove it".into(),
+            ));
+        }
         let fixed_spec = [spec.joint1, spec.joint2, spec.joint3];
         let mut fixed = [FixedJoint::default(); 3];
         for j in 0..3 {
@@ -644,6 +671,7 @@ impl ImpedanceGrid {
             joints,
             k2_rule,
             fixed,
+            gravity_floor: spec.gravity_floor.unwrap_or_default(),
         })
     }
 
@@ -677,6 +705,23 @@ impl ImpedanceGrid {
             f.k_nm_per_rad.unwrap_or(k_default),
             f.d_nms_per_rad.unwrap_or(DAMPED_D_NMS_PER_RAD[joint]),
         )
+    }
+
+    /// The damped preset's springs and dampers with the fixed joints' values: where the
+    /// conversion of targets starts.
+    pub fn start_impedance(&self, payload_kg: f64) -> ArmImpedance {
+        let mut imp = ArmImpedance {
+            k_nm_per_rad: [
+                DAMPED_K13_NM_PER_RAD,
+                k2_for_payload(payload_kg),
+                DAMPED_K13_NM_PER_RAD,
+            ],
+            d_nms_per_rad: DAMPED_D_NMS_PER_RAD,
+        };
+        for j in (0..3).filter(|j| !self.joints[*j]) {
+            (imp.k_nm_per_rad[j], imp.d_nms_per_rad[j]) = self.fixed_joint(j, payload_kg);
+        }
+        imp
     }
 
     /// The settings of the three joints at `point`, for a run with `payload_kg` and a gait of
@@ -730,6 +775,142 @@ pub fn explicit_impedance(values: &[JointValue; 3]) -> Option<ArmImpedance> {
         }
     }
     Some(imp)
+}
+
+/// A grid point's springs and dampers in one condition.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GridImpedance {
+    /// The springs and dampers of the three joints.
+    pub impedance: ArmImpedance,
+    /// The targeted joints whose target was below their gravity floor and that got no spring
+    /// (`gravity_floor = "clamp"`).
+    pub clamped: [bool; 3],
+}
+
+/// The design of a set of target frequencies, for every damping ratio: for one frequency the
+/// springs (and so the equilibrium and the inertias) do not depend on the damping ratio, and each
+/// damper is proportional to it (`d = 2 zeta w I`).
+#[derive(Debug, Clone, Copy)]
+struct UnitDesign {
+    k_nm_per_rad: [f64; 3],
+    d_per_damping_ratio: [f64; 3],
+    clamped: [bool; 3],
+}
+
+/// Turns targets into springs and dampers with the arm's linear model
+/// ([`pacc_sim::arm_model::impedance_for_settings`]), remembering the designs made (a study
+/// converts the same frequencies for many damping ratios, gaits and controllers).
+#[derive(Debug, Default)]
+pub struct TargetConverter {
+    designs: HashMap<String, UnitDesign>,
+}
+
+impl TargetConverter {
+    /// The springs and dampers of `values` for the scene and payload of `scenario` (whose arm
+    /// impedance is where the design starts); targets' springs and dampers are rounded to
+    /// [`STORED_DIGITS`] significant digits, explicit values kept as given.
+    pub fn convert(
+        &mut self,
+        scene: &Path,
+        scenario: &Scenario,
+        values: &[JointValue; 3],
+        floor: GravityFloor,
+    ) -> Result<GridImpedance, String> {
+        use pacc_sim::arm_model::JointSetting;
+        let settings = values.map(|v| match v {
+            JointValue::Explicit {
+                k_nm_per_rad,
+                d_nms_per_rad,
+            } => JointSetting::Explicit {
+                k_nm_per_rad,
+                d_nms_per_rad,
+            },
+            JointValue::Target { frequency_hz, .. } => JointSetting::Target {
+                frequency_hz,
+                damping_ratio: 1.0,
+            },
+        });
+        let key = format!(
+            "{} {} {:?} {settings:?} {floor:?}",
+            scene.display(),
+            scenario.payload_kg,
+            scenario.arm_impedance()
+        );
+        let design = match self.designs.get(&key) {
+            Some(d) => *d,
+            None => {
+                let d = unit_design(scene, scenario, settings, floor)?;
+                self.designs.insert(key, d);
+                d
+            }
+        };
+        let mut impedance = ArmImpedance {
+            k_nm_per_rad: [0.0; 3],
+            d_nms_per_rad: [0.0; 3],
+        };
+        for (j, v) in values.iter().enumerate() {
+            (impedance.k_nm_per_rad[j], impedance.d_nms_per_rad[j]) = match *v {
+                JointValue::Explicit {
+                    k_nm_per_rad,
+                    d_nms_per_rad,
+                } => (k_nm_per_rad, d_nms_per_rad),
+                JointValue::Target { damping_ratio, .. } => (
+                    round_significant(design.k_nm_per_rad[j], STORED_DIGITS),
+                    round_significant(design.d_per_damping_ratio[j] * damping_ratio, STORED_DIGITS),
+                ),
+            };
+        }
+        Ok(GridImpedance {
+            impedance,
+            clamped: design.clamped,
+        })
+    }
+}
+
+/// The design of `settings` (every target at damping ratio 1); a target below its joint's
+/// gravity floor is clamped (no spring) when `floor` says so.
+fn unit_design(
+    scene: &Path,
+    scenario: &Scenario,
+    mut settings: [pacc_sim::arm_model::JointSetting; 3],
+    floor: GravityFloor,
+) -> Result<UnitDesign, String> {
+    use pacc_sim::arm_model::{
+        impedance_for_settings, linearise_arm, ImpedanceDesignError, JointSetting,
+    };
+    let mut clamped = [false; 3];
+    let imp = loop {
+        match impedance_for_settings(scene, scenario, settings) {
+            Ok(imp) => break imp,
+            Err(ImpedanceDesignError::NegativeSpring { joint, .. })
+                if floor == GravityFloor::Clamp && !clamped[joint - 1] =>
+            {
+                clamped[joint - 1] = true;
+                settings[joint - 1] = JointSetting::Explicit {
+                    k_nm_per_rad: 0.0,
+                    d_nms_per_rad: 0.0,
+                };
+            }
+            Err(e) => return Err(e.to_string()),
+        }
+    };
+    let mut d_per_damping_ratio = imp.d_nms_per_rad;
+    if clamped.contains(&true) {
+        // The clamped joints' dampers: damping ratio 1 at the frequency gravity gives them.
+        let mut model =
+            pacc_sim::plant::configured_model(scene, scenario).map_err(|e| e.to_string())?;
+        pacc_sim::plant::apply_arm_impedance(&mut model, &imp).map_err(|e| e.to_string())?;
+        let lin = linearise_arm(&std::sync::Arc::new(model)).map_err(|e| e.to_string())?;
+        for j in (0..3).filter(|j| clamped[*j]) {
+            let omega = 2.0 * std::f64::consts::PI * lin.joint_frequency_hz[j];
+            d_per_damping_ratio[j] = 2.0 * omega * lin.joint_inertia_kgm2[j];
+        }
+    }
+    Ok(UnitDesign {
+        k_nm_per_rad: imp.k_nm_per_rad,
+        d_per_damping_ratio,
+        clamped,
+    })
 }
 
 #[cfg(test)]

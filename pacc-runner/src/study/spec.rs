@@ -22,15 +22,14 @@
 
 use super::error::StudyError;
 use super::grid::{
-    explicit_impedance, round_significant, GridPoint, ImpedanceGrid, ImpedanceSpec, JointValue,
-    D_RANGE, K_RANGE, STORED_DIGITS,
+    explicit_impedance, GridImpedance, GridPoint, ImpedanceGrid, ImpedanceSpec, TargetConverter,
+    D_RANGE, K_RANGE,
 };
+use pacc_sim::episode::resolve_scene;
 use pacc_sim::scenario::{
-    check_name, describe_toml_error, read_input_file, shorten, ArmImpedance, ArmPreset, Scenario,
-    GAIT_NAMES,
+    check_name, describe_toml_error, read_input_file, shorten, ArmPreset, Scenario, GAIT_NAMES,
 };
 use serde::{Deserialize, Serialize};
-use std::collections::HashMap;
 use std::path::Path;
 
 /// Keys of a scenario that the matrix sets for every run, so `[base]` may not give them.
@@ -187,6 +186,9 @@ pub struct Condition {
     pub d_nms_per_rad: [f64; 3],
     /// The gait's stride frequency in this condition (its controller's), Hz.
     pub stride_frequency_hz: f64,
+    /// The grid's joints whose target frequency was below their gravity floor here and that
+    /// have no spring (`impedance.gravity_floor = "clamp"`).
+    pub clamped_joints: [bool; 3],
     /// Controller label: the `controllers` entry, or the profile of `[base.controller]`.
     pub controller: String,
     /// Whether the controller is part of the run names (the study lists several).
@@ -301,7 +303,7 @@ impl Study {
         let mut conditions = Vec::new();
         let levels = controller_levels(&spec).map_err(|(key, message)| err(&key, message))?;
         let in_name = levels.len() > 1;
-        let mut converted = HashMap::new();
+        let mut converter = TargetConverter::default();
         for gait in &spec.gaits {
             for &payload_kg in &spec.payloads_kg {
                 for arm in &arm_levels {
@@ -313,17 +315,27 @@ impl Study {
                             k_nm_per_rad: [0.0; 3],
                             d_nms_per_rad: [0.0; 3],
                             stride_frequency_hz: 0.0,
+                            clamped_joints: [false; 3],
                             controller: controller.clone().unwrap_or_default(),
                             controller_in_name: in_name,
                         };
                         // The condition's first scenario gives its stride frequency and, for a
-                        // grid point, the scene and payload its impedance is converted for.
+                        // grid point, the scene and payload its impedance is converted for (the
+                        // conversion starts from the damped preset's values).
+                        if let (ArmLevel::Grid(_), Some(g)) = (arm, &grid) {
+                            let start = g.start_impedance(payload_kg);
+                            condition.k_nm_per_rad = start.k_nm_per_rad;
+                            condition.d_nms_per_rad = start.d_nms_per_rad;
+                        }
                         let probe = expand_one(&spec, &condition, table, 0, label)?;
                         condition.stride_frequency_hz = stride_frequency_hz(&probe);
                         let imp = match (arm, &grid) {
                             (ArmLevel::Grid(point), Some(g)) => {
-                                grid_impedance(g, point, &probe, &condition, &mut converted)
-                                    .map_err(|(key, message)| err(&key, message))?
+                                let r =
+                                    grid_impedance(g, point, &probe, &condition, &mut converter)
+                                        .map_err(|(key, message)| err(&key, message))?;
+                                condition.clamped_joints = r.clamped;
+                                r.impedance
                             }
                             _ => probe.arm_impedance(),
                         };
@@ -642,16 +654,15 @@ fn stride_frequency_hz(scenario: &Scenario) -> f64 {
 }
 
 /// The springs and dampers of a grid point in one condition: the explicit values, or the
-/// targets converted with the arm's linear model for the condition's scene and payload
-/// (rounded to [`STORED_DIGITS`] significant digits; `cache` keeps the conversions already
-/// made). Errors name the grid's axis key, the value, the condition and the allowed range.
+/// targets converted with the arm's linear model for the condition's scene and payload. Errors
+/// name the grid's axis key, the value, the condition and the allowed range.
 fn grid_impedance(
     grid: &ImpedanceGrid,
     point: &GridPoint,
     scenario: &Scenario,
     condition: &Condition,
-    cache: &mut HashMap<String, ArmImpedance>,
-) -> Result<ArmImpedance, (String, String)> {
+    converter: &mut TargetConverter,
+) -> Result<GridImpedance, (String, String)> {
     let values = grid.joint_values(point, condition.payload_kg, condition.stride_frequency_hz);
     let keys = grid.kind.keys();
     let at = format!(
@@ -659,32 +670,28 @@ fn grid_impedance(
         point.values[0], keys[1], point.values[1], condition.gait, condition.payload_kg
     );
     let axis_key = format!("impedance.{}", keys[0]);
-    let imp = match explicit_impedance(&values) {
-        Some(imp) => imp,
+    let result = match explicit_impedance(&values) {
+        Some(impedance) => GridImpedance {
+            impedance,
+            clamped: [false; 3],
+        },
         None => {
-            let cache_key = format!(
-                "{:?} {} {values:?}",
-                scenario.sim.scene, scenario.payload_kg
-            );
-            match cache.get(&cache_key) {
-                Some(imp) => *imp,
-                None => {
-                    let imp = convert_targets(scenario, &values)
-                        .map_err(|why| (axis_key.clone(), format!("{at}: {why}")))?;
-                    let rounded = ArmImpedance {
-                        k_nm_per_rad: imp
-                            .k_nm_per_rad
-                            .map(|k| round_significant(k, STORED_DIGITS)),
-                        d_nms_per_rad: imp
-                            .d_nms_per_rad
-                            .map(|d| round_significant(d, STORED_DIGITS)),
-                    };
-                    cache.insert(cache_key, rounded);
-                    rounded
-                }
+            let scene = resolve_scene(&scenario.sim.scene);
+            if !scene.exists() {
+                return Err((
+                    "base.sim.scene".into(),
+                    format!(
+                        "file {} not found (target axes are converted with the scene)",
+                        scene.display()
+                    ),
+                ));
             }
+            converter
+                .convert(&scene, scenario, &values, grid.gravity_floor)
+                .map_err(|why| (axis_key.clone(), format!("{at}: {why}")))?
         }
     };
+    let imp = result.impedance;
     for j in 0..3 {
         for (name, v, bounds, unit) in [
             ("k", imp.k_nm_per_rad[j], K_RANGE, "N m/rad"),
@@ -702,20 +709,7 @@ fn grid_impedance(
             }
         }
     }
-    Ok(imp)
-}
-
-/// Springs and dampers for joint settings with targets (natural frequency and damping ratio
-/// about the carrying equilibrium).
-fn convert_targets(
-    _scenario: &Scenario,
-    _values: &[JointValue; 3],
-) -> Result<ArmImpedance, String> {
-    Err(
-        "target axes (frequency_hz, frequency_ratio) need the arm's linear model, which this \
-         build does not have; give k_nm_per_rad and d_nms_per_rad"
-            .into(),
-    )
+    Ok(result)
 }
 
 #[cfg(test)]

@@ -81,9 +81,10 @@ pub fn group_by_condition<'a>(
 }
 
 /// The columns that describe a condition's arm after its `arm` label: the springs and dampers
-/// of the three joints, the gait's stride frequency and the grid coordinates (empty for a
-/// preset, and for the quantities the grid does not have).
-pub const ARM_COLUMNS: [&str; 12] = [
+/// of the three joints, the gait's stride frequency, the grid coordinates (empty for a preset,
+/// and for the quantities the grid does not have) and the grid's joints that a target below
+/// their gravity floor left without a spring (`3`, `1 3`; `impedance.gravity_floor = "clamp"`).
+pub const ARM_COLUMNS: [&str; 13] = [
     "k1_nm_per_rad",
     "k2_nm_per_rad",
     "k3_nm_per_rad",
@@ -96,6 +97,7 @@ pub const ARM_COLUMNS: [&str; 12] = [
     "grid_frequency_hz",
     "grid_frequency_ratio",
     "grid_damping_ratio",
+    "grid_clamped_joints",
 ];
 
 /// The values of [`ARM_COLUMNS`] for a condition.
@@ -118,6 +120,11 @@ pub fn arm_fields(c: &Condition) -> Vec<String> {
     ] {
         out.push(num(v));
     }
+    let clamped: Vec<String> = (0..3)
+        .filter(|j| c.clamped_joints[*j])
+        .map(|j| (j + 1).to_string())
+        .collect();
+    out.push(clamped.join(" "));
     out
 }
 
