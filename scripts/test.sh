@@ -3,7 +3,7 @@
 # then one short CLI run whose MCAP log is read back with the official Python reader (protobuf
 # channels decoded with their own schemas), the live view checked with a real Foxglove WebSocket
 # client, two runs stopped by SIGINT and SIGTERM whose logs are read back the same way, and a
-# small study swept and reported end to end.
+# small study and a small impedance grid swept and reported end to end.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
@@ -39,5 +39,9 @@ done
 cargo run -q -p pacc-runner -- sweep scenarios/study_smoke.toml --out "$out/smoke" --jobs 2
 cargo run -q -p pacc-runner -- report "$out/smoke"
 test -s "$out/smoke/report/report.md"
+# The arm's impedance as a factor: two presets and a 2 x 2 grid, 12 runs of 4 s.
+cargo run -q -p pacc-runner -- sweep scenarios/impedance_grid_smoke.toml --out "$out/grid" --jobs 2
+cargo run -q -p pacc-runner -- report "$out/grid"
+test -s "$out/grid/report/report.md"
 echo "scripts/test.sh: all checks passed"
 grep '^test result' "$out/cargo-test.log" | awk '{p += $4; f += $6} END {print "tests: " p " passed, " f " failed"}'
