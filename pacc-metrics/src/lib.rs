@@ -85,6 +85,7 @@
 //!     arm_q_rad: [0.0, -0.6, 0.1],
 //!     ee_force_w_n: [0.0, 0.0, -2.0 * 9.81],
 //!     zmp_margin: margin,
+//!     pressure: None,
 //! })?;
 //! let summary = run.summary();
 //! assert_eq!(summary.samples_used, 1);
@@ -109,7 +110,7 @@ pub use arm_response::{
 pub use error::MetricsError;
 pub use repetition::{DesignDelta, RepetitionStats, SummaryMetric};
 pub use run::{
-    MetricsSample, RunMetrics, RunMetricsConfig, RunSummaryMetrics, SampleClass,
+    MetricsSample, PressureSample, RunMetrics, RunMetricsConfig, RunSummaryMetrics, SampleClass,
     DEFAULT_NEAR_BOUNDARY_MARGIN_M, DEFAULT_VIOLATION_MARGIN_M,
 };
 pub use spectrum::{

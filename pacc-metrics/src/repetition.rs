@@ -71,11 +71,29 @@ pub enum SummaryMetric {
     /// `pct_time_margin_below_0`, percent.
     #[serde(rename = "pct_time_margin_below_0")]
     PctTimeMarginBelow0,
+    /// `cop_margin_mean_m`, m.
+    #[serde(rename = "cop_margin_mean_m")]
+    CopMarginMeanM,
+    /// `cop_margin_min_m`, m.
+    #[serde(rename = "cop_margin_min_m")]
+    CopMarginMinM,
+    /// `pct_time_cop_margin_below_0_04`, percent.
+    #[serde(rename = "pct_time_cop_margin_below_0_04")]
+    PctTimeCopMarginBelow0_04,
+    /// `zmp_cop_distance_rms_m`, m.
+    #[serde(rename = "zmp_cop_distance_rms_m")]
+    ZmpCopDistanceRmsM,
+    /// `zmp_cop_distance_max_m`, m.
+    #[serde(rename = "zmp_cop_distance_max_m")]
+    ZmpCopDistanceMaxM,
+    /// `pct_time_static_hook_margin_below_0_04`, percent.
+    #[serde(rename = "pct_time_static_hook_margin_below_0_04")]
+    PctTimeStaticHookMarginBelow0_04,
 }
 
 impl SummaryMetric {
     /// Every metric, in the order of the study's tables.
-    pub const ALL: [SummaryMetric; 17] = [
+    pub const ALL: [SummaryMetric; 23] = [
         SummaryMetric::RmsQ1Rad,
         SummaryMetric::RmsQ2Rad,
         SummaryMetric::RmsQ3Rad,
@@ -93,6 +111,12 @@ impl SummaryMetric {
         SummaryMetric::ZmpMarginMinM,
         SummaryMetric::PctTimeMarginBelow0_04,
         SummaryMetric::PctTimeMarginBelow0,
+        SummaryMetric::CopMarginMeanM,
+        SummaryMetric::CopMarginMinM,
+        SummaryMetric::PctTimeCopMarginBelow0_04,
+        SummaryMetric::ZmpCopDistanceRmsM,
+        SummaryMetric::ZmpCopDistanceMaxM,
+        SummaryMetric::PctTimeStaticHookMarginBelow0_04,
     ];
 
     /// The three quantities of the study's design map, in its panel order: % time with margin
@@ -123,6 +147,12 @@ impl SummaryMetric {
             Self::ZmpMarginMinM => "zmp_margin_min_m",
             Self::PctTimeMarginBelow0_04 => "pct_time_margin_below_0_04",
             Self::PctTimeMarginBelow0 => "pct_time_margin_below_0",
+            Self::CopMarginMeanM => "cop_margin_mean_m",
+            Self::CopMarginMinM => "cop_margin_min_m",
+            Self::PctTimeCopMarginBelow0_04 => "pct_time_cop_margin_below_0_04",
+            Self::ZmpCopDistanceRmsM => "zmp_cop_distance_rms_m",
+            Self::ZmpCopDistanceMaxM => "zmp_cop_distance_max_m",
+            Self::PctTimeStaticHookMarginBelow0_04 => "pct_time_static_hook_margin_below_0_04",
         }
     }
 
@@ -146,6 +176,12 @@ impl SummaryMetric {
             Self::ZmpMarginMinM => run.zmp_margin_min_m,
             Self::PctTimeMarginBelow0_04 => run.pct_time_margin_below_0_04,
             Self::PctTimeMarginBelow0 => run.pct_time_margin_below_0,
+            Self::CopMarginMeanM => run.cop_margin_mean_m,
+            Self::CopMarginMinM => run.cop_margin_min_m,
+            Self::PctTimeCopMarginBelow0_04 => run.pct_time_cop_margin_below_0_04,
+            Self::ZmpCopDistanceRmsM => run.zmp_cop_distance_rms_m,
+            Self::ZmpCopDistanceMaxM => run.zmp_cop_distance_max_m,
+            Self::PctTimeStaticHookMarginBelow0_04 => run.pct_time_static_hook_margin_below_0_04,
         }
     }
 }
@@ -312,6 +348,7 @@ mod tests {
                     time_s: i as f64,
                     arm_q_rad: [sign * amp_q1, 0.0, 0.0],
                     ee_force_w_n: [0.0; 3],
+                    pressure: None,
                     zmp_margin: SignedMargin {
                         kind,
                         margin_m: Some(m),

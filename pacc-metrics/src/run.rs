@@ -155,6 +155,27 @@ pub struct MetricsSample {
     pub ee_force_w_n: [f64; 3],
     /// ZMP margin and the kind of support it was measured against.
     pub zmp_margin: SignedMargin,
+    /// The same support seen through the true contact forces (when the source has them).
+    pub pressure: Option<PressureSample>,
+}
+
+/// What the true contact forces say about the same sample: the centre of pressure (CoP) of
+/// the ground reaction and a ZMP whose hook force is held at its static value.
+///
+/// The CoP of the actual contact forces always lies in the convex hull of the contact points,
+/// so its margin is never negative on a polygon of those points; the ZMP of the metric is a
+/// model (the robot as a point mass plus the hook force, angular momentum neglected) and may
+/// leave it. Their distance is the model's error.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PressureSample {
+    /// Signed margin of the contact forces' CoP to the support polygon of the sample.
+    pub cop_margin: SignedMargin,
+    /// Horizontal distance between the ZMP and the CoP, in m (`None`: either undefined).
+    pub zmp_cop_distance_m: Option<f64>,
+    /// ZMP margin with the hook force replaced by the payload's static weight (the hook where
+    /// it is): the margin change it shows against `zmp_margin` is the hook force's dynamic
+    /// part.
+    pub static_hook_margin: SignedMargin,
 }
 
 /// How [`RunMetrics::push`] classified a sample.
@@ -181,6 +202,7 @@ pub enum SampleClass {
 ///         arm_q_rad: [q1, 0.5, 0.0],
 ///         ee_force_w_n: [3.0, 4.0, -20.0],
 ///         zmp_margin: SignedMargin { kind: SupportKind::Polygon, margin_m: Some(0.05) },
+///         pressure: None,
 ///     })?;
 /// }
 /// let summary = run.summary();
@@ -202,6 +224,12 @@ pub struct RunMetrics {
     zmp_margin_m: RunningStats,
     margin_below_near: FractionBelow,
     margin_below_violation: FractionBelow,
+    cop_margin_m: RunningStats,
+    cop_margin_below_near: FractionBelow,
+    zmp_cop_distance_m: RunningStats,
+    static_hook_margin_m: RunningStats,
+    static_hook_margin_below_near: FractionBelow,
+    static_hook_margin_below_violation: FractionBelow,
     samples_total: u64,
     samples_excluded_transient: u64,
     samples_invalid: u64,
@@ -222,6 +250,18 @@ impl RunMetrics {
             zmp_margin_m: RunningStats::new(),
             margin_below_near: FractionBelow::with_finite_threshold(config.near_boundary_margin_m),
             margin_below_violation: FractionBelow::with_finite_threshold(config.violation_margin_m),
+            cop_margin_m: RunningStats::new(),
+            cop_margin_below_near: FractionBelow::with_finite_threshold(
+                config.near_boundary_margin_m,
+            ),
+            zmp_cop_distance_m: RunningStats::new(),
+            static_hook_margin_m: RunningStats::new(),
+            static_hook_margin_below_near: FractionBelow::with_finite_threshold(
+                config.near_boundary_margin_m,
+            ),
+            static_hook_margin_below_violation: FractionBelow::with_finite_threshold(
+                config.violation_margin_m,
+            ),
             samples_total: 0,
             samples_excluded_transient: 0,
             samples_invalid: 0,
@@ -288,6 +328,22 @@ impl RunMetrics {
             } => self.samples_margin_undefined += 1,
             _ => self.samples_margin_not_polygon += 1,
         }
+        if let Some(p) = &sample.pressure {
+            if let Some(d) = p.zmp_cop_distance_m {
+                self.zmp_cop_distance_m.add_finite(d);
+            }
+            if let (SupportKind::Polygon, Some(m)) = (p.cop_margin.kind, p.cop_margin.margin_m) {
+                self.cop_margin_m.add_finite(m);
+                self.cop_margin_below_near.add_finite(m);
+            }
+            if let (SupportKind::Polygon, Some(m)) =
+                (p.static_hook_margin.kind, p.static_hook_margin.margin_m)
+            {
+                self.static_hook_margin_m.add_finite(m);
+                self.static_hook_margin_below_near.add_finite(m);
+                self.static_hook_margin_below_violation.add_finite(m);
+            }
+        }
     }
 
     /// Number of samples accumulated so far.
@@ -338,6 +394,18 @@ impl RunMetrics {
             samples_margin_used: self.zmp_margin_m.count(),
             samples_margin_not_polygon: self.samples_margin_not_polygon,
             samples_margin_undefined: self.samples_margin_undefined,
+            cop_margin_mean_m: self.cop_margin_m.mean(),
+            cop_margin_min_m: self.cop_margin_m.min(),
+            pct_time_cop_margin_below_0_04: self.cop_margin_below_near.percent_below(),
+            zmp_cop_distance_rms_m: self.zmp_cop_distance_m.rms(),
+            zmp_cop_distance_max_m: self.zmp_cop_distance_m.max(),
+            static_hook_margin_mean_m: self.static_hook_margin_m.mean(),
+            pct_time_static_hook_margin_below_0_04: self
+                .static_hook_margin_below_near
+                .percent_below(),
+            pct_time_static_hook_margin_below_0: self
+                .static_hook_margin_below_violation
+                .percent_below(),
         }
     }
 }
@@ -347,6 +415,11 @@ fn is_finite_sample(s: &MetricsSample) -> bool {
         && s.arm_q_rad.iter().all(|q| q.is_finite())
         && s.ee_force_w_n.iter().all(|f| f.is_finite())
         && s.zmp_margin.margin_m.iter().all(|m| m.is_finite())
+        && s.pressure.iter().all(|p| {
+            p.cop_margin.margin_m.iter().all(|m| m.is_finite())
+                && p.zmp_cop_distance_m.iter().all(|d| d.is_finite())
+                && p.static_hook_margin.margin_m.iter().all(|m| m.is_finite())
+        })
 }
 
 /// A run's metrics over its post-settling interval (see the [module docs](crate::run)).
@@ -412,6 +485,32 @@ pub struct RunSummaryMetrics {
     pub samples_margin_not_polygon: u64,
     /// Used samples on a polygon support whose margin was undefined (ZMP undefined).
     pub samples_margin_undefined: u64,
+    /// Mean margin of the contact forces' centre of pressure, polygon supports, in m (`None`
+    /// also when the source gave no [`PressureSample`]).
+    #[serde(default)]
+    pub cop_margin_mean_m: Option<f64>,
+    /// Minimum CoP margin, polygon supports, in m.
+    #[serde(default)]
+    pub cop_margin_min_m: Option<f64>,
+    /// Percentage of polygon-support samples whose CoP margin is below the near-boundary
+    /// threshold.
+    #[serde(default)]
+    pub pct_time_cop_margin_below_0_04: Option<f64>,
+    /// RMS of the horizontal ZMP-CoP distance over the used samples, in m.
+    #[serde(default)]
+    pub zmp_cop_distance_rms_m: Option<f64>,
+    /// Largest ZMP-CoP distance, in m.
+    #[serde(default)]
+    pub zmp_cop_distance_max_m: Option<f64>,
+    /// Mean ZMP margin with the hook force at its static value, polygon supports, in m.
+    #[serde(default)]
+    pub static_hook_margin_mean_m: Option<f64>,
+    /// `pct_time_margin_below_0_04` with the hook force at its static value.
+    #[serde(default)]
+    pub pct_time_static_hook_margin_below_0_04: Option<f64>,
+    /// `pct_time_margin_below_0` with the hook force at its static value.
+    #[serde(default)]
+    pub pct_time_static_hook_margin_below_0: Option<f64>,
 }
 
 #[cfg(test)]
@@ -432,6 +531,7 @@ mod tests {
             arm_q_rad: q,
             ee_force_w_n: f,
             zmp_margin: SignedMargin { kind, margin_m: m },
+            pressure: None,
         }
     }
 
@@ -475,6 +575,50 @@ mod tests {
         assert!((s.ee_force_xy_peak_n.unwrap() - 2.0).abs() < 1e-6);
         assert_eq!(s.first_used_time_s, Some(5.0));
         assert!((s.last_used_time_s.unwrap() - 14.999).abs() < 1e-9);
+    }
+
+    #[test]
+    fn pressure_statistics_have_known_values() {
+        // 1000 used samples: CoP margin alternates 0.03 / 0.05 m, the ZMP-CoP distance is
+        // 3 mm or 4 mm, the static-hook margin is 0.02 m on a quarter of the samples.
+        let mut run = RunMetrics::new(RunMetricsConfig::new(0.0).unwrap());
+        for i in 0..1000 {
+            let odd = i % 2 == 1;
+            let poly = |m: f64| SignedMargin {
+                kind: POLY,
+                margin_m: Some(m),
+            };
+            let mut s = sample(i as f64 * 0.01, [0.0; 3], [0.0; 3], POLY, Some(0.1));
+            s.pressure = Some(PressureSample {
+                cop_margin: poly(if odd { 0.05 } else { 0.03 }),
+                zmp_cop_distance_m: Some(if odd { 0.004 } else { 0.003 }),
+                static_hook_margin: poly(if i % 4 == 0 { 0.02 } else { 0.08 }),
+            });
+            run.push(&s).unwrap();
+        }
+        // A sample on a line support counts for the distance only.
+        let mut line = sample(10.0, [0.0; 3], [0.0; 3], SupportKind::Line, Some(-0.01));
+        line.pressure = Some(PressureSample {
+            cop_margin: SignedMargin::undefined(SupportKind::Line),
+            zmp_cop_distance_m: Some(0.01),
+            static_hook_margin: SignedMargin::undefined(SupportKind::Line),
+        });
+        run.push(&line).unwrap();
+        let s = run.summary();
+        assert!((s.cop_margin_mean_m.unwrap() - 0.04).abs() < 1e-12);
+        assert_eq!(s.cop_margin_min_m, Some(0.03));
+        assert_eq!(s.pct_time_cop_margin_below_0_04, Some(50.0));
+        let rms = ((500.0 * 9e-6 + 500.0 * 16e-6 + 1e-4) / 1001.0_f64).sqrt();
+        assert!((s.zmp_cop_distance_rms_m.unwrap() - rms).abs() < 1e-12);
+        assert_eq!(s.zmp_cop_distance_max_m, Some(0.01));
+        assert_eq!(s.pct_time_static_hook_margin_below_0_04, Some(25.0));
+        assert_eq!(s.pct_time_static_hook_margin_below_0, Some(0.0));
+        assert!((s.static_hook_margin_mean_m.unwrap() - 0.065).abs() < 1e-12);
+        // Without pressure samples the fields stay undefined.
+        let mut bare = RunMetrics::new(RunMetricsConfig::new(0.0).unwrap());
+        bare.push(&sample(0.0, [0.0; 3], [0.0; 3], POLY, Some(0.1)))
+            .unwrap();
+        assert_eq!(bare.summary().cop_margin_mean_m, None);
     }
 
     #[test]

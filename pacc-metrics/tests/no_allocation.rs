@@ -66,6 +66,7 @@ fn per_sample_path_does_not_allocate() {
             time_s,
             arm_q_rad: [0.1 * phase, -0.6, 0.05 * phase],
             ee_force_w_n: [2.0 * phase, 0.5, -19.6],
+            pressure: None,
             zmp_margin: support.zmp_margin(&zmp),
         })
         .unwrap();

@@ -49,6 +49,7 @@ fn sample_of(time_s: f64, s: &Step) -> MetricsSample {
         time_s,
         arm_q_rad: s.q_rad,
         ee_force_w_n: s.f_n,
+        pressure: None,
         zmp_margin: SignedMargin {
             kind: s.kind,
             margin_m: s.margin_m,

@@ -44,6 +44,10 @@ pub struct Truth {
     pub hook_force_on_robot_w_n: [f64; 3],
     /// Payload centre, world, m.
     pub payload_w_m: [f64; 3],
+    /// Payload mass, kg.
+    pub payload_mass_kg: f64,
+    /// Acceleration of the payload's centre, world, m/s^2.
+    pub payload_acc_w_mps2: [f64; 3],
     /// Foot centres, world, m.
     pub feet_w_m: [[f64; 3]; 4],
     /// Feet touching the floor.
@@ -419,6 +423,14 @@ impl Plant {
         Vector3::new(v[a], v[a + 1], v[a + 2])
     }
 
+    /// Trunk acceleration of the last step (MuJoCo's free-joint `qacc`): linear (trunk origin,
+    /// world, m/s^2) and angular (trunk frame, rad/s^2).
+    pub fn base_acc(&self) -> ([f64; 3], [f64; 3]) {
+        let a = self.data.qacc();
+        let d = self.root_dadr;
+        ([a[d], a[d + 1], a[d + 2]], [a[d + 3], a[d + 4], a[d + 5]])
+    }
+
     /// Writes the 12 leg torques (N m, FL, FR, RL, RR x hip, thigh, calf) to the motors.
     pub fn apply_torques(&mut self, tau_nm: &[f64; 12]) {
         let motors = self.ids.motors;
@@ -497,6 +509,11 @@ impl Plant {
             hook_w_m: d.site_xpos_w_m(ids.hook_site),
             hook_force_on_robot_w_n: hook_force,
             payload_w_m: d.body_com_w_m(ids.payload),
+            payload_mass_kg: m.body_mass_kg(ids.payload),
+            payload_acc_w_mps2: {
+                let a = d.body_com_acc_w(ids.payload);
+                [a[3], a[4], a[5]]
+            },
             ..Truth::default()
         };
         for leg in 0..4 {

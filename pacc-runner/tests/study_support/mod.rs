@@ -140,6 +140,7 @@ pub fn fake_summary(
         max_time_below_three_feet_s: 0.0,
         trunk_height_range_m: Some((0.35, 0.37)),
         metrics,
+        excitation: None,
         ee_force_est_error_rms_n: Some(0.5),
         mpc_solve_us_median: Some(500.0),
         mpc_solve_us_p99: Some(900.0),

@@ -20,11 +20,16 @@
 //!
 //! [`run_episode`] runs an episode to its end and returns its [`RunSummary`].
 
+mod excitation;
 mod locomotion;
 mod log_frame;
 mod observation;
 mod termination;
 
+pub use excitation::{
+    ArmModelAtEquilibrium, ArmPrediction, ExcitationRecorder, ExcitationSummary, SignalSpectrum,
+    SIGNALS,
+};
 pub use locomotion::{LocomotionStats, LocomotionSummary};
 pub use log_frame::log_frame;
 pub use observation::Observation;
@@ -307,6 +312,7 @@ pub struct Episode<'a> {
     command: Command,
     metrics: RunMetrics,
     locomotion: LocomotionStats,
+    excitation: ExcitationRecorder,
     termination: Termination,
     zmp_config: ZmpConfig,
     recorder: Recorder,
@@ -359,6 +365,7 @@ impl<'a> Episode<'a> {
             },
             metrics: RunMetrics::new(metrics_cfg),
             locomotion: LocomotionStats::new(scenario.transient_s, dt_s),
+            excitation: ExcitationRecorder::new(scenario.transient_s, dt_s, scenario.duration_s),
             termination: Termination::default(),
             zmp_config: ZmpConfig::default(),
             recorder: Recorder {
@@ -433,9 +440,11 @@ impl<'a> Episode<'a> {
             arm_q_rad: obs.arm_q_rad,
             ee_force_w_n: obs.truth.hook_force_on_robot_w_n,
             zmp_margin: obs.margin,
+            pressure: Some(obs.pressure),
         });
         let estimate_w_n: [f64; 3] = self.controller.wrench_estimate().force_w_n.into();
         self.locomotion.push(&obs, estimate_w_n);
+        self.excitation.push(&obs, self.plant.base_acc());
         self.recorder.record(
             &obs,
             &self.plant,
@@ -495,6 +504,8 @@ impl<'a> Episode<'a> {
         let stats = self.controller.mpc_stats();
         let (med, p99) = median_p99(&mut self.solve_us);
         let loco = self.locomotion.summary();
+        let stride_frequency_hz = self.controller.config().gait.frequency_hz();
+        let excitation = self.excitation.summarise(stride_frequency_hz, None);
         let dt_s = self.plant.model().timestep_s();
         let mut summary = RunSummary {
             name: self.scenario.name.clone(),
@@ -511,6 +522,7 @@ impl<'a> Episode<'a> {
             max_time_below_three_feet_s: loco.max_time_below_three_feet_s,
             trunk_height_range_m: loco.trunk_height_range_m,
             metrics: self.metrics.summary(),
+            excitation,
             ee_force_est_error_rms_n: loco.hook_force_estimate_error_rms_n,
             mpc_solve_us_median: med,
             mpc_solve_us_p99: p99,

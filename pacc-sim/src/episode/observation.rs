@@ -3,7 +3,10 @@
 //! policy and the log.
 
 use crate::plant::{Plant, Truth};
-use pacc_metrics::{SignedMargin, SupportPolygon, Zmp, ZmpConfig};
+use pacc_metrics::{
+    GroundReaction, PressureSample, SignedMargin, SupportPolygon, Zmp, ZmpConfig, ZmpInput,
+    GRAVITY_W_MPS2,
+};
 
 /// One physics step's truth and measurements.
 #[derive(Debug, Clone)]
@@ -30,6 +33,10 @@ pub struct Observation {
     pub support: SupportPolygon,
     /// The ZMP's signed margin to that polygon.
     pub margin: SignedMargin,
+    /// The centre of pressure of the feet's true contact forces (`None`: no normal load).
+    pub cop: Option<Zmp>,
+    /// The CoP's margin, the ZMP-CoP distance and the margin with a static hook force.
+    pub pressure: PressureSample,
 }
 
 impl Observation {
@@ -46,7 +53,33 @@ impl Observation {
             Some(z) => support.zmp_margin(z),
             None => SignedMargin::undefined(support.kind()),
         };
+        let mut reaction = GroundReaction::new();
+        for leg in 0..4 {
+            if truth.foot_contact[leg] {
+                let _ = reaction.add_force(truth.foot_ground_w_m[leg], truth.grf_w_n[leg]);
+            }
+        }
+        let cop = Some(reaction.zero_moment_point(zmp_config)).filter(Zmp::is_defined);
+        let static_hook = ZmpInput {
+            hook_force_on_robot_w_n: GRAVITY_W_MPS2.map(|g| truth.payload_mass_kg * g),
+            ..truth.zmp_input()
+        };
+        let static_zmp = pacc_metrics::zmp_on_ground(&static_hook, zmp_config).ok();
+        let margin_of = |z: &Option<Zmp>| match z {
+            Some(z) => support.zmp_margin(z),
+            None => SignedMargin::undefined(support.kind()),
+        };
+        let xy = |z: &Option<Zmp>| z.as_ref().and_then(Zmp::xy_w);
+        let pressure = PressureSample {
+            cop_margin: margin_of(&cop),
+            zmp_cop_distance_m: xy(&zmp)
+                .zip(xy(&cop))
+                .map(|(a, b)| (a[0] - b[0]).hypot(a[1] - b[1])),
+            static_hook_margin: margin_of(&static_zmp),
+        };
         Observation {
+            cop,
+            pressure,
             truth,
             base_pos_w_m: pos.into(),
             base_quat_wxyz: [quat.w, quat.i, quat.j, quat.k],
