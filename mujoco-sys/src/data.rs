@@ -348,6 +348,16 @@ impl Data {
             body.index(),
         )
     }
+    /// Orientation of a body's inertial frame (the principal axes of
+    /// [`Model::body_inertia_kgm2`](crate::Model::body_inertia_kgm2)), rotation matrix to
+    /// world, row-major.
+    pub fn body_ximat_w(&self, body: BodyId) -> [f64; 9] {
+        // SAFETY: ximat has 9 * nbody entries.
+        mat9(
+            unsafe { raw_slice(self.raw().ximat, 9 * self.nbody()) },
+            body.index(),
+        )
+    }
     /// Body CoM in the world frame, m.
     pub fn body_com_w_m(&self, body: BodyId) -> [f64; 3] {
         // SAFETY: xipos has 3 * nbody entries.

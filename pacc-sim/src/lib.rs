@@ -9,6 +9,7 @@
 //! - [`controller_spec`]: the `[controller]` table, its profiles and the resolved configuration;
 //! - [`plant`]: the MuJoCo scene configured for a scenario, its sensors and its truth;
 //! - [`noise`]: the seeded sensor model;
+//! - [`robot`]: the controller's robot description read from the model;
 //! - [`episode`]: one run from the standing pose to its end, with its termination rules;
 //! - [`summary`]: the run's `summary.json`;
 //! - [`log`]: the MCAP log and the live Foxglove view;
@@ -31,5 +32,6 @@ pub mod log;
 pub mod noise;
 pub mod output;
 pub mod plant;
+pub mod robot;
 pub mod scenario;
 pub mod summary;

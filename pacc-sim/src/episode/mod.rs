@@ -41,8 +41,10 @@ use crate::log::{
 };
 use crate::output::{error_chain, stop, OutputError, RunFolder};
 use crate::plant::{configured_model, Plant, PlantError};
+use crate::robot::robot_params;
 use crate::scenario::Scenario;
 use crate::summary::{median_p99, Outcome, RunSummary};
+use mujoco_sys::Model;
 use nalgebra::Vector2;
 use pacc_metrics::{MetricsError, MetricsSample, RunMetrics, RunMetricsConfig, ZmpConfig};
 use pacc_mpc::{Command, Controller, ControllerConfig, ControllerError, RobotParams};
@@ -154,8 +156,9 @@ pub fn resolve_scene(scene: &Path) -> PathBuf {
     }
 }
 
-/// The controller's robot description for a scenario: the default Aliengo-with-arm, with the
-/// arm's actual stiffness and damping (the estimator needs them; the payload stays unknown).
+/// The controller of a scenario: the robot's parameters read from the scenario's scene (with
+/// its arm impedance; the payload stays unknown to the controller) and the `[controller]`
+/// table.
 pub fn controller_for(scenario: &Scenario) -> Result<Controller, EpisodeError> {
     controller_with(scenario, &|_| {})
 }
@@ -165,22 +168,22 @@ pub fn controller_with(
     scenario: &Scenario,
     configure: &dyn Fn(&mut ControllerConfig),
 ) -> Result<Controller, EpisodeError> {
-    build_controller(scenario, configure).map(|(controller, _)| controller)
+    let scene = resolve_scene(&scenario.sim.scene);
+    let model = Arc::new(configured_model(&scene, scenario).map_err(EpisodeError::Plant)?);
+    build_controller(scenario, &model, configure).map(|(controller, _)| controller)
 }
 
 /// The controller of a scenario and its `[controller]` table resolved (recorded in the
-/// summary; `configure` changes are not in it).
+/// summary; `configure` changes are not in it). The robot's parameters are read from the
+/// scenario's configured `model` ([`crate::robot::robot_params`]): the arm's actual stiffness
+/// and damping included (the estimator needs them; the payload stays unknown).
 fn build_controller(
     scenario: &Scenario,
+    model: &Arc<Model>,
     configure: &dyn Fn(&mut ControllerConfig),
 ) -> Result<(Controller, ControllerSpec), EpisodeError> {
-    let mut robot = RobotParams::aliengo_with_arm();
-    let imp = scenario.arm_impedance();
-    if let Some(arm) = robot.arm.as_mut() {
-        arm.stiffness_nm_per_rad = imp.k_nm_per_rad;
-        arm.damping_nms_per_rad = imp.d_nms_per_rad;
-        arm.spring_ref_rad = [0.0; 3];
-    }
+    let nominal_trunk_height_m = RobotParams::aliengo_with_arm().nominal_trunk_height_m;
+    let robot = robot_params(model, nominal_trunk_height_m).map_err(EpisodeError::Plant)?;
     let (mut config, resolved) = scenario
         .controller
         .build(&scenario.gait, scenario.control_tick_s())
@@ -340,7 +343,7 @@ impl<'a> Episode<'a> {
         let model = Arc::new(configured_model(&opts.scene, scenario).map_err(EpisodeError::Plant)?);
         let plant = Plant::new(Arc::clone(&model), &scenario.noise, scenario.seed)
             .map_err(EpisodeError::Plant)?;
-        let (controller, controller_config) = build_controller(scenario, configure)?;
+        let (controller, controller_config) = build_controller(scenario, &model, configure)?;
         let metrics_cfg = RunMetricsConfig::new(scenario.transient_s)
             .and_then(|c| c.with_arm_equilibrium_rad(plant.arm_equilibrium_rad()))
             .map_err(EpisodeError::Metrics)?;
