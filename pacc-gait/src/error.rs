@@ -2,6 +2,8 @@
 
 use core::fmt;
 
+pub use pacc_check::RangeError;
+
 use crate::Leg;
 
 /// Why a gait, foothold or swing parameter was rejected.
@@ -11,14 +13,7 @@ use crate::Leg;
 #[derive(Clone, Debug, PartialEq)]
 pub enum GaitError {
     /// A scalar parameter is outside its allowed range (or not finite).
-    OutOfRange {
-        /// Name of the field or argument, e.g. `"duty_factor"`.
-        field: &'static str,
-        /// The rejected value.
-        value: f64,
-        /// Human-readable allowed range, e.g. `"(0, 1)"`.
-        allowed: &'static str,
-    },
+    OutOfRange(RangeError),
     /// The per-leg phase offsets do not have one entry per leg.
     OffsetCount {
         /// Number of offsets given.
@@ -64,14 +59,7 @@ pub enum GaitError {
 impl fmt::Display for GaitError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            GaitError::OutOfRange {
-                field,
-                value,
-                allowed,
-            } => write!(
-                f,
-                "{field} = {value} is outside the allowed range {allowed}"
-            ),
+            GaitError::OutOfRange(e) => e.fmt(f),
             GaitError::OffsetCount { count } => write!(
                 f,
                 "phase_offsets has {count} entries, expected 4 (FL, FR, RL, RR)"
@@ -106,43 +94,25 @@ impl fmt::Display for GaitError {
     }
 }
 
+impl From<RangeError> for GaitError {
+    fn from(e: RangeError) -> Self {
+        GaitError::OutOfRange(e)
+    }
+}
+
 impl std::error::Error for GaitError {}
 
 /// `Ok(value)` if `value` is finite and strictly positive.
 pub(crate) fn require_positive(field: &'static str, value: f64) -> Result<f64, GaitError> {
-    if value.is_finite() && value > 0.0 {
-        Ok(value)
-    } else {
-        Err(GaitError::OutOfRange {
-            field,
-            value,
-            allowed: "(0, inf)",
-        })
-    }
+    Ok(pacc_check::positive(field, value)?)
 }
 
 /// `Ok(value)` if `value` is finite and non-negative.
 pub(crate) fn require_non_negative(field: &'static str, value: f64) -> Result<f64, GaitError> {
-    if value.is_finite() && value >= 0.0 {
-        Ok(value)
-    } else {
-        Err(GaitError::OutOfRange {
-            field,
-            value,
-            allowed: "[0, inf)",
-        })
-    }
+    Ok(pacc_check::non_negative(field, value)?)
 }
 
 /// `Ok(value)` if `value` is finite.
 pub(crate) fn require_finite(field: &'static str, value: f64) -> Result<f64, GaitError> {
-    if value.is_finite() {
-        Ok(value)
-    } else {
-        Err(GaitError::OutOfRange {
-            field,
-            value,
-            allowed: "finite",
-        })
-    }
+    Ok(pacc_check::finite(field, value)?)
 }

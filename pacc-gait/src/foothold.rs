@@ -380,7 +380,7 @@ mod tests {
         .unwrap_err();
         assert_eq!(
             err.to_string(),
-            "feedback_term_clip_m = -0.05 is outside the allowed range [0, inf)"
+            "`feedback_term_clip_m` = -0.05 is out of range (allowed: >= 0)"
         );
         assert!(FootholdPlanner::new(FootholdParams {
             lateral_offset_m: f64::NAN,

@@ -91,7 +91,7 @@ pub mod params;
 pub mod scheduler;
 pub mod swing;
 
-pub use error::GaitError;
+pub use error::{GaitError, RangeError};
 pub use foothold::{
     com_centred_reference_w, FlatGround, FootholdInput, FootholdParams, FootholdPlanner,
     GroundHeight,

@@ -32,7 +32,7 @@
 //!   stance 0.46 s, 0.15 cycle (0.11 s) of four-foot support between the
 //!   diagonal pairs; stride 0.07 m at 0.1 m/s.
 
-use crate::error::{require_positive, GaitError};
+use crate::error::{require_positive, GaitError, RangeError};
 use crate::Leg;
 
 /// One row of the table of named gaits: data, not code.
@@ -330,11 +330,11 @@ impl GaitParams {
     pub(crate) fn validate(&self) -> Result<(), GaitError> {
         require_positive("frequency_hz", self.frequency_hz)?;
         if !(self.duty_factor > 0.0 && self.duty_factor < 1.0) {
-            return Err(GaitError::OutOfRange {
+            return Err(GaitError::OutOfRange(RangeError {
                 field: "duty_factor",
                 value: self.duty_factor,
                 allowed: "(0, 1)",
-            });
+            }));
         }
         for leg in Leg::ALL {
             let value = self.phase_offset(leg);
@@ -455,10 +455,10 @@ mod tests {
             assert!(
                 matches!(
                     err,
-                    GaitError::OutOfRange {
+                    GaitError::OutOfRange(RangeError {
                         field: "duty_factor",
                         ..
-                    }
+                    })
                 ),
                 "{err}"
             );
@@ -468,10 +468,10 @@ mod tests {
             assert!(
                 matches!(
                     err,
-                    GaitError::OutOfRange {
+                    GaitError::OutOfRange(RangeError {
                         field: "frequency_hz",
                         ..
-                    }
+                    })
                 ),
                 "{err}"
             );

@@ -23,7 +23,7 @@
 
 use nalgebra::Vector3;
 
-use crate::error::{require_finite, require_non_negative, require_positive};
+use crate::error::{require_finite, require_non_negative, require_positive, RangeError};
 use crate::GaitError;
 
 /// Desired foot motion at one instant, world frame.
@@ -192,11 +192,11 @@ impl SwingTrajectory {
     pub fn retarget(&mut self, t_s: f64, new_target_w: Vector3<f64>) -> Result<(), GaitError> {
         check_point("new_target_w", &new_target_w)?;
         if !(t_s.is_finite() && t_s >= 0.0 && t_s < self.duration_s) {
-            return Err(GaitError::OutOfRange {
+            return Err(GaitError::OutOfRange(RangeError {
                 field: "t_s",
                 value: t_s,
                 allowed: "[0, duration_s)",
-            });
+            }));
         }
         let current = self.correction.eval(t_s);
         self.correction = Correction::quintic(
@@ -314,17 +314,20 @@ mod tests {
         let err = SwingTrajectory::new(p, p, 0.08, 0.0).unwrap_err();
         assert_eq!(
             err,
-            GaitError::OutOfRange {
+            GaitError::OutOfRange(RangeError {
                 field: "duration_s",
                 value: 0.0,
-                allowed: "(0, inf)"
-            }
+                allowed: "> 0"
+            })
         );
         assert!(SwingTrajectory::new(p, p, -0.01, 0.3).is_err());
         assert!(SwingTrajectory::new(Vector3::new(f64::NAN, 0.0, 0.0), p, 0.08, 0.3).is_err());
         let mut swing = level_swing();
         let err = swing.retarget(0.4, p).unwrap_err();
-        assert!(matches!(err, GaitError::OutOfRange { field: "t_s", .. }));
+        assert!(matches!(
+            err,
+            GaitError::OutOfRange(RangeError { field: "t_s", .. })
+        ));
         assert!(swing.retarget(-0.1, p).is_err());
         assert_eq!(swing, level_swing());
     }

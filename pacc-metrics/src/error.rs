@@ -2,6 +2,8 @@
 
 use std::fmt;
 
+pub use pacc_check::RangeError;
+
 /// Why an input or a configuration value was rejected.
 ///
 /// Every variant names the offending field and, where it applies, the value and the allowed
@@ -16,14 +18,7 @@ pub enum MetricsError {
         value: f64,
     },
     /// A finite value lies outside its allowed range.
-    OutOfRange {
-        /// Field name.
-        field: &'static str,
-        /// The rejected value.
-        value: f64,
-        /// The allowed range, human readable (for example `"> 0"`).
-        allowed: &'static str,
-    },
+    OutOfRange(RangeError),
     /// More points were given than a fixed-capacity container holds.
     TooManyPoints {
         /// Field name.
@@ -58,11 +53,7 @@ impl fmt::Display for MetricsError {
                     "{field} = {value} is not finite (allowed: a finite number)"
                 )
             }
-            Self::OutOfRange {
-                field,
-                value,
-                allowed,
-            } => write!(f, "{field} = {value} is out of range (allowed: {allowed})"),
+            Self::OutOfRange(e) => e.fmt(f),
             Self::TooManyPoints { field, count, max } => {
                 write!(f, "{field} has {count} points (allowed: at most {max})")
             }
@@ -107,14 +98,14 @@ mod tests {
 
     #[test]
     fn messages_name_field_value_and_range() {
-        let e = MetricsError::OutOfRange {
+        let e = MetricsError::OutOfRange(RangeError {
             field: "robot_mass_kg",
             value: -1.0,
             allowed: "> 0",
-        };
+        });
         assert_eq!(
             e.to_string(),
-            "robot_mass_kg = -1 is out of range (allowed: > 0)"
+            "`robot_mass_kg` = -1 is out of range (allowed: > 0)"
         );
         let e = MetricsError::NonFinite {
             field: "com_w[2]",

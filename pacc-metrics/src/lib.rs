@@ -107,7 +107,7 @@ pub use arm_response::{
     ArmLinearModel, ArmMatrices, ArmModelError, InputChannel, OutputMatrices, Prediction,
     INPUT_CHANNEL_COUNT, MASS_SYMMETRY_TOLERANCE,
 };
-pub use error::MetricsError;
+pub use error::{MetricsError, RangeError};
 pub use repetition::{DesignDelta, RepetitionStats, SummaryMetric};
 pub use run::{
     MetricsSample, PressureSample, RunMetrics, RunMetricsConfig, RunSummaryMetrics, SampleClass,

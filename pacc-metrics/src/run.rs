@@ -27,7 +27,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{ensure_finite, MetricsError};
+use crate::error::{ensure_finite, MetricsError, RangeError};
 use crate::stats::{FractionBelow, RunningStats};
 use crate::support::{SignedMargin, SupportKind};
 
@@ -66,11 +66,11 @@ impl RunMetricsConfig {
     pub fn new(transient_s: f64) -> Result<Self, MetricsError> {
         ensure_finite("transient_s", transient_s)?;
         if transient_s < 0.0 {
-            return Err(MetricsError::OutOfRange {
+            return Err(MetricsError::OutOfRange(RangeError {
                 field: "transient_s",
                 value: transient_s,
                 allowed: ">= 0",
-            });
+            }));
         }
         Ok(Self {
             transient_s,
@@ -109,11 +109,11 @@ impl RunMetricsConfig {
         ensure_finite("near_boundary_margin_m", near_boundary_margin_m)?;
         ensure_finite("violation_margin_m", violation_margin_m)?;
         if violation_margin_m > near_boundary_margin_m {
-            return Err(MetricsError::OutOfRange {
+            return Err(MetricsError::OutOfRange(RangeError {
                 field: "violation_margin_m",
                 value: violation_margin_m,
                 allowed: "<= near_boundary_margin_m",
-            });
+            }));
         }
         Ok(Self {
             near_boundary_margin_m,

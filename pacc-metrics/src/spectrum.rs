@@ -54,6 +54,8 @@
 
 use std::fmt;
 
+use crate::error::RangeError;
+
 use realfft::RealFftPlanner;
 
 /// Default segment length: 2048 samples, 20.48 s and a bin width of 0.0488 Hz at 100 Hz.
@@ -124,18 +126,18 @@ impl WelchSettings {
     /// Checks the fields (the struct's fields are public, so [`Psd::welch`] checks again).
     fn validate(&self) -> Result<(), SpectrumError> {
         if self.segment_len < MIN_SEGMENT_LEN {
-            return Err(SpectrumError::BadSettings {
+            return Err(SpectrumError::BadSettings(RangeError {
                 field: "segment_len",
                 value: self.segment_len as f64,
                 allowed: ">= 16",
-            });
+            }));
         }
         if !(0.0..1.0).contains(&self.overlap_fraction) {
-            return Err(SpectrumError::BadSettings {
+            return Err(SpectrumError::BadSettings(RangeError {
                 field: "overlap_fraction",
                 value: self.overlap_fraction,
                 allowed: "0 <= overlap_fraction < 1",
-            });
+            }));
         }
         Ok(())
     }
@@ -176,14 +178,7 @@ pub enum SpectrumError {
         value: f64,
     },
     /// A field of [`WelchSettings`] is out of range.
-    BadSettings {
-        /// Field name.
-        field: &'static str,
-        /// The rejected value.
-        value: f64,
-        /// The allowed range, human readable.
-        allowed: &'static str,
-    },
+    BadSettings(RangeError),
     /// The samples are so large (or the period so long) that the density overflows `f64`.
     Overflow {
         /// The total power that came out (infinite or NaN).
@@ -207,11 +202,7 @@ impl fmt::Display for SpectrumError {
                 "sample_period_s = {value} is out of range (allowed: finite and > 0, with a \
                  finite sample rate 1 / sample_period_s)"
             ),
-            Self::BadSettings {
-                field,
-                value,
-                allowed,
-            } => write!(f, "{field} = {value} is out of range (allowed: {allowed})"),
+            Self::BadSettings(e) => e.fmt(f),
             Self::Overflow { total_power } => write!(
                 f,
                 "the power spectral density overflows (total power {total_power}; allowed: \
@@ -797,7 +788,7 @@ mod tests {
         let err = WelchSettings::new(8, 0.5).unwrap_err();
         assert_eq!(
             err.to_string(),
-            "segment_len = 8 is out of range (allowed: >= 16)"
+            "`segment_len` = 8 is out of range (allowed: >= 16)"
         );
         for overlap in [1.0, -0.1, f64::NAN] {
             assert!(WelchSettings::new(64, overlap).is_err(), "{overlap}");
@@ -807,15 +798,15 @@ mod tests {
             };
             assert!(matches!(
                 Psd::welch(&ok, PERIOD_S, settings),
-                Err(SpectrumError::BadSettings {
+                Err(SpectrumError::BadSettings(RangeError {
                     field: "overlap_fraction",
                     ..
-                })
+                }))
             ));
         }
         assert_eq!(
             WelchSettings::new(64, 1.0).unwrap_err().to_string(),
-            "overlap_fraction = 1 is out of range (allowed: 0 <= overlap_fraction < 1)"
+            "`overlap_fraction` = 1 is out of range (allowed: 0 <= overlap_fraction < 1)"
         );
 
         let huge: Vec<f64> = ok.iter().map(|v| v * 1e200).collect();

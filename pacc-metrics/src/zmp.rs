@@ -41,7 +41,7 @@
 
 use serde::Serialize;
 
-use crate::error::{ensure_finite, ensure_finite_vec, MetricsError};
+use crate::error::{ensure_finite, ensure_finite_vec, MetricsError, RangeError};
 
 /// Gravity in the world frame (z up), in m/s^2, as fixed by the study protocol.
 pub const GRAVITY_W_MPS2: [f64; 3] = [0.0, 0.0, -9.81];
@@ -75,11 +75,11 @@ impl ZmpConfig {
         ensure_finite("ground_height_m", ground_height_m)?;
         ensure_finite("min_normal_load_n", min_normal_load_n)?;
         if min_normal_load_n <= 0.0 {
-            return Err(MetricsError::OutOfRange {
+            return Err(MetricsError::OutOfRange(RangeError {
                 field: "min_normal_load_n",
                 value: min_normal_load_n,
                 allowed: "> 0",
-            });
+            }));
         }
         Ok(Self {
             ground_height_m,
@@ -263,11 +263,11 @@ pub struct ZmpInput {
 pub fn zmp_on_ground(input: &ZmpInput, config: &ZmpConfig) -> Result<Zmp, MetricsError> {
     let m = ensure_finite("robot_mass_kg", input.robot_mass_kg)?;
     if m <= 0.0 {
-        return Err(MetricsError::OutOfRange {
+        return Err(MetricsError::OutOfRange(RangeError {
             field: "robot_mass_kg",
             value: m,
             allowed: "> 0",
-        });
+        }));
     }
     let a = ensure_finite_vec(
         [
@@ -553,11 +553,11 @@ mod tests {
         };
         assert_eq!(
             zmp_on_ground(&bad_mass, &ZmpConfig::default()),
-            Err(MetricsError::OutOfRange {
+            Err(MetricsError::OutOfRange(RangeError {
                 field: "robot_mass_kg",
                 value: 0.0,
                 allowed: "> 0"
-            })
+            }))
         );
         let nan_hook = ZmpInput {
             hook_w_m: [0.0, f64::NAN, 0.0],

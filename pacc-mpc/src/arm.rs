@@ -59,28 +59,8 @@ pub struct ArmParams {
     pub spring_ref_rad: [f64; 3],
 }
 
-/// A parameter that is out of its allowed range.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ArmParamError {
-    /// Name of the offending field.
-    pub field: &'static str,
-    /// Its value (for vectors: the offending component or norm).
-    pub value: f64,
-    /// Human-readable allowed range.
-    pub allowed: &'static str,
-}
-
-impl std::fmt::Display for ArmParamError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(
-            f,
-            "arm parameter `{}` = {} is invalid (allowed: {})",
-            self.field, self.value, self.allowed
-        )
-    }
-}
-
-impl std::error::Error for ArmParamError {}
+/// A arm parameter out of range (the shared out-of-range error).
+pub type ArmParamError = pacc_check::RangeError;
 
 impl ArmParams {
     /// The front-mounted arm of our scene (facts: `docs/robot.md`), in its damped configuration

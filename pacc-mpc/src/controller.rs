@@ -202,7 +202,10 @@ impl Controller {
         let gait = GaitScheduler::new(config.gait.clone())?;
         let footholds = FootholdPlanner::new(config.footholds)?;
         let arm = match robot.arm {
-            Some(params) => Some(ArmWrenchEstimator::new(params, config.arm_estimator)?),
+            Some(params) => Some(
+                ArmWrenchEstimator::new(params, config.arm_estimator)
+                    .map_err(ControllerError::Arm)?,
+            ),
             None => None,
         };
         check_weight_support(&robot, &config)?;

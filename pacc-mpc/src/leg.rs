@@ -32,28 +32,8 @@ pub struct LegParams {
     pub thigh_calf_mass_kg: [f64; 2],
 }
 
-/// A leg parameter out of range.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct LegParamError {
-    /// Offending field.
-    pub field: &'static str,
-    /// Its value.
-    pub value: f64,
-    /// Allowed range.
-    pub allowed: &'static str,
-}
-
-impl std::fmt::Display for LegParamError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(
-            f,
-            "leg parameter `{}` = {} is invalid (allowed: {})",
-            self.field, self.value, self.allowed
-        )
-    }
-}
-
-impl std::error::Error for LegParamError {}
+/// A leg parameter out of range (the shared out-of-range error).
+pub type LegParamError = pacc_check::RangeError;
 
 /// Lateral sign of a leg: +1 for left legs (FL, RL), -1 for right legs.
 pub const fn lateral_sign(leg: usize) -> f64 {

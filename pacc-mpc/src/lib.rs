@@ -79,6 +79,7 @@ pub use controller::*;
 /// The linear-algebra crate of the public API (re-exported so that users need not match its
 /// version by hand).
 pub use nalgebra;
+pub use pacc_check::RangeError;
 
 /// Magnitude of gravity, m/s^2 (acting along world -z), shared by every stage.
 pub use mpc::GRAVITY_MPS2;

@@ -101,6 +101,7 @@ use clarabel::solver::{
 };
 use model::{ExtWrench, StepModel, ANGVEL, POS, RPY, VEL};
 use nalgebra::{Matrix3, Vector2, Vector3};
+use pacc_check::RangeError;
 use qp::{CostWeights, ForceLimits, Layout, PatternRecorder, ValueWriter};
 use riccati::{CscView, RiccatiSettings, RiccatiSolver, RiccatiStatus, VarRole};
 use std::time::Instant;
@@ -470,11 +471,11 @@ impl Mpc {
     /// embedding that overruns its period). Allocates; call it outside the control loop.
     pub fn set_max_iter(&mut self, max_iter: u32) -> Result<(), MpcConfigError> {
         if max_iter == 0 {
-            return Err(MpcConfigError::OutOfRange {
+            return Err(MpcConfigError::OutOfRange(RangeError {
                 field: "max_iter",
                 value: 0.0,
                 allowed: ">= 1",
-            });
+            }));
         }
         let mut settings = self.solver.settings().clone();
         settings.max_iter = max_iter;

@@ -4,6 +4,7 @@ use nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
 use pacc_gait::GaitParams;
 use pacc_mpc::arm::ArmParams;
 use pacc_mpc::mpc::MpcConfigError;
+use pacc_mpc::RangeError;
 use pacc_mpc::{
     Command, Controller, ControllerConfig, ControllerError, RobotParams, RobotState, GRAVITY_MPS2,
 };
@@ -104,8 +105,8 @@ fn non_finite_state_is_an_error_naming_the_field() {
 
 fn field_of(err: ControllerError) -> &'static str {
     match err {
-        ControllerError::InvalidParam { field, .. } => field,
-        ControllerError::Mpc(MpcConfigError::OutOfRange { field, .. }) => field,
+        ControllerError::InvalidParam(RangeError { field, .. }) => field,
+        ControllerError::Mpc(MpcConfigError::OutOfRange(RangeError { field, .. })) => field,
         ControllerError::Mpc(MpcConfigError::InertiaNotPositiveDefinite { .. }) => {
             "inertia (not positive definite)"
         }

@@ -2,10 +2,11 @@
 
 use nalgebra::{Matrix3, Vector3};
 use pacc_mpc::mpc::{Mpc, MpcConfig, MpcConfigError, SrbdParams};
+use pacc_mpc::RangeError;
 
 fn out_of_range_field(srbd: SrbdParams, config: MpcConfig) -> &'static str {
     match Mpc::new(srbd, config) {
-        Err(MpcConfigError::OutOfRange { field, .. }) => field,
+        Err(MpcConfigError::OutOfRange(RangeError { field, .. })) => field,
         other => panic!("expected OutOfRange, got {other:?}"),
     }
 }

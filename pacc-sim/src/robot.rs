@@ -34,7 +34,7 @@ fn m3(a: [f64; 9]) -> Matrix3<f64> {
 ///
 /// ```no_run
 /// use pacc_sim::robot::robot_params;
-/// let model = mujoco_sys::Model::from_xml_path("assets/aliengo_arm.xml".as_ref())?;
+/// let model = mujoco_sys::Model::from_xml_path(std::path::Path::new("assets/aliengo_arm.xml"))?;
 /// let robot = robot_params(&std::sync::Arc::new(model), 0.35)?;
 /// println!("{:.3} kg", robot.mass_kg);
 /// # Ok::<(), Box<dyn std::error::Error>>(())

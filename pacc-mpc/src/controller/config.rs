@@ -1,6 +1,7 @@
 //! The robot's description and the controller's settings, with their validation.
 
 use nalgebra::{Matrix3, Vector3};
+use pacc_check::RangeError;
 use pacc_gait::{FootholdParams, GaitParams};
 
 use super::ControllerError;
@@ -68,25 +69,25 @@ impl RobotParams {
     /// Checks every field (mass, inertia, CoM, legs, arm, height).
     pub fn validate(&self) -> Result<(), ControllerError> {
         self.srbd().validate()?;
-        self.legs.validate()?;
+        self.legs.validate().map_err(ControllerError::Leg)?;
         if let Some(arm) = &self.arm {
-            arm.validate()?;
+            arm.validate().map_err(ControllerError::Arm)?;
         }
         if let Some(&value) = self.com_offset_b_m.iter().find(|v| !v.is_finite()) {
-            return Err(ControllerError::InvalidParam {
+            return Err(ControllerError::InvalidParam(RangeError {
                 field: "robot.com_offset_b_m",
                 value,
                 allowed: "finite",
-            });
+            }));
         }
         let h = self.nominal_trunk_height_m;
         let max_h = self.legs.thigh_length_m + self.legs.calf_length_m + self.legs.foot_radius_m;
         if !(h > 0.0 && h < max_h) {
-            return Err(ControllerError::InvalidParam {
+            return Err(ControllerError::InvalidParam(RangeError {
                 field: "robot.nominal_trunk_height_m",
                 value: h,
                 allowed: "> 0 and below the stretched leg (thigh + calf + foot radius)",
-            });
+            }));
         }
         Ok(())
     }
@@ -374,11 +375,11 @@ impl ControllerConfig {
     pub fn validate(&self) -> Result<(), ControllerError> {
         self.mpc.validate()?;
         let invalid = |field, value, allowed| {
-            Err(ControllerError::InvalidParam {
+            Err(ControllerError::InvalidParam(RangeError {
                 field,
                 value,
                 allowed,
-            })
+            }))
         };
         if self.mpc_period_ticks == 0 {
             return invalid("mpc_period_ticks", 0.0, ">= 1");

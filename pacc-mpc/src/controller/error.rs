@@ -7,19 +7,13 @@ use pacc_gait::GaitError;
 use crate::arm::ArmParamError;
 use crate::leg::LegParamError;
 use crate::mpc::{MpcConfigError, MpcInputError};
+use pacc_check::RangeError;
 
 /// Why the controller could not be built or could not compute torques.
 #[derive(Debug, Clone, PartialEq)]
 pub enum ControllerError {
     /// A robot or controller parameter is outside its allowed range.
-    InvalidParam {
-        /// Name of the field, e.g. `"robot.mass_kg"`.
-        field: &'static str,
-        /// The rejected value.
-        value: f64,
-        /// The allowed range.
-        allowed: &'static str,
-    },
+    InvalidParam(RangeError),
     /// The leg parameters were rejected.
     Leg(LegParamError),
     /// The arm parameters were rejected.
@@ -71,14 +65,7 @@ pub enum ControllerError {
 impl fmt::Display for ControllerError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            Self::InvalidParam {
-                field,
-                value,
-                allowed,
-            } => write!(
-                f,
-                "controller parameter `{field}` = {value} is invalid (allowed: {allowed})"
-            ),
+            Self::InvalidParam(e) => write!(f, "controller parameter {e}"),
             Self::Leg(e) => write!(f, "{e}"),
             Self::Arm(e) => write!(f, "{e}"),
             Self::Gait(e) => write!(f, "gait: {e}"),
@@ -124,18 +111,6 @@ impl std::error::Error for ControllerError {
             Self::MpcInput(e) => Some(e),
             _ => None,
         }
-    }
-}
-
-impl From<LegParamError> for ControllerError {
-    fn from(e: LegParamError) -> Self {
-        Self::Leg(e)
-    }
-}
-
-impl From<ArmParamError> for ControllerError {
-    fn from(e: ArmParamError) -> Self {
-        Self::Arm(e)
     }
 }
 

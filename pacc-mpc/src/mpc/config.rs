@@ -3,6 +3,8 @@
 use nalgebra::{Matrix3, Vector3};
 use std::fmt;
 
+pub use pacc_check::RangeError;
+
 /// Single-rigid-body parameters of the whole robot (trunk, legs and arm; not the payload).
 #[derive(Debug, Clone, PartialEq)]
 pub struct SrbdParams {
@@ -260,11 +262,11 @@ impl MpcConfig {
 
     pub(crate) fn validate(&self) -> Result<(), MpcConfigError> {
         if self.horizon_steps == 0 || self.horizon_steps > MAX_HORIZON_STEPS {
-            return Err(MpcConfigError::OutOfRange {
+            return Err(MpcConfigError::OutOfRange(RangeError {
                 field: "horizon_steps",
                 value: self.horizon_steps as f64,
                 allowed: "1..=200",
-            });
+            }));
         }
         check_range("dt_s", self.dt_s, "> 0 and <= 1", |v| v > 0.0 && v <= 1.0)?;
         check_range("mu", self.mu, "> 0", |v| v > 0.0)?;
@@ -301,11 +303,11 @@ impl MpcConfig {
             )?;
         }
         if self.max_iter == 0 {
-            return Err(MpcConfigError::OutOfRange {
+            return Err(MpcConfigError::OutOfRange(RangeError {
                 field: "max_iter",
                 value: 0.0,
                 allowed: ">= 1",
-            });
+            }));
         }
         if let Some(limit) = self.time_limit_s {
             check_range("time_limit_s", limit, "> 0", |v| v > 0.0)?;
@@ -324,29 +326,16 @@ fn check_range(
     allowed: &'static str,
     ok: impl Fn(f64) -> bool,
 ) -> Result<(), MpcConfigError> {
-    if value.is_finite() && ok(value) {
-        Ok(())
-    } else {
-        Err(MpcConfigError::OutOfRange {
-            field,
-            value,
-            allowed,
-        })
-    }
+    pacc_check::check(field, value, allowed, ok)
+        .map(|_| ())
+        .map_err(MpcConfigError::OutOfRange)
 }
 
 /// A rejected [`SrbdParams`] or [`MpcConfig`].
 #[derive(Debug, Clone, PartialEq)]
 pub enum MpcConfigError {
     /// A scalar parameter is outside its allowed range (or not finite).
-    OutOfRange {
-        /// Name of the field.
-        field: &'static str,
-        /// The rejected value.
-        value: f64,
-        /// The allowed range.
-        allowed: &'static str,
-    },
+    OutOfRange(RangeError),
     /// `srbd.inertia_b_kgm2` is not symmetric.
     InertiaNotSymmetric {
         /// Largest |I_ij - I_ji| \[kg m^2\].
@@ -364,11 +353,7 @@ pub enum MpcConfigError {
 impl fmt::Display for MpcConfigError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            Self::OutOfRange {
-                field,
-                value,
-                allowed,
-            } => write!(f, "MPC config: {field} = {value} is outside the allowed range {allowed}"),
+            Self::OutOfRange(e) => write!(f, "MPC config: {e}"),
             Self::InertiaNotSymmetric { max_asymmetry } => write!(
                 f,
                 "MPC config: srbd.inertia_b_kgm2 is not symmetric (max |I_ij - I_ji| = {max_asymmetry} kg m^2)"
