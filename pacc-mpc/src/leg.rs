@@ -216,9 +216,10 @@ pub fn stance_torques_nm(
 /// Gains of the swing-leg Cartesian controller.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SwingGains {
-    /// Cartesian stiffness (x, y, z in the body frame), N/m. Reference: 500.
+    /// Cartesian stiffness (x, y, z in the body frame), N/m. Default 500 on each axis, the
+    /// study's controllers' value (`docs/controller.md`).
     pub kp_npm: Vector3<f64>,
-    /// Cartesian damping, N s/m. Reference: 10.
+    /// Cartesian damping, N s/m. Default 10 on each axis, the study's controllers' value.
     pub kd_nspm: Vector3<f64>,
     /// Lumped mass at the foot for the feed-forward `m (a_des - g)`, kg. 0.6 kg: thigh (0.639)
     /// and calf (0.267) seen at the foot, most of the thigh's mass sitting near the hip.

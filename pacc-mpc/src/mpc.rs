@@ -2,14 +2,16 @@
 //! end-effector wrench as a known external force and moment.
 //!
 //! # Model
-//! The convex MPC of Di Carlo et al. (2018): one rigid body with the robot's mass and a
+//! The convex MPC of Di Carlo et al., "Dynamic Locomotion in the MIT Cheetah 3 Through Convex
+//! Model-Predictive Control" (IROS 2018): one rigid body with the robot's mass and a
 //! constant inertia, linearised about the reference yaw of each step, state (roll, pitch,
 //! yaw, CoM position, angular velocity, CoM velocity), inputs the four legs' ground reaction
 //! forces (world frame, acting on the robot). The external force `f_e` at the hook and its
 //! moment `(p_e - c) x f_e + tau_ext` about the CoM enter the linear and angular dynamics and
 //! are held constant over the horizon. The discretisation is exact for piecewise-constant
 //! forces (the system matrix is nilpotent); the gyroscopic term `w x I w` is dropped; the
-//! constant gravity state of the reference is carried as the affine term of the dynamics.
+//! constant gravity state of Di Carlo et al.'s formulation is carried as the affine term of the
+//! dynamics.
 //! Linearisation points of step k (t_k = k dt): yaw `rpy_ref.z + yaw_rate_ref t_k`, moment
 //! arms `foot_pos_w[k][i] - (com_pos_w + t_k (v_ref_x, v_ref_y, 0))`. The z reference is
 //! the mean height of the feet in contact at step 0 plus `com_height_ref_m`.
@@ -20,8 +22,8 @@
 //! Sparse form (states are variables, the dynamics are equality rows), solved by the backend
 //! of [`MpcConfig::backend`]: the stage-wise interior point with a Riccati recursion (default,
 //! module `riccati`: it reads the stage structure from the same P, q, A, b) or Clarabel (the
-//! reference). [`Mpc::compare_backends`] solves one QP with both; figures and the commands
-//! that reproduce them are in `docs/benchmarks.md`.
+//! reference backend the other is checked against). [`Mpc::compare_backends`] solves one QP
+//! with both; figures and the commands that reproduce them are in `docs/benchmarks.md`.
 //! Per stance leg and step: the friction pyramid `|f_x|, |f_y| <= mu f_z` and
 //! `f_min <= f_z <= f_max`; a swing leg's force rows are disabled and its dynamics columns
 //! zeroed, so its force is decoupled and reported as exactly zero. The sparsity pattern is
@@ -34,7 +36,9 @@
 //! Penalising |u|^2 instead biases the solution towards smaller forces: the body would
 //! sag slightly, as the force cost's gradient trades against a small height error.
 //!
-//! Optional soft support constraint ([`MpcConfig::support_margin_m`]): for each predicted
+//! Optional soft support constraint ([`MpcConfig::support_margin_m`]), here in its default form
+//! ([`SupportZmp::Static`], [`SupportPhases::ThreeOrFourFeet`]; the dynamic ZMP and the
+//! three-feet-only phases are described on those types): for each predicted
 //! state x_k (k = 1..N) whose step (k, or N-1 for x_N) has three or four planned contacts,
 //! the static ZMP (the CoM xy shifted by the external force's moment,
 //! `((c - e)_xy F_z + (e_z - h) F_xy) / (m g - F_z)`, held over the horizon: a front payload
@@ -51,37 +55,9 @@
 //! m g over four legs. Non-finite input is rejected with [`MpcInputError`].
 //!
 //! # Speed
-//! (Clarabel backend; both backends: `docs/benchmarks.md`.)
-//! `cargo run --release -p pacc-mpc --example solve_stats [-- --sweep]`: 3000 solves at 50 Hz
-//! along a 0.5 Hz crawl at 0.1 m/s with a 2 kg payload wrench ((0, 0, -35) N at
-//! (0.55, 0, 0.05) m from the CoM), closed loop on the model. On the 2-core development machine
-//! while other builds kept the load average at 4-6 (so these are upper bounds; the p99 is
-//! dominated by preemption):
-//!
-//! | run                         | median (us) | p99 (us) | iterations median / max |
-//! |-----------------------------|------------:|---------:|------------------------:|
-//! | default, 10 x 0.05 s        |         691 |     4970 |  9 / 16                 |
-//! | 2x horizon, 20 x 0.05 s     |        1828 |     6180 | 10 / 12                 |
-//! | 12 x 0.04 s                 |         852 |     5210 |  9 / 14                 |
-//! | 24 x 0.02 s                 |        1985 |     6570 | 10 / 15                 |
-//! | no support constraint       |         563 |     4760 |  8 / 10                 |
-//! | support margin 0.04 m       |         696 |     5100 | 10 / 17                 |
-//! | no equilibration            |         809 |     5080 | 11 / 15                 |
-//! | tol 1e-6 / 1e-8             |   693 / 770 |     5000 | 10 / 11                 |
-//! | condensed (dense P, states eliminated), solver only | 4460 | - | 8        |
-//!
-//! The goal of a 300 us median is not reached (about 2.3x above it): Clarabel is 99 % of the
-//! time (the data update about 10 us), and inside it the sparse LDL factorisation of the KKT
-//! matrix (QDLDL, dimension ~650, about 4000 non-zeros in L) takes about 45 % and its
-//! triangular solves about 20 %, once per interior-point iteration; the rest is residuals,
-//! the objective and cone updates. Clarabel has no warm start, so the iteration count (8-16)
-//! is the remaining lever. Measured reductions already in: no iterative refinement (-40 %),
-//! one support slack per step instead of one per edge and no redundant `f_z >= 0` row when
-//! `f_min = 0` (-15 %), forces coupled only to the velocity rows (exact trapezoidal form of
-//! the attitude and position rows, -11 %), only the structural non-zeros of Rz^T (-5 %),
-//! tolerance 1e-5 (one iteration). The condensed form is 6x slower with Clarabel (a dense
-//! 120 x 120 P in a sparse LDL, plus 0.35 ms to form P), so the sparse form is used.
-//! At 50 Hz a 0.7 ms solve is 3.5 % of one core.
+//! Solve times of both backends, the cost of each setting and where the time goes, with the
+//! commands that reproduce them (`cargo run --release -p pacc-mpc --example solve_stats`):
+//! `docs/benchmarks.md`.
 
 mod config;
 mod model;
@@ -106,10 +82,9 @@ use riccati::{CscView, RiccatiSettings, RiccatiSolver, RiccatiStatus, VarRole};
 use std::time::Instant;
 use support::SupportPolygon;
 
-/// Clarabel's iterative refinement of the KKT solves. Off: measured 40 % faster (1.55 ms
-/// instead of 2.6 ms per crawl solve) with the same iteration counts, no failures and the
-/// same test results; the static regularisation error it corrects (1e-8) is far below the
-/// solver tolerance.
+/// Clarabel's iterative refinement of the KKT solves. Off: the static regularisation error it
+/// corrects (1e-8) is far below the solver tolerance, and it costs a large share of the solve
+/// time for the same iteration counts (docs/benchmarks.md, "The MPC's defaults").
 const ITERATIVE_REFINEMENT: bool = false;
 
 /// Everything the MPC needs for one solve. All vectors are in the world frame.

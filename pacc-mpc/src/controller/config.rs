@@ -37,9 +37,10 @@ impl RobotParams {
     /// - CoM (0.0211, 0.0020, -0.0015) m in the trunk frame (robot alone: (-0.0026, 0.0021,
     ///   -0.0142); the arm moves it 2.4 cm forward).
     /// - Inertia about that CoM [[0.315, 0, -0.149], [0, 1.231, 0], [-0.149, 0, 1.177]] kg m^2
-    ///   (robot alone diag (0.233, 0.895, 0.920)). The reference implementation uses diag
-    ///   (0.231, 1.449, 1.503) for Aliengo alone; we keep the computed values, which treat the
-    ///   arm as rigid (its joints are soft, so this slightly overstates pitch and yaw inertia).
+    ///   (robot alone diag (0.233, 0.895, 0.920)). These computed values treat the arm as rigid
+    ///   (its joints are soft, so they slightly overstate the pitch and yaw inertia); the
+    ///   study's nominal controller's inertia for Aliengo alone is not used
+    ///   (`docs/controller.md`, "Values taken from the study's controllers").
     pub fn aliengo_with_arm() -> Self {
         #[rustfmt::skip]
         let inertia_b_kgm2 = Matrix3::new(
@@ -107,75 +108,50 @@ pub enum FootholdCentre {
 /// Settings of the [`crate::Controller`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct ControllerConfig {
-    /// The gait (default: back-diagonal crawl, the study's reference gait).
+    /// The gait (default: the back-diagonal crawl, [`GaitParams::bdc`]).
     pub gait: GaitParams,
-    /// The MPC (horizon, step, weights, constraints, solver settings). Default: the MPC's
-    /// own defaults but with the soft support constraint off (`support_margin_m: None`) and a
-    /// roll weight of 3000 instead of 500.
+    /// The MPC (horizon, step, weights, constraints, solver settings). Default (`robust`): the
+    /// MPC's own defaults ([`MpcConfig::default`]) with three changes:
     ///
-    /// Roll: the arm's yaw joint is vertical, so only its spring holds the payload's sideways
-    /// swing, and a rolled trunk tips the payload further to the low side (5 kg at 0.28 m
-    /// with 0.1 rad of roll: ~1.4 N m against the underdamped k1 = 0.5 N m/rad). In MuJoCo
-    /// with roll weight 500 the cross-diagonal crawl with 5 kg and the underdamped arm rolls
-    /// over after 4 s (the yaw joint drifts to 1.2 rad); with 3000 all 16 gait x payload (2,
-    /// 5 kg) x arm (D, UD) runs complete, max roll drops from 0.012-0.054 (D) and 0.07-0.16
-    /// rad (UD) to 0.008-0.039 and 0.028-0.065 rad, and speed and ZMP margins are unchanged.
+    /// - roll weight 3000 instead of 500: only the arm's yaw spring holds the payload's
+    ///   sideways swing, and a rolled trunk tips the payload further to the low side;
+    /// - the soft support constraint off (`support_margin_m: None`): on, it cost some 5 kg
+    ///   crawls with the underdamped arm their payload or their speed, while every condition
+    ///   walks without it (with [`FootholdCentre::LoadedCom`]);
+    /// - solver tolerance 1e-4 instead of 1e-5: the same walking with faster solves.
     ///
-    /// Why: that constraint keeps the robot's own CoM inside the crawl triangles, while with a
-    /// front payload the point that must stay inside is the CoM of robot *and* payload (5 kg
-    /// at the hook moves it ~9 cm forward). In MuJoCo (`pacc-runner`, 30 s, 0.1 m/s, damped
-    /// arm; measured before the velocity integral was added) the MPC defaults with
-    /// trunk-centred footholds walk every gait at 2 kg but the
-    /// circular crawl with 5 kg puts the payload on the floor after 4.4 s of walking, and a
-    /// 0.04 m margin fails sooner; without the constraint every gait at 2 and 5 kg completes.
-    /// Loaded-CoM footholds then cut the time with a negative ZMP margin with 5 kg from
-    /// 3.3-7.9 % (trunk-centred) to 1.3-1.4 % for the three crawls and give trot its commanded
-    /// speed (0.10 instead of 0.09 m/s). With 2 kg both centres give 1.3-1.4 %.
-    ///
-    /// The constraint now keeps the static ZMP with the payload force inside (see
-    /// [`MpcConfig::support_margin_m`]). Turned on with a 0.02 m margin (MuJoCo, 20 s, every
-    /// gait x payload x arm configuration) it cuts the crawls' time within 0.04 m of the edge
-    /// from 35-70 % to 17-42 %, but the back-diagonal crawl with 5 kg and the underdamped arm
-    /// puts the payload on the floor after 7.9 s and the cross-diagonal one slows to
-    /// 0.089 m/s, so it stays off.
-    ///
-    /// Solver tolerance 1e-4 (the MPC's own default is 1e-5): in MuJoCo (20 s, every gait x
-    /// payload x arm configuration) walking, attitude and ZMP margins are unchanged while the
-    /// median solve drops from ~480 to ~420 us; a shorter horizon (8 x 0.0625 s, ~320 us)
-    /// let the crawls with 5 kg and the underdamped arm leave the support polygon up to 2 %
-    /// of the time and was not taken.
+    /// The MuJoCo runs behind each: `docs/controller.md`, "Profile `robust`".
     pub mpc: MpcConfig,
     /// Solve the MPC every this many control ticks (and at every lift-off and touchdown, see
     /// `solve_on_contact_change`). Default 10: 50 Hz at the 500 Hz control rate, inside the
-    /// 20-100 Hz range common for convex MPC. Measured in MuJoCo (`pacc-runner`, 20 s, every
-    /// gait x payload x arm configuration): every episode completes at 50 Hz as at 100 Hz, with
-    /// the same mean velocity (0.099-0.100 m/s) and attitude bounds, at half the MPC cost.
+    /// 20-100 Hz range common for convex MPC; it walks every study condition as 100 Hz does, at
+    /// half the MPC cost (`docs/controller.md`, "Profile `robust`").
     pub mpc_period_ticks: u32,
     /// Also solve at a tick where a leg lifts off or touches down. Default true: otherwise a
     /// new stance leg carries no force for up to one MPC period.
     pub solve_on_contact_change: bool,
-    /// Swing apex height above the higher end point, m. Default 0.08 (reference 0.07-0.09).
+    /// Swing apex height above the higher end point, m. Default 0.08, inside the 0.07-0.09 of
+    /// the study's controllers (`docs/controller.md`).
     pub swing_height_m: f64,
     /// The swing curve ends this far below the planned touchdown point, m, so that the swing
     /// PD's tracking lag does not leave the foot in the air when the schedule switches it to
-    /// stance (the MPC and the telemetry keep the true touchdown point). Default 0.03: in
-    /// MuJoCo (30 s, damped arm) the feet otherwise land 10-12 ms after the scheduled
-    /// touchdown, while the MPC already loads them, and the true ZMP leaves the three-foot
-    /// triangle 1.4 % of the time in every crawl; 0.01 / 0.02 / 0.03 m cut that to 1.0 / 0.5 /
-    /// 0 % (minimum margins then +0.015 to +0.021 m), attitude and hook forces unchanged or
-    /// lower.
+    /// stance (the MPC and the telemetry keep the true touchdown point). Default 0.03: the
+    /// depth at which the crawls' feet land on schedule and the true ZMP no longer leaves the
+    /// three-foot triangle (`docs/controller.md`, "Profile `robust`").
     pub swing_touchdown_depth_m: f64,
     /// Swing-leg Cartesian gains.
     pub swing_gains: SwingGains,
     /// The swing touchdown follows the foothold planner until this fraction of the swing
     /// and is then frozen (late re-targets demand large accelerations). Default 0.8.
     pub retarget_until_swing_phase: f64,
-    /// Torques are clamped to this fraction of the actuator limits. Default 0.9 (reference).
+    /// Torques are clamped to this fraction of the actuator limits. Default 0.9, the study's
+    /// nominal controller's value (`docs/controller.md`).
     pub torque_limit_ratio: f64,
     /// Foothold planner parameters.
     pub footholds: FootholdParams,
-    /// Centre of the foothold pattern. Default [`FootholdCentre::LoadedCom`] (see
-    /// [`ControllerConfig::mpc`] for the measurements behind it).
+    /// Centre of the foothold pattern. Default [`FootholdCentre::LoadedCom`]: with a front
+    /// payload the crawl's support triangles must contain the CoM of robot and payload, which
+    /// sits ahead of the trunk's centre (`docs/controller.md`, "Profile `robust`").
     pub foothold_centre: FootholdCentre,
     /// The arm's wrench estimator settings.
     pub arm_estimator: ArmEstimatorConfig,
@@ -189,13 +165,12 @@ pub struct ControllerConfig {
     pub use_arm_wrench: bool,
     /// Gain of the integral velocity correction added to the MPC's velocity reference, 1/s
     /// (0 turns it off). Default 0.3 (a 3.3 s time constant, longer than a crawl cycle so
-    /// that the within-cycle sway is averaged out): without it the crawls in MuJoCo walk at
-    /// 0.085-0.088 m/s for 0.1 commanded (the SRBD model knows nothing of the joints' damping
-    /// and friction loss that drag the stance legs); with it at 0.0997-0.1000 m/s, with
-    /// unchanged attitude and ZMP margins.
+    /// that the within-cycle sway is averaged out). It removes the steady speed shortfall
+    /// left by the joints' damping and friction loss, which the SRBD model does not know
+    /// (`docs/controller.md`, "Profile `robust`").
     pub velocity_integral_gain_per_s: f64,
-    /// Clamp of the integral velocity correction per heading axis, m/s. Default 0.05 (half the
-    /// study's speed; the shortfall it removes in MuJoCo is 0.012-0.015 m/s).
+    /// Clamp of the integral velocity correction per heading axis, m/s. Default 0.05: half the
+    /// study's speed, several times the shortfall the correction removes.
     pub velocity_integral_limit_mps: f64,
     /// Time standing on four feet after construction before the gait may start, s. Default
     /// 0.5: lets the trunk settle at its height before the first lift-off.
@@ -205,7 +180,8 @@ pub struct ControllerConfig {
 /// Named controller settings.
 ///
 /// - [`ControllerProfile::Pacc`]: the payload-aware collaborative controller of the study, as
-///   close as its published settings allow (see [`ControllerConfig::pacc`]).
+///   close as its published settings allow (see [`ControllerConfig::pacc`] and
+///   `docs/controller.md`).
 /// - [`ControllerProfile::Robust`]: a tuning for robustness across every gait, payload and arm
 ///   (see [`ControllerConfig::robust`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -243,22 +219,23 @@ impl ControllerProfile {
 }
 
 impl ControllerConfig {
-    /// The study's controller ([`ControllerProfile::Pacc`]): the settings its authors
-    /// published, and our choice where they are silent or disagree.
+    /// The study's controller ([`ControllerProfile::Pacc`]): the settings published for it,
+    /// and the project's choice where they are silent or disagree (each setting and its reason:
+    /// `docs/controller.md`, "Profile `pacc`").
     ///
     /// - MPC weights roll/pitch/yaw (1000, 1200, 0) 1/rad^2, angular velocity (20, 20, 600)
     ///   s^2/rad^2, position (0, 0, 1500) 1/m^2, velocity 200 s^2/m^2 per axis, forces 1e-3
     ///   1/N^2 (the collaborative variant's weights).
     /// - Horizon 25 x 0.02 s, solved at 100 Hz (`mpc_period_ticks = 5` at 500 Hz) and at
-    ///   every contact change. The authors' simulation used 25 x 0.02 s; the 12 x 0.02 s of
-    ///   their nominal controller sees 0.24 s, less than one crawl swing (0.4 s), so the support
+    ///   every contact change. The study's own simulation used 25 x 0.02 s; the 12 x 0.02 s
+    ///   of the nominal controller sees 0.24 s, less than one crawl swing (0.4 s), so the support
     ///   constraint of the next three-foot phase would enter the plan too late.
     /// - Soft support constraint on the dynamic ZMP with the arm's force
     ///   ([`crate::mpc::SupportZmp::Dynamic`]), in three-foot phases only, margin 0.02 m (the
-    ///   value of the study's own code; 0.03 and 0.04 m also walk every condition, see the
-    ///   project's docs), linear slack cost 1000 per metre and step (the top of the published
-    ///   100-1000: the constraint is the point of the profile) plus the quadratic 1e3 that keeps
-    ///   the slack problem strictly convex.
+    ///   value of the study's own code; 0.03 and 0.04 m also walk every condition:
+    ///   `docs/study.md`, "The support margin"), linear slack cost 1000 per metre and step
+    ///   (the top of the published 100-1000: the constraint is the point of the profile) plus
+    ///   the quadratic 1e3 that keeps the slack problem strictly convex.
     /// - Footholds 0.1 m outboard of the hip joint (+-0.151 m from the trunk axis),
     ///   centred on the CoM of robot and estimated payload.
     /// - Everything else as [`ControllerConfig::robust`]: swing apex 0.08 m, Cartesian gains
@@ -328,8 +305,8 @@ impl ControllerConfig {
         c
     }
 
-    /// The robustness tuning ([`ControllerProfile::Robust`]); the reasons and measurements
-    /// behind each value are on the fields.
+    /// The robustness tuning ([`ControllerProfile::Robust`]); the reason for each value is on
+    /// its field, the measurements behind them in `docs/controller.md`, "Profile `robust`".
     pub fn robust() -> Self {
         Self {
             gait: GaitParams::bdc(),

@@ -65,11 +65,11 @@ pub struct MpcWeights {
 }
 
 impl Default for MpcWeights {
-    /// The weights of the nominal reference NMPC (`docs/controller.md`): position (0, 0, 1500) — x, y left free
-    /// so that the velocity command is tracked without a position spring; velocity 200 on each
-    /// axis; roll/pitch 500 (the upper end of the reference's 200-500, because the arm's payload
-    /// pitches the trunk), yaw 0 (heading is commanded through the yaw rate); angular rate
-    /// (20, 20, 50); force 1e-3.
+    /// The weights of the study's nominal controller (`docs/controller.md`, "Values taken from
+    /// the study's controllers"): position (0, 0, 1500), x and y left free so that the velocity
+    /// command is tracked without a position spring; velocity 200 on each axis; roll and pitch
+    /// 500, the upper end of its 200-500, because the arm's payload pitches the trunk; yaw 0
+    /// (the heading is commanded through the yaw rate); angular rate (20, 20, 50); force 1e-3.
     fn default() -> Self {
         Self {
             rpy: Vector3::new(500.0, 500.0, 0.0),
@@ -134,10 +134,10 @@ pub struct MpcConfig {
     pub f_max_n: f64,
     /// Cost weights.
     pub weights: MpcWeights,
-    /// Soft support constraint: when `Some(margin)`, the predicted CoM xy of every step with
-    /// three or four planned contacts is kept inside the support polygon shrunk by `margin`
-    /// \[m\]; violations are paid through nonnegative slacks. `None` disables it (no slack
-    /// variables are created).
+    /// Soft support constraint: when `Some(margin)`, the zero-moment point chosen by
+    /// `support_zmp` is kept, in every step of the phases chosen by `support_phases`, inside the
+    /// support polygon of the step's planned contacts shrunk by `margin` \[m\]; violations are
+    /// paid through nonnegative slacks. `None` disables it (no slack variables are created).
     pub support_margin_m: Option<f64>,
     /// Linear cost of the support slack of one step (its largest violation over the polygon's
     /// edges) \[1/m\] (> 0 when the support constraint is enabled).
@@ -167,7 +167,8 @@ pub struct MpcConfig {
 /// The QP solver of the MPC. Both solve the same QP (same data).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum QpBackend {
-    /// Clarabel, a general sparse interior-point solver: the reference.
+    /// Clarabel, a general sparse interior-point solver: the reference backend the Riccati
+    /// backend is checked against.
     Clarabel,
     /// The stage-wise interior-point solver with a Riccati recursion per iteration (see the
     /// [`crate::mpc`] module documentation). The default: the same answers as Clarabel on
@@ -204,31 +205,33 @@ impl QpBackend {
 }
 
 impl Default for MpcConfig {
-    /// Defaults, chosen by measurement with `examples/solve_stats.rs` (crawl at 0.1 m/s with
-    /// a 2 kg payload on the arm; figures in the [`crate::mpc`] docs):
+    /// Defaults for a crawl at 0.1 m/s with a payload on the arm. The values taken from the
+    /// study's nominal controller are listed in `docs/controller.md` ("Values taken from the
+    /// study's controllers"); the solve-time measurements behind the others, with the command
+    /// that reproduces them, in `docs/benchmarks.md` ("The MPC's defaults").
     ///
     /// - `horizon_steps = 10`, `dt_s = 0.05`: 0.5 s, one full crawl swing (0.4-0.49 s at
-    ///   0.45-0.5 Hz, duty 0.78-0.8) plus the four-foot phase before it. 12 x 0.04 s sees the
-    ///   same 0.48 s but costs 20 % more per solve for no change in the closed-loop crawl of the
-    ///   benchmark; 24 x 0.02 s costs 3x.
-    /// - `mu = 0.5`: the reference value; the pyramid is inscribed in the friction cone.
-    /// - `f_min_n = 0`, `f_max_n = 256`: the reference bounds, f_max = m g of Aliengo with the
-    ///   arm (26.138 kg x 9.81 m/s^2). Set `f_max_n` to m g of another robot.
-    /// - `weights`: the reference weights, see [`MpcWeights::default`].
-    /// - `support_margin_m = Some(0.02)`: the lower end of the reference's 0.02-0.04 m; with a
-    ///   front payload the CoM sits ahead of the centre and 0.04 m left up to 19 mm of slack in
-    ///   the benchmark (0.02 m: 4 mm) and needs more iterations. `None` saves about 20 % per
-    ///   solve. `support_slack_weight = 1e4` per metre and step makes a violation of 1 cm cost
-    ///   as much as a 0.7 m/s velocity error in one step (weight 200), so the slack is only used where
-    ///   the margin cannot be met without a violent motion (4 mm at most in the benchmark);
-    ///   `support_slack_quadratic_weight = 1e3` keeps the slack strictly convex.
-    /// - `max_iter = 40`: the crawl needs 8-16 iterations (median 9); 40 leaves room for hard
-    ///   transitions while bounding the worst case to a few milliseconds.
+    ///   0.45-0.5 Hz, duty 0.78-0.8) plus the four-foot phase before it; finer steps over the
+    ///   same time cost more per solve for the same closed-loop crawl.
+    /// - `mu = 0.5`: the nominal controller's value; the pyramid is inscribed in the friction
+    ///   cone.
+    /// - `f_min_n = 0`, `f_max_n = 256`: the nominal controller's bounds, f_max = m g of Aliengo
+    ///   with the arm (26.138 kg x 9.81 m/s^2). Set `f_max_n` to m g of another robot.
+    /// - `weights`: see [`MpcWeights::default`].
+    /// - `support_margin_m = Some(0.02)`: the lower end of the nominal controller's 0.02-0.04 m;
+    ///   with a front payload the CoM sits ahead of the polygon's centre, and a wider margin
+    ///   leaves more to the slack and needs more iterations. `support_slack_weight = 1e4` per
+    ///   metre and step makes a violation of 1 cm cost as much as a 0.7 m/s velocity error in
+    ///   one step (weight 200), so the slack is only used where the margin cannot be met
+    ///   without a violent motion; `support_slack_quadratic_weight = 1e3` keeps the slack
+    ///   strictly convex.
+    /// - `max_iter = 40`: several times the iterations a crawl needs (median 9), while bounding
+    ///   the worst case to a few milliseconds.
     /// - `time_limit_s = None`: the iteration limit already bounds the solve; an embedding
     ///   with a hard deadline can set it.
-    /// - `tol = 1e-5`: one iteration fewer than 1e-6; the forces are within 0.01 N of a 1e-9
-    ///   solve (tested); 1e-8 (Clarabel's default) adds 1-2 iterations.
-    /// - `equilibrate = true`: Ruiz scaling saves two iterations (9 instead of 11).
+    /// - `tol = 1e-5`: the forces are within 0.01 N of a 1e-9 solve (tested); tighter
+    ///   tolerances add iterations.
+    /// - `equilibrate = true`: Ruiz scaling saves iterations.
     /// - `backend`: see [`QpBackend::default`].
     fn default() -> Self {
         Self {

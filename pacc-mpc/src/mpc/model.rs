@@ -12,7 +12,7 @@
 //!
 //! with `r_i` the lever from the CoM to foot i, `s_i` the planned contact, `f_e` the external
 //! force and `tau_e = r_e x f_e + tau_ext` its moment about the CoM. The gyroscopic term
-//! `w x I w` is dropped, as in the reference. With the forces constant over a step, w and v
+//! `w x I w` is dropped, as in Di Carlo et al. With the forces constant over a step, w and v
 //! are linear in time and rpy, p quadratic, so the discretisation below is exact (zero-order
 //! hold):
 //!
@@ -23,7 +23,7 @@
 //!
 //! The trapezoidal form of the attitude and position rows is the same as the usual
 //! `x+ = (I + dt A) x + (dt I + dt^2/2 A) B u`, but couples the forces only to the velocity
-//! rows, which keeps the KKT factor sparser. The constant gravity state of the reference
+//! rows, which keeps the KKT factor sparser. The constant gravity state of Di Carlo et al.'s
 //! formulation is carried as an affine term instead (same model, one state fewer).
 
 use super::config::SrbdParams;

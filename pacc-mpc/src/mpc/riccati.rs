@@ -43,12 +43,12 @@
 use std::time::Instant;
 
 /// Fraction of the largest feasible step taken (keeps slacks and duals strictly positive).
-/// Measured with `solve_stats --backends-only`: 0.995 and 0.999 take 1-2 more iterations
-/// (median) and 0.995 hit the iteration limit 43 times in 3000 solves.
+/// Larger fractions took more iterations and hit the iteration limit (docs/benchmarks.md,
+/// "The Riccati backend's constants").
 const STEP_FRACTION: f64 = 0.99;
-/// Smallest initial slack of a row (the duals start at 1). Measured with `solve_stats
-/// --backends-only` (median iterations at 10 x 0.05 / 12 x 0.02 / 25 x 0.02): 1.0 gives
-/// 12 / 11 / 12, 0.3 12 / 13 / 12, 0.1 8 / 8 / 9, 0.03 10 / 13 / 10, 0.01 11 / 13 / 11.
+/// Smallest initial slack of a row (the duals start at 1): the value that needs the fewest
+/// iterations on the recorded MPC sequences (docs/benchmarks.md, "The Riccati backend's
+/// constants").
 const INITIAL_SLACK_MIN: f64 = 0.1;
 /// Reduced tolerance: a solve that stops early (iteration limit, numerical trouble) at a
 /// point meeting it is "almost solved" (the value of Clarabel's reduced gap tolerance).
