@@ -62,12 +62,15 @@ pub struct FootholdParams {
     /// so the hip passes over the foot at mid-stance).
     pub velocity_gain: f64,
     /// Per-axis clip of the velocity term, m; default `1.5 * 0.35 = 0.525`
-    /// (reference implementation).
+    /// (1.5 times the nominal trunk height, the value of the study's nominal
+    /// controller: `docs/controller.md`). At 0.1 m/s a crawl's velocity term
+    /// is 0.08 m, so the clip bounds only extreme commands.
     pub velocity_term_clip_m: f64,
     /// Multiplier on the capture-point gain `sqrt(z_nom / g)`; default 1.
     pub feedback_gain: f64,
     /// Per-axis clip of the velocity-error feedback term, m; default 0.05
-    /// (reference implementation).
+    /// (the study's nominal controller's value: `docs/controller.md`): it
+    /// bounds how far a velocity disturbance moves one foothold.
     pub feedback_term_clip_m: f64,
     /// Height of the tracked foot point above the ground at contact, m;
     /// default 0.0265 (Aliengo foot sphere radius, the foot point being the

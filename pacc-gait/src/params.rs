@@ -20,15 +20,16 @@
 //! | `cc` | circular crawl | LF-RF-RH-LH | 0.75, 0.5, 0, 0.25 | 0.5 | 0.8 | >= 3 |
 //! | `trot` | trot | (LF+RH)-(RF+LH) | 0.5, 0, 0, 0.5 | 1.4 | 0.65 | >= 2 |
 //!
-//! Why these defaults:
-//! - Crawls, 0.5 Hz and D = 0.8 (the upper end of the reference's
-//!   0.4-0.5 Hz / 0.78-0.8). Lift-offs are 0.25 cycle apart and a swing lasts
-//!   0.2 cycle (0.4 s), so three feet are always down and a 0.05 cycle
-//!   (0.1 s) four-foot phase separates the swings: time for the body to shift
-//!   from one support triangle to the next (D = 0.78 would leave 0.06 s). At
-//!   the study's 0.1 m/s the stride is 0.2 m, and a 20 x 0.04 s MPC horizon
-//!   sees a whole swing and the next lift-off.
-//! - Trot, 1.4 Hz and D = 0.65 (the reference's values): swing 0.25 s,
+//! Why these defaults (the study's gaits: `docs/protocol.md`, "Gaits"):
+//! - Crawls, 0.5 Hz and D = 0.8: the upper end of the 0.4-0.5 Hz and
+//!   0.78-0.8 the study's controllers use (`docs/controller.md`, "Values
+//!   taken from the study's controllers"). Lift-offs are 0.25 cycle apart
+//!   and a swing lasts 0.2 cycle (0.4 s), so three feet are always down and
+//!   a 0.05 cycle (0.1 s) four-foot phase separates the swings: time for the
+//!   body to shift from one support triangle to the next (D = 0.78 would
+//!   leave 0.06 s). At the study's 0.1 m/s the stride is 0.2 m, and a
+//!   20 x 0.04 s MPC horizon sees a whole swing and the next lift-off.
+//! - Trot, 1.4 Hz and D = 0.65, the study's trot: swing 0.25 s,
 //!   stance 0.46 s, 0.15 cycle (0.11 s) of four-foot support between the
 //!   diagonal pairs; stride 0.07 m at 0.1 m/s.
 
