@@ -23,10 +23,10 @@
 //! - **Signed margin** ([`SignedMargin`]): distance to the polygon boundary, positive inside,
 //!   zero on the boundary, negative outside; minus the distance for a line or point support;
 //!   undefined for no support or an undefined ZMP. Always paired with the support kind.
-//! - **Run metrics** ([`RunMetrics`] -> [`RunSummaryMetrics`]): the protocol's post-settling
-//!   statistics; samples before the transient are counted as excluded, non-finite samples as
-//!   invalid; margin statistics keep to polygon supports (trot's line support is counted in
-//!   `samples_margin_not_polygon`). See [`run`].
+//! - **Run metrics** ([`RunMetrics`] -> [`RunSummaryMetrics`]): the study's post-settling
+//!   statistics (`docs/protocol.md`, "Metrics of a run"); samples before the transient are
+//!   counted as excluded, non-finite samples as invalid; margin statistics keep to polygon
+//!   supports (trot's line support is counted in `samples_margin_not_polygon`). See [`run`].
 //! - **Repetitions** ([`RepetitionStats`], [`DesignDelta`]): mean, sample standard deviation,
 //!   min, max over repetitions and the design map's `Delta = UD - D`.
 //! - **Power spectra** ([`Psd::welch`]): one-sided power spectral density by Welch's method
@@ -39,7 +39,7 @@
 //!   motion, and a joint's spring/damper from a target frequency and damping ratio. Works on
 //!   whole records (it allocates), unlike the per-sample measurements. See [`arm_response`].
 //!
-//! # Choices where the protocol is silent
+//! # Choices where the study is silent
 //! - ZMP undefined below a normal load of 1 N ([`DEFAULT_MIN_NORMAL_LOAD_N`], configurable):
 //!   the ground cannot pull, and near zero the quotient is meaningless.
 //! - Geometric tolerance [`SUPPORT_TOLERANCE_M`] = 1e-9 m: closer points are duplicates, a
@@ -50,7 +50,7 @@
 //! - Margin statistics use only samples with a `Polygon` support and a defined margin; the
 //!   others are counted (`samples_margin_not_polygon`, `samples_margin_undefined`).
 //! - The force RMS is the RMS of the magnitude `|f_xy|` about zero (its mean is reported
-//!   separately); the joint RMS is about the post-settling mean, as the protocol defines.
+//!   separately); the joint RMS is about the post-settling mean, as the study defines it.
 //! - A sample with any non-finite field is invalid as a whole, also inside the transient; time
 //!   must strictly increase (a repeated or earlier time is an error, not a sample).
 //! - The transient length is the caller's (scenario's) choice: [`RunMetricsConfig::new`] has no

@@ -9,7 +9,8 @@
 //! 2. **transient**: a valid sample with `time_s < transient_s` — counted as excluded;
 //! 3. **used**: all other samples (`time_s >= transient_s`).
 //!
-//! # Metrics of the used samples (study protocol, "Metrics per run")
+//! # Metrics of the used samples
+//! The study's definitions (`docs/protocol.md`, "Metrics of a run"):
 //! - `rms_q_rad[i] = sqrt(mean((q_i - mean(q_i))^2))`: the post-settling mean is the joint's
 //!   reference value; `a13_rad = sqrt(rms_q1^2 + rms_q3^2)`.
 //! - `|f_xy| = hypot(f_x, f_y)` of the end-effector force: RMS about zero (`sqrt(mean(|f_xy|^2))`),
@@ -31,7 +32,7 @@ use crate::error::{ensure_finite, MetricsError};
 use crate::stats::{FractionBelow, RunningStats};
 use crate::support::{SignedMargin, SupportKind};
 
-/// Default near-boundary margin threshold, in m (protocol: about 11 % of the robot's width).
+/// Default near-boundary margin threshold, in m: the study's 0.04 m (`docs/protocol.md`).
 pub const DEFAULT_NEAR_BOUNDARY_MARGIN_M: f64 = 0.04;
 
 /// Default violation margin threshold, in m (below it the ZMP is outside the support polygon).

@@ -523,7 +523,7 @@ mod tests {
     use std::f64::consts::PI;
 
     const PERIOD_S: f64 = 0.01;
-    /// 59 s at 100 Hz, as after the protocol's transient.
+    /// 59 s at 100 Hz: the record of the [`DEFAULT_SEGMENT_LEN`] example.
     const SAMPLES: usize = 5900;
 
     /// `sum(a sin(2 pi f t + phase))` over `(a, f, phase)`, at 100 Hz.

@@ -91,7 +91,7 @@ impl RunningStats {
         self.defined(self.m2 / self.count as f64)
     }
 
-    /// RMS about the mean, `sqrt(mean((x - mean)^2))` (the protocol's oscillation RMS);
+    /// RMS about the mean, `sqrt(mean((x - mean)^2))` (the study's oscillation RMS);
     /// `None` without values.
     pub fn rms_about_mean(&self) -> Option<f64> {
         self.variance_population().map(f64::sqrt)

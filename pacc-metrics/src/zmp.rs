@@ -26,10 +26,10 @@
 //! p_y = (c_y A_z - (c_z - h) A_y - e_y F_z + (e_z - h) F_y) / (A_z - F_z)
 //! ```
 //!
-//! which is the study protocol's formula for `h = 0`. The denominator `A_z - F_z = R_z` is the
-//! **normal load** carried by the ground. Static check: with `a = 0` and a hanging payload of
-//! mass `M` (`F = (0, 0, -M g)`), `p_xy = (m c_xy + M e_xy) / (m + M)`: the payload pulls the
-//! ZMP towards the hook.
+//! which is the study's formula for `h = 0` (`docs/protocol.md`, "ZMP and support margin"). The
+//! denominator `A_z - F_z = R_z` is the **normal load** carried by the ground. Static check:
+//! with `a = 0` and a hanging payload of mass `M` (`F = (0, 0, -M g)`),
+//! `p_xy = (m c_xy + M e_xy) / (m + M)`: the payload pulls the ZMP towards the hook.
 //!
 //! # Degenerate case
 //! When the normal load is below [`ZmpConfig::min_normal_load_n`] (1 N by default:
@@ -43,7 +43,7 @@ use serde::Serialize;
 
 use crate::error::{ensure_finite, ensure_finite_vec, MetricsError};
 
-/// Gravity in the world frame (z up), in m/s^2, as fixed by the study protocol.
+/// Gravity in the world frame (z up), in m/s^2: the study's value (`docs/protocol.md`).
 pub const GRAVITY_W_MPS2: [f64; 3] = [0.0, 0.0, -9.81];
 
 /// Default minimum normal load (N) below which the ZMP is reported as undefined.

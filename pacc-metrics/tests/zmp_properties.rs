@@ -4,8 +4,8 @@
 //! Construction: random foot forces `R_i` (with tangential parts) at random ground points, a
 //! random hook force `F` at a random hook point and a random robot mass. Newton gives the CoM
 //! acceleration, `m a = m g + F + sum R_i`; the CoM's horizontal position is then chosen so that
-//! the horizontal moment about the CoM vanishes (the protocol neglects the angular-momentum
-//! rate). For such a motion the ZMP must be the feet's centre of pressure
+//! the horizontal moment about the CoM vanishes (the study's ZMP neglects the angular-momentum
+//! rate: `docs/protocol.md`). For such a motion the ZMP must be the feet's centre of pressure
 //! `sum(p_i R_iz) / sum(R_iz)`.
 
 use pacc_metrics::{zmp_on_ground, ZmpConfig, ZmpInput, GRAVITY_W_MPS2};
