@@ -133,6 +133,14 @@ impl Data {
         &self.model
     }
 
+    /// Mutable access to the model between steps, `None` unless this `Data` is the model's only
+    /// owner (no other `Arc` clone or weak reference alive). Only parameters may be edited this
+    /// way (the `Model` methods never change array sizes); for example, moving the pose a weld
+    /// holds ([`Model::set_weld_target`]) step by step.
+    pub fn model_mut(&mut self) -> Option<&mut Model> {
+        Arc::get_mut(&mut self.model)
+    }
+
     fn raw(&self) -> &ffi::mjData {
         // SAFETY: valid for the lifetime of self.
         unsafe { self.ptr.as_ref() }

@@ -114,5 +114,5 @@ pub use ids::{
     ActuatorId, BodyId, EqualityId, GeomId, JointId, KeyframeId, ObjectId, ObjectKind, SensorId,
     SiteId,
 };
-pub use model::{GeomType, JointType, Model};
+pub use model::{GeomType, JointType, Model, WeldTarget};
 pub use runtime::{init, library_version, library_version_string, take_warnings, HEADER_VERSION};

@@ -71,6 +71,31 @@ pub enum GeomType {
     Mesh,
 }
 
+/// What a weld equality holds (`eq_data` of an `mjEQ_WELD` constraint, MuJoCo 2.2 layout).
+///
+/// MuJoCo drives two things to zero: the distance between the point `anchor_body1_m` of body 1
+/// and the point `anchor_body2_m` of body 2 (each in its body's frame), and the vector part of
+/// `conj(q2) * q1 * relquat` (`q1`, `q2`: the bodies' world orientations). A weld is thus
+/// satisfied when body 1 sits with that point on body 2's point and with orientation
+/// `q1 = q2 * conj(relquat)`. With body 2 the world (a weld with `body1` only),
+/// `anchor_body2_m` is a world point and `conj(relquat)` body 1's world orientation: moving
+/// them between steps moves the pose the weld holds body 1 in.
+///
+/// The compiler fills these when it compiles the model: for the shipped scene's `trunk_hold`
+/// (no `anchor`, no `relpose`) the held point is the trunk point that lies on the world origin
+/// at `qpos0`, `(0, 0, -0.3373)` in the trunk's frame, and `relquat` is the identity.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WeldTarget {
+    /// The held point in body 2's frame, m (`eq_data[0..3]`).
+    pub anchor_body2_m: [f64; 3],
+    /// The held point in body 1's frame, m (`eq_data[3..6]`).
+    pub anchor_body1_m: [f64; 3],
+    /// The relative orientation, unit quaternion (w, x, y, z) (`eq_data[6..10]`).
+    pub relquat: [f64; 4],
+    /// Scale of the rotational part of the constraint (`eq_data[10]`).
+    pub torquescale: f64,
+}
+
 /// A compiled MuJoCo model.
 ///
 /// Load it once, edit parameters if needed (`&mut self` methods), then share it read-only as
@@ -774,6 +799,84 @@ impl Model {
         let width = ffi::mjNEQDATA as usize;
         // SAFETY: eq_data has neq * mjNEQDATA entries; exclusive access.
         unsafe { raw_slice_mut(self.raw_mut().eq_data, neq * width)[eq.0 * width] = offset };
+        Ok(())
+    }
+
+    fn weld_check(&self, eq: EqualityId) -> Result<String> {
+        let object = self.describe(eq);
+        // SAFETY: eq_type has neq entries.
+        let eq_type = unsafe { raw_slice(self.raw().eq_type, self.neq()) }[eq.0];
+        if eq_type == ffi::mjtEq::mjEQ_WELD as c_int {
+            Ok(object)
+        } else {
+            Err(Error::Unsupported {
+                object,
+                requirement: "must be a weld equality",
+            })
+        }
+    }
+
+    /// The pose a weld equality holds ([`WeldTarget`]).
+    ///
+    /// Errors: [`Error::Unsupported`] if the equality is not a weld.
+    pub fn weld_target(&self, eq: EqualityId) -> Result<WeldTarget> {
+        self.weld_check(eq)?;
+        let width = ffi::mjNEQDATA as usize;
+        // SAFETY: eq_data has neq * mjNEQDATA entries (mjNEQDATA = 11, all read here).
+        let d = &unsafe { raw_slice(self.raw().eq_data, self.neq() * width) }
+            [eq.0 * width..eq.0 * width + width];
+        Ok(WeldTarget {
+            anchor_body2_m: [d[0], d[1], d[2]],
+            anchor_body1_m: [d[3], d[4], d[5]],
+            relquat: [d[6], d[7], d[8], d[9]],
+            torquescale: d[10],
+        })
+    }
+
+    /// Sets the pose a weld equality holds ([`WeldTarget`]); takes effect at the next
+    /// `mj_forward` / `mj_step` (between steps, through [`Data::model_mut`](crate::Data::model_mut)
+    /// when the model is shared). The quaternion is normalised.
+    ///
+    /// Errors: [`Error::Unsupported`] if the equality is not a weld; [`Error::OutOfRange`] for a
+    /// non-finite value, a quaternion of norm below 1e-9 or a negative torque scale.
+    pub fn set_weld_target(&mut self, eq: EqualityId, target: &WeldTarget) -> Result<()> {
+        let object = self.weld_check(eq)?;
+        let values = target
+            .anchor_body2_m
+            .iter()
+            .chain(&target.anchor_body1_m)
+            .chain(&target.relquat)
+            .chain(std::iter::once(&target.torquescale));
+        for &value in values {
+            if !value.is_finite() {
+                return Err(Error::OutOfRange {
+                    field: "eq_data",
+                    object,
+                    value,
+                    allowed: "finite",
+                });
+            }
+        }
+        let norm = target.relquat.iter().map(|v| v * v).sum::<f64>().sqrt();
+        if norm < 1e-9 {
+            return Err(Error::OutOfRange {
+                field: "eq_data (relpose quaternion norm)",
+                object,
+                value: norm,
+                allowed: ">= 1e-9",
+            });
+        }
+        check_finite_nonnegative("eq_data (torquescale)", &object, target.torquescale)?;
+        let (neq, width) = (self.neq(), ffi::mjNEQDATA as usize);
+        // SAFETY: eq_data has neq * mjNEQDATA entries; exclusive access.
+        let d = &mut unsafe { raw_slice_mut(self.raw_mut().eq_data, neq * width) }
+            [eq.0 * width..eq.0 * width + width];
+        d[0..3].copy_from_slice(&target.anchor_body2_m);
+        d[3..6].copy_from_slice(&target.anchor_body1_m);
+        for (slot, v) in d[6..10].iter_mut().zip(target.relquat) {
+            *slot = v / norm;
+        }
+        d[10] = target.torquescale;
         Ok(())
     }
 }

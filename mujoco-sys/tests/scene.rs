@@ -382,3 +382,87 @@ fn geom_shapes_and_local_poses_match_the_xml_and_the_world_poses() {
         assert_close("unit quaternion", norm, 1.0, 1e-9);
     }
 }
+
+#[test]
+fn weld_target_moves_the_welded_trunk() {
+    let (mut model, scene) = load();
+    // The compiled trunk weld holds the trunk point on the world origin at qpos0.
+    let compiled = model.weld_target(scene.trunk_hold).unwrap();
+    assert_eq!(compiled.anchor_body2_m, [0.0; 3]);
+    for (a, e) in compiled.anchor_body1_m.iter().zip([0.0, 0.0, -0.3373]) {
+        assert_close("trunk point held", *a, e, 1e-12);
+    }
+    assert_eq!(compiled.relquat, [1.0, 0.0, 0.0, 0.0]);
+    assert_eq!(compiled.torquescale, 1.0);
+    model.set_equality_active(scene.trunk_hold, true);
+
+    let mut data = Data::new(Arc::new(model)).unwrap();
+    // Another owner of the model: no mutable access.
+    let other = Arc::clone(data.model());
+    assert!(data.model_mut().is_none());
+    drop(other);
+
+    // Hold the trunk origin 0.1 m above the standing pose, turned by 0.2 rad of yaw.
+    let yaw = 0.2_f64;
+    let target = mujoco_sys::WeldTarget {
+        anchor_body2_m: [0.0, 0.0, 0.4373],
+        anchor_body1_m: [0.0; 3],
+        // The weld holds q_trunk = conj(relquat); the setter normalises.
+        relquat: [2.0 * (yaw / 2.0).cos(), 0.0, 0.0, -2.0 * (yaw / 2.0).sin()],
+        torquescale: 1.0,
+    };
+    data.model_mut()
+        .expect("the data is the only owner")
+        .set_weld_target(scene.trunk_hold, &target)
+        .unwrap();
+    let stored = data.model().weld_target(scene.trunk_hold).unwrap();
+    assert_close("normalised w", stored.relquat[0], (yaw / 2.0).cos(), 1e-15);
+    data.reset_to_keyframe(scene.stand);
+    for _ in 0..1000 {
+        leg_pd(&mut data, &scene, 300.0, 4.0);
+        data.step();
+    }
+    data.check_divergence().unwrap();
+    let p = data.body_xpos_w_m(scene.trunk);
+    assert_close("lifted trunk z", p[2], 0.4373, 2e-3);
+    let q = data.body_xquat_w(scene.trunk);
+    assert_close("trunk yaw", 2.0 * q[3].atan2(q[0]), yaw, 2e-3);
+    assert_eq!(data.contact_count(), 0, "the lifted feet hang clear");
+}
+
+#[test]
+fn weld_target_rejects_other_equalities_and_bad_values() {
+    let (mut model, scene) = load();
+    let err = model.weld_target(scene.arm_holds[0]).unwrap_err();
+    assert_eq!(
+        err.to_string(),
+        "equality \"arm_hold1\": must be a weld equality"
+    );
+    let mut target = model.weld_target(scene.trunk_hold).unwrap();
+    assert!(matches!(
+        model.set_weld_target(scene.arm_holds[0], &target),
+        Err(mujoco_sys::Error::Unsupported { .. })
+    ));
+    target.anchor_body2_m[1] = f64::NAN;
+    assert!(matches!(
+        model.set_weld_target(scene.trunk_hold, &target),
+        Err(mujoco_sys::Error::OutOfRange {
+            field: "eq_data",
+            ..
+        })
+    ));
+    target.anchor_body2_m[1] = 0.0;
+    target.relquat = [0.0; 4];
+    assert!(matches!(
+        model.set_weld_target(scene.trunk_hold, &target),
+        Err(mujoco_sys::Error::OutOfRange { .. })
+    ));
+    target.relquat = [1.0, 0.0, 0.0, 0.0];
+    target.torquescale = -1.0;
+    assert!(model.set_weld_target(scene.trunk_hold, &target).is_err());
+    // Nothing was written by the refused calls.
+    assert_eq!(
+        model.weld_target(scene.trunk_hold).unwrap().anchor_body1_m[2],
+        -0.3373
+    );
+}
