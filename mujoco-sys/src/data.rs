@@ -133,6 +133,14 @@ impl Data {
         &self.model
     }
 
+    /// Mutable access to the model between steps, `None` unless this `Data` is the model's only
+    /// owner (no other `Arc` clone or weak reference alive). Only parameters may be edited this
+    /// way (the `Model` methods never change array sizes); for example, moving the pose a weld
+    /// holds ([`Model::set_weld_target`]) step by step.
+    pub fn model_mut(&mut self) -> Option<&mut Model> {
+        Arc::get_mut(&mut self.model)
+    }
+
     fn raw(&self) -> &ffi::mjData {
         // SAFETY: valid for the lifetime of self.
         unsafe { self.ptr.as_ref() }
@@ -345,6 +353,16 @@ impl Data {
         // SAFETY: xmat has 9 * nbody entries.
         mat9(
             unsafe { raw_slice(self.raw().xmat, 9 * self.nbody()) },
+            body.index(),
+        )
+    }
+    /// Orientation of a body's inertial frame (the principal axes of
+    /// [`Model::body_inertia_kgm2`](crate::Model::body_inertia_kgm2)), rotation matrix to
+    /// world, row-major.
+    pub fn body_ximat_w(&self, body: BodyId) -> [f64; 9] {
+        // SAFETY: ximat has 9 * nbody entries.
+        mat9(
+            unsafe { raw_slice(self.raw().ximat, 9 * self.nbody()) },
             body.index(),
         )
     }

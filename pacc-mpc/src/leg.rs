@@ -32,28 +32,8 @@ pub struct LegParams {
     pub thigh_calf_mass_kg: [f64; 2],
 }
 
-/// A leg parameter out of range.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct LegParamError {
-    /// Offending field.
-    pub field: &'static str,
-    /// Its value.
-    pub value: f64,
-    /// Allowed range.
-    pub allowed: &'static str,
-}
-
-impl std::fmt::Display for LegParamError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(
-            f,
-            "leg parameter `{}` = {} is invalid (allowed: {})",
-            self.field, self.value, self.allowed
-        )
-    }
-}
-
-impl std::error::Error for LegParamError {}
+/// A leg parameter out of range (the shared out-of-range error).
+pub type LegParamError = pacc_check::RangeError;
 
 /// Lateral sign of a leg: +1 for left legs (FL, RL), -1 for right legs.
 pub const fn lateral_sign(leg: usize) -> f64 {
@@ -216,9 +196,10 @@ pub fn stance_torques_nm(
 /// Gains of the swing-leg Cartesian controller.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SwingGains {
-    /// Cartesian stiffness (x, y, z in the body frame), N/m. Reference: 500.
+    /// Cartesian stiffness (x, y, z in the body frame), N/m. Default 500 on each axis, the
+    /// study's controllers' value (`docs/controller.md`).
     pub kp_npm: Vector3<f64>,
-    /// Cartesian damping, N s/m. Reference: 10.
+    /// Cartesian damping, N s/m. Default 10 on each axis, the study's controllers' value.
     pub kd_nspm: Vector3<f64>,
     /// Lumped mass at the foot for the feed-forward `m (a_des - g)`, kg. 0.6 kg: thigh (0.639)
     /// and calf (0.267) seen at the foot, most of the thigh's mass sitting near the hip.

@@ -11,6 +11,7 @@
 //! - [`arm_model`]: the arm linearised at its carrying equilibrium, and springs and dampers
 //!   designed for target frequencies;
 //! - [`noise`]: the seeded sensor model;
+//! - [`robot`]: the controller's robot description read from the model;
 //! - [`episode`]: one run from the standing pose to its end, with its termination rules;
 //! - [`summary`]: the run's `summary.json`;
 //! - [`log`]: the MCAP log and the live Foxglove view;
@@ -34,5 +35,6 @@ pub mod log;
 pub mod noise;
 pub mod output;
 pub mod plant;
+pub mod robot;
 pub mod scenario;
 pub mod summary;
