@@ -716,6 +716,625 @@ impl Figure for TimeSeriesFigure {
     }
 }
 
+/// The shape of a marker on a grid map or a scatter plot.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MarkerShape {
+    /// A circle (joint 1).
+    Circle,
+    /// A square (joint 2).
+    Square,
+    /// A triangle (joint 3).
+    Triangle,
+}
+
+/// A marker on a grid map: a position in cell units (cell `i` spans `[i, i + 1]`), filled black
+/// or white (with an outline of the other colour), and a short label beside it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GridMarker {
+    /// Along the columns, cell units.
+    pub x: f64,
+    /// Along the rows (upwards), cell units.
+    pub y: f64,
+    /// Shape.
+    pub shape: MarkerShape,
+    /// Black fill (else white).
+    pub filled: bool,
+    /// Text beside the marker.
+    pub label: String,
+}
+
+/// One panel of a grid map: `cells[row][col]` with row 0 at the bottom (the second axis's first
+/// value) and column 0 at the left; `None` = no completed run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GridPanel {
+    /// Caption.
+    pub title: String,
+    /// Values.
+    pub cells: Vec<Vec<Option<f64>>>,
+    /// Cells whose value is printed with a trailing `*` (see [`GridMapFigure::flag_note`]).
+    pub flagged: Vec<Vec<bool>>,
+    /// Markers drawn over the cells.
+    pub markers: Vec<GridMarker>,
+}
+
+/// Grid maps in rows and columns of panels (e.g. gaits x payloads) sharing their axes and one
+/// sequential colour scale; values printed in the cells.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GridMapFigure {
+    /// Figure title.
+    pub title: String,
+    /// Title of the column axis (with unit).
+    pub x_title: String,
+    /// Title of the row axis.
+    pub y_title: String,
+    /// Column labels, left to right.
+    pub x_ticks: Vec<String>,
+    /// Row labels, bottom to top.
+    pub y_ticks: Vec<String>,
+    /// Title of the colour bar (quantity and unit).
+    pub value_label: String,
+    /// Panels per row of the figure.
+    pub columns: usize,
+    /// Panels, row by row (`None`: an empty place).
+    pub panels: Vec<Option<GridPanel>>,
+    /// The markers' meaning: shape, fill, text.
+    pub legend: Vec<(MarkerShape, bool, String)>,
+    /// What a `*` after a value means (drawn under the title).
+    pub flag_note: Option<String>,
+}
+
+impl GridMapFigure {
+    /// The colour range: the smallest and largest value of every panel ((0, 1) without any).
+    pub fn range(&self) -> (f64, f64) {
+        let mut lo = f64::INFINITY;
+        let mut hi = f64::NEG_INFINITY;
+        for v in self
+            .panels
+            .iter()
+            .flatten()
+            .flat_map(|p| p.cells.iter().flatten().flatten())
+        {
+            lo = lo.min(*v);
+            hi = hi.max(*v);
+        }
+        if !(lo.is_finite() && hi.is_finite()) {
+            return (0.0, 1.0);
+        }
+        if hi - lo <= 1e-12 * hi.abs().max(1e-12) {
+            return (lo - 0.5 * lo.abs().max(1e-3), hi + 0.5 * hi.abs().max(1e-3));
+        }
+        (lo, hi)
+    }
+
+    fn rows(&self) -> usize {
+        self.panels.len().div_ceil(self.columns.max(1)).max(1)
+    }
+}
+
+/// A sequential palette (dark blue-violet to yellow, perceptually ordered), `t` in [0, 1];
+/// returns the colour and whether white text reads on it.
+fn sequential(t: f64) -> (RGBColor, bool) {
+    const STOPS: [(f64, f64, f64); 5] = [
+        (68.0, 1.0, 84.0),
+        (59.0, 82.0, 139.0),
+        (33.0, 145.0, 140.0),
+        (94.0, 201.0, 98.0),
+        (253.0, 231.0, 37.0),
+    ];
+    let t = if t.is_finite() {
+        t.clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    let x = t * (STOPS.len() - 1) as f64;
+    let i = (x.floor() as usize).min(STOPS.len() - 2);
+    let f = x - i as f64;
+    let (a, b) = (STOPS[i], STOPS[i + 1]);
+    let mix = |u: f64, v: f64| (u + (v - u) * f).round() as u8;
+    (
+        RGBColor(mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2)),
+        t < 0.55,
+    )
+}
+
+/// Decimals that give the largest |value| of `lo`..`hi` three significant digits.
+fn range_decimals(lo: f64, hi: f64) -> usize {
+    delta_decimals(lo.abs().max(hi.abs()))
+}
+
+/// Draws one marker at pixel `(x, y)`.
+fn draw_marker<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    (x, y): (i32, i32),
+    shape: MarkerShape,
+    filled: bool,
+    r: i32,
+) -> DrawResult {
+    let (fill, edge) = if filled {
+        (BLACK, WHITE)
+    } else {
+        (WHITE, BLACK)
+    };
+    let outline = |grow: i32, style: ShapeStyle| -> DrawResult {
+        let r = r + grow;
+        match shape {
+            MarkerShape::Circle => root.draw(&Circle::new((x, y), r, style)).map_err(e),
+            MarkerShape::Square => root
+                .draw(&Rectangle::new([(x - r, y - r), (x + r, y + r)], style))
+                .map_err(e),
+            MarkerShape::Triangle => root
+                .draw(&Polygon::new(
+                    vec![
+                        (x, y - r - r / 3),
+                        (x - r, y + r - r / 3),
+                        (x + r, y + r - r / 3),
+                    ],
+                    style,
+                ))
+                .map_err(e),
+        }
+    };
+    outline(2, edge.filled())?;
+    outline(0, fill.filled())
+}
+
+/// The legend of the markers, left to right from `x` at pixel row `y`.
+fn draw_marker_legend<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    legend: &[(MarkerShape, bool, String)],
+    (mut x, y): (i32, i32),
+) -> DrawResult {
+    let style = text_style(sz(14), Pos::new(HPos::Left, VPos::Center));
+    for (shape, filled, text) in legend {
+        draw_marker(root, (x + 7, y), *shape, *filled, 6)?;
+        let (w, _) = root.estimate_text_size(text, &style).map_err(e)?;
+        root.draw(&Text::new(text.clone(), (x + 20, y), style.clone()))
+            .map_err(e)?;
+        x += 20 + w as i32 + 24;
+    }
+    Ok(())
+}
+
+/// A vertical sequential colour bar from `lo` (bottom) to `hi` (top) with five ticks and a title.
+fn draw_sequential_bar<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    (left, top, bottom): (i32, i32, i32),
+    (lo, hi): (f64, f64),
+    title: &str,
+) -> DrawResult {
+    let right = left + 16;
+    const STEPS: i32 = 64;
+    for k in 0..STEPS {
+        let t = (2.0 * k as f64 + 1.0) / (2.0 * STEPS as f64);
+        let y_hi = bottom - (bottom - top) * (k + 1) / STEPS;
+        let y_lo = bottom - (bottom - top) * k / STEPS;
+        root.draw(&Rectangle::new(
+            [(left, y_hi), (right, y_lo)],
+            sequential(t).0.filled(),
+        ))
+        .map_err(e)?;
+    }
+    root.draw(&Rectangle::new(
+        [(left, top), (right, bottom)],
+        BLACK.mix(0.6).stroke_width(1),
+    ))
+    .map_err(e)?;
+    let decimals = range_decimals(lo, hi);
+    for t in [0.0, 0.25, 0.5, 0.75, 1.0] {
+        let y = bottom - (t * (bottom - top) as f64).round() as i32;
+        root.draw(&PathElement::new(vec![(right, y), (right + 4, y)], BLACK))
+            .map_err(e)?;
+        root.draw(&Text::new(
+            format_number(lo + t * (hi - lo), decimals),
+            (right + 6, y),
+            text_style(sz(12), Pos::new(HPos::Left, VPos::Center)),
+        ))
+        .map_err(e)?;
+    }
+    root.draw(&Text::new(
+        title.to_string(),
+        (right + sz(70) as i32, (top + bottom) / 2),
+        text_style(sz(13), Pos::new(HPos::Center, VPos::Center))
+            .transform(FontTransform::Rotate270),
+    ))
+    .map_err(e)
+}
+
+/// Width of the colour-bar column of a grid map, pixels.
+fn grid_bar_width() -> u32 {
+    sz(130)
+}
+
+impl Figure for GridMapFigure {
+    fn size(&self) -> (u32, u32) {
+        let cols = self.columns.max(1) as u32;
+        let w = (sz(40) + cols * 440 + grid_bar_width()).max(760);
+        (w, 110 + self.rows() as u32 * 390)
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult {
+        let body = header(root, &self.title, &[])?;
+        let (w, _) = root.dim_in_pixel();
+        let legend_y = sz(22) as i32 + 22;
+        if let Some(note) = &self.flag_note {
+            let style = text_style(sz(14), Pos::new(HPos::Left, VPos::Center));
+            let (nw, _) = root.estimate_text_size(note, &style).map_err(e)?;
+            root.draw(&Text::new(
+                note.clone(),
+                (w as i32 - 16 - nw as i32, legend_y),
+                style,
+            ))
+            .map_err(e)?;
+        }
+        draw_marker_legend(root, &self.legend, (16, legend_y))?;
+        let (bw, _) = body.dim_in_pixel();
+        let (maps, bar) = body.split_horizontally(bw.saturating_sub(grid_bar_width()));
+        let (_, maps) = maps.split_horizontally(sz(40));
+        let areas = maps.split_evenly((self.rows(), self.columns.max(1)));
+        let (lo, hi) = self.range();
+        let decimals = range_decimals(lo, hi);
+        let (nx, ny) = (self.x_ticks.len().max(1), self.y_ticks.len().max(1));
+        let mut extent: Option<(i32, i32)> = None;
+        let last_row = self.rows() - 1;
+        for (k, (panel, area)) in self.panels.iter().zip(&areas).enumerate() {
+            let Some(panel) = panel else { continue };
+            let (row, col) = (k / self.columns.max(1), k % self.columns.max(1));
+            let mut chart = ChartBuilder::on(area)
+                .caption(&panel.title, (FONT, sz(15)))
+                .margin(8)
+                .margin_left(sz(26))
+                .x_label_area_size(sz(44))
+                .y_label_area_size(sz(46))
+                .build_cartesian_2d(0f64..nx as f64, 0f64..ny as f64)
+                .map_err(e)?;
+            chart
+                .configure_mesh()
+                .disable_mesh()
+                .x_labels(0)
+                .y_labels(0)
+                .draw()
+                .map_err(e)?;
+            for (r, cells) in panel.cells.iter().enumerate() {
+                for (c, cell) in cells.iter().enumerate() {
+                    let (x0, y0) = (c as f64, r as f64);
+                    let flag = panel
+                        .flagged
+                        .get(r)
+                        .and_then(|f| f.get(c))
+                        .copied()
+                        .unwrap_or(false);
+                    let (fill, text, light_ink) = match cell {
+                        Some(v) => {
+                            let (color, light) = sequential((v - lo) / (hi - lo));
+                            let mut t = format_number(*v, decimals);
+                            if flag {
+                                t.push('*');
+                            }
+                            (color, t, light)
+                        }
+                        None => (MISSING, "n/a".to_string(), false),
+                    };
+                    let ink = if light_ink { WHITE } else { BLACK };
+                    chart
+                        .draw_series([Rectangle::new(
+                            [(x0, y0), (x0 + 1.0, y0 + 1.0)],
+                            fill.filled(),
+                        )])
+                        .map_err(e)?;
+                    chart
+                        .draw_series([Rectangle::new(
+                            [(x0, y0), (x0 + 1.0, y0 + 1.0)],
+                            WHITE.stroke_width(2),
+                        )])
+                        .map_err(e)?;
+                    chart
+                        .draw_series([Text::new(
+                            text,
+                            (x0 + 0.5, y0 + 0.5),
+                            text_style(sz(11), Pos::new(HPos::Center, VPos::Center)).color(&ink),
+                        )])
+                        .map_err(e)?;
+                }
+            }
+            for m in &panel.markers {
+                let (px, py) = chart.backend_coord(&(m.x, m.y));
+                draw_marker(root, (px, py), m.shape, m.filled, 7)?;
+                root.draw(&Text::new(
+                    m.label.clone(),
+                    (px + 10, py - 10),
+                    text_style(sz(11), Pos::new(HPos::Left, VPos::Center)),
+                ))
+                .map_err(e)?;
+            }
+            for (c, label) in self.x_ticks.iter().enumerate() {
+                let (px, py) = chart.backend_coord(&(c as f64 + 0.5, 0.0));
+                root.draw(&Text::new(
+                    label.clone(),
+                    (px, py + 6),
+                    text_style(sz(12), Pos::new(HPos::Center, VPos::Top)),
+                ))
+                .map_err(e)?;
+            }
+            for (r, label) in self.y_ticks.iter().enumerate() {
+                let (px, py) = chart.backend_coord(&(0.0, r as f64 + 0.5));
+                root.draw(&Text::new(
+                    label.clone(),
+                    (px - 6, py),
+                    text_style(sz(12), Pos::new(HPos::Right, VPos::Center)),
+                ))
+                .map_err(e)?;
+            }
+            let (left, bottom) = chart.backend_coord(&(0.0, 0.0));
+            let (right, top) = chart.backend_coord(&(nx as f64, ny as f64));
+            extent = Some(extent.map_or((top, bottom), |(t, b)| (t.min(top), b.max(bottom))));
+            if row == last_row || k + self.columns.max(1) >= self.panels.len() {
+                root.draw(&Text::new(
+                    self.x_title.clone(),
+                    ((left + right) / 2, bottom + sz(24) as i32),
+                    text_style(sz(13), Pos::new(HPos::Center, VPos::Top)),
+                ))
+                .map_err(e)?;
+            }
+            if col == 0 {
+                root.draw(&Text::new(
+                    self.y_title.clone(),
+                    (left - sz(48) as i32, (top + bottom) / 2),
+                    text_style(sz(13), Pos::new(HPos::Center, VPos::Center))
+                        .transform(FontTransform::Rotate270),
+                ))
+                .map_err(e)?;
+            }
+        }
+        let (bx, _) = bar.get_base_pixel();
+        let (top, bottom) = extent.unwrap_or((100, 300));
+        // The bar spans the middle of the panels' height, at most 600 pixels.
+        let mid = (top + bottom) / 2;
+        let half = ((bottom - top) / 2).min(300);
+        draw_sequential_bar(
+            root,
+            (bx + 10, mid - half, mid + half),
+            (lo, hi),
+            &self.value_label,
+        )
+    }
+}
+
+/// One series of points of a [`ScatterFigure`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct ScatterSeries {
+    /// Legend text.
+    pub label: String,
+    /// Colour.
+    pub color: RGBColor,
+    /// Filled (else hollow) markers.
+    pub filled: bool,
+    /// Points (x, y), both > 0 on log axes.
+    pub points: Vec<(f64, f64)>,
+}
+
+/// One panel of a [`ScatterFigure`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct ScatterPanel {
+    /// Caption.
+    pub title: String,
+    /// Series, drawn in order.
+    pub series: Vec<ScatterSeries>,
+    /// Draw the line y = x.
+    pub identity_line: bool,
+    /// Vertical reference lines (x, label).
+    pub x_references: Vec<(f64, String)>,
+    /// A text in the panel's upper left corner (e.g. a correlation).
+    pub note: String,
+}
+
+/// Scatter plots side by side on log-log axes (decade grid lines, labels 1-2-5 per decade).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ScatterFigure {
+    /// Figure title.
+    pub title: String,
+    /// x axis description (with unit).
+    pub x_label: String,
+    /// y axis description (with unit).
+    pub y_label: String,
+    /// Panels, left to right.
+    pub panels: Vec<ScatterPanel>,
+    /// Same square range on both axes in every panel (predicted vs measured).
+    pub equal_axes: bool,
+}
+
+/// The log10 range covering `values` (> 0), widened to whole 1-2-5 steps.
+fn log_range(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for v in values.filter(|v| *v > 0.0 && v.is_finite()) {
+        lo = lo.min(v.log10());
+        hi = hi.max(v.log10());
+    }
+    if !(lo.is_finite() && hi.is_finite()) {
+        return (-3.0, 0.0);
+    }
+    let pad = 0.05 * (hi - lo).max(0.2);
+    (lo - pad, hi + pad)
+}
+
+/// Tick values (1, 2, 5 per decade, fewer when the range spans many decades) inside
+/// `lo..hi` (log10).
+fn log_ticks(lo: f64, hi: f64) -> Vec<f64> {
+    let mantissas: &[f64] = if hi - lo > 3.0 {
+        &[1.0]
+    } else {
+        &[1.0, 2.0, 5.0]
+    };
+    let mut out = Vec::new();
+    for decade in (lo.floor() as i32)..=(hi.ceil() as i32) {
+        for m in mantissas {
+            let v = m * 10f64.powi(decade);
+            let l = v.log10();
+            if l >= lo && l <= hi {
+                out.push(v);
+            }
+        }
+    }
+    out
+}
+
+/// A tick value on a log axis: as few digits as it needs (`0.002`, `0.5`, `20`).
+pub fn format_log_tick(v: f64) -> String {
+    let decimals = (-v.log10().floor()).max(0.0) as usize;
+    format_number(v, decimals)
+}
+
+impl Figure for ScatterFigure {
+    fn size(&self) -> (u32, u32) {
+        let n = self.panels.len().max(1) as u32;
+        ((560 * n).max(760), 640)
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult {
+        let mut legend: Vec<SeriesStyle> = Vec::new();
+        for s in self.panels.iter().flat_map(|p| &p.series) {
+            if !legend.iter().any(|l| l.label == s.label) {
+                legend.push(SeriesStyle {
+                    label: s.label.clone(),
+                    color: s.color,
+                });
+            }
+        }
+        let body = header(root, &self.title, &legend)?;
+        let areas = body.split_evenly((1, self.panels.len().max(1)));
+        let all = |axis: usize| {
+            self.panels
+                .iter()
+                .flat_map(|p| p.series.iter().flat_map(|s| &s.points))
+                .map(move |p| if axis == 0 { p.0 } else { p.1 })
+                .collect::<Vec<f64>>()
+        };
+        let shared = if self.equal_axes {
+            let both: Vec<f64> = all(0).into_iter().chain(all(1)).collect();
+            let r = log_range(both.into_iter());
+            Some((r, r))
+        } else {
+            None
+        };
+        for (panel, area) in self.panels.iter().zip(&areas) {
+            let ((x0, x1), (y0, y1)) = shared.unwrap_or_else(|| {
+                let xs = panel
+                    .series
+                    .iter()
+                    .flat_map(|s| s.points.iter().map(|p| p.0));
+                let ys = panel
+                    .series
+                    .iter()
+                    .flat_map(|s| s.points.iter().map(|p| p.1));
+                (log_range(xs), log_range(ys))
+            });
+            let mut chart = ChartBuilder::on(area)
+                .caption(&panel.title, (FONT, sz(16)))
+                .margin(10)
+                .margin_right(20)
+                .x_label_area_size(sz(44))
+                .y_label_area_size(sz(66))
+                .build_cartesian_2d(x0..x1, y0..y1)
+                .map_err(e)?;
+            chart
+                .configure_mesh()
+                .disable_mesh()
+                .x_labels(0)
+                .y_labels(0)
+                .x_desc(self.x_label.as_str())
+                .y_desc(self.y_label.as_str())
+                .axis_desc_style((FONT, sz(14)))
+                .draw()
+                .map_err(e)?;
+            for v in log_ticks(x0, x1) {
+                let l = v.log10();
+                chart
+                    .draw_series(LineSeries::new([(l, y0), (l, y1)], GRID.stroke_width(1)))
+                    .map_err(e)?;
+                let (px, py) = chart.backend_coord(&(l, y0));
+                root.draw(&Text::new(
+                    format_log_tick(v),
+                    (px, py + 6),
+                    text_style(sz(12), Pos::new(HPos::Center, VPos::Top)),
+                ))
+                .map_err(e)?;
+            }
+            for v in log_ticks(y0, y1) {
+                let l = v.log10();
+                chart
+                    .draw_series(LineSeries::new([(x0, l), (x1, l)], GRID.stroke_width(1)))
+                    .map_err(e)?;
+                let (px, py) = chart.backend_coord(&(x0, l));
+                root.draw(&Text::new(
+                    format_log_tick(v),
+                    (px - 6, py),
+                    text_style(sz(12), Pos::new(HPos::Right, VPos::Center)),
+                ))
+                .map_err(e)?;
+            }
+            if panel.identity_line {
+                let (a, b) = (x0.max(y0), x1.min(y1));
+                chart
+                    .draw_series(LineSeries::new([(a, a), (b, b)], BLACK.stroke_width(1)))
+                    .map_err(e)?;
+                chart
+                    .draw_series([Text::new(
+                        "1:1".to_string(),
+                        (b - 0.02 * (b - a), b - 0.02 * (b - a)),
+                        text_style(sz(12), Pos::new(HPos::Right, VPos::Bottom)),
+                    )])
+                    .map_err(e)?;
+            }
+            for (x, label) in &panel.x_references {
+                if *x <= 0.0 {
+                    continue;
+                }
+                let l = x.log10();
+                if l < x0 || l > x1 {
+                    continue;
+                }
+                chart
+                    .draw_series(LineSeries::new(
+                        [(l, y0), (l, y1)],
+                        BLACK.mix(0.5).stroke_width(1),
+                    ))
+                    .map_err(e)?;
+                chart
+                    .draw_series([Text::new(
+                        label.clone(),
+                        (l + 0.01 * (x1 - x0), y1 - 0.02 * (y1 - y0)),
+                        text_style(sz(12), Pos::new(HPos::Left, VPos::Top)),
+                    )])
+                    .map_err(e)?;
+            }
+            for s in &panel.series {
+                let style = if s.filled {
+                    s.color.mix(0.8).filled()
+                } else {
+                    s.color.stroke_width(1)
+                };
+                chart
+                    .draw_series(
+                        s.points
+                            .iter()
+                            .filter(|(x, y)| *x > 0.0 && *y > 0.0)
+                            .map(|(x, y)| Circle::new((x.log10(), y.log10()), 3, style)),
+                    )
+                    .map_err(e)?;
+            }
+            if !panel.note.is_empty() {
+                chart
+                    .draw_series([Text::new(
+                        panel.note.clone(),
+                        (x0 + 0.02 * (x1 - x0), y1 - 0.03 * (y1 - y0)),
+                        text_style(sz(13), Pos::new(HPos::Left, VPos::Top)),
+                    )])
+                    .map_err(e)?;
+            }
+        }
+        Ok(())
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

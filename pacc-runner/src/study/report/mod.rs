@@ -11,15 +11,26 @@
 //! - `design_map`: Delta = UD - D of % time < 0.04 m (crawls), % time < 0 (crawls), A13 (all);
 //! - `time_series`: arm joints and ZMP margin of repetition 0 of the circular crawl at 5 kg,
 //!   D vs UD (the first gait / the largest payload when the study lacks `cc` / 5 kg).
+//!
+//! These four need the presets: a study without any (an `[impedance]` grid alone) leaves them
+//! out. A study with an `[impedance]` grid adds ([`grid`](mod@grid)):
+//! - `grid_a13`, `grid_rms_eq_q1`, `grid_rms_eq_q3`, `grid_margin_below_0_04`,
+//!   `grid_margin_min`: maps over the grid, a panel per gait and payload, the presets marked;
+//! - `grid_prediction`, `grid_transmissibility`: the arm's linear model against the simulation,
+//!   when the runs' summaries have its prediction;
+//! - in `report.md`, where the presets sit and the tuning guide.
 
 mod figures;
 mod font;
+pub mod grid;
 mod svg_text;
 mod timeseries;
 
 pub use figures::{
-    draw_heat_map, format_delta, format_number, render, Bar, BarFigure, BarGroup, BarPanel, Figure,
-    HeatMap, HeatMapFigure, Line, SeriesStyle, TimePanel, TimeSeriesFigure,
+    draw_heat_map, format_delta, format_log_tick, format_number, render, Bar, BarFigure, BarGroup,
+    BarPanel, Figure, GridMapFigure, GridMarker, GridPanel, HeatMap, HeatMapFigure, Line,
+    MarkerShape, ScatterFigure, ScatterPanel, ScatterSeries, SeriesStyle, TimePanel,
+    TimeSeriesFigure,
 };
 pub use font::{font_path, FONT_ENV};
 pub use timeseries::{read_time_series, RunTimeSeries};
@@ -497,6 +508,7 @@ fn markdown(
     lookup: &Lookup,
     not_completed: &[(String, String)],
     time_series_missing: &Option<String>,
+    grid_md: Option<&str>,
 ) -> String {
     let study = &folder.study;
     let total = study.runs().len();
@@ -531,6 +543,18 @@ fn markdown(
             let _ = writeln!(md, "- `{name}`: {state}");
         }
         md.push('\n');
+    }
+    if let Some(grid_md) = grid_md {
+        md.push_str(grid_md);
+    }
+    if study.spec.arm_presets().is_empty() {
+        let _ = writeln!(
+            md,
+            "The study runs no preset (`arms`): the D vs UD figures and the design map are left \
+             out.\n"
+        );
+        md.push_str(&conditions_table(groups));
+        return md;
     }
     let captions = [
         "Crawls: % time with ZMP margin < 0.04 m (bar: mean, whisker: ± 1 sample std, dots: repetitions).",
@@ -638,6 +662,13 @@ fn markdown(
         }
         md.push('\n');
     }
+    md.push_str(&conditions_table(groups));
+    md
+}
+
+/// The conditions table of `report.md`.
+fn conditions_table(groups: &[ConditionRuns<'_>]) -> String {
+    let mut md = String::new();
     let _ = writeln!(
         md,
         "## Conditions (mean ± sample std over completed repetitions; full table: `../table.csv`)\n\n\
@@ -705,19 +736,26 @@ pub fn report(dir: &Path) -> Result<ReportOutput, StudyError> {
         .collect();
     let study = &folder.study;
     let mut files = Vec::new();
-    files.extend(render(
-        &crawl_margin_figure(study, &lookup),
-        &out,
-        FIGURES[0],
-    )?);
-    files.extend(render(&arm_rms_figure(study, &lookup), &out, FIGURES[1])?);
-    files.extend(render(
-        &design_map_figure(study, &lookup),
-        &out,
-        FIGURES[2],
-    )?);
+    let grid_md = match &study.grid {
+        Some(g) => Some(grid_report(study, g, &groups, &out, &mut files)?),
+        None => None,
+    };
+    let has_presets = !study.spec.arm_presets().is_empty();
+    if has_presets {
+        files.extend(render(
+            &crawl_margin_figure(study, &lookup),
+            &out,
+            FIGURES[0],
+        )?);
+        files.extend(render(&arm_rms_figure(study, &lookup), &out, FIGURES[1])?);
+        files.extend(render(
+            &design_map_figure(study, &lookup),
+            &out,
+            FIGURES[2],
+        )?);
+    }
     let ctrls = controllers(study);
-    if ctrls.len() > 1 {
+    if has_presets && ctrls.len() > 1 {
         for c in &ctrls {
             let lookup = Lookup {
                 groups: &groups,
@@ -727,12 +765,16 @@ pub fn report(dir: &Path) -> Result<ReportOutput, StudyError> {
             files.extend(render(&design_map_figure(study, &lookup), &out, &stem)?);
         }
     }
-    let time_series_missing = match time_series_figure(&folder) {
-        Ok(fig) => {
-            files.extend(render(&fig, &out, FIGURES[3])?);
-            None
+    let time_series_missing = if !has_presets {
+        Some("the study runs no preset".to_string())
+    } else {
+        match time_series_figure(&folder) {
+            Ok(fig) => {
+                files.extend(render(&fig, &out, FIGURES[3])?);
+                None
+            }
+            Err(why) => Some(why),
         }
-        Err(why) => Some(why),
     };
     let md_path = out.join("report.md");
     let md = markdown(
@@ -741,6 +783,7 @@ pub fn report(dir: &Path) -> Result<ReportOutput, StudyError> {
         &lookup,
         &not_completed,
         &time_series_missing,
+        grid_md.as_deref(),
     );
     write_atomic(&md_path, &md)?;
     files.push(md_path);
@@ -759,4 +802,43 @@ pub fn report(dir: &Path) -> Result<ReportOutput, StudyError> {
         time_series_missing,
         unreadable,
     })
+}
+
+/// Draws the grid's figures into `out` (adding them to `files`) and returns its part of
+/// `report.md`.
+fn grid_report(
+    study: &Study,
+    g: &super::grid::ImpedanceGrid,
+    groups: &[ConditionRuns<'_>],
+    out: &Path,
+    files: &mut Vec<PathBuf>,
+) -> Result<String, StudyError> {
+    let controller = primary_controller(study);
+    let lookup = grid::GridLookup { groups, controller };
+    let presets = grid::preset_map(study, g, controller);
+    for spec in &grid::GRID_MAPS {
+        if spec.crawls_only && crawls(study).is_empty() {
+            continue;
+        }
+        let fig = grid::grid_map_figure(study, g, &lookup, &presets, spec);
+        files.extend(render(&fig, out, spec.stem)?);
+    }
+    let guide = grid::tuning_guide(study, g, &lookup, &presets);
+    let pred = grid::predictions(groups, controller);
+    let drawn = pred.iter().any(|p| !p.rms.is_empty());
+    if drawn {
+        files.extend(render(
+            &grid::prediction_figure(study, &pred),
+            out,
+            grid::PREDICTION_FIGURES[0],
+        )?);
+        files.extend(render(
+            &grid::transmissibility_figure(&pred),
+            out,
+            grid::PREDICTION_FIGURES[1],
+        )?);
+    }
+    Ok(grid::markdown(
+        study, g, controller, &presets, &guide, &pred, drawn,
+    ))
 }
