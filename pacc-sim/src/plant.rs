@@ -430,12 +430,12 @@ impl Plant {
         Vector3::new(v[a], v[a + 1], v[a + 2])
     }
 
-    /// Trunk acceleration of the last step (MuJoCo's free-joint `qacc`): linear (trunk origin,
-    /// world, m/s^2) and angular (trunk frame, rad/s^2).
-    pub fn base_acc(&self) -> ([f64; 3], [f64; 3]) {
-        let a = self.data.qacc();
+    /// Exact trunk twist (MuJoCo's free-joint `qvel`): linear (trunk origin, world, m/s) and
+    /// angular (trunk frame, rad/s).
+    pub fn base_twist(&self) -> ([f64; 3], [f64; 3]) {
+        let v = self.data.qvel();
         let d = self.root_dadr;
-        ([a[d], a[d + 1], a[d + 2]], [a[d + 3], a[d + 4], a[d + 5]])
+        ([v[d], v[d + 1], v[d + 2]], [v[d + 3], v[d + 4], v[d + 5]])
     }
 
     /// Writes the 12 leg torques (N m, FL, FR, RL, RR x hip, thigh, calf) to the motors.

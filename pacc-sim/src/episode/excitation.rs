@@ -3,7 +3,10 @@
 //!
 //! Every physics step is accumulated; one sample per [`SAMPLE_PERIOD_S`] (rounded to whole
 //! physics steps) is kept, the mean of its physics steps (a boxcar that keeps the foot impacts'
-//! broadband acceleration from aliasing into the arm's band). With Welch segments of 2048
+//! broadband acceleration from aliasing into the arm's band). The trunk's acceleration of a
+//! sample is its velocity change over the sample divided by its length: the exact mean of the
+//! integrated acceleration (MuJoCo's `qacc` is not that: the integrator treats the joint
+//! dampers implicitly). With Welch segments of 2048
 //! samples, the spectra resolve 0.05 Hz, a tenth of the crawls' stride frequency. Horizontal vectors are expressed in the heading frame `_h`
 //! (world axes turned by the trunk's yaw: x forward, y left, z up).
 
@@ -107,6 +110,8 @@ pub struct ExcitationRecorder {
     block_inputs: [f64; INPUT_CHANNEL_COUNT],
     block_len: u32,
     yaw_prev_rad: Option<f64>,
+    /// Trunk twist at the end of the previous sample (linear world, angular trunk frame).
+    twist_prev: Option<([f64; 3], [f64; 3])>,
     yaw_turns_rad: f64,
     signals: Vec<[f64; N_SIGNALS]>,
     inputs: Vec<[f64; INPUT_CHANNEL_COUNT]>,
@@ -127,15 +132,16 @@ impl ExcitationRecorder {
             block_inputs: [0.0; INPUT_CHANNEL_COUNT],
             block_len: 0,
             yaw_prev_rad: None,
+            twist_prev: None,
             yaw_turns_rad: 0.0,
             signals: Vec::with_capacity(capacity),
             inputs: Vec::with_capacity(capacity),
         }
     }
 
-    /// Adds one physics step: its observation and the trunk's acceleration in that step
-    /// (linear, world, m/s^2; angular, trunk frame, rad/s^2).
-    pub fn push(&mut self, obs: &Observation, base_acc: ([f64; 3], [f64; 3])) {
+    /// Adds one physics step: its observation and the trunk's twist at its end (linear, world,
+    /// m/s; angular, trunk frame, rad/s).
+    pub fn push(&mut self, obs: &Observation, base_twist: ([f64; 3], [f64; 3])) {
         // The yaw is unwrapped from the first step on, so that a turn never jumps by 2 pi.
         let yaw = match self.yaw_prev_rad {
             Some(prev) => {
@@ -151,6 +157,7 @@ impl ExcitationRecorder {
         };
         self.yaw_prev_rad = Some(obs.yaw_rad);
         if obs.truth.time_s < self.transient_s {
+            self.twist_prev = Some(base_twist);
             return;
         }
         let (s, c) = obs.yaw_rad.sin_cos();
@@ -171,15 +178,14 @@ impl ExcitationRecorder {
             force_h[1],
             force_h[2],
         ];
-        let (lin_w, ang_b) = base_acc;
-        let lin_h = to_h(lin_w);
+        // Rotations are averaged over the sample; accelerations are set when it closes.
         let inputs = [
-            lin_h[0],
-            lin_h[1],
-            lin_h[2],
-            ang_b[0],
-            ang_b[1],
-            ang_b[2],
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
             obs.roll_rad,
             obs.pitch_rad,
             yaw,
@@ -193,8 +199,18 @@ impl ExcitationRecorder {
         self.block_len += 1;
         if self.block_len == self.steps_per_sample {
             let n = self.block_len as f64;
+            let mut inputs = self.block_inputs.map(|v| v / n);
+            let (lin_w, ang_b) = base_twist;
+            let (lin_prev, ang_prev) = self.twist_prev.unwrap_or(base_twist);
+            let t = self.sample_period_s;
+            let acc_h = to_h([0, 1, 2].map(|i| (lin_w[i] - lin_prev[i]) / t));
+            inputs[..3].copy_from_slice(&acc_h);
+            for i in 0..3 {
+                inputs[3 + i] = (ang_b[i] - ang_prev[i]) / t;
+            }
+            self.twist_prev = Some(base_twist);
             self.signals.push(self.block_signals.map(|v| v / n));
-            self.inputs.push(self.block_inputs.map(|v| v / n));
+            self.inputs.push(inputs);
             self.block_signals = [0.0; N_SIGNALS];
             self.block_inputs = [0.0; INPUT_CHANNEL_COUNT];
             self.block_len = 0;

@@ -447,7 +447,7 @@ impl<'a> Episode<'a> {
         });
         let estimate_w_n: [f64; 3] = self.controller.wrench_estimate().force_w_n.into();
         self.locomotion.push(&obs, estimate_w_n);
-        self.excitation.push(&obs, self.plant.base_acc());
+        self.excitation.push(&obs, self.plant.base_twist());
         self.recorder.record(
             &obs,
             &self.plant,
@@ -495,6 +495,22 @@ impl<'a> Episode<'a> {
         self.ticked_mpc
     }
 
+    /// The arm's linear model at the run's carrying equilibrium for the excitation's prediction
+    /// (`None` when the arm cannot be linearised, e.g. a statically unstable joint).
+    fn excitation_arm_model(&self) -> Option<ArmModelAtEquilibrium> {
+        if self.excitation.samples() < excitation::MIN_SAMPLES {
+            return None;
+        }
+        let lin = crate::arm_model::linearise_arm(self.plant.model()).ok()?;
+        Some(ArmModelAtEquilibrium {
+            equilibrium_rad: lin.equilibrium_rad,
+            joint_frequency_hz: lin.joint_frequency_hz,
+            joint_damping_ratio: lin.joint_damping_ratio,
+            modal_frequency_hz: lin.model.natural_frequencies_hz().ok()?,
+            model: lin.model,
+        })
+    }
+
     /// Ends the episode (where it is, if it still runs: outcome `completed` up to the time
     /// reached), writes its files and returns its summary.
     pub fn finish(mut self) -> RunSummary {
@@ -508,7 +524,8 @@ impl<'a> Episode<'a> {
         let (med, p99) = median_p99(&mut self.solve_us);
         let loco = self.locomotion.summary();
         let stride_frequency_hz = self.controller.config().gait.frequency_hz();
-        let excitation = self.excitation.summarise(stride_frequency_hz, None);
+        let arm = self.excitation_arm_model();
+        let excitation = self.excitation.summarise(stride_frequency_hz, arm.as_ref());
         let dt_s = self.plant.model().timestep_s();
         let mut summary = RunSummary {
             name: self.scenario.name.clone(),
