@@ -24,8 +24,6 @@ use std::sync::Arc;
 /// Leg names in the project's order.
 pub const LEG_NAMES: [&str; 4] = ["FL", "FR", "RL", "RR"];
 const LEG_JOINTS: [&str; 3] = ["hip", "thigh", "calf"];
-/// Payload sphere radius in the scene, m (its inertia is set with the mass).
-pub const PAYLOAD_RADIUS_M: f64 = 0.05;
 
 /// The simulator's ground truth at one instant.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -169,12 +167,14 @@ pub struct Plant {
     rng: Rng,
 }
 
-/// Loads the scene and applies a scenario's payload and arm impedance.
+/// Loads the scene and applies a scenario's payload and arm impedance. The payload is a solid
+/// sphere of the scene's `payload_geom` radius.
 pub fn configured_model(scene: &Path, scenario: &Scenario) -> Result<Model, PlantError> {
     let mut model = Model::from_xml_path(scene)?;
     let payload = model.body("payload")?;
+    let radius_m = model.geom_size_m(model.geom("payload_geom")?)[0];
     let m = scenario.payload_kg;
-    let i = 0.4 * m * PAYLOAD_RADIUS_M * PAYLOAD_RADIUS_M;
+    let i = 0.4 * m * radius_m * radius_m;
     model.set_body_mass_inertia(payload, m, [i, i, i])?;
     apply_arm_impedance(&mut model, &scenario.arm_impedance())?;
     model.set_timestep_s(scenario.sim.timestep_s)?;
