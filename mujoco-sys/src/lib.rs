@@ -7,7 +7,7 @@
 //!   ...), [`Contact`] and the [`Error`] type. No public signature of the safe layer is `unsafe`.
 //!
 //! The safe layer lives inside this `-sys` crate rather than in a crate of its own because the
-//! project rule is that only `mujoco-sys` (and the runner) may touch MuJoCo: keeping every
+//! project rule is that only `mujoco-sys` (and the simulation library `pacc-sim` on top of it) may touch MuJoCo: keeping every
 //! `unsafe` MuJoCo call in one crate keeps that rule checkable with one grep.
 //!
 //! # Building
