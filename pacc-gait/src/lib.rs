@@ -87,6 +87,7 @@
 mod error;
 pub mod foothold;
 mod leg;
+mod name;
 pub mod params;
 pub mod scheduler;
 pub mod swing;
@@ -97,6 +98,7 @@ pub use foothold::{
     GroundHeight,
 };
 pub use leg::Leg;
+pub use name::GaitName;
 pub use params::GaitParams;
 pub use scheduler::{GaitMode, GaitScheduler, LegPhase, LegTransition};
 pub use swing::{SwingSample, SwingTrajectory};

@@ -1,0 +1,99 @@
+//! The study's named gaits as a type: parsing, printing and (with the `serde` feature) the
+//! lower-case names of scenario and study files.
+
+use core::fmt;
+use core::str::FromStr;
+
+use crate::{GaitError, GaitParams};
+
+/// One of the table's gaits: `bdc`, `cdc`, `cc` or `trot`.
+///
+/// ```
+/// use pacc_gait::GaitName;
+/// let gait: GaitName = "CDC".parse()?;
+/// assert_eq!(gait, GaitName::Cdc);
+/// assert_eq!(gait.to_string(), "cdc");
+/// assert_eq!(gait.params().frequency_hz(), 0.5);
+/// assert!("gallop".parse::<GaitName>().is_err());
+/// # Ok::<(), pacc_gait::GaitError>(())
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "lowercase"))]
+pub enum GaitName {
+    /// Back-diagonal crawl.
+    Bdc,
+    /// Cross-diagonal crawl.
+    Cdc,
+    /// Circular crawl.
+    Cc,
+    /// Trot.
+    Trot,
+}
+
+impl GaitName {
+    /// Every named gait, in the table's order.
+    pub const ALL: [GaitName; 4] = [GaitName::Bdc, GaitName::Cdc, GaitName::Cc, GaitName::Trot];
+
+    /// The name users type (`bdc`, `cdc`, `cc`, `trot`).
+    pub const fn as_str(self) -> &'static str {
+        match self {
+            GaitName::Bdc => "bdc",
+            GaitName::Cdc => "cdc",
+            GaitName::Cc => "cc",
+            GaitName::Trot => "trot",
+        }
+    }
+
+    /// The gait's parameters with its default frequency and duty factor.
+    pub fn params(self) -> GaitParams {
+        match self {
+            GaitName::Bdc => GaitParams::bdc(),
+            GaitName::Cdc => GaitParams::cdc(),
+            GaitName::Cc => GaitParams::cc(),
+            GaitName::Trot => GaitParams::trot(),
+        }
+    }
+
+    /// Whether the gait is a crawl (three feet on the ground at all times).
+    pub fn is_crawl(self) -> bool {
+        self != GaitName::Trot
+    }
+}
+
+impl fmt::Display for GaitName {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+impl FromStr for GaitName {
+    type Err = GaitError;
+
+    /// Case-insensitive, surrounding blanks ignored.
+    fn from_str(s: &str) -> Result<Self, GaitError> {
+        GaitName::ALL
+            .into_iter()
+            .find(|g| g.as_str().eq_ignore_ascii_case(s.trim()))
+            .ok_or_else(|| GaitError::UnknownGait { name: s.to_owned() })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_name_round_trips_and_matches_the_table() {
+        for g in GaitName::ALL {
+            assert_eq!(g.as_str().parse::<GaitName>().unwrap(), g);
+            assert_eq!(GaitParams::from_name(g.as_str()).unwrap(), g.params());
+        }
+        let table: Vec<&str> = GaitParams::named_gaits().map(|(n, _)| n).collect();
+        assert_eq!(table, GaitName::ALL.map(GaitName::as_str));
+        assert!(matches!(
+            " walk ".parse::<GaitName>(),
+            Err(GaitError::UnknownGait { .. })
+        ));
+    }
+}
