@@ -24,8 +24,6 @@ use std::sync::Arc;
 /// Leg names in the project's order.
 pub const LEG_NAMES: [&str; 4] = ["FL", "FR", "RL", "RR"];
 const LEG_JOINTS: [&str; 3] = ["hip", "thigh", "calf"];
-/// Payload sphere radius in the scene, m (its inertia is set with the mass).
-pub const PAYLOAD_RADIUS_M: f64 = 0.05;
 
 /// The simulator's ground truth at one instant.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -169,12 +167,14 @@ pub struct Plant {
     rng: Rng,
 }
 
-/// Loads the scene and applies a scenario's payload and arm impedance.
+/// Loads the scene and applies a scenario's payload and arm impedance. The payload is a solid
+/// sphere of the scene's `payload_geom` radius.
 pub fn configured_model(scene: &Path, scenario: &Scenario) -> Result<Model, PlantError> {
     let mut model = Model::from_xml_path(scene)?;
     let payload = model.body("payload")?;
+    let radius_m = model.geom_size_m(model.geom("payload_geom")?)[0];
     let m = scenario.payload_kg;
-    let i = 0.4 * m * PAYLOAD_RADIUS_M * PAYLOAD_RADIUS_M;
+    let i = 0.4 * m * radius_m * radius_m;
     model.set_body_mass_inertia(payload, m, [i, i, i])?;
     apply_arm_impedance(&mut model, &scenario.arm_impedance())?;
     model.set_timestep_s(scenario.sim.timestep_s)?;
@@ -430,12 +430,12 @@ impl Plant {
         Vector3::new(v[a], v[a + 1], v[a + 2])
     }
 
-    /// Trunk acceleration of the last step (MuJoCo's free-joint `qacc`): linear (trunk origin,
-    /// world, m/s^2) and angular (trunk frame, rad/s^2).
-    pub fn base_acc(&self) -> ([f64; 3], [f64; 3]) {
-        let a = self.data.qacc();
+    /// Exact trunk twist (MuJoCo's free-joint `qvel`): linear (trunk origin, world, m/s) and
+    /// angular (trunk frame, rad/s).
+    pub fn base_twist(&self) -> ([f64; 3], [f64; 3]) {
+        let v = self.data.qvel();
         let d = self.root_dadr;
-        ([a[d], a[d + 1], a[d + 2]], [a[d + 3], a[d + 4], a[d + 5]])
+        ([v[d], v[d + 1], v[d + 2]], [v[d + 3], v[d + 4], v[d + 5]])
     }
 
     /// Writes the 12 leg torques (N m, FL, FR, RL, RR x hip, thigh, calf) to the motors.
