@@ -230,3 +230,268 @@ fn report_without_logs_still_draws_the_summary_figures() {
     assert_eq!(r.files.len(), 3 * 2 + 1);
     assert!(!dir.path().join("report/time_series.svg").exists());
 }
+
+/// A grid study: the circular crawl and the trot at 2 kg, D, UD and a 2 x 2 grid.
+const GRID_STUDY: &str = "name = \"grid\"\ngaits = [\"cc\", \"trot\"]\npayloads_kg = [2.0]\n\
+    arms = [\"damped\", \"underdamped\"]\nrepetitions = 1\nduration_s = 20.0\ntransient_s = 5.0\n\
+    [impedance]\nfrequency_ratio = [2, 4]\ndamping_ratio = [0.05, 0.5]\n";
+
+/// Per arm label: A13 (rad), % time < 0.04 m, minimum margin (m).
+fn grid_values(arm: &str) -> (f64, f64, f64) {
+    match arm {
+        // The least time near an edge, but more arm motion than the bound allows.
+        "fr2_z0.05" => (0.15, 10.0, 0.005),
+        "fr2_z0.5" => (0.05, 30.0, 0.015),
+        // A tie on the time near an edge: the larger minimum margin wins.
+        "fr4_z0.05" => (0.03, 25.0, 0.01),
+        "fr4_z0.5" => (0.02, 25.0, 0.02),
+        "D" => (0.04, 40.0, 0.012),
+        _ => (0.12, 50.0, -0.004),
+    }
+}
+
+#[test]
+fn report_of_an_impedance_grid_maps_the_grid_and_recommends_a_point() {
+    let dir = tempfile::tempdir().unwrap();
+    let study = Study::from_toml_str(GRID_STUDY, "grid.toml").unwrap();
+    assert_eq!(study.runs().len(), 12);
+    let folder = StudyFolder::prepare(dir.path(), &study).unwrap();
+    for (i, run) in study.runs().iter().enumerate() {
+        let s = &run.scenario;
+        let (a13, pct, min_margin) = grid_values(run.condition.arm.label());
+        let trot = s.gait == "trot";
+        // The trot swings less; its margin statistics are few samples and not ranked.
+        let a13 = if trot { a13 / 2.0 } else { a13 };
+        let mut summary = fake_summary(
+            s,
+            Outcome::Completed,
+            [a13, 0.01, 0.0],
+            Some(if trot { 1.0 } else { pct }),
+            Some(0.0),
+        );
+        summary.metrics.zmp_margin_min_m = Some(min_margin);
+        summary.metrics.rms_q_about_equilibrium_rad = Some([0.9 * a13, 0.01, 0.003]);
+        if run.condition.arm.grid_point().is_some() {
+            let measured = [0.01 * (i + 1) as f64, 0.005, 0.002 * (i + 1) as f64];
+            summary.excitation = Some(pacc_sim::episode::ExcitationSummary {
+                sample_period_s: 0.01,
+                samples: 1500,
+                stride_frequency_hz: run.condition.stride_frequency_hz,
+                spectra: Vec::new(),
+                arm: Some(pacc_sim::episode::ArmPrediction {
+                    equilibrium_rad: [0.0, 0.5, -0.1],
+                    joint_frequency_hz: [1.0, 1.3, 1.5],
+                    joint_damping_ratio: [0.05, 0.4, 0.5],
+                    frequency_ratio: [2.0, 2.6, 3.0],
+                    modal_frequency_hz: [1.0, 1.3, 1.6],
+                    rms_q_predicted_rad: [1.1 * measured[0], 0.005, 0.9 * measured[2]],
+                    rms_q_measured_rad: measured,
+                    hook_force_rms_predicted_n: [1.0; 3],
+                    hook_force_rms_measured_n: [1.0; 3],
+                    harmonics_hz: vec![0.5, 1.0, 1.5],
+                    q_amplitude_predicted_rad: [
+                        vec![0.01, 0.02, 0.004],
+                        vec![0.0; 3],
+                        vec![0.01, 0.03, 0.002],
+                    ],
+                    q_amplitude_measured_rad: [
+                        vec![0.01, 0.01, 0.002],
+                        vec![0.0; 3],
+                        vec![0.01, 0.02, 0.002],
+                    ],
+                }),
+            });
+        }
+        let run_dir = folder.run_dir(&s.name);
+        std::fs::create_dir_all(&run_dir).unwrap();
+        summary.write(&run_dir.join("summary.json")).unwrap();
+    }
+    let out = run(&["report", dir.path().to_str().unwrap()]);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let report = dir.path().join("report");
+    for (stem, texts) in [
+        (
+            "grid_a13",
+            vec![
+                "A13 (rad)",
+                "cc, 2 kg",
+                "trot, 2 kg",
+                "0.150",
+                "D q1 (yaw)",
+                "UD q3 (pitch)",
+                "f_n / stride frequency (log)",
+                "damping ratio (log)",
+            ],
+        ),
+        (
+            "grid_rms_eq_q1",
+            vec!["RMS q1 about equilibrium (rad)", "0.135"],
+        ),
+        ("grid_rms_eq_q3", vec!["RMS q3 about equilibrium (rad)"]),
+        (
+            "grid_margin_below_0_04",
+            vec!["time with margin &lt; 0.04 m (%)", "10.0", "30.0"],
+        ),
+        (
+            "grid_margin_min",
+            vec!["minimum margin (m)", "0.0050", "0.0200"],
+        ),
+        (
+            "grid_prediction",
+            vec![
+                "RMS of q1 (yaw)",
+                "1:1",
+                "r = 1.000, median predicted / simulated = 1.100",
+                "median predicted / simulated = 0.900",
+            ],
+        ),
+        (
+            "grid_transmissibility",
+            vec![
+                "zeta = 0.05",
+                "zeta = 0.5",
+                "resonance",
+                "k f_stride / f_n of the joint",
+            ],
+        ),
+    ] {
+        let svg = std::fs::read_to_string(report.join(format!("{stem}.svg"))).unwrap();
+        assert_balanced_svg(&svg, stem);
+        assert!(!svg.contains("<text"), "{stem}.svg has a <text> element");
+        for t in texts {
+            assert!(svg.contains(t), "{stem}.svg lacks {t:?}");
+        }
+        let titles: Vec<&str> = svg
+            .split("<title>")
+            .skip(1)
+            .map(|t| &t[..t.find("</title>").unwrap()])
+            .collect();
+        for t in &titles {
+            let negative_zero =
+                t.starts_with("-0") && t[1..].bytes().all(|b| b == b'0' || b == b'.');
+            assert!(!negative_zero, "{stem}.svg prints {t:?}");
+        }
+        let png = std::fs::read(report.join(format!("{stem}.png"))).unwrap();
+        assert!(png_size(&png).0 >= 760, "{stem}.png");
+    }
+    // The margin maps have the crawls only: one panel.
+    let margin = std::fs::read_to_string(report.join("grid_margin_min.svg")).unwrap();
+    assert!(!margin.contains("trot, 2 kg"));
+    let md = std::fs::read_to_string(report.join("report.md")).unwrap();
+    for stem in [
+        "grid_a13",
+        "grid_margin_below_0_04",
+        "grid_prediction",
+        "grid_transmissibility",
+        "crawl_margin",
+        "design_map",
+    ] {
+        assert!(
+            md.contains(&format!("![{stem}]({stem}.png)")),
+            "{stem}: {md}"
+        );
+    }
+    // The tuning guide: fr2_z0.05 is above the A13 bound; fr4_z0.5 wins the tie on its minimum
+    // margin; D spends 15 points more near an edge, UD 25.
+    let row = md
+        .lines()
+        .find(|l| l.starts_with("| cc | 2 kg | % < 0.04 m |"))
+        .expect(&md);
+    assert!(row.contains("| `fr4_z0.5` |"), "{row}");
+    assert!(
+        row.contains("| 25.00 | 0.0200 | 0.0200 | 3 of 4 | 40.00 (+15.00) | 50.00 (+25.00) |"),
+        "{row}"
+    );
+    // The trot is ranked by A13: fr4_z0.5 again (0.01 rad), D 0.02 rad.
+    let row = md
+        .lines()
+        .find(|l| l.starts_with("| trot | 2 kg | A13 |"))
+        .expect(&md);
+    assert!(
+        row.contains("| `fr4_z0.5` |") && row.contains("0.0200 (+0.0100)"),
+        "{row}"
+    );
+    // Its springs and dampers are those of the run.
+    let c = &study
+        .conditions()
+        .iter()
+        .find(|c| c.gait == "cc" && c.arm.label() == "fr4_z0.5")
+        .unwrap();
+    let k1 = pacc_runner::study::grid::label_number(c.k_nm_per_rad[0]);
+    assert!(md.contains(&format!("| {k1}, 10, ")), "{md}");
+    // Where the presets sit: D's joints inside the crawl's grid, UD's yaw joint below it.
+    assert!(
+        md.contains("| cc | 2 kg | D | q1 (yaw) | 1.198 | 0.3764 | 2.396 | yes |"),
+        "{md}"
+    );
+    assert!(
+        md.contains("| cc | 2 kg | UD | q1 (yaw) | 0.220 | 0.0690 | 0.439 | no |"),
+        "{md}"
+    );
+    // The linear model's check: 8 grid runs, predictions 1.1 / 0.9 times the simulation.
+    assert!(
+        md.contains("| q1 (yaw) | 8 | 1.000 | 1.000 | 1.100 | 1.000, 2.000, 2.000, n/a, n/a |"),
+        "{md}"
+    );
+    assert!(
+        md.contains("| q3 (pitch) | 8 | 1.000 | 1.000 | 0.900 | 1.000, 1.500, 1.000, n/a, n/a |"),
+        "{md}"
+    );
+}
+
+#[test]
+fn report_of_a_grid_alone_leaves_the_preset_figures_out() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = GRID_STUDY.replace("arms = [\"damped\", \"underdamped\"]\n", "");
+    let study = Study::from_toml_str(&text, "grid.toml").unwrap();
+    assert_eq!(study.runs().len(), 8);
+    let folder = StudyFolder::prepare(dir.path(), &study).unwrap();
+    for run in study.runs() {
+        let (a13, pct, _) = grid_values(run.condition.arm.label());
+        let d = folder.run_dir(&run.scenario.name);
+        std::fs::create_dir_all(&d).unwrap();
+        fake_summary(
+            &run.scenario,
+            Outcome::Completed,
+            [a13, 0.01, 0.0],
+            Some(pct),
+            Some(0.0),
+        )
+        .write(&d.join("summary.json"))
+        .unwrap();
+    }
+    let r = pacc_runner::study::report(dir.path()).unwrap();
+    assert_eq!(r.completed, 8);
+    for stem in [
+        "crawl_margin",
+        "design_map",
+        "time_series",
+        "grid_prediction",
+    ] {
+        assert!(
+            !dir.path().join(format!("report/{stem}.svg")).exists(),
+            "{stem}"
+        );
+    }
+    assert!(dir.path().join("report/grid_a13.svg").exists());
+    let md = std::fs::read_to_string(dir.path().join("report/report.md")).unwrap();
+    assert!(md.contains("runs no preset"), "{md}");
+    assert!(
+        md.contains("Not drawn: no completed grid run's summary has the linear model's prediction"),
+        "{md}"
+    );
+    // Without preset runs the guide compares with the grid points nearest the presets.
+    let row = md
+        .lines()
+        .find(|l| l.starts_with("| cc | 2 kg | % < 0.04 m |"))
+        .expect(&md);
+    assert!(
+        row.contains("*at `fr2_z0.5`*") && row.contains("*at `fr2_z0.05`*"),
+        "{row}"
+    );
+}

@@ -1301,7 +1301,7 @@ impl Figure for ScatterFigure {
                 chart
                     .draw_series([Text::new(
                         label.clone(),
-                        (l + 0.01 * (x1 - x0), y1 - 0.02 * (y1 - y0)),
+                        (l + 0.01 * (x1 - x0), y1 - 0.09 * (y1 - y0)),
                         text_style(sz(12), Pos::new(HPos::Left, VPos::Top)),
                     )])
                     .map_err(e)?;

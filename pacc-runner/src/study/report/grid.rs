@@ -649,17 +649,22 @@ pub fn median(mut values: Vec<f64>) -> Option<f64> {
 pub struct JointPrediction {
     /// (simulated, predicted) RMS about the mean, rad, one pair a completed grid run, by gait.
     pub rms: Vec<(String, f64, f64)>,
-    /// (harmonic index from 1, frequency / natural frequency, simulated, predicted amplitude).
-    pub harmonics: Vec<(usize, f64, f64, f64)>,
+    /// (harmonic index from 1, frequency / natural frequency, simulated, predicted amplitude,
+    /// the run's value of the grid's second axis: its damping ratio or damper).
+    pub harmonics: Vec<(usize, f64, f64, f64, f64)>,
 }
 
 /// The linear model's predictions of the study's completed grid runs (those whose summary
 /// has them), for joints 1 and 3.
 pub fn predictions(groups: &[ConditionRuns<'_>], controller: &str) -> [JointPrediction; 2] {
     let mut out = [JointPrediction::default(), JointPrediction::default()];
-    for g in groups.iter().filter(|g| {
-        matches!(g.condition.arm, ArmLevel::Grid(_)) && g.condition.controller == controller
-    }) {
+    for g in groups {
+        let ArmLevel::Grid(point) = &g.condition.arm else {
+            continue;
+        };
+        if g.condition.controller != controller {
+            continue;
+        }
         for s in &g.completed {
             let Some(arm) = s.excitation.as_ref().and_then(|e| e.arm.as_ref()) else {
                 continue;
@@ -679,7 +684,9 @@ pub fn predictions(groups: &[ConditionRuns<'_>], controller: &str) -> [JointPred
                         ) else {
                             continue;
                         };
-                        out[slot].harmonics.push((k + 1, f / fn_hz, *m, *p));
+                        out[slot]
+                            .harmonics
+                            .push((k + 1, f / fn_hz, *m, *p, point.values[1]));
                     }
                 }
             }
@@ -743,37 +750,59 @@ pub fn prediction_figure(study: &Study, pred: &[JointPrediction; 2]) -> ScatterF
     }
 }
 
+/// Colours of the levels of the grid's second axis in the harmonics figure, lowest first.
+const LEVEL_COLORS: [RGBColor; 6] = [
+    RGBColor(214, 39, 40),
+    RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(31, 119, 180),
+    RGBColor(148, 103, 189),
+    RGBColor(90, 90, 90),
+];
+
 /// Amplitudes at the stride harmonics against the harmonic's frequency over the joint's
-/// natural frequency: simulated (filled) and predicted (hollow), every grid run.
-pub fn transmissibility_figure(pred: &[JointPrediction; 2]) -> ScatterFigure {
+/// natural frequency, every grid run: simulated (filled) and predicted (hollow), coloured by the
+/// grid's second axis (damping ratio, or damper).
+pub fn transmissibility_figure(grid: &ImpedanceGrid, pred: &[JointPrediction; 2]) -> ScatterFigure {
+    let mut levels = grid.axes[1].clone();
+    levels.sort_by(f64::total_cmp);
+    let name = match grid.kind {
+        GridKind::Impedance => "d",
+        _ => "zeta",
+    };
     let panels = pred
         .iter()
         .zip(["q1 (yaw)", "q3 (pitch)"])
-        .map(|(jp, name)| ScatterPanel {
-            title: format!("{name} at the stride harmonics"),
-            series: vec![
-                ScatterSeries {
-                    label: "simulation".into(),
-                    color: RGBColor(31, 119, 180),
+        .map(|(jp, joint)| {
+            let mut series = Vec::new();
+            for (i, level) in levels.iter().enumerate() {
+                let color = LEVEL_COLORS[i % LEVEL_COLORS.len()];
+                let at = || jp.harmonics.iter().filter(move |h| h.4 == *level);
+                let label = format!("{name} = {}", label_number(*level));
+                series.push(ScatterSeries {
+                    label: label.clone(),
+                    color,
                     filled: true,
-                    points: jp.harmonics.iter().map(|(_, x, m, _)| (*x, *m)).collect(),
-                },
-                ScatterSeries {
-                    label: "linear model".into(),
-                    color: RGBColor(214, 39, 40),
+                    points: at().map(|h| (h.1, h.2)).collect(),
+                });
+                series.push(ScatterSeries {
+                    label,
+                    color,
                     filled: false,
-                    points: jp.harmonics.iter().map(|(_, x, _, p)| (*x, *p)).collect(),
-                },
-            ],
-            identity_line: false,
-            x_references: vec![(1.0, "resonance".into())],
-            note: String::new(),
+                    points: at().map(|h| (h.1, h.3)).collect(),
+                });
+            }
+            ScatterPanel {
+                title: format!("{joint} at the stride harmonics"),
+                series,
+                identity_line: false,
+                x_references: vec![(1.0, "resonance".into())],
+                note: "filled: simulation, hollow: linear model".into(),
+            }
         })
         .collect();
     ScatterFigure {
-        title:
-            "Arm amplitude at the stride harmonics k f_stride, k = 1..5: simulation vs linear model"
-                .into(),
+        title: "Arm amplitude at the stride harmonics k = 1..5: simulation vs linear model".into(),
         x_label: "k f_stride / f_n of the joint".into(),
         y_label: "amplitude at the harmonic (rad)".into(),
         panels,

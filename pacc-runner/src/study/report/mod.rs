@@ -833,7 +833,7 @@ fn grid_report(
             grid::PREDICTION_FIGURES[0],
         )?);
         files.extend(render(
-            &grid::transmissibility_figure(&pred),
+            &grid::transmissibility_figure(g, &pred),
             out,
             grid::PREDICTION_FIGURES[1],
         )?);
