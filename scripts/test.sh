@@ -43,5 +43,9 @@ test -s "$out/smoke/report/report.md"
 cargo run -q -p pacc-runner -- sweep scenarios/impedance_grid_smoke.toml --out "$out/grid" --jobs 2
 cargo run -q -p pacc-runner -- report "$out/grid"
 test -s "$out/grid/report/report.md"
+for f in grid_a13 grid_margin_below_0_04 grid_prediction grid_transmissibility; do
+  test -s "$out/grid/report/$f.svg"
+done
+grep -q "Tuning guide" "$out/grid/report/report.md"
 echo "scripts/test.sh: all checks passed"
 grep '^test result' "$out/cargo-test.log" | awk '{p += $4; f += $6} END {print "tests: " p " passed, " f " failed"}'

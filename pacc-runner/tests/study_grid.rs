@@ -28,11 +28,17 @@ fn err(text: &str) -> (String, String) {
 }
 
 #[test]
-fn the_shipped_grid_is_300_runs_of_custom_arms() {
+fn the_shipped_grid_is_300_runs_of_custom_arms_beside_the_presets() {
     let study = shipped("impedance_grid.toml");
-    let runs = study.runs();
+    // 4 gaits x 3 payloads x (D, UD and 25 grid points).
+    assert_eq!(study.runs().len(), 4 * 3 * 27);
+    assert_eq!(study.conditions().len(), 324);
+    let (presets, runs): (Vec<_>, Vec<_>) = study
+        .runs()
+        .iter()
+        .partition(|r| r.condition.arm.preset().is_some());
+    assert_eq!(presets.len(), 24);
     assert_eq!(runs.len(), 4 * 3 * 25);
-    assert_eq!(study.conditions().len(), 300);
     let names: BTreeSet<&str> = runs.iter().map(|r| r.scenario.name.as_str()).collect();
     assert_eq!(names.len(), 300, "names are unique");
     for name in [
@@ -47,7 +53,7 @@ fn the_shipped_grid_is_300_runs_of_custom_arms() {
     assert_eq!(seeds.len(), 300);
     let labels: BTreeSet<&str> = runs.iter().map(|r| r.condition.arm.label()).collect();
     assert_eq!(labels.len(), 25);
-    for r in runs {
+    for r in &runs {
         let s = &r.scenario;
         assert_eq!(s.arm.preset, ArmPreset::Custom);
         assert_eq!((s.duration_s, s.transient_s), (60.0, 10.0));
