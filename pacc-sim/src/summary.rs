@@ -41,7 +41,8 @@ impl Outcome {
 /// One run's summary (serialised as `summary.json`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RunSummary {
-    /// Run name (`<gait>_<payload>kg_<D|UD>_r<rep>` in sweeps).
+    /// Run name (`<gait>_<payload>kg_<arm>_r<rep>` in sweeps, `<arm>` = `D`, `UD` or a grid
+    /// point's label).
     pub name: String,
     /// How the run ended.
     pub outcome: Outcome,
