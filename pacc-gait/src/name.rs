@@ -18,8 +18,6 @@ use crate::{GaitError, GaitParams};
 /// # Ok::<(), pacc_gait::GaitError>(())
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(feature = "serde", serde(rename_all = "lowercase"))]
 pub enum GaitName {
     /// Back-diagonal crawl.
     Bdc,
@@ -76,6 +74,45 @@ impl FromStr for GaitName {
             .into_iter()
             .find(|g| g.as_str().eq_ignore_ascii_case(s.trim()))
             .ok_or_else(|| GaitError::UnknownGait { name: s.to_owned() })
+    }
+}
+
+impl PartialEq<str> for GaitName {
+    fn eq(&self, other: &str) -> bool {
+        self.as_str() == other
+    }
+}
+
+impl PartialEq<&str> for GaitName {
+    fn eq(&self, other: &&str) -> bool {
+        self.as_str() == *other
+    }
+}
+
+/// Longest part of an unknown name quoted back in a deserialisation error.
+#[cfg(feature = "serde")]
+const QUOTED_CHARS: usize = 40;
+
+#[cfg(feature = "serde")]
+impl serde::Serialize for GaitName {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        serializer.serialize_str(self.as_str())
+    }
+}
+
+#[cfg(feature = "serde")]
+impl<'de> serde::Deserialize<'de> for GaitName {
+    /// The lower-case name (any case accepted); an unknown name is quoted back shortened to
+    /// 40 characters (control characters escaped), with the names allowed.
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        let text = <std::borrow::Cow<'de, str> as serde::Deserialize>::deserialize(deserializer)?;
+        text.parse().map_err(|_| {
+            let mut name: String = text.chars().take(QUOTED_CHARS).collect();
+            if text.chars().count() > QUOTED_CHARS {
+                name.push_str("...");
+            }
+            serde::de::Error::custom(GaitError::UnknownGait { name })
+        })
     }
 }
 

@@ -21,7 +21,7 @@ fn bad_scenarios_exit_nonzero_with_one_clear_message_and_write_nothing() {
     let cases = [
         (
             "gait = \"gallop\"\npayload_kg = 1\n",
-            "unknown gait \"gallop\"",
+            "unknown gait name \"gallop\"",
         ),
         (
             "gait = \"cdc\"\npayload_kg = -2\n",

@@ -227,7 +227,7 @@ fn bad_study_files_and_arguments_are_refused_with_the_key() {
     let cases = [
         (
             good.replace("\"cc\"", "\"gallop\""),
-            "`gaits[0]`: unknown gait \"gallop\"",
+            "unknown gait name \"gallop\"",
         ),
         (
             good.replace("[2.0]", "[12.0]"),

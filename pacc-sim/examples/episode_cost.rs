@@ -20,7 +20,7 @@ use pacc_mpc::mpc::QpBackend;
 use pacc_mpc::ControllerConfig;
 use pacc_sim::episode::{resolve_scene, run_episode_with, EpisodeHooks, EpisodeOptions};
 use pacc_sim::plant::{configured_model, Plant};
-use pacc_sim::scenario::{Scenario, GAIT_NAMES};
+use pacc_sim::scenario::{GaitName, Scenario};
 use std::sync::Arc;
 use std::time::Instant;
 
@@ -66,7 +66,7 @@ fn main() -> Result<(), String> {
         }
     }
     if gaits.is_empty() {
-        gaits = GAIT_NAMES.iter().map(|g| g.to_string()).collect();
+        gaits = GaitName::ALL.iter().map(|g| g.to_string()).collect();
     }
     let fmt = |v: Option<f64>| v.map_or("nan".to_string(), |x| format!("{x:.1}"));
     for gait in &gaits {

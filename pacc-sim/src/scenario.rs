@@ -7,7 +7,7 @@
 //! ```
 //! use pacc_sim::scenario::{Scenario, ArmPreset};
 //! let s = Scenario::from_toml_str("gait = \"cdc\"\npayload_kg = 2.0\n", "inline.toml").unwrap();
-//! assert_eq!(s.gait, "cdc");
+//! assert_eq!(s.gait, pacc_sim::scenario::GaitName::Cdc);
 //! let arm = s.arm_impedance();
 //! assert_eq!(arm.k_nm_per_rad, [10.0, 10.0, 10.0]); // damped, k2 = 10 for 2 kg
 //! assert_eq!(s.arm.preset, ArmPreset::Damped);
@@ -18,8 +18,7 @@ use serde::{Deserialize, Serialize};
 use std::fmt;
 use std::path::{Path, PathBuf};
 
-/// Gait names a scenario may use (see `pacc_gait::GaitParams::from_name`).
-pub const GAIT_NAMES: [&str; 4] = ["bdc", "cdc", "cc", "trot"];
+pub use pacc_gait::GaitName;
 
 /// Longest run or study name, in characters.
 pub const MAX_NAME_CHARS: usize = 100;
@@ -121,7 +120,7 @@ pub struct Scenario {
     #[serde(default)]
     pub name: String,
     /// Gait: `bdc`, `cdc`, `cc` or `trot`.
-    pub gait: String,
+    pub gait: GaitName,
     /// Payload mass at the hook, kg, in [0, 10].
     pub payload_kg: f64,
     /// Passive-arm impedance.
@@ -529,16 +528,6 @@ impl Scenario {
                 ))
             }
         }
-        if !GAIT_NAMES.contains(&self.gait.as_str()) {
-            return Err((
-                "gait".into(),
-                format!(
-                    "unknown gait {}, expected one of {}",
-                    shorten(&self.gait),
-                    GAIT_NAMES.join(", ")
-                ),
-            ));
-        }
         range("payload_kg", self.payload_kg, 0.0, 10.0, false)?;
         range("duration_s", self.duration_s, 0.0, 3600.0, true)?;
         range("transient_s", self.transient_s, 0.0, 3600.0, false)?;
@@ -596,7 +585,7 @@ impl Scenario {
             return Err(("sim.scene".into(), "must name an MJCF file".into()));
         }
         self.controller
-            .build(&self.gait, self.control_tick_s())
+            .build(self.gait.as_str(), self.control_tick_s())
             .map_err(|(key, message)| {
                 let key = if key.is_empty() {
                     "controller".to_string()

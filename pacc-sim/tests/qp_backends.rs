@@ -12,7 +12,7 @@
 
 use pacc_mpc::mpc::{BackendComparison, BackendVerdict};
 use pacc_sim::episode::{run_episode_with, EpisodeHooks, EpisodeOptions};
-use pacc_sim::scenario::{Scenario, GAIT_NAMES};
+use pacc_sim::scenario::{GaitName, Scenario};
 use pacc_sim::summary::Outcome;
 
 const DURATION_S: f64 = 3.0;
@@ -29,7 +29,7 @@ const HORIZONS: [(usize, f64, f64); 3] = [(10, 0.05, 50.0), (12, 0.02, 100.0), (
 fn backends_agree_on_mujoco_episodes() {
     let mut table = String::new();
     let mut failures = Vec::new();
-    for (g, gait) in GAIT_NAMES.iter().enumerate() {
+    for (g, gait) in GaitName::ALL.iter().enumerate() {
         for (h, &(steps, dt_s, rate_hz)) in HORIZONS.iter().enumerate() {
             let payload_kg = [0.0, 5.0][(g + h) % 2];
             let preset = ["damped", "underdamped"][(h + g / 2) % 2];

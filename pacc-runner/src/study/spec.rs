@@ -27,7 +27,7 @@ use super::grid::{
 };
 use pacc_sim::episode::resolve_scene;
 use pacc_sim::scenario::{
-    check_name, describe_toml_error, read_input_file, shorten, ArmPreset, Scenario, GAIT_NAMES,
+    check_name, describe_toml_error, read_input_file, ArmPreset, GaitName, Scenario,
 };
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -53,7 +53,7 @@ pub struct StudySpec {
     /// Study name: letters, digits, `_`, `-`, `.`.
     pub name: String,
     /// Gaits, in the order of the run list: `bdc`, `cdc`, `cc`, `trot`.
-    pub gaits: Vec<String>,
+    pub gaits: Vec<GaitName>,
     /// Payload masses, kg, each in [0, 10].
     pub payloads_kg: Vec<f64>,
     /// Arm presets: `damped` (D) and/or `underdamped` (UD); k2 follows the payload rule.
@@ -175,7 +175,7 @@ fn default_transient() -> f64 {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Condition {
     /// Gait name.
-    pub gait: String,
+    pub gait: GaitName,
     /// Payload mass, kg.
     pub payload_kg: f64,
     /// Arm configuration: a preset or a grid point.
@@ -399,16 +399,6 @@ fn validate(spec: &StudySpec) -> Result<(), (String, String)> {
         return bad("gaits".into(), "needs at least one gait".into());
     }
     for (i, g) in spec.gaits.iter().enumerate() {
-        if !GAIT_NAMES.contains(&g.as_str()) {
-            return bad(
-                format!("gaits[{i}]"),
-                format!(
-                    "unknown gait {}, expected one of {}",
-                    shorten(g),
-                    GAIT_NAMES.join(", ")
-                ),
-            );
-        }
         if spec.gaits[..i].contains(g) {
             return bad(format!("gaits[{i}]"), format!("{g:?} is listed twice"));
         }
@@ -600,7 +590,10 @@ fn expand_one(
         merge_tables(sub_table(&mut table, "controller", label)?, controller);
     }
     table.insert("name".into(), toml::Value::String(name.clone()));
-    table.insert("gait".into(), toml::Value::String(condition.gait.clone()));
+    table.insert(
+        "gait".into(),
+        toml::Value::String(condition.gait.to_string()),
+    );
     table.insert(
         "payload_kg".into(),
         toml::Value::Float(condition.payload_kg),
@@ -647,7 +640,7 @@ fn expand_one(
 fn stride_frequency_hz(scenario: &Scenario) -> f64 {
     scenario
         .controller
-        .resolved(&scenario.gait, scenario.control_tick_s())
+        .resolved(scenario.gait.as_str(), scenario.control_tick_s())
         .ok()
         .and_then(|c| c.gait.frequency_hz)
         .expect("a validated scenario resolves its gait's frequency")
@@ -775,7 +768,7 @@ mod tests {
 
     #[test]
     fn bad_files_name_the_key() {
-        assert_eq!(err(&MINI.replace("\"cdc\"", "\"walk\"")).0, "gaits[0]");
+        assert_eq!(err(&MINI.replace("\"cdc\"", "\"walk\"")).0, "gaits");
         assert_eq!(err(&MINI.replace("[1, 5]", "[1, 11]")).0, "payloads_kg[1]");
         assert_eq!(err(&MINI.replace("[1, 5]", "[1, 1]")).0, "payloads_kg[1]");
         assert_eq!(err(&MINI.replace("= 2\n", "= 0\n")).0, "repetitions");

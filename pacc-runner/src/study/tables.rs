@@ -185,7 +185,7 @@ pub fn runs_csv(states: &[(&StudyRun, RunState)]) -> String {
         let detail = state_detail(state);
         let mut row = vec![
             run.scenario.name.clone(),
-            c.gait.clone(),
+            c.gait.to_string(),
             c.payload_kg.to_string(),
             c.arm.label().to_string(),
         ];

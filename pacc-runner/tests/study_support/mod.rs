@@ -150,7 +150,7 @@ pub fn fake_summary(
         controller_profile: scenario.controller.profile.clone(),
         controller_config: scenario
             .controller
-            .resolved(&scenario.gait, scenario.control_tick_s())
+            .resolved(scenario.gait.as_str(), scenario.control_tick_s())
             .unwrap(),
         output_error: None,
         scenario: scenario.clone(),

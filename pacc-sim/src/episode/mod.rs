@@ -186,7 +186,7 @@ fn build_controller(
     let robot = robot_params(model, nominal_trunk_height_m).map_err(EpisodeError::Plant)?;
     let (mut config, resolved) = scenario
         .controller
-        .build(&scenario.gait, scenario.control_tick_s())
+        .build(scenario.gait.as_str(), scenario.control_tick_s())
         .map_err(|(key, message)| EpisodeError::ControllerTable { key, message })?;
     config.stand_time_s = scenario.command.stand_s;
     configure(&mut config);

@@ -278,7 +278,7 @@ pub fn preset_map(study: &Study, grid: &ImpedanceGrid, controller: &str) -> Pres
     let mut out = Vec::new();
     for gait in &study.spec.gaits {
         for &p in &study.spec.payloads_kg {
-            let Some(c) = condition_of(study, gait, p, controller) else {
+            let Some(c) = condition_of(study, gait.as_str(), p, controller) else {
                 continue;
             };
             let f = c.stride_frequency_hz;
@@ -291,7 +291,7 @@ pub fn preset_map(study: &Study, grid: &ImpedanceGrid, controller: &str) -> Pres
                     r
                 }
             };
-            out.push(((gait.clone(), p), r));
+            out.push(((gait.to_string(), p), r));
         }
     }
     out
@@ -341,7 +341,7 @@ pub fn grid_map_figure(
         .spec
         .gaits
         .iter()
-        .map(String::as_str)
+        .map(|g| g.as_str())
         .filter(|g| !spec.crawls_only || *g != "trot")
         .collect();
     let mut panels = Vec::new();
@@ -519,7 +519,7 @@ pub fn tuning_guide(
     let mut rows = Vec::new();
     for gait in &study.spec.gaits {
         for &p in &study.spec.payloads_kg {
-            let value = |label: &str, m: SummaryMetric| lookup.mean(gait, p, label, m);
+            let value = |label: &str, m: SummaryMetric| lookup.mean(gait.as_str(), p, label, m);
             let with_data: Vec<&GridPoint> = points
                 .iter()
                 .filter(|g| value(&g.label, SummaryMetric::A13Rad).is_some())
@@ -562,7 +562,7 @@ pub fn tuning_guide(
             };
             let metric = criterion.metric();
             let best_value = best.and_then(|g| value(&g.label, metric));
-            let positions = positions_for(presets, gait, p).unwrap_or(&[]);
+            let positions = positions_for(presets, gait.as_str(), p).unwrap_or(&[]);
             let comparisons = [ArmPreset::Damped, ArmPreset::Underdamped]
                 .into_iter()
                 .map(|preset| {
@@ -586,12 +586,12 @@ pub fn tuning_guide(
                 })
                 .collect();
             rows.push(TuningRow {
-                gait: gait.clone(),
+                gait: gait.to_string(),
                 payload_kg: p,
                 criterion,
                 best: best.cloned(),
                 best_condition: best
-                    .and_then(|g| lookup.find(gait, p, &g.label))
+                    .and_then(|g| lookup.find(gait.as_str(), p, &g.label))
                     .map(|g| g.condition.clone()),
                 best_values: best.map_or((None, None, None), |g| {
                     (
@@ -671,7 +671,7 @@ pub fn predictions(groups: &[ConditionRuns<'_>], controller: &str) -> [JointPred
             };
             for (slot, j) in [(0, 0), (1, 2)] {
                 out[slot].rms.push((
-                    g.condition.gait.clone(),
+                    g.condition.gait.to_string(),
                     arm.rms_q_measured_rad[j],
                     arm.rms_q_predicted_rad[j],
                 ));
@@ -720,13 +720,13 @@ pub fn prediction_figure(study: &Study, pred: &[JointPrediction; 2]) -> ScatterF
                     .iter()
                     .enumerate()
                     .map(|(i, gait)| ScatterSeries {
-                        label: gait.clone(),
+                        label: gait.to_string(),
                         color: GAIT_COLORS[i % GAIT_COLORS.len()],
                         filled: true,
                         points: jp
                             .rms
                             .iter()
-                            .filter(|(g, _, _)| g == gait)
+                            .filter(|(g, _, _)| g == gait.as_str())
                             .map(|(_, m, p)| (*m, *p))
                             .collect(),
                     })

@@ -118,7 +118,7 @@ fn crawls(study: &Study) -> Vec<&str> {
         .spec
         .gaits
         .iter()
-        .map(String::as_str)
+        .map(|g| g.as_str())
         .filter(|g| *g != "trot")
         .collect()
 }
@@ -182,8 +182,11 @@ fn arm_rms_figure(study: &Study, lookup: &Lookup) -> BarFigure {
                     .gaits
                     .iter()
                     .map(|g| BarGroup {
-                        label: g.clone(),
-                        bars: ARMS.iter().map(|&a| lookup.bar(g, p, a, *metric)).collect(),
+                        label: g.to_string(),
+                        bars: ARMS
+                            .iter()
+                            .map(|&a| lookup.bar(g.as_str(), p, a, *metric))
+                            .collect(),
                     })
                     .collect(),
             })
@@ -204,7 +207,7 @@ struct DesignPanel<'a> {
 
 /// The design map's three panels.
 fn design_panels(study: &Study) -> [DesignPanel<'_>; 3] {
-    let all: Vec<&str> = study.spec.gaits.iter().map(String::as_str).collect();
+    let all: Vec<&str> = study.spec.gaits.iter().map(|g| g.as_str()).collect();
     [
         DesignPanel {
             title: "% time margin < 0.04 m (crawls)",
@@ -374,7 +377,7 @@ fn time_series_condition(study: &Study) -> (String, f64) {
     let gait = if study.spec.gaits.iter().any(|g| g == "cc") {
         "cc".to_string()
     } else {
-        study.spec.gaits[0].clone()
+        study.spec.gaits[0].to_string()
     };
     let payload = if study.spec.payloads_kg.contains(&5.0) {
         5.0
@@ -417,7 +420,7 @@ fn time_series_figure(folder: &StudyFolder) -> Result<TimeSeriesFigure, String> 
             .runs()
             .iter()
             .find(|r| {
-                r.condition.gait == gait
+                r.condition.gait == gait.as_str()
                     && r.condition.payload_kg == payload
                     && r.condition.arm.preset() == Some(*arm)
                     && r.condition.controller == primary_controller(study)
