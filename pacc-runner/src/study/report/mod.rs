@@ -23,6 +23,7 @@
 mod figures;
 mod font;
 pub mod grid;
+mod pressure;
 mod svg_text;
 mod timeseries;
 
@@ -549,6 +550,9 @@ fn markdown(
     }
     if let Some(grid_md) = grid_md {
         md.push_str(grid_md);
+    }
+    if let Some(p) = pressure::section(groups, &crawls(study), &study.spec.payloads_kg) {
+        md.push_str(&p);
     }
     if study.spec.arm_presets().is_empty() {
         let _ = writeln!(
