@@ -319,24 +319,8 @@ impl GridPoint {
 }
 
 /// The setting of one joint: a spring and a damper, or a target the arm's linear model turns
-/// into them.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum JointValue {
-    /// Stiffness and damping as given.
-    Explicit {
-        /// N m/rad.
-        k_nm_per_rad: f64,
-        /// N m s/rad.
-        d_nms_per_rad: f64,
-    },
-    /// Natural frequency and damping ratio of the joint about the carrying equilibrium.
-    Target {
-        /// Hz.
-        frequency_hz: f64,
-        /// Dimensionless.
-        damping_ratio: f64,
-    },
-}
+/// into them (the simulation library's own type).
+pub use pacc_sim::arm_model::JointSetting as JointValue;
 
 /// A validated `[impedance]` table.
 #[derive(Debug, Clone, PartialEq)]
@@ -816,19 +800,13 @@ impl TargetConverter {
         values: &[JointValue; 3],
         floor: GravityFloor,
     ) -> Result<GridImpedance, String> {
-        use pacc_sim::arm_model::JointSetting;
+        // Every target is designed at damping ratio 1; the dampers scale with the ratio.
         let settings = values.map(|v| match v {
-            JointValue::Explicit {
-                k_nm_per_rad,
-                d_nms_per_rad,
-            } => JointSetting::Explicit {
-                k_nm_per_rad,
-                d_nms_per_rad,
-            },
-            JointValue::Target { frequency_hz, .. } => JointSetting::Target {
+            JointValue::Target { frequency_hz, .. } => JointValue::Target {
                 frequency_hz,
                 damping_ratio: 1.0,
             },
+            explicit => explicit,
         });
         let key = format!(
             "{} {} {:?} {settings:?} {floor:?}",

@@ -8,6 +8,7 @@ use super::font::ensure_font;
 use super::svg_text::outline_texts;
 use crate::study::error::StudyError;
 use pacc_metrics::RepetitionStats;
+use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
@@ -443,6 +444,32 @@ pub fn format_delta(v: f64, scale: f64) -> String {
     }
 }
 
+/// One heat-map cell: the unit square at `(x0, y0)` filled, outlined in white, its text centred.
+fn draw_cell<DB: DrawingBackend>(
+    chart: &mut ChartContext<'_, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+    (x0, y0): (f64, f64),
+    fill: RGBColor,
+    text: String,
+    ink: RGBColor,
+    size: u32,
+) -> DrawResult {
+    let square = [(x0, y0), (x0 + 1.0, y0 + 1.0)];
+    chart
+        .draw_series([Rectangle::new(square, fill.filled())])
+        .map_err(e)?;
+    chart
+        .draw_series([Rectangle::new(square, WHITE.stroke_width(2))])
+        .map_err(e)?;
+    chart
+        .draw_series([Text::new(
+            text,
+            (x0 + 0.5, y0 + 0.5),
+            text_style(sz(size), Pos::new(HPos::Center, VPos::Center)).color(&ink),
+        )])
+        .map_err(e)?;
+    Ok(())
+}
+
 /// Draws `map` into `area` (`root` is the figure's whole area, for labels outside the plot):
 /// the cells with their values, row and column labels and titles, and a colour bar.
 pub fn draw_heat_map<DB: DrawingBackend>(
@@ -488,25 +515,7 @@ pub fn draw_heat_map<DB: DrawingBackend>(
                 None => (MISSING, "n/a".to_string(), false),
             };
             let ink = if dark { WHITE } else { BLACK };
-            chart
-                .draw_series([Rectangle::new(
-                    [(x0, y0), (x0 + 1.0, y0 + 1.0)],
-                    fill.filled(),
-                )])
-                .map_err(e)?;
-            chart
-                .draw_series([Rectangle::new(
-                    [(x0, y0), (x0 + 1.0, y0 + 1.0)],
-                    WHITE.stroke_width(2),
-                )])
-                .map_err(e)?;
-            chart
-                .draw_series([Text::new(
-                    text,
-                    (x0 + 0.5, y0 + 0.5),
-                    text_style(sz(12), Pos::new(HPos::Center, VPos::Center)).color(&ink),
-                )])
-                .map_err(e)?;
+            draw_cell(&mut chart, (x0, y0), fill, text, ink, 12)?;
         }
     }
     for (r, label) in map.rows.iter().enumerate() {
@@ -1015,25 +1024,7 @@ impl Figure for GridMapFigure {
                         None => (MISSING, "n/a".to_string(), false),
                     };
                     let ink = if light_ink { WHITE } else { BLACK };
-                    chart
-                        .draw_series([Rectangle::new(
-                            [(x0, y0), (x0 + 1.0, y0 + 1.0)],
-                            fill.filled(),
-                        )])
-                        .map_err(e)?;
-                    chart
-                        .draw_series([Rectangle::new(
-                            [(x0, y0), (x0 + 1.0, y0 + 1.0)],
-                            WHITE.stroke_width(2),
-                        )])
-                        .map_err(e)?;
-                    chart
-                        .draw_series([Text::new(
-                            text,
-                            (x0 + 0.5, y0 + 0.5),
-                            text_style(sz(11), Pos::new(HPos::Center, VPos::Center)).color(&ink),
-                        )])
-                        .map_err(e)?;
+                    draw_cell(&mut chart, (x0, y0), fill, text, ink, 11)?;
                 }
             }
             for m in &panel.markers {
