@@ -14,6 +14,9 @@ use std::sync::OnceLock;
 use study_support::runner;
 
 /// The shipped scenario and study files: (file name, text, is a study).
+/// The shipped input files: (file name, text, is a study file). Study files with an impedance
+/// grid are left out: every accepted grid study designs its springs with the arm linearised in
+/// MuJoCo (about a second a file), so they have their own, smaller property below.
 fn seeds() -> &'static [(String, String, bool)] {
     static SEEDS: OnceLock<Vec<(String, String, bool)>> = OnceLock::new();
     SEEDS.get_or_init(|| {
@@ -33,7 +36,33 @@ fn seeds() -> &'static [(String, String, bool)] {
                 let name = p.file_name().unwrap().to_string_lossy().into_owned();
                 (name, text, study)
             })
+            .filter(|(_, text, _)| !is_grid(text))
             .collect()
+    })
+}
+
+fn is_grid(text: &str) -> bool {
+    text.lines().any(|l| l.trim() == "[impedance]")
+}
+
+/// The shipped grid study files.
+fn grid_seeds() -> &'static [(String, String)] {
+    static SEEDS: OnceLock<Vec<(String, String)>> = OnceLock::new();
+    SEEDS.get_or_init(|| {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios");
+        let mut files: Vec<(String, String)> = std::fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+            .map(|p| {
+                let name = p.file_name().unwrap().to_string_lossy().into_owned();
+                (name, std::fs::read_to_string(&p).unwrap())
+            })
+            .filter(|(_, text)| is_grid(text))
+            .collect();
+        files.sort();
+        assert!(!files.is_empty(), "no grid study in scenarios/");
+        files
     })
 }
 
@@ -178,6 +207,31 @@ fn binary_refuses(text: &str, study: bool, expected: &str) -> Result<(), TestCas
     let names: Vec<_> = std::fs::read_dir(dir.path()).unwrap().collect();
     prop_assert_eq!(names.len(), 1, "files written beside the input");
     Ok(())
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig {
+        cases: 40,
+        max_shrink_iters: 20,
+        failure_persistence: None,
+        .. ProptestConfig::default()
+    })]
+
+    /// Grid study files: accepted whole or refused with one line naming the file.
+    #[test]
+    fn mutated_grid_studies_are_accepted_whole_or_refused_with_one_line(
+        seed in 0usize..8,
+        edits in proptest::collection::vec(edit(), 1..5),
+    ) {
+        let (name, text) = &grid_seeds()[seed % grid_seeds().len()];
+        let mutant = mutate(text, &edits);
+        if let Err(e) = Study::from_toml_str(&mutant, name) {
+            let message = e.to_string();
+            prop_assert!(message.starts_with(name.as_str()), "{}", message);
+            prop_assert_eq!(message.lines().count(), 1, "{}", message);
+            prop_assert!(message.len() < 1000, "{} bytes", message.len());
+        }
+    }
 }
 
 proptest! {
