@@ -257,7 +257,8 @@ impl ExcitationRecorder {
     fn predict(&self, arm: &ArmModelAtEquilibrium, f0_hz: f64) -> Option<ArmPrediction> {
         let dt = self.sample_period_s;
         let prediction = arm.model.predict(&self.inputs, dt).ok()?;
-        let rms_q_measured_rad = [0, 1, 2].map(|j| rms_about_mean(&self.column(j)));
+        let measured_q: [Vec<f64>; 3] = [0, 1, 2].map(|j| self.column(j));
+        let rms_q_measured_rad = [0, 1, 2].map(|j| rms_about_mean(&measured_q[j]));
         let hook_force_rms_measured_n = [8, 9, 10].map(|j| rms_about_mean(&self.column(j)));
         let rms_y = prediction.rms_y();
         let hook_force_rms_predicted_n = [0, 1, 2].map(|j| rms_y.get(j).copied().unwrap_or(0.0));
@@ -275,9 +276,9 @@ impl ExcitationRecorder {
             amplitudes(&predicted[2])?,
         ];
         let q_amplitude_measured_rad = [
-            amplitudes(&self.column(0))?,
-            amplitudes(&self.column(1))?,
-            amplitudes(&self.column(2))?,
+            amplitudes(&measured_q[0])?,
+            amplitudes(&measured_q[1])?,
+            amplitudes(&measured_q[2])?,
         ];
         Some(ArmPrediction {
             equilibrium_rad: arm.equilibrium_rad,

@@ -6,17 +6,25 @@
 
 use std::fmt::Write as _;
 
-use pacc_metrics::SummaryMetric;
+use pacc_metrics::{RunningStats, SummaryMetric};
 
 use crate::study::tables::ConditionRuns;
 
+/// The values' statistics (every value is a finite metric of a completed run).
+fn stats(v: &[f64]) -> RunningStats {
+    let mut s = RunningStats::new();
+    for &x in v {
+        let _ = s.push(x);
+    }
+    s
+}
+
 fn mean(v: &[f64]) -> f64 {
-    v.iter().sum::<f64>() / v.len() as f64
+    stats(v).mean().unwrap_or(f64::NAN)
 }
 
 fn std_pop(v: &[f64]) -> f64 {
-    let m = mean(v);
-    (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / v.len() as f64).sqrt()
+    stats(v).rms_about_mean().unwrap_or(f64::NAN)
 }
 
 /// Share of the variance of `y` explained by a straight line in `x` (R^2); `None` without
@@ -91,7 +99,7 @@ pub fn section(
                 std_pop(&stat),
                 std_pop(&force),
                 1e3 * mean(&d_rms),
-                1e3 * d_max.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+                1e3 * stats(&d_max).max().unwrap_or(f64::NAN),
             );
             rows += 1;
         }
