@@ -15,15 +15,18 @@
     k = (10, 5, 10) N m/rad, d = (1, 1.5, 1) N m s/rad. The scenario edits them after loading.
   - Spring reference (springref) of every arm joint is 0: the arm sags under the payload to its
     static equilibrium, whose value is removed before computing oscillation RMS.
-  - Distal link (arm_link3) mass 0.300 kg with the source inertia scaled by 0.300/0.554; hook body
-    0.092 kg with a tiny inertia, so the arm totals 0.554 + 0.554 + 0.300 + 0.092 = 1.5 kg.
+  - Distal link (arm_link3) as the lab's arm models give it: 0.25 kg, CoM (0.0194, 0, -0.125),
+    principal inertia (0.00205088, 0.0008072, 0.00201255) unscaled; the hook (end effector) 0.04 m
+    ahead of and 0.25 m below joint 3, a 0.05 kg near point mass. The arm totals
+    0.554 + 0.554 + 0.25 + 0.05 = 1.408 kg.
   - The payload body is shipped with mass 0 (no payload); each scenario sets its mass and inertia
     (solid sphere of radius 0.05 m) after loading. Its CoM is at the hook point.
   - Contact classes: the floor has contype 1 / conaffinity 2, every other geom contype 2 /
     conaffinity 1, so all robot, arm and payload geoms collide with the floor only (no self
     collision, the arm and payload never touch the robot).
-  - Friction cone: MuJoCo's default pyramidal cone, friction 1.0 on every geom (the contact uses
-    the maximum of the two geoms, so the ground friction is 1.0).
+  - Friction: elliptic cones with impratio 100, as in the lab's models; floor friction 1.5 (the
+    lab's simulator's ground), every other geom 1.0 (a contact uses the larger of its two geoms'
+    coefficients, so feet on the floor have 1.5).
   - Keyframe "stand": trunk z 0.3373 m, legs (0, 0.9, -1.8) rad, arm 0. In this pose the foot
     sphere bottoms are at z = 0 (foot centres at trunk z - 0.3108), so the robot starts with its
     feet just touching the floor and settles by the contact penetration only (no drop). The trunk
@@ -37,7 +40,8 @@
 -->
 <mujoco model="aliengo_arm">
   <compiler angle="radian" autolimits="true" inertiafromgeom="false"/>
-  <option timestep="0.002" integrator="Euler" gravity="0 0 -9.81" cone="pyramidal"/>
+  <option timestep="0.002" integrator="Euler" gravity="0 0 -9.81" cone="elliptic"
+          impratio="100"/>
   <size njmax="600" nconmax="150"/>
 
   <default>
@@ -76,7 +80,7 @@
   <worldbody>
     <light name="sun" pos="0 0 4" dir="0 0 -1" directional="true"/>
     <geom name="floor" type="plane" size="0 0 0.05" material="grid"
-          contype="1" conaffinity="2" friction="1.0 0.005 0.0001"/>
+          contype="1" conaffinity="2" friction="1.5 0.005 0.0001"/>
 
     <body name="trunk" pos="0 0 0.3373">
       <freejoint name="root"/>
@@ -196,13 +200,13 @@
                  stiffness="5" damping="1.5"/>
           <geom name="arm_link2_geom" size="0.015" fromto="0.01 0 0 0.1817 0 0.1845"/>
           <body name="arm_link3" pos="0.1817 0 0.1845">
-            <inertial pos="0.0194 0 -0.125" mass="0.3"
-                      diaginertia="0.00111058 0.000437112 0.00108983"
+            <inertial pos="0.0194 0 -0.125" mass="0.25"
+                      diaginertia="0.00205088 0.0008072 0.00201255"
                       quat="0.7160634 0.6980353 0 0"/>
             <joint name="arm_joint3" axis="0 1 0" range="-2.0 2.0" stiffness="10" damping="1"/>
-            <geom name="arm_link3_geom" size="0.012" fromto="0 0 0 0.045 0 -0.295"/>
-            <body name="hook" pos="0.045 0 -0.295">
-              <inertial pos="0 0 0" mass="0.092" diaginertia="4e-06 4e-06 4e-06"/>
+            <geom name="arm_link3_geom" size="0.012" fromto="0 0 0 0.04 0 -0.25"/>
+            <body name="hook" pos="0.04 0 -0.25">
+              <inertial pos="0 0 0" mass="0.05" diaginertia="2e-06 2e-06 2e-06"/>
               <body name="payload" pos="0 0 0">
                 <inertial pos="0 0 0" mass="0" diaginertia="0 0 0"/>
                 <geom name="payload_geom" type="sphere" size="0.05" rgba="0.2 0.5 0.9 1"/>

@@ -38,15 +38,15 @@
 //!
 //! # The scene `assets/aliengo_arm.xml`
 //!
-//! Aliengo (24.638 kg) with a 1.5 kg passive yaw-pitch-pitch arm at the front of the trunk and a
+//! Aliengo (24.638 kg) with a 1.408 kg passive yaw-pitch-pitch arm at the front of the trunk and a
 //! payload body at the hook, written from the robot's facts in `docs/robot.md` (primitive geoms).
 //! The choices made where the facts were silent are documented in the XML header; the most
 //! important ones: the arm joints' spring reference is 0 (the arm sags under the payload to its
 //! static equilibrium, which is removed before RMS), the payload body ships with mass 0 and is
 //! set per scenario with [`Model::set_body_mass_inertia`], the leg joints use the uniform
-//! parameters (armature 0.01, damping 0.6, frictionloss 0.2), the floor friction is 1.0 with
-//! the pyramidal cone, and the inactive equalities `trunk_hold` (weld of the trunk in the
-//! standing pose) and `arm_hold1..3` (one arm joint each) provide the fixed-base variant used by
+//! parameters (armature 0.01, damping 0.6, frictionloss 0.2), the floor friction is 1.5 with
+//! elliptic cones (impratio 100), and the inactive equalities `trunk_hold` (weld of the trunk in
+//! the standing pose) and `arm_hold1..3` (one arm joint each) provide the fixed-base variant used by
 //! the arm tests. The keyframe `stand` puts the trunk at z = 0.3373 m with the feet just touching
 //! the floor.
 //!
@@ -58,18 +58,18 @@
 //! negative. [`Contact::force_w_n`] is the force `geom1` exerts on `geom2` (floor first).
 //!
 //! Recorded numbers (checked by the tests; trunk welded in the standing pose, arm D
-//! configuration, springref 0): the hook is at (0.5615, 0, 0.0535) m in the trunk frame at
+//! configuration, springref 0): the hook is at (0.5565, 0, 0.0985) m in the trunk frame at
 //! q = 0, and the static equilibrium (q1, q2, q3) / hook position in the trunk frame are
 //!
 //! | payload | k2 (N m/rad) | q (rad) | hook (m) |
 //! |---|---|---|---|
-//! | 0 kg | 5 | (0, 0.2581, -0.0063) | (0.5280, 0, 0.0017) |
-//! | 1 kg | 5 | (0, 0.5807, -0.1115) | (0.4963, 0, -0.0594) |
-//! | 2 kg | 10 | (0, 0.4907, -0.1330) | (0.5221, 0, -0.0463) |
-//! | 5 kg | 25 | (0, 0.4499, -0.1802) | (0.5444, 0, -0.0408) |
+//! | 0 kg | 5 | (0, 0.2196, -0.0027) | (0.5378, 0, 0.0539) |
+//! | 1 kg | 5 | (0, 0.5729, -0.0924) | (0.5090, 0, -0.0142) |
+//! | 2 kg | 10 | (0, 0.4867, -0.1146) | (0.5292, 0, -0.0007) |
+//! | 5 kg | 25 | (0, 0.4480, -0.1626) | (0.5475, 0, 0.0048) |
 //!
-//! (UD configuration, softer joint 3: 0 kg (0, 0.2715, -0.1026), 1 kg (0, 0.8226, -0.6527),
-//! 2 kg (0, 0.6473, -0.4882), 5 kg (0, 0.5367, -0.3827).)
+//! (UD configuration, softer joint 3: 0 kg (0, 0.2249, -0.0565), 1 kg (0, 0.7759, -0.5973),
+//! 2 kg (0, 0.6217, -0.4549), 5 kg (0, 0.5263, -0.3649).)
 //!
 //! ```
 //! use std::sync::Arc;

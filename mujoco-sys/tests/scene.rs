@@ -84,7 +84,7 @@ fn masses_robot_arm_payload() {
     assert_close(
         "arm",
         arm_and_payload - model.body_subtree_mass_kg(scene.payload),
-        1.5,
+        1.408,
         1e-9,
     );
     assert_close(
@@ -104,14 +104,14 @@ fn masses_robot_arm_payload() {
         assert_close(
             "total",
             model.total_mass_kg(),
-            24.638 + 1.5 + payload_kg,
+            24.638 + 1.408 + payload_kg,
             1e-9,
         );
         // subtree masses are recomputed by mj_setConst after the edit
         assert_close(
             "arm subtree",
             model.body_subtree_mass_kg(scene.arm_link1),
-            1.5 + payload_kg,
+            1.408 + payload_kg,
             1e-9,
         );
     }
@@ -153,10 +153,10 @@ fn standing_pose_forward_kinematics() {
         assert_close("foot y", p[1], sy * 0.134, 1e-3);
         assert_close("foot z", p[2], 0.039, 1e-3);
     }
-    // Hook at q = 0 in the trunk frame (documented: (0.5615, 0, 0.0535)).
+    // Hook at q = 0 in the trunk frame (documented: (0.5565, 0, 0.0985)).
     let hook = data.site_xpos_w_m(model.site("hook_site").unwrap());
     let trunk = data.body_xpos_w_m(scene.trunk);
-    for (k, expected) in [0.5615, 0.0, 0.0535].into_iter().enumerate() {
+    for (k, expected) in [0.5565, 0.0, 0.0985].into_iter().enumerate() {
         assert_close("hook in trunk frame", hook[k] - trunk[k], expected, 1e-3);
     }
     // The imu site and the frame sensors sit at the trunk origin.
@@ -339,10 +339,10 @@ fn geom_shapes_and_local_poses_match_the_xml_and_the_world_poses() {
     assert_eq!(model.geom_type(geom("payload_geom")), GeomType::Sphere);
     assert_eq!(model.geom_pos_b_m(geom("FL_foot")), [0.0, 0.0, -0.25]);
     assert_eq!(model.geom_rgba(geom("payload_geom")), [0.2, 0.5, 0.9, 1.0]);
-    // `fromto="0 0 0 0.045 0 -0.295"`: a capsule centred half way, its z axis along the segment.
+    // `fromto="0 0 0 0.04 0 -0.25"`: a capsule centred half way, its z axis along the segment.
     let link3 = geom("arm_link3_geom");
     assert_eq!(model.geom_type(link3), GeomType::Capsule);
-    let half_length = 0.5 * 0.045_f64.hypot(0.295);
+    let half_length = 0.5 * 0.04_f64.hypot(0.25);
     assert_close(
         "half length",
         model.geom_size_m(link3)[1],
@@ -350,12 +350,12 @@ fn geom_shapes_and_local_poses_match_the_xml_and_the_world_poses() {
         1e-12,
     );
     let pos = model.geom_pos_b_m(link3);
-    assert_close("centre x", pos[0], 0.0225, 1e-12);
-    assert_close("centre z", pos[2], -0.1475, 1e-12);
+    assert_close("centre x", pos[0], 0.02, 1e-12);
+    assert_close("centre z", pos[2], -0.125, 1e-12);
     // The capsule's z axis lies along the segment (MuJoCo points it from `to` to `from`; a
     // capsule is symmetric).
     let axis = rotate(model.geom_quat_b(link3), [0.0, 0.0, 1.0]);
-    let along = [0.045, 0.0, -0.295].map(|c| c / (2.0 * half_length));
+    let along = [0.04, 0.0, -0.25].map(|c| c / (2.0 * half_length));
     let dot: f64 = axis.iter().zip(along).map(|(a, b)| a * b).sum();
     assert_close("|axis . segment|", dot.abs(), 1.0, 1e-9);
 

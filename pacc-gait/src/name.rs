@@ -6,7 +6,8 @@ use core::str::FromStr;
 
 use crate::{GaitError, GaitParams};
 
-/// One of the table's gaits: `bdc`, `cdc`, `cc` or `trot`.
+/// One of the table's gaits: `bdc`, `cdc`, `cc`, `trot` (the study's text's orders) and
+/// `bdc_lab`, `cdc_lab`, `cc_lab` (the orders the lab's gait generator executes).
 ///
 /// ```
 /// use pacc_gait::GaitName;
@@ -27,30 +28,65 @@ pub enum GaitName {
     Cc,
     /// Trot.
     Trot,
+    /// Back-diagonal crawl in the order the lab's generator executes (LF-LH-RF-RH).
+    BdcLab,
+    /// Cross-diagonal crawl in the order the lab's generator executes (LF-RH-LH-RF).
+    CdcLab,
+    /// Circular crawl in the order the lab's generator executes (LF-LH-RH-RF).
+    CcLab,
 }
 
 impl GaitName {
     /// Every named gait, in the table's order.
-    pub const ALL: [GaitName; 4] = [GaitName::Bdc, GaitName::Cdc, GaitName::Cc, GaitName::Trot];
+    pub const ALL: [GaitName; 7] = [
+        GaitName::Bdc,
+        GaitName::Cdc,
+        GaitName::Cc,
+        GaitName::Trot,
+        GaitName::BdcLab,
+        GaitName::CdcLab,
+        GaitName::CcLab,
+    ];
 
-    /// The name users type (`bdc`, `cdc`, `cc`, `trot`).
+    /// The name users type (`bdc`, `cdc`, `cc`, `trot`, `bdc_lab`, `cdc_lab`, `cc_lab`).
     pub const fn as_str(self) -> &'static str {
         match self {
             GaitName::Bdc => "bdc",
             GaitName::Cdc => "cdc",
             GaitName::Cc => "cc",
             GaitName::Trot => "trot",
+            GaitName::BdcLab => "bdc_lab",
+            GaitName::CdcLab => "cdc_lab",
+            GaitName::CcLab => "cc_lab",
         }
     }
 
     /// The gait's parameters with its default frequency and duty factor.
     pub fn params(self) -> GaitParams {
-        match self {
-            GaitName::Bdc => GaitParams::bdc(),
-            GaitName::Cdc => GaitParams::cdc(),
-            GaitName::Cc => GaitParams::cc(),
-            GaitName::Trot => GaitParams::trot(),
+        match GaitParams::from_name(self.as_str()) {
+            Ok(params) => params,
+            // Every name is a row of the table (tested).
+            Err(err) => unreachable!("named gait {self} is invalid: {err}"),
         }
+    }
+
+    /// The same crawl in the other footfall-order variant: the text's order for a `_lab`
+    /// gait and the lab's for a text gait (`bdc` <-> `bdc_lab`, ...); the trot has one order.
+    pub fn order_variant(self) -> GaitName {
+        match self {
+            GaitName::Bdc => GaitName::BdcLab,
+            GaitName::Cdc => GaitName::CdcLab,
+            GaitName::Cc => GaitName::CcLab,
+            GaitName::Trot => GaitName::Trot,
+            GaitName::BdcLab => GaitName::Bdc,
+            GaitName::CdcLab => GaitName::Cdc,
+            GaitName::CcLab => GaitName::Cc,
+        }
+    }
+
+    /// Whether the gait's footfall order is the one the lab's generator executes (`_lab`).
+    pub fn is_lab_order(self) -> bool {
+        matches!(self, GaitName::BdcLab | GaitName::CdcLab | GaitName::CcLab)
     }
 
     /// Whether the gait is a crawl (three feet on the ground at all times).

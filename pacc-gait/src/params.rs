@@ -19,6 +19,17 @@
 //! | `cdc` | cross-diagonal crawl | LF-RF-LH-RH | 0.75, 0.5, 0.25, 0 | 0.5 | 0.8 | >= 3 |
 //! | `cc` | circular crawl | LF-RF-RH-LH | 0.75, 0.5, 0, 0.25 | 0.5 | 0.8 | >= 3 |
 //! | `trot` | trot | (LF+RH)-(RF+LH) | 0.5, 0, 0, 0.5 | 1.4 | 0.65 | >= 2 |
+//! | `bdc_lab` | back-diagonal crawl as executed by the lab's gait generator | LF-LH-RF-RH | 0.75, 0.25, 0.5, 0 | 0.5 | 0.8 | >= 3 |
+//! | `cdc_lab` | cross-diagonal crawl as executed by the lab's gait generator | LF-RH-LH-RF | 0.75, 0, 0.25, 0.5 | 0.5 | 0.8 | >= 3 |
+//! | `cc_lab` | circular crawl as executed by the lab's gait generator | LF-LH-RH-RF | 0.75, 0, 0.5, 0.25 | 0.5 | 0.8 | >= 3 |
+//!
+//! The `_lab` rows are the footfall orders that the study's public gait generator executes
+//! with its crawl offsets (a larger offset lifts off earlier there too, so its
+//! back-diagonal offsets FL 0, FR 0.5, RL 0.75, RR 0.25 lift LF, LH, RF, RH in turn); they
+//! differ from the orders the study's text writes. `cdc_lab` and `cc_lab` are the left-right
+//! mirror images of `cdc` and `cc`; `bdc_lab` is a different order (both sides' legs in
+//! turn, a lateral-sequence crawl). Which of the two the study ran is not known, so both are
+//! offered (`docs/protocol.md`, "Gaits").
 //!
 //! Why these defaults (the study's gaits: `docs/protocol.md`, "Gaits"):
 //! - Crawls, 0.5 Hz and D = 0.8: the upper end of the 0.4-0.5 Hz and
@@ -48,7 +59,7 @@ struct NamedGait {
 }
 
 /// The gaits of the study (defaults explained in the module documentation).
-const NAMED_GAITS: [NamedGait; 4] = [
+const NAMED_GAITS: [NamedGait; 7] = [
     NamedGait {
         name: "bdc",
         description: "back-diagonal crawl, LF-RH-RF-LH",
@@ -80,6 +91,30 @@ const NAMED_GAITS: [NamedGait; 4] = [
         frequency_hz: 1.4,
         duty_factor: 0.65,
         min_stance_feet: 2,
+    },
+    NamedGait {
+        name: "bdc_lab",
+        description: "back-diagonal crawl as the lab's generator executes it, LF-LH-RF-RH",
+        sequence: &[&[Leg::FL], &[Leg::RL], &[Leg::FR], &[Leg::RR]],
+        frequency_hz: 0.5,
+        duty_factor: 0.8,
+        min_stance_feet: 3,
+    },
+    NamedGait {
+        name: "cdc_lab",
+        description: "cross-diagonal crawl as the lab's generator executes it, LF-RH-LH-RF",
+        sequence: &[&[Leg::FL], &[Leg::RR], &[Leg::RL], &[Leg::FR]],
+        frequency_hz: 0.5,
+        duty_factor: 0.8,
+        min_stance_feet: 3,
+    },
+    NamedGait {
+        name: "cc_lab",
+        description: "circular crawl as the lab's generator executes it, LF-LH-RH-RF",
+        sequence: &[&[Leg::FL], &[Leg::RL], &[Leg::RR], &[Leg::FR]],
+        frequency_hz: 0.5,
+        duty_factor: 0.8,
+        min_stance_feet: 3,
     },
 ];
 
@@ -170,8 +205,9 @@ impl GaitParams {
         Self::new(name, &offsets, frequency_hz, duty_factor, min_stance_feet)
     }
 
-    /// A gait of the table by the name users type: `bdc`, `cdc`, `cc` or
-    /// `trot` (case-insensitive), with its default frequency and duty factor.
+    /// A gait of the table by the name users type: `bdc`, `cdc`, `cc`, `trot`,
+    /// `bdc_lab`, `cdc_lab` or `cc_lab` (case-insensitive), with its default frequency and
+    /// duty factor.
     pub fn from_name(name: &str) -> Result<Self, GaitError> {
         let row = NAMED_GAITS
             .iter()
@@ -397,10 +433,13 @@ mod tests {
 
     #[test]
     fn named_gaits_have_expected_defaults_and_order() {
-        let cases: [(&str, [Leg; 4], f64, f64); 3] = [
+        let cases: [(&str, [Leg; 4], f64, f64); 6] = [
             ("bdc", [Leg::LF, Leg::RH, Leg::RF, Leg::LH], 0.5, 0.8),
             ("cdc", [Leg::LF, Leg::RF, Leg::LH, Leg::RH], 0.5, 0.8),
             ("cc", [Leg::LF, Leg::RF, Leg::RH, Leg::LH], 0.5, 0.8),
+            ("bdc_lab", [Leg::LF, Leg::LH, Leg::RF, Leg::RH], 0.5, 0.8),
+            ("cdc_lab", [Leg::LF, Leg::RH, Leg::LH, Leg::RF], 0.5, 0.8),
+            ("cc_lab", [Leg::LF, Leg::LH, Leg::RH, Leg::RF], 0.5, 0.8),
         ];
         for (name, order, f, d) in cases {
             let g = GaitParams::from_name(name).unwrap();
@@ -418,11 +457,14 @@ mod tests {
 
     #[test]
     fn offsets_are_those_documented_in_the_table() {
-        let cases: [(&str, [f64; 4]); 4] = [
+        let cases: [(&str, [f64; 4]); 7] = [
             ("bdc", [0.75, 0.25, 0.0, 0.5]),
             ("cdc", [0.75, 0.5, 0.25, 0.0]),
             ("cc", [0.75, 0.5, 0.0, 0.25]),
             ("trot", [0.5, 0.0, 0.0, 0.5]),
+            ("bdc_lab", [0.75, 0.25, 0.5, 0.0]),
+            ("cdc_lab", [0.75, 0.0, 0.25, 0.5]),
+            ("cc_lab", [0.75, 0.0, 0.5, 0.25]),
         ];
         for (name, offsets) in cases {
             assert_eq!(
@@ -432,7 +474,36 @@ mod tests {
             );
         }
         let names: Vec<_> = GaitParams::named_gaits().map(|(n, _)| n).collect();
-        assert_eq!(names, ["bdc", "cdc", "cc", "trot"]);
+        assert_eq!(
+            names,
+            ["bdc", "cdc", "cc", "trot", "bdc_lab", "cdc_lab", "cc_lab"]
+        );
+    }
+
+    /// The lab's gait generator gives a leg the phase `(c + offset) mod 1` and keeps it in
+    /// stance below the duty factor, as ours does: its back-diagonal offsets (FL 0, FR 0.5,
+    /// RL 0.75, RR 0.25) execute the order of `bdc_lab`, and `cdc_lab` / `cc_lab` are the
+    /// left-right mirrors of the text's `cdc` / `cc`.
+    #[test]
+    fn lab_orders_are_what_the_lab_offsets_execute_and_mirror_the_text() {
+        let lab_bdc = GaitParams::new("lab", &[0.0, 0.5, 0.75, 0.25], 0.5, 0.8, 3).unwrap();
+        let order = lab_bdc.liftoff_order();
+        let start = order.iter().position(|l| *l == Leg::FL).unwrap();
+        let from_fl: Vec<Leg> = (0..4).map(|k| order[(start + k) % 4]).collect();
+        assert_eq!(from_fl, GaitParams::from_name("bdc_lab").unwrap().liftoff_order());
+        let mirror = |l: Leg| match l {
+            Leg::FL => Leg::FR,
+            Leg::FR => Leg::FL,
+            Leg::RL => Leg::RR,
+            Leg::RR => Leg::RL,
+        };
+        for (text, lab) in [("cdc", "cdc_lab"), ("cc", "cc_lab")] {
+            let mirrored = GaitParams::from_name(text).unwrap().liftoff_order().map(mirror);
+            // Cyclic order of the mirror, read from LF.
+            let start = mirrored.iter().position(|l| *l == Leg::FL).unwrap();
+            let from_fl: Vec<Leg> = (0..4).map(|k| mirrored[(start + k) % 4]).collect();
+            assert_eq!(from_fl, GaitParams::from_name(lab).unwrap().liftoff_order(), "{lab}");
+        }
     }
 
     #[test]

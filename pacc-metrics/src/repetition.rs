@@ -89,11 +89,32 @@ pub enum SummaryMetric {
     /// `pct_time_static_hook_margin_below_0_04`, percent.
     #[serde(rename = "pct_time_static_hook_margin_below_0_04")]
     PctTimeStaticHookMarginBelow0_04,
+    /// `cart_zmp_margin_mean_m`, m: the cart-table ZMP's margin (the study's controller code).
+    #[serde(rename = "cart_zmp_margin_mean_m")]
+    CartZmpMarginMeanM,
+    /// `cart_zmp_margin_min_m`, m.
+    #[serde(rename = "cart_zmp_margin_min_m")]
+    CartZmpMarginMinM,
+    /// `cart_zmp_pct_time_margin_below_0_04`, percent.
+    #[serde(rename = "cart_zmp_pct_time_margin_below_0_04")]
+    CartZmpPctTimeMarginBelow0_04,
+    /// `cart_zmp_pct_time_margin_below_0`, percent.
+    #[serde(rename = "cart_zmp_pct_time_margin_below_0")]
+    CartZmpPctTimeMarginBelow0,
+    /// `rms_q_about_transient_end_rad[0]`, rad.
+    #[serde(rename = "rms_end_q1_rad")]
+    RmsEndQ1Rad,
+    /// `rms_q_about_transient_end_rad[1]`, rad.
+    #[serde(rename = "rms_end_q2_rad")]
+    RmsEndQ2Rad,
+    /// `rms_q_about_transient_end_rad[2]`, rad.
+    #[serde(rename = "rms_end_q3_rad")]
+    RmsEndQ3Rad,
 }
 
 impl SummaryMetric {
     /// Every metric, in the order of the study's tables.
-    pub const ALL: [SummaryMetric; 23] = [
+    pub const ALL: [SummaryMetric; 30] = [
         SummaryMetric::RmsQ1Rad,
         SummaryMetric::RmsQ2Rad,
         SummaryMetric::RmsQ3Rad,
@@ -117,6 +138,13 @@ impl SummaryMetric {
         SummaryMetric::ZmpCopDistanceRmsM,
         SummaryMetric::ZmpCopDistanceMaxM,
         SummaryMetric::PctTimeStaticHookMarginBelow0_04,
+        SummaryMetric::CartZmpMarginMeanM,
+        SummaryMetric::CartZmpMarginMinM,
+        SummaryMetric::CartZmpPctTimeMarginBelow0_04,
+        SummaryMetric::CartZmpPctTimeMarginBelow0,
+        SummaryMetric::RmsEndQ1Rad,
+        SummaryMetric::RmsEndQ2Rad,
+        SummaryMetric::RmsEndQ3Rad,
     ];
 
     /// The three quantities of the study's design map, in its panel order: % time with margin
@@ -153,6 +181,13 @@ impl SummaryMetric {
             Self::ZmpCopDistanceRmsM => "zmp_cop_distance_rms_m",
             Self::ZmpCopDistanceMaxM => "zmp_cop_distance_max_m",
             Self::PctTimeStaticHookMarginBelow0_04 => "pct_time_static_hook_margin_below_0_04",
+            Self::CartZmpMarginMeanM => "cart_zmp_margin_mean_m",
+            Self::CartZmpMarginMinM => "cart_zmp_margin_min_m",
+            Self::CartZmpPctTimeMarginBelow0_04 => "cart_zmp_pct_time_margin_below_0_04",
+            Self::CartZmpPctTimeMarginBelow0 => "cart_zmp_pct_time_margin_below_0",
+            Self::RmsEndQ1Rad => "rms_q_about_transient_end_rad[0]",
+            Self::RmsEndQ2Rad => "rms_q_about_transient_end_rad[1]",
+            Self::RmsEndQ3Rad => "rms_q_about_transient_end_rad[2]",
         }
     }
 
@@ -182,6 +217,13 @@ impl SummaryMetric {
             Self::ZmpCopDistanceRmsM => run.zmp_cop_distance_rms_m,
             Self::ZmpCopDistanceMaxM => run.zmp_cop_distance_max_m,
             Self::PctTimeStaticHookMarginBelow0_04 => run.pct_time_static_hook_margin_below_0_04,
+            Self::CartZmpMarginMeanM => run.cart_zmp_margin_mean_m,
+            Self::CartZmpMarginMinM => run.cart_zmp_margin_min_m,
+            Self::CartZmpPctTimeMarginBelow0_04 => run.cart_zmp_pct_time_margin_below_0_04,
+            Self::CartZmpPctTimeMarginBelow0 => run.cart_zmp_pct_time_margin_below_0,
+            Self::RmsEndQ1Rad => run.rms_q_about_transient_end_rad.map(|q| q[0]),
+            Self::RmsEndQ2Rad => run.rms_q_about_transient_end_rad.map(|q| q[1]),
+            Self::RmsEndQ3Rad => run.rms_q_about_transient_end_rad.map(|q| q[2]),
         }
     }
 }

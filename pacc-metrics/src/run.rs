@@ -177,6 +177,36 @@ pub struct PressureSample {
     /// it is): the margin change it shows against `zmp_margin` is the hook force's dynamic
     /// part.
     pub static_hook_margin: SignedMargin,
+    /// Signed margin of the cart-table ZMP ([`crate::cart_table_zmp_xy_w`]) to the same
+    /// support polygon: the stability metric of the study's own controller code.
+    pub cart_zmp_margin: SignedMargin,
+}
+
+/// Mean, minimum and the two threshold fractions of one margin series (polygon supports).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct MarginSeries {
+    margin_m: RunningStats,
+    below_near: FractionBelow,
+    below_violation: FractionBelow,
+}
+
+impl MarginSeries {
+    fn new(config: &RunMetricsConfig) -> Self {
+        Self {
+            margin_m: RunningStats::new(),
+            below_near: FractionBelow::with_finite_threshold(config.near_boundary_margin_m),
+            below_violation: FractionBelow::with_finite_threshold(config.violation_margin_m),
+        }
+    }
+
+    /// Adds the margin when it is measured against a polygon.
+    fn add(&mut self, margin: &SignedMargin) {
+        if let (SupportKind::Polygon, Some(m)) = (margin.kind, margin.margin_m) {
+            self.margin_m.add_finite(m);
+            self.below_near.add_finite(m);
+            self.below_violation.add_finite(m);
+        }
+    }
 }
 
 /// How [`RunMetrics::push`] classified a sample.
@@ -228,9 +258,9 @@ pub struct RunMetrics {
     cop_margin_m: RunningStats,
     cop_margin_below_near: FractionBelow,
     zmp_cop_distance_m: RunningStats,
-    static_hook_margin_m: RunningStats,
-    static_hook_margin_below_near: FractionBelow,
-    static_hook_margin_below_violation: FractionBelow,
+    static_hook_margin: MarginSeries,
+    cart_zmp_margin: MarginSeries,
+    arm_transient_end_rad: Option<[f64; 3]>,
     samples_total: u64,
     samples_excluded_transient: u64,
     samples_invalid: u64,
@@ -256,13 +286,9 @@ impl RunMetrics {
                 config.near_boundary_margin_m,
             ),
             zmp_cop_distance_m: RunningStats::new(),
-            static_hook_margin_m: RunningStats::new(),
-            static_hook_margin_below_near: FractionBelow::with_finite_threshold(
-                config.near_boundary_margin_m,
-            ),
-            static_hook_margin_below_violation: FractionBelow::with_finite_threshold(
-                config.violation_margin_m,
-            ),
+            static_hook_margin: MarginSeries::new(&config),
+            cart_zmp_margin: MarginSeries::new(&config),
+            arm_transient_end_rad: None,
             samples_total: 0,
             samples_excluded_transient: 0,
             samples_invalid: 0,
@@ -308,6 +334,7 @@ impl RunMetrics {
 
     fn accumulate(&mut self, sample: &MetricsSample) {
         self.first_used_time_s.get_or_insert(sample.time_s);
+        self.arm_transient_end_rad.get_or_insert(sample.arm_q_rad);
         self.last_used_time_s = Some(sample.time_s);
         for (stats, q) in self.arm_q_rad.iter_mut().zip(sample.arm_q_rad) {
             stats.add_finite(q);
@@ -337,13 +364,8 @@ impl RunMetrics {
                 self.cop_margin_m.add_finite(m);
                 self.cop_margin_below_near.add_finite(m);
             }
-            if let (SupportKind::Polygon, Some(m)) =
-                (p.static_hook_margin.kind, p.static_hook_margin.margin_m)
-            {
-                self.static_hook_margin_m.add_finite(m);
-                self.static_hook_margin_below_near.add_finite(m);
-                self.static_hook_margin_below_violation.add_finite(m);
-            }
+            self.static_hook_margin.add(&p.static_hook_margin);
+            self.cart_zmp_margin.add(&p.cart_zmp_margin);
         }
     }
 
@@ -365,10 +387,12 @@ impl RunMetrics {
         // RMS about a fixed reference from the mean and the RMS about the mean:
         // mean((q - r)^2) = var(q) + (mean(q) - r)^2.
         let eq = self.config.arm_reference_rad;
-        let rms_eq: Option<[f64; 3]> = match (eq, mean_q, rms_q) {
+        let rms_about = |reference: Option<[f64; 3]>| match (reference, mean_q, rms_q) {
             (Some(r), Some(m), Some(s)) => Some([0, 1, 2].map(|i| s[i].hypot(m[i] - r[i]))),
             _ => None,
         };
+        let rms_eq = rms_about(eq);
+        let (sh, cz) = (&self.static_hook_margin, &self.cart_zmp_margin);
         RunSummaryMetrics {
             transient_s: self.config.transient_s,
             first_used_time_s: self.first_used_time_s,
@@ -383,6 +407,8 @@ impl RunMetrics {
             arm_equilibrium_rad: eq,
             rms_q_about_equilibrium_rad: rms_eq,
             a13_about_equilibrium_rad: rms_eq.map(|[q1, _, q3]| q1.hypot(q3)),
+            arm_transient_end_rad: self.arm_transient_end_rad,
+            rms_q_about_transient_end_rad: rms_about(self.arm_transient_end_rad),
             ee_force_xy_rms_n: self.ee_force_xy_n.rms(),
             ee_force_xy_peak_n: self.ee_force_xy_n.max(),
             ee_force_xy_mean_n: self.ee_force_xy_n.mean(),
@@ -400,13 +426,13 @@ impl RunMetrics {
             pct_time_cop_margin_below_0_04: self.cop_margin_below_near.percent_below(),
             zmp_cop_distance_rms_m: self.zmp_cop_distance_m.rms(),
             zmp_cop_distance_max_m: self.zmp_cop_distance_m.max(),
-            static_hook_margin_mean_m: self.static_hook_margin_m.mean(),
-            pct_time_static_hook_margin_below_0_04: self
-                .static_hook_margin_below_near
-                .percent_below(),
-            pct_time_static_hook_margin_below_0: self
-                .static_hook_margin_below_violation
-                .percent_below(),
+            static_hook_margin_mean_m: sh.margin_m.mean(),
+            pct_time_static_hook_margin_below_0_04: sh.below_near.percent_below(),
+            pct_time_static_hook_margin_below_0: sh.below_violation.percent_below(),
+            cart_zmp_margin_mean_m: cz.margin_m.mean(),
+            cart_zmp_margin_min_m: cz.margin_m.min(),
+            cart_zmp_pct_time_margin_below_0_04: cz.below_near.percent_below(),
+            cart_zmp_pct_time_margin_below_0: cz.below_violation.percent_below(),
         }
     }
 }
@@ -420,6 +446,7 @@ fn is_finite_sample(s: &MetricsSample) -> bool {
             p.cop_margin.margin_m.iter().all(|m| m.is_finite())
                 && p.zmp_cop_distance_m.iter().all(|d| d.is_finite())
                 && p.static_hook_margin.margin_m.iter().all(|m| m.is_finite())
+                && p.cart_zmp_margin.margin_m.iter().all(|m| m.is_finite())
         })
 }
 
@@ -460,6 +487,13 @@ pub struct RunSummaryMetrics {
     /// `sqrt(rms_eq_q1^2 + rms_eq_q3^2)` about the carrying equilibrium, in rad.
     #[serde(default)]
     pub a13_about_equilibrium_rad: Option<f64>,
+    /// q1, q2, q3 at the end of the transient (the first used sample), in rad.
+    #[serde(default)]
+    pub arm_transient_end_rad: Option<[f64; 3]>,
+    /// RMS of q1, q2, q3 about their values at the end of the transient,
+    /// `sqrt(rms^2 + (mean - q_end)^2)`, in rad: large when the arm was still settling then.
+    #[serde(default)]
+    pub rms_q_about_transient_end_rad: Option<[f64; 3]>,
     /// RMS of the horizontal end-effector force magnitude `|f_xy|`, in N.
     pub ee_force_xy_rms_n: Option<f64>,
     /// Peak of `|f_xy|`, in N.
@@ -512,6 +546,19 @@ pub struct RunSummaryMetrics {
     /// `pct_time_margin_below_0` with the hook force at its static value.
     #[serde(default)]
     pub pct_time_static_hook_margin_below_0: Option<f64>,
+    /// Mean margin of the cart-table ZMP ([`crate::cart_table_zmp_xy_w`], the stability
+    /// metric of the study's controller code), polygon supports, in m.
+    #[serde(default)]
+    pub cart_zmp_margin_mean_m: Option<f64>,
+    /// Minimum cart-table ZMP margin, polygon supports, in m.
+    #[serde(default)]
+    pub cart_zmp_margin_min_m: Option<f64>,
+    /// `pct_time_margin_below_0_04` of the cart-table ZMP.
+    #[serde(default)]
+    pub cart_zmp_pct_time_margin_below_0_04: Option<f64>,
+    /// `pct_time_margin_below_0` of the cart-table ZMP.
+    #[serde(default)]
+    pub cart_zmp_pct_time_margin_below_0: Option<f64>,
 }
 
 #[cfg(test)]
@@ -576,6 +623,14 @@ mod tests {
         assert!((s.ee_force_xy_peak_n.unwrap() - 2.0).abs() < 1e-6);
         assert_eq!(s.first_used_time_s, Some(5.0));
         assert!((s.last_used_time_s.unwrap() - 14.999).abs() < 1e-9);
+        // At t = 5 s (the end of the transient) the sines are at zero and the cosine at one:
+        // q = (0.2, -0.75, 0); q2's mean sits 0.05 rad below that value.
+        let end = s.arm_transient_end_rad.unwrap();
+        assert!((end[0] - 0.2).abs() < 1e-12 && (end[1] + 0.75).abs() < 1e-12);
+        let about_end = s.rms_q_about_transient_end_rad.unwrap();
+        assert!((about_end[0] - expected[0]).abs() < 1e-9);
+        assert!((about_end[1] - expected[1].hypot(0.05)).abs() < 1e-9);
+        assert!((about_end[2] - expected[2]).abs() < 1e-9);
     }
 
     #[test]
@@ -594,6 +649,7 @@ mod tests {
                 cop_margin: poly(if odd { 0.05 } else { 0.03 }),
                 zmp_cop_distance_m: Some(if odd { 0.004 } else { 0.003 }),
                 static_hook_margin: poly(if i % 4 == 0 { 0.02 } else { 0.08 }),
+                cart_zmp_margin: poly(if i % 10 == 0 { -0.01 } else { 0.06 }),
             });
             run.push(&s).unwrap();
         }
@@ -603,6 +659,7 @@ mod tests {
             cop_margin: SignedMargin::undefined(SupportKind::Line),
             zmp_cop_distance_m: Some(0.01),
             static_hook_margin: SignedMargin::undefined(SupportKind::Line),
+            cart_zmp_margin: SignedMargin::undefined(SupportKind::Line),
         });
         run.push(&line).unwrap();
         let s = run.summary();
@@ -615,6 +672,10 @@ mod tests {
         assert_eq!(s.pct_time_static_hook_margin_below_0_04, Some(25.0));
         assert_eq!(s.pct_time_static_hook_margin_below_0, Some(0.0));
         assert!((s.static_hook_margin_mean_m.unwrap() - 0.065).abs() < 1e-12);
+        assert!((s.cart_zmp_margin_mean_m.unwrap() - (0.1 * -0.01 + 0.9 * 0.06)).abs() < 1e-12);
+        assert_eq!(s.cart_zmp_margin_min_m, Some(-0.01));
+        assert_eq!(s.cart_zmp_pct_time_margin_below_0_04, Some(10.0));
+        assert_eq!(s.cart_zmp_pct_time_margin_below_0, Some(10.0));
         // Without pressure samples the fields stay undefined.
         let mut bare = RunMetrics::new(RunMetricsConfig::new(0.0).unwrap());
         bare.push(&sample(0.0, [0.0; 3], [0.0; 3], POLY, Some(0.1)))

@@ -67,8 +67,9 @@ impl ArmParams {
     /// (k = (10, 5, 10) N m/rad, d = (1, 1.5, 1) N m s/rad, the no-payload / 1 kg k2) and a zero
     /// spring reference: the arm sags to its static equilibrium under the payload.
     ///
-    /// Masses: link 1 0.554 kg, link 2 0.554 kg, link 3 0.300 kg, hook body 0.092 kg
-    /// (arm total 1.5 kg). At q = 0 the hook is at (0.5615, 0, 0.0535) m in the trunk frame.
+    /// Masses: link 1 0.554 kg, link 2 0.554 kg, link 3 0.25 kg, hook body 0.05 kg (arm total
+    /// 1.408 kg); the hook 0.04 m ahead of and 0.25 m below joint 3. At q = 0 the hook is at
+    /// (0.5565, 0, 0.0985) m in the trunk frame.
     pub fn pacc_default() -> Self {
         Self {
             mount_rot_b: UnitQuaternion::identity(),
@@ -91,12 +92,12 @@ impl ArmParams {
                     pos_in_parent_m: Vector3::new(0.1817, 0.0, 0.1845),
                     joint_pos_link_m: Vector3::zeros(),
                     joint_axis_link: Vector3::y(),
-                    mass_kg: 0.300,
+                    mass_kg: 0.25,
                     com_link_m: Vector3::new(0.0194, 0.0, -0.125),
                 },
             ],
-            hook_pos_link3_m: Vector3::new(0.045, 0.0, -0.295),
-            hook_mass_kg: 0.092,
+            hook_pos_link3_m: Vector3::new(0.04, 0.0, -0.25),
+            hook_mass_kg: 0.05,
             stiffness_nm_per_rad: [10.0, 5.0, 10.0],
             damping_nms_per_rad: [1.0, 1.5, 1.0],
             spring_ref_rad: [0.0; 3],
@@ -479,21 +480,21 @@ mod tests {
     #[test]
     fn hook_at_zero_pose_matches_the_scene() {
         let kin = ArmParams::pacc_default().kinematics(&[0.0; 3]);
-        assert!((kin.hook_b_m - Vector3::new(0.5615, 0.0, 0.0535)).norm() < 1e-12);
+        assert!((kin.hook_b_m - Vector3::new(0.5565, 0.0, 0.0985)).norm() < 1e-12);
         // Joint 2's anchor: mount + link-2 offset + anchor in link 2.
         assert!((kin.joint_anchor_b_m[1] - Vector3::new(0.3448, 0.0, 0.164)).norm() < 1e-12);
-        assert!((ArmParams::pacc_default().total_mass_kg() - 1.5).abs() < 1e-12);
+        assert!((ArmParams::pacc_default().total_mass_kg() - 1.408).abs() < 1e-12);
     }
 
     #[test]
     fn joint_rotates_the_child_about_its_anchor() {
-        // Joint 2 at +90 deg about y: the vector anchor2 -> hook (0.2167, 0, -0.1105) turns into
-        // (-0.1105, 0, -0.2167) (R_y(90) maps x -> -z and z -> x).
+        // Joint 2 at +90 deg about y: the vector anchor2 -> hook (0.2117, 0, -0.0655) turns into
+        // (-0.0655, 0, -0.2117) (R_y(90) maps x -> -z and z -> x).
         let p = ArmParams::pacc_default();
         let kin = p.kinematics(&[0.0, std::f64::consts::FRAC_PI_2, 0.0]);
         let rel = kin.hook_b_m - kin.joint_anchor_b_m[1];
         assert!(
-            (rel - Vector3::new(-0.1105, 0.0, -0.2167)).norm() < 1e-12,
+            (rel - Vector3::new(-0.0655, 0.0, -0.2117)).norm() < 1e-12,
             "{rel}"
         );
     }
@@ -521,12 +522,12 @@ mod tests {
         let kin = p.kinematics(&[0.0; 3]);
         let tau = p.gravity_torques_nm(&kin, &Vector3::new(0.0, 0.0, -9.81));
         let g = 9.81;
-        // Joint 3 (anchor at link-3 origin): link 3 CoM x 0.0194, hook x 0.045.
-        let tau3 = (0.300 * 0.0194 + 0.092 * 0.045) * g;
+        // Joint 3 (anchor at link-3 origin): link 3 CoM x 0.0194, hook x 0.04.
+        let tau3 = (0.25 * 0.0194 + 0.05 * 0.04) * g;
         // Joint 2 (anchor at x 0.3448): link 2 CoM at x 0.285 + 0.0498 + 0.08 = 0.4148,
-        // link 3 CoM at 0.5165 + 0.0194 = 0.5359, hook at 0.5615.
+        // link 3 CoM at 0.5165 + 0.0194 = 0.5359, hook at 0.5565.
         let tau2 =
-            (0.554 * (0.4148 - 0.3448) + 0.300 * (0.5359 - 0.3448) + 0.092 * (0.5615 - 0.3448)) * g;
+            (0.554 * (0.4148 - 0.3448) + 0.25 * (0.5359 - 0.3448) + 0.05 * (0.5565 - 0.3448)) * g;
         assert!(tau[0].abs() < 1e-12);
         assert!((tau[1] - tau2).abs() < 1e-9, "{} vs {tau2}", tau[1]);
         assert!((tau[2] - tau3).abs() < 1e-9, "{} vs {tau3}", tau[2]);
@@ -566,7 +567,7 @@ mod tests {
             "{}",
             w.force_w_n
         );
-        assert!((w.hook_pos_w_m - Vector3::new(1.5615, 2.0, 0.4035)).norm() < 1e-12);
+        assert!((w.hook_pos_w_m - Vector3::new(1.5565, 2.0, 0.4485)).norm() < 1e-12);
         assert!(!w.near_singular);
     }
 
@@ -587,14 +588,14 @@ mod tests {
     #[test]
     fn hand_computed_hanging_weight_with_zero_link_mass() {
         // Massless links, 1 kg at the hook, q = 0. The weight turns joints 2 and 3 positively
-        // (about +y, x towards -z) with torques (0.2167 g, 0.045 g) = J^T f; the springs must
-        // hold them: -k (0 - q_ref) = -J^T f, i.e. q_ref2 = -0.2167 g / k2, q_ref3 = -0.045 g / k3.
+        // (about +y, x towards -z) with torques (0.2117 g, 0.04 g) = J^T f; the springs must
+        // hold them: -k (0 - q_ref) = -J^T f, i.e. q_ref2 = -0.2117 g / k2, q_ref3 = -0.04 g / k3.
         let mut p = ArmParams::pacc_default();
         for l in &mut p.links {
             l.mass_kg = 0.0;
         }
         p.hook_mass_kg = 0.0;
-        p.spring_ref_rad = [0.0, -0.2167 * 9.81 / 5.0, -0.045 * 9.81 / 10.0];
+        p.spring_ref_rad = [0.0, -0.2117 * 9.81 / 5.0, -0.04 * 9.81 / 10.0];
         let mut est = ArmWrenchEstimator::new(p, ArmEstimatorConfig::default()).unwrap();
         let w = est.estimate(
             &Vector3::zeros(),
@@ -639,7 +640,7 @@ mod tests {
         // hook's horizontal distance to the mount is zero. Search q3 numerically.
         let p = ArmParams::pacc_default();
         let q2 = 0.0;
-        let (mut lo, mut hi) = (0.0, 1.2);
+        let (mut lo, mut hi) = (0.0, 1.6);
         let dist = |q3: f64| p.kinematics(&[0.0, q2, q3]).hook_b_m.x - p.mount_pos_b_m().x;
         for _ in 0..100 {
             let mid = 0.5 * (lo + hi);

@@ -108,7 +108,7 @@ use pacc_metrics::{
 };
 
 use crate::plant::{apply_arm_impedance, configured_model, Plant, PlantError, ARM_JOINT_NAMES};
-use crate::scenario::{ArmImpedance, NoiseSpec, Scenario};
+use crate::scenario::{ArmImpedance, ArmStart, NoiseSpec, Scenario};
 
 /// Step of the central differences in joint angle and trunk rotation, rad.
 pub const FINITE_DIFFERENCE_STEP_RAD: f64 = 1e-5;
@@ -305,7 +305,7 @@ pub fn linearise_arm(model: &Arc<Model>) -> Result<ArmLinearisation, ArmLinearis
     let payload = model.body(PAYLOAD_BODY)?;
     // The plant puts the scene in the standing keyframe and the arm at its equilibrium; without
     // noise there is no initial perturbation.
-    let plant = Plant::new(Arc::clone(model), &NoiseSpec::none(), 0)?;
+    let plant = Plant::new(Arc::clone(model), &NoiseSpec::none(), 0, ArmStart::Equilibrium)?;
     let equilibrium_rad = plant.arm_equilibrium_rad();
     let mut data = plant.data().try_clone()?;
     drop(plant);

@@ -12,7 +12,7 @@
 //! ).unwrap();
 //! let (config, resolved) = spec.build("cdc", 0.002).unwrap();
 //! assert_eq!(config.mpc.support_margin_m, Some(0.04));
-//! assert_eq!(resolved.mpc.horizon_steps, Some(25));
+//! assert_eq!(resolved.mpc.horizon_steps, Some(20));
 //! assert_eq!(resolved.mpc_rate_hz, Some(100.0));
 //! ```
 
@@ -480,7 +480,7 @@ impl ControllerSpec {
             c.retarget_until_swing_phase = check("swing.retarget_until_phase", v, 0.0, 1.0, false)?;
         }
 
-        c.gait = self.gait_params(gait)?;
+        c.gait = self.gait_params(self.profile()?, gait)?;
 
         let a = &self.arm_wrench;
         if let Some(v) = a.enabled {
@@ -511,8 +511,9 @@ impl ControllerSpec {
     }
 
     /// The gait of the scenario with the table's timing overrides.
-    fn gait_params(&self, gait: &str) -> Result<GaitParams, KeyError> {
+    fn gait_params(&self, profile: ControllerProfile, gait: &str) -> Result<GaitParams, KeyError> {
         let named = GaitParams::from_name(gait).map_err(|e| ("gait".to_string(), e.to_string()))?;
+        let named = profile.gait(named);
         let g = &self.gait;
         let frequency_hz = match g.frequency_hz {
             Some(v) => check("gait.frequency_hz", v, 0.0, 5.0, true)?,
@@ -662,11 +663,21 @@ mod tests {
     #[test]
     fn profiles_resolve_to_their_settings() {
         let (pacc, r) = spec("").build("bdc", 0.002).unwrap();
-        assert_eq!(pacc, {
-            let mut c = ControllerConfig::pacc();
+        assert_eq!(pacc, ControllerProfile::Pacc.config());
+        assert_eq!(
+            (pacc.gait.frequency_hz(), pacc.gait.duty_factor()),
+            (0.4, 0.78)
+        );
+        let (upstream, _) = spec("profile = \"pacc_upstream\"")
+            .build("bdc", 0.002)
+            .unwrap();
+        assert_eq!(upstream, {
+            let mut c = ControllerConfig::pacc_upstream();
             c.gait = GaitParams::bdc();
             c
         });
+        assert_eq!(upstream.swing_height_m, 0.08);
+        assert_eq!(pacc.swing_height_m, 0.07);
         assert_eq!(r.mpc_rate_hz, Some(100.0));
         assert_eq!(r.support.mode, Some(SupportMode::Dynamic));
         let (robust, r) = spec("profile = \"robust\"").build("bdc", 0.002).unwrap();
@@ -696,7 +707,7 @@ mod tests {
         assert_eq!(r.swing.touchdown_depth_m, Some(0.03));
         let p = spec("").resolved("cdc", 0.002).unwrap();
         assert_eq!(p.profile, "pacc");
-        assert_eq!((p.mpc.horizon_steps, p.mpc.step_s), (Some(25), Some(0.02)));
+        assert_eq!((p.mpc.horizon_steps, p.mpc.step_s), (Some(20), Some(0.04)));
         assert_eq!(p.weights.attitude_per_rad2, Some([1000.0, 1200.0, 0.0]));
         assert_eq!(
             p.weights.angular_velocity_s2_per_rad2,
@@ -725,7 +736,7 @@ mod tests {
     fn bad_values_name_their_key() {
         let e = spec("profile = \"fast\"").build("cc", 0.002).unwrap_err();
         assert_eq!(e.0, "profile");
-        assert!(e.1.contains("pacc, robust"), "{}", e.1);
+        assert!(e.1.contains("pacc, pacc_upstream, robust"), "{}", e.1);
         let e = spec("[support]\nmargin_m = 0.5")
             .build("cc", 0.002)
             .unwrap_err();

@@ -14,7 +14,7 @@
 
 use crate::log::{Body, BodyPose, FixedFrame, Part, RobotModel, Shape};
 use crate::noise::Rng;
-use crate::scenario::{ArmImpedance, NoiseSpec, Scenario};
+use crate::scenario::{ArmImpedance, ArmStart, NoiseSpec, Scenario};
 use mujoco_sys::{ActuatorId, BodyId, Data, GeomId, GeomType, JointId, Model, SensorId, SiteId};
 use nalgebra::{UnitQuaternion, Vector3};
 use pacc_mpc::RobotState;
@@ -198,10 +198,16 @@ pub fn apply_arm_impedance(model: &mut Model, impedance: &ArmImpedance) -> Resul
 }
 
 impl Plant {
-    /// A plant in the standing keyframe with the initial perturbation of `noise` applied,
-    /// drawn from a generator seeded with `seed`; the same generator then draws the sensor
-    /// noise of [`Plant::robot_state`].
-    pub fn new(model: Arc<Model>, noise: &NoiseSpec, seed: u64) -> Result<Plant, PlantError> {
+    /// A plant in the standing keyframe, the arm at `arm_start` (its static equilibrium, or
+    /// q = 0), with the initial perturbation of `noise` applied, drawn from a generator seeded
+    /// with `seed`; the same generator then draws the sensor noise of [`Plant::robot_state`].
+    /// The static equilibrium is computed either way ([`Plant::arm_equilibrium_rad`]).
+    pub fn new(
+        model: Arc<Model>,
+        noise: &NoiseSpec,
+        seed: u64,
+        arm_start: ArmStart,
+    ) -> Result<Plant, PlantError> {
         let mut rng = Rng::new(seed);
         let rng = &mut rng;
         let ids = SceneIds::look_up(&model)?;
@@ -261,7 +267,11 @@ impl Plant {
         plant.arm_equilibrium_rad = plant.arm_q_rad();
         for k in 12..15 {
             let a = plant.qadr[k];
-            plant.data.qpos_mut()[a] += noise.init_arm_std_rad * rng.gaussian();
+            let start = match arm_start {
+                ArmStart::Equilibrium => plant.data.qpos()[a],
+                ArmStart::Zero => 0.0,
+            };
+            plant.data.qpos_mut()[a] = start + noise.init_arm_std_rad * rng.gaussian();
         }
         plant.data.forward();
         plant.rng = rng.clone();

@@ -187,6 +187,28 @@ impl ArmPreset {
     }
 }
 
+/// Where the arm starts at t = 0 (`arm.start`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum ArmStart {
+    /// At its static carrying equilibrium under the payload (the payload is not dropped).
+    #[default]
+    Equilibrium,
+    /// At q = 0 (link 3 hanging straight down from a level link 2's end, as the lab's
+    /// simulation starts): the arm falls into its equilibrium during the first seconds.
+    Zero,
+}
+
+impl ArmStart {
+    /// The name of scenario files (`equilibrium`, `zero`).
+    pub fn name(self) -> &'static str {
+        match self {
+            ArmStart::Equilibrium => "equilibrium",
+            ArmStart::Zero => "zero",
+        }
+    }
+}
+
 /// `[arm]` table.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
 #[serde(deny_unknown_fields)]
@@ -194,6 +216,10 @@ pub struct ArmSpec {
     /// `damped` (default), `underdamped` or `custom`.
     #[serde(default)]
     pub preset: ArmPreset,
+    /// `equilibrium` (default) or `zero`: the arm's pose at t = 0, before the seeded
+    /// perturbation `noise.init_arm_std_rad` is added.
+    #[serde(default)]
+    pub start: ArmStart,
     /// Explicit stiffness of joints 1..3, N m/rad (required for `custom`, else not allowed).
     pub k_nm_per_rad: Option<[f64; 3]>,
     /// Explicit damping of joints 1..3, N m s/rad (required for `custom`, else not allowed).

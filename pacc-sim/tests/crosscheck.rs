@@ -22,7 +22,7 @@ fn scenario(gait: &str, payload_kg: f64) -> Scenario {
 fn plant(s: &Scenario) -> Plant {
     let scene = resolve_scene(&s.sim.scene);
     let model = Arc::new(configured_model(&scene, s).unwrap());
-    Plant::new(model, &s.noise, 0).unwrap()
+    Plant::new(model, &s.noise, 0, s.arm.start).unwrap()
 }
 
 /// The controller's analytic leg kinematics (trunk frame) equal MuJoCo's foot-site position and
@@ -144,11 +144,11 @@ fn robot_mass_excludes_the_payload() {
         let p = plant(&scenario("trot", payload_kg));
         let t = p.truth();
         assert!(
-            (t.robot_mass_kg - 26.138).abs() < 0.01,
+            (t.robot_mass_kg - 26.046).abs() < 0.01,
             "{}",
             t.robot_mass_kg
         );
-        assert!((p.model().total_mass_kg() - 26.138 - payload_kg).abs() < 0.01);
+        assert!((p.model().total_mass_kg() - 26.046 - payload_kg).abs() < 0.01);
     }
     // The trunk starts level at the keyframe.
     let p = plant(&scenario("trot", 0.0));

@@ -29,15 +29,15 @@ pub struct RobotParams {
 }
 
 impl RobotParams {
-    /// Unitree Aliengo (24.638 kg) with the front passive arm (1.5 kg) of our scene.
+    /// Unitree Aliengo (24.638 kg) with the front passive arm (1.408 kg) of our scene.
     ///
     /// Mass properties computed from the link tables of `docs/robot.md` in the standing pose
-    /// (legs at (0, 0.9, -1.8) rad) with the arm at q = 0 (link inertias as listed, link 3's
-    /// scaled to its 0.3 kg, the hook body a point mass):
+    /// (legs at (0, 0.9, -1.8) rad) with the arm at q = 0 (link inertias as listed, the hook
+    /// body a point mass):
     ///
-    /// - CoM (0.0211, 0.0020, -0.0015) m in the trunk frame (robot alone: (-0.0026, 0.0021,
-    ///   -0.0142); the arm moves it 2.4 cm forward).
-    /// - Inertia about that CoM [[0.315, 0, -0.149], [0, 1.231, 0], [-0.149, 0, 1.177]] kg m^2
+    /// - CoM (0.0192, 0.0020, -0.0019) m in the trunk frame (robot alone: (-0.0026, 0.0021,
+    ///   -0.0142); the arm moves it 2.2 cm forward).
+    /// - Inertia about that CoM [[0.314, 0, -0.143], [0, 1.204, 0], [-0.143, 0, 1.152]] kg m^2
     ///   (robot alone diag (0.233, 0.895, 0.920)). These computed values treat the arm as rigid
     ///   (its joints are soft, so they slightly overstate the pitch and yaw inertia); the
     ///   study's nominal controller's inertia for Aliengo alone is not used
@@ -45,14 +45,14 @@ impl RobotParams {
     pub fn aliengo_with_arm() -> Self {
         #[rustfmt::skip]
         let inertia_b_kgm2 = Matrix3::new(
-            0.315, 0.0, -0.149,
-            0.0, 1.231, 0.0,
-            -0.149, 0.0, 1.177,
+            0.3137, 0.0, -0.1428,
+            0.0, 1.2037, 0.0,
+            -0.1428, 0.0, 1.1516,
         );
         Self {
-            mass_kg: 26.138,
+            mass_kg: 26.046,
             inertia_b_kgm2,
-            com_offset_b_m: Vector3::new(0.0211, 0.0020, -0.0015),
+            com_offset_b_m: Vector3::new(0.01919, 0.00203, -0.00195),
             legs: LegParams::aliengo(),
             arm: Some(ArmParams::pacc_default()),
             nominal_trunk_height_m: 0.35,
@@ -183,25 +183,75 @@ pub struct ControllerConfig {
 /// - [`ControllerProfile::Pacc`]: the payload-aware collaborative controller of the study, as
 ///   close as its published settings allow (see [`ControllerConfig::pacc`] and
 ///   `docs/controller.md`).
+/// - [`ControllerProfile::PaccUpstream`]: the same controller with the gait timing and swing
+///   height of the lab's upstream code (crawls 0.5 Hz, duty factor 0.8; apex 0.08 m), the
+///   `pacc` profile of earlier releases, kept so that studies can compare the two.
 /// - [`ControllerProfile::Robust`]: a tuning for robustness across every gait, payload and arm
 ///   (see [`ControllerConfig::robust`]).
+///
+/// A profile may set its own crawl timing ([`ControllerProfile::crawl_timing`]); apply it to a
+/// gait with [`ControllerProfile::gait`]:
+///
+/// ```
+/// use pacc_gait::GaitParams;
+/// use pacc_mpc::ControllerProfile;
+/// let bdc = ControllerProfile::Pacc.gait(GaitParams::bdc());
+/// assert_eq!((bdc.frequency_hz(), bdc.duty_factor()), (0.4, 0.78));
+/// // The trot keeps its own timing; `robust` keeps the table's.
+/// assert_eq!(ControllerProfile::Pacc.gait(GaitParams::trot()), GaitParams::trot());
+/// assert_eq!(ControllerProfile::Robust.gait(GaitParams::bdc()), GaitParams::bdc());
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum ControllerProfile {
     /// The study's controller.
     Pacc,
+    /// The study's controller with the upstream gait timing and swing height.
+    PaccUpstream,
     /// Robustness tuning (high roll weight, no support constraint, 50 Hz MPC).
     Robust,
 }
 
 impl ControllerProfile {
     /// Every profile, in documentation order.
-    pub const ALL: [ControllerProfile; 2] = [ControllerProfile::Pacc, ControllerProfile::Robust];
+    pub const ALL: [ControllerProfile; 3] = [
+        ControllerProfile::Pacc,
+        ControllerProfile::PaccUpstream,
+        ControllerProfile::Robust,
+    ];
 
-    /// The name users type (`"pacc"`, `"robust"`).
+    /// The name users type (`"pacc"`, `"pacc_upstream"`, `"robust"`).
     pub fn name(self) -> &'static str {
         match self {
             Self::Pacc => "pacc",
+            Self::PaccUpstream => "pacc_upstream",
             Self::Robust => "robust",
+        }
+    }
+
+    /// The crawl timing the profile sets, (step frequency Hz, duty factor), or `None` to keep
+    /// the gait table's (0.5 Hz, 0.8). `pacc`: 0.4 Hz and 0.78, the crawl of the study
+    /// author's controller configuration (`docs/controller.md`, "Profile `pacc`").
+    pub fn crawl_timing(self) -> Option<(f64, f64)> {
+        match self {
+            Self::Pacc => Some((0.4, 0.78)),
+            Self::PaccUpstream | Self::Robust => None,
+        }
+    }
+
+    /// `gait` with the profile's crawl timing when it is a crawl (a gait that keeps three
+    /// feet down) and the profile sets one; otherwise `gait` unchanged.
+    pub fn gait(self, gait: GaitParams) -> GaitParams {
+        match self.crawl_timing() {
+            Some((frequency_hz, duty_factor)) if gait.min_stance_feet() >= 3 => {
+                let timed = gait
+                    .clone()
+                    .with_frequency_hz(frequency_hz)
+                    .and_then(|g| g.with_duty_factor(duty_factor));
+                // 0.78 keeps three feet down with lift-offs 0.25 cycle apart; a custom crawl
+                // that the timing would break keeps its own.
+                timed.unwrap_or(gait)
+            }
+            _ => gait,
         }
     }
 
@@ -212,10 +262,13 @@ impl ControllerProfile {
 
     /// The profile's settings (back-diagonal crawl; set [`ControllerConfig::gait`] for others).
     pub fn config(self) -> ControllerConfig {
-        match self {
+        let mut config = match self {
             Self::Pacc => ControllerConfig::pacc(),
+            Self::PaccUpstream => ControllerConfig::pacc_upstream(),
             Self::Robust => ControllerConfig::robust(),
-        }
+        };
+        config.gait = self.gait(config.gait);
+        config
     }
 }
 
@@ -227,10 +280,11 @@ impl ControllerConfig {
     /// - MPC weights roll/pitch/yaw (1000, 1200, 0) 1/rad^2, angular velocity (20, 20, 600)
     ///   s^2/rad^2, position (0, 0, 1500) 1/m^2, velocity 200 s^2/m^2 per axis, forces 1e-3
     ///   1/N^2 (the collaborative variant's weights).
-    /// - Horizon 25 x 0.02 s, solved at 100 Hz (`mpc_period_ticks = 5` at 500 Hz) and at
-    ///   every contact change. The study's own simulation used 25 x 0.02 s; the 12 x 0.02 s
-    ///   of the nominal controller sees 0.24 s, less than one crawl swing (0.4 s), so the support
-    ///   constraint of the next three-foot phase would enter the plan too late.
+    /// - Horizon 20 x 0.04 s = 0.8 s, solved at 100 Hz (`mpc_period_ticks = 5` at 500 Hz) and
+    ///   at every contact change: the study author's crawl configuration. It sees a whole
+    ///   0.55 s crawl swing and the next lift-off; 25 x 0.02 s (0.5 s, kept by
+    ///   [`ControllerConfig::pacc_upstream`]) does not, and then a 5 kg cross-diagonal crawl
+    ///   with the underdamped arm can fall in its first cycle (`docs/controller.md`).
     /// - Soft support constraint on the dynamic ZMP with the arm's force
     ///   ([`crate::mpc::SupportZmp::Dynamic`]), in three-foot phases only, margin 0.02 m (the
     ///   value of the study's own code; 0.03 and 0.04 m also walk every condition:
@@ -239,11 +293,31 @@ impl ControllerConfig {
     ///   the quadratic 1e3 that keeps the slack problem strictly convex.
     /// - Footholds 0.1 m outboard of the hip joint (+-0.151 m from the trunk axis),
     ///   centred on the CoM of robot and estimated payload.
-    /// - Everything else as [`ControllerConfig::robust`]: swing apex 0.08 m, Cartesian gains
-    ///   500 N/m and 10 N s/m, swing curves ending 0.03 m below the touchdown point, the
-    ///   arm's wrench estimate in the MPC unfiltered, the integral velocity correction, solver
-    ///   tolerance 1e-4.
+    /// - Swing apex 0.07 m (0.2 x the 0.35 m hip height, the study author's configuration);
+    ///   crawls at 0.4 Hz with duty factor 0.78 ([`ControllerProfile::crawl_timing`], applied
+    ///   to any gait by [`ControllerProfile::gait`]; here to the back-diagonal crawl).
+    /// - Everything else as [`ControllerConfig::robust`]: Cartesian gains 500 N/m and
+    ///   10 N s/m, swing curves ending 0.03 m below the touchdown point, the arm's wrench
+    ///   estimate in the MPC unfiltered, the integral velocity correction, solver tolerance
+    ///   1e-4.
     pub fn pacc() -> Self {
+        let upstream = Self::pacc_upstream();
+        Self {
+            gait: ControllerProfile::Pacc.gait(GaitParams::bdc()),
+            mpc: MpcConfig {
+                horizon_steps: 20,
+                dt_s: 0.04,
+                ..upstream.mpc.clone()
+            },
+            swing_height_m: 0.07,
+            ..upstream
+        }
+    }
+
+    /// [`ControllerProfile::PaccUpstream`]: [`ControllerConfig::pacc`] with the swing apex at
+    /// 0.08 m (inside the 0.07-0.09 m of the lab's configurations) and the gait table's crawl
+    /// timing (0.5 Hz, duty factor 0.8, the lab's upstream values).
+    pub fn pacc_upstream() -> Self {
         let robust = Self::robust();
         let mpc = MpcConfig {
             horizon_steps: 25,

@@ -16,11 +16,11 @@ pub struct SrbdParams {
 }
 
 impl SrbdParams {
-    /// Aliengo with the passive arm (24.638 kg + 1.5 kg) and the SRBD inertia of that assembly,
+    /// Aliengo with the passive arm (24.638 kg + 1.408 kg) and the SRBD inertia of that assembly,
     /// diag (0.25, 1.5, 1.55) kg m^2. Useful for examples and tests.
     pub fn aliengo_with_arm() -> Self {
         Self {
-            mass_kg: 26.138,
+            mass_kg: 26.046,
             inertia_b_kgm2: Matrix3::from_diagonal(&Vector3::new(0.25, 1.5, 1.55)),
         }
     }
@@ -218,7 +218,7 @@ impl Default for MpcConfig {
     /// - `mu = 0.5`: the nominal controller's value; the pyramid is inscribed in the friction
     ///   cone.
     /// - `f_min_n = 0`, `f_max_n = 256`: the nominal controller's bounds, f_max = m g of Aliengo
-    ///   with the arm (26.138 kg x 9.81 m/s^2). Set `f_max_n` to m g of another robot.
+    ///   with the arm (26.046 kg x 9.81 m/s^2). Set `f_max_n` to m g of another robot.
     /// - `weights`: see [`MpcWeights::default`].
     /// - `support_margin_m = Some(0.02)`: the lower end of the nominal controller's 0.02-0.04 m;
     ///   with a front payload the CoM sits ahead of the polygon's centre, and a wider margin

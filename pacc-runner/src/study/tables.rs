@@ -26,6 +26,9 @@ pub fn metric_column(metric: SummaryMetric) -> &'static str {
         SummaryMetric::RmsEqQ2Rad => "rms_eq_q2_rad",
         SummaryMetric::RmsEqQ3Rad => "rms_eq_q3_rad",
         SummaryMetric::A13EqRad => "a13_eq_rad",
+        SummaryMetric::RmsEndQ1Rad => "rms_end_q1_rad",
+        SummaryMetric::RmsEndQ2Rad => "rms_end_q2_rad",
+        SummaryMetric::RmsEndQ3Rad => "rms_end_q3_rad",
         other => other.name(),
     }
 }

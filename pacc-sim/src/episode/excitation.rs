@@ -65,6 +65,11 @@ pub struct ArmPrediction {
     pub joint_frequency_hz: [f64; 3],
     /// Damping ratio of each joint with the others held.
     pub joint_damping_ratio: [f64; 3],
+    /// Decay time constant of each joint's free oscillation with the others held,
+    /// `1 / (2 pi f zeta)`, s (`None`: undamped or without a spring): how long the joint takes
+    /// to forget its start to 1/e.
+    #[serde(default)]
+    pub joint_decay_time_s: [Option<f64>; 3],
     /// `joint_frequency_hz / stride_frequency_hz`.
     pub frequency_ratio: [f64; 3],
     /// Natural frequencies of the coupled arm (undamped modes), Hz, ascending.
@@ -284,6 +289,12 @@ impl ExcitationRecorder {
             equilibrium_rad: arm.equilibrium_rad,
             joint_frequency_hz: arm.joint_frequency_hz,
             joint_damping_ratio: arm.joint_damping_ratio,
+            joint_decay_time_s: std::array::from_fn(|j| {
+                let rate = 2.0 * std::f64::consts::PI
+                    * arm.joint_frequency_hz[j]
+                    * arm.joint_damping_ratio[j];
+                (rate > 0.0 && rate.is_finite()).then(|| 1.0 / rate)
+            }),
             frequency_ratio: arm.joint_frequency_hz.map(|f| f / f0_hz),
             modal_frequency_hz: arm.modal_frequency_hz,
             rms_q_predicted_rad: prediction.rms_x(),

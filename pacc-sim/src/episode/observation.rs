@@ -5,7 +5,7 @@
 use crate::plant::{Plant, Truth};
 use pacc_metrics::{
     GroundReaction, PressureSample, SignedMargin, SupportPolygon, Zmp, ZmpConfig, ZmpInput,
-    GRAVITY_W_MPS2,
+    CART_TABLE_MASS_KG, GRAVITY_W_MPS2,
 };
 
 /// One physics step's truth and measurements.
@@ -70,12 +70,22 @@ impl Observation {
             None => SignedMargin::undefined(support.kind()),
         };
         let xy = |z: &Option<Zmp>| z.as_ref().and_then(Zmp::xy_w);
+        let cart_zmp_xy_w_m = pacc_metrics::cart_table_zmp_xy_w(
+            pos.into(),
+            reaction.force_w_n(),
+            CART_TABLE_MASS_KG,
+            zmp_config.ground_height_m(),
+        )
+        .ok();
         let pressure = PressureSample {
             cop_margin: margin_of(&cop),
             zmp_cop_distance_m: xy(&zmp)
                 .zip(xy(&cop))
                 .map(|(a, b)| (a[0] - b[0]).hypot(a[1] - b[1])),
             static_hook_margin: margin_of(&static_zmp),
+            cart_zmp_margin: cart_zmp_xy_w_m
+                .and_then(|p| support.signed_margin(p).ok())
+                .unwrap_or_else(|| SignedMargin::undefined(support.kind())),
         };
         Observation {
             cop,
