@@ -393,10 +393,14 @@ mod tests {
 
     #[test]
     fn executed_crawl_liftoff_order_is_the_named_sequence() {
-        let expected: [(&str, [Leg; 4]); 3] = [
+        let expected: [(&str, [Leg; 4]); 6] = [
             ("bdc", [Leg::LF, Leg::RH, Leg::RF, Leg::LH]),
             ("cdc", [Leg::LF, Leg::RF, Leg::LH, Leg::RH]),
             ("cc", [Leg::LF, Leg::RF, Leg::RH, Leg::LH]),
+            // The orders the lab's gait generator executes.
+            ("bdc_lab", [Leg::LF, Leg::LH, Leg::RF, Leg::RH]),
+            ("cdc_lab", [Leg::LF, Leg::RH, Leg::LH, Leg::RF]),
+            ("cc_lab", [Leg::LF, Leg::LH, Leg::RH, Leg::RF]),
         ];
         for (name, sequence) in expected {
             let events = liftoff_events(name, 0.002, 4.0);

@@ -24,6 +24,8 @@ mod figures;
 mod font;
 pub mod grid;
 mod pressure;
+pub mod robustness;
+mod settling;
 mod svg_text;
 mod timeseries;
 
@@ -34,6 +36,7 @@ pub use figures::{
     TimeSeriesFigure,
 };
 pub use font::{font_path, FONT_ENV};
+pub use robustness::{robustness_table, RobustnessRow};
 pub use timeseries::{read_time_series, RunTimeSeries};
 
 use super::error::StudyError;
@@ -261,6 +264,52 @@ fn design_map(study: &Study, lookup: &Lookup, panel: &DesignPanel<'_>) -> HeatMa
     }
 }
 
+/// The stem of the stability-metric design map: the near-edge and violation times under the
+/// ZMP with the hook force, the contact forces' centre of pressure and the cart-table ZMP.
+pub const STABILITY_MAP: &str = "design_map_stability";
+
+/// The stability-metric design map's panels (crawls).
+fn stability_panels(study: &Study) -> [DesignPanel<'_>; 4] {
+    let panel = |title, metric| DesignPanel {
+        title,
+        value_label: "Delta time (percentage points)",
+        unit: "percentage points",
+        metric,
+        rows: crawls(study),
+    };
+    [
+        panel(
+            "ZMP (hook force): % time margin < 0.04 m",
+            SummaryMetric::PctTimeMarginBelow0_04,
+        ),
+        panel(
+            "centre of pressure: % time margin < 0.04 m",
+            SummaryMetric::PctTimeCopMarginBelow0_04,
+        ),
+        panel(
+            "cart-table ZMP: % time margin < 0.04 m",
+            SummaryMetric::CartZmpPctTimeMarginBelow0_04,
+        ),
+        panel(
+            "cart-table ZMP: % time margin < 0",
+            SummaryMetric::CartZmpPctTimeMarginBelow0,
+        ),
+    ]
+}
+
+fn stability_map_figure(study: &Study, lookup: &Lookup) -> HeatMapFigure {
+    HeatMapFigure {
+        title: format!(
+            "Design map by stability metric ({}): Delta = UD - D (mean over repetitions)",
+            lookup.controller
+        ),
+        maps: stability_panels(study)
+            .iter()
+            .map(|panel| design_map(study, lookup, panel))
+            .collect(),
+    }
+}
+
 fn design_map_figure(study: &Study, lookup: &Lookup) -> HeatMapFigure {
     HeatMapFigure {
         title: format!(
@@ -291,86 +340,6 @@ fn primary_controller(study: &Study) -> &str {
         .conditions()
         .first()
         .map_or("", |c| c.controller.as_str())
-}
-
-/// One row of the robustness table: a metric at one payload, across the study's controllers.
-#[derive(Debug, Clone, PartialEq)]
-pub struct RobustnessRow {
-    /// The metric.
-    pub metric: SummaryMetric,
-    /// Payload, kg.
-    pub payload_kg: f64,
-    /// Per controller: the crawls ordered by Delta = UD - D, largest first (`None` when a
-    /// crawl has no Delta under that controller).
-    pub ranking: Vec<Option<Vec<String>>>,
-    /// Per controller: the sign of each crawl's Delta (in the study's gait order): `+`, `-` or
-    /// `0` (|Delta| below 1e-9), `?` when undefined.
-    pub signs: Vec<Vec<char>>,
-}
-
-impl RobustnessRow {
-    /// Whether every controller ranks the crawls the same way.
-    pub fn ranking_holds(&self) -> bool {
-        self.ranking.iter().all(|r| r.is_some()) && self.ranking.windows(2).all(|w| w[0] == w[1])
-    }
-
-    /// Whether every controller gives every crawl's Delta the same sign.
-    pub fn signs_hold(&self) -> bool {
-        self.signs.iter().all(|s| !s.contains(&'?')) && self.signs.windows(2).all(|w| w[0] == w[1])
-    }
-}
-
-/// The robustness table: for every metric and payload, the crawls' ranking by Delta and the
-/// sign of each Delta under each controller.
-pub fn robustness_table(study: &Study, groups: &[ConditionRuns<'_>]) -> Vec<RobustnessRow> {
-    let ctrls = controllers(study);
-    let gaits = crawls(study);
-    let mut rows = Vec::new();
-    for metric in SummaryMetric::ALL {
-        for &p in &study.spec.payloads_kg {
-            let mut ranking = Vec::new();
-            let mut signs = Vec::new();
-            for c in &ctrls {
-                let lookup = Lookup {
-                    groups,
-                    controller: c,
-                };
-                let deltas: Vec<Option<f64>> = gaits
-                    .iter()
-                    .map(|g| lookup.delta(g, p, metric).map(|d| d.delta))
-                    .collect();
-                signs.push(
-                    deltas
-                        .iter()
-                        .map(|d| match d {
-                            None => '?',
-                            Some(x) if x.abs() < 1e-9 => '0',
-                            Some(x) if *x > 0.0 => '+',
-                            Some(_) => '-',
-                        })
-                        .collect(),
-                );
-                ranking.push(
-                    deltas
-                        .iter()
-                        .copied()
-                        .collect::<Option<Vec<f64>>>()
-                        .map(|d| {
-                            let mut order: Vec<usize> = (0..d.len()).collect();
-                            order.sort_by(|&a, &b| d[b].total_cmp(&d[a]));
-                            order.into_iter().map(|i| gaits[i].to_string()).collect()
-                        }),
-                );
-            }
-            rows.push(RobustnessRow {
-                metric,
-                payload_kg: p,
-                ranking,
-                signs,
-            });
-        }
-    }
-    rows
 }
 
 /// Gait, payload of the time-series figure.
@@ -471,7 +440,12 @@ fn time_series_figure(folder: &StudyFolder) -> Result<TimeSeriesFigure, String> 
 /// sample is 0.004 % of 50 s), angles to 0.1 mrad, distances to 0.1 mm.
 fn decimals(metric: SummaryMetric) -> usize {
     match metric {
-        SummaryMetric::PctTimeMarginBelow0_04 | SummaryMetric::PctTimeMarginBelow0 => 2,
+        SummaryMetric::PctTimeMarginBelow0_04
+        | SummaryMetric::PctTimeMarginBelow0
+        | SummaryMetric::PctTimeCopMarginBelow0_04
+        | SummaryMetric::PctTimeStaticHookMarginBelow0_04
+        | SummaryMetric::CartZmpPctTimeMarginBelow0_04
+        | SummaryMetric::CartZmpPctTimeMarginBelow0 => 2,
         _ => 4,
     }
 }
@@ -585,13 +559,23 @@ fn markdown(
         md,
         "## Design map values (Delta = UD - D, ± standard error)\n"
     );
+    let stability = if crawls(study).is_empty() {
+        Vec::new()
+    } else {
+        let _ = writeln!(
+            md,
+            "Design map by stability metric (crawls): ![{STABILITY_MAP}]({STABILITY_MAP}.png) \
+             [SVG]({STABILITY_MAP}.svg)\n"
+        );
+        stability_panels(study).into_iter().skip(1).collect()
+    };
     for DesignPanel {
         title,
         unit,
         metric,
         rows,
         ..
-    } in design_panels(study)
+    } in design_panels(study).into_iter().chain(stability)
     {
         let _ = writeln!(md, "Delta {title}, {unit}\n");
         let mut head = String::from("| gait |");
@@ -632,42 +616,12 @@ fn markdown(
             let _ = write!(imgs, " ![{stem}]({stem}.png) [SVG]({stem}.svg) |");
         }
         let _ = writeln!(md, "{head}\n{rule}\n{imgs}\n");
-        let _ = writeln!(
-            md,
-            "## Robustness of the conclusions across controllers\n\nFor every metric and \
-             payload: the crawls ranked by Delta = UD - D (largest first) and the sign of each \
-             crawl's Delta (in the order {}), under each controller; `yes` when every \
-             controller agrees.\n",
-            crawls(study).join(", ")
-        );
-        let mut head = String::from("| metric | payload |");
-        let mut rule = String::from("|---|---|");
-        for c in &ctrls {
-            let _ = write!(head, " ranking `{c}` | signs `{c}` |");
-            rule.push_str("---|---|");
-        }
-        let _ = writeln!(md, "{head} ranking holds | signs hold |\n{rule}---|---|");
-        for row in robustness_table(study, groups) {
-            let _ = write!(
-                md,
-                "| {} | {} |",
-                super::tables::metric_column(row.metric),
-                kg(row.payload_kg)
-            );
-            for (rank, signs) in row.ranking.iter().zip(&row.signs) {
-                let rank = rank.as_ref().map_or("n/a".to_string(), |r| r.join(" > "));
-                let signs: String = signs.iter().collect();
-                let _ = write!(md, " {rank} | {signs} |");
-            }
-            let yes = |b: bool| if b { "yes" } else { "no" };
-            let _ = writeln!(
-                md,
-                " {} | {} |",
-                yes(row.ranking_holds()),
-                yes(row.signs_hold())
-            );
-        }
-        md.push('\n');
+    }
+    if let Some(section) = robustness::section(study, groups) {
+        md.push_str(&section);
+    }
+    if let Some(section) = settling::section(study, groups) {
+        md.push_str(&section);
     }
     md.push_str(&conditions_table(groups));
     md
@@ -687,7 +641,8 @@ fn conditions_table(groups: &[ConditionRuns<'_>]) -> String {
         md,
         "| gait | payload | arm | controller | n | RMS q1 (rad) | RMS q2 (rad) | RMS q3 (rad) | \
          A13 (rad) | mean q1 (rad) | mean q3 (rad) | A13 eq (rad) | % < 0.04 m | % < 0 | \
-         margin mean (m) |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+         margin mean (m) | cart-table % < 0.04 m | cart-table % < 0 | CoP % < 0.04 m |\n\
+         |---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
     );
     for g in groups {
         let c = g.condition;
@@ -711,6 +666,9 @@ fn conditions_table(groups: &[ConditionRuns<'_>]) -> String {
             SummaryMetric::PctTimeMarginBelow0_04,
             SummaryMetric::PctTimeMarginBelow0,
             SummaryMetric::ZmpMarginMeanM,
+            SummaryMetric::CartZmpPctTimeMarginBelow0_04,
+            SummaryMetric::CartZmpPctTimeMarginBelow0,
+            SummaryMetric::PctTimeCopMarginBelow0_04,
         ] {
             let _ = write!(md, " {} |", mean_std(g.stats(m), m));
         }
@@ -760,6 +718,13 @@ pub fn report(dir: &Path) -> Result<ReportOutput, StudyError> {
             &out,
             FIGURES[2],
         )?);
+        if !crawls(study).is_empty() {
+            files.extend(render(
+                &stability_map_figure(study, &lookup),
+                &out,
+                STABILITY_MAP,
+            )?);
+        }
     }
     let ctrls = controllers(study);
     if has_presets && ctrls.len() > 1 {
