@@ -122,7 +122,7 @@ pub use support::{
     SignedMargin, SupportKind, SupportPolygon, MAX_SUPPORT_POINTS, SUPPORT_TOLERANCE_M,
 };
 pub use zmp::{
-    cart_table_zmp_xy_w, CART_TABLE_MASS_KG,
+    cart_table_zmp_xy_w,
     zmp_on_ground, GroundReaction, Zmp, ZmpConfig, ZmpInput, DEFAULT_MIN_NORMAL_LOAD_N,
     GRAVITY_W_MPS2,
 };

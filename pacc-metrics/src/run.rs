@@ -178,7 +178,7 @@ pub struct PressureSample {
     /// part.
     pub static_hook_margin: SignedMargin,
     /// Signed margin of the cart-table ZMP ([`crate::cart_table_zmp_xy_w`]) to the same
-    /// support polygon: the stability metric of the study's own controller code.
+    /// support polygon: the stability metric the study's own controller code logs.
     pub cart_zmp_margin: SignedMargin,
 }
 

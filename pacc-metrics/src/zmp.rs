@@ -298,54 +298,50 @@ pub fn zmp_on_ground(input: &ZmpInput, config: &ZmpConfig) -> Result<Zmp, Metric
     Ok(reaction.zero_moment_point(config))
 }
 
-/// Mass the study's controller code divides the ground reaction by in its cart-table ZMP, kg
-/// (a rounded Aliengo without arm or payload; see [`cart_table_zmp_xy_w`]).
-pub const CART_TABLE_MASS_KG: f64 = 24.0;
-
-/// The cart-table ZMP of the study's own controller code (its stability metric): the trunk
-/// treated as a point mass on a massless table at its own height,
+/// The cart-table ZMP, the stability metric the study's controller code logs: the whole robot
+/// (with arm and payload) as one point mass at the trunk's height on a massless table,
 ///
 /// ```text
-/// a_xy = sum(f_xy) / m_cart        (the feet's ground reaction over a fixed mass)
-/// p_xy = b_xy - a_xy * (b_z - h) / g
+/// a_xy = sum(f_xy) / m          (the feet's horizontal ground reaction over the total mass)
+/// p_xy = c_xy - a_xy * h / g
 /// ```
 ///
-/// with `b` the trunk origin (world, m), `sum(f_xy)` the horizontal sum of the feet's ground
-/// reaction forces (world, N), `m_cart` the fixed mass (the code's 24 kg,
-/// [`CART_TABLE_MASS_KG`]), `h` the ground height and `g` = 9.81 m/s^2. There is no explicit
-/// hook-force term and the fixed mass leaves out the arm and the payload: a payload's pull
-/// enters only through the ground reaction it causes, and the point follows the trunk, not the
-/// loaded CoM. Compare [`zmp_on_ground`] (the robot's CoM, its acceleration and the hook force)
-/// and [`GroundReaction::zero_moment_point`] (the centre of pressure).
+/// with `c` the CoM of the whole system (world, m), `h` the trunk's height above the ground,
+/// `sum(f_xy)` the horizontal sum of the feet's ground reaction forces (world, N), `m` the total
+/// mass (so `a_xy` is the CoM's horizontal acceleration, by Newton) and `g` = 9.81 m/s^2. It has
+/// no hook-force term: the payload's mass sits at the trunk's height instead of hanging at the
+/// hook. Compare [`zmp_on_ground`] (the robot's CoM and acceleration with the hook force at the
+/// hook) and [`GroundReaction::zero_moment_point`] (the centre of pressure).
 ///
 /// ```
 /// use pacc_metrics::cart_table_zmp_xy_w;
-/// // Standing still: the ground pushes straight up, the point is under the trunk.
-/// let p = cart_table_zmp_xy_w([0.1, 0.02, 0.35], [0.0, 0.0, 300.0], 24.0, 0.0)?;
+/// // Standing still: the ground pushes straight up, the point is under the CoM.
+/// let p = cart_table_zmp_xy_w([0.1, 0.02], 0.35, [0.0, 0.0, 300.0], 30.0)?;
 /// assert!((p[0] - 0.1).abs() < 1e-12 && (p[1] - 0.02).abs() < 1e-12);
-/// // A forward push of 24 N (1 m/s^2 on 24 kg) moves it 0.35 / 9.81 m back.
-/// let p = cart_table_zmp_xy_w([0.0, 0.0, 0.35], [24.0, 0.0, 300.0], 24.0, 0.0)?;
+/// // A forward push of 30 N (1 m/s^2 on 30 kg) moves it 0.35 / 9.81 m back.
+/// let p = cart_table_zmp_xy_w([0.0, 0.0], 0.35, [30.0, 0.0, 300.0], 30.0)?;
 /// assert!((p[0] + 0.35 / 9.81).abs() < 1e-12);
 /// # Ok::<(), pacc_metrics::MetricsError>(())
 /// ```
 ///
 /// # Errors
-/// A non-finite input, or `cart_mass_kg <= 0`.
+/// A non-finite input, or `mass_kg <= 0`.
 pub fn cart_table_zmp_xy_w(
-    base_w_m: [f64; 3],
+    com_xy_w_m: [f64; 2],
+    height_m: f64,
     ground_force_sum_w_n: [f64; 3],
-    cart_mass_kg: f64,
-    ground_height_m: f64,
+    mass_kg: f64,
 ) -> Result<[f64; 2], MetricsError> {
-    let m = ensure_finite("cart_mass_kg", cart_mass_kg)?;
+    let m = ensure_finite("mass_kg", mass_kg)?;
     if m <= 0.0 {
         return Err(MetricsError::OutOfRange(RangeError {
-            field: "cart_mass_kg",
+            field: "mass_kg",
             value: m,
             allowed: "> 0",
         }));
     }
-    let b = ensure_finite_vec(["base_w_m[0]", "base_w_m[1]", "base_w_m[2]"], base_w_m)?;
+    let c = ensure_finite_vec(["com_xy_w_m[0]", "com_xy_w_m[1]"], com_xy_w_m)?;
+    let h = ensure_finite("height_m", height_m)?;
     let f = ensure_finite_vec(
         [
             "ground_force_sum_w_n[0]",
@@ -354,10 +350,8 @@ pub fn cart_table_zmp_xy_w(
         ],
         ground_force_sum_w_n,
     )?;
-    let h = ensure_finite("ground_height_m", ground_height_m)?;
     let g = -GRAVITY_W_MPS2[2];
-    let height_m = b[2] - h;
-    Ok([0, 1].map(|i| b[i] - f[i] / m * height_m / g))
+    Ok([0, 1].map(|i| c[i] - f[i] / m * h / g))
 }
 
 #[cfg(test)]

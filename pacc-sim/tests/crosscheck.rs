@@ -89,6 +89,7 @@ fn zmp_equals_centre_of_pressure_standing() {
         let mut c = controller_for(&s).unwrap();
         let dt = p.model().timestep_s();
         let mut worst_m: f64 = 0.0;
+        let mut worst_cart_m: f64 = 0.0;
         for step in 0..1500 {
             let state = p.exact_state();
             let tau = c.tick(dt, &state, &Command::stand()).unwrap();
@@ -123,6 +124,18 @@ fn zmp_equals_centre_of_pressure_standing() {
             let cop = grf.zero_moment_point(&ZmpConfig::default()).xy_w().unwrap();
             let err = ((zmp[0] - cop[0]).powi(2) + (zmp[1] - cop[1]).powi(2)).sqrt();
             worst_m = worst_m.max(err);
+            // The cart-table ZMP of the whole system (robot, arm, payload at the trunk's height)
+            // equals the CoP as well when nothing accelerates.
+            let total = t.robot_mass_kg + t.payload_mass_kg;
+            let com: [f64; 2] = std::array::from_fn(|i| {
+                (t.robot_mass_kg * t.com_w_m[i] + t.payload_mass_kg * t.payload_w_m[i]) / total
+            });
+            let trunk_height_m = p.base_pose_w().0[2];
+            let cart =
+                pacc_metrics::cart_table_zmp_xy_w(com, trunk_height_m, grf.force_w_n(), total)
+                    .unwrap();
+            let err = ((cart[0] - cop[0]).powi(2) + (cart[1] - cop[1]).powi(2)).sqrt();
+            worst_cart_m = worst_cart_m.max(err);
             let w = payload_kg * 9.81;
             let f = t.hook_force_on_robot_w_n;
             assert!(
@@ -133,6 +146,10 @@ fn zmp_equals_centre_of_pressure_standing() {
         assert!(
             worst_m < 0.005,
             "{payload_kg} kg: |ZMP - CoP| up to {worst_m} m"
+        );
+        assert!(
+            worst_cart_m < 0.005,
+            "{payload_kg} kg: |cart-table ZMP - CoP| up to {worst_cart_m} m"
         );
     }
 }

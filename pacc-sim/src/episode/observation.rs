@@ -5,7 +5,7 @@
 use crate::plant::{Plant, Truth};
 use pacc_metrics::{
     GroundReaction, PressureSample, SignedMargin, SupportPolygon, Zmp, ZmpConfig, ZmpInput,
-    CART_TABLE_MASS_KG, GRAVITY_W_MPS2,
+    GRAVITY_W_MPS2,
 };
 
 /// One physics step's truth and measurements.
@@ -70,11 +70,17 @@ impl Observation {
             None => SignedMargin::undefined(support.kind()),
         };
         let xy = |z: &Option<Zmp>| z.as_ref().and_then(Zmp::xy_w);
+        // The whole system (robot, arm, payload) as one point mass at the trunk's height.
+        let total_kg = truth.robot_mass_kg + truth.payload_mass_kg;
+        let com_xy_w_m: [f64; 2] = std::array::from_fn(|i| {
+            (truth.robot_mass_kg * truth.com_w_m[i] + truth.payload_mass_kg * truth.payload_w_m[i])
+                / total_kg
+        });
         let cart_zmp_xy_w_m = pacc_metrics::cart_table_zmp_xy_w(
-            pos.into(),
+            com_xy_w_m,
+            pos[2] - zmp_config.ground_height_m(),
             reaction.force_w_n(),
-            CART_TABLE_MASS_KG,
-            zmp_config.ground_height_m(),
+            total_kg,
         )
         .ok();
         let pressure = PressureSample {
