@@ -22,9 +22,12 @@
 //! Legs FL, FR, RL, RR (index 0..3), joints per leg hip (x), thigh (y), calf (y).
 //!
 //! # Settings
-//! Two named profiles ([`ControllerProfile`]): `Pacc`, the study's controller
-//! ([`ControllerConfig::pacc`]), and `Robust`, a tuning for robustness in every gait, payload and
-//! arm configuration ([`ControllerConfig::robust`], also [`ControllerConfig::default`]).
+//! Three named profiles ([`ControllerProfile`]): `Pacc`, the study's controller
+//! ([`ControllerConfig::pacc`], with its own crawl timing: [`ControllerProfile::gait`]),
+//! `PaccUpstream`, the same with the upstream timing and swing height
+//! ([`ControllerConfig::pacc_upstream`]), and `Robust`, a tuning for robustness in every gait,
+//! payload and arm configuration ([`ControllerConfig::robust`], also
+//! [`ControllerConfig::default`]).
 //! [`ControllerConfig::for_robot`] adapts either to another robot. Every value, where it comes
 //! from and the measurements behind it: `docs/controller.md`. The MPC's own defaults are on
 //! [`mpc::MpcConfig::default`]. Robot parameters: [`RobotParams::aliengo_with_arm`] (mass
