@@ -39,6 +39,9 @@ done
 cargo run -q -p pacc-runner -- sweep scenarios/study_smoke.toml --out "$out/smoke" --jobs 2
 cargo run -q -p pacc-runner -- report "$out/smoke"
 test -s "$out/smoke/report/report.md"
+test -s "$out/smoke/report/design_map_stability.svg"
+grep -q "Robustness of the conclusions across variants" "$out/smoke/report/report.md"
+grep -q "How long the arm needs to forget its start" "$out/smoke/report/report.md"
 # The arm's impedance as a factor: two presets and a 2 x 2 grid, 12 runs of 4 s.
 cargo run -q -p pacc-runner -- sweep scenarios/impedance_grid_smoke.toml --out "$out/grid" --jobs 2
 cargo run -q -p pacc-runner -- report "$out/grid"

@@ -39,7 +39,9 @@
 //!   a 0.05 cycle (0.1 s) four-foot phase separates the swings: time for the
 //!   body to shift from one support triangle to the next (D = 0.78 would
 //!   leave 0.06 s). At the study's 0.1 m/s the stride is 0.2 m, and a
-//!   20 x 0.04 s MPC horizon sees a whole swing and the next lift-off.
+//!   20 x 0.04 s MPC horizon sees a whole swing and the next lift-off. (A controller
+//!   profile may set its own crawl timing: the study's `pacc` profile runs them at 0.4 Hz
+//!   and D = 0.78, the study author's configuration.)
 //! - Trot, 1.4 Hz and D = 0.65, the study's trot: swing 0.25 s,
 //!   stance 0.46 s, 0.15 cycle (0.11 s) of four-foot support between the
 //!   diagonal pairs; stride 0.07 m at 0.1 m/s.
@@ -490,7 +492,10 @@ mod tests {
         let order = lab_bdc.liftoff_order();
         let start = order.iter().position(|l| *l == Leg::FL).unwrap();
         let from_fl: Vec<Leg> = (0..4).map(|k| order[(start + k) % 4]).collect();
-        assert_eq!(from_fl, GaitParams::from_name("bdc_lab").unwrap().liftoff_order());
+        assert_eq!(
+            from_fl,
+            GaitParams::from_name("bdc_lab").unwrap().liftoff_order()
+        );
         let mirror = |l: Leg| match l {
             Leg::FL => Leg::FR,
             Leg::FR => Leg::FL,
@@ -498,11 +503,18 @@ mod tests {
             Leg::RR => Leg::RL,
         };
         for (text, lab) in [("cdc", "cdc_lab"), ("cc", "cc_lab")] {
-            let mirrored = GaitParams::from_name(text).unwrap().liftoff_order().map(mirror);
+            let mirrored = GaitParams::from_name(text)
+                .unwrap()
+                .liftoff_order()
+                .map(mirror);
             // Cyclic order of the mirror, read from LF.
             let start = mirrored.iter().position(|l| *l == Leg::FL).unwrap();
             let from_fl: Vec<Leg> = (0..4).map(|k| mirrored[(start + k) % 4]).collect();
-            assert_eq!(from_fl, GaitParams::from_name(lab).unwrap().liftoff_order(), "{lab}");
+            assert_eq!(
+                from_fl,
+                GaitParams::from_name(lab).unwrap().liftoff_order(),
+                "{lab}"
+            );
         }
     }
 

@@ -122,7 +122,6 @@ pub use support::{
     SignedMargin, SupportKind, SupportPolygon, MAX_SUPPORT_POINTS, SUPPORT_TOLERANCE_M,
 };
 pub use zmp::{
-    cart_table_zmp_xy_w,
-    zmp_on_ground, GroundReaction, Zmp, ZmpConfig, ZmpInput, DEFAULT_MIN_NORMAL_LOAD_N,
-    GRAVITY_W_MPS2,
+    cart_table_zmp_xy_w, zmp_on_ground, GroundReaction, Zmp, ZmpConfig, ZmpInput,
+    DEFAULT_MIN_NORMAL_LOAD_N, GRAVITY_W_MPS2,
 };

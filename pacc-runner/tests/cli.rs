@@ -54,7 +54,7 @@ fn bad_scenarios_exit_nonzero_with_one_clear_message_and_write_nothing() {
         ),
         (
             "gait = \"cdc\"\npayload_kg = 1\n[controller]\nprofile = \"paccc\"\n",
-            "`controller.profile`: unknown profile \"paccc\", expected one of pacc, robust",
+            "`controller.profile`: unknown profile \"paccc\", expected one of pacc, pacc_upstream, robust",
         ),
         (
             "gait = \"cdc\"\npayload_kg = 1\n[controller.support]\nmargin_m = 0.3\n",
@@ -116,7 +116,7 @@ fn a_short_run_writes_summary_and_log() {
     assert_eq!(s.scenario.duration_s, 3.0);
     // The shipped scenario runs the study's controller, recorded in full.
     assert_eq!(s.controller_profile, "pacc");
-    assert_eq!(s.controller_config.mpc.horizon_steps, Some(25));
+    assert_eq!(s.controller_config.mpc.horizon_steps, Some(20));
     assert_eq!(s.controller_config.mpc_rate_hz, Some(100.0));
     assert_eq!(
         s.controller_config.support.mode,

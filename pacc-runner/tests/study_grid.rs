@@ -69,11 +69,12 @@ fn the_shipped_grid_is_300_runs_of_custom_arms_beside_the_presets() {
         assert_eq!(imp.k_nm_per_rad, r.condition.k_nm_per_rad);
         let g = r.condition.arm.grid_point().unwrap();
         let f = r.condition.stride_frequency_hz;
-        assert_eq!(f, if s.gait == "trot" { 1.4 } else { 0.5 });
+        assert_eq!(f, if s.gait == "trot" { 1.4 } else { 0.4 }); // pacc's crawl timing
         assert!([0.2, 0.447214, 1.0, 2.23607, 5.0].contains(&g.frequency_ratio(f).unwrap()));
-        // Joint 3's gravity floor (a ratio of 1.7-1.8 in the crawls, 0.6-0.7 in the trot).
+        // Joint 3's gravity floor (about 0.95 Hz: a ratio of about 2.4 in the 0.4 Hz crawls,
+        // 0.7 in the trot).
         let ratio = g.frequency_ratio(f).unwrap();
-        let floor = if s.gait == "trot" { 0.7 } else { 1.9 };
+        let floor = if s.gait == "trot" { 0.7 } else { 2.3 };
         assert_eq!(r.condition.clamped_joints[2], ratio < floor, "{}", s.name);
         assert!(!r.condition.clamped_joints[0] && !r.condition.clamped_joints[1]);
     }
@@ -90,7 +91,7 @@ fn the_grid_smoke_study_is_small_and_short() {
     assert_eq!(study.runs().len(), 12);
     assert!(study.runs().iter().all(|r| r.scenario.duration_s <= 4.0));
     assert_eq!(study.runs()[0].scenario.name, "cc_2kg_D_r0");
-    assert_eq!(study.runs()[2].scenario.name, "cc_2kg_fr2_z0.05_r0");
+    assert_eq!(study.runs()[2].scenario.name, "cc_2kg_fr3_z0.05_r0");
 }
 
 #[test]

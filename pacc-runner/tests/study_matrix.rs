@@ -82,15 +82,15 @@ fn the_shipped_study_is_the_protocols_96_runs() {
 #[test]
 fn the_smoke_study_is_small_and_short() {
     let study = shipped("study_smoke.toml");
-    // 2 gaits x 1 payload x 2 arms x 2 controllers x 2 repetitions.
-    assert_eq!(study.runs().len(), 16);
+    // 3 gaits x 1 payload x 2 arms x 2 controllers x 2 repetitions.
+    assert_eq!(study.runs().len(), 24);
     assert!(study.runs().iter().all(|r| r.scenario.duration_s <= 5.0));
     let profiles: Vec<&str> = study
         .runs()
         .iter()
         .map(|r| r.scenario.controller.profile.as_str())
         .collect();
-    assert_eq!(profiles.iter().filter(|p| **p == "robust").count(), 8);
+    assert_eq!(profiles.iter().filter(|p| **p == "robust").count(), 12);
     // Runs that differ only in their controller share their seed (paired comparison).
     let (a, b) = (&study.runs()[0], &study.runs()[2]);
     assert_eq!(a.scenario.name, "cc_5kg_D_pacc_r0");

@@ -194,6 +194,13 @@ fn report_draws_every_panel_from_summaries_and_logs() {
         assert!(md.contains(&format!("![{stem}]({stem}.png)")), "{md}");
     }
     assert!(md.contains("28 of 32 runs completed"), "{md}");
+    // The design map by stability metric and the metrics compared, for the one variant.
+    assert!(
+        md.contains("![design_map_stability](design_map_stability.png)"),
+        "{md}"
+    );
+    assert!(report.join("design_map_stability.svg").exists());
+    assert!(md.contains("| pacc, text orders | 2 kg |"), "{md}");
     assert!(md.contains("`bdc_2kg_D_r1`: missing"), "{md}");
     assert!(md.contains("`cdc_5kg_UD_r0`: fell"), "{md}");
     // Design-map cells: bdc 2 kg D has one repetition left (20.0), UD two (30.0, 31.0).
@@ -227,14 +234,16 @@ fn report_without_logs_still_draws_the_summary_figures() {
         .unwrap()
         .contains("has no summary"));
     assert_eq!(r.not_completed.len(), 24);
-    assert_eq!(r.files.len(), 3 * 2 + 1);
+    assert_eq!(r.files.len(), 4 * 2 + 1); // the three preset figures, the stability map, report.md
     assert!(!dir.path().join("report/time_series.svg").exists());
 }
 
-/// A grid study: the circular crawl and the trot at 2 kg, D, UD and a 2 x 2 grid.
+/// A grid study: the circular crawl and the trot at 2 kg, D, UD and a 2 x 2 grid, under
+/// `pacc_upstream` (its 0.5 Hz crawl puts a ratio of 2 above the distal joint's gravity floor).
 const GRID_STUDY: &str = "name = \"grid\"\ngaits = [\"cc\", \"trot\"]\npayloads_kg = [2.0]\n\
     arms = [\"damped\", \"underdamped\"]\nrepetitions = 1\nduration_s = 20.0\ntransient_s = 5.0\n\
-    [impedance]\nfrequency_ratio = [2, 4]\ndamping_ratio = [0.05, 0.5]\n";
+    [impedance]\nfrequency_ratio = [2, 4]\ndamping_ratio = [0.05, 0.5]\n\
+    [base.controller]\nprofile = \"pacc_upstream\"\n";
 
 /// Per arm label: A13 (rad), % time < 0.04 m, minimum margin (m).
 fn grid_values(arm: &str) -> (f64, f64, f64) {
@@ -282,6 +291,7 @@ fn report_of_an_impedance_grid_maps_the_grid_and_recommends_a_point() {
                     equilibrium_rad: [0.0, 0.5, -0.1],
                     joint_frequency_hz: [1.0, 1.3, 1.5],
                     joint_damping_ratio: [0.05, 0.4, 0.5],
+                    joint_decay_time_s: [Some(3.18), Some(0.306), Some(0.212)],
                     frequency_ratio: [2.0, 2.6, 3.0],
                     modal_frequency_hz: [1.0, 1.3, 1.6],
                     rms_q_predicted_rad: [1.1 * measured[0], 0.005, 0.9 * measured[2]],
@@ -426,11 +436,11 @@ fn report_of_an_impedance_grid_maps_the_grid_and_recommends_a_point() {
     assert!(md.contains(&format!("| {k1}, 10, ")), "{md}");
     // Where the presets sit: D's joints inside the crawl's grid, UD's yaw joint below it.
     assert!(
-        md.contains("| cc | 2 kg | D | q1 (yaw) | 1.198 | 0.3764 | 2.396 | yes |"),
+        md.contains("| cc | 2 kg | D | q1 (yaw) | 1.194 | 0.3752 | 2.389 | yes |"),
         "{md}"
     );
     assert!(
-        md.contains("| cc | 2 kg | UD | q1 (yaw) | 0.220 | 0.0690 | 0.439 | no |"),
+        md.contains("| cc | 2 kg | UD | q1 (yaw) | 0.224 | 0.0704 | 0.448 | no |"),
         "{md}"
     );
     // The linear model's check: 8 grid runs, predictions 1.1 / 0.9 times the simulation.

@@ -98,7 +98,7 @@ fn a_killed_sweep_resumes_without_redoing_finished_runs() {
             .lines()
             .nth(1)
             .unwrap()
-            .starts_with("cdc,2,D,10,10,10,1,1.5,1,0.5,,,,,,,pacc,2,0,"),
+            .starts_with("cdc,2,D,10,10,10,1,1.5,1,0.4,,,,,,,pacc,2,0,"),
         "{table}"
     );
 }
@@ -535,7 +535,7 @@ fn an_impedance_grid_is_listed_sharded_merged_and_tabulated() {
         assert_eq!(csv_cell(&runs, row, "k2_nm_per_rad"), "10");
         assert_eq!(csv_cell(&runs, row, "d3_nms_per_rad"), d3);
         assert_eq!(csv_cell(&runs, row, "d2_nms_per_rad"), "1.5");
-        assert_eq!(csv_cell(&runs, row, "stride_frequency_hz"), "0.5");
+        assert_eq!(csv_cell(&runs, row, "stride_frequency_hz"), "0.4"); // pacc's crawl timing
         assert_eq!(csv_cell(&runs, row, "grid_k_nm_per_rad"), grid_k);
         assert_eq!(csv_cell(&runs, row, "grid_d_nms_per_rad"), grid_d);
         assert_eq!(csv_cell(&runs, row, "grid_damping_ratio"), "");

@@ -32,7 +32,8 @@ fn physics_floor_s(
 ) -> Result<(f64, Vector3<f64>), String> {
     let scene = resolve_scene(&scenario.sim.scene);
     let model = Arc::new(configured_model(&scene, scenario).map_err(|e| e.to_string())?);
-    let mut plant = Plant::new(model, &scenario.noise, scenario.seed, scenario.arm.start).map_err(|e| e.to_string())?;
+    let mut plant = Plant::new(model, &scenario.noise, scenario.seed, scenario.arm.start)
+        .map_err(|e| e.to_string())?;
     let started = Instant::now();
     for tau in torques {
         plant.apply_torques(tau);

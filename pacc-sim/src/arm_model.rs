@@ -305,7 +305,12 @@ pub fn linearise_arm(model: &Arc<Model>) -> Result<ArmLinearisation, ArmLinearis
     let payload = model.body(PAYLOAD_BODY)?;
     // The plant puts the scene in the standing keyframe and the arm at its equilibrium; without
     // noise there is no initial perturbation.
-    let plant = Plant::new(Arc::clone(model), &NoiseSpec::none(), 0, ArmStart::Equilibrium)?;
+    let plant = Plant::new(
+        Arc::clone(model),
+        &NoiseSpec::none(),
+        0,
+        ArmStart::Equilibrium,
+    )?;
     let equilibrium_rad = plant.arm_equilibrium_rad();
     let mut data = plant.data().try_clone()?;
     drop(plant);

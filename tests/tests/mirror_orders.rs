@@ -49,10 +49,30 @@ fn a_crawl_and_its_mirror_give_the_same_statistics() {
     type Stat = fn(&RunSummary) -> Option<f64>;
     // (name, statistic, absolute floor, relative floor)
     let stats: [(&str, Stat, f64, f64); 5] = [
-        ("rms q1 (rad)", |s| s.metrics.rms_q_rad.map(|q| q[0]), 0.0, 0.05),
-        ("rms q3 (rad)", |s| s.metrics.rms_q_rad.map(|q| q[2]), 0.0, 0.05),
-        ("% time margin < 0.04 m", |s| s.metrics.pct_time_margin_below_0_04, 1.0, 0.0),
-        ("margin mean (m)", |s| s.metrics.zmp_margin_mean_m, 1e-3, 0.0),
+        (
+            "rms q1 (rad)",
+            |s| s.metrics.rms_q_rad.map(|q| q[0]),
+            0.0,
+            0.05,
+        ),
+        (
+            "rms q3 (rad)",
+            |s| s.metrics.rms_q_rad.map(|q| q[2]),
+            0.0,
+            0.05,
+        ),
+        (
+            "% time margin < 0.04 m",
+            |s| s.metrics.pct_time_margin_below_0_04,
+            1.0,
+            0.0,
+        ),
+        (
+            "margin mean (m)",
+            |s| s.metrics.zmp_margin_mean_m,
+            1e-3,
+            0.0,
+        ),
         (
             "cart-table % time margin < 0.04 m",
             |s| s.metrics.cart_zmp_pct_time_margin_below_0_04,

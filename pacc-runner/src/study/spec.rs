@@ -822,7 +822,7 @@ mod tests {
         let c = &run.condition;
         assert_eq!(c.k_nm_per_rad, imp.k_nm_per_rad);
         assert_eq!(c.d_nms_per_rad, imp.d_nms_per_rad);
-        assert_eq!(c.stride_frequency_hz, 0.5);
+        assert_eq!(c.stride_frequency_hz, 0.4); // pacc's crawl timing
         assert_eq!(s.runs()[6].condition.stride_frequency_hz, 1.4);
         let g = c.arm.grid_point().unwrap();
         assert_eq!(

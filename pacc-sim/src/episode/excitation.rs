@@ -290,7 +290,8 @@ impl ExcitationRecorder {
             joint_frequency_hz: arm.joint_frequency_hz,
             joint_damping_ratio: arm.joint_damping_ratio,
             joint_decay_time_s: std::array::from_fn(|j| {
-                let rate = 2.0 * std::f64::consts::PI
+                let rate = 2.0
+                    * std::f64::consts::PI
                     * arm.joint_frequency_hz[j]
                     * arm.joint_damping_ratio[j];
                 (rate > 0.0 && rate.is_finite()).then(|| 1.0 / rate)

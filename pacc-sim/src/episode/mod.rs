@@ -341,8 +341,13 @@ impl<'a> Episode<'a> {
         configure: &dyn Fn(&mut ControllerConfig),
     ) -> Result<Self, EpisodeError> {
         let model = Arc::new(configured_model(&opts.scene, scenario).map_err(EpisodeError::Plant)?);
-        let plant = Plant::new(Arc::clone(&model), &scenario.noise, scenario.seed, scenario.arm.start)
-            .map_err(EpisodeError::Plant)?;
+        let plant = Plant::new(
+            Arc::clone(&model),
+            &scenario.noise,
+            scenario.seed,
+            scenario.arm.start,
+        )
+        .map_err(EpisodeError::Plant)?;
         let (controller, controller_config) = build_controller(scenario, &model, configure)?;
         let metrics_cfg = RunMetricsConfig::new(scenario.transient_s)
             .and_then(|c| c.with_arm_equilibrium_rad(plant.arm_equilibrium_rad()))

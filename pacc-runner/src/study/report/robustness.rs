@@ -31,7 +31,10 @@ pub const ROBUSTNESS_METRICS: [SummaryMetric; 8] = [
 const NEAR_EDGE_BY_METRIC: [(&str, SummaryMetric); 3] = [
     ("ZMP", SummaryMetric::PctTimeMarginBelow0_04),
     ("CoP", SummaryMetric::PctTimeCopMarginBelow0_04),
-    ("cart-table ZMP", SummaryMetric::CartZmpPctTimeMarginBelow0_04),
+    (
+        "cart-table ZMP",
+        SummaryMetric::CartZmpPctTimeMarginBelow0_04,
+    ),
 ];
 
 /// A crawl's base name (`bdc_lab` -> `bdc`) and whether it is in the lab's executed order.
@@ -107,8 +110,9 @@ pub struct RobustnessRow {
     /// Per variant: the crawls (base names) ordered by Delta = UD - D, largest first (`None`
     /// when a crawl has no Delta in that variant).
     pub ranking: Vec<Option<Vec<String>>>,
-    /// Per variant: the sign of each crawl's Delta: `+`, `-` or `0` (|Delta| below 1e-9), `?`
-    /// when undefined.
+    /// Per variant: the sign of each crawl's Delta: `+` or `-` when it is more than two
+    /// standard errors from zero, `~` when it is not (`0` when both are zero), `?` when
+    /// undefined.
     pub signs: Vec<Vec<char>>,
 }
 
@@ -118,29 +122,63 @@ impl RobustnessRow {
         self.ranking.iter().all(|r| r.is_some()) && self.ranking.windows(2).all(|w| w[0] == w[1])
     }
 
-    /// Whether every variant gives every crawl's Delta the same sign.
+    /// Whether no crawl's Delta is clearly positive in one variant and clearly negative in
+    /// another (`~` and `0` agree with either sign).
     pub fn signs_hold(&self) -> bool {
-        self.signs.iter().all(|s| !s.contains(&'?')) && self.signs.windows(2).all(|w| w[0] == w[1])
+        self.signs.iter().all(|s| !s.contains(&'?'))
+            && (0..self.crawls.len()).all(|k| !opposite(self.signs.iter().map(|s| s[k])))
+    }
+
+    /// Whether every variant has the same crawl at the top of its ranking.
+    pub fn top_holds(&self) -> bool {
+        let tops: Vec<Option<&String>> = self
+            .ranking
+            .iter()
+            .map(|r| r.as_ref().and_then(|r| r.first()))
+            .collect();
+        tops.iter().all(|t| t.is_some()) && tops.windows(2).all(|w| w[0] == w[1])
     }
 }
 
-fn sign(delta: Option<f64>) -> char {
+/// Whether the signs contain both a clear `+` and a clear `-`.
+fn opposite(signs: impl Iterator<Item = char>) -> bool {
+    let (mut plus, mut minus) = (false, false);
+    for s in signs {
+        plus |= s == '+';
+        minus |= s == '-';
+    }
+    plus && minus
+}
+
+/// The sign of a Delta: `+`/`-` beyond two standard errors, `~` within them, `0` when it and its
+/// error vanish, `?` undefined.
+fn sign(delta: Option<(f64, Option<f64>)>) -> char {
     match delta {
         None => '?',
-        Some(x) if x.abs() < 1e-9 => '0',
-        Some(x) if x > 0.0 => '+',
-        Some(_) => '-',
+        Some((x, se)) => {
+            let band = 2.0 * se.unwrap_or(0.0);
+            if x.abs() < 1e-9 && band < 1e-9 {
+                '0'
+            } else if x.abs() <= band {
+                '~'
+            } else if x > 0.0 {
+                '+'
+            } else {
+                '-'
+            }
+        }
     }
 }
 
-/// The Deltas of one variant's crawls (in the shared base-name order `bases`).
+/// The Deltas of one variant's crawls (in the shared base-name order `bases`), with their
+/// standard errors.
 fn deltas(
     groups: &[ConditionRuns<'_>],
     variant: &Variant,
     bases: &[&str],
     payload_kg: f64,
     metric: SummaryMetric,
-) -> Vec<Option<f64>> {
+) -> Vec<Option<(f64, Option<f64>)>> {
     let lookup = Lookup {
         groups,
         controller: &variant.controller,
@@ -149,7 +187,9 @@ fn deltas(
         .iter()
         .map(|base| {
             let gait = variant.crawls.iter().find(|g| crawl_base(g).0 == *base)?;
-            lookup.delta(gait, payload_kg, metric).map(|d| d.delta)
+            lookup
+                .delta(gait, payload_kg, metric)
+                .map(|d| (d.delta, d.delta_std_error))
         })
         .collect()
 }
@@ -170,7 +210,8 @@ pub fn robustness_table(study: &Study, groups: &[ConditionRuns<'_>]) -> Vec<Robu
             for v in &vars {
                 let d = deltas(groups, v, &bases, p, metric);
                 signs.push(d.iter().copied().map(sign).collect());
-                ranking.push(d.iter().copied().collect::<Option<Vec<f64>>>().map(|d| {
+                let values = d.iter().map(|x| x.map(|(v, _)| v));
+                ranking.push(values.collect::<Option<Vec<f64>>>().map(|d| {
                     let mut order: Vec<usize> = (0..d.len()).collect();
                     order.sort_by(|&a, &b| d[b].total_cmp(&d[a]));
                     order.into_iter().map(|i| bases[i].to_string()).collect()
@@ -188,15 +229,16 @@ pub fn robustness_table(study: &Study, groups: &[ConditionRuns<'_>]) -> Vec<Robu
     rows
 }
 
-/// The conclusions that change between variants, one sentence each: a crawl whose Delta changes
-/// sign, or a ranking that changes.
+/// The conclusions that change between variants, one sentence each: a crawl whose Delta is
+/// clearly positive in one variant and clearly negative in another, or a change of the crawl
+/// that the underdamped arm affects most (the top of the ranking).
 pub fn changed_conclusions(vars: &[Variant], rows: &[RobustnessRow]) -> Vec<String> {
     let mut out = Vec::new();
     for row in rows {
         let metric = metric_column(row.metric);
         for (k, crawl) in row.crawls.iter().enumerate() {
             let per_variant: Vec<char> = row.signs.iter().map(|s| s[k]).collect();
-            if per_variant.contains(&'?') || per_variant.windows(2).all(|w| w[0] == w[1]) {
+            if per_variant.contains(&'?') || !opposite(per_variant.iter().copied()) {
                 continue;
             }
             let parts: Vec<String> = vars
@@ -210,14 +252,20 @@ pub fn changed_conclusions(vars: &[Variant], rows: &[RobustnessRow]) -> Vec<Stri
                 parts.join(", ")
             ));
         }
-        if !row.ranking_holds() && row.ranking.iter().all(|r| r.is_some()) {
+        if !row.top_holds() && row.ranking.iter().all(|r| r.is_some()) {
             let parts: Vec<String> = vars
                 .iter()
                 .zip(&row.ranking)
-                .map(|(v, r)| format!("{} ({})", r.as_deref().unwrap_or(&[]).join(" > "), v.label()))
+                .map(|(v, r)| {
+                    format!(
+                        "{} ({})",
+                        r.as_deref().unwrap_or(&[]).join(" > "),
+                        v.label()
+                    )
+                })
                 .collect();
             out.push(format!(
-                "`{metric}` at {}: the crawls' ranking changes: {}",
+                "`{metric}` at {}: the crawl with the largest Delta changes: {}",
                 kg(row.payload_kg),
                 parts.join("; ")
             ));
@@ -242,8 +290,10 @@ pub fn section(study: &Study, groups: &[ConditionRuns<'_>]) -> Option<String> {
             "## Robustness of the conclusions across variants\n\nVariants: {}. For every \
              metric and payload: the crawls ranked by Delta = UD - D (largest first) and the \
              sign of each crawl's Delta (in the order {bases}; a `_lab` crawl counts as its \
-             text-order namesake), in each variant; `yes` when every variant agrees. A \
-             variant's controller sets its crawl timing.\n",
+             text-order namesake; `+`/`-` beyond two standard errors, `~` within them), in \
+             each variant; the ranking holds when it is the same in every variant, the signs \
+             hold when no Delta is clearly positive in one variant and clearly negative in \
+             another. A variant's controller sets its crawl timing.\n",
             vars.iter()
                 .map(|v| format!("`{}`", v.label()))
                 .collect::<Vec<_>>()
@@ -281,10 +331,15 @@ pub fn section(study: &Study, groups: &[ConditionRuns<'_>]) -> Option<String> {
         if changed.is_empty() {
             let _ = writeln!(
                 md,
-                "Every crawl's Delta has the same sign in every variant.\n"
+                "No crawl's Delta is clearly positive in one variant and clearly negative in \
+                 another, and the same crawl leads every ranking.\n"
             );
         } else {
-            let _ = writeln!(md, "Conclusions that change between variants:\n");
+            let _ = writeln!(
+                md,
+                "Conclusions that change between variants (a Delta clearly positive in one and \
+                 clearly negative in another, or another crawl at the top of the ranking):\n"
+            );
             for line in &changed {
                 let _ = writeln!(md, "- {line}");
             }
@@ -297,7 +352,8 @@ pub fn section(study: &Study, groups: &[ConditionRuns<'_>]) -> Option<String> {
          crawl's Delta = UD - D of the % time near an edge (margin < 0.04 m) under the three \
          stability metrics (the study's ZMP with the hook force, the contact forces' centre of \
          pressure, the cart-table ZMP of the study's controller code), per variant and \
-         payload; `yes` when the three agree.\n"
+         payload (`~`: within two standard errors of zero); `yes` when no crawl's Delta is \
+         clearly positive under one metric and clearly negative under another.\n"
     );
     let bases = vars[0].bases();
     let _ = writeln!(
@@ -321,7 +377,9 @@ pub fn section(study: &Study, groups: &[ConditionRuns<'_>]) -> Option<String> {
                         .collect()
                 })
                 .collect();
-            let agree = !signs.iter().any(|s| s.contains('?')) && signs.windows(2).all(|w| w[0] == w[1]);
+            let agree = !signs.iter().any(|s| s.contains('?'))
+                && (0..bases.len())
+                    .all(|k| !opposite(signs.iter().map(|s| s.chars().nth(k).unwrap_or('?'))));
             let _ = writeln!(
                 md,
                 "| {} | {} | {} | {} |",
