@@ -9,6 +9,15 @@ use pacc_mpc::mpc::{
 };
 
 const HEIGHT_M: f64 = 0.35;
+
+/// The test's own single rigid body (26.138 kg, diag (0.25, 1.5, 1.55) kg m^2): the QPs are the
+/// test's data, fixed whatever the robot presets become.
+fn srbd() -> SrbdParams {
+    SrbdParams {
+        mass_kg: 26.138,
+        inertia_b_kgm2: nalgebra::Matrix3::from_diagonal(&Vector3::new(0.25, 1.5, 1.55)),
+    }
+}
 /// Tolerance of both backends for the comparison.
 const TIGHT_TOL: f64 = 1e-10;
 const FORCE_TOL_N: f64 = 0.01;
@@ -124,7 +133,7 @@ impl Agreement {
 }
 
 fn check_config(label: &str, config: MpcConfig, cases: usize) {
-    let mut mpc = Mpc::new(SrbdParams::aliengo_with_arm(), config).unwrap();
+    let mut mpc = Mpc::new(srbd(), config).unwrap();
     let n = mpc.config().horizon_steps;
     let (mut plan, mut foot_pos) = (Vec::new(), Vec::new());
     let mut check = Agreement::default();
@@ -169,7 +178,7 @@ fn riccati_iteration_limit_fails_cleanly_with_the_shifted_plan() {
         backend: QpBackend::Riccati,
         ..MpcConfig::default()
     };
-    let mut mpc = Mpc::new(SrbdParams::aliengo_with_arm(), config).unwrap();
+    let mut mpc = Mpc::new(srbd(), config).unwrap();
     let n = mpc.config().horizon_steps;
     let (mut plan, mut foot_pos) = (Vec::new(), Vec::new());
     case_input(1, n, &mut plan, &mut foot_pos);
