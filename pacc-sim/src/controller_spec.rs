@@ -311,7 +311,8 @@ impl ControllerSpec {
         gait: &str,
         tick_s: f64,
     ) -> Result<(ControllerConfig, ControllerSpec), KeyError> {
-        let mut c = self.profile()?.config();
+        let profile = self.profile()?;
+        let mut c = profile.config();
         check_count("control_every_n_steps", self.control_every_n_steps, 1, 10)?;
         let profile_rate_hz = 1.0 / (c.mpc_period_ticks as f64 * PROFILE_TICK_S);
         let rate_hz = check(
@@ -480,7 +481,7 @@ impl ControllerSpec {
             c.retarget_until_swing_phase = check("swing.retarget_until_phase", v, 0.0, 1.0, false)?;
         }
 
-        c.gait = self.gait_params(self.profile()?, gait)?;
+        c.gait = self.gait_params(profile, gait)?;
 
         let a = &self.arm_wrench;
         if let Some(v) = a.enabled {

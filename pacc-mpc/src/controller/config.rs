@@ -260,15 +260,14 @@ impl ControllerProfile {
         Self::ALL.into_iter().find(|p| p.name() == name)
     }
 
-    /// The profile's settings (back-diagonal crawl; set [`ControllerConfig::gait`] for others).
+    /// The profile's settings (the back-diagonal crawl in the profile's timing; for another gait
+    /// set `config.gait = profile.gait(GaitParams::...)`, [`ControllerProfile::gait`]).
     pub fn config(self) -> ControllerConfig {
-        let mut config = match self {
+        match self {
             Self::Pacc => ControllerConfig::pacc(),
             Self::PaccUpstream => ControllerConfig::pacc_upstream(),
             Self::Robust => ControllerConfig::robust(),
-        };
-        config.gait = self.gait(config.gait);
-        config
+        }
     }
 }
 
