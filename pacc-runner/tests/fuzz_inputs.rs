@@ -275,3 +275,80 @@ proptest! {
         }
     }
 }
+
+/// Every fixed-length array setting of a scenario: (table, key, length, valid elements).
+const FIXED_ARRAYS: &[(&str, &str, usize, &[&str])] = &[
+    ("arm", "k_nm_per_rad", 3, &["10"; 3]),
+    ("arm", "d_nms_per_rad", 3, &["1"; 3]),
+    ("controller.weights", "position_per_m2", 3, &["1"; 3]),
+    ("controller.weights", "velocity_s2_per_m2", 3, &["1"; 3]),
+    ("controller.weights", "attitude_per_rad2", 3, &["1"; 3]),
+    (
+        "controller.weights",
+        "angular_velocity_s2_per_rad2",
+        3,
+        &["1"; 3],
+    ),
+    ("controller.swing", "kp_n_per_m", 3, &["500"; 3]),
+    ("controller.swing", "kd_ns_per_m", 3, &["10"; 3]),
+    (
+        "controller.gait",
+        "phase_offsets",
+        4,
+        &["0", "0.5", "0.75", "0.25"],
+    ),
+];
+
+/// A scenario with `key` set to `elements` (the arm made custom when the key is the arm's).
+fn with_array(table: &str, key: &str, elements: &[String]) -> String {
+    let mut text = String::from("name = \"a\"\ngait = \"cdc\"\npayload_kg = 2.0\n");
+    let list = format!("[{}]", elements.join(", "));
+    if table == "arm" {
+        let other = if key == "k_nm_per_rad" {
+            "d_nms_per_rad"
+        } else {
+            "k_nm_per_rad"
+        };
+        text += &format!("[arm]\npreset = \"custom\"\n{key} = {list}\n{other} = [1, 1, 1]\n");
+    } else {
+        text += &format!("[{table}]\n{key} = {list}\n");
+    }
+    text
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig {
+        cases: 400,
+        max_shrink_iters: 50,
+        failure_persistence: None,
+        .. ProptestConfig::default()
+    })]
+
+    /// A fixed-length array of any other length, whatever its extra elements, is refused with
+    /// its key and both lengths; of the right length it is taken as given.
+    #[test]
+    fn fixed_length_arrays_of_every_other_length_are_refused(
+        which in 0..FIXED_ARRAYS.len(),
+        len in 0usize..12,
+        junk in proptest::collection::vec(
+            prop_oneof![Just("nan"), Just("\"x\""), Just("{a = 1}"), Just("[9]"), Just("-5"), Just("inf")],
+            12,
+        ),
+    ) {
+        let (table, key, n, good) = FIXED_ARRAYS[which];
+        let elements: Vec<String> = (0..len)
+            .map(|i| if i < n { good[i].to_string() } else { junk[i].to_string() })
+            .collect();
+        let result = Scenario::from_toml_str(&with_array(table, key, &elements), "a.toml");
+        if len == n {
+            prop_assert!(result.is_ok(), "{:?}", result.err());
+        } else {
+            let message = result.err().map(|e| e.to_string()).unwrap_or_default();
+            prop_assert!(message.contains(&format!("`{table}.{key}`")), "{}", message);
+            prop_assert!(
+                message.contains(&format!("exactly {n} numbers, found {len}")),
+                "{}", message
+            );
+        }
+    }
+}

@@ -117,12 +117,16 @@ pub struct MpcSpec {
 #[serde(deny_unknown_fields)]
 pub struct WeightsSpec {
     /// CoM position x, y, z, 1/m^2, each in [0, 1e6].
+    #[serde(default, with = "crate::fixed_array")]
     pub position_per_m2: Option<[f64; 3]>,
     /// CoM velocity x, y, z, s^2/m^2, each in [0, 1e6].
+    #[serde(default, with = "crate::fixed_array")]
     pub velocity_s2_per_m2: Option<[f64; 3]>,
     /// Roll, pitch, yaw, 1/rad^2, each in [0, 1e6].
+    #[serde(default, with = "crate::fixed_array")]
     pub attitude_per_rad2: Option<[f64; 3]>,
     /// Angular velocity x, y, z, s^2/rad^2, each in [0, 1e6].
+    #[serde(default, with = "crate::fixed_array")]
     pub angular_velocity_s2_per_rad2: Option<[f64; 3]>,
     /// Ground force deviation from the static share, 1/N^2, in (0, 1].
     pub force_per_n2: Option<f64>,
@@ -213,8 +217,10 @@ pub struct SwingSpec {
     /// Curve ends this far below the touchdown point, m, in [0, 0.1).
     pub touchdown_depth_m: Option<f64>,
     /// Cartesian stiffness x, y, z (body frame), N/m, each in [0, 1e5].
+    #[serde(default, with = "crate::fixed_array")]
     pub kp_n_per_m: Option<[f64; 3]>,
     /// Cartesian damping x, y, z, N s/m, each in [0, 1e4].
+    #[serde(default, with = "crate::fixed_array")]
     pub kd_ns_per_m: Option<[f64; 3]>,
     /// Lumped leg mass of the feed-forward, kg, in [0, 10].
     pub feedforward_mass_kg: Option<f64>,
@@ -232,6 +238,7 @@ pub struct GaitSpec {
     pub duty_factor: Option<f64>,
     /// Custom footfall: phase offsets FL, FR, RL, RR, cycles, each in [0, 1) (a larger offset
     /// lifts off earlier).
+    #[serde(default, with = "crate::fixed_array")]
     pub phase_offsets: Option<[f64; 4]>,
 }
 

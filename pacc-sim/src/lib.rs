@@ -15,7 +15,8 @@
 //! - [`episode`]: one run from the standing pose to its end, with its termination rules;
 //! - [`summary`]: the run's `summary.json`;
 //! - [`log`]: the MCAP log and the live Foxglove view;
-//! - [`output`]: run folders, locks, atomic files and stop signals.
+//! - [`output`]: run folders, locks, atomic files and stop signals;
+//! - [`fixed_array`]: fixed-length arrays of input files, refused at any other length.
 //!
 //! # Example
 //! ```no_run
@@ -31,6 +32,7 @@
 pub mod arm_model;
 pub mod controller_spec;
 pub mod episode;
+pub mod fixed_array;
 pub mod log;
 pub mod noise;
 pub mod output;

@@ -221,8 +221,10 @@ pub struct ArmSpec {
     #[serde(default)]
     pub start: ArmStart,
     /// Explicit stiffness of joints 1..3, N m/rad (required for `custom`, else not allowed).
+    #[serde(default, with = "crate::fixed_array")]
     pub k_nm_per_rad: Option<[f64; 3]>,
     /// Explicit damping of joints 1..3, N m s/rad (required for `custom`, else not allowed).
+    #[serde(default, with = "crate::fixed_array")]
     pub d_nms_per_rad: Option<[f64; 3]>,
     /// Overrides the payload rule for k2, N m/rad (presets only).
     pub k2_nm_per_rad: Option<f64>,
