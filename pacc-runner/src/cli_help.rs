@@ -66,7 +66,7 @@ pub fn print_dry_run(study: &Study, out: &Path, planned: &[PlannedRun<'_>]) {
     println!(
         "sweep {:?} into {} (dry run, nothing is run or written): {} of {} runs in this shard",
         study.spec.name,
-        out.display(),
+        pacc_sim::scenario::printable(&out.display().to_string(), 1000),
         planned.len(),
         study.runs().len()
     );

@@ -18,7 +18,7 @@ mod cli_help;
 use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 use pacc_runner::study::{self, RunResult, Shard, Study, SweepOptions};
-use pacc_sim::episode::{resolve_scene, run_episode, EpisodeOptions};
+use pacc_sim::episode::{check_scene_file, resolve_scene, run_episode, EpisodeOptions};
 use pacc_sim::output::files::check_real_dir;
 use pacc_sim::output::{stop, FolderLock};
 use pacc_sim::scenario::Scenario;
@@ -73,6 +73,11 @@ mod console {
             Stream::Stderr => writeln!(std::io::stderr().lock(), "{args}"),
         };
     }
+}
+
+/// A path as printed: control characters (a hostile folder name) escaped.
+fn shown(path: &std::path::Path) -> String {
+    pacc_sim::scenario::printable(&path.display().to_string(), 1000)
 }
 
 /// Runs one episode of the quadruped carrying a payload through the passive arm, headless, and
@@ -230,14 +235,8 @@ fn load(cli: &RunArgs) -> Result<Scenario, String> {
     if cli.no_mcap {
         s.output.mcap = false;
     }
-    let scene = resolve_scene(&s.sim.scene);
-    if !scene.exists() {
-        return Err(format!(
-            "{}: `sim.scene`: file {} not found",
-            cli.scenario.display(),
-            scene.display()
-        ));
-    }
+    check_scene_file(&resolve_scene(&s.sim.scene))
+        .map_err(|why| format!("{}: `sim.scene`: {why}", cli.scenario.display()))?;
     Ok(s)
 }
 
@@ -286,7 +285,7 @@ fn print_summary(s: &RunSummary, dir: &std::path::Path) {
         f(s.mpc_solve_us_p99, 0),
         s.mpc_failures
     );
-    println!("files          {}", dir.display());
+    println!("files          {}", shown(dir));
 }
 
 fn main() -> ExitCode {
@@ -316,14 +315,36 @@ fn install_stop_handlers() {
     }
 }
 
-/// Locks the run folder `<out>/<name>` (created when missing) for this process.
-fn lock_run_dir(run_dir: &std::path::Path) -> Result<FolderLock, (u8, String)> {
+/// Locks the run folder `<out>/<name>` (created when missing) for this process. A run folder
+/// of a study folder (`<study>/runs/<name>`) belongs to the study: the study folder is locked
+/// whole as well, so a single run and a sweep, `merge` or `report` of that study exclude each
+/// other. A folder holding a study run's `failure.txt` is refused (`sweep` reruns it).
+fn lock_run_dir(run_dir: &std::path::Path) -> Result<Vec<FolderLock>, (u8, String)> {
+    use pacc_sim::output::LockError;
     check_real_dir(run_dir)
         .map_err(|why| (EXIT_REFUSED, format!("{}: {why}", run_dir.display())))?;
-    FolderLock::whole(run_dir).map_err(|e| match e {
-        pacc_sim::output::LockError::Held { .. } => (EXIT_REFUSED, e.to_string()),
-        pacc_sim::output::LockError::Io { .. } => (EXIT_WRITE_FAILED, e.to_string()),
-    })
+    let code = |e: LockError| match e {
+        LockError::Held { .. } | LockError::Link { .. } => (EXIT_REFUSED, e.to_string()),
+        LockError::Io { .. } => (EXIT_WRITE_FAILED, e.to_string()),
+    };
+    let mut locks = Vec::new();
+    if let Some(study_dir) = study::folder::enclosing_study(run_dir) {
+        locks.push(FolderLock::whole(&study_dir).map_err(code)?);
+    }
+    let failure = run_dir.join(pacc_sim::output::files::FAILURE_FILE);
+    if std::fs::symlink_metadata(&failure).is_ok() {
+        return Err((
+            EXIT_REFUSED,
+            format!(
+                "{}: holds the failure record of a study run; a single run does not replace \
+                 it, nothing was changed: rerun it with `pacc-runner sweep` or choose another \
+                 output folder",
+                run_dir.display()
+            ),
+        ));
+    }
+    locks.push(FolderLock::whole(run_dir).map_err(code)?);
+    Ok(locks)
 }
 
 /// The exit code of a finished single run: a write error first, then a stop signal, then
@@ -473,14 +494,13 @@ fn sweep_main(
     install_stop_handlers();
     let study = Study::from_file(path)?;
     if let Some(run) = study.runs().first() {
-        let scene = resolve_scene(&run.scenario.sim.scene);
-        if !scene.exists() {
-            return Err(study::StudyError::File {
+        check_scene_file(&resolve_scene(&run.scenario.sim.scene)).map_err(|message| {
+            study::StudyError::File {
                 file: path.display().to_string(),
                 key: "base.sim.scene".into(),
-                message: format!("file {} not found", scene.display()),
-            });
-        }
+                message,
+            }
+        })?;
     }
     let shard = shard_of(shard)?;
     let jobs = jobs.map_or_else(
@@ -505,7 +525,7 @@ fn sweep_main(
             "sweep {:?} into {}: {} runs in the matrix, {} in shard {shard}, {} already finished \
              (skipped), {} to run on {jobs} worker(s)",
             study.spec.name,
-            out.display(),
+            shown(&out),
             plan.matrix_runs,
             plan.shard_runs,
             plan.skipped,
@@ -558,8 +578,8 @@ fn sweep_main(
         report.completed,
         report.ended_early.len(),
         report.failed.len(),
-        out.join("runs.csv").display(),
-        out.join("table.csv").display()
+        shown(&out.join("runs.csv")),
+        shown(&out.join("table.csv"))
     );
     for (name, o) in &report.ended_early {
         println!("  ended early: {name} ({})", o.as_str());
@@ -597,7 +617,7 @@ fn merge_main(dirs: &[PathBuf], out: &std::path::Path) -> Result<ExitCode, study
     println!(
         "merged {} folder(s) into {}: {} runs copied, {} already there, {} without a summary",
         dirs.len(),
-        out.display(),
+        shown(out),
         r.copied,
         r.already_present,
         r.not_finished.len()
@@ -612,7 +632,7 @@ fn report_main(dir: &std::path::Path) -> Result<ExitCode, study::StudyError> {
     let r = study::report(dir)?;
     println!(
         "report written to {} ({} files)",
-        r.dir.display(),
+        shown(&r.dir),
         r.files.len()
     );
     if let Some(why) = &r.time_series_missing {

@@ -81,6 +81,21 @@ pub enum PlantError {
     Mujoco(mujoco_sys::Error),
     /// The simulation produced a bad state (NaN, MuJoCo warning).
     Diverged(String),
+    /// An arm joint's spring cannot hold the payload inside the joint's range: the arm would
+    /// rest on its stop (the scenario's stiffness is too low for its payload).
+    ArmCannotHold {
+        /// The joint, 1..3.
+        joint: usize,
+        /// Its stiffness, N m/rad.
+        stiffness_nm_per_rad: f64,
+        /// Its range, rad.
+        range_rad: (f64, f64),
+        /// The stop the arm would rest on, rad.
+        stop_rad: f64,
+        /// The smallest stiffness that holds the payload inside the range, N m/rad (`None`
+        /// when even 1000 N m/rad more does not).
+        smallest_nm_per_rad: Option<f64>,
+    },
 }
 
 impl std::fmt::Display for PlantError {
@@ -88,6 +103,34 @@ impl std::fmt::Display for PlantError {
         match self {
             PlantError::Mujoco(e) => write!(f, "{e}"),
             PlantError::Diverged(s) => write!(f, "simulation diverged: {s}"),
+            PlantError::ArmCannotHold {
+                joint,
+                stiffness_nm_per_rad,
+                range_rad,
+                stop_rad,
+                smallest_nm_per_rad,
+            } => {
+                write!(
+                    f,
+                    "`arm.k_nm_per_rad[{}]` = {stiffness_nm_per_rad} N m/rad: arm joint {joint} \
+                     cannot hold the payload inside its range [{}, {}] rad (the arm would rest \
+                     on its stop at {stop_rad} rad); ",
+                    joint - 1,
+                    range_rad.0,
+                    range_rad.1
+                )?;
+                match smallest_nm_per_rad {
+                    Some(k) => write!(
+                        f,
+                        "the smallest stiffness that holds it is {:.3} N m/rad, nothing was run",
+                        (k * 1000.0).ceil() / 1000.0
+                    ),
+                    None => write!(
+                        f,
+                        "no stiffness up to 1000 N m/rad holds it, nothing was run"
+                    ),
+                }
+            }
         }
     }
 }
@@ -279,21 +322,99 @@ impl Plant {
     }
 
     /// Puts the arm joints at their static equilibrium for the current trunk pose (zero
-    /// velocity): Newton iterations on the arm rows of `qfrc_passive - qfrc_bias`, with a
-    /// finite-difference Jacobian. The trunk and legs are not moved.
+    /// velocity): damped Newton iterations on the arm rows of `qfrc_passive - qfrc_bias`
+    /// (finite-difference Jacobian, backtracking on the residual), kept inside the joints'
+    /// ranges. The trunk and legs are not moved.
+    ///
+    /// When a joint's spring cannot hold the payload inside the joint's range (the arm would
+    /// rest on its stop), the error names the joint, its stiffness and the smallest stiffness
+    /// that holds it ([`PlantError::ArmCannotHold`]).
     pub fn settle_arm_statically(&mut self) -> Result<(), PlantError> {
         let arm_q: [usize; 3] = [self.qadr[12], self.qadr[13], self.qadr[14]];
+        let start = arm_q.map(|a| self.data.qpos()[a]);
+        let (settled, r) = self.solve_arm_equilibrium([0.0; 3]);
+        if settled {
+            return Ok(());
+        }
+        // Which joint is held by its stop, pushed outwards.
+        let model = Arc::clone(self.data.model());
+        let joints = self.ids.arm_joints;
+        for c in 0..3 {
+            let Some((lo, hi)) = model.joint_range(joints[c]) else {
+                continue;
+            };
+            let q = self.data.qpos()[arm_q[c]];
+            let at_stop =
+                (q - lo).abs() < 1e-6 && r[c] < 0.0 || (hi - q).abs() < 1e-6 && r[c] > 0.0;
+            if !at_stop {
+                continue;
+            }
+            let k = model.joint_stiffness(joints[c]);
+            // The smallest extra stiffness that settles the arm inside its range (bisection;
+            // the equilibrium moves inwards as the spring stiffens).
+            let holds = |plant: &mut Plant, extra: f64| {
+                for (i, a) in arm_q.iter().enumerate() {
+                    plant.data.qpos_mut()[*a] = start[i];
+                }
+                let mut dk = [0.0; 3];
+                dk[c] = extra;
+                plant.solve_arm_equilibrium(dk).0
+            };
+            let (mut lo_k, mut hi_k) = (0.0, 1000.0);
+            let smallest = if holds(self, hi_k) {
+                for _ in 0..30 {
+                    let mid = 0.5 * (lo_k + hi_k);
+                    if holds(self, mid) {
+                        hi_k = mid;
+                    } else {
+                        lo_k = mid;
+                    }
+                }
+                Some(k + hi_k)
+            } else {
+                None
+            };
+            return Err(PlantError::ArmCannotHold {
+                joint: c + 1,
+                stiffness_nm_per_rad: k,
+                range_rad: (lo, hi),
+                stop_rad: if r[c] < 0.0 { lo } else { hi },
+                smallest_nm_per_rad: smallest,
+            });
+        }
+        Err(PlantError::Diverged(format!(
+            "the arm's static equilibrium was not found (residual {r:?} N m)"
+        )))
+    }
+
+    /// Damped, range-bounded Newton iterations for the arm's static equilibrium, with
+    /// `extra_k` N m/rad added to the joints' springs (about their spring reference). Returns
+    /// whether the residual vanished and the last residual (N m).
+    fn solve_arm_equilibrium(&mut self, extra_k: [f64; 3]) -> (bool, [f64; 3]) {
+        let arm_q: [usize; 3] = [self.qadr[12], self.qadr[13], self.qadr[14]];
         let arm_v: [usize; 3] = [self.dadr[12], self.dadr[13], self.dadr[14]];
+        let model = Arc::clone(self.data.model());
+        let joints = self.ids.arm_joints;
+        let springref = joints.map(|j| model.joint_springref(j));
+        let ranges = joints.map(|j| model.joint_range(j));
         self.data.qvel_mut().iter_mut().for_each(|v| *v = 0.0);
         let residual = |data: &mut Data| -> [f64; 3] {
             data.forward();
             let (p, b) = (data.qfrc_passive(), data.qfrc_bias());
-            arm_v.map(|i| p[i] - b[i])
+            let q = data.qpos();
+            std::array::from_fn(|c| {
+                p[arm_v[c]] - b[arm_v[c]] - extra_k[c] * (q[arm_q[c]] - springref[c])
+            })
+        };
+        let norm = |r: &[f64; 3]| r.iter().map(|x| x.abs()).fold(0.0, f64::max);
+        let clamp = |c: usize, q: f64| match ranges[c] {
+            Some((lo, hi)) => q.clamp(lo, hi),
+            None => q,
         };
         const H: f64 = 1e-6;
-        for _ in 0..50 {
-            let r0 = residual(&mut self.data);
-            if r0.iter().map(|x| x.abs()).fold(0.0, f64::max) < 1e-9 {
+        let mut r0 = residual(&mut self.data);
+        for _ in 0..200 {
+            if norm(&r0) < 1e-9 {
                 break;
             }
             let mut jac = nalgebra::Matrix3::zeros();
@@ -305,26 +426,54 @@ impl Plant {
                     jac[(row, c)] = (r[row] - r0[row]) / H;
                 }
             }
-            // Least squares (SVD): a joint without stiffness or gravity torque (a yaw joint with
-            // k = 0) is neutral, its column is zero, and it keeps its position.
-            let Ok(step) = jac.svd(true, true).solve(&-Vector3::from(r0), 1e-9) else {
-                return Err(PlantError::Diverged(
-                    "the arm's static equilibrium cannot be computed".into(),
-                ));
+            // The residual is minus the gradient of the potential energy U (springs and
+            // gravity), so the arm's rest pose is a minimum of U reached downhill from the
+            // start: a Newton step on U with its Hessian -J (symmetrised) shifted to be
+            // positive definite where gravity outweighs the springs (a weak spring under a
+            // heavy payload: the pose folds over instead of balancing on a maximum). A joint
+            // without stiffness or gravity torque (a yaw joint with k = 0) is neutral: its
+            // row is zero and it keeps its position.
+            let hess = -(jac + jac.transpose()) * 0.5;
+            let eig = nalgebra::SymmetricEigen::new(hess);
+            let scale_h = eig.eigenvalues.amax().max(1e-6);
+            let lowest = eig.eigenvalues.min();
+            let shift = if lowest > 1e-6 * scale_h {
+                0.0
+            } else {
+                1e-3 * scale_h - lowest
             };
-            // Limit the Newton step to keep the iteration in the basin of the hanging pose.
-            let scale = (0.2 / step.amax()).min(1.0);
-            for c in 0..3 {
-                self.data.qpos_mut()[arm_q[c]] += scale * step[c];
+            let shifted = hess + nalgebra::Matrix3::identity() * shift;
+            let Some(step) = shifted.cholesky().map(|c| c.solve(&Vector3::from(r0))) else {
+                return (false, r0);
+            };
+            // Steps of at most 0.2 rad, halved until U decreases (its change estimated from
+            // the residuals at both ends) and the residual with it near the rest pose.
+            let q_old = arm_q.map(|a| self.data.qpos()[a]);
+            let mut scale = (0.2 / step.amax().max(1e-300)).min(1.0);
+            let mut improved = false;
+            for _ in 0..30 {
+                for c in 0..3 {
+                    self.data.qpos_mut()[arm_q[c]] = clamp(c, q_old[c] + scale * step[c]);
+                }
+                let r = residual(&mut self.data);
+                let dq: [f64; 3] = std::array::from_fn(|c| self.data.qpos()[arm_q[c]] - q_old[c]);
+                let du: f64 = (0..3).map(|c| -0.5 * (r[c] + r0[c]) * dq[c]).sum();
+                if du < 0.0 || norm(&r) < norm(&r0) {
+                    r0 = r;
+                    improved = true;
+                    break;
+                }
+                scale *= 0.5;
+            }
+            if !improved {
+                for c in 0..3 {
+                    self.data.qpos_mut()[arm_q[c]] = q_old[c];
+                }
+                r0 = residual(&mut self.data);
+                break;
             }
         }
-        let r = residual(&mut self.data);
-        if r.iter().map(|x| x.abs()).fold(0.0, f64::max) > 1e-6 {
-            return Err(PlantError::Diverged(format!(
-                "the arm's static equilibrium was not found (residual {r:?} N m)"
-            )));
-        }
-        Ok(())
+        (norm(&r0) <= 1e-6, r0)
     }
 
     /// The arm's static carrying equilibrium in the standing pose (joints 1..3, rad): where the

@@ -94,22 +94,20 @@ pub fn check_name(name: &str) -> Result<(), String> {
     }
 }
 
-/// Reads a scenario or study file of at most [`MAX_INPUT_BYTES`] (so that `/dev/zero` or a
-/// log given by mistake is refused instead of filling the memory).
+/// Reads a scenario or study file: a regular file (a link to one is followed) of at most
+/// [`MAX_INPUT_BYTES`], so that `/dev/zero`, a FIFO that nobody writes or a log given by
+/// mistake is refused at once instead of blocking or filling the memory.
 pub fn read_input_file(path: &Path) -> Result<String, String> {
-    use std::io::Read;
-    let file = std::fs::File::open(path).map_err(|e| format!("cannot read the file: {e}"))?;
-    let mut bytes = Vec::new();
-    file.take(MAX_INPUT_BYTES + 1)
-        .read_to_end(&mut bytes)
-        .map_err(|e| format!("cannot read the file: {e}"))?;
-    if bytes.len() as u64 > MAX_INPUT_BYTES {
-        return Err(format!(
-            "the file is larger than {MAX_INPUT_BYTES} bytes, which no scenario or study file \
-             is; is it the right file?"
-        ));
-    }
-    String::from_utf8(bytes).map_err(|e| format!("the file is not UTF-8 text: {e}"))
+    use crate::output::read::{read_text_capped, Links};
+    read_text_capped(path, MAX_INPUT_BYTES, Links::Follow).map_err(|why| {
+        if why.starts_with("is larger") {
+            format!("the file {why}, which no scenario or study file is; is it the right file?")
+        } else if why.starts_with("cannot") {
+            why
+        } else {
+            format!("the file {why}")
+        }
+    })
 }
 
 /// A validated scenario.
@@ -987,7 +985,24 @@ mod tests {
     #[test]
     fn an_endless_input_file_is_refused_after_the_size_limit() {
         let e = Scenario::from_file(Path::new("/dev/zero")).unwrap_err();
+        assert!(e.message.contains("is a device, not a regular file"), "{e}");
+        let dir = tempfile::tempdir().unwrap();
+        let big = dir.path().join("big.toml");
+        std::fs::write(&big, vec![b'#'; MAX_INPUT_BYTES as usize + 1]).unwrap();
+        let e = Scenario::from_file(&big).unwrap_err();
         assert!(e.message.contains("larger than 1048576 bytes"), "{e}");
+    }
+
+    /// A FIFO that nobody writes is refused at once (it would block the reader forever).
+    #[test]
+    fn a_fifo_scenario_is_refused_without_blocking() {
+        let dir = tempfile::tempdir().unwrap();
+        let fifo = dir.path().join("s.toml");
+        let c = std::ffi::CString::new(fifo.to_str().unwrap()).unwrap();
+        // SAFETY: mkfifo with a valid NUL-terminated path.
+        assert_eq!(unsafe { libc::mkfifo(c.as_ptr(), 0o644) }, 0);
+        let e = Scenario::from_file(&fifo).unwrap_err();
+        assert!(e.message.contains("FIFO"), "{e}");
     }
 
     #[test]

@@ -100,6 +100,9 @@ pub struct RunSummary {
     pub scenario: Scenario,
 }
 
+/// The largest `summary.json` read, bytes (a summary has a few tens of kilobytes).
+pub const MAX_SUMMARY_BYTES: u64 = 16 << 20;
+
 impl RunSummary {
     /// The summary as pretty JSON (the content of `summary.json`).
     pub fn to_json(&self) -> String {
@@ -112,9 +115,13 @@ impl RunSummary {
         write_file(path, self.to_json().as_bytes())
     }
 
-    /// Reads a summary written by [`RunSummary::write`].
+    /// Reads a summary written by [`RunSummary::write`]: a regular file of at most
+    /// [`MAX_SUMMARY_BYTES`], never through a symbolic link (a FIFO, a device or a link in a
+    /// run folder is refused at once, see [`read_capped`](crate::output::read::read_capped)).
     pub fn read(path: &Path) -> Result<RunSummary, String> {
-        let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+        use crate::output::read::{read_text_capped, Links};
+        let text = read_text_capped(path, MAX_SUMMARY_BYTES, Links::Refuse)
+            .map_err(|e| format!("{}: {e}", path.display()))?;
         serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))
     }
 }

@@ -17,7 +17,9 @@ use super::error::StudyError;
 use super::spec::{Study, StudyRun};
 use pacc_sim::output::files::SUMMARY_FILE;
 use pacc_sim::output::lock::LOCK_FILE;
+use pacc_sim::output::read::{read_text_capped, Links};
 use pacc_sim::output::{write_file, FolderLock};
+use pacc_sim::scenario::{printable, MAX_INPUT_BYTES};
 use pacc_sim::summary::{Outcome, RunSummary};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -26,6 +28,8 @@ use std::sync::Arc;
 pub const FINGERPRINT_FILE: &str = "fingerprint";
 /// Copy of the study file.
 pub const STUDY_FILE: &str = "study.toml";
+/// The folder of the run folders.
+pub const RUNS_DIR: &str = "runs";
 pub use pacc_sim::output::files::FAILURE_FILE;
 
 /// A study output folder whose fingerprint matches its study.
@@ -73,6 +77,69 @@ pub(crate) fn write_atomic(path: &Path, text: &str) -> Result<(), StudyError> {
     })
 }
 
+/// `base/rel` as a real folder inside `base` (created when `create`): a symbolic link or a
+/// file on the way is refused (exit 2), an OS error is an I/O error (exit 3).
+pub(crate) fn inside(base: &Path, rel: &Path, create: bool) -> Result<PathBuf, StudyError> {
+    use pacc_sim::output::files::{check_dir_inside, create_dir_inside};
+    let walked = if create {
+        create_dir_inside(base, rel)
+    } else {
+        check_dir_inside(base, rel)
+    };
+    walked.map_err(|e| {
+        if e.is_refusal() {
+            StudyError::Folder {
+                dir: e.path,
+                message: e.source.to_string(),
+            }
+        } else {
+            StudyError::Io {
+                path: e.path,
+                source: e.source,
+            }
+        }
+    })
+}
+
+/// A lock that could not be taken: held by another writer or a lock file that is a link
+/// (refused, exit 2), or an OS error (exit 3).
+pub(crate) fn lock_error(e: pacc_sim::output::LockError) -> StudyError {
+    use pacc_sim::output::LockError;
+    match e {
+        LockError::Held { .. } | LockError::Link { .. } => StudyError::Locked(e.to_string()),
+        LockError::Io { path, source } => StudyError::Io { path, source },
+    }
+}
+
+/// Refuses an output folder path that exists and is not a folder (following a link the user
+/// chose).
+pub(crate) fn check_is_folder(dir: &Path) -> Result<(), StudyError> {
+    match std::fs::metadata(dir) {
+        Ok(m) if !m.is_dir() => Err(StudyError::Folder {
+            dir: dir.to_path_buf(),
+            message: "exists and is not a folder; nothing was changed".into(),
+        }),
+        _ => Ok(()),
+    }
+}
+
+/// The study folder that `run_dir` is a run folder of (`<study>/runs/<name>`, the study
+/// folder holding a `study.toml` or a `fingerprint`), if any.
+pub fn enclosing_study(run_dir: &Path) -> Option<PathBuf> {
+    let runs = run_dir.parent()?;
+    if runs.file_name()? != RUNS_DIR {
+        return None;
+    }
+    let study = match runs.parent()? {
+        p if p.as_os_str().is_empty() => Path::new("."),
+        p => p,
+    };
+    let marked = [STUDY_FILE, FINGERPRINT_FILE]
+        .iter()
+        .any(|f| std::fs::symlink_metadata(study.join(f)).is_ok());
+    marked.then(|| study.to_path_buf())
+}
+
 /// Which part of a study folder a writer locks.
 enum LockScope<'a> {
     /// Everything (merge).
@@ -108,13 +175,14 @@ impl StudyFolder {
         // Checked before the lock file is created (a refused folder stays untouched), then
         // again during the set-up, which is serialised between the writers of one folder (a
         // writer of another shard may be setting it up at this moment).
-        let first_writer = !dir.join(LOCK_FILE).exists();
+        check_is_folder(dir)?;
+        let first_writer = std::fs::symlink_metadata(dir.join(LOCK_FILE)).is_err();
         StudyFolder::check_for(dir, study, first_writer)?;
         let locked = match scope {
             LockScope::Whole => FolderLock::whole(dir),
             LockScope::Runs(indices) => FolderLock::runs(dir, indices),
         };
-        let lock = locked.map_err(|e| StudyError::Locked(e.to_string()))?;
+        let lock = locked.map_err(lock_error)?;
         let setup = || -> Result<(), StudyError> {
             StudyFolder::check_for(dir, study, true)?;
             write_atomic(&dir.join(STUDY_FILE), &study.source_text)?;
@@ -122,10 +190,9 @@ impl StudyFolder {
                 &dir.join(FINGERPRINT_FILE),
                 &format!("{}\n", study.fingerprint()),
             )?;
-            std::fs::create_dir_all(dir.join("runs")).map_err(|e| StudyError::io(dir, e))
+            inside(dir, Path::new(RUNS_DIR), true).map(|_| ())
         };
-        lock.during_setup(setup)
-            .map_err(|e| StudyError::Locked(e.to_string()))??;
+        lock.during_setup(setup).map_err(lock_error)??;
         Ok(StudyFolder {
             dir: dir.to_path_buf(),
             study: study.clone(),
@@ -141,7 +208,7 @@ impl StudyFolder {
         let fingerprint = study.fingerprint();
         if !fp_path.exists() && dir.join(STUDY_FILE).exists() {
             // The fingerprint file was lost: the folder's own study file says what it holds.
-            let found = Study::from_file(&dir.join(STUDY_FILE))
+            let found = read_study_file(dir)
                 .map(|s| s.fingerprint())
                 .unwrap_or_default();
             if found == fingerprint {
@@ -159,7 +226,8 @@ impl StudyFolder {
         if fp_path.exists() {
             let found = read_fingerprint(dir)?;
             if found != fingerprint {
-                let other_text = std::fs::read_to_string(dir.join(STUDY_FILE)).ok();
+                let other_text =
+                    read_text_capped(&dir.join(STUDY_FILE), MAX_INPUT_BYTES, Links::Refuse).ok();
                 if other_text.as_deref() == Some(study.source_text.as_str()) {
                     return Err(StudyError::Folder {
                         dir: dir.to_path_buf(),
@@ -230,7 +298,7 @@ impl StudyFolder {
                 message: format!("is not a study folder (no `{STUDY_FILE}`)"),
             });
         }
-        let study = Study::from_file(&study_path)?;
+        let study = read_study_file(dir)?;
         // A lost fingerprint file is rewritten by the next sweep; its study file still says
         // what the folder holds.
         let found = if dir.join(FINGERPRINT_FILE).exists() {
@@ -257,7 +325,13 @@ impl StudyFolder {
 
     /// The folder of the run called `name`.
     pub fn run_dir(&self, name: &str) -> PathBuf {
-        self.dir.join("runs").join(name)
+        self.dir.join(RUNS_DIR).join(name)
+    }
+
+    /// The folder of the run called `name`, checked to lie inside the study folder (no link
+    /// on the way) and created when `create`.
+    pub fn checked_run_dir(&self, name: &str, create: bool) -> Result<PathBuf, StudyError> {
+        inside(&self.dir, &Path::new(RUNS_DIR).join(name), create)
     }
 
     /// What the folder holds for `run`. Only a summary that parses, embeds exactly the run's
@@ -271,19 +345,28 @@ impl StudyFolder {
                     (Some(e), _) => {
                         RunState::Failed(format!("its files could not all be written: {e}"))
                     }
-                    (None, Outcome::Interrupted) => RunState::Interrupted(s.outcome_detail),
+                    (None, Outcome::Interrupted) => {
+                        RunState::Interrupted(printable(&s.outcome_detail, MAX_REASON_CHARS))
+                    }
                     (None, _) => RunState::Finished(Box::new(s)),
                 }
             }
             Ok(_) => {}
             Err(why) if std::fs::symlink_metadata(&path).is_ok() => {
-                return RunState::Unreadable(why)
+                return RunState::Unreadable(printable(&why, MAX_REASON_CHARS))
             }
             Err(_) => {}
         }
-        match std::fs::read_to_string(dir.join(FAILURE_FILE)) {
-            Ok(reason) => RunState::Failed(reason.trim().to_string()),
-            Err(_) => RunState::Missing,
+        let failure = dir.join(FAILURE_FILE);
+        if std::fs::symlink_metadata(&failure).is_err() {
+            return RunState::Missing;
+        }
+        match read_text_capped(&failure, MAX_FAILURE_BYTES, Links::Refuse) {
+            Ok(reason) => RunState::Failed(printable(reason.trim(), MAX_REASON_CHARS)),
+            Err(why) => RunState::Failed(printable(
+                &format!("{}: {why}", failure.display()),
+                MAX_REASON_CHARS,
+            )),
         }
     }
 
@@ -297,9 +380,33 @@ impl StudyFolder {
     }
 }
 
+/// The longest reason of a run's state kept (the text of `failure.txt`, a summary's detail),
+/// characters; control characters in it are escaped (it reaches terminals and `report.md`).
+const MAX_REASON_CHARS: usize = 2000;
+
+/// The largest `failure.txt` read, bytes.
+const MAX_FAILURE_BYTES: u64 = 64 << 10;
+
 fn read_fingerprint(dir: &Path) -> Result<String, StudyError> {
     let path = dir.join(FINGERPRINT_FILE);
-    std::fs::read_to_string(&path)
+    read_text_capped(&path, 4096, Links::Refuse)
         .map(|s| s.trim().to_string())
-        .map_err(|e| StudyError::io(path, e))
+        .map_err(|message| StudyError::Folder {
+            dir: dir.to_path_buf(),
+            message: format!("its `{FINGERPRINT_FILE}` {message}"),
+        })
+}
+
+/// The folder's own `study.toml`: a regular file, never read through a link.
+fn read_study_file(dir: &Path) -> Result<Study, StudyError> {
+    let path = dir.join(STUDY_FILE);
+    let label = path.display().to_string();
+    let text = read_text_capped(&path, MAX_INPUT_BYTES, Links::Refuse).map_err(|message| {
+        StudyError::File {
+            file: label.clone(),
+            key: String::new(),
+            message: format!("the file {message}"),
+        }
+    })?;
+    Study::from_toml_str(&text, &label)
 }

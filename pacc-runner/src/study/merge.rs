@@ -82,7 +82,7 @@ pub fn merge(sources: &[PathBuf], out: &Path) -> Result<MergeReport, StudyError>
     // Read locks: a source still being written would be merged half-done.
     let _source_locks = sources
         .iter()
-        .map(|s| FolderLock::shared_if_locked(s).map_err(|e| StudyError::Locked(e.to_string())))
+        .map(|s| FolderLock::shared_if_locked(s).map_err(super::folder::lock_error))
         .collect::<Result<Vec<_>, _>>()?;
     let folders = sources
         .iter()
@@ -126,7 +126,7 @@ pub fn merge(sources: &[PathBuf], out: &Path) -> Result<MergeReport, StudyError>
             continue;
         }
         let name = &run.scenario.name;
-        let dest = target.run_dir(name);
+        let dest = target.checked_run_dir(name, false)?;
         if let Some(src) = folders.iter().find(|f| f.state(run).is_finished()) {
             copy_run(&src.run_dir(name), &dest)?;
             report.copied += 1;
@@ -137,7 +137,7 @@ pub fn merge(sources: &[PathBuf], out: &Path) -> Result<MergeReport, StudyError>
             .iter()
             .find(|f| matches!(f.state(run), RunState::Failed(_)))
         {
-            std::fs::create_dir_all(&dest).map_err(|e| StudyError::io(&dest, e))?;
+            target.checked_run_dir(name, true)?;
             let from = src.run_dir(name).join(FAILURE_FILE);
             if from.exists() {
                 copy_file(&from, &dest.join(FAILURE_FILE))?;
@@ -163,6 +163,7 @@ fn copy_file(from: &Path, to: &Path) -> Result<(), StudyError> {
 /// Copies a run folder's files (regular files only, no temporary or hidden ones),
 /// `summary.json` last so that an interrupted copy leaves no valid summary.
 fn copy_run(from: &Path, to: &Path) -> Result<(), StudyError> {
+    // `to` was checked to be inside the target (no link on the way); created here.
     std::fs::create_dir_all(to).map_err(|e| StudyError::io(to, e))?;
     let _ = std::fs::remove_file(to.join(FAILURE_FILE));
     let _ = std::fs::remove_file(to.join(SUMMARY_FILE));

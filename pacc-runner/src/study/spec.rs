@@ -291,6 +291,8 @@ impl Study {
             .map(ImpedanceGrid::from_spec)
             .transpose()
             .map_err(|(key, message)| err(&key, message))?;
+        let levels = controller_levels(&spec).map_err(|(key, message)| err(&key, message))?;
+        check_size(&spec, grid.as_ref(), levels.len()).map_err(|m| err("", m))?;
         let mut arm_levels: Vec<ArmLevel> = spec
             .arm_presets()
             .into_iter()
@@ -301,7 +303,6 @@ impl Study {
         }
         let mut runs = Vec::new();
         let mut conditions = Vec::new();
-        let levels = controller_levels(&spec).map_err(|(key, message)| err(&key, message))?;
         let in_name = levels.len() > 1;
         let mut converter = TargetConverter::default();
         for gait in &spec.gaits {
@@ -385,10 +386,57 @@ impl Study {
     /// Hash of the expanded matrix (every run's complete scenario), 16 hex digits. Two study
     /// files with the same fingerprint produce the same runs.
     pub fn fingerprint(&self) -> String {
+        // The JSON of the scenario list, hashed as it is written (never held whole: a large
+        // study's would take hundreds of megabytes).
+        struct Hasher(u64);
+        impl std::io::Write for Hasher {
+            fn write(&mut self, bytes: &[u8]) -> std::io::Result<usize> {
+                self.0 = fnv1a64(bytes, self.0);
+                Ok(bytes.len())
+            }
+            fn flush(&mut self) -> std::io::Result<()> {
+                Ok(())
+            }
+        }
         let scenarios: Vec<&Scenario> = self.runs.iter().map(|r| &r.scenario).collect();
-        let json = serde_json::to_string(&scenarios).expect("scenarios serialise");
-        format!("{:016x}", fnv1a64(json.as_bytes(), FNV_OFFSET))
+        let mut hasher = Hasher(FNV_OFFSET);
+        serde_json::to_writer(&mut hasher, &scenarios).expect("scenarios serialise");
+        format!("{:016x}", hasher.0)
     }
+}
+
+/// The largest number of runs a study may have (stated in the README): a study of this size
+/// takes about 300 MB to plan, and days of computing on a workstation.
+pub const MAX_STUDY_RUNS: u64 = 100_000;
+
+/// Refuses a matrix of more than [`MAX_STUDY_RUNS`] runs from the factors' counts, before any
+/// run is built; the message names each factor and the product.
+fn check_size(
+    spec: &StudySpec,
+    grid: Option<&ImpedanceGrid>,
+    controllers: usize,
+) -> Result<(), String> {
+    let points = grid.map_or(0, |g| g.axes[0].len() as u64 * g.axes[1].len() as u64);
+    let arms = spec.arm_presets().len() as u64 + points;
+    let factors = [
+        ("gaits", spec.gaits.len() as u64),
+        ("payloads", spec.payloads_kg.len() as u64),
+        ("arm levels", arms),
+        ("controllers", controllers as u64),
+        ("repetitions", u64::from(spec.repetitions)),
+    ];
+    let runs = factors
+        .iter()
+        .fold(1u128, |p, (_, n)| p.saturating_mul(u128::from(*n)));
+    if runs > u128::from(MAX_STUDY_RUNS) {
+        let product: Vec<String> = factors.iter().map(|(f, n)| format!("{n} {f}")).collect();
+        return Err(format!(
+            "the matrix has {runs} runs ({}), more than the {MAX_STUDY_RUNS} a study may have; \
+             split it into several studies",
+            product.join(" x ")
+        ));
+    }
+    Ok(())
 }
 
 /// Checks the matrix keys; returns (key, message) for the first problem.

@@ -11,7 +11,7 @@
 //! sweep; the tables are written as usual.
 
 use super::error::StudyError;
-use super::folder::{write_atomic, RunState, StudyFolder, FAILURE_FILE};
+use super::folder::{check_is_folder, write_atomic, RunState, StudyFolder, FAILURE_FILE};
 use super::shard::Shard;
 use super::spec::{Study, StudyRun};
 use super::tables::write_tables;
@@ -266,23 +266,34 @@ pub fn plan<'a>(
     out: &Path,
     shard: Shard,
 ) -> Result<Vec<PlannedRun<'a>>, StudyError> {
+    check_is_folder(out)?;
     let folder = StudyFolder::check(out, study)?;
-    Ok(study
+    study
         .runs()
         .iter()
         .enumerate()
         .filter(|(k, _)| shard.contains(*k))
-        .map(|(index, run)| PlannedRun {
-            index,
-            run,
-            state: folder.as_ref().map_or(RunState::Missing, |f| f.state(run)),
+        .map(|(index, run)| {
+            let state = match &folder {
+                Some(f) => {
+                    // A run folder (or `runs`) that is a link is refused before any run starts.
+                    f.checked_run_dir(&run.scenario.name, false)?;
+                    f.state(run)
+                }
+                None => RunState::Missing,
+            };
+            Ok(PlannedRun { index, run, state })
         })
-        .collect())
+        .collect()
 }
 
 /// Runs one episode into its folder; a panic or a set-up error becomes `failure.txt`.
 fn execute(folder: &StudyFolder, run: &StudyRun, episode: &EpisodeFn) -> RunResult {
-    let dir = folder.run_dir(&run.scenario.name);
+    let dir = match folder.checked_run_dir(&run.scenario.name, true) {
+        Ok(dir) => dir,
+        Err(e @ StudyError::Io { .. }) => return RunResult::OutputError(e.to_string()),
+        Err(e) => return RunResult::Failed(e.to_string()),
+    };
     let outcome = catch_unwind(AssertUnwindSafe(|| episode(&run.scenario, &dir)));
     let why = match outcome {
         Ok(Ok(summary)) => match summary.output_error {
@@ -300,7 +311,6 @@ fn execute(folder: &StudyFolder, run: &StudyRun, episode: &EpisodeFn) -> RunResu
             format!("panicked: {msg}")
         }
     };
-    let _ = std::fs::create_dir_all(&dir);
     if let Err(e) = write_atomic(&dir.join(FAILURE_FILE), &format!("{why}\n")) {
         return RunResult::Failed(format!("{why} (and {e})"));
     }

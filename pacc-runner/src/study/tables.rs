@@ -131,12 +131,48 @@ pub fn arm_fields(c: &Condition) -> Vec<String> {
     out
 }
 
-/// Quotes a CSV field when needed.
-fn field(text: &str) -> String {
-    if text.contains([',', '"', '\n']) {
-        format!("\"{}\"", text.replace('"', "\"\""))
+/// First characters that make a spreadsheet read a cell as a formula.
+const FORMULA_START: [char; 6] = ['=', '+', '-', '@', '\t', '\r'];
+
+/// A text field of the tables, written so that any CSV reader gets it back and no spreadsheet
+/// runs it: a text that a spreadsheet would take for a formula (starting with `=`, `+`, `-`,
+/// `@`, a tab or a carriage return, and not a number) or that starts with `'` gets a leading
+/// `'` (the spreadsheets' mark for text, [`read_field`] removes it); a field with a comma,
+/// a quote or a line break is quoted.
+///
+/// ```
+/// use pacc_runner::study::tables::{field, read_field};
+/// assert_eq!(field("-A1-B1"), "\"'-A1-B1\"");
+/// assert_eq!(field("-0.25"), "-0.25"); // a number stays a number
+/// assert_eq!(field("a,b"), "\"a,b\"");
+/// for text in ["-A1-B1", "=1+1", "'quoted", "plain", "a \"b\", c", "@x", "\tx", "-0.25", ""] {
+///     assert_eq!(read_field(&field(text)), text);
+/// }
+/// ```
+pub fn field(text: &str) -> String {
+    let formula = text.starts_with(FORMULA_START) && text.trim().parse::<f64>().is_err();
+    let guarded = formula || text.starts_with('\'');
+    let text = if guarded {
+        format!("'{text}")
     } else {
         text.to_string()
+    };
+    if guarded || text.contains([',', '"', '\n', '\r']) {
+        format!("\"{}\"", text.replace('"', "\"\""))
+    } else {
+        text
+    }
+}
+
+/// The text of one field written by [`field`] (quotes and the text mark removed).
+pub fn read_field(raw: &str) -> String {
+    let text = match raw.strip_prefix('"').and_then(|r| r.strip_suffix('"')) {
+        Some(inner) => inner.replace("\"\"", "\""),
+        None => raw.to_string(),
+    };
+    match text.strip_prefix('\'') {
+        Some(rest) => rest.to_string(),
+        None => text,
     }
 }
 
@@ -159,7 +195,7 @@ pub fn state_label(state: &RunState) -> &'static str {
 /// Why a run is in its state, in words (empty for a run that is missing or completed).
 pub fn state_detail(state: &RunState) -> String {
     match state {
-        RunState::Finished(s) => s.outcome_detail.clone(),
+        RunState::Finished(s) => pacc_sim::scenario::printable(&s.outcome_detail, 2000),
         RunState::Interrupted(why) | RunState::Failed(why) | RunState::Unreadable(why) => {
             why.clone()
         }
@@ -187,14 +223,14 @@ pub fn runs_csv(states: &[(&StudyRun, RunState)]) -> String {
         };
         let detail = state_detail(state);
         let mut row = vec![
-            run.scenario.name.clone(),
-            c.gait.to_string(),
+            field(&run.scenario.name),
+            field(c.gait.as_str()),
             c.payload_kg.to_string(),
-            c.arm.label().to_string(),
+            field(c.arm.label()),
         ];
         row.extend(arm_fields(c));
         row.extend([
-            c.controller.clone(),
+            field(&c.controller),
             run.repetition.to_string(),
             run.scenario.seed.to_string(),
             state_label(state).to_string(),
@@ -230,11 +266,11 @@ pub fn table_csv(groups: &[ConditionRuns<'_>]) -> String {
         let c = g.condition;
         out.push_str(&format!(
             "{},{},{},{},{},{},{}",
-            c.gait,
+            field(c.gait.as_str()),
             c.payload_kg,
-            c.arm.label(),
+            field(c.arm.label()),
             arm_fields(c).join(","),
-            c.controller,
+            field(&c.controller),
             g.completed.len(),
             g.not_completed.len()
         ));

@@ -106,9 +106,16 @@ pub enum EpisodeError {
 }
 
 impl EpisodeError {
-    /// True for errors of the output files (the scenario itself is fine).
+    /// True for errors while writing the output files (the scenario itself is fine).
+    /// A folder refused before anything was written (a link, foreign files) or a live-view
+    /// port that cannot be served is not one: the input or the environment is wrong.
     pub fn is_output(&self) -> bool {
-        matches!(self, EpisodeError::Output(_) | EpisodeError::Log(_))
+        match self {
+            EpisodeError::Output(e) => !e.is_refusal(),
+            EpisodeError::Log(crate::log::LogError::Live { .. }) => false,
+            EpisodeError::Log(_) => true,
+            _ => false,
+        }
     }
 }
 
@@ -153,6 +160,41 @@ pub fn resolve_scene(scene: &Path) -> PathBuf {
         assets
     } else {
         scene.to_path_buf()
+    }
+}
+
+/// Checks that `scene` (as [`resolve_scene`] found it) is a regular file that MuJoCo can
+/// read: the error says what is there instead (`not found`, `is a folder, not a file`, `is a
+/// device, not a file`).
+///
+/// ```
+/// use pacc_sim::episode::check_scene_file;
+/// assert!(check_scene_file("/dev/zero".as_ref()).unwrap_err().contains("a device"));
+/// assert!(check_scene_file("/tmp".as_ref()).unwrap_err().contains("a folder"));
+/// assert!(check_scene_file("/no/such.xml".as_ref()).unwrap_err().contains("not found"));
+/// ```
+pub fn check_scene_file(scene: &Path) -> Result<(), String> {
+    use std::os::unix::fs::FileTypeExt;
+    let shown = scene.display();
+    match std::fs::metadata(scene) {
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+            Err(format!("file {shown} not found"))
+        }
+        Err(e) => Err(format!("file {shown} cannot be read: {e}")),
+        Ok(m) if m.is_file() => Ok(()),
+        Ok(m) => {
+            let t = m.file_type();
+            let what = if t.is_dir() {
+                "a folder"
+            } else if t.is_char_device() || t.is_block_device() {
+                "a device"
+            } else if t.is_fifo() {
+                "a FIFO (named pipe)"
+            } else {
+                "not a regular file"
+            };
+            Err(format!("{shown} is {what}, not an MJCF file"))
+        }
     }
 }
 
@@ -560,7 +602,8 @@ impl<'a> Episode<'a> {
             scenario: self.scenario,
         };
         if let Some(folder) = &self.recorder.folder {
-            if let Err(e) = folder.commit(summary.to_json().as_bytes(), has_log) {
+            let incomplete = summary.output_error.is_some();
+            if let Err(e) = folder.commit(summary.to_json().as_bytes(), has_log, incomplete) {
                 let e = e.to_string();
                 summary.output_error = Some(match summary.output_error.take() {
                     Some(first) => format!("{first}; {e}"),

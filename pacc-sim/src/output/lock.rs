@@ -8,6 +8,11 @@
 //!   that shards of one study may share a folder while two sweeps of overlapping run sets (the
 //!   same array submitted twice) cannot;
 //! - `merge` locks the whole file of its target folder (no sweep may run into it meanwhile);
+//! - a single run into a study's run folder (`<study>/runs/<name>`) locks the study folder's
+//!   whole file besides its own run folder's, so it never writes beside a sweep, a merge or a
+//!   report of that study;
+//! - `report` locks one byte far beyond the runs' (two reports of a folder exclude each
+//!   other, a sweep goes on);
 //! - byte 0 serialises the set-up of a study folder (its `study.toml` and `fingerprint`) between
 //!   shards that start together ([`FolderLock::during_setup`]).
 //!
@@ -51,6 +56,11 @@ pub enum LockError {
         /// The holder's pid as the kernel reports it (0 when unknown, e.g. on NFS).
         pid: i32,
     },
+    /// The lock file is a symbolic link (never followed): the folder is refused.
+    Link {
+        /// The lock file.
+        path: PathBuf,
+    },
     /// The lock file could not be created or locked.
     Io {
         /// The lock file.
@@ -77,6 +87,11 @@ impl fmt::Display for LockError {
                     dir.join(LOCK_FILE).display()
                 )
             }
+            LockError::Link { path } => write!(
+                f,
+                "{}: is a symbolic link, not a lock file; nothing was changed",
+                path.display()
+            ),
             LockError::Io { path, source } => {
                 write!(f, "{}: cannot lock: {source}", path.display())
             }
@@ -88,7 +103,7 @@ impl std::error::Error for LockError {
     fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
         match self {
             LockError::Io { source, .. } => Some(source),
-            LockError::Held { .. } => None,
+            LockError::Held { .. } | LockError::Link { .. } => None,
         }
     }
 }
@@ -103,6 +118,10 @@ pub struct FolderLock {
     /// Whether the locks cover the whole file (byte 0, the set-up byte, included).
     whole: bool,
 }
+
+/// The byte of the lock file that a report locks: beyond every run's byte (a study has at
+/// most a few million runs).
+const REPORT_BYTE: u64 = 1 << 40;
 
 /// A byte range of the lock file: `(start, len)`, `len == 0` meaning "to the end and beyond".
 type Range = (u64, u64);
@@ -130,6 +149,13 @@ impl FolderLock {
             }
         }
         FolderLock::ranges(dir, &ranges, true)
+    }
+
+    /// Locks the report of the study folder `dir` (its `report/` folder): refused while another
+    /// report or a whole-folder writer (`merge`, a single run of the study) holds it; sweeps
+    /// lock only their runs and go on meanwhile.
+    pub fn report(dir: &Path) -> Result<FolderLock, LockError> {
+        FolderLock::ranges(dir, &[(REPORT_BYTE, 1)], true)
     }
 
     /// A shared (read) lock on all of `dir` when it has a lock file: refused while a writer
@@ -178,7 +204,10 @@ impl FolderLock {
             .custom_flags(libc::O_NOFOLLOW | libc::O_CLOEXEC)
             .mode(0o644)
             .open(&path)
-            .map_err(io)?;
+            .map_err(|e| match e.raw_os_error() {
+                Some(libc::ELOOP) => LockError::Link { path: path.clone() },
+                _ => io(e),
+            })?;
         for &range in ranges {
             if let Err(e) = set_lock(&file, range, exclusive) {
                 let busy = matches!(e.raw_os_error(), Some(libc::EAGAIN) | Some(libc::EACCES));
@@ -313,7 +342,7 @@ mod tests {
         std::fs::write(&target, "keep").unwrap();
         std::os::unix::fs::symlink(&target, other.path().join(LOCK_FILE)).unwrap();
         let e = FolderLock::whole(other.path()).unwrap_err();
-        assert!(matches!(e, LockError::Io { .. }), "{e}");
+        assert!(matches!(e, LockError::Link { .. }), "{e}");
         assert_eq!(std::fs::read_to_string(&target).unwrap(), "keep");
     }
 }

@@ -5,6 +5,8 @@
 //!   and names the holder's pid ([`FolderLock`]);
 //! - [`stop`]: SIGINT / SIGTERM turned into a stop request that the episode loop and the sweep
 //!   poll ([`stop::install_handlers`], [`stop::requested`]);
+//! - [`read`]: files read capped in size, regular files only, optionally never through a
+//!   link ([`read::read_capped`]);
 //! - [`files`]: files written under temporary names and renamed into place, never through a
 //!   symbolic link ([`write_file`], [`RunFolder`]), and write errors that name the path and
 //!   the OS error ([`OutputError`]).
@@ -14,6 +16,7 @@
 
 pub mod files;
 pub mod lock;
+pub mod read;
 pub mod stop;
 
 pub use files::{error_chain, write_file, OutputError, RunFolder};

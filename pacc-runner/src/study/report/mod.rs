@@ -686,8 +686,9 @@ pub fn report(dir: &Path) -> Result<ReportOutput, StudyError> {
         groups: &groups,
         controller: primary_controller(&folder.study),
     };
-    let out = dir.join("report");
-    std::fs::create_dir_all(&out).map_err(|e| StudyError::io(&out, e))?;
+    // Two reports of one folder, or a report and a merge into it, exclude each other.
+    let _lock = pacc_sim::output::FolderLock::report(dir).map_err(super::folder::lock_error)?;
+    let out = super::folder::inside(dir, Path::new("report"), true)?;
     let not_completed: Vec<(String, String)> = states
         .iter()
         .filter(|(_, s)| !matches!(s, RunState::Finished(x) if x.outcome == pacc_sim::summary::Outcome::Completed))

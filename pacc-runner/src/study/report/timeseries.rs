@@ -2,6 +2,7 @@
 //! a run's MCAP log.
 
 use crate::study::error::StudyError;
+use pacc_sim::output::read::Links;
 use serde::Deserialize;
 use std::path::Path;
 
@@ -26,13 +27,14 @@ struct ZmpMsg {
     zmp_margin_m: Option<f64>,
 }
 
-/// Reads the `/arm` and `/zmp` channels of `path`.
+/// Reads the `/arm` and `/zmp` channels of `path` (a regular file, never through a link).
 pub fn read_time_series(path: &Path) -> Result<RunTimeSeries, StudyError> {
     let fail = |message: String| StudyError::Report {
         what: path.display().to_string(),
         message,
     };
-    let bytes = std::fs::read(path).map_err(|e| StudyError::io(path, e))?;
+    // A log of an hour-long run is a few hundred megabytes; a link or a device is refused.
+    let bytes = pacc_sim::output::read::read_capped(path, 4 << 30, Links::Refuse).map_err(fail)?;
     let mut out = RunTimeSeries::default();
     let stream = mcap::MessageStream::new(&bytes).map_err(|e| fail(e.to_string()))?;
     for message in stream {
