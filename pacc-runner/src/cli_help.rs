@@ -18,8 +18,16 @@ Examples:
 
 Study commands: pacc-runner sweep|merge|report --help
 
-Exit codes: 0 = completed, 1 = the run ended early (fell, diverged, payload on the floor,
-controller error), 2 = the scenario or the set-up is wrong (nothing is written).
+Exit codes (the same for every command; README, \"Exit codes and files on disk\"):
+  0        completed (sweep: every run of the plan; merge, report, --dry-run: done)
+  1        a run ended early (fell, diverged, payload on the floor, controller error);
+           sweep: a run ended early or failed; report: a summary damaged or no run completed
+  2        refused before anything ran: a wrong input file, scene or setting, an output
+           folder that holds something else or has a symbolic link below --out, a port in
+           use, or another process writing the folder (nothing is written)
+  3        a file could not be written (full disk, read-only, no permission): the message
+           names the path and the OS error
+  130/143  stopped by SIGINT / SIGTERM (files finished; sweep: run again to resume)
 
 Environment: none read by a single run (see `sweep --help` and `report --help`).";
 
@@ -37,7 +45,11 @@ Environment:
   SLURM_ARRAY_TASK_ID     inside a Slurm job array and without --shard: this task's id
   SLURM_ARRAY_TASK_COUNT  the array's number of tasks (the shard count)
   SLURM_ARRAY_TASK_MIN    the array's first id (default 0), so --array=0-3 and 1-4 both work;
-                          the shard is ID - MIN of COUNT. Set by Slurm, not by hand.";
+                          the shard is ID - MIN of COUNT. Set by Slurm, not by hand.
+
+Exit codes: 0 done, 1 a run ended early or failed, 2 refused before anything ran (input,
+output folder, lock), 3 a file could not be written, 130/143 SIGINT/SIGTERM (`pacc-runner
+--help` lists them in full).";
 
 /// Shown after `pacc-runner merge --help`.
 pub const MERGE_HELP: &str = "\
@@ -46,7 +58,11 @@ Examples:
   pacc-runner merge out/study_1 out/study_2 out/study_3 out/study_4 --out out/study
   pacc-runner report out/study
 
-Environment: none.";
+Environment: none.
+
+Exit codes: 0 done, 1 a run ended early or failed, 2 refused before anything ran (input,
+output folder, lock), 3 a file could not be written, 130/143 SIGINT/SIGTERM (`pacc-runner
+--help` lists them in full).";
 
 /// Shown after `pacc-runner report --help`.
 pub const REPORT_HELP: &str = "\
@@ -59,7 +75,11 @@ Examples:
 
 Environment:
   PACC_REPORT_FONT  a .ttf/.otf file for the figures' text [default: the first found of
-                    DejaVu Sans, Liberation Sans, FreeSans (Linux), Arial (macOS)]";
+                    DejaVu Sans, Liberation Sans, FreeSans (Linux), Arial (macOS)]
+
+Exit codes: 0 done, 1 a run ended early or failed, 2 refused before anything ran (input,
+output folder, lock), 3 a file could not be written, 130/143 SIGINT/SIGTERM (`pacc-runner
+--help` lists them in full).";
 
 /// One line a run: matrix position, name, seed, state; then a count per state.
 pub fn print_dry_run(study: &Study, out: &Path, planned: &[PlannedRun<'_>]) {

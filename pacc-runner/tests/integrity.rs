@@ -5,44 +5,10 @@
 mod study_support;
 
 use pacc_sim::summary::{Outcome, RunSummary};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Child, Command, Output, Stdio};
 use std::time::{Duration, Instant};
 use study_support::*;
-
-/// A scenario file `dir/<name>.toml` walking the cross-diagonal crawl with 2 kg.
-fn scenario(dir: &Path, name: &str, duration_s: f64) -> PathBuf {
-    write(
-        dir,
-        &format!("{name}.toml"),
-        &format!("gait = \"cdc\"\npayload_kg = 2\nduration_s = {duration_s}\ntransient_s = 0.5\n"),
-    )
-}
-
-/// `pacc-runner <file> --out <out> extra...` as a command.
-fn single(file: &Path, out: &Path, extra: &[&str]) -> Command {
-    let mut c = runner();
-    c.arg(file).arg("--out").arg(out).args(extra);
-    c
-}
-
-/// Waits until `path` exists (and `child` still runs), at most 120 s.
-fn wait_for(path: &Path, child: &mut Child) {
-    let t0 = Instant::now();
-    while !path.exists() {
-        assert!(
-            child.try_wait().unwrap().is_none(),
-            "{} never appeared: the process ended first",
-            path.display()
-        );
-        assert!(
-            t0.elapsed() < Duration::from_secs(120),
-            "{}",
-            path.display()
-        );
-        std::thread::sleep(Duration::from_millis(5));
-    }
-}
 
 /// Waits until the log `partial` being written by `child` holds `bytes` (the run is then
 /// well under way).
@@ -63,10 +29,6 @@ fn send(child: &Child, signal: i32) {
     assert_eq!(unsafe { libc::kill(child.id() as i32, signal) }, 0);
 }
 
-fn text(bytes: &[u8]) -> String {
-    String::from_utf8_lossy(bytes).into_owned()
-}
-
 /// The message count of a finished MCAP file, read with the mcap crate (summary section,
 /// footer and every message).
 fn mcap_messages(path: &Path) -> u64 {
@@ -82,16 +44,6 @@ fn mcap_messages(path: &Path) -> u64 {
     let counted = summary.stats.unwrap().message_count;
     assert_eq!(streamed, counted, "{}", path.display());
     counted
-}
-
-/// The names in a folder, sorted.
-fn names(dir: &Path) -> Vec<String> {
-    let mut n: Vec<String> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    n.sort();
-    n
 }
 
 #[test]
@@ -323,49 +275,6 @@ fn a_sweep_stopped_by_sigterm_marks_its_run_and_resumes() {
     assert!(runs_csv(&out).iter().all(|r| r.1 == "completed"));
 }
 
-/// A tmpfs of `size` mounted on a fresh folder, unmounted when dropped.
-struct Tmpfs {
-    dir: tempfile::TempDir,
-}
-
-impl Tmpfs {
-    /// `None` (with the reason printed) where mounting is not possible: not root, or no
-    /// permission to mount (a container without CAP_SYS_ADMIN).
-    fn mount(size: &str) -> Option<Tmpfs> {
-        // SAFETY: geteuid has no preconditions.
-        if unsafe { libc::geteuid() } != 0 {
-            eprintln!("skipped: the full-disk test mounts a tmpfs and needs root");
-            return None;
-        }
-        let dir = tempfile::tempdir().unwrap();
-        let r = Command::new("mount")
-            .args(["-t", "tmpfs", "-o", &format!("size={size}"), "tmpfs"])
-            .arg(dir.path())
-            .output();
-        match r {
-            Ok(o) if o.status.success() => Some(Tmpfs { dir }),
-            Ok(o) => {
-                eprintln!("skipped: cannot mount a tmpfs: {}", text(&o.stderr).trim());
-                None
-            }
-            Err(e) => {
-                eprintln!("skipped: cannot run mount: {e}");
-                None
-            }
-        }
-    }
-
-    fn path(&self) -> &Path {
-        self.dir.path()
-    }
-}
-
-impl Drop for Tmpfs {
-    fn drop(&mut self) {
-        let _ = Command::new("umount").arg(self.dir.path()).status();
-    }
-}
-
 #[test]
 fn a_full_disk_gets_its_own_exit_code_the_path_and_the_summary_first() {
     let Some(fs) = Tmpfs::mount("2m") else { return };
@@ -388,7 +297,9 @@ fn a_full_disk_gets_its_own_exit_code_the_path_and_the_summary_first() {
     assert!(s.output_error.unwrap().contains("No space left on device"));
     assert_eq!(names(&out.join("full")), [".lock", "summary.json"]);
 
-    // Not even the summary fits: the message names it, nothing half-written stays.
+    // Not even the summary of a rerun fits: the message names it, nothing half-written
+    // stays, and the earlier run's summary is kept whole.
+    let earlier = std::fs::read(out.join("full/summary.json")).unwrap();
     let filler = fs.path().join("filler");
     let chunk = vec![0u8; 64 * 1024];
     let mut f = std::fs::File::create(&filler).unwrap();
@@ -404,10 +315,14 @@ fn a_full_disk_gets_its_own_exit_code_the_path_and_the_summary_first() {
         stderr.contains(&format!(
             "{}: cannot write: No space left on device",
             out.join("full/summary.json").display()
-        )),
+        )) && stderr.contains("the earlier run's files were kept"),
         "{stderr}"
     );
-    assert_eq!(names(&out.join("full")), [".lock"]);
+    assert_eq!(names(&out.join("full")), [".lock", "summary.json"]);
+    assert_eq!(
+        std::fs::read(out.join("full/summary.json")).unwrap(),
+        earlier
+    );
 }
 
 /// Runs `command` with its stdout closed before it prints anything.

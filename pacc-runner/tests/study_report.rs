@@ -118,6 +118,7 @@ fn report_draws_every_panel_from_summaries_and_logs() {
         }
     }
 
+    drop(folder); // the writer is done: the report locks the folder itself
     let out = run(&["report", dir.path().to_str().unwrap()]);
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert_eq!(
@@ -316,6 +317,7 @@ fn report_of_an_impedance_grid_maps_the_grid_and_recommends_a_point() {
         std::fs::create_dir_all(&run_dir).unwrap();
         summary.write(&run_dir.join("summary.json")).unwrap();
     }
+    drop(folder); // the writer is done: the report locks the folder itself
     let out = run(&["report", dir.path().to_str().unwrap()]);
     assert_eq!(
         out.status.code(),

@@ -3,8 +3,9 @@
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::{Child, Command, Output};
 use std::time::SystemTime;
+use std::time::{Duration, Instant};
 
 /// A study of `gaits` x one payload x D/UD x `reps` runs of `duration_s`, without MCAP logs
 /// unless `mcap`.
@@ -154,5 +155,96 @@ pub fn fake_summary(
             .unwrap(),
         output_error: None,
         scenario: scenario.clone(),
+    }
+}
+
+/// A scenario file `dir/<name>.toml` walking the cross-diagonal crawl with 2 kg.
+pub fn scenario(dir: &Path, name: &str, duration_s: f64) -> PathBuf {
+    write(
+        dir,
+        &format!("{name}.toml"),
+        &format!("gait = \"cdc\"\npayload_kg = 2\nduration_s = {duration_s}\ntransient_s = 0.5\n"),
+    )
+}
+
+/// `pacc-runner <file> --out <out> extra...` as a command.
+pub fn single(file: &Path, out: &Path, extra: &[&str]) -> Command {
+    let mut c = runner();
+    c.arg(file).arg("--out").arg(out).args(extra);
+    c
+}
+
+/// Waits until `path` exists (and `child` still runs), at most 120 s.
+pub fn wait_for(path: &Path, child: &mut Child) {
+    let t0 = Instant::now();
+    while !path.exists() {
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "{} never appeared: the process ended first",
+            path.display()
+        );
+        assert!(
+            t0.elapsed() < Duration::from_secs(120),
+            "{}",
+            path.display()
+        );
+        std::thread::sleep(Duration::from_millis(5));
+    }
+}
+
+pub fn text(bytes: &[u8]) -> String {
+    String::from_utf8_lossy(bytes).into_owned()
+}
+
+/// The names in a folder, sorted.
+pub fn names(dir: &Path) -> Vec<String> {
+    let mut n: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    n.sort();
+    n
+}
+
+/// A tmpfs of `size` mounted on a fresh folder, unmounted when dropped.
+pub struct Tmpfs {
+    dir: tempfile::TempDir,
+}
+
+impl Tmpfs {
+    /// `None` (with the reason printed) where mounting is not possible: not root, or no
+    /// permission to mount (a container without CAP_SYS_ADMIN).
+    pub fn mount(size: &str) -> Option<Tmpfs> {
+        // SAFETY: geteuid has no preconditions.
+        if unsafe { libc::geteuid() } != 0 {
+            eprintln!("skipped: the full-disk test mounts a tmpfs and needs root");
+            return None;
+        }
+        let dir = tempfile::tempdir().unwrap();
+        let r = Command::new("mount")
+            .args(["-t", "tmpfs", "-o", &format!("size={size}"), "tmpfs"])
+            .arg(dir.path())
+            .output();
+        match r {
+            Ok(o) if o.status.success() => Some(Tmpfs { dir }),
+            Ok(o) => {
+                eprintln!("skipped: cannot mount a tmpfs: {}", text(&o.stderr).trim());
+                None
+            }
+            Err(e) => {
+                eprintln!("skipped: cannot run mount: {e}");
+                None
+            }
+        }
+    }
+
+    pub fn path(&self) -> &Path {
+        self.dir.path()
+    }
+}
+
+impl Drop for Tmpfs {
+    fn drop(&mut self) {
+        let _ = Command::new("umount").arg(self.dir.path()).status();
     }
 }
