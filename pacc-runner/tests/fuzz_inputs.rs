@@ -352,3 +352,55 @@ proptest! {
         }
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig {
+        cases: 300,
+        max_shrink_iters: 50,
+        failure_persistence: None,
+        .. ProptestConfig::default()
+    })]
+
+    /// A matrix beyond the bound, however its factors make it up (a grid of up to 100 x 100
+    /// points, up to 1000 repetitions, many payloads and controllers), is refused at once from
+    /// the factors' counts, naming their product: nothing is expanded.
+    #[test]
+    fn matrices_beyond_the_bound_are_refused_from_their_counts(
+        gaits in 1usize..=7,
+        payloads in 1usize..=40,
+        controllers in 1usize..=4,
+        repetitions in 1u32..=1000,
+        axes in (2u32..=100, 2u32..=100),
+    ) {
+        const GAITS: [&str; 7] = ["bdc", "cdc", "cc", "trot", "bdc_lab", "cdc_lab", "cc_lab"];
+        const PROFILES: [&str; 4] = ["pacc", "robust", "pacc_upstream", "pacc"];
+        let points = u64::from(axes.0) * u64::from(axes.1);
+        let runs = gaits as u64 * payloads as u64 * points * controllers as u64
+            * u64::from(repetitions);
+        prop_assume!(runs > pacc_runner::study::spec::MAX_STUDY_RUNS);
+        let gait_list: Vec<String> = GAITS[..gaits].iter().map(|g| format!("{g:?}")).collect();
+        let payload_list: Vec<String> =
+            (0..payloads).map(|i| format!("{}", i as f64 * 0.25)).collect();
+        let controller_list: Vec<String> = (0..controllers)
+            .map(|i| format!("{{ name = \"c{i}\", profile = \"{}\" }}", PROFILES[i]))
+            .collect();
+        let text = format!(
+            "name = \"h\"\ngaits = [{}]\npayloads_kg = [{}]\nrepetitions = {repetitions}\n\
+             controllers = [{}]\n[impedance]\nk_nm_per_rad = {{ from = 1, to = 100, n = {} }}\n\
+             d_nms_per_rad = {{ from = 0.1, to = 10, n = {} }}\n",
+            gait_list.join(", "),
+            payload_list.join(", "),
+            controller_list.join(", "),
+            axes.0,
+            axes.1
+        );
+        let t0 = std::time::Instant::now();
+        let e = Study::from_toml_str(&text, "h.toml").err().map(|e| e.to_string());
+        prop_assert!(t0.elapsed().as_secs_f64() < 0.5, "{:?}", t0.elapsed());
+        let e = e.unwrap_or_default();
+        prop_assert!(
+            e.contains(&format!("the matrix has {runs} runs")) && e.contains("more than the 100000"),
+            "{}", e
+        );
+    }
+}
