@@ -174,7 +174,6 @@ pub fn resolve_scene(scene: &Path) -> PathBuf {
 /// assert!(check_scene_file("/no/such.xml".as_ref()).unwrap_err().contains("not found"));
 /// ```
 pub fn check_scene_file(scene: &Path) -> Result<(), String> {
-    use std::os::unix::fs::FileTypeExt;
     let shown = scene.display();
     match std::fs::metadata(scene) {
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
@@ -183,16 +182,7 @@ pub fn check_scene_file(scene: &Path) -> Result<(), String> {
         Err(e) => Err(format!("file {shown} cannot be read: {e}")),
         Ok(m) if m.is_file() => Ok(()),
         Ok(m) => {
-            let t = m.file_type();
-            let what = if t.is_dir() {
-                "a folder"
-            } else if t.is_char_device() || t.is_block_device() {
-                "a device"
-            } else if t.is_fifo() {
-                "a FIFO (named pipe)"
-            } else {
-                "not a regular file"
-            };
+            let what = crate::output::read::kind_of(m.file_type());
             Err(format!("{shown} is {what}, not an MJCF file"))
         }
     }

@@ -37,8 +37,9 @@ pub enum Links {
     Refuse,
 }
 
-/// What a non-regular file is, for messages.
-fn kind_of(t: std::fs::FileType) -> &'static str {
+/// What a file that is not a regular file is, for messages (`a folder`, `a FIFO (named
+/// pipe)`, `a device`, ...).
+pub fn kind_of(t: std::fs::FileType) -> &'static str {
     if t.is_dir() {
         "a folder"
     } else if t.is_fifo() {
