@@ -1275,7 +1275,7 @@ impl Figure for ScatterFigure {
                     )])
                     .map_err(e)?;
             }
-            for (x, label) in &panel.x_references {
+            for (i, (x, label)) in panel.x_references.iter().enumerate() {
                 if *x <= 0.0 {
                     continue;
                 }
@@ -1289,11 +1289,19 @@ impl Figure for ScatterFigure {
                         BLACK.mix(0.5).stroke_width(1),
                     ))
                     .map_err(e)?;
+                // Staggered rows, so that marks close together stay legible; a label in the
+                // right half of the panel is written to the left of its line.
+                let right_half = l > 0.5 * (x0 + x1);
+                let (dx, h) = if right_half {
+                    (-0.01 * (x1 - x0), HPos::Right)
+                } else {
+                    (0.01 * (x1 - x0), HPos::Left)
+                };
                 chart
                     .draw_series([Text::new(
                         label.clone(),
-                        (l + 0.01 * (x1 - x0), y1 - 0.09 * (y1 - y0)),
-                        text_style(sz(12), Pos::new(HPos::Left, VPos::Top)),
+                        (l + dx, y1 - (0.09 + 0.05 * (i % 8) as f64) * (y1 - y0)),
+                        text_style(sz(12), Pos::new(h, VPos::Top)),
                     )])
                     .map_err(e)?;
             }

@@ -695,6 +695,69 @@ pub fn predictions(groups: &[ConditionRuns<'_>], controller: &str) -> [JointPred
     out
 }
 
+/// Where the stride harmonics fall on the presets' arm modes, for the transmissibility
+/// figure's panels (joints 1 and 3): one mark `(k f_stride / f_n, "UD 2 kg cc k=2")` for each
+/// preset, payload, gait and harmonic whose ratio lies within a factor sqrt(2) of resonance
+/// (where a lightly damped joint amplifies its excitation: its transmissibility exceeds 1 below
+/// sqrt(2)), from the first completed run's own linearisation. Marks of gaits with the same
+/// stride frequency share one label.
+pub fn preset_harmonic_marks(
+    groups: &[ConditionRuns<'_>],
+    controller: &str,
+) -> [Vec<(f64, String)>; 2] {
+    let mut out: [Vec<(f64, String)>; 2] = [Vec::new(), Vec::new()];
+    for (slot, j) in [(0, 0), (1, 2)] {
+        // (preset, payload, harmonic, ratio) -> gaits
+        let mut marks: Vec<(String, f64, usize, f64, Vec<String>)> = Vec::new();
+        for g in groups {
+            let ArmLevel::Preset(preset) = &g.condition.arm else {
+                continue;
+            };
+            if g.condition.controller != controller {
+                continue;
+            }
+            let Some(arm) = g
+                .completed
+                .iter()
+                .find_map(|s| s.excitation.as_ref().and_then(|e| e.arm.as_ref()))
+            else {
+                continue;
+            };
+            let fn_hz = arm.joint_frequency_hz[j];
+            if fn_hz <= 0.0 {
+                continue;
+            }
+            for (k, f) in arm.harmonics_hz.iter().enumerate() {
+                let ratio = f / fn_hz;
+                if !(std::f64::consts::FRAC_1_SQRT_2..=std::f64::consts::SQRT_2).contains(&ratio) {
+                    continue;
+                }
+                let key = (preset.label().to_string(), g.condition.payload_kg, k + 1);
+                let gait = g.condition.gait.to_string();
+                match marks.iter_mut().find(|m| {
+                    (m.0.as_str(), m.1, m.2) == (key.0.as_str(), key.1, key.2)
+                        && (m.3 - ratio).abs() < 1e-3 * ratio
+                }) {
+                    Some(m) => m.4.push(gait),
+                    None => marks.push((key.0, key.1, key.2, ratio, vec![gait])),
+                }
+            }
+        }
+        out[slot] = marks
+            .into_iter()
+            .map(|(preset, payload, k, ratio, gaits)| {
+                let gaits = if gaits.len() > 2 {
+                    "crawls".to_string()
+                } else {
+                    gaits.join("/")
+                };
+                (ratio, format!("{preset} {payload} kg {gaits} k={k}"))
+            })
+            .collect();
+    }
+    out
+}
+
 /// Colours of the gaits in the prediction figure.
 const GAIT_COLORS: [RGBColor; 4] = [
     RGBColor(31, 119, 180),
@@ -762,8 +825,13 @@ const LEVEL_COLORS: [RGBColor; 6] = [
 
 /// Amplitudes at the stride harmonics against the harmonic's frequency over the joint's
 /// natural frequency, every grid run: simulated (filled) and predicted (hollow), coloured by the
-/// grid's second axis (damping ratio, or damper).
-pub fn transmissibility_figure(grid: &ImpedanceGrid, pred: &[JointPrediction; 2]) -> ScatterFigure {
+/// grid's second axis (damping ratio, or damper). Vertical marks: resonance, and where the
+/// presets' stride harmonics fall on their own modes (`marks`, [`preset_harmonic_marks`]).
+pub fn transmissibility_figure(
+    grid: &ImpedanceGrid,
+    pred: &[JointPrediction; 2],
+    marks: &[Vec<(f64, String)>; 2],
+) -> ScatterFigure {
     let mut levels = grid.axes[1].clone();
     levels.sort_by(f64::total_cmp);
     let name = match grid.kind {
@@ -772,8 +840,9 @@ pub fn transmissibility_figure(grid: &ImpedanceGrid, pred: &[JointPrediction; 2]
     };
     let panels = pred
         .iter()
+        .zip(marks)
         .zip(["q1 (yaw)", "q3 (pitch)"])
-        .map(|(jp, joint)| {
+        .map(|((jp, preset_marks), joint)| {
             let mut series = Vec::new();
             for (i, level) in levels.iter().enumerate() {
                 let color = LEVEL_COLORS[i % LEVEL_COLORS.len()];
@@ -796,8 +865,10 @@ pub fn transmissibility_figure(grid: &ImpedanceGrid, pred: &[JointPrediction; 2]
                 title: format!("{joint} at the stride harmonics"),
                 series,
                 identity_line: false,
-                x_references: vec![(1.0, "resonance".into())],
-                note: "filled: simulation, hollow: linear model".into(),
+                x_references: std::iter::once((1.0, "resonance".to_string()))
+                    .chain(preset_marks.iter().cloned())
+                    .collect(),
+                note: "filled: simulation, hollow: model; lines: presets' harmonics".into(),
             }
         })
         .collect();

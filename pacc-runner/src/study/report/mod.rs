@@ -806,7 +806,11 @@ fn grid_report(
             grid::PREDICTION_FIGURES[0],
         )?);
         files.extend(render(
-            &grid::transmissibility_figure(g, &pred),
+            &grid::transmissibility_figure(
+                g,
+                &pred,
+                &grid::preset_harmonic_marks(groups, controller),
+            ),
             out,
             grid::PREDICTION_FIGURES[1],
         )?);
