@@ -88,7 +88,7 @@ impl fmt::Display for GaitError {
             }
             GaitError::UnknownGait { name } => {
                 write!(f, "unknown gait name {name:?}; expected one of ")?;
-                crate::params::write_gait_names(f)
+                crate::table::write_gait_names(f)
             }
         }
     }

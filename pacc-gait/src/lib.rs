@@ -91,6 +91,7 @@ mod name;
 pub mod params;
 pub mod scheduler;
 pub mod swing;
+mod table;
 
 pub use error::{GaitError, RangeError};
 pub use foothold::{

@@ -74,7 +74,7 @@ pub struct RunSummary {
     /// Spectra of the arm, trunk and hook signals after the transient, and the arm's linear
     /// model's prediction from the measured trunk motion (`None`: too short a run).
     #[serde(default)]
-    pub excitation: Option<crate::episode::ExcitationSummary>,
+    pub excitation: Option<crate::episode::excitation::ExcitationSummary>,
     /// RMS of the hook-force estimate's error (estimate - truth, 3D) after the transient, N.
     pub ee_force_est_error_rms_n: Option<f64>,
     /// Median MPC solve time, us.

@@ -20,7 +20,7 @@
 //!
 //! [`run_episode`] runs an episode to its end and returns its [`RunSummary`].
 
-mod excitation;
+pub(crate) mod excitation;
 mod locomotion;
 mod log_frame;
 mod observation;

@@ -33,6 +33,8 @@ pub enum LogError {
     },
     /// The live-view server could not start.
     Live {
+        /// The host served on (the loopback address).
+        host: &'static str,
         /// Port asked for.
         port: u16,
         /// What the server reported.
@@ -74,11 +76,11 @@ impl fmt::Display for LogError {
             LogError::Encode { topic, source } => {
                 write!(f, "run log: cannot encode a {topic} message: {source}")
             }
-            LogError::Live { port, message } => write!(
-                f,
-                "live view: cannot serve on {}:{port}: {message}",
-                super::live::LIVE_HOST
-            ),
+            LogError::Live {
+                host,
+                port,
+                message,
+            } => write!(f, "live view: cannot serve on {host}:{port}: {message}"),
             LogError::InvalidOption {
                 field,
                 value,

@@ -96,6 +96,7 @@ impl LiveServer {
         options.validate()?;
         let context = Context::new();
         let live_error = |source: foxglove::FoxgloveError| LogError::Live {
+            host: LIVE_HOST,
             port: options.port,
             message: source.to_string(),
         };
