@@ -286,6 +286,13 @@ fn print_summary(s: &RunSummary, dir: &std::path::Path) {
         s.mpc_failures
     );
     println!("files          {}", shown(dir));
+    if s.scenario.output.mcap && s.output_error.is_none() {
+        let log = shown(&dir.join(pacc_sim::output::files::LOG_FILE));
+        println!(
+            "next           open {log} in Foxglove (Open local file), then Layouts > Import \
+             from file > assets/foxglove_layout.json; or check it: bash scripts/check-mcap.sh {log}"
+        );
+    }
 }
 
 fn main() -> ExitCode {
@@ -603,6 +610,11 @@ fn sweep_main(
     for (name, why) in &report.failed {
         println!("  failed: {name} ({why})");
     }
+    println!(
+        "next: pacc-runner report {}   (figures and report.md in {})",
+        shown(&out),
+        shown(&out.join("report"))
+    );
     Ok(sweep_exit_code(&report))
 }
 
@@ -641,6 +653,7 @@ fn merge_main(dirs: &[PathBuf], out: &std::path::Path) -> Result<ExitCode, study
     for name in &r.not_finished {
         println!("  not finished: {name}");
     }
+    println!("next: pacc-runner report {}", shown(out));
     Ok(ExitCode::SUCCESS)
 }
 

@@ -10,6 +10,8 @@ advertised channels if none is given) has delivered a message. Every message is 
 the schema the server advertised: JSON channels must hold a JSON object whose top-level fields
 are those of its JSON Schema, protobuf channels must parse with the advertised
 FileDescriptorSet (base64) as the advertised message type, and `/robot` must hold entities.
+Meanwhile, a client that offers only the legacy `foxglove.websocket.v1` subprotocol must be refused
+with HTTP 400 (the server accepts `foxglove.sdk.v1` and `foxglove.sdk.v1.1` only).
 Exits 0 with one line per channel, 1 with one line per failure (2: a package is missing).
 """
 
@@ -29,6 +31,9 @@ except ImportError as error:
     sys.exit(2)
 
 SUBPROTOCOL = "foxglove.sdk.v1"
+# The subprotocol of older clients (Foxglove Studio before the SDK, Lichtblick): the SDK's
+# server refuses it with HTTP 400, as docs/foxglove.md says.
+LEGACY_SUBPROTOCOL = "foxglove.websocket.v1"
 MESSAGE_DATA = 0x01
 TIME = 0x02
 
@@ -97,6 +102,8 @@ def check(port, expected, timeout_s):
     with connect_with_retry(url, timeout_s) as ws:
         if ws.subprotocol != SUBPROTOCOL:
             return [f"subprotocol {ws.subprotocol!r}, expected {SUBPROTOCOL!r}"], lines
+        # While the server is surely up: an older client is refused at the handshake.
+        failures.extend(check_legacy_refused(url))
         channels = {}
         server_info = None
         # Text messages until the advertisement.
@@ -157,6 +164,18 @@ def check(port, expected, timeout_s):
         else:
             lines.append(f"server clock {clock_ns * 1e-9:.3f} s")
     return failures, lines
+
+
+def check_legacy_refused(url):
+    """A client offering only the legacy subprotocol is refused with HTTP 400 (documented)."""
+    try:
+        with connect(url, subprotocols=[LEGACY_SUBPROTOCOL], open_timeout=5):
+            return [f"a {LEGACY_SUBPROTOCOL} client was accepted; docs/foxglove.md says it is not"]
+    except Exception as error:  # noqa: BLE001 - the refusal is what is expected
+        status = getattr(getattr(error, "response", None), "status_code", None)
+        if status != 400:
+            return [f"a {LEGACY_SUBPROTOCOL} client: expected HTTP 400, got {error!r}"]
+    return []
 
 
 def main():

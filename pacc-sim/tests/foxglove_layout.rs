@@ -108,3 +108,73 @@ fn every_panel_is_configured_and_the_3d_view_follows_the_trunk() {
         );
     }
 }
+
+/// The 3D panel's options sit where Foxglove's 3D panel reads them (its `RendererConfig`):
+/// the known top-level keys only; `transforms` a map from `frame:<id>` to per-frame settings;
+/// the frame-axis options under `scene.transforms`, with their documented names (`axisScale`,
+/// not `axisSize`). An option at the wrong place is silently ignored by Foxglove.
+#[test]
+fn the_3d_panel_options_are_where_foxglove_reads_them() {
+    const TOP: [&str; 10] = [
+        "cameraState",
+        "followMode",
+        "followTf",
+        "scene",
+        "transforms",
+        "topics",
+        "layers",
+        "publish",
+        "imageMode",
+        "followOffset",
+    ];
+    const SCENE: [&str; 8] = [
+        "enableStats",
+        "backgroundColor",
+        "labelScaleFactor",
+        "ignoreColladaUpAxis",
+        "meshUpAxis",
+        "transforms",
+        "syncCamera",
+        "topicsVisible",
+    ];
+    const SCENE_TRANSFORMS: [&str; 7] = [
+        "editable",
+        "showLabel",
+        "labelSize",
+        "axisScale",
+        "lineWidth",
+        "lineColor",
+        "enablePreloading",
+    ];
+    let layout = layout();
+    let configs = layout["configById"].as_object().unwrap();
+    let (id, config) = configs
+        .iter()
+        .find(|(id, _)| id.starts_with("3D!"))
+        .expect("a 3D panel");
+    let keys = |v: &Value| -> Vec<String> { v.as_object().unwrap().keys().cloned().collect() };
+    for key in keys(config) {
+        assert!(TOP.contains(&key.as_str()), "{id}: unknown option {key}");
+    }
+    for key in keys(&config["scene"]) {
+        assert!(
+            SCENE.contains(&key.as_str()),
+            "{id}: unknown scene option {key}"
+        );
+    }
+    let frame_axes = &config["scene"]["transforms"];
+    for key in keys(frame_axes) {
+        assert!(
+            SCENE_TRANSFORMS.contains(&key.as_str()),
+            "{id}: unknown scene.transforms option {key}"
+        );
+    }
+    assert!(frame_axes["axisScale"].as_f64().is_some_and(|s| s > 0.0));
+    for (frame, settings) in config["transforms"].as_object().unwrap() {
+        assert!(
+            frame.starts_with("frame:"),
+            "{id}: transforms.{frame} is not a frame"
+        );
+        assert!(settings.is_object(), "{id}: transforms.{frame}");
+    }
+}
