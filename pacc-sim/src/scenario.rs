@@ -98,15 +98,13 @@ pub fn check_name(name: &str) -> Result<(), String> {
 /// [`MAX_INPUT_BYTES`], so that `/dev/zero`, a FIFO that nobody writes or a log given by
 /// mistake is refused at once instead of blocking or filling the memory.
 pub fn read_input_file(path: &Path) -> Result<String, String> {
-    use crate::output::read::{read_text_capped, Links};
-    read_text_capped(path, MAX_INPUT_BYTES, Links::Follow).map_err(|why| {
-        if why.starts_with("is larger") {
+    use crate::output::read::{read_text_capped, Links, ReadError};
+    read_text_capped(path, MAX_INPUT_BYTES, Links::Follow).map_err(|why| match why {
+        ReadError::TooLarge { .. } => {
             format!("the file {why}, which no scenario or study file is; is it the right file?")
-        } else if why.starts_with("cannot") {
-            why
-        } else {
-            format!("the file {why}")
         }
+        ReadError::Io(_) => why.to_string(),
+        _ => format!("the file {why}"),
     })
 }
 

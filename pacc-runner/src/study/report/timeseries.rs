@@ -34,7 +34,8 @@ pub fn read_time_series(path: &Path) -> Result<RunTimeSeries, StudyError> {
         message,
     };
     // A log of an hour-long run is a few hundred megabytes; a link or a device is refused.
-    let bytes = pacc_sim::output::read::read_capped(path, 4 << 30, Links::Refuse).map_err(fail)?;
+    let bytes = pacc_sim::output::read::read_capped(path, 4 << 30, Links::Refuse)
+        .map_err(|e| fail(e.to_string()))?;
     let mut out = RunTimeSeries::default();
     let stream = mcap::MessageStream::new(&bytes).map_err(|e| fail(e.to_string()))?;
     for message in stream {
