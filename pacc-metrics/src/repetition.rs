@@ -14,139 +14,112 @@ use serde::{Deserialize, Serialize};
 use crate::error::MetricsError;
 use crate::run::RunSummaryMetrics;
 
-/// A scalar metric of a [`RunSummaryMetrics`], for statistics over repetitions.
-///
-/// Serialised as `rms_q1_rad`, `rms_q2_rad`, `rms_q3_rad`, or the summary's field name for the
-/// others.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
-pub enum SummaryMetric {
-    /// `rms_q_rad[0]`, rad.
-    #[serde(rename = "rms_q1_rad")]
-    RmsQ1Rad,
-    /// `rms_q_rad[1]`, rad.
-    #[serde(rename = "rms_q2_rad")]
-    RmsQ2Rad,
-    /// `rms_q_rad[2]`, rad.
-    #[serde(rename = "rms_q3_rad")]
-    RmsQ3Rad,
-    /// `a13_rad`, rad.
-    #[serde(rename = "a13_rad")]
-    A13Rad,
-    /// `mean_q_rad[0]`, rad: the post-transient mean of q1 (yaw).
-    #[serde(rename = "mean_q1_rad")]
-    MeanQ1Rad,
-    /// `mean_q_rad[1]`, rad.
-    #[serde(rename = "mean_q2_rad")]
-    MeanQ2Rad,
-    /// `mean_q_rad[2]`, rad.
-    #[serde(rename = "mean_q3_rad")]
-    MeanQ3Rad,
-    /// `rms_q_about_equilibrium_rad[0]`, rad.
-    #[serde(rename = "rms_eq_q1_rad")]
-    RmsEqQ1Rad,
-    /// `rms_q_about_equilibrium_rad[1]`, rad.
-    #[serde(rename = "rms_eq_q2_rad")]
-    RmsEqQ2Rad,
-    /// `rms_q_about_equilibrium_rad[2]`, rad.
-    #[serde(rename = "rms_eq_q3_rad")]
-    RmsEqQ3Rad,
-    /// `a13_about_equilibrium_rad`, rad.
-    #[serde(rename = "a13_eq_rad")]
-    A13EqRad,
-    /// `ee_force_xy_rms_n`, N.
-    #[serde(rename = "ee_force_xy_rms_n")]
-    EeForceXyRmsN,
-    /// `ee_force_xy_peak_n`, N.
-    #[serde(rename = "ee_force_xy_peak_n")]
-    EeForceXyPeakN,
-    /// `zmp_margin_mean_m`, m.
-    #[serde(rename = "zmp_margin_mean_m")]
-    ZmpMarginMeanM,
-    /// `zmp_margin_min_m`, m.
-    #[serde(rename = "zmp_margin_min_m")]
-    ZmpMarginMinM,
-    /// `pct_time_margin_below_0_04`, percent.
-    #[serde(rename = "pct_time_margin_below_0_04")]
-    PctTimeMarginBelow0_04,
-    /// `pct_time_margin_below_0`, percent.
-    #[serde(rename = "pct_time_margin_below_0")]
-    PctTimeMarginBelow0,
-    /// `cop_margin_mean_m`, m.
-    #[serde(rename = "cop_margin_mean_m")]
-    CopMarginMeanM,
-    /// `cop_margin_min_m`, m.
-    #[serde(rename = "cop_margin_min_m")]
-    CopMarginMinM,
-    /// `pct_time_cop_margin_below_0_04`, percent.
-    #[serde(rename = "pct_time_cop_margin_below_0_04")]
-    PctTimeCopMarginBelow0_04,
-    /// `zmp_cop_distance_rms_m`, m.
-    #[serde(rename = "zmp_cop_distance_rms_m")]
-    ZmpCopDistanceRmsM,
-    /// `zmp_cop_distance_max_m`, m.
-    #[serde(rename = "zmp_cop_distance_max_m")]
-    ZmpCopDistanceMaxM,
-    /// `pct_time_static_hook_margin_below_0_04`, percent.
-    #[serde(rename = "pct_time_static_hook_margin_below_0_04")]
-    PctTimeStaticHookMarginBelow0_04,
-    /// `cart_zmp_margin_mean_m`, m: the cart-table ZMP's margin (the study's controller code).
-    #[serde(rename = "cart_zmp_margin_mean_m")]
-    CartZmpMarginMeanM,
-    /// `cart_zmp_margin_min_m`, m.
-    #[serde(rename = "cart_zmp_margin_min_m")]
-    CartZmpMarginMinM,
-    /// `cart_zmp_pct_time_margin_below_0_04`, percent.
-    #[serde(rename = "cart_zmp_pct_time_margin_below_0_04")]
-    CartZmpPctTimeMarginBelow0_04,
-    /// `cart_zmp_pct_time_margin_below_0`, percent.
-    #[serde(rename = "cart_zmp_pct_time_margin_below_0")]
-    CartZmpPctTimeMarginBelow0,
-    /// `rms_q_about_transient_end_rad[0]`, rad.
-    #[serde(rename = "rms_end_q1_rad")]
-    RmsEndQ1Rad,
-    /// `rms_q_about_transient_end_rad[1]`, rad.
-    #[serde(rename = "rms_end_q2_rad")]
-    RmsEndQ2Rad,
-    /// `rms_q_about_transient_end_rad[2]`, rad.
-    #[serde(rename = "rms_end_q3_rad")]
-    RmsEndQ3Rad,
+/// Declares [`SummaryMetric`] from one table: for each metric its variant, its column name
+/// (serde), its field in [`RunSummaryMetrics`] and how its value is read, and its doc; the enum,
+/// [`SummaryMetric::ALL`], [`SummaryMetric::name`] and [`SummaryMetric::value`] all come from
+/// it, so a new metric is one row.
+macro_rules! summary_metrics {
+    ($($variant:ident, $column:literal, $field:literal, |$run:ident| $value:expr; $doc:literal;)*) => {
+        /// A scalar metric of a [`RunSummaryMetrics`], for statistics over repetitions.
+        ///
+        /// Serialised as `rms_q1_rad`, `rms_q2_rad`, `rms_q3_rad`, or the summary's field name
+        /// for the others.
+        #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+        pub enum SummaryMetric {
+            $(
+                #[doc = $doc]
+                #[serde(rename = $column)]
+                $variant,
+            )*
+        }
+
+        impl SummaryMetric {
+            /// Every metric, in the order of the study's tables.
+            pub const ALL: [SummaryMetric; [$(stringify!($variant)),*].len()] =
+                [$(SummaryMetric::$variant),*];
+
+            /// The metric's field name in [`RunSummaryMetrics`] (with the index for the
+            /// per-joint arrays).
+            pub fn name(self) -> &'static str {
+                match self {
+                    $(Self::$variant => $field,)*
+                }
+            }
+
+            /// The metric's value in a run summary; `None` when undefined there.
+            pub fn value(self, run: &RunSummaryMetrics) -> Option<f64> {
+                match self {
+                    $(Self::$variant => { let $run = run; $value })*
+                }
+            }
+        }
+    };
+}
+
+summary_metrics! {
+    RmsQ1Rad, "rms_q1_rad", "rms_q_rad[0]", |run| run.rms_q_rad.map(|q| q[0]);
+        "`rms_q_rad[0]`, rad.";
+    RmsQ2Rad, "rms_q2_rad", "rms_q_rad[1]", |run| run.rms_q_rad.map(|q| q[1]);
+        "`rms_q_rad[1]`, rad.";
+    RmsQ3Rad, "rms_q3_rad", "rms_q_rad[2]", |run| run.rms_q_rad.map(|q| q[2]);
+        "`rms_q_rad[2]`, rad.";
+    A13Rad, "a13_rad", "a13_rad", |run| run.a13_rad;
+        "`a13_rad`, rad.";
+    MeanQ1Rad, "mean_q1_rad", "mean_q_rad[0]", |run| run.mean_q_rad.map(|q| q[0]);
+        "`mean_q_rad[0]`, rad: the post-transient mean of q1 (yaw).";
+    MeanQ2Rad, "mean_q2_rad", "mean_q_rad[1]", |run| run.mean_q_rad.map(|q| q[1]);
+        "`mean_q_rad[1]`, rad.";
+    MeanQ3Rad, "mean_q3_rad", "mean_q_rad[2]", |run| run.mean_q_rad.map(|q| q[2]);
+        "`mean_q_rad[2]`, rad.";
+    RmsEqQ1Rad, "rms_eq_q1_rad", "rms_q_about_equilibrium_rad[0]", |run| run.rms_q_about_equilibrium_rad.map(|q| q[0]);
+        "`rms_q_about_equilibrium_rad[0]`, rad.";
+    RmsEqQ2Rad, "rms_eq_q2_rad", "rms_q_about_equilibrium_rad[1]", |run| run.rms_q_about_equilibrium_rad.map(|q| q[1]);
+        "`rms_q_about_equilibrium_rad[1]`, rad.";
+    RmsEqQ3Rad, "rms_eq_q3_rad", "rms_q_about_equilibrium_rad[2]", |run| run.rms_q_about_equilibrium_rad.map(|q| q[2]);
+        "`rms_q_about_equilibrium_rad[2]`, rad.";
+    A13EqRad, "a13_eq_rad", "a13_about_equilibrium_rad", |run| run.a13_about_equilibrium_rad;
+        "`a13_about_equilibrium_rad`, rad.";
+    EeForceXyRmsN, "ee_force_xy_rms_n", "ee_force_xy_rms_n", |run| run.ee_force_xy_rms_n;
+        "`ee_force_xy_rms_n`, N.";
+    EeForceXyPeakN, "ee_force_xy_peak_n", "ee_force_xy_peak_n", |run| run.ee_force_xy_peak_n;
+        "`ee_force_xy_peak_n`, N.";
+    ZmpMarginMeanM, "zmp_margin_mean_m", "zmp_margin_mean_m", |run| run.zmp_margin_mean_m;
+        "`zmp_margin_mean_m`, m.";
+    ZmpMarginMinM, "zmp_margin_min_m", "zmp_margin_min_m", |run| run.zmp_margin_min_m;
+        "`zmp_margin_min_m`, m.";
+    PctTimeMarginBelow0_04, "pct_time_margin_below_0_04", "pct_time_margin_below_0_04", |run| run.pct_time_margin_below_0_04;
+        "`pct_time_margin_below_0_04`, percent.";
+    PctTimeMarginBelow0, "pct_time_margin_below_0", "pct_time_margin_below_0", |run| run.pct_time_margin_below_0;
+        "`pct_time_margin_below_0`, percent.";
+    CopMarginMeanM, "cop_margin_mean_m", "cop_margin_mean_m", |run| run.cop_margin_mean_m;
+        "`cop_margin_mean_m`, m.";
+    CopMarginMinM, "cop_margin_min_m", "cop_margin_min_m", |run| run.cop_margin_min_m;
+        "`cop_margin_min_m`, m.";
+    PctTimeCopMarginBelow0_04, "pct_time_cop_margin_below_0_04", "pct_time_cop_margin_below_0_04", |run| run.pct_time_cop_margin_below_0_04;
+        "`pct_time_cop_margin_below_0_04`, percent.";
+    ZmpCopDistanceRmsM, "zmp_cop_distance_rms_m", "zmp_cop_distance_rms_m", |run| run.zmp_cop_distance_rms_m;
+        "`zmp_cop_distance_rms_m`, m.";
+    ZmpCopDistanceMaxM, "zmp_cop_distance_max_m", "zmp_cop_distance_max_m", |run| run.zmp_cop_distance_max_m;
+        "`zmp_cop_distance_max_m`, m.";
+    PctTimeStaticHookMarginBelow0_04, "pct_time_static_hook_margin_below_0_04", "pct_time_static_hook_margin_below_0_04", |run| run.pct_time_static_hook_margin_below_0_04;
+        "`pct_time_static_hook_margin_below_0_04`, percent.";
+    CartZmpMarginMeanM, "cart_zmp_margin_mean_m", "cart_zmp_margin_mean_m", |run| run.cart_zmp_margin_mean_m;
+        "`cart_zmp_margin_mean_m`, m: the cart-table ZMP's margin (the study's controller code).";
+    CartZmpMarginMinM, "cart_zmp_margin_min_m", "cart_zmp_margin_min_m", |run| run.cart_zmp_margin_min_m;
+        "`cart_zmp_margin_min_m`, m.";
+    CartZmpPctTimeMarginBelow0_04, "cart_zmp_pct_time_margin_below_0_04", "cart_zmp_pct_time_margin_below_0_04", |run| run.cart_zmp_pct_time_margin_below_0_04;
+        "`cart_zmp_pct_time_margin_below_0_04`, percent.";
+    CartZmpPctTimeMarginBelow0, "cart_zmp_pct_time_margin_below_0", "cart_zmp_pct_time_margin_below_0", |run| run.cart_zmp_pct_time_margin_below_0;
+        "`cart_zmp_pct_time_margin_below_0`, percent.";
+    RmsEndQ1Rad, "rms_end_q1_rad", "rms_q_about_transient_end_rad[0]", |run| run.rms_q_about_transient_end_rad.map(|q| q[0]);
+        "`rms_q_about_transient_end_rad[0]`, rad.";
+    RmsEndQ2Rad, "rms_end_q2_rad", "rms_q_about_transient_end_rad[1]", |run| run.rms_q_about_transient_end_rad.map(|q| q[1]);
+        "`rms_q_about_transient_end_rad[1]`, rad.";
+    RmsEndQ3Rad, "rms_end_q3_rad", "rms_q_about_transient_end_rad[2]", |run| run.rms_q_about_transient_end_rad.map(|q| q[2]);
+        "`rms_q_about_transient_end_rad[2]`, rad.";
 }
 
 impl SummaryMetric {
-    /// Every metric, in the order of the study's tables.
-    pub const ALL: [SummaryMetric; 30] = [
-        SummaryMetric::RmsQ1Rad,
-        SummaryMetric::RmsQ2Rad,
-        SummaryMetric::RmsQ3Rad,
-        SummaryMetric::A13Rad,
-        SummaryMetric::MeanQ1Rad,
-        SummaryMetric::MeanQ2Rad,
-        SummaryMetric::MeanQ3Rad,
-        SummaryMetric::RmsEqQ1Rad,
-        SummaryMetric::RmsEqQ2Rad,
-        SummaryMetric::RmsEqQ3Rad,
-        SummaryMetric::A13EqRad,
-        SummaryMetric::EeForceXyRmsN,
-        SummaryMetric::EeForceXyPeakN,
-        SummaryMetric::ZmpMarginMeanM,
-        SummaryMetric::ZmpMarginMinM,
-        SummaryMetric::PctTimeMarginBelow0_04,
-        SummaryMetric::PctTimeMarginBelow0,
-        SummaryMetric::CopMarginMeanM,
-        SummaryMetric::CopMarginMinM,
-        SummaryMetric::PctTimeCopMarginBelow0_04,
-        SummaryMetric::ZmpCopDistanceRmsM,
-        SummaryMetric::ZmpCopDistanceMaxM,
-        SummaryMetric::PctTimeStaticHookMarginBelow0_04,
-        SummaryMetric::CartZmpMarginMeanM,
-        SummaryMetric::CartZmpMarginMinM,
-        SummaryMetric::CartZmpPctTimeMarginBelow0_04,
-        SummaryMetric::CartZmpPctTimeMarginBelow0,
-        SummaryMetric::RmsEndQ1Rad,
-        SummaryMetric::RmsEndQ2Rad,
-        SummaryMetric::RmsEndQ3Rad,
-    ];
-
     /// The three quantities of the study's design map, in its panel order: % time with margin
     /// below 0.04 m, % time below 0 (both meaningful for crawls only), A13 (all gaits).
     pub const DESIGN_MAP: [SummaryMetric; 3] = [
@@ -154,78 +127,6 @@ impl SummaryMetric {
         SummaryMetric::PctTimeMarginBelow0,
         SummaryMetric::A13Rad,
     ];
-
-    /// The metric's field name in [`RunSummaryMetrics`] (with the index for `rms_q_rad`).
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::RmsQ1Rad => "rms_q_rad[0]",
-            Self::RmsQ2Rad => "rms_q_rad[1]",
-            Self::RmsQ3Rad => "rms_q_rad[2]",
-            Self::A13Rad => "a13_rad",
-            Self::MeanQ1Rad => "mean_q_rad[0]",
-            Self::MeanQ2Rad => "mean_q_rad[1]",
-            Self::MeanQ3Rad => "mean_q_rad[2]",
-            Self::RmsEqQ1Rad => "rms_q_about_equilibrium_rad[0]",
-            Self::RmsEqQ2Rad => "rms_q_about_equilibrium_rad[1]",
-            Self::RmsEqQ3Rad => "rms_q_about_equilibrium_rad[2]",
-            Self::A13EqRad => "a13_about_equilibrium_rad",
-            Self::EeForceXyRmsN => "ee_force_xy_rms_n",
-            Self::EeForceXyPeakN => "ee_force_xy_peak_n",
-            Self::ZmpMarginMeanM => "zmp_margin_mean_m",
-            Self::ZmpMarginMinM => "zmp_margin_min_m",
-            Self::PctTimeMarginBelow0_04 => "pct_time_margin_below_0_04",
-            Self::PctTimeMarginBelow0 => "pct_time_margin_below_0",
-            Self::CopMarginMeanM => "cop_margin_mean_m",
-            Self::CopMarginMinM => "cop_margin_min_m",
-            Self::PctTimeCopMarginBelow0_04 => "pct_time_cop_margin_below_0_04",
-            Self::ZmpCopDistanceRmsM => "zmp_cop_distance_rms_m",
-            Self::ZmpCopDistanceMaxM => "zmp_cop_distance_max_m",
-            Self::PctTimeStaticHookMarginBelow0_04 => "pct_time_static_hook_margin_below_0_04",
-            Self::CartZmpMarginMeanM => "cart_zmp_margin_mean_m",
-            Self::CartZmpMarginMinM => "cart_zmp_margin_min_m",
-            Self::CartZmpPctTimeMarginBelow0_04 => "cart_zmp_pct_time_margin_below_0_04",
-            Self::CartZmpPctTimeMarginBelow0 => "cart_zmp_pct_time_margin_below_0",
-            Self::RmsEndQ1Rad => "rms_q_about_transient_end_rad[0]",
-            Self::RmsEndQ2Rad => "rms_q_about_transient_end_rad[1]",
-            Self::RmsEndQ3Rad => "rms_q_about_transient_end_rad[2]",
-        }
-    }
-
-    /// The metric's value in a run summary; `None` when undefined there.
-    pub fn value(self, run: &RunSummaryMetrics) -> Option<f64> {
-        match self {
-            Self::RmsQ1Rad => run.rms_q_rad.map(|q| q[0]),
-            Self::RmsQ2Rad => run.rms_q_rad.map(|q| q[1]),
-            Self::RmsQ3Rad => run.rms_q_rad.map(|q| q[2]),
-            Self::A13Rad => run.a13_rad,
-            Self::MeanQ1Rad => run.mean_q_rad.map(|q| q[0]),
-            Self::MeanQ2Rad => run.mean_q_rad.map(|q| q[1]),
-            Self::MeanQ3Rad => run.mean_q_rad.map(|q| q[2]),
-            Self::RmsEqQ1Rad => run.rms_q_about_equilibrium_rad.map(|q| q[0]),
-            Self::RmsEqQ2Rad => run.rms_q_about_equilibrium_rad.map(|q| q[1]),
-            Self::RmsEqQ3Rad => run.rms_q_about_equilibrium_rad.map(|q| q[2]),
-            Self::A13EqRad => run.a13_about_equilibrium_rad,
-            Self::EeForceXyRmsN => run.ee_force_xy_rms_n,
-            Self::EeForceXyPeakN => run.ee_force_xy_peak_n,
-            Self::ZmpMarginMeanM => run.zmp_margin_mean_m,
-            Self::ZmpMarginMinM => run.zmp_margin_min_m,
-            Self::PctTimeMarginBelow0_04 => run.pct_time_margin_below_0_04,
-            Self::PctTimeMarginBelow0 => run.pct_time_margin_below_0,
-            Self::CopMarginMeanM => run.cop_margin_mean_m,
-            Self::CopMarginMinM => run.cop_margin_min_m,
-            Self::PctTimeCopMarginBelow0_04 => run.pct_time_cop_margin_below_0_04,
-            Self::ZmpCopDistanceRmsM => run.zmp_cop_distance_rms_m,
-            Self::ZmpCopDistanceMaxM => run.zmp_cop_distance_max_m,
-            Self::PctTimeStaticHookMarginBelow0_04 => run.pct_time_static_hook_margin_below_0_04,
-            Self::CartZmpMarginMeanM => run.cart_zmp_margin_mean_m,
-            Self::CartZmpMarginMinM => run.cart_zmp_margin_min_m,
-            Self::CartZmpPctTimeMarginBelow0_04 => run.cart_zmp_pct_time_margin_below_0_04,
-            Self::CartZmpPctTimeMarginBelow0 => run.cart_zmp_pct_time_margin_below_0,
-            Self::RmsEndQ1Rad => run.rms_q_about_transient_end_rad.map(|q| q[0]),
-            Self::RmsEndQ2Rad => run.rms_q_about_transient_end_rad.map(|q| q[1]),
-            Self::RmsEndQ3Rad => run.rms_q_about_transient_end_rad.map(|q| q[2]),
-        }
-    }
 }
 
 /// Mean and dispersion of one metric over the repetitions of a condition.
