@@ -40,6 +40,7 @@ cargo run -q -p pacc-runner -- sweep scenarios/study_smoke.toml --out "$out/smok
 cargo run -q -p pacc-runner -- report "$out/smoke"
 test -s "$out/smoke/report/report.md"
 test -s "$out/smoke/report/design_map_stability.svg"
+test -s "$out/smoke/report/arm_rms_5kg.png"   # named after the payload it shows (5 kg only)
 grep -q "Robustness of the conclusions across variants" "$out/smoke/report/report.md"
 grep -q "How long the arm needs to forget its start" "$out/smoke/report/report.md"
 # The arm's impedance as a factor: two presets and a 2 x 2 grid, 12 runs of 4 s.

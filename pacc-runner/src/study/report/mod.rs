@@ -6,8 +6,8 @@
 //!
 //! Figures (each `<stem>.svg` + `<stem>.png` in `DIR/report/`):
 //! - `crawl_margin`: crawls' % time with ZMP margin < 0.04 m, D vs UD, per gait and payload;
-//! - `arm_rms_2kg`: RMS of q1, q2, q3 at 2 kg (the payload nearest 2 kg if the study has no
-//!   2 kg), every gait, D vs UD;
+//! - `arm_rms_<p>kg`: RMS of q1, q2, q3 at 2 kg (`arm_rms_2kg`; the payload nearest 2 kg, named
+//!   in the file, if the study has no 2 kg), every gait, D vs UD;
 //! - `design_map`: Delta = UD - D of % time < 0.04 m (crawls), % time < 0 (crawls), A13 (all);
 //! - `time_series`: arm joints and ZMP margin of repetition 0 of the circular crawl at 5 kg,
 //!   D vs UD (the first gait / the largest payload when the study lacks `cc` / 5 kg).
@@ -49,7 +49,13 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 /// The figure stems, in report order.
-pub const FIGURES: [&str; 4] = ["crawl_margin", "arm_rms_2kg", "design_map", "time_series"];
+pub const FIGURES: [&str; 4] = ["crawl_margin", "arm_rms", "design_map", "time_series"];
+
+/// The file stem of the arm RMS figure: named after the payload it shows (`arm_rms_2kg`, or
+/// `arm_rms_5kg` in a study without 2 kg), never after one it does not.
+pub fn arm_rms_stem(study: &Study) -> String {
+    format!("{}_{}kg", FIGURES[1], rms_payload(study))
+}
 
 /// Largest number of points drawn per line of the time-series figure.
 const MAX_POINTS_PER_LINE: usize = 3000;
@@ -543,8 +549,10 @@ fn markdown(
         "Design map: Delta = UD - D of the repetition means.",
         "Representative time series, D vs UD: arm joints and ZMP margin.",
     ];
-    for (stem, caption) in FIGURES.iter().zip(captions) {
-        if *stem == "time_series" {
+    let arm_rms = arm_rms_stem(study);
+    let stems = [FIGURES[0], arm_rms.as_str(), FIGURES[2], FIGURES[3]];
+    for (stem, caption) in stems.iter().zip(captions) {
+        if *stem == FIGURES[3] {
             if let Some(why) = time_series_missing {
                 let _ = writeln!(md, "## {caption}\n\nNot drawn: {why}.\n");
                 continue;
@@ -713,7 +721,11 @@ pub fn report(dir: &Path) -> Result<ReportOutput, StudyError> {
             &out,
             FIGURES[0],
         )?);
-        files.extend(render(&arm_rms_figure(study, &lookup), &out, FIGURES[1])?);
+        files.extend(render(
+            &arm_rms_figure(study, &lookup),
+            &out,
+            &arm_rms_stem(study),
+        )?);
         files.extend(render(
             &design_map_figure(study, &lookup),
             &out,
