@@ -150,9 +150,38 @@ pub struct HeatMap {
     pub color_scale: Option<f64>,
 }
 
+/// The smallest "nice" number (1, 2, 2.5 or 5 times a power of ten) at or above `x` > 0: a
+/// colour bar's end at a round value, so that its ticks read 10, 5, 0 rather than 9.7, 4.85.
+pub fn nice_ceil(x: f64) -> f64 {
+    if !(x.is_finite() && x > 0.0) {
+        return 1.0;
+    }
+    let power = 10f64.powf(x.log10().floor());
+    for m in [1.0, 2.0, 2.5, 5.0, 10.0] {
+        // A relative slack keeps a value that is already nice (2.0 = 2 x 10^0) as it is.
+        if m * power >= x * (1.0 - 1e-12) {
+            return m * power;
+        }
+    }
+    10.0 * power
+}
+
+/// A colour range `(lo, hi)` widened to whole steps of a nice size ([`nice_ceil`] of a fifth
+/// of the span): `(lo', hi', step)` with `lo' <= lo`, `hi' >= hi`, so that the bar's ticks,
+/// one a step, are round numbers.
+pub fn nice_range(lo: f64, hi: f64) -> (f64, f64, f64) {
+    if !(lo.is_finite() && hi.is_finite() && hi > lo) {
+        return (lo, hi, (hi - lo).abs().max(1e-12));
+    }
+    let step = nice_ceil((hi - lo) / 5.0);
+    let start = (lo / step + 1e-9).floor() * step;
+    let end = (hi / step - 1e-9).ceil() * step;
+    (start, end, step)
+}
+
 impl HeatMap {
-    /// The symmetric colour range: [`HeatMap::color_scale`] or the largest |value| (1 when
-    /// every cell is 0 or missing).
+    /// The symmetric colour range: [`HeatMap::color_scale`] or the largest |value| rounded up
+    /// to a nice number ([`nice_ceil`]; 1 when every cell is 0 or missing).
     pub fn scale(&self) -> f64 {
         let largest = self
             .cells
@@ -162,7 +191,7 @@ impl HeatMap {
             .fold(0.0f64, |m, v| m.max(v.abs()));
         match self.color_scale {
             Some(s) if s > 0.0 => s,
-            _ if largest > 0.0 => largest,
+            _ if largest > 0.0 => nice_ceil(largest),
             _ => 1.0,
         }
     }
@@ -793,7 +822,8 @@ pub struct GridMapFigure {
 }
 
 impl GridMapFigure {
-    /// The colour range: the smallest and largest value of every panel ((0, 1) without any).
+    /// The colour range: the smallest and largest value of every panel, widened to round
+    /// ticks ([`nice_range`]; (0, 1) without any value).
     pub fn range(&self) -> (f64, f64) {
         let mut lo = f64::INFINITY;
         let mut hi = f64::NEG_INFINITY;
@@ -810,8 +840,9 @@ impl GridMapFigure {
             return (0.0, 1.0);
         }
         if hi - lo <= 1e-12 * hi.abs().max(1e-12) {
-            return (lo - 0.5 * lo.abs().max(1e-3), hi + 0.5 * hi.abs().max(1e-3));
+            (lo, hi) = (lo - 0.5 * lo.abs().max(1e-3), hi + 0.5 * hi.abs().max(1e-3));
         }
+        let (lo, hi, _) = nice_range(lo, hi);
         (lo, hi)
     }
 
@@ -929,7 +960,11 @@ fn draw_sequential_bar<DB: DrawingBackend>(
     ))
     .map_err(e)?;
     let decimals = range_decimals(lo, hi);
-    for t in [0.0, 0.25, 0.5, 0.75, 1.0] {
+    // A tick a nice step ([`nice_range`]; `lo` and `hi` are already on whole steps).
+    let (_, _, step) = nice_range(lo, hi);
+    let ticks = ((hi - lo) / step).round().clamp(1.0, 20.0) as usize;
+    for k in 0..=ticks {
+        let t = k as f64 / ticks as f64;
         let y = bottom - (t * (bottom - top) as f64).round() as i32;
         root.draw(&PathElement::new(vec![(right, y), (right + 4, y)], BLACK))
             .map_err(e)?;
@@ -1353,5 +1388,36 @@ mod tests {
         assert_eq!(format_number(-0.06, 1), "-0.1");
         assert_eq!(tick_decimals(60.0), 0);
         assert_eq!(tick_decimals(0.12), 2);
+    }
+}
+
+#[cfg(test)]
+mod nice_tests {
+    use super::{nice_ceil, nice_range};
+
+    #[test]
+    fn colour_bar_ends_are_round_numbers_covering_the_values() {
+        assert_eq!(nice_ceil(9.7), 10.0);
+        assert_eq!(nice_ceil(24.9), 25.0);
+        assert!((nice_ceil(0.013) - 0.02).abs() < 1e-15);
+        assert_eq!(nice_ceil(2.0), 2.0);
+        let close = |a: (f64, f64, f64), b: (f64, f64, f64)| {
+            (a.0 - b.0).abs() < 1e-12 && (a.1 - b.1).abs() < 1e-12 && (a.2 - b.2).abs() < 1e-12
+        };
+        assert!(close(nice_range(0.013, 0.487), (0.0, 0.5, 0.1)));
+        assert!(close(nice_range(-3.2, 9.7), (-5.0, 10.0, 5.0)));
+        for (lo, hi) in [(0.0123, 0.0456), (-0.7, 0.2), (3.0, 97.0), (1e-4, 2e-4)] {
+            let (a, b, step) = nice_range(lo, hi);
+            assert!(
+                a <= lo && b >= hi && b - a <= 3.0 * (hi - lo),
+                "{lo} {hi}: {a} {b}"
+            );
+            assert!((nice_ceil(step) - step).abs() <= 1e-9 * step, "{step}");
+            let n = (b - a) / step;
+            assert!(
+                (n - n.round()).abs() < 1e-6 && (2.0..=10.0).contains(&n.round()),
+                "{n}"
+            );
+        }
     }
 }
