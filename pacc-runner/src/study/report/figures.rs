@@ -581,64 +581,89 @@ pub fn draw_heat_map<DB: DrawingBackend>(
             .transform(FontTransform::Rotate270),
     ))
     .map_err(e)?;
-    draw_color_bar(&bar_area, map, scale, (top, bottom))
+    draw_color_bar(root, &bar_area, map, scale, (top, bottom))
 }
 
-/// A vertical colour bar from -scale to +scale with its ticks and title, its ends at the
-/// pixel rows `top` and `bottom` of the cells.
+/// A vertical colour bar in figure pixels: `color(t)` from `t = 0` at the row `bottom` to
+/// `t = 1` at the row `top`, outlined, with a tick and its label at each `(t, label)` of
+/// `ticks`, and `title` turned along the bar, centred on the column `title_x`. Every colour bar
+/// of the report is drawn here.
+fn draw_bar<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    (left, top, bottom): (i32, i32, i32),
+    color: impl Fn(f64) -> RGBColor,
+    ticks: &[(f64, String)],
+    (title, title_x): (&str, i32),
+) -> DrawResult {
+    let right = left + 16;
+    const STEPS: i32 = 64;
+    for k in 0..STEPS {
+        let t = (2.0 * k as f64 + 1.0) / (2.0 * STEPS as f64);
+        let y_hi = bottom - (bottom - top) * (k + 1) / STEPS;
+        let y_lo = bottom - (bottom - top) * k / STEPS;
+        root.draw(&Rectangle::new(
+            [(left, y_hi), (right, y_lo)],
+            color(t).filled(),
+        ))
+        .map_err(e)?;
+    }
+    root.draw(&Rectangle::new(
+        [(left, top), (right, bottom)],
+        BLACK.mix(0.6).stroke_width(1),
+    ))
+    .map_err(e)?;
+    for (t, label) in ticks {
+        let y = bottom - (t * (bottom - top) as f64).round() as i32;
+        root.draw(&PathElement::new(vec![(right, y), (right + 4, y)], BLACK))
+            .map_err(e)?;
+        root.draw(&Text::new(
+            label.clone(),
+            (right + 6, y),
+            text_style(sz(12), Pos::new(HPos::Left, VPos::Center)),
+        ))
+        .map_err(e)?;
+    }
+    root.draw(&Text::new(
+        title.to_string(),
+        (title_x, (top + bottom) / 2),
+        text_style(sz(13), Pos::new(HPos::Center, VPos::Center))
+            .transform(FontTransform::Rotate270),
+    ))
+    .map_err(e)
+}
+
+/// The diverging colour bar of a heat map, from -scale to +scale, its ends at the pixel rows
+/// `top` and `bottom` of the cells, in the column of `area`.
 fn draw_color_bar<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
     area: &DrawingArea<DB, Shift>,
     map: &HeatMap,
     scale: f64,
     (top, bottom): (i32, i32),
 ) -> DrawResult {
-    let (x0, y0) = area.get_base_pixel();
-    let (bar_left, bar_right) = (x0 + 6, x0 + 22);
-    const STEPS: i32 = 64;
-    for k in 0..STEPS {
-        let t = -1.0 + (2.0 * k as f64 + 1.0) / STEPS as f64;
-        let y_hi = bottom - (bottom - top) * (k + 1) / STEPS;
-        let y_lo = bottom - (bottom - top) * k / STEPS;
-        area.draw(&Rectangle::new(
-            [(bar_left - x0, y_hi - y0), (bar_right - x0, y_lo - y0)],
-            diverging(t).filled(),
-        ))
-        .map_err(e)?;
-    }
-    area.draw(&Rectangle::new(
-        [(bar_left - x0, top - y0), (bar_right - x0, bottom - y0)],
-        BLACK.mix(0.6).stroke_width(1),
-    ))
-    .map_err(e)?;
-    let decimals = delta_decimals(scale);
-    for t in [-1.0, -0.5, 0.0, 0.5, 1.0] {
-        let y = bottom - ((t + 1.0) / 2.0 * (bottom - top) as f64).round() as i32;
-        area.draw(&PathElement::new(
-            vec![(bar_right - x0, y - y0), (bar_right - x0 + 4, y - y0)],
-            BLACK,
-        ))
-        .map_err(e)?;
-        let value = t * scale;
-        let text = if value > 0.0 {
-            format!("+{}", format_number(value, decimals))
-        } else {
-            format_number(value, decimals)
-        };
-        area.draw(&Text::new(
-            text,
-            (bar_right - x0 + 6, y - y0),
-            text_style(sz(12), Pos::new(HPos::Left, VPos::Center)),
-        ))
-        .map_err(e)?;
-    }
+    let (x0, _) = area.get_base_pixel();
     let (w, _) = area.dim_in_pixel();
-    area.draw(&Text::new(
-        map.value_label.clone(),
-        (w as i32 - sz(10) as i32, (top + bottom) / 2 - y0),
-        text_style(sz(13), Pos::new(HPos::Center, VPos::Center))
-            .transform(FontTransform::Rotate270),
-    ))
-    .map_err(e)
+    let decimals = delta_decimals(scale);
+    let ticks: Vec<(f64, String)> = [-1.0, -0.5, 0.0, 0.5, 1.0]
+        .iter()
+        .map(|&t: &f64| {
+            let value = t * scale;
+            let text = format_number(value, decimals);
+            let text = if value > 0.0 {
+                format!("+{text}")
+            } else {
+                text
+            };
+            ((t + 1.0) / 2.0, text)
+        })
+        .collect();
+    draw_bar(
+        root,
+        (x0 + 6, top, bottom),
+        |t| diverging(2.0 * t - 1.0),
+        &ticks,
+        (&map.value_label, x0 + w as i32 - sz(10) as i32),
+    )
 }
 
 impl Figure for HeatMapFigure {
@@ -935,53 +960,30 @@ fn draw_marker_legend<DB: DrawingBackend>(
     Ok(())
 }
 
-/// A vertical sequential colour bar from `lo` (bottom) to `hi` (top) with five ticks and a title.
+/// The sequential colour bar of a grid map from `lo` (bottom) to `hi` (top), a tick a nice
+/// step ([`nice_range`]; `lo` and `hi` are already on whole steps), and its title.
 fn draw_sequential_bar<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     (left, top, bottom): (i32, i32, i32),
     (lo, hi): (f64, f64),
     title: &str,
 ) -> DrawResult {
-    let right = left + 16;
-    const STEPS: i32 = 64;
-    for k in 0..STEPS {
-        let t = (2.0 * k as f64 + 1.0) / (2.0 * STEPS as f64);
-        let y_hi = bottom - (bottom - top) * (k + 1) / STEPS;
-        let y_lo = bottom - (bottom - top) * k / STEPS;
-        root.draw(&Rectangle::new(
-            [(left, y_hi), (right, y_lo)],
-            sequential(t).0.filled(),
-        ))
-        .map_err(e)?;
-    }
-    root.draw(&Rectangle::new(
-        [(left, top), (right, bottom)],
-        BLACK.mix(0.6).stroke_width(1),
-    ))
-    .map_err(e)?;
     let decimals = range_decimals(lo, hi);
-    // A tick a nice step ([`nice_range`]; `lo` and `hi` are already on whole steps).
     let (_, _, step) = nice_range(lo, hi);
-    let ticks = ((hi - lo) / step).round().clamp(1.0, 20.0) as usize;
-    for k in 0..=ticks {
-        let t = k as f64 / ticks as f64;
-        let y = bottom - (t * (bottom - top) as f64).round() as i32;
-        root.draw(&PathElement::new(vec![(right, y), (right + 4, y)], BLACK))
-            .map_err(e)?;
-        root.draw(&Text::new(
-            format_number(lo + t * (hi - lo), decimals),
-            (right + 6, y),
-            text_style(sz(12), Pos::new(HPos::Left, VPos::Center)),
-        ))
-        .map_err(e)?;
-    }
-    root.draw(&Text::new(
-        title.to_string(),
-        (right + sz(70) as i32, (top + bottom) / 2),
-        text_style(sz(13), Pos::new(HPos::Center, VPos::Center))
-            .transform(FontTransform::Rotate270),
-    ))
-    .map_err(e)
+    let n = ((hi - lo) / step).round().clamp(1.0, 20.0) as usize;
+    let ticks: Vec<(f64, String)> = (0..=n)
+        .map(|k| {
+            let t = k as f64 / n as f64;
+            (t, format_number(lo + t * (hi - lo), decimals))
+        })
+        .collect();
+    draw_bar(
+        root,
+        (left, top, bottom),
+        |t| sequential(t).0,
+        &ticks,
+        (title, left + 16 + sz(70) as i32),
+    )
 }
 
 /// Width of the colour-bar column of a grid map, pixels.
