@@ -9,7 +9,7 @@
 //! the pose the controller's single rigid body is defined in: the trunk level, the legs at the
 //! keyframe's angles, the arm treated as rigid.
 
-use crate::plant::{PlantError, LEG_NAMES};
+use crate::plant::{PlantError, ARM_JOINT_NAMES, LEG_NAMES};
 use mujoco_sys::{BodyId, Data, Model};
 use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3};
 use pacc_mpc::arm::{ArmLinkParams, ArmParams};
@@ -18,7 +18,6 @@ use pacc_mpc::RobotParams;
 use std::sync::Arc;
 
 const ARM_LINKS: [&str; 3] = ["arm_link1", "arm_link2", "arm_link3"];
-const ARM_JOINTS: [&str; 3] = ["arm_joint1", "arm_joint2", "arm_joint3"];
 
 fn v3(a: [f64; 3]) -> Vector3<f64> {
     Vector3::from(a)
@@ -46,7 +45,7 @@ pub fn robot_params(
     let m = model.as_ref();
     let mut d = Data::new(Arc::clone(model))?;
     d.reset_to_keyframe_named("stand")?;
-    for name in ARM_JOINTS {
+    for name in ARM_JOINT_NAMES {
         let a = m.joint_qpos_adr(m.joint(name)?);
         d.qpos_mut()[a] = 0.0;
     }
@@ -130,7 +129,7 @@ pub fn robot_params(
     let mut spring_ref_rad = [0.0; 3];
     for (i, name) in ARM_LINKS.iter().enumerate() {
         let body = m.body(name)?;
-        let joint = m.joint(ARM_JOINTS[i])?;
+        let joint = m.joint(ARM_JOINT_NAMES[i])?;
         let x = v3(d.body_xpos_w_m(body));
         let r = m3(d.body_xmat_w(body));
         if i == 0 {
