@@ -143,8 +143,8 @@ fn report_draws_every_panel_from_summaries_and_logs() {
             "design_map",
             (1680, 460),
             vec![
-                "Delta A13 (rad)",
-                "Delta time (percentage points)",
+                "Δ A13 (rad)",
+                "Δ time (percentage points)",
                 "payload",
                 "gait",
                 "+0.200",
@@ -337,7 +337,7 @@ fn report_of_an_impedance_grid_maps_the_grid_and_recommends_a_point() {
                 "D q1 (yaw)",
                 "UD q3 (pitch)",
                 "f_n / stride frequency (log)",
-                "damping ratio (log)",
+                "damping ratio ζ (log)",
             ],
         ),
         (
@@ -365,8 +365,8 @@ fn report_of_an_impedance_grid_maps_the_grid_and_recommends_a_point() {
         (
             "grid_transmissibility",
             vec![
-                "zeta = 0.05",
-                "zeta = 0.5",
+                "ζ = 0.05",
+                "ζ = 0.5",
                 "resonance",
                 "k f_stride / f_n of the joint",
             ],

@@ -250,8 +250,8 @@ impl GridKind {
     pub fn titles(self) -> [&'static str; 2] {
         match self {
             GridKind::Impedance => ["stiffness k (N m/rad)", "damping d (N m s/rad)"],
-            GridKind::Frequency => ["natural frequency f_n (Hz)", "damping ratio"],
-            GridKind::FrequencyRatio => ["f_n / stride frequency", "damping ratio"],
+            GridKind::Frequency => ["natural frequency f_n (Hz)", "damping ratio ζ"],
+            GridKind::FrequencyRatio => ["f_n / stride frequency", "damping ratio ζ"],
         }
     }
 

@@ -41,7 +41,7 @@ pub const GRID_MAPS: [GridMapSpec; 5] = [
     GridMapSpec {
         stem: "grid_a13",
         metric: SummaryMetric::A13Rad,
-        title: "A13 = sqrt(RMS q1^2 + RMS q3^2)",
+        title: "A13 = √(RMS q1² + RMS q3²)",
         value_label: "A13 (rad)",
         crawls_only: false,
     },
@@ -836,7 +836,7 @@ pub fn transmissibility_figure(
     levels.sort_by(f64::total_cmp);
     let name = match grid.kind {
         GridKind::Impedance => "d",
-        _ => "zeta",
+        _ => "ζ",
     };
     let panels = pred
         .iter()

@@ -221,21 +221,21 @@ fn design_panels(study: &Study) -> [DesignPanel<'_>; 3] {
     [
         DesignPanel {
             title: "% time margin < 0.04 m (crawls)",
-            value_label: "Delta time (percentage points)",
+            value_label: "Δ time (percentage points)",
             unit: "percentage points",
             metric: SummaryMetric::PctTimeMarginBelow0_04,
             rows: crawls(study),
         },
         DesignPanel {
             title: "% time margin < 0 (crawls)",
-            value_label: "Delta time (percentage points)",
+            value_label: "Δ time (percentage points)",
             unit: "percentage points",
             metric: SummaryMetric::PctTimeMarginBelow0,
             rows: crawls(study),
         },
         DesignPanel {
             title: "A13 (all gaits)",
-            value_label: "Delta A13 (rad)",
+            value_label: "Δ A13 (rad)",
             unit: "rad",
             metric: SummaryMetric::A13Rad,
             rows: all,
@@ -278,7 +278,7 @@ pub const STABILITY_MAP: &str = "design_map_stability";
 fn stability_panels(study: &Study) -> [DesignPanel<'_>; 4] {
     let panel = |title, metric| DesignPanel {
         title,
-        value_label: "Delta time (percentage points)",
+        value_label: "Δ time (percentage points)",
         unit: "percentage points",
         metric,
         rows: crawls(study),
@@ -306,7 +306,7 @@ fn stability_panels(study: &Study) -> [DesignPanel<'_>; 4] {
 fn stability_map_figure(study: &Study, lookup: &Lookup) -> HeatMapFigure {
     HeatMapFigure {
         title: format!(
-            "Design map by stability metric ({}): Delta = UD - D (mean over repetitions)",
+            "Design map by stability metric ({}): Δ = UD − D (mean over repetitions)",
             lookup.controller
         ),
         maps: stability_panels(study)
@@ -319,7 +319,7 @@ fn stability_map_figure(study: &Study, lookup: &Lookup) -> HeatMapFigure {
 fn design_map_figure(study: &Study, lookup: &Lookup) -> HeatMapFigure {
     HeatMapFigure {
         title: format!(
-            "Design map ({}): Delta = UD - D (mean over repetitions)",
+            "Design map ({}): Δ = UD − D (mean over repetitions)",
             lookup.controller
         ),
         maps: design_panels(study)
