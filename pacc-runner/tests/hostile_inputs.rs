@@ -48,17 +48,20 @@ fn one_run_study(dir: &Path, duration_s: f64) -> std::path::PathBuf {
 fn finished_study(dir: &Path, name: &str) -> std::path::PathBuf {
     let file = one_run_study(dir, 0.4);
     let out = dir.join(name);
-    let r = run(&[
-        "sweep",
-        file.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let r = cmd(&[&"sweep", &file, &"--out", &out]);
     assert!(r.status.success(), "{}", text(&r.stderr));
     out
 }
 
 const RUN: &str = "cdc_2kg_D_r0";
+
+/// `pacc-runner args...` to its end, the arguments paths or words.
+fn cmd(args: &[&dyn AsRef<std::ffi::OsStr>]) -> Output {
+    runner()
+        .args(args.iter().map(|a| a.as_ref()))
+        .output()
+        .unwrap()
+}
 
 fn code(o: &Output) -> Option<i32> {
     o.status.code()
@@ -139,12 +142,7 @@ fn a_single_run_into_a_running_study_is_refused_and_the_other_way_round() {
         &st.join("runs").join(RUN).join(".run.mcap.partial"),
         &mut single_run,
     );
-    let r = run(&[
-        "sweep",
-        study.to_str().unwrap(),
-        "--out",
-        st.to_str().unwrap(),
-    ]);
+    let r = cmd(&[&"sweep", &study, &"--out", &st]);
     let stderr = text(&r.stderr);
     assert_eq!(code(&r), Some(2), "{stderr}");
     assert!(
@@ -257,12 +255,7 @@ fn symbolic_links_below_the_output_folder_are_refused_and_elsewhere_stays_empty(
         std::fs::copy(st.join(f), st2.join(f)).unwrap();
     }
     symlink(&elsewhere, st2.join("runs")).unwrap();
-    let r = run(&[
-        "sweep",
-        study.to_str().unwrap(),
-        "--out",
-        st2.to_str().unwrap(),
-    ]);
+    let r = cmd(&[&"sweep", &study, &"--out", &st2]);
     assert_eq!(code(&r), Some(2), "{}", text(&r.stderr));
     assert!(
         text(&r.stderr).contains("is a symbolic link"),
@@ -273,24 +266,14 @@ fn symbolic_links_below_the_output_folder_are_refused_and_elsewhere_stays_empty(
     std::fs::remove_file(st2.join("runs")).unwrap();
     std::fs::create_dir(st2.join("runs")).unwrap();
     symlink(&elsewhere, st2.join("runs").join(RUN)).unwrap();
-    let r = run(&[
-        "sweep",
-        study.to_str().unwrap(),
-        "--out",
-        st2.to_str().unwrap(),
-    ]);
+    let r = cmd(&[&"sweep", &study, &"--out", &st2]);
     assert_eq!(code(&r), Some(2), "{}", text(&r.stderr));
     // `merge` into a target whose run folder is a link: refused.
-    let r = run(&[
-        "merge",
-        st.to_str().unwrap(),
-        "--out",
-        st2.to_str().unwrap(),
-    ]);
+    let r = cmd(&[&"merge", &st, &"--out", &st2]);
     assert_eq!(code(&r), Some(2), "{}", text(&r.stderr));
     // `report` as a link: refused.
     symlink(&elsewhere, st.join("report")).unwrap();
-    let r = run(&["report", st.to_str().unwrap()]);
+    let r = cmd(&[&"report", &st]);
     assert_eq!(code(&r), Some(2), "{}", text(&r.stderr));
     assert!(
         text(&r.stderr).contains("is a symbolic link"),
@@ -380,14 +363,9 @@ fn exit_codes_are_the_readme_s_for_every_command() {
     let ro = fs.path().join("out");
     let r = single(&file, &ro, &[]).output().unwrap();
     assert_eq!(code(&r), Some(3), "run: {}", text(&r.stderr));
-    let r = run(&[
-        "sweep",
-        study.to_str().unwrap(),
-        "--out",
-        ro.to_str().unwrap(),
-    ]);
+    let r = cmd(&[&"sweep", &study, &"--out", &ro]);
     assert_eq!(code(&r), Some(3), "sweep: {}", text(&r.stderr));
-    let r = run(&["merge", st.to_str().unwrap(), "--out", ro.to_str().unwrap()]);
+    let r = cmd(&[&"merge", &st, &"--out", &ro]);
     assert_eq!(code(&r), Some(3), "merge: {}", text(&r.stderr));
 }
 
@@ -401,24 +379,19 @@ fn merge_does_not_count_a_run_whose_summary_is_a_link() {
     std::fs::rename(&summary, &kept).unwrap();
     symlink(&kept, &summary).unwrap();
     let target = dir.path().join("merged");
-    let r = run(&[
-        "merge",
-        st.to_str().unwrap(),
-        "--out",
-        target.to_str().unwrap(),
-    ]);
+    let r = cmd(&[&"merge", &st, &"--out", &target]);
     let stdout = text(&r.stdout);
     assert!(r.status.success(), "{}", text(&r.stderr));
     assert!(
         stdout.contains("0 runs copied") && stdout.contains("1 without a summary"),
         "{stdout}"
     );
-    let dry = run(&[
-        "sweep",
-        dir.path().join("one.toml").to_str().unwrap(),
-        "--dry-run",
-        "--out",
-        target.to_str().unwrap(),
+    let dry = cmd(&[
+        &"sweep",
+        &dir.path().join("one.toml"),
+        &"--dry-run",
+        &"--out",
+        &target,
     ]);
     assert!(
         text(&dry.stdout).contains("1 to run"),
@@ -440,14 +413,8 @@ fn text_from_files_is_escaped_and_formulas_are_quoted_as_text() {
     )
     .unwrap();
     let study = dir.path().join("one.toml");
-    let dry = run(&[
-        "sweep",
-        study.to_str().unwrap(),
-        "--dry-run",
-        "--out",
-        st.to_str().unwrap(),
-    ]);
-    let report = run(&["report", st.to_str().unwrap()]);
+    let dry = cmd(&[&"sweep", &study, &"--dry-run", &"--out", &st]);
+    let report = cmd(&[&"report", &st]);
     let md = std::fs::read_to_string(st.join("report/report.md")).unwrap();
     for (what, out) in [
         ("dry run", text(&dry.stdout)),
@@ -476,12 +443,7 @@ fn text_from_files_is_escaped_and_formulas_are_quoted_as_text() {
          controllers = [{ name = \"-A1-B1\", profile = \"pacc\" }]\n[base.output]\nmcap = false\n",
     );
     let out = dir.path().join("lab");
-    let r = run(&[
-        "sweep",
-        labelled.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let r = cmd(&[&"sweep", &labelled, &"--out", &out]);
     assert!(r.status.success(), "{}", text(&r.stderr));
     for table in ["runs.csv", "table.csv"] {
         let csv = std::fs::read_to_string(out.join(table)).unwrap();
