@@ -328,22 +328,7 @@ fn install_stop_handlers() {
 /// other. A folder holding a study run's `failure.txt` is refused (`sweep` reruns it).
 fn lock_run_dir(run_dir: &std::path::Path) -> Result<Vec<FolderLock>, (u8, String)> {
     use pacc_sim::output::LockError;
-    for dir in run_dir.ancestors().skip(1) {
-        // The first existing folder above the run folder (`--out` or one of its parents).
-        match std::fs::metadata(dir) {
-            Ok(m) if m.is_dir() => break,
-            Ok(_) => {
-                return Err((
-                    EXIT_REFUSED,
-                    format!(
-                        "{}: exists and is not a folder; nothing was changed",
-                        dir.display()
-                    ),
-                ))
-            }
-            Err(_) => continue,
-        }
-    }
+    study::folder::check_is_folder(run_dir).map_err(|e| (EXIT_REFUSED, e.to_string()))?;
     check_real_dir(run_dir)
         .map_err(|why| (EXIT_REFUSED, format!("{}: {why}", run_dir.display())))?;
     let code = |e: LockError| match e {

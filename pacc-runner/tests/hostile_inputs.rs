@@ -6,7 +6,7 @@ mod study_support;
 
 use std::os::unix::fs::symlink;
 use std::path::Path;
-use std::process::{Child, Command, Output, Stdio};
+use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 use study_support::*;
 
@@ -125,7 +125,7 @@ fn a_single_run_into_a_running_study_is_refused_and_the_other_way_round() {
         stderr.contains(&format!("process {}", sweep.id())),
         "{stderr}"
     );
-    send_sigterm(&sweep);
+    send(&sweep, libc::SIGTERM);
     let status = sweep.wait().unwrap();
     assert_eq!(status.code(), Some(143));
     // The sweep's own files are whole: an interrupted summary and a readable log.
@@ -151,11 +151,6 @@ fn a_single_run_into_a_running_study_is_refused_and_the_other_way_round() {
     );
     single_run.kill().unwrap();
     single_run.wait().unwrap();
-}
-
-fn send_sigterm(child: &Child) {
-    // SAFETY: kill(2) on the pid of our own child process.
-    assert_eq!(unsafe { libc::kill(child.id() as i32, libc::SIGTERM) }, 0);
 }
 
 // 3. A bound on the run matrix.

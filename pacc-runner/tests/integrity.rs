@@ -23,12 +23,6 @@ fn wait_for_log(partial: &Path, bytes: u64, child: &mut Child) {
     }
 }
 
-/// Sends `signal` to the child process.
-fn send(child: &Child, signal: i32) {
-    // SAFETY: kill(2) on the pid of our own child process.
-    assert_eq!(unsafe { libc::kill(child.id() as i32, signal) }, 0);
-}
-
 /// The message count of a finished MCAP file, read with the mcap crate (summary section,
 /// footer and every message).
 fn mcap_messages(path: &Path) -> u64 {

@@ -111,16 +111,22 @@ pub(crate) fn lock_error(e: pacc_sim::output::LockError) -> StudyError {
     }
 }
 
-/// Refuses an output folder path that exists and is not a folder (following a link the user
-/// chose).
-pub(crate) fn check_is_folder(dir: &Path) -> Result<(), StudyError> {
-    match std::fs::metadata(dir) {
-        Ok(m) if !m.is_dir() => Err(StudyError::Folder {
-            dir: dir.to_path_buf(),
-            message: "exists and is not a folder; nothing was changed".into(),
-        }),
-        _ => Ok(()),
+/// Refuses an output folder path that is not a folder: `dir` itself, or, when it is missing,
+/// the first of its parents that exists (following a link the user chose).
+pub fn check_is_folder(dir: &Path) -> Result<(), StudyError> {
+    for path in dir.ancestors() {
+        match std::fs::metadata(path) {
+            Ok(m) if m.is_dir() => return Ok(()),
+            Ok(_) => {
+                return Err(StudyError::Folder {
+                    dir: path.to_path_buf(),
+                    message: "exists and is not a folder; nothing was changed".into(),
+                })
+            }
+            Err(_) => continue,
+        }
     }
+    Ok(())
 }
 
 /// The study folder that `run_dir` is a run folder of (`<study>/runs/<name>`, the study
