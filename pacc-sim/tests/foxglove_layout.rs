@@ -99,8 +99,8 @@ fn every_panel_is_configured_and_the_3d_view_follows_the_trunk() {
     for needle in [
         "/zmp.zmp_margin_m",
         "/arm.arm_q_rad",
-        "/ee_force.",
-        "/mpc.solve_time_us",
+        "/hook_force.",
+        "/mpc.mpc_solve_time_us",
     ] {
         assert!(
             layout.to_string().contains(needle),

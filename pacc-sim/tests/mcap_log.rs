@@ -8,7 +8,7 @@ use std::path::PathBuf;
 use foxglove::messages::{FrameTransforms, JointStates, SceneUpdate};
 use pacc_sim::log::{
     Body, BodyPose, Encoding, FixedFrame, LogError, LogFrame, LogMetadata, LogOptions, LogTarget,
-    MpcSolveLog, Part, RobotModel, RunLogger, Shape, SupportKind, Topic,
+    Part, RobotModel, RunLogger, Shape, SupportKind, SupportPolygon, SupportShape, Topic,
 };
 use prost::Message as _;
 use serde_json::Value;
@@ -42,26 +42,30 @@ fn frame_at(k: u64) -> LogFrame {
     let x = 0.1 * t;
     let mut f = LogFrame {
         time_s: t,
-        base_pos_w: [x, 0.002 * phase.cos(), 0.35 + 0.003 * phase.sin()],
+        base_pos_w_m: [x, 0.002 * phase.cos(), 0.35 + 0.003 * phase.sin()],
         base_quat_wxyz: [half_yaw.cos(), 0.0, 0.0, half_yaw.sin()],
-        base_linvel_w: [0.1 + 0.01 * phase.cos(), 0.0, 0.0],
-        base_angvel_b: [0.0, 0.02 * phase.sin(), 0.01 * phase.cos()],
-        com_w: [x + 0.02, 0.0, 0.33],
+        base_linvel_w_mps: [0.1 + 0.01 * phase.cos(), 0.0, 0.0],
+        base_angvel_b_radps: [0.0, 0.02 * phase.sin(), 0.01 * phase.cos()],
+        com_pos_w_m: [x + 0.02, 0.0, 0.33],
         arm_q_rad: [
             0.02 * phase.sin(),
             0.1 + 0.01 * phase.cos(),
             -0.05 * phase.sin(),
         ],
         arm_dq_radps: [0.03 * phase.cos(), -0.01 * phase.sin(), -0.08 * phase.cos()],
-        ee_force_est_w: [0.5 * phase.sin(), 0.2, -19.0],
-        ee_force_true_w: [0.6 * phase.sin(), 0.25, -19.6],
-        hook_pos_w: [x + 0.56, 0.0, 0.40],
-        payload_pos_w: [x + 0.56, 0.0, 0.36],
-        zmp_w: Some([x + 0.03, 0.01 * phase.sin()]),
-        zmp_est_w: Some([x + 0.035, 0.012 * phase.sin()]),
+        hook_force_estimate_w_n: [0.5 * phase.sin(), 0.2, -19.0],
+        hook_force_w_n: [0.6 * phase.sin(), 0.25, -19.6],
+        hook_pos_w_m: [x + 0.56, 0.0, 0.40],
+        payload_pos_w_m: [x + 0.56, 0.0, 0.36],
+        zmp_w_m: Some([x + 0.03, 0.01 * phase.sin()]),
+        zmp_estimate_w_m: Some([x + 0.035, 0.012 * phase.sin()]),
         zmp_margin_m: Some(0.05 + 0.01 * phase.cos()),
-        support_kind: SupportKind::Polygon,
-        support_count: 3,
+        support_kind: SupportShape(SupportKind::Polygon),
+        support_polygon_w_m: SupportPolygon::new(&[
+            [x + 0.2399, 0.134],
+            [x - 0.2399, 0.134],
+            [x - 0.2399, -0.134],
+        ]),
         mpc_failures_total: k / 1000,
         ..LogFrame::default()
     };
@@ -75,23 +79,17 @@ fn frame_at(k: u64) -> LogFrame {
         let sx = if leg < 2 { 0.2399 } else { -0.2399 };
         let sy = if leg % 2 == 0 { 0.134 } else { -0.134 };
         let foot = [x + sx, sy, 0.0265];
-        f.feet_pos_w[leg] = foot;
-        f.contact_true[leg] = (k / 250 + leg as u64) % 4 != 0;
-        f.contact_planned[leg] = f.contact_true[leg];
-        f.grf_true_w[leg] = [1.0, 0.5, 110.0 + 5.0 * phase.sin()];
-        f.grf_mpc_w[leg] = [0.9, 0.4, 108.0];
+        f.feet_pos_w_m[leg] = foot;
+        f.contact[leg] = (k / 250 + leg as u64) % 4 != 0;
+        f.contact_planned[leg] = f.contact[leg];
+        f.grf_w_n[leg] = [1.0, 0.5, 110.0 + 5.0 * phase.sin()];
+        f.grf_mpc_w_n[leg] = [0.9, 0.4, 108.0];
     }
-    f.support_polygon_w[..3].copy_from_slice(&[
-        [x + 0.2399, 0.134],
-        [x - 0.2399, 0.134],
-        [x - 0.2399, -0.134],
-    ]);
     if k % 5 == 0 {
-        f.mpc = Some(MpcSolveLog {
-            solve_time_us: 800.0 + k as f64,
-            iterations: 9 + (k % 3) as u32,
-            status: "solved",
-        });
+        f.mpc_solved = true;
+        f.mpc_solve_time_us = 800.0 + k as f64;
+        f.mpc_iterations = 9 + (k % 3) as u32;
+        f.mpc_status = "solved";
     }
     f
 }
@@ -320,7 +318,7 @@ const EXPECTED_100: [(Topic, usize); 10] = [
     (Topic::JointStates, 50),
     (Topic::Base, 50),
     (Topic::Arm, 50),
-    (Topic::EeForce, 50),
+    (Topic::HookForce, 50),
     (Topic::Zmp, 50),
     (Topic::Contacts, 50),
     (Topic::Mpc, 20),
@@ -401,6 +399,10 @@ fn finished_log_reads_back_with_channels_schemas_counts_metadata_and_values() {
     let software = &read.metadata["software"];
     assert_eq!(software["name"], "pacc-sim");
     assert_eq!(software["version"], env!("CARGO_PKG_VERSION"));
+    assert_eq!(
+        software["log_format"],
+        pacc_sim::log::LOG_FORMAT.to_string()
+    );
 
     // Times and sequences.
     for messages in read.messages.values() {
@@ -434,15 +436,15 @@ fn finished_log_reads_back_with_channels_schemas_counts_metadata_and_values() {
     assert_eq!(joints.joints[13].position, Some(written.arm_q_rad[1]));
     let zmp = message_at(&read, Topic::Zmp, 84_000_000);
     assert_eq!(zmp["support_kind"], "polygon");
-    assert_eq!(zmp["support_polygon_w"].as_array().unwrap().len(), 3);
+    assert_eq!(zmp["support_polygon_w_m"].as_array().unwrap().len(), 3);
     assert_close(&zmp["zmp_margin_m"], written.zmp_margin_m.unwrap());
-    let ee = message_at(&read, Topic::EeForce, 84_000_000);
-    let f = written.ee_force_true_w;
-    assert_close(&ee["ee_force_true_xy_n"], f[0].hypot(f[1]));
+    let ee = message_at(&read, Topic::HookForce, 84_000_000);
+    let f = written.hook_force_w_n;
+    assert_close(&ee["hook_force_xy_n"], f[0].hypot(f[1]));
     let mpc = message_at(&read, Topic::Mpc, 90_000_000);
-    assert_eq!(mpc["status"], "solved");
-    assert_eq!(mpc["iterations"], 9);
-    assert_close(&mpc["solve_time_us"], 845.0);
+    assert_eq!(mpc["mpc_status"], "solved");
+    assert_eq!(mpc["mpc_iterations"], 9);
+    assert_close(&mpc["mpc_solve_time_us"], 845.0);
 
     // The 3D view at tick 40 (t = 80 ms): without a robot model, the trunk frame only.
     let written = frame_at(40);
@@ -453,15 +455,15 @@ fn finished_log_reads_back_with_channels_schemas_counts_metadata_and_values() {
     assert_eq!(tf.timestamp.unwrap().nsec(), 80_000_000);
     // The 3D view is written at single precision.
     let single = |x: f64| x as f32 as f64;
-    assert_eq!(tf.translation.unwrap().x, single(written.base_pos_w[0]));
+    assert_eq!(tf.translation.unwrap().x, single(written.base_pos_w_m[0]));
     assert_eq!(tf.rotation.unwrap().w, single(written.base_quat_wxyz[0]));
     assert_eq!(tf.rotation.unwrap().z, single(written.base_quat_wxyz[3]));
     let scene: SceneUpdate = decoded_at(&read, Topic::Scene, 80_000_000);
     let ids: Vec<&str> = scene.entities.iter().map(|e| e.id.as_str()).collect();
-    assert_eq!(ids, ["contacts", "support", "zmp", "ee_force"]);
+    assert_eq!(ids, ["contacts", "support", "zmp", "hook_force"]);
     let zmp = scene.entities[2].spheres[0].pose.unwrap().position.unwrap();
-    assert_eq!(zmp.x, single(written.zmp_w.unwrap()[0]));
-    let stance = written.contact_true.iter().filter(|c| **c).count();
+    assert_eq!(zmp.x, single(written.zmp_w_m.unwrap()[0]));
+    let stance = written.contact.iter().filter(|c| **c).count();
     assert_eq!(scene.entities[0].spheres.len(), stance);
     let robot: SceneUpdate = decoded_at(&read, Topic::Robot, 0);
     assert!(robot.entities.is_empty(), "no robot model given");
@@ -627,17 +629,14 @@ fn non_finite_frames_are_written_as_null_and_stay_readable() {
     logger.log(&frame_at(0)).unwrap();
     for k in 1..20 {
         let mut frame = frame_at(k);
-        frame.base_pos_w = [f64::NAN; 3];
+        frame.base_pos_w_m = [f64::NAN; 3];
         frame.base_quat_wxyz = [f64::NAN; 4];
         frame.joint_q_rad = [f64::NAN; 12];
         frame.joint_tau_nm = [f64::INFINITY; 12];
-        frame.ee_force_true_w = [f64::NEG_INFINITY, 0.0, f64::NAN];
-        frame.zmp_w = Some([f64::NAN, f64::NAN]);
+        frame.hook_force_w_n = [f64::NEG_INFINITY, 0.0, f64::NAN];
+        frame.zmp_w_m = Some([f64::NAN, f64::NAN]);
         frame.zmp_margin_m = Some(f64::NAN);
-        frame.mpc = frame.mpc.map(|m| MpcSolveLog {
-            solve_time_us: f64::NAN,
-            ..m
-        });
+        frame.mpc_solve_time_us = f64::NAN;
         logger.log(&frame).unwrap();
     }
     let stats = logger.finish().unwrap();
@@ -660,17 +659,17 @@ fn non_finite_frames_are_written_as_null_and_stay_readable() {
     let base = message_at(&read, Topic::Base, 4_000_000);
     assert!(base["base_rpy_rad"][1].is_null());
     let zmp = message_at(&read, Topic::Zmp, 4_000_000);
-    assert!(zmp["zmp_w"][0].is_null());
+    assert!(zmp["zmp_w_m"][0].is_null());
     assert!(zmp["zmp_margin_m"].is_null());
-    let ee = message_at(&read, Topic::EeForce, 4_000_000);
-    assert!(ee["ee_force_true_w"][0].is_null());
-    assert!(ee["ee_force_true_xy_n"].is_null());
+    let ee = message_at(&read, Topic::HookForce, 4_000_000);
+    assert!(ee["hook_force_w_n"][0].is_null());
+    assert!(ee["hook_force_xy_n"].is_null());
     let scene: SceneUpdate = decoded_at(&read, Topic::Scene, 20_000_000);
     // Non-finite force: only the estimated force gets an arrow; a NaN ZMP is written as NaN.
     assert_eq!(scene.entities[3].arrows.len(), 1);
     let zmp = scene.entities[2].spheres[0].pose.unwrap().position.unwrap();
     assert!(zmp.x.is_nan());
-    assert!(message_at(&read, Topic::Mpc, 10_000_000)["solve_time_us"].is_null());
+    assert!(message_at(&read, Topic::Mpc, 10_000_000)["mpc_solve_time_us"].is_null());
 }
 
 #[test]
@@ -688,13 +687,16 @@ fn invalid_frames_are_rejected_and_not_counted() {
         }
     }
     let frame = LogFrame {
-        support_count: 5,
+        support_polygon_w_m: SupportPolygon {
+            count: 5,
+            ..SupportPolygon::default()
+        },
         ..LogFrame::default()
     };
     let error = logger.log(&frame).unwrap_err();
     assert_eq!(
         error.to_string(),
-        "run log frame field `support_count` = 5 is out of range (allowed: 0..=4)"
+        "run log frame field `support_polygon_w_m.count` = 5 is out of range (allowed: 0..=4)"
     );
     assert_eq!(logger.frames(), 0);
     logger.log(&frame_at(0)).unwrap();

@@ -25,8 +25,9 @@ pub enum Topic {
     /// `/arm`: passive-arm joint positions and velocities, hook and payload positions, at the
     /// scalar rate.
     Arm,
-    /// `/ee_force`: estimated and true force on the robot at the hook, at the scalar rate.
-    EeForce,
+    /// `/hook_force`: the force on the robot at the hook, simulator and controller estimate,
+    /// at the scalar rate.
+    HookForce,
     /// `/zmp`: true and estimated ZMP, ZMP margin and the support polygon, at the scalar rate.
     Zmp,
     /// `/contacts`: true and planned contacts, feet positions, true and MPC ground reaction
@@ -75,7 +76,7 @@ impl Topic {
         Topic::JointStates,
         Topic::Base,
         Topic::Arm,
-        Topic::EeForce,
+        Topic::HookForce,
         Topic::Zmp,
         Topic::Contacts,
         Topic::Mpc,
@@ -90,7 +91,7 @@ impl Topic {
             Topic::JointStates => "/joint_states",
             Topic::Base => "/base",
             Topic::Arm => "/arm",
-            Topic::EeForce => "/ee_force",
+            Topic::HookForce => "/hook_force",
             Topic::Zmp => "/zmp",
             Topic::Contacts => "/contacts",
             Topic::Mpc => "/mpc",
@@ -105,7 +106,7 @@ impl Topic {
             Topic::JointStates => "foxglove.JointStates",
             Topic::Base => "pacc.Base",
             Topic::Arm => "pacc.Arm",
-            Topic::EeForce => "pacc.EeForce",
+            Topic::HookForce => "pacc.HookForce",
             Topic::Zmp => "pacc.Zmp",
             Topic::Contacts => "pacc.Contacts",
             Topic::Mpc => "pacc.Mpc",

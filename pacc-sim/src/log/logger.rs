@@ -12,7 +12,7 @@ use mcap::{Compression, WriteOptions};
 
 use super::channel::Topic;
 use super::error::LogError;
-use super::frame::{LogFrame, LogMetadata, MAX_SUPPORT_POINTS};
+use super::frame::{json, LogFrame, LogMetadata, MAX_SUPPORT_POINTS};
 use super::live::{LiveOptions, LiveServer};
 use super::robot::{BodyPose, RobotModel};
 use super::{messages, scene, schema};
@@ -246,7 +246,7 @@ impl RunLogger {
     /// Log one control tick with the world pose of every body of the robot model (same order
     /// as [`RobotModel::bodies`], or empty).
     ///
-    /// `time_s` must be finite and >= 0, `support_count` at most 4 and `bodies_w` empty or as
+    /// `time_s` must be finite and >= 0, `support_polygon_w_m.count` at most 4 and `bodies_w` empty or as
     /// long as the model's body list; otherwise nothing is written and the frame does not
     /// count. Non-finite values elsewhere are written as `null` (JSON) or NaN (protobuf).
     pub fn log_with_bodies(
@@ -261,10 +261,10 @@ impl RunLogger {
                 allowed: "finite and >= 0 s",
             });
         }
-        if frame.support_count > MAX_SUPPORT_POINTS {
+        if frame.support_polygon_w_m.count > MAX_SUPPORT_POINTS {
             return Err(LogError::InvalidFrame {
-                field: "support_count",
-                value: frame.support_count.to_string(),
+                field: "support_polygon_w_m.count",
+                value: frame.support_polygon_w_m.count.to_string(),
                 allowed: "0..=4",
             });
         }
@@ -299,15 +299,11 @@ impl RunLogger {
         if is_sampled(index, self.options.scalar_every_n) {
             let joints = messages::joint_states(&self.robot, frame, stamp);
             self.write_protobuf(Topic::JointStates, log_time_ns, &joints)?;
-            self.write_json(Topic::Base, log_time_ns, &messages::Base::new(frame))?;
-            self.write_json(Topic::Arm, log_time_ns, &messages::Arm::new(frame))?;
-            self.write_json(Topic::EeForce, log_time_ns, &messages::EeForce::new(frame))?;
-            self.write_json(Topic::Zmp, log_time_ns, &messages::Zmp::new(frame))?;
-            self.write_json(
-                Topic::Contacts,
-                log_time_ns,
-                &messages::Contacts::new(frame),
-            )?;
+            self.write_json(Topic::Base, log_time_ns, &json::Base::new(frame))?;
+            self.write_json(Topic::Arm, log_time_ns, &json::Arm::new(frame))?;
+            self.write_json(Topic::HookForce, log_time_ns, &json::HookForce::new(frame))?;
+            self.write_json(Topic::Zmp, log_time_ns, &json::Zmp::new(frame))?;
+            self.write_json(Topic::Contacts, log_time_ns, &json::Contacts::new(frame))?;
         }
         if is_sampled(index, self.options.scene_every_n) {
             if let Some(live) = &self.live {
@@ -321,8 +317,8 @@ impl RunLogger {
                 &scene::dynamic_scene(frame, stamp),
             )?;
         }
-        if let Some(solve) = &frame.mpc {
-            self.write_json(Topic::Mpc, log_time_ns, &messages::Mpc::new(frame, solve))?;
+        if frame.mpc_solved {
+            self.write_json(Topic::Mpc, log_time_ns, &json::Mpc::new(frame))?;
         }
         Ok(())
     }
@@ -452,6 +448,11 @@ fn is_sampled(index: u64, every_n: u32) -> bool {
     index % u64::from(every_n) == 0
 }
 
+/// Version of the log's channels and fields, written as the `software` record's `log_format`:
+/// 2 names every field with its frame and unit and the hook-force channel `/hook_force`
+/// (`docs/foxglove.md`, "Log format"); logs without the key are format 1.
+pub const LOG_FORMAT: u32 = 2;
+
 /// The `scenario` and `software` metadata records.
 fn metadata_records(metadata: &LogMetadata) -> [Metadata; 2] {
     let record = |name: &str, entries: &[(&str, &str)]| Metadata {
@@ -475,6 +476,7 @@ fn metadata_records(metadata: &LogMetadata) -> [Metadata; 2] {
             &[
                 ("name", &metadata.software_name),
                 ("version", &metadata.software_version),
+                ("log_format", &LOG_FORMAT.to_string()),
             ],
         ),
     ]

@@ -1,14 +1,11 @@
-//! JSON bodies of the project channels (`/base`, `/arm`, `/ee_force`, `/zmp`, `/contacts`,
-//! `/mpc`), borrowed from a [`LogFrame`] so that encoding does not copy or allocate.
-//! `serde_json` writes non-finite numbers as `null`. Also the `/joint_states` message
-//! (`foxglove.JointStates`).
+//! The `/joint_states` message (`foxglove.JointStates`) of a [`LogFrame`], and the Euler angles
+//! of the `/base` message. The JSON messages of the time series are generated with the frame
+//! (`frame.rs`); `serde_json` writes non-finite numbers as `null`.
 
+use super::frame::LogFrame;
+use super::robot::RobotModel;
 use foxglove::messages::{JointState, JointStates, Timestamp};
 use nalgebra::{Quaternion, UnitQuaternion};
-use serde::Serialize;
-
-use super::frame::{LogFrame, MpcSolveLog};
-use super::robot::RobotModel;
 
 /// `/joint_states`: the 12 leg joints (position, velocity, applied torque) then the 3 passive
 /// arm joints (position, velocity; no actuator, so no effort), named after `robot`.
@@ -33,17 +30,6 @@ pub fn joint_states(robot: &RobotModel, f: &LogFrame, stamp: Timestamp) -> Joint
     }
 }
 
-#[derive(Serialize)]
-pub struct Base<'a> {
-    time_s: f64,
-    base_pos_w: &'a [f64; 3],
-    base_quat_wxyz: &'a [f64; 4],
-    base_rpy_rad: [f64; 3],
-    base_linvel_w: &'a [f64; 3],
-    base_angvel_b: &'a [f64; 3],
-    com_w: &'a [f64; 3],
-}
-
 /// Roll, pitch, yaw (Z-Y-X Euler angles, rad) of a (w, x, y, z) quaternion, normalised first;
 /// a non-finite or (near) zero quaternion has no orientation and gives NaN angles.
 pub fn roll_pitch_yaw_rad(quat_wxyz: &[f64; 4]) -> [f64; 3] {
@@ -55,130 +41,6 @@ pub fn roll_pitch_yaw_rad(quat_wxyz: &[f64; 4]) -> [f64; 3] {
     }
     let (roll, pitch, yaw) = UnitQuaternion::from_quaternion(q).euler_angles();
     [roll, pitch, yaw]
-}
-
-impl<'a> Base<'a> {
-    pub fn new(f: &'a LogFrame) -> Self {
-        Self {
-            time_s: f.time_s,
-            base_pos_w: &f.base_pos_w,
-            base_quat_wxyz: &f.base_quat_wxyz,
-            base_rpy_rad: roll_pitch_yaw_rad(&f.base_quat_wxyz),
-            base_linvel_w: &f.base_linvel_w,
-            base_angvel_b: &f.base_angvel_b,
-            com_w: &f.com_w,
-        }
-    }
-}
-
-#[derive(Serialize)]
-pub struct Arm<'a> {
-    time_s: f64,
-    arm_q_rad: &'a [f64; 3],
-    arm_dq_radps: &'a [f64; 3],
-    hook_pos_w: &'a [f64; 3],
-    payload_pos_w: &'a [f64; 3],
-}
-
-impl<'a> Arm<'a> {
-    pub fn new(f: &'a LogFrame) -> Self {
-        Self {
-            time_s: f.time_s,
-            arm_q_rad: &f.arm_q_rad,
-            arm_dq_radps: &f.arm_dq_radps,
-            hook_pos_w: &f.hook_pos_w,
-            payload_pos_w: &f.payload_pos_w,
-        }
-    }
-}
-
-#[derive(Serialize)]
-pub struct EeForce<'a> {
-    time_s: f64,
-    ee_force_est_w: &'a [f64; 3],
-    ee_force_true_w: &'a [f64; 3],
-    ee_force_est_xy_n: f64,
-    ee_force_true_xy_n: f64,
-}
-
-impl<'a> EeForce<'a> {
-    pub fn new(f: &'a LogFrame) -> Self {
-        let xy = |v: &[f64; 3]| v[0].hypot(v[1]);
-        Self {
-            time_s: f.time_s,
-            ee_force_est_w: &f.ee_force_est_w,
-            ee_force_true_w: &f.ee_force_true_w,
-            ee_force_est_xy_n: xy(&f.ee_force_est_w),
-            ee_force_true_xy_n: xy(&f.ee_force_true_w),
-        }
-    }
-}
-
-#[derive(Serialize)]
-pub struct Zmp<'a> {
-    time_s: f64,
-    zmp_w: &'a Option<[f64; 2]>,
-    zmp_est_w: &'a Option<[f64; 2]>,
-    zmp_margin_m: &'a Option<f64>,
-    support_kind: &'static str,
-    support_polygon_w: &'a [[f64; 2]],
-}
-
-impl<'a> Zmp<'a> {
-    pub fn new(f: &'a LogFrame) -> Self {
-        Self {
-            time_s: f.time_s,
-            zmp_w: &f.zmp_w,
-            zmp_est_w: &f.zmp_est_w,
-            zmp_margin_m: &f.zmp_margin_m,
-            support_kind: f.support_kind.as_str(),
-            support_polygon_w: f.support_points(),
-        }
-    }
-}
-
-#[derive(Serialize)]
-pub struct Contacts<'a> {
-    time_s: f64,
-    contact_true: &'a [bool; 4],
-    contact_planned: &'a [bool; 4],
-    feet_pos_w: &'a [[f64; 3]; 4],
-    grf_true_w: &'a [[f64; 3]; 4],
-    grf_mpc_w: &'a [[f64; 3]; 4],
-}
-
-impl<'a> Contacts<'a> {
-    pub fn new(f: &'a LogFrame) -> Self {
-        Self {
-            time_s: f.time_s,
-            contact_true: &f.contact_true,
-            contact_planned: &f.contact_planned,
-            feet_pos_w: &f.feet_pos_w,
-            grf_true_w: &f.grf_true_w,
-            grf_mpc_w: &f.grf_mpc_w,
-        }
-    }
-}
-
-#[derive(Serialize)]
-pub struct Mpc {
-    time_s: f64,
-    solve_time_us: f64,
-    iterations: u32,
-    status: &'static str,
-    failures_total: u64,
-}
-
-impl Mpc {
-    pub fn new(f: &LogFrame, solve: &MpcSolveLog) -> Self {
-        Self {
-            time_s: f.time_s,
-            solve_time_us: solve.solve_time_us,
-            iterations: solve.iterations,
-            status: solve.status,
-            failures_total: f.mpc_failures_total,
-        }
-    }
 }
 
 #[cfg(test)]
@@ -211,11 +73,11 @@ mod tests {
             arm_dq_radps: [f64::INFINITY; 3],
             ..LogFrame::default()
         };
-        let text = serde_json::to_string(&Arm::new(&frame)).unwrap();
+        let text = serde_json::to_string(&super::super::frame::json::Arm::new(&frame)).unwrap();
         let value: serde_json::Value = serde_json::from_str(&text).unwrap();
         assert!(value["arm_q_rad"][0].is_null());
         assert!(value["arm_dq_radps"][2].is_null());
-        assert_eq!(value["hook_pos_w"][1], 0.0);
+        assert_eq!(value["hook_pos_w_m"][1], 0.0);
     }
 
     #[test]

@@ -2,9 +2,9 @@
 //! viewable in Foxglove: the robot drawn from its model's own shapes on a frame per body, the
 //! arm and payload, joint states, support polygon, ZMP, CoM and hook force.
 //!
-//! The logger takes plain data only ([`LogFrame`] and [`BodyPose`]s per tick, a [`RobotModel`]
-//! once, filled by the episode loop from the simulator and the controller's public outputs) and
-//! knows nothing of either.
+//! The logger takes plain data only ([`LogFrame`], the one declaration of the logged fields,
+//! and [`BodyPose`]s per tick, a [`RobotModel`] once, filled by the episode loop from the
+//! simulator and the controller's public outputs) and knows nothing of either.
 //!
 //! # Choice: Foxglove's official SDK
 //! The 3D-view channels use the message types and schemas of the official `foxglove` crate
@@ -17,7 +17,8 @@
 //! so that any MCAP reader and Foxglove's plots read them without a protobuf decoder.
 //!
 //! # File layout
-//! - Metadata records `scenario` (`name`, `toml`, `seed`) and `software` (`name`, `version`),
+//! - Metadata records `scenario` (`name`, `toml`, `seed`) and `software` (`name`, `version`,
+//!   `log_format` = [`LOG_FORMAT`]),
 //!   written at the start of the data section.
 //! - Channels: see [`Topic`] for the list; log time = publish time = simulation time (ns).
 //!   Non-finite numbers are written as `null` in JSON.
@@ -45,6 +46,7 @@ mod frame;
 mod live;
 mod logger;
 mod messages;
+mod record;
 mod robot;
 mod scene;
 mod schema;
@@ -52,11 +54,12 @@ mod schema;
 pub use channel::{Encoding, Topic};
 pub use error::LogError;
 pub use frame::{
-    LogFrame, LogMetadata, MpcSolveLog, SupportKind, MAX_SUPPORT_POINTS, N_ARM_JOINTS, N_LEGS,
-    N_LEG_JOINTS,
+    LogFrame, LogMetadata, SupportKind, SupportPolygon, SupportShape, MAX_SUPPORT_POINTS,
+    N_ARM_JOINTS, N_LEGS, N_LEG_JOINTS,
 };
 pub use live::{LiveOptions, LiveServer, Pacer, LIVE_HOST};
-pub use logger::{LogOptions, LogStats, LogTarget, RunLogger};
+pub use logger::{LogOptions, LogStats, LogTarget, RunLogger, LOG_FORMAT};
+pub use record::FieldSchema;
 pub use robot::{compose, relative_pose, Body, BodyPose, FixedFrame, Part, RobotModel, Shape};
 pub use scene::{FORCE_ARROW_M_PER_N, GROUND_OFFSET_M, TRUNK_FRAME, WORLD_FRAME};
 pub use schema::{channel_schema, json_schema};

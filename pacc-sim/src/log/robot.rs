@@ -102,7 +102,7 @@ pub struct FixedFrame {
 /// What the 3D view draws of the robot and what its frames and joints are called.
 ///
 /// [`Default`] is an unknown robot: no bodies, no parts; `/tf` then carries the trunk frame
-/// only (from [`super::LogFrame::base_pos_w`]) and the joints get generic names.
+/// only (from [`super::LogFrame::base_pos_w_m`]) and the joints get generic names.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RobotModel {
     /// Bodies, parents before children.

@@ -11,7 +11,7 @@
 //!   - `contacts` (frame `world`): a green disc under each foot in contact (ground truth);
 //!   - `support`: the support polygon as a closed line on the ground;
 //!   - `zmp`: the true ZMP (red), the estimated ZMP (orange) and the robot CoM (blue) as spheres;
-//!   - `ee_force`: the true (red) and estimated (green) force on the robot at the hook as arrows
+//!   - `hook_force`: the true (red) and estimated (green) force on the robot at the hook as arrows
 //!     from the hook, [`FORCE_ARROW_M_PER_N`] metres per newton.
 //!
 //! Coordinates are written at single precision (see `view`). Ground drawings sit
@@ -168,7 +168,7 @@ pub fn frame_transforms(
     };
     if bodies_w.is_empty() {
         let base = BodyPose {
-            pos_m: frame.base_pos_w,
+            pos_m: frame.base_pos_w_m,
             quat_wxyz: frame.base_quat_wxyz,
         };
         return FrameTransforms {
@@ -265,9 +265,9 @@ pub fn robot_scene(robot: &RobotModel, stamp: Timestamp) -> SceneUpdate {
 pub fn dynamic_scene(frame: &LogFrame, stamp: Timestamp) -> SceneUpdate {
     let ground = |p: &[f64; 2]| [p[0], p[1], GROUND_OFFSET_M];
     let contacts = frame
-        .feet_pos_w
+        .feet_pos_w_m
         .iter()
-        .zip(frame.contact_true)
+        .zip(frame.contact)
         .filter(|(_, c)| *c)
         .map(|(p, _)| {
             let d = CONTACT_DISC_DIAMETER_M;
@@ -289,18 +289,20 @@ pub fn dynamic_scene(frame: &LogFrame, stamp: Timestamp) -> SceneUpdate {
         indices: Vec::new(),
     };
     let d = [MARKER_DIAMETER_M; 3];
-    let mut markers: Vec<SpherePrimitive> =
-        [(frame.zmp_w, TRUE_COLOR), (frame.zmp_est_w, ESTIMATE_COLOR)]
-            .into_iter()
-            .filter_map(|(p, color)| p.map(|p| sphere(ground(&p), d, color)))
-            .collect();
-    markers.push(sphere(frame.com_w, d, COM_COLOR));
-    let arrows = [
-        (&frame.ee_force_true_w, TRUE_COLOR),
-        (&frame.ee_force_est_w, FORCE_ESTIMATE_COLOR),
+    let mut markers: Vec<SpherePrimitive> = [
+        (frame.zmp_w_m, TRUE_COLOR),
+        (frame.zmp_estimate_w_m, ESTIMATE_COLOR),
     ]
     .into_iter()
-    .filter_map(|(f, color)| force_arrow(&frame.hook_pos_w, f, color))
+    .filter_map(|(p, color)| p.map(|p| sphere(ground(&p), d, color)))
+    .collect();
+    markers.push(sphere(frame.com_pos_w_m, d, COM_COLOR));
+    let arrows = [
+        (&frame.hook_force_w_n, TRUE_COLOR),
+        (&frame.hook_force_estimate_w_n, FORCE_ESTIMATE_COLOR),
+    ]
+    .into_iter()
+    .filter_map(|(f, color)| force_arrow(&frame.hook_pos_w_m, f, color))
     .collect();
     SceneUpdate {
         deletions: Vec::new(),
@@ -319,7 +321,7 @@ pub fn dynamic_scene(frame: &LogFrame, stamp: Timestamp) -> SceneUpdate {
             },
             SceneEntity {
                 arrows,
-                ..entity(stamp, WORLD_FRAME, "ee_force")
+                ..entity(stamp, WORLD_FRAME, "hook_force")
             },
         ],
     }
@@ -327,6 +329,7 @@ pub fn dynamic_scene(frame: &LogFrame, stamp: Timestamp) -> SceneUpdate {
 
 #[cfg(test)]
 mod tests {
+    use super::super::frame::SupportPolygon;
     use super::super::robot::{Body, FixedFrame, Part};
     use super::*;
 
@@ -361,16 +364,18 @@ mod tests {
     #[test]
     fn dynamic_scene_has_the_documented_entities() {
         let frame = LogFrame {
-            support_count: 3,
-            support_polygon_w: [[0.2, 0.1], [0.2, -0.1], [-0.2, 0.1], [9.0, 9.0]],
-            zmp_w: Some([0.05, 0.0]),
-            ee_force_true_w: [0.0, 0.0, -19.6],
-            contact_true: [true, false, true, true],
+            support_polygon_w_m: SupportPolygon {
+                points_w_m: [[0.2, 0.1], [0.2, -0.1], [-0.2, 0.1], [9.0, 9.0]],
+                count: 3,
+            },
+            zmp_w_m: Some([0.05, 0.0]),
+            hook_force_w_n: [0.0, 0.0, -19.6],
+            contact: [true, false, true, true],
             ..LogFrame::default()
         };
         let scene = dynamic_scene(&frame, timestamp(2_000_000));
         let ids: Vec<&str> = scene.entities.iter().map(|e| e.id.as_str()).collect();
-        assert_eq!(ids, ["contacts", "support", "zmp", "ee_force"]);
+        assert_eq!(ids, ["contacts", "support", "zmp", "hook_force"]);
         assert_eq!(scene.entities[0].spheres.len(), 3);
         let support = &scene.entities[1].lines[0];
         assert_eq!(support.r#type, line_primitive::Type::LineLoop as i32);
@@ -463,7 +468,7 @@ mod tests {
         assert_eq!(tf.transforms[2].translation.unwrap().z, -0.25); // exact in f32
                                                                     // Without body poses: the trunk from the frame's base pose.
         let frame = LogFrame {
-            base_pos_w: [0.5, 0.0, 0.35],
+            base_pos_w_m: [0.5, 0.0, 0.35],
             ..LogFrame::default()
         };
         let tf = frame_transforms(&robot, &frame, &[], timestamp(0));
