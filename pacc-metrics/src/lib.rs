@@ -69,7 +69,7 @@
 //!         robot_mass_kg: 24.0,
 //!         com_w_m: [0.0, 0.0, 0.42],
 //!         com_acc_w_mps2: [0.0; 3],
-//!         hook_force_on_robot_w_n: [0.0, 0.0, -2.0 * 9.81],
+//!         hook_force_w_n: [0.0, 0.0, -2.0 * 9.81],
 //!         hook_w_m: [0.52, 0.0, 0.45],
 //!     },
 //!     &ZmpConfig::default(),
@@ -83,13 +83,13 @@
 //! run.push(&MetricsSample {
 //!     time_s: 12.0,
 //!     arm_q_rad: [0.0, -0.6, 0.1],
-//!     ee_force_w_n: [0.0, 0.0, -2.0 * 9.81],
+//!     hook_force_w_n: [0.0, 0.0, -2.0 * 9.81],
 //!     zmp_margin: margin,
 //!     pressure: None,
 //! })?;
 //! let summary = run.summary();
 //! assert_eq!(summary.samples_used, 1);
-//! assert_eq!(summary.pct_time_margin_below_0_04, Some(0.0));
+//! assert_eq!(summary.pct_time_margin_near_boundary, Some(0.0));
 //! # Ok::<(), MetricsError>(())
 //! ```
 

@@ -79,38 +79,38 @@ summary_metrics! {
         "`rms_q_about_equilibrium_rad[2]`, rad.";
     A13EqRad, "a13_eq_rad", "a13_about_equilibrium_rad", |run| run.a13_about_equilibrium_rad;
         "`a13_about_equilibrium_rad`, rad.";
-    EeForceXyRmsN, "ee_force_xy_rms_n", "ee_force_xy_rms_n", |run| run.ee_force_xy_rms_n;
-        "`ee_force_xy_rms_n`, N.";
-    EeForceXyPeakN, "ee_force_xy_peak_n", "ee_force_xy_peak_n", |run| run.ee_force_xy_peak_n;
-        "`ee_force_xy_peak_n`, N.";
+    HookForceXyRmsN, "hook_force_xy_rms_n", "hook_force_xy_rms_n", |run| run.hook_force_xy_rms_n;
+        "`hook_force_xy_rms_n`, N.";
+    HookForceXyPeakN, "hook_force_xy_peak_n", "hook_force_xy_peak_n", |run| run.hook_force_xy_peak_n;
+        "`hook_force_xy_peak_n`, N.";
     ZmpMarginMeanM, "zmp_margin_mean_m", "zmp_margin_mean_m", |run| run.zmp_margin_mean_m;
         "`zmp_margin_mean_m`, m.";
     ZmpMarginMinM, "zmp_margin_min_m", "zmp_margin_min_m", |run| run.zmp_margin_min_m;
         "`zmp_margin_min_m`, m.";
-    PctTimeMarginBelow0_04, "pct_time_margin_below_0_04", "pct_time_margin_below_0_04", |run| run.pct_time_margin_below_0_04;
-        "`pct_time_margin_below_0_04`, percent.";
-    PctTimeMarginBelow0, "pct_time_margin_below_0", "pct_time_margin_below_0", |run| run.pct_time_margin_below_0;
-        "`pct_time_margin_below_0`, percent.";
+    PctTimeMarginNearBoundary, "pct_time_margin_near_boundary", "pct_time_margin_near_boundary", |run| run.pct_time_margin_near_boundary;
+        "`pct_time_margin_near_boundary`, percent.";
+    PctTimeMarginViolation, "pct_time_margin_violation", "pct_time_margin_violation", |run| run.pct_time_margin_violation;
+        "`pct_time_margin_violation`, percent.";
     CopMarginMeanM, "cop_margin_mean_m", "cop_margin_mean_m", |run| run.cop_margin_mean_m;
         "`cop_margin_mean_m`, m.";
     CopMarginMinM, "cop_margin_min_m", "cop_margin_min_m", |run| run.cop_margin_min_m;
         "`cop_margin_min_m`, m.";
-    PctTimeCopMarginBelow0_04, "pct_time_cop_margin_below_0_04", "pct_time_cop_margin_below_0_04", |run| run.pct_time_cop_margin_below_0_04;
-        "`pct_time_cop_margin_below_0_04`, percent.";
+    PctTimeCopMarginNearBoundary, "pct_time_cop_margin_near_boundary", "pct_time_cop_margin_near_boundary", |run| run.pct_time_cop_margin_near_boundary;
+        "`pct_time_cop_margin_near_boundary`, percent.";
     ZmpCopDistanceRmsM, "zmp_cop_distance_rms_m", "zmp_cop_distance_rms_m", |run| run.zmp_cop_distance_rms_m;
         "`zmp_cop_distance_rms_m`, m.";
     ZmpCopDistanceMaxM, "zmp_cop_distance_max_m", "zmp_cop_distance_max_m", |run| run.zmp_cop_distance_max_m;
         "`zmp_cop_distance_max_m`, m.";
-    PctTimeStaticHookMarginBelow0_04, "pct_time_static_hook_margin_below_0_04", "pct_time_static_hook_margin_below_0_04", |run| run.pct_time_static_hook_margin_below_0_04;
-        "`pct_time_static_hook_margin_below_0_04`, percent.";
+    PctTimeStaticHookMarginNearBoundary, "pct_time_static_hook_margin_near_boundary", "pct_time_static_hook_margin_near_boundary", |run| run.pct_time_static_hook_margin_near_boundary;
+        "`pct_time_static_hook_margin_near_boundary`, percent.";
     CartZmpMarginMeanM, "cart_zmp_margin_mean_m", "cart_zmp_margin_mean_m", |run| run.cart_zmp_margin_mean_m;
         "`cart_zmp_margin_mean_m`, m: the cart-table ZMP's margin (the study's controller code).";
     CartZmpMarginMinM, "cart_zmp_margin_min_m", "cart_zmp_margin_min_m", |run| run.cart_zmp_margin_min_m;
         "`cart_zmp_margin_min_m`, m.";
-    CartZmpPctTimeMarginBelow0_04, "cart_zmp_pct_time_margin_below_0_04", "cart_zmp_pct_time_margin_below_0_04", |run| run.cart_zmp_pct_time_margin_below_0_04;
-        "`cart_zmp_pct_time_margin_below_0_04`, percent.";
-    CartZmpPctTimeMarginBelow0, "cart_zmp_pct_time_margin_below_0", "cart_zmp_pct_time_margin_below_0", |run| run.cart_zmp_pct_time_margin_below_0;
-        "`cart_zmp_pct_time_margin_below_0`, percent.";
+    CartZmpPctTimeMarginNearBoundary, "cart_zmp_pct_time_margin_near_boundary", "cart_zmp_pct_time_margin_near_boundary", |run| run.cart_zmp_pct_time_margin_near_boundary;
+        "`cart_zmp_pct_time_margin_near_boundary`, percent.";
+    CartZmpPctTimeMarginViolation, "cart_zmp_pct_time_margin_violation", "cart_zmp_pct_time_margin_violation", |run| run.cart_zmp_pct_time_margin_violation;
+        "`cart_zmp_pct_time_margin_violation`, percent.";
     RmsEndQ1Rad, "rms_end_q1_rad", "rms_q_about_transient_end_rad[0]", |run| run.rms_q_about_transient_end_rad.map(|q| q[0]);
         "`rms_q_about_transient_end_rad[0]`, rad.";
     RmsEndQ2Rad, "rms_end_q2_rad", "rms_q_about_transient_end_rad[1]", |run| run.rms_q_about_transient_end_rad.map(|q| q[1]);
@@ -123,8 +123,8 @@ impl SummaryMetric {
     /// The three quantities of the study's design map, in its panel order: % time with margin
     /// below 0.04 m, % time below 0 (both meaningful for crawls only), A13 (all gaits).
     pub const DESIGN_MAP: [SummaryMetric; 3] = [
-        SummaryMetric::PctTimeMarginBelow0_04,
-        SummaryMetric::PctTimeMarginBelow0,
+        SummaryMetric::PctTimeMarginNearBoundary,
+        SummaryMetric::PctTimeMarginViolation,
         SummaryMetric::A13Rad,
     ];
 }
@@ -290,7 +290,7 @@ mod tests {
                 .push(&MetricsSample {
                     time_s: i as f64,
                     arm_q_rad: [sign * amp_q1, 0.0, 0.0],
-                    ee_force_w_n: [0.0; 3],
+                    hook_force_w_n: [0.0; 3],
                     pressure: None,
                     zmp_margin: SignedMargin {
                         kind,
@@ -317,9 +317,9 @@ mod tests {
     #[test]
     fn undefined_and_invalid_values() {
         assert_eq!(
-            RepetitionStats::from_values("pct_time_margin_below_0", [None::<f64>, None]),
+            RepetitionStats::from_values("pct_time_margin_violation", [None::<f64>, None]),
             Err(MetricsError::NoDefinedValues {
-                field: "pct_time_margin_below_0",
+                field: "pct_time_margin_violation",
                 count: 2
             })
         );
@@ -350,10 +350,11 @@ mod tests {
         assert!((a13.ud.std_sample.unwrap() - 0.02_f64.sqrt()).abs() < 1e-12);
         // Std error = sqrt(0.02 / 2 + 0 / 2) = 0.1.
         assert!((a13.delta_std_error.unwrap() - 0.1).abs() < 1e-12);
-        let near = DesignDelta::from_runs(SummaryMetric::PctTimeMarginBelow0_04, &ud, &d).unwrap();
+        let near =
+            DesignDelta::from_runs(SummaryMetric::PctTimeMarginNearBoundary, &ud, &d).unwrap();
         // UD: 50 % in both runs; D: 0 % and 25 %.
         assert!((near.delta - (50.0 - 12.5)).abs() < 1e-12);
-        let viol = DesignDelta::from_runs(SummaryMetric::PctTimeMarginBelow0, &ud, &d).unwrap();
+        let viol = DesignDelta::from_runs(SummaryMetric::PctTimeMarginViolation, &ud, &d).unwrap();
         assert!((viol.delta - 25.0).abs() < 1e-12);
     }
 
@@ -361,7 +362,7 @@ mod tests {
     fn trot_margin_delta_is_undefined_but_a13_is_not() {
         let trot = [run(0.2, &[0.1, -0.1], SupportKind::Line)];
         assert!(matches!(
-            DesignDelta::from_runs(SummaryMetric::PctTimeMarginBelow0, &trot, &trot),
+            DesignDelta::from_runs(SummaryMetric::PctTimeMarginViolation, &trot, &trot),
             Err(MetricsError::NoDefinedValues { count: 1, .. })
         ));
         let a13 = DesignDelta::from_runs(SummaryMetric::A13Rad, &trot, &trot).unwrap();
@@ -374,7 +375,7 @@ mod tests {
         let json = serde_json::to_string(&SummaryMetric::DESIGN_MAP).unwrap();
         assert_eq!(
             json,
-            r#"["pct_time_margin_below_0_04","pct_time_margin_below_0","a13_rad"]"#
+            r#"["pct_time_margin_near_boundary","pct_time_margin_violation","a13_rad"]"#
         );
         let back: SummaryMetric = serde_json::from_str(r#""rms_q2_rad""#).unwrap();
         assert_eq!(back, SummaryMetric::RmsQ2Rad);

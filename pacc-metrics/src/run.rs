@@ -153,7 +153,7 @@ pub struct MetricsSample {
     pub arm_q_rad: [f64; 3],
     /// Force exerted by the payload on the robot at the hook, world frame, in N (only its
     /// horizontal magnitude enters the metrics, so the sign convention does not matter here).
-    pub ee_force_w_n: [f64; 3],
+    pub hook_force_w_n: [f64; 3],
     /// ZMP margin and the kind of support it was measured against.
     pub zmp_margin: SignedMargin,
     /// The same support seen through the true contact forces (when the source has them).
@@ -231,7 +231,7 @@ pub enum SampleClass {
 ///     run.push(&MetricsSample {
 ///         time_s,
 ///         arm_q_rad: [q1, 0.5, 0.0],
-///         ee_force_w_n: [3.0, 4.0, -20.0],
+///         hook_force_w_n: [3.0, 4.0, -20.0],
 ///         zmp_margin: SignedMargin { kind: SupportKind::Polygon, margin_m: Some(0.05) },
 ///         pressure: None,
 ///     })?;
@@ -240,8 +240,8 @@ pub enum SampleClass {
 /// assert_eq!(summary.samples_used, 300);
 /// assert_eq!(summary.samples_excluded_transient, 100);
 /// assert!((summary.a13_rad.unwrap() - 0.1).abs() < 1e-12);
-/// assert!((summary.ee_force_xy_peak_n.unwrap() - 5.0).abs() < 1e-12);
-/// assert_eq!(summary.pct_time_margin_below_0_04, Some(0.0));
+/// assert!((summary.hook_force_xy_peak_n.unwrap() - 5.0).abs() < 1e-12);
+/// assert_eq!(summary.pct_time_margin_near_boundary, Some(0.0));
 /// # Ok::<(), pacc_metrics::MetricsError>(())
 /// ```
 #[derive(Debug, Clone, PartialEq)]
@@ -251,7 +251,7 @@ pub struct RunMetrics {
     first_used_time_s: Option<f64>,
     last_used_time_s: Option<f64>,
     arm_q_rad: [RunningStats; 3],
-    ee_force_xy_n: RunningStats,
+    hook_force_xy_n: RunningStats,
     zmp_margin_m: RunningStats,
     margin_below_near: FractionBelow,
     margin_below_violation: FractionBelow,
@@ -277,7 +277,7 @@ impl RunMetrics {
             first_used_time_s: None,
             last_used_time_s: None,
             arm_q_rad: [RunningStats::new(); 3],
-            ee_force_xy_n: RunningStats::new(),
+            hook_force_xy_n: RunningStats::new(),
             zmp_margin_m: RunningStats::new(),
             margin_below_near: FractionBelow::with_finite_threshold(config.near_boundary_margin_m),
             margin_below_violation: FractionBelow::with_finite_threshold(config.violation_margin_m),
@@ -339,8 +339,8 @@ impl RunMetrics {
         for (stats, q) in self.arm_q_rad.iter_mut().zip(sample.arm_q_rad) {
             stats.add_finite(q);
         }
-        let [fx, fy, _] = sample.ee_force_w_n;
-        self.ee_force_xy_n.add_finite(fx.hypot(fy));
+        let [fx, fy, _] = sample.hook_force_w_n;
+        self.hook_force_xy_n.add_finite(fx.hypot(fy));
         match sample.zmp_margin {
             SignedMargin {
                 kind: SupportKind::Polygon,
@@ -371,7 +371,7 @@ impl RunMetrics {
 
     /// Number of samples accumulated so far.
     pub fn samples_used(&self) -> u64 {
-        self.ee_force_xy_n.count()
+        self.hook_force_xy_n.count()
     }
 
     /// The run's metrics over the samples so far.
@@ -409,13 +409,13 @@ impl RunMetrics {
             a13_about_equilibrium_rad: rms_eq.map(|[q1, _, q3]| q1.hypot(q3)),
             arm_transient_end_rad: self.arm_transient_end_rad,
             rms_q_about_transient_end_rad: rms_about(self.arm_transient_end_rad),
-            ee_force_xy_rms_n: self.ee_force_xy_n.rms(),
-            ee_force_xy_peak_n: self.ee_force_xy_n.max(),
-            ee_force_xy_mean_n: self.ee_force_xy_n.mean(),
+            hook_force_xy_rms_n: self.hook_force_xy_n.rms(),
+            hook_force_xy_peak_n: self.hook_force_xy_n.max(),
+            hook_force_xy_mean_n: self.hook_force_xy_n.mean(),
             zmp_margin_mean_m: self.zmp_margin_m.mean(),
             zmp_margin_min_m: self.zmp_margin_m.min(),
-            pct_time_margin_below_0_04: self.margin_below_near.percent_below(),
-            pct_time_margin_below_0: self.margin_below_violation.percent_below(),
+            pct_time_margin_near_boundary: self.margin_below_near.percent_below(),
+            pct_time_margin_violation: self.margin_below_violation.percent_below(),
             margin_near_boundary_threshold_m: self.config.near_boundary_margin_m,
             margin_violation_threshold_m: self.config.violation_margin_m,
             samples_margin_used: self.zmp_margin_m.count(),
@@ -423,16 +423,16 @@ impl RunMetrics {
             samples_margin_undefined: self.samples_margin_undefined,
             cop_margin_mean_m: self.cop_margin_m.mean(),
             cop_margin_min_m: self.cop_margin_m.min(),
-            pct_time_cop_margin_below_0_04: self.cop_margin_below_near.percent_below(),
+            pct_time_cop_margin_near_boundary: self.cop_margin_below_near.percent_below(),
             zmp_cop_distance_rms_m: self.zmp_cop_distance_m.rms(),
             zmp_cop_distance_max_m: self.zmp_cop_distance_m.max(),
             static_hook_margin_mean_m: sh.margin_m.mean(),
-            pct_time_static_hook_margin_below_0_04: sh.below_near.percent_below(),
-            pct_time_static_hook_margin_below_0: sh.below_violation.percent_below(),
+            pct_time_static_hook_margin_near_boundary: sh.below_near.percent_below(),
+            pct_time_static_hook_margin_violation: sh.below_violation.percent_below(),
             cart_zmp_margin_mean_m: cz.margin_m.mean(),
             cart_zmp_margin_min_m: cz.margin_m.min(),
-            cart_zmp_pct_time_margin_below_0_04: cz.below_near.percent_below(),
-            cart_zmp_pct_time_margin_below_0: cz.below_violation.percent_below(),
+            cart_zmp_pct_time_margin_near_boundary: cz.below_near.percent_below(),
+            cart_zmp_pct_time_margin_violation: cz.below_violation.percent_below(),
         }
     }
 }
@@ -440,7 +440,7 @@ impl RunMetrics {
 fn is_finite_sample(s: &MetricsSample) -> bool {
     s.time_s.is_finite()
         && s.arm_q_rad.iter().all(|q| q.is_finite())
-        && s.ee_force_w_n.iter().all(|f| f.is_finite())
+        && s.hook_force_w_n.iter().all(|f| f.is_finite())
         && s.zmp_margin.margin_m.iter().all(|m| m.is_finite())
         && s.pressure.iter().all(|p| {
             p.cop_margin.margin_m.iter().all(|m| m.is_finite())
@@ -495,24 +495,29 @@ pub struct RunSummaryMetrics {
     #[serde(default)]
     pub rms_q_about_transient_end_rad: Option<[f64; 3]>,
     /// RMS of the horizontal end-effector force magnitude `|f_xy|`, in N.
-    pub ee_force_xy_rms_n: Option<f64>,
+    #[serde(alias = "ee_force_xy_rms_n")]
+    pub hook_force_xy_rms_n: Option<f64>,
     /// Peak of `|f_xy|`, in N.
-    pub ee_force_xy_peak_n: Option<f64>,
+    #[serde(alias = "ee_force_xy_peak_n")]
+    pub hook_force_xy_peak_n: Option<f64>,
     /// Mean of `|f_xy|`, in N.
-    pub ee_force_xy_mean_n: Option<f64>,
+    #[serde(alias = "ee_force_xy_mean_n")]
+    pub hook_force_xy_mean_n: Option<f64>,
     /// Mean ZMP margin over polygon-support samples, in m.
     pub zmp_margin_mean_m: Option<f64>,
     /// Minimum ZMP margin over polygon-support samples, in m.
     pub zmp_margin_min_m: Option<f64>,
     /// Percentage of polygon-support samples with margin `< margin_near_boundary_threshold_m`
     /// (0.04 m unless configured otherwise).
-    pub pct_time_margin_below_0_04: Option<f64>,
+    #[serde(alias = "pct_time_margin_below_0_04")]
+    pub pct_time_margin_near_boundary: Option<f64>,
     /// Percentage of polygon-support samples with margin `< margin_violation_threshold_m`
     /// (0 m unless configured otherwise).
-    pub pct_time_margin_below_0: Option<f64>,
-    /// Threshold behind `pct_time_margin_below_0_04`, in m.
+    #[serde(alias = "pct_time_margin_below_0")]
+    pub pct_time_margin_violation: Option<f64>,
+    /// Threshold behind `pct_time_margin_near_boundary`, in m.
     pub margin_near_boundary_threshold_m: f64,
-    /// Threshold behind `pct_time_margin_below_0`, in m.
+    /// Threshold behind `pct_time_margin_violation`, in m.
     pub margin_violation_threshold_m: f64,
     /// Used samples that entered the margin statistics (polygon support, defined margin).
     pub samples_margin_used: u64,
@@ -530,7 +535,8 @@ pub struct RunSummaryMetrics {
     /// Percentage of polygon-support samples whose CoP margin is below the near-boundary
     /// threshold.
     #[serde(default)]
-    pub pct_time_cop_margin_below_0_04: Option<f64>,
+    #[serde(alias = "pct_time_cop_margin_below_0_04")]
+    pub pct_time_cop_margin_near_boundary: Option<f64>,
     /// RMS of the horizontal ZMP-CoP distance over the used samples, in m.
     #[serde(default)]
     pub zmp_cop_distance_rms_m: Option<f64>,
@@ -540,12 +546,14 @@ pub struct RunSummaryMetrics {
     /// Mean ZMP margin with the hook force at its static value, polygon supports, in m.
     #[serde(default)]
     pub static_hook_margin_mean_m: Option<f64>,
-    /// `pct_time_margin_below_0_04` with the hook force at its static value.
+    /// `pct_time_margin_near_boundary` with the hook force at its static value.
     #[serde(default)]
-    pub pct_time_static_hook_margin_below_0_04: Option<f64>,
-    /// `pct_time_margin_below_0` with the hook force at its static value.
+    #[serde(alias = "pct_time_static_hook_margin_below_0_04")]
+    pub pct_time_static_hook_margin_near_boundary: Option<f64>,
+    /// `pct_time_margin_violation` with the hook force at its static value.
     #[serde(default)]
-    pub pct_time_static_hook_margin_below_0: Option<f64>,
+    #[serde(alias = "pct_time_static_hook_margin_below_0")]
+    pub pct_time_static_hook_margin_violation: Option<f64>,
     /// Mean margin of the cart-table ZMP ([`crate::cart_table_zmp_xy_w`], the stability
     /// metric of the study's controller code), polygon supports, in m.
     #[serde(default)]
@@ -553,12 +561,14 @@ pub struct RunSummaryMetrics {
     /// Minimum cart-table ZMP margin, polygon supports, in m.
     #[serde(default)]
     pub cart_zmp_margin_min_m: Option<f64>,
-    /// `pct_time_margin_below_0_04` of the cart-table ZMP.
+    /// `pct_time_margin_near_boundary` of the cart-table ZMP.
     #[serde(default)]
-    pub cart_zmp_pct_time_margin_below_0_04: Option<f64>,
-    /// `pct_time_margin_below_0` of the cart-table ZMP.
+    #[serde(alias = "cart_zmp_pct_time_margin_below_0_04")]
+    pub cart_zmp_pct_time_margin_near_boundary: Option<f64>,
+    /// `pct_time_margin_violation` of the cart-table ZMP.
     #[serde(default)]
-    pub cart_zmp_pct_time_margin_below_0: Option<f64>,
+    #[serde(alias = "cart_zmp_pct_time_margin_below_0")]
+    pub cart_zmp_pct_time_margin_violation: Option<f64>,
 }
 
 #[cfg(test)]
@@ -577,7 +587,7 @@ mod tests {
         MetricsSample {
             time_s,
             arm_q_rad: q,
-            ee_force_w_n: f,
+            hook_force_w_n: f,
             zmp_margin: SignedMargin { kind, margin_m: m },
             pressure: None,
         }
@@ -619,8 +629,8 @@ mod tests {
         let mean = s.mean_q_rad.unwrap();
         assert!((mean[0] - 0.2).abs() < 1e-12 && (mean[1] + 0.8).abs() < 1e-12);
         assert!((s.a13_rad.unwrap() - expected[0].hypot(expected[2])).abs() < 1e-12);
-        assert!((s.ee_force_xy_rms_n.unwrap() - 2.0 / 2.0_f64.sqrt()).abs() < 1e-12);
-        assert!((s.ee_force_xy_peak_n.unwrap() - 2.0).abs() < 1e-6);
+        assert!((s.hook_force_xy_rms_n.unwrap() - 2.0 / 2.0_f64.sqrt()).abs() < 1e-12);
+        assert!((s.hook_force_xy_peak_n.unwrap() - 2.0).abs() < 1e-6);
         assert_eq!(s.first_used_time_s, Some(5.0));
         assert!((s.last_used_time_s.unwrap() - 14.999).abs() < 1e-9);
         // At t = 5 s (the end of the transient) the sines are at zero and the cosine at one:
@@ -665,17 +675,17 @@ mod tests {
         let s = run.summary();
         assert!((s.cop_margin_mean_m.unwrap() - 0.04).abs() < 1e-12);
         assert_eq!(s.cop_margin_min_m, Some(0.03));
-        assert_eq!(s.pct_time_cop_margin_below_0_04, Some(50.0));
+        assert_eq!(s.pct_time_cop_margin_near_boundary, Some(50.0));
         let rms = ((500.0 * 9e-6 + 500.0 * 16e-6 + 1e-4) / 1001.0_f64).sqrt();
         assert!((s.zmp_cop_distance_rms_m.unwrap() - rms).abs() < 1e-12);
         assert_eq!(s.zmp_cop_distance_max_m, Some(0.01));
-        assert_eq!(s.pct_time_static_hook_margin_below_0_04, Some(25.0));
-        assert_eq!(s.pct_time_static_hook_margin_below_0, Some(0.0));
+        assert_eq!(s.pct_time_static_hook_margin_near_boundary, Some(25.0));
+        assert_eq!(s.pct_time_static_hook_margin_violation, Some(0.0));
         assert!((s.static_hook_margin_mean_m.unwrap() - 0.065).abs() < 1e-12);
         assert!((s.cart_zmp_margin_mean_m.unwrap() - (0.1 * -0.01 + 0.9 * 0.06)).abs() < 1e-12);
         assert_eq!(s.cart_zmp_margin_min_m, Some(-0.01));
-        assert_eq!(s.cart_zmp_pct_time_margin_below_0_04, Some(10.0));
-        assert_eq!(s.cart_zmp_pct_time_margin_below_0, Some(10.0));
+        assert_eq!(s.cart_zmp_pct_time_margin_near_boundary, Some(10.0));
+        assert_eq!(s.cart_zmp_pct_time_margin_violation, Some(10.0));
         // Without pressure samples the fields stay undefined.
         let mut bare = RunMetrics::new(RunMetricsConfig::new(0.0).unwrap());
         bare.push(&sample(0.0, [0.0; 3], [0.0; 3], POLY, Some(0.1)))
@@ -768,8 +778,8 @@ mod tests {
         assert_eq!(s.samples_margin_not_polygon, 2);
         assert_eq!(s.samples_margin_undefined, 1);
         // Below 0.04: 0.039, 0.0, -0.02 -> 3 of 8. Below 0: -0.02 -> 1 of 8.
-        assert_eq!(s.pct_time_margin_below_0_04, Some(37.5));
-        assert_eq!(s.pct_time_margin_below_0, Some(12.5));
+        assert_eq!(s.pct_time_margin_near_boundary, Some(37.5));
+        assert_eq!(s.pct_time_margin_violation, Some(12.5));
         assert_eq!(s.zmp_margin_min_m, Some(-0.02));
         let mean = margins.iter().sum::<f64>() / 8.0;
         assert!((s.zmp_margin_mean_m.unwrap() - mean).abs() < 1e-15);
@@ -787,8 +797,8 @@ mod tests {
                 .unwrap();
         }
         let s = run.summary();
-        assert_eq!(s.pct_time_margin_below_0_04, Some(75.0));
-        assert_eq!(s.pct_time_margin_below_0, Some(25.0));
+        assert_eq!(s.pct_time_margin_near_boundary, Some(75.0));
+        assert_eq!(s.pct_time_margin_violation, Some(25.0));
         assert_eq!(s.margin_near_boundary_threshold_m, 0.1);
         assert_eq!(s.margin_violation_threshold_m, 0.05);
     }
@@ -817,7 +827,7 @@ mod tests {
         assert_eq!(s.rms_q_rad, Some([0.0; 3]));
         assert_eq!(s.mean_q_rad, Some([0.1, 0.2, 0.3]));
         assert_eq!(s.zmp_margin_mean_m, Some(0.1));
-        assert_eq!(s.ee_force_xy_peak_n, Some(1.0));
+        assert_eq!(s.hook_force_xy_peak_n, Some(1.0));
     }
 
     #[test]
@@ -846,7 +856,7 @@ mod tests {
         let json = serde_json::to_value(&s).unwrap();
         assert!(json["rms_q_rad"].is_null());
         assert!(json["zmp_margin_min_m"].is_null());
-        assert!(json["pct_time_margin_below_0"].is_null());
+        assert!(json["pct_time_margin_violation"].is_null());
         assert_eq!(json["samples_used"], 0);
         let back: RunSummaryMetrics = serde_json::from_value(json).unwrap();
         assert_eq!(back, s);
@@ -868,7 +878,7 @@ mod tests {
         let s = run.summary();
         assert_eq!(s.samples_margin_not_polygon, 5);
         assert_eq!(s.zmp_margin_mean_m, None);
-        assert_eq!(s.pct_time_margin_below_0_04, None);
+        assert_eq!(s.pct_time_margin_near_boundary, None);
         assert_eq!(s.a13_rad, Some(0.0));
     }
 
@@ -880,12 +890,12 @@ mod tests {
         for key in [
             "rms_q_rad",
             "a13_rad",
-            "ee_force_xy_rms_n",
-            "ee_force_xy_peak_n",
+            "hook_force_xy_rms_n",
+            "hook_force_xy_peak_n",
             "zmp_margin_mean_m",
             "zmp_margin_min_m",
-            "pct_time_margin_below_0_04",
-            "pct_time_margin_below_0",
+            "pct_time_margin_near_boundary",
+            "pct_time_margin_violation",
             "samples_used",
             "samples_excluded_transient",
             "samples_invalid",

@@ -462,7 +462,7 @@ mod tests {
             robot_mass_kg: 24.0,
             com_w_m: [0.2, 0.0, 0.4],
             com_acc_w_mps2: [0.0; 3],
-            hook_force_on_robot_w_n: [0.0; 3],
+            hook_force_w_n: [0.0; 3],
             hook_w_m: [0.0; 3],
         };
         let zmp = zmp_on_ground(&input, &ZmpConfig::default()).unwrap();

@@ -232,7 +232,7 @@ pub struct ZmpInput {
     pub com_acc_w_mps2: [f64; 3],
     /// Force exerted by the payload on the robot at the hook, world frame, in N
     /// (hanging payload: negative z).
-    pub hook_force_on_robot_w_n: [f64; 3],
+    pub hook_force_w_n: [f64; 3],
     /// Hook (point of application of the force), world frame, in m.
     pub hook_w_m: [f64; 3],
 }
@@ -247,7 +247,7 @@ pub struct ZmpInput {
 ///     robot_mass_kg: 20.0,
 ///     com_w_m: [0.0, 0.0, 0.4],
 ///     com_acc_w_mps2: [0.0; 3],
-///     hook_force_on_robot_w_n: [0.0, 0.0, -5.0 * 9.81],
+///     hook_force_w_n: [0.0, 0.0, -5.0 * 9.81],
 ///     hook_w_m: [0.5, 0.0, 0.4],
 /// };
 /// let zmp = zmp_on_ground(&input, &ZmpConfig::default())?;
@@ -279,11 +279,11 @@ pub fn zmp_on_ground(input: &ZmpInput, config: &ZmpConfig) -> Result<Zmp, Metric
     )?;
     let f = ensure_finite_vec(
         [
-            "hook_force_on_robot_w_n[0]",
-            "hook_force_on_robot_w_n[1]",
-            "hook_force_on_robot_w_n[2]",
+            "hook_force_w_n[0]",
+            "hook_force_w_n[1]",
+            "hook_force_w_n[2]",
         ],
-        input.hook_force_on_robot_w_n,
+        input.hook_force_w_n,
     )?;
     let c = ensure_finite_vec(["com_w_m[0]", "com_w_m[1]", "com_w_m[2]"], input.com_w_m)?;
     let e = ensure_finite_vec(
@@ -365,7 +365,7 @@ mod tests {
             robot_mass_kg: 24.0,
             com_w_m,
             com_acc_w_mps2: [0.0; 3],
-            hook_force_on_robot_w_n: [0.0; 3],
+            hook_force_w_n: [0.0; 3],
             hook_w_m: [0.0; 3],
         }
     }
@@ -396,7 +396,7 @@ mod tests {
             let c = [0.02, 0.01, 0.42];
             let e = [0.56, -0.03, 0.40];
             let input = ZmpInput {
-                hook_force_on_robot_w_n: [0.0, 0.0, -payload_kg * G],
+                hook_force_w_n: [0.0, 0.0, -payload_kg * G],
                 hook_w_m: e,
                 ..still_robot(c)
             };
@@ -441,7 +441,7 @@ mod tests {
         // A backward pull of 10 N at 0.4 m height on a still 24 kg robot: the ground must
         // resist a pitching moment of 4 N m -> ZMP moves back by 4 / (24 g).
         let input = ZmpInput {
-            hook_force_on_robot_w_n: [-10.0, 0.0, 0.0],
+            hook_force_w_n: [-10.0, 0.0, 0.0],
             hook_w_m: [0.5, 0.0, 0.4],
             ..still_robot([0.0, 0.0, 0.45])
         };
@@ -458,14 +458,14 @@ mod tests {
             robot_mass_kg: 23.0,
             com_w_m: [0.05, 0.03, 0.4],
             com_acc_w_mps2: [0.3, 0.7, -0.5],
-            hook_force_on_robot_w_n: [2.0, -3.0, -30.0],
+            hook_force_w_n: [2.0, -3.0, -30.0],
             hook_w_m: [0.55, 0.04, 0.38],
         };
         let mirror = |v: [f64; 3]| [v[0], -v[1], v[2]];
         let mirrored = ZmpInput {
             com_w_m: mirror(input.com_w_m),
             com_acc_w_mps2: mirror(input.com_acc_w_mps2),
-            hook_force_on_robot_w_n: mirror(input.hook_force_on_robot_w_n),
+            hook_force_w_n: mirror(input.hook_force_w_n),
             hook_w_m: mirror(input.hook_w_m),
             ..input
         };
@@ -476,7 +476,7 @@ mod tests {
         let symmetric = ZmpInput {
             com_w_m: [0.05, 0.0, 0.4],
             com_acc_w_mps2: [0.3, 0.0, -0.5],
-            hook_force_on_robot_w_n: [2.0, 0.0, -30.0],
+            hook_force_w_n: [2.0, 0.0, -30.0],
             hook_w_m: [0.55, 0.0, 0.38],
             ..input
         };
@@ -489,7 +489,7 @@ mod tests {
             robot_mass_kg: 23.0,
             com_w_m: [0.05, 0.03, 0.4],
             com_acc_w_mps2: [0.3, 0.7, -0.5],
-            hook_force_on_robot_w_n: [2.0, -3.0, -30.0],
+            hook_force_w_n: [2.0, -3.0, -30.0],
             hook_w_m: [0.55, 0.04, 0.38],
         };
         let h = 0.12;
@@ -533,7 +533,7 @@ mod tests {
             robot_mass_kg: m,
             com_w_m: c,
             com_acc_w_mps2: [0.0; 3],
-            hook_force_on_robot_w_n: [0.0, 0.0, -payload_n],
+            hook_force_w_n: [0.0, 0.0, -payload_n],
             hook_w_m: e,
         };
         let config = ZmpConfig::default();
@@ -550,7 +550,7 @@ mod tests {
             robot_mass_kg: 23.5,
             com_w_m: [0.07, -0.04, 0.41],
             com_acc_w_mps2: [0.8, -0.6, 1.1],
-            hook_force_on_robot_w_n: [3.0, 1.5, -22.0],
+            hook_force_w_n: [3.0, 1.5, -22.0],
             hook_w_m: [0.52, 0.06, 0.37],
         };
         let [px, py] = xy(&input, &ZmpConfig::default());
@@ -567,7 +567,7 @@ mod tests {
             input.robot_mass_kg * (input.com_acc_w_mps2[i] - GRAVITY_W_MPS2[i])
         });
         let m1 = cross(sub(input.com_w_m, p), a_n);
-        let m2 = cross(sub(input.hook_w_m, p), input.hook_force_on_robot_w_n);
+        let m2 = cross(sub(input.hook_w_m, p), input.hook_force_w_n);
         assert!((m1[0] - m2[0]).abs() < 1e-12);
         assert!((m1[1] - m2[1]).abs() < 1e-12);
     }

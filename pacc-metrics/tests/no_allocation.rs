@@ -56,7 +56,7 @@ fn per_sample_path_does_not_allocate() {
                 robot_mass_kg: 24.0,
                 com_w_m: [0.02 * phase, 0.01, 0.42],
                 com_acc_w_mps2: [0.3 * phase, 0.0, 0.1],
-                hook_force_on_robot_w_n: [2.0 * phase, 0.5, -19.6],
+                hook_force_w_n: [2.0 * phase, 0.5, -19.6],
                 hook_w_m: [0.52, 0.0, 0.45],
             },
             &zmp_config,
@@ -65,7 +65,7 @@ fn per_sample_path_does_not_allocate() {
         run.push(&MetricsSample {
             time_s,
             arm_q_rad: [0.1 * phase, -0.6, 0.05 * phase],
-            ee_force_w_n: [2.0 * phase, 0.5, -19.6],
+            hook_force_w_n: [2.0 * phase, 0.5, -19.6],
             pressure: None,
             zmp_margin: support.zmp_margin(&zmp),
         })

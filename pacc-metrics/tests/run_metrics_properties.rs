@@ -48,7 +48,7 @@ fn sample_of(time_s: f64, s: &Step) -> MetricsSample {
     let mut sample = MetricsSample {
         time_s,
         arm_q_rad: s.q_rad,
-        ee_force_w_n: s.f_n,
+        hook_force_w_n: s.f_n,
         pressure: None,
         zmp_margin: SignedMargin {
             kind: s.kind,
@@ -57,7 +57,7 @@ fn sample_of(time_s: f64, s: &Step) -> MetricsSample {
     };
     match s.nan_at {
         Some(i @ 0..=2) => sample.arm_q_rad[i] = f64::NAN,
-        Some(i @ 3..=5) => sample.ee_force_w_n[i - 3] = f64::INFINITY,
+        Some(i @ 3..=5) => sample.hook_force_w_n[i - 3] = f64::INFINITY,
         Some(6) => sample.zmp_margin.margin_m = Some(f64::NAN),
         Some(_) => sample.time_s = f64::NAN,
         None => {}
@@ -139,7 +139,7 @@ proptest! {
         if fxy.is_empty() {
             prop_assert_eq!(summary.rms_q_rad, None);
             prop_assert_eq!(summary.a13_rad, None);
-            prop_assert_eq!(summary.ee_force_xy_rms_n, None);
+            prop_assert_eq!(summary.hook_force_xy_rms_n, None);
         } else {
             let rms: Vec<f64> = q.iter().map(|qi| rms_about_mean(qi)).collect();
             let got = summary.rms_q_rad.unwrap();
@@ -149,26 +149,26 @@ proptest! {
             }
             prop_assert!(close(summary.a13_rad, Some((rms[0].powi(2) + rms[2].powi(2)).sqrt())));
             let force_rms = (fxy.iter().map(|f| f * f).sum::<f64>() / fxy.len() as f64).sqrt();
-            prop_assert!(close(summary.ee_force_xy_rms_n, Some(force_rms)));
-            prop_assert!(close(summary.ee_force_xy_mean_n, Some(mean(&fxy))));
+            prop_assert!(close(summary.hook_force_xy_rms_n, Some(force_rms)));
+            prop_assert!(close(summary.hook_force_xy_mean_n, Some(mean(&fxy))));
             let peak = fxy.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-            prop_assert!(close(summary.ee_force_xy_peak_n, Some(peak)));
+            prop_assert!(close(summary.hook_force_xy_peak_n, Some(peak)));
         }
 
         if margins.is_empty() {
             prop_assert_eq!(summary.zmp_margin_mean_m, None);
             prop_assert_eq!(summary.zmp_margin_min_m, None);
-            prop_assert_eq!(summary.pct_time_margin_below_0_04, None);
-            prop_assert_eq!(summary.pct_time_margin_below_0, None);
+            prop_assert_eq!(summary.pct_time_margin_near_boundary, None);
+            prop_assert_eq!(summary.pct_time_margin_violation, None);
         } else {
             let n = margins.len() as f64;
             let pct = |t: f64| 100.0 * margins.iter().filter(|&&m| m < t).count() as f64 / n;
             prop_assert!(close(summary.zmp_margin_mean_m, Some(mean(&margins))));
             let min = margins.iter().copied().fold(f64::INFINITY, f64::min);
             prop_assert_eq!(summary.zmp_margin_min_m, Some(min));
-            prop_assert!(close(summary.pct_time_margin_below_0_04, Some(pct(0.04))));
-            prop_assert!(close(summary.pct_time_margin_below_0, Some(pct(0.0))));
-            let p = summary.pct_time_margin_below_0_04.unwrap();
+            prop_assert!(close(summary.pct_time_margin_near_boundary, Some(pct(0.04))));
+            prop_assert!(close(summary.pct_time_margin_violation, Some(pct(0.0))));
+            let p = summary.pct_time_margin_near_boundary.unwrap();
             prop_assert!((0.0..=100.0).contains(&p));
         }
     }

@@ -35,15 +35,15 @@ proptest! {
     #[test]
     fn zmp_equals_centre_of_pressure_of_consistent_contact_forces(
         contacts in prop::collection::vec(contact(), 1..=4),
-        hook_force_on_robot_w_n in (-10.0f64..10.0, -10.0f64..10.0, -60.0f64..5.0)
+        hook_force_w_n in (-10.0f64..10.0, -10.0f64..10.0, -60.0f64..5.0)
             .prop_map(|(x, y, z)| [x, y, z]),
         hook_w_m in (0.3f64..0.7, -0.2f64..0.2, 0.2f64..0.6).prop_map(|(x, y, z)| [x, y, z]),
         robot_mass_kg in 15.0f64..30.0,
         com_z_m in 0.3f64..0.5,
     ) {
         // Resultant A = sum R_i + F and moment M0 = sum r_i x f_i about the origin.
-        let mut resultant = hook_force_on_robot_w_n;
-        let mut moment = cross(hook_w_m, hook_force_on_robot_w_n);
+        let mut resultant = hook_force_w_n;
+        let mut moment = cross(hook_w_m, hook_force_w_n);
         let (mut cop_num, mut normal_n) = ([0.0; 2], 0.0);
         for ([x, y], f) in &contacts {
             let m = cross([*x, *y, 0.0], *f);
@@ -66,7 +66,7 @@ proptest! {
             com_z_m,
         ];
         let zmp = zmp_on_ground(
-            &ZmpInput { robot_mass_kg, com_w_m, com_acc_w_mps2, hook_force_on_robot_w_n, hook_w_m },
+            &ZmpInput { robot_mass_kg, com_w_m, com_acc_w_mps2, hook_force_w_n, hook_w_m },
             &ZmpConfig::default(),
         )
         .unwrap();
@@ -87,7 +87,7 @@ proptest! {
             robot_mass_kg,
             com_w_m: [0.0, 0.0, 0.4],
             com_acc_w_mps2: [0.5, 0.0, acc_z_mps2],
-            hook_force_on_robot_w_n: [0.0, 0.0, hook_force_z_n],
+            hook_force_w_n: [0.0, 0.0, hook_force_z_n],
             hook_w_m: [0.5, 0.0, 0.4],
         };
         let zmp = zmp_on_ground(&input, &ZmpConfig::new(0.0, threshold_n).unwrap()).unwrap();

@@ -53,7 +53,7 @@ fn walk(gait: &str, duration_s: f64) -> Result<(f64, f64, f64, f64), String> {
         let time_s = tick as f64 * DT_S;
         let state = plant.state(time_s, dq);
         if time_s >= start_s && x0.is_none() {
-            x0 = Some(state.base_pos_w.x);
+            x0 = Some(state.base_pos_w_m.x);
         }
         let torques = controller
             .tick(DT_S, &state, &Command::walk_forward(0.1))
@@ -61,12 +61,12 @@ fn walk(gait: &str, duration_s: f64) -> Result<(f64, f64, f64, f64), String> {
         dq = plant
             .step(&controller, &torques)
             .ok_or(format!("a foot went out of reach at {time_s:.2} s"))?;
-        let z = plant.base_pos_w().z;
+        let z = plant.base_pos_w_m().z;
         let (roll, pitch, _) = plant.rot_w.euler_angles();
         (z_min, z_max) = (z.min(z_min), z.max(z_max));
         tilt = tilt.max(roll.abs()).max(pitch.abs());
     }
-    let distance_m = plant.base_pos_w().x - x0.unwrap_or(0.0);
+    let distance_m = plant.base_pos_w_m().x - x0.unwrap_or(0.0);
     Ok((distance_m, z_min, z_max, tilt))
 }
 

@@ -91,45 +91,45 @@ impl Crawl {
 #[derive(Clone, Copy)]
 struct Body {
     rpy_rad: Vector3<f64>,
-    com_pos_w: Vector3<f64>,
-    angvel_w: Vector3<f64>,
-    com_vel_w: Vector3<f64>,
+    com_pos_w_m: Vector3<f64>,
+    angvel_w_radps: Vector3<f64>,
+    com_vel_w_mps: Vector3<f64>,
 }
 
 /// An owned copy of one MPC input (the replayed sequence).
 struct RecordedInput {
     input: MpcInput<'static>,
     contact_plan: Vec<[bool; 4]>,
-    foot_pos_w: Vec<[Vector3<f64>; 4]>,
+    foot_pos_w_m: Vec<[Vector3<f64>; 4]>,
 }
 
 impl RecordedInput {
     fn of(input: &MpcInput) -> Self {
         Self {
             input: MpcInput {
-                com_pos_w: input.com_pos_w,
-                com_vel_w: input.com_vel_w,
+                com_pos_w_m: input.com_pos_w_m,
+                com_vel_w_mps: input.com_vel_w_mps,
                 rpy_rad: input.rpy_rad,
-                angvel_w: input.angvel_w,
-                com_vel_ref_w: input.com_vel_ref_w,
+                angvel_w_radps: input.angvel_w_radps,
+                com_vel_ref_w_mps: input.com_vel_ref_w_mps,
                 yaw_rate_ref_radps: input.yaw_rate_ref_radps,
                 com_height_ref_m: input.com_height_ref_m,
                 rpy_ref_rad: input.rpy_ref_rad,
                 contact_plan: &[],
-                foot_pos_w: &[],
-                ext_force_w: input.ext_force_w,
-                ext_point_w: input.ext_point_w,
-                ext_torque_w: input.ext_torque_w,
+                foot_pos_w_m: &[],
+                hook_force_w_n: input.hook_force_w_n,
+                hook_pos_w_m: input.hook_pos_w_m,
+                ext_torque_w_nm: input.ext_torque_w_nm,
             },
             contact_plan: input.contact_plan.to_vec(),
-            foot_pos_w: input.foot_pos_w.to_vec(),
+            foot_pos_w_m: input.foot_pos_w_m.to_vec(),
         }
     }
 
     fn input(&self) -> MpcInput<'_> {
         MpcInput {
             contact_plan: &self.contact_plan,
-            foot_pos_w: &self.foot_pos_w,
+            foot_pos_w_m: &self.foot_pos_w_m,
             ..self.input
         }
     }
@@ -153,14 +153,14 @@ fn percentile(sorted: &[f64], p: f64) -> f64 {
 fn touchdown_point(
     crawl: &Crawl,
     leg: usize,
-    com_pos_w: &Vector3<f64>,
+    com_pos_w_m: &Vector3<f64>,
     now_s: f64,
     t_td_s: f64,
 ) -> Vector3<f64> {
     let ahead = SPEED_MPS * (t_td_s - now_s) + SPEED_MPS * crawl.stance_duration_s() / 2.0;
     Vector3::new(
-        com_pos_w.x + NOMINAL_FOOT_XY_M[leg][0] + ahead,
-        com_pos_w.y + NOMINAL_FOOT_XY_M[leg][1],
+        com_pos_w_m.x + NOMINAL_FOOT_XY_M[leg][0] + ahead,
+        com_pos_w_m.y + NOMINAL_FOOT_XY_M[leg][1],
         0.0,
     )
 }
@@ -173,16 +173,16 @@ fn run(srbd: &SrbdParams, config: MpcConfig) -> RunStats {
     let inertia_inv_b = srbd.inertia_b_kgm2.try_inverse().unwrap();
     let mut body = Body {
         rpy_rad: Vector3::zeros(),
-        com_pos_w: Vector3::new(0.0, 0.0, HEIGHT_M),
-        angvel_w: Vector3::zeros(),
-        com_vel_w: Vector3::zeros(),
+        com_pos_w_m: Vector3::new(0.0, 0.0, HEIGHT_M),
+        angvel_w_radps: Vector3::zeros(),
+        com_vel_w_mps: Vector3::zeros(),
     };
     let mut feet_w: [Vector3<f64>; 4] = std::array::from_fn(|i| {
         Vector3::new(NOMINAL_FOOT_XY_M[i][0], NOMINAL_FOOT_XY_M[i][1], 0.0)
     });
     let mut was_stance = [true; 4];
     let mut contact_plan = vec![[true; 4]; n];
-    let mut foot_pos_w = vec![feet_w; n];
+    let mut foot_pos_w_m = vec![feet_w; n];
     let payload_force_w = Vector3::new(0.0, 0.0, -35.0);
     let hook_offset_b = Vector3::new(0.55, 0.0, 0.05);
     let mut stats = RunStats {
@@ -194,14 +194,14 @@ fn run(srbd: &SrbdParams, config: MpcConfig) -> RunStats {
         mean_speed_mps: 0.0,
         max_slack_m: 0.0,
     };
-    let x_start = body.com_pos_w.x;
+    let x_start = body.com_pos_w_m.x;
     let mut t = 0.0;
     for _ in 0..SOLVES {
         // Touchdowns since the last solve move the foot to its planned point.
         for leg in 0..4 {
             let stance = crawl.in_stance(leg, t);
             if stance && !was_stance[leg] {
-                feet_w[leg] = touchdown_point(&crawl, leg, &body.com_pos_w, t, t);
+                feet_w[leg] = touchdown_point(&crawl, leg, &body.com_pos_w_m, t, t);
             }
             was_stance[leg] = stance;
         }
@@ -210,32 +210,32 @@ fn run(srbd: &SrbdParams, config: MpcConfig) -> RunStats {
                 contact_plan[k][leg] = crawl.in_stance(leg, t + k as f64 * dt);
                 // The first swing sample in steps 0..=k decides the foot's planned point.
                 let first_swing = (0..=k).find(|&j| !crawl.in_stance(leg, t + j as f64 * dt));
-                foot_pos_w[k][leg] = match first_swing {
+                foot_pos_w_m[k][leg] = match first_swing {
                     None => feet_w[leg],
                     Some(j) => {
                         let t_td = crawl.next_touchdown_s(leg, t + j as f64 * dt);
-                        touchdown_point(&crawl, leg, &body.com_pos_w, t, t_td)
+                        touchdown_point(&crawl, leg, &body.com_pos_w_m, t, t_td)
                     }
                 };
             }
         }
         let yaw = body.rpy_rad.z;
         let rz = Rotation3::from_axis_angle(&Vector3::z_axis(), yaw);
-        let ext_point_w = body.com_pos_w + rz * hook_offset_b;
+        let hook_pos_w_m = body.com_pos_w_m + rz * hook_offset_b;
         let input = MpcInput {
-            com_pos_w: body.com_pos_w,
-            com_vel_w: body.com_vel_w,
+            com_pos_w_m: body.com_pos_w_m,
+            com_vel_w_mps: body.com_vel_w_mps,
             rpy_rad: body.rpy_rad,
-            angvel_w: body.angvel_w,
-            com_vel_ref_w: rz * Vector3::new(SPEED_MPS, 0.0, 0.0),
+            angvel_w_radps: body.angvel_w_radps,
+            com_vel_ref_w_mps: rz * Vector3::new(SPEED_MPS, 0.0, 0.0),
             yaw_rate_ref_radps: 0.0,
             com_height_ref_m: HEIGHT_M,
             rpy_ref_rad: Vector3::new(0.0, 0.0, yaw),
             contact_plan: &contact_plan,
-            foot_pos_w: &foot_pos_w,
-            ext_force_w: payload_force_w,
-            ext_point_w,
-            ext_torque_w: Vector3::zeros(),
+            foot_pos_w_m: &foot_pos_w_m,
+            hook_force_w_n: payload_force_w,
+            hook_pos_w_m,
+            ext_torque_w_nm: Vector3::zeros(),
         };
         stats.inputs.push(RecordedInput::of(&input));
         let sol = mpc.solve(&input).expect("finite input");
@@ -243,29 +243,29 @@ fn run(srbd: &SrbdParams, config: MpcConfig) -> RunStats {
         stats.solver_us.push(sol.solver_time_s * 1e6);
         stats.iterations.push(sol.iterations);
         stats.max_slack_m = stats.max_slack_m.max(sol.support_slack_max_m);
-        let forces = sol.forces_w;
+        let forces = sol.grf_w_n;
         // Plant: the same rigid body, forces held until the next solve.
         let steps = (MPC_PERIOD_S / PLANT_DT_S).round() as usize;
         for _ in 0..steps {
             let rz = *Rotation3::from_axis_angle(&Vector3::z_axis(), body.rpy_rad.z).matrix();
             let iw_inv = rz * inertia_inv_b * rz.transpose();
             let mut force = payload_force_w + Vector3::new(0.0, 0.0, -srbd.mass_kg * GRAVITY_MPS2);
-            let mut moment = (ext_point_w - body.com_pos_w).cross(&payload_force_w);
+            let mut moment = (hook_pos_w_m - body.com_pos_w_m).cross(&payload_force_w);
             for leg in 0..4 {
                 if crawl.in_stance(leg, t) {
                     force += forces[leg];
-                    moment += (feet_w[leg] - body.com_pos_w).cross(&forces[leg]);
+                    moment += (feet_w[leg] - body.com_pos_w_m).cross(&forces[leg]);
                 }
             }
-            body.com_vel_w += force / srbd.mass_kg * PLANT_DT_S;
-            body.com_pos_w += body.com_vel_w * PLANT_DT_S;
-            body.angvel_w += iw_inv * moment * PLANT_DT_S;
-            body.rpy_rad += rz.transpose() * body.angvel_w * PLANT_DT_S;
+            body.com_vel_w_mps += force / srbd.mass_kg * PLANT_DT_S;
+            body.com_pos_w_m += body.com_vel_w_mps * PLANT_DT_S;
+            body.angvel_w_radps += iw_inv * moment * PLANT_DT_S;
+            body.rpy_rad += rz.transpose() * body.angvel_w_radps * PLANT_DT_S;
             t += PLANT_DT_S;
         }
     }
     stats.failures = mpc.stats().failures;
-    stats.mean_speed_mps = (body.com_pos_w.x - x_start) / (t - crawl.start_s);
+    stats.mean_speed_mps = (body.com_pos_w_m.x - x_start) / (t - crawl.start_s);
     stats
 }
 
@@ -453,7 +453,7 @@ fn replay(
             out.solve_us.push(sol.solve_time_s * 1e6);
             if r == 0 {
                 out.iterations.push(sol.iterations);
-                out.forces.push(sol.forces_w);
+                out.forces.push(sol.grf_w_n);
             }
         }
         if r == 0 {

@@ -304,7 +304,7 @@ impl Default for ArmEstimatorConfig {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ArmWrenchEstimate {
     /// Force of the payload on the robot at the hook, world frame, N.
-    pub force_w_n: Vector3<f64>,
+    pub hook_force_w_n: Vector3<f64>,
     /// Hook position, world frame, m.
     pub hook_pos_w_m: Vector3<f64>,
     /// Smallest singular value of the hook Jacobian at this pose, m/rad.
@@ -316,7 +316,7 @@ pub struct ArmWrenchEstimate {
 impl Default for ArmWrenchEstimate {
     fn default() -> Self {
         Self {
-            force_w_n: Vector3::zeros(),
+            hook_force_w_n: Vector3::zeros(),
             hook_pos_w_m: Vector3::zeros(),
             jacobian_sigma_min_m: 0.0,
             near_singular: false,
@@ -332,7 +332,7 @@ impl Default for ArmWrenchEstimate {
 ///
 /// let mut est = ArmWrenchEstimator::new(ArmParams::pacc_default(), ArmEstimatorConfig::default()).unwrap();
 /// let w = est.estimate(&Vector3::new(0.0, 0.0, 0.35), &UnitQuaternion::identity(), &[0.0, 0.3, -0.2], &[0.0; 3]);
-/// assert!(w.force_w_n.iter().all(|f| f.is_finite()));
+/// assert!(w.hook_force_w_n.iter().all(|f| f.is_finite()));
 /// assert!(w.hook_pos_w_m.z > 0.0);
 /// ```
 #[derive(Debug, Clone)]
@@ -413,7 +413,7 @@ impl ArmWrenchEstimator {
             self.near_singular_count += 1;
         }
         self.last = ArmWrenchEstimate {
-            force_w_n: base_rot_w * force_b,
+            hook_force_w_n: base_rot_w * force_b,
             hook_pos_w_m: base_pos_w_m + base_rot_w * kin.hook_b_m,
             jacobian_sigma_min_m: sigma_min,
             near_singular,
@@ -563,9 +563,13 @@ mod tests {
         let mut est = ArmWrenchEstimator::new(p, ArmEstimatorConfig::default()).unwrap();
         let w = est.estimate(&Vector3::new(1.0, 2.0, 0.35), &rot, &[0.0; 3], &[0.0; 3]);
         assert!(
-            approx_vec(&w.force_w_n, &Vector3::new(0.0, 0.0, -2.0 * 9.81), 0.01),
+            approx_vec(
+                &w.hook_force_w_n,
+                &Vector3::new(0.0, 0.0, -2.0 * 9.81),
+                0.01
+            ),
             "{}",
-            w.force_w_n
+            w.hook_force_w_n
         );
         assert!((w.hook_pos_w_m - Vector3::new(1.5565, 2.0, 0.4485)).norm() < 1e-12);
         assert!(!w.near_singular);
@@ -579,9 +583,13 @@ mod tests {
         let mut est = ArmWrenchEstimator::new(p, ArmEstimatorConfig::default()).unwrap();
         let w = est.estimate(&Vector3::zeros(), &rot, &q, &[0.0; 3]);
         assert!(
-            approx_vec(&w.force_w_n, &Vector3::new(0.0, 0.0, -5.0 * 9.81), 0.01),
+            approx_vec(
+                &w.hook_force_w_n,
+                &Vector3::new(0.0, 0.0, -5.0 * 9.81),
+                0.01
+            ),
             "{}",
-            w.force_w_n
+            w.hook_force_w_n
         );
     }
 
@@ -604,9 +612,9 @@ mod tests {
             &[0.0; 3],
         );
         assert!(
-            approx_vec(&w.force_w_n, &Vector3::new(0.0, 0.0, -9.81), 0.01),
+            approx_vec(&w.hook_force_w_n, &Vector3::new(0.0, 0.0, -9.81), 0.01),
             "{}",
-            w.force_w_n
+            w.hook_force_w_n
         );
     }
 
@@ -617,7 +625,7 @@ mod tests {
         let p = equilibrium_params(&q, 0.0, &rot);
         let mut est = ArmWrenchEstimator::new(p, ArmEstimatorConfig::default()).unwrap();
         let w = est.estimate(&Vector3::zeros(), &rot, &q, &[0.0; 3]);
-        assert!(w.force_w_n.norm() < 1e-6, "{}", w.force_w_n);
+        assert!(w.hook_force_w_n.norm() < 1e-6, "{}", w.hook_force_w_n);
     }
 
     #[test]
@@ -630,7 +638,7 @@ mod tests {
         let mut est = ArmWrenchEstimator::new(p, ArmEstimatorConfig::default()).unwrap();
         let w = est.estimate(&Vector3::zeros(), &rot, &q, &[0.0, 0.0, 2.0]);
         let jac = p.kinematics(&q).hook_jacobian_b();
-        let gen = jac.transpose() * w.force_w_n;
+        let gen = jac.transpose() * w.hook_force_w_n;
         assert!((gen - Vector3::new(0.0, 0.0, 2.0)).norm() < 1e-9, "{gen}");
     }
 
@@ -661,8 +669,8 @@ mod tests {
         );
         assert!(w.near_singular);
         assert!(w.jacobian_sigma_min_m < 1e-6);
-        assert!(w.force_w_n.iter().all(|f| f.is_finite()));
-        assert!(w.force_w_n.norm() < 1e3);
+        assert!(w.hook_force_w_n.iter().all(|f| f.is_finite()));
+        assert!(w.hook_force_w_n.norm() < 1e3);
         assert_eq!(est.near_singular_count(), 1);
         // A regular pose is not counted.
         est.estimate(

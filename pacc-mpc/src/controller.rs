@@ -42,7 +42,7 @@
 //! let torques = controller.tick(0.002, &state, &Command::walk_forward(0.1))?;
 //! assert!(torques.iter().all(|t| t.is_finite()));
 //! // Standing: all four feet carry the weight (about m g = 256 N in total).
-//! let fz: f64 = controller.telemetry().forces_w.iter().map(|f| f.z).sum();
+//! let fz: f64 = controller.telemetry().grf_w_n.iter().map(|f| f.z).sum();
 //! assert!(fz > 200.0 && fz < 320.0, "{fz}");
 //! assert_eq!(controller.mpc_stats().solves, 1);
 //! # Ok::<(), pacc_mpc::ControllerError>(())
@@ -76,33 +76,33 @@ pub struct Telemetry {
     /// Scheduled contact per leg (FL, FR, RL, RR), `true` = stance.
     pub contact: [bool; NUM_LEGS],
     /// Measured foot centres (forward kinematics), world, m.
-    pub foot_pos_w: [Vector3<f64>; NUM_LEGS],
+    pub foot_pos_w_m: [Vector3<f64>; NUM_LEGS],
     /// Planned touchdown of each swing leg (foot centre), world, m; the current foot centre
     /// for legs in stance.
-    pub footholds_w: [Vector3<f64>; NUM_LEGS],
+    pub footholds_w_m: [Vector3<f64>; NUM_LEGS],
     /// Desired swing foot motion this tick (None in stance), world.
     pub swing_targets_w: [Option<SwingSample>; NUM_LEGS],
     /// Ground reaction forces applied this tick (on the robot), world, N.
-    pub forces_w: [Vector3<f64>; NUM_LEGS],
+    pub grf_w_n: [Vector3<f64>; NUM_LEGS],
     /// The payload wrench estimate of this tick (before the low-pass filter).
     pub wrench: ArmWrenchEstimate,
     /// The low-pass filtered hook force the controller uses, world, N.
-    pub wrench_force_filtered_w_n: Vector3<f64>,
+    pub hook_force_filtered_w_n: Vector3<f64>,
     /// Payload mass implied by the filtered vertical hook force, kg (`-f_z / g`, >= 0).
     pub payload_mass_estimate_kg: f64,
     /// CoM of the robot plus the payload as a point mass at the hook, world, m.
-    pub loaded_com_w: Vector3<f64>,
+    pub loaded_com_pos_w_m: Vector3<f64>,
     /// Whether the estimate was passed to the MPC.
     pub wrench_used: bool,
     /// SRBD CoM, world, m.
-    pub com_pos_w: Vector3<f64>,
+    pub com_pos_w_m: Vector3<f64>,
     /// SRBD CoM velocity, world, m/s.
-    pub com_vel_w: Vector3<f64>,
+    pub com_vel_w_mps: Vector3<f64>,
     /// Commanded CoM velocity, world, m/s (zero unless walking).
-    pub com_vel_ref_w: Vector3<f64>,
+    pub com_vel_ref_w_mps: Vector3<f64>,
     /// Velocity reference given to the MPC: the command plus the integral correction, world,
     /// m/s.
-    pub mpc_vel_ref_w: Vector3<f64>,
+    pub mpc_vel_ref_w_mps: Vector3<f64>,
     /// Estimated ground height, m.
     pub ground_height_m: f64,
     /// Whether the MPC was solved in this tick.
@@ -116,19 +116,19 @@ impl Default for Telemetry {
         Self {
             elapsed_s: 0.0,
             contact: [true; NUM_LEGS],
-            foot_pos_w: [Vector3::zeros(); NUM_LEGS],
-            footholds_w: [Vector3::zeros(); NUM_LEGS],
+            foot_pos_w_m: [Vector3::zeros(); NUM_LEGS],
+            footholds_w_m: [Vector3::zeros(); NUM_LEGS],
             swing_targets_w: [None; NUM_LEGS],
-            forces_w: [Vector3::zeros(); NUM_LEGS],
+            grf_w_n: [Vector3::zeros(); NUM_LEGS],
             wrench: ArmWrenchEstimate::default(),
-            wrench_force_filtered_w_n: Vector3::zeros(),
+            hook_force_filtered_w_n: Vector3::zeros(),
             payload_mass_estimate_kg: 0.0,
-            loaded_com_w: Vector3::zeros(),
+            loaded_com_pos_w_m: Vector3::zeros(),
             wrench_used: false,
-            com_pos_w: Vector3::zeros(),
-            com_vel_w: Vector3::zeros(),
-            com_vel_ref_w: Vector3::zeros(),
-            mpc_vel_ref_w: Vector3::zeros(),
+            com_pos_w_m: Vector3::zeros(),
+            com_vel_w_mps: Vector3::zeros(),
+            com_vel_ref_w_mps: Vector3::zeros(),
+            mpc_vel_ref_w_mps: Vector3::zeros(),
             ground_height_m: 0.0,
             mpc_solved: false,
             torque_clamped: [false; NUM_LEGS],
@@ -160,12 +160,12 @@ struct TickKinematics {
     rot_w: UnitQuaternion<f64>,
     yaw_rad: f64,
     rpy_rad: Vector3<f64>,
-    angvel_w: Vector3<f64>,
+    angvel_w_radps: Vector3<f64>,
     foot_b: [Vector3<f64>; NUM_LEGS],
     jac_b: [Matrix3<f64>; NUM_LEGS],
     foot_w: [Vector3<f64>; NUM_LEGS],
-    com_pos_w: Vector3<f64>,
-    com_vel_w: Vector3<f64>,
+    com_pos_w_m: Vector3<f64>,
+    com_vel_w_mps: Vector3<f64>,
 }
 
 /// The locomotion controller a robot owns (see the [module documentation](self)).
@@ -185,12 +185,12 @@ pub struct Controller {
     swings: [Option<SwingTrajectory>; NUM_LEGS],
     ground_height_m: Option<f64>,
     /// Low-pass filtered hook force (None before the first tick), world, N.
-    wrench_force_filtered_w_n: Option<Vector3<f64>>,
+    hook_force_filtered_w_n: Option<Vector3<f64>>,
     /// Integral velocity correction in the heading frame (forward, lateral), m/s.
     velocity_integral_h_mps: Vector2<f64>,
     elapsed_s: f64,
     ticks_since_solve: u32,
-    forces_w: [Vector3<f64>; NUM_LEGS],
+    grf_w_n: [Vector3<f64>; NUM_LEGS],
     telemetry: Telemetry,
 }
 
@@ -221,11 +221,11 @@ impl Controller {
             foot_plan_w: vec![[Vector3::zeros(); NUM_LEGS]; n],
             swings: [None; NUM_LEGS],
             ground_height_m: None,
-            wrench_force_filtered_w_n: None,
+            hook_force_filtered_w_n: None,
             velocity_integral_h_mps: Vector2::zeros(),
             elapsed_s: 0.0,
             ticks_since_solve: 0,
-            forces_w: [Vector3::zeros(); NUM_LEGS],
+            grf_w_n: [Vector3::zeros(); NUM_LEGS],
             telemetry: Telemetry::default(),
             robot,
             config,
@@ -254,28 +254,28 @@ impl Controller {
         self.update_ground_height(&kin);
         let raw_wrench = match self.arm.as_mut() {
             Some(arm) => arm.estimate(
-                &state.base_pos_w,
+                &state.base_pos_w_m,
                 &kin.rot_w,
                 &state.arm_q_rad,
                 &state.arm_dq_radps,
             ),
             None => {
-                self.no_arm.hook_pos_w_m = state.base_pos_w;
+                self.no_arm.hook_pos_w_m = state.base_pos_w_m;
                 self.no_arm
             }
         };
         let wrench = self.filter_wrench(dt_s, &raw_wrench);
-        let com_vel_ref_w = self.com_vel_ref_w(&kin, command);
-        let mpc_vel_ref_w = self.integrate_velocity_error(dt_s, &kin, &com_vel_ref_w);
-        let footholds = self.foothold_rule(&kin, state, &wrench, &com_vel_ref_w);
+        let com_vel_ref_w_mps = self.com_vel_ref_w_mps(&kin, command);
+        let mpc_vel_ref_w_mps = self.integrate_velocity_error(dt_s, &kin, &com_vel_ref_w_mps);
+        let footholds = self.foothold_rule(&kin, state, &wrench, &com_vel_ref_w_mps);
         let contact_changed = self.update_swings(&kin, &footholds)?;
         let solve_now = self.mpc_due(contact_changed);
         if solve_now {
-            self.solve_mpc(&kin, &footholds, &mpc_vel_ref_w, command, &wrench)?;
+            self.solve_mpc(&kin, &footholds, &mpc_vel_ref_w_mps, command, &wrench)?;
         }
         let torques = self.leg_torques(&kin, state)?;
-        self.telemetry.mpc_vel_ref_w = mpc_vel_ref_w;
-        self.record_telemetry(&kin, &com_vel_ref_w, &raw_wrench, &wrench, solve_now);
+        self.telemetry.mpc_vel_ref_w_mps = mpc_vel_ref_w_mps;
+        self.record_telemetry(&kin, &com_vel_ref_w_mps, &raw_wrench, &wrench, solve_now);
         Ok(torques)
     }
 
@@ -345,7 +345,7 @@ impl Controller {
     }
 
     /// The SRBD states the last MPC solve predicted (x_0 .. x_N); CoM positions are
-    /// `com_pos_w` of each.
+    /// `com_pos_w_m` of each.
     pub fn predicted_states(&self) -> &[SrbdState] {
         self.mpc.solution().predicted_states()
     }
@@ -354,7 +354,7 @@ impl Controller {
     fn kinematics(&self, state: &RobotState) -> TickKinematics {
         let rot_w = state.base_quat_w;
         let (roll, pitch, yaw) = rot_w.euler_angles();
-        let angvel_w = rot_w * state.base_angvel_b;
+        let angvel_w_radps = rot_w * state.base_angvel_b_radps;
         let mut foot_b = [Vector3::zeros(); NUM_LEGS];
         let mut jac_b = [Matrix3::zeros(); NUM_LEGS];
         let mut foot_w = [Vector3::zeros(); NUM_LEGS];
@@ -365,19 +365,19 @@ impl Controller {
                 .foot_kinematics_b(leg, &state.leg_q_rad(leg));
             foot_b[leg] = p;
             jac_b[leg] = j;
-            foot_w[leg] = state.base_pos_w + rot_w * p;
+            foot_w[leg] = state.base_pos_w_m + rot_w * p;
         }
         let com_offset_w = rot_w * self.robot.com_offset_b_m;
         TickKinematics {
             rot_w,
             yaw_rad: yaw,
             rpy_rad: Vector3::new(roll, pitch, yaw),
-            angvel_w,
+            angvel_w_radps,
             foot_b,
             jac_b,
             foot_w,
-            com_pos_w: state.base_pos_w + com_offset_w,
-            com_vel_w: state.base_linvel_w + angvel_w.cross(&com_offset_w),
+            com_pos_w_m: state.base_pos_w_m + com_offset_w,
+            com_vel_w_mps: state.base_linvel_w_mps + angvel_w_radps.cross(&com_offset_w),
         }
     }
 
@@ -411,7 +411,7 @@ impl Controller {
     }
 
     /// The commanded velocity in the world frame (zero unless the gait is walking).
-    fn com_vel_ref_w(&self, kin: &TickKinematics, command: &Command) -> Vector3<f64> {
+    fn com_vel_ref_w_mps(&self, kin: &TickKinematics, command: &Command) -> Vector3<f64> {
         if self.gait.mode() != GaitMode::Walking {
             return Vector3::zeros();
         }
@@ -428,15 +428,15 @@ impl Controller {
         &mut self,
         dt_s: f64,
         kin: &TickKinematics,
-        com_vel_ref_w: &Vector3<f64>,
+        com_vel_ref_w_mps: &Vector3<f64>,
     ) -> Vector3<f64> {
         let gain = self.config.velocity_integral_gain_per_s;
         if self.gait.mode() != GaitMode::Walking || gain == 0.0 {
             self.velocity_integral_h_mps = Vector2::zeros();
-            return *com_vel_ref_w;
+            return *com_vel_ref_w_mps;
         }
         let (s, c) = kin.yaw_rad.sin_cos();
-        let error_w = com_vel_ref_w - kin.com_vel_w;
+        let error_w = com_vel_ref_w_mps - kin.com_vel_w_mps;
         let error_h = Vector2::new(
             c * error_w.x + s * error_w.y,
             -s * error_w.x + c * error_w.y,
@@ -445,7 +445,7 @@ impl Controller {
         self.velocity_integral_h_mps = (self.velocity_integral_h_mps + error_h * (gain * dt_s))
             .map(|v| v.clamp(-limit, limit));
         let i = self.velocity_integral_h_mps;
-        com_vel_ref_w + Vector3::new(c * i.x - s * i.y, s * i.x + c * i.y, 0.0)
+        com_vel_ref_w_mps + Vector3::new(c * i.x - s * i.y, s * i.x + c * i.y, 0.0)
     }
 
     /// First-order low-pass of the hook force
@@ -453,26 +453,26 @@ impl Controller {
     /// filtered).
     fn filter_wrench(&mut self, dt_s: f64, raw: &ArmWrenchEstimate) -> ArmWrenchEstimate {
         let tau_s = self.config.wrench_filter_time_constant_s;
-        let filtered = match self.wrench_force_filtered_w_n {
+        let filtered = match self.hook_force_filtered_w_n {
             Some(previous) if tau_s > 0.0 => {
-                previous + (raw.force_w_n - previous) * (dt_s / (tau_s + dt_s))
+                previous + (raw.hook_force_w_n - previous) * (dt_s / (tau_s + dt_s))
             }
-            _ => raw.force_w_n,
+            _ => raw.hook_force_w_n,
         };
-        self.wrench_force_filtered_w_n = Some(filtered);
+        self.hook_force_filtered_w_n = Some(filtered);
         ArmWrenchEstimate {
-            force_w_n: filtered,
+            hook_force_w_n: filtered,
             ..*raw
         }
     }
 
     /// Payload mass implied by the vertical hook force and the CoM of robot and payload.
     fn loaded_com(&self, kin: &TickKinematics, wrench: &ArmWrenchEstimate) -> (f64, Vector3<f64>) {
-        let load_kg = (-wrench.force_w_n.z / GRAVITY_MPS2).max(0.0);
+        let load_kg = (-wrench.hook_force_w_n.z / GRAVITY_MPS2).max(0.0);
         let m = self.robot.mass_kg;
         (
             load_kg,
-            (kin.com_pos_w * m + wrench.hook_pos_w_m * load_kg) / (m + load_kg),
+            (kin.com_pos_w_m * m + wrench.hook_pos_w_m * load_kg) / (m + load_kg),
         )
     }
 
@@ -483,15 +483,15 @@ impl Controller {
         kin: &TickKinematics,
         state: &RobotState,
         wrench: &ArmWrenchEstimate,
-        com_vel_ref_w: &Vector3<f64>,
+        com_vel_ref_w_mps: &Vector3<f64>,
     ) -> FootholdRule {
         let centre_w = match self.config.foothold_centre {
-            FootholdCentre::Trunk => state.base_pos_w,
+            FootholdCentre::Trunk => state.base_pos_w_m,
             // The hip pattern (given about the trunk origin) is centred on the loaded CoM.
             FootholdCentre::LoadedCom if self.config.use_arm_wrench => {
                 self.loaded_com(kin, wrench).1
             }
-            FootholdCentre::LoadedCom => kin.com_pos_w,
+            FootholdCentre::LoadedCom => kin.com_pos_w_m,
         };
         FootholdRule {
             planner: self.footholds,
@@ -500,8 +500,8 @@ impl Controller {
             nominal_height_m: self.robot.nominal_trunk_height_m,
             yaw_rad: kin.yaw_rad,
             centre_w,
-            base_vel_w: state.base_linvel_w,
-            com_vel_ref_w: *com_vel_ref_w,
+            base_vel_w: state.base_linvel_w_mps,
+            com_vel_ref_w_mps: *com_vel_ref_w_mps,
             hip_pos_b_m: self.robot.legs.hip_pos_b_m,
         }
     }
@@ -570,7 +570,7 @@ impl Controller {
         &mut self,
         kin: &TickKinematics,
         footholds: &FootholdRule,
-        mpc_vel_ref_w: &Vector3<f64>,
+        mpc_vel_ref_w_mps: &Vector3<f64>,
         command: &Command,
         wrench: &ArmWrenchEstimate,
     ) -> Result<(), ControllerError> {
@@ -593,17 +593,17 @@ impl Controller {
             predict,
             &mut self.foot_plan_w,
         );
-        let (ext_force_w, ext_point_w) = if self.config.use_arm_wrench {
-            (wrench.force_w_n, wrench.hook_pos_w_m)
+        let (hook_force_w_n, hook_pos_w_m) = if self.config.use_arm_wrench {
+            (wrench.hook_force_w_n, wrench.hook_pos_w_m)
         } else {
-            (Vector3::zeros(), kin.com_pos_w)
+            (Vector3::zeros(), kin.com_pos_w_m)
         };
         let input = MpcInput {
-            com_pos_w: kin.com_pos_w,
-            com_vel_w: kin.com_vel_w,
+            com_pos_w_m: kin.com_pos_w_m,
+            com_vel_w_mps: kin.com_vel_w_mps,
             rpy_rad: kin.rpy_rad,
-            angvel_w: kin.angvel_w,
-            com_vel_ref_w: *mpc_vel_ref_w,
+            angvel_w_radps: kin.angvel_w_radps,
+            com_vel_ref_w_mps: *mpc_vel_ref_w_mps,
             yaw_rate_ref_radps: if self.gait.mode() == GaitMode::Walking {
                 command.yaw_rate_radps
             } else {
@@ -612,13 +612,13 @@ impl Controller {
             com_height_ref_m: self.robot.nominal_trunk_height_m + self.robot.com_offset_b_m.z,
             rpy_ref_rad: Vector3::new(0.0, 0.0, kin.yaw_rad),
             contact_plan: &self.contact_plan,
-            foot_pos_w: &self.foot_plan_w,
-            ext_force_w,
-            ext_point_w,
-            ext_torque_w: Vector3::zeros(),
+            foot_pos_w_m: &self.foot_plan_w,
+            hook_force_w_n,
+            hook_pos_w_m,
+            ext_torque_w_nm: Vector3::zeros(),
         };
         let solution = self.mpc.solve(&input)?;
-        self.forces_w = solution.forces_w;
+        self.grf_w_n = solution.grf_w_n;
         Ok(())
     }
 
@@ -643,10 +643,10 @@ impl Controller {
                         &sample.pos_w,
                         &sample.vel_w,
                         &sample.acc_w,
-                        &state.base_pos_w,
+                        &state.base_pos_w_m,
                         &kin.rot_w,
-                        &state.base_linvel_w,
-                        &state.base_angvel_b,
+                        &state.base_linvel_w_mps,
+                        &state.base_angvel_b_radps,
                     );
                     swing_torques_nm(
                         &kin.jac_b[i],
@@ -661,9 +661,9 @@ impl Controller {
                     self.telemetry.swing_targets_w[i] = None;
                     // The force of the last solve, unless the leg has lifted off since.
                     if !phase.in_stance {
-                        self.forces_w[i] = Vector3::zeros();
+                        self.grf_w_n[i] = Vector3::zeros();
                     }
-                    stance_torques_nm(&kin.jac_b[i], &kin.rot_w, &self.forces_w[i])
+                    stance_torques_nm(&kin.jac_b[i], &kin.rot_w, &self.grf_w_n[i])
                 }
             };
             if let Some(j) = tau.iter().position(|t| !t.is_finite()) {
@@ -681,35 +681,35 @@ impl Controller {
     fn record_telemetry(
         &mut self,
         kin: &TickKinematics,
-        com_vel_ref_w: &Vector3<f64>,
+        com_vel_ref_w_mps: &Vector3<f64>,
         raw_wrench: &ArmWrenchEstimate,
         wrench: &ArmWrenchEstimate,
         mpc_solved: bool,
     ) {
-        let (payload_mass_estimate_kg, loaded_com_w) = self.loaded_com(kin, wrench);
+        let (payload_mass_estimate_kg, loaded_com_pos_w_m) = self.loaded_com(kin, wrench);
         let contact = self.gait.contact();
         let depth = Vector3::new(0.0, 0.0, self.config.swing_touchdown_depth_m);
         let t = &mut self.telemetry;
         t.elapsed_s = self.elapsed_s;
         t.contact = contact;
-        t.foot_pos_w = kin.foot_w;
-        t.footholds_w =
+        t.foot_pos_w_m = kin.foot_w;
+        t.footholds_w_m =
             std::array::from_fn(|i| self.swings[i].map_or(kin.foot_w[i], |s| s.target_w() + depth));
-        t.forces_w = std::array::from_fn(|i| {
+        t.grf_w_n = std::array::from_fn(|i| {
             if contact[i] {
-                self.forces_w[i]
+                self.grf_w_n[i]
             } else {
                 Vector3::zeros()
             }
         });
         t.wrench = *raw_wrench;
-        t.wrench_force_filtered_w_n = wrench.force_w_n;
+        t.hook_force_filtered_w_n = wrench.hook_force_w_n;
         t.payload_mass_estimate_kg = payload_mass_estimate_kg;
-        t.loaded_com_w = loaded_com_w;
+        t.loaded_com_pos_w_m = loaded_com_pos_w_m;
         t.wrench_used = self.config.use_arm_wrench;
-        t.com_pos_w = kin.com_pos_w;
-        t.com_vel_w = kin.com_vel_w;
-        t.com_vel_ref_w = *com_vel_ref_w;
+        t.com_pos_w_m = kin.com_pos_w_m;
+        t.com_vel_w_mps = kin.com_vel_w_mps;
+        t.com_vel_ref_w_mps = *com_vel_ref_w_mps;
         t.ground_height_m = self.ground_height_m.unwrap_or(0.0);
         t.mpc_solved = mpc_solved;
     }
@@ -726,7 +726,7 @@ struct FootholdRule {
     /// The point the hip pattern is centred on (trunk origin or loaded CoM), world, m.
     centre_w: Vector3<f64>,
     base_vel_w: Vector3<f64>,
-    com_vel_ref_w: Vector3<f64>,
+    com_vel_ref_w_mps: Vector3<f64>,
     hip_pos_b_m: [Vector3<f64>; NUM_LEGS],
 }
 
@@ -740,9 +740,9 @@ impl FootholdRule {
         let t_s = if t_s.is_finite() { t_s } else { 0.0 };
         let hip_w = Vector3::new(c * hip_b.x - s * hip_b.y, s * hip_b.x + c * hip_b.y, 0.0);
         let input = FootholdInput {
-            reference_w: self.centre_w + hip_w + self.com_vel_ref_w * t_s,
+            reference_w: self.centre_w + hip_w + self.com_vel_ref_w_mps * t_s,
             yaw_rad: self.yaw_rad,
-            v_cmd_w: self.com_vel_ref_w.xy(),
+            v_cmd_w: self.com_vel_ref_w_mps.xy(),
             v_meas_w: self.base_vel_w.xy(),
             stance_duration_s: self.stance_duration_s,
             nominal_height_m: self.nominal_height_m,

@@ -13,7 +13,7 @@
 //! constant gravity state of Di Carlo et al.'s formulation is carried as the affine term of the
 //! dynamics.
 //! Linearisation points of step k (t_k = k dt): yaw `rpy_ref.z + yaw_rate_ref t_k`, moment
-//! arms `foot_pos_w[k][i] - (com_pos_w + t_k (v_ref_x, v_ref_y, 0))`. The z reference is
+//! arms `foot_pos_w_m[k][i] - (com_pos_w_m + t_k (v_ref_x, v_ref_y, 0))`. The z reference is
 //! the mean height of the feet in contact at step 0 plus `com_height_ref_m`.
 //! Since the states are free variables and the support constraint is soft, the QP is
 //! always feasible: failures can only be iteration limits or numerical trouble.
@@ -92,15 +92,15 @@ const ITERATIVE_REFINEMENT: bool = false;
 #[derive(Debug, Clone, Copy)]
 pub struct MpcInput<'a> {
     /// CoM position \[m\].
-    pub com_pos_w: Vector3<f64>,
+    pub com_pos_w_m: Vector3<f64>,
     /// CoM velocity \[m/s\].
-    pub com_vel_w: Vector3<f64>,
+    pub com_vel_w_mps: Vector3<f64>,
     /// Roll, pitch, yaw (ZYX) of the trunk \[rad\].
     pub rpy_rad: Vector3<f64>,
     /// Angular velocity of the trunk \[rad/s\].
-    pub angvel_w: Vector3<f64>,
+    pub angvel_w_radps: Vector3<f64>,
     /// Desired CoM velocity \[m/s\] (z usually 0).
-    pub com_vel_ref_w: Vector3<f64>,
+    pub com_vel_ref_w_mps: Vector3<f64>,
     /// Desired yaw rate \[rad/s\].
     pub yaw_rate_ref_radps: f64,
     /// Desired CoM height above the ground \[m\]; the ground height is the mean height of the
@@ -114,13 +114,13 @@ pub struct MpcInput<'a> {
     pub contact_plan: &'a [[bool; 4]],
     /// Planned foot ground point of each leg during step k \[m\] (stance feet: current position;
     /// swing feet: planned touchdown); at least `horizon_steps` rows.
-    pub foot_pos_w: &'a [[Vector3<f64>; 4]],
-    /// External force acting on the robot at `ext_point_w` \[N\] (the arm's hook force).
-    pub ext_force_w: Vector3<f64>,
-    /// Point of application of `ext_force_w` \[m\].
-    pub ext_point_w: Vector3<f64>,
+    pub foot_pos_w_m: &'a [[Vector3<f64>; 4]],
+    /// External force acting on the robot at `hook_pos_w_m` \[N\] (the arm's hook force).
+    pub hook_force_w_n: Vector3<f64>,
+    /// Point of application of `hook_force_w_n` \[m\].
+    pub hook_pos_w_m: Vector3<f64>,
     /// Additional pure external moment \[N m\] (usually zero).
-    pub ext_torque_w: Vector3<f64>,
+    pub ext_torque_w_nm: Vector3<f64>,
 }
 
 /// Outcome of one solve.
@@ -147,7 +147,7 @@ impl SolveStatus {
 pub struct MpcSolution {
     /// Ground reaction forces on the robot to apply now (step 0), world frame \[N\]; exactly
     /// zero for legs in swing.
-    pub forces_w: [Vector3<f64>; 4],
+    pub grf_w_n: [Vector3<f64>; 4],
     /// Outcome of the solve.
     pub status: SolveStatus,
     /// Iterations of the QP backend in this solve.
@@ -213,25 +213,25 @@ pub struct MpcStats {
 ///     Vector3::new(-0.2399, -0.134, 0.0),
 /// ];
 /// let contact_plan = vec![[true; 4]; n];
-/// let foot_pos_w = vec![feet; n];
+/// let foot_pos_w_m = vec![feet; n];
 /// let input = MpcInput {
-///     com_pos_w: Vector3::new(0.0, 0.0, 0.35),
-///     com_vel_w: Vector3::zeros(),
+///     com_pos_w_m: Vector3::new(0.0, 0.0, 0.35),
+///     com_vel_w_mps: Vector3::zeros(),
 ///     rpy_rad: Vector3::zeros(),
-///     angvel_w: Vector3::zeros(),
-///     com_vel_ref_w: Vector3::zeros(),
+///     angvel_w_radps: Vector3::zeros(),
+///     com_vel_ref_w_mps: Vector3::zeros(),
 ///     yaw_rate_ref_radps: 0.0,
 ///     com_height_ref_m: 0.35,
 ///     rpy_ref_rad: Vector3::zeros(),
 ///     contact_plan: &contact_plan,
-///     foot_pos_w: &foot_pos_w,
-///     ext_force_w: Vector3::zeros(),
-///     ext_point_w: Vector3::zeros(),
-///     ext_torque_w: Vector3::zeros(),
+///     foot_pos_w_m: &foot_pos_w_m,
+///     hook_force_w_n: Vector3::zeros(),
+///     hook_pos_w_m: Vector3::zeros(),
+///     ext_torque_w_nm: Vector3::zeros(),
 /// };
 /// let solution = mpc.solve(&input).unwrap();
 /// assert!(solution.status.is_ok());
-/// let fz_sum: f64 = solution.forces_w.iter().map(|f| f.z).sum();
+/// let fz_sum: f64 = solution.grf_w_n.iter().map(|f| f.z).sum();
 /// assert!((fz_sum - mass * GRAVITY_MPS2).abs() < 0.01 * mass * GRAVITY_MPS2);
 /// ```
 pub struct Mpc {
@@ -353,7 +353,7 @@ impl Mpc {
         let pattern = recorder.into_csc(n_rows, layout.n_var());
         let p: CscMatrix<f64> = qp::cost_matrix(&layout, &weights);
         let x0 = SrbdState {
-            com_pos_w: Vector3::new(0.0, 0.0, nominal_height_m),
+            com_pos_w_m: Vector3::new(0.0, 0.0, nominal_height_m),
             ..SrbdState::default()
         };
         let x_ref = vec![x0.to_array(); n];
@@ -400,7 +400,7 @@ impl Mpc {
 
         let static_share = Vector3::new(0.0, 0.0, static_share_n);
         let solution = MpcSolution {
-            forces_w: [static_share; 4],
+            grf_w_n: [static_share; 4],
             status: SolveStatus::Failed("not solved yet"),
             iterations: 0,
             solve_time_s: 0.0,
@@ -486,9 +486,9 @@ impl Mpc {
         self.update_problem(input);
         let x0 = SrbdState {
             rpy_rad: input.rpy_rad,
-            com_pos_w: input.com_pos_w,
-            angvel_w: input.angvel_w,
-            com_vel_w: input.com_vel_w,
+            com_pos_w_m: input.com_pos_w_m,
+            angvel_w_radps: input.angvel_w_radps,
+            com_vel_w_mps: input.com_vel_w_mps,
         };
         let solver_start = Instant::now();
         let (status, iterations) = self.solve_qp(self.config.backend);
@@ -529,14 +529,14 @@ impl Mpc {
     fn update_problem(&mut self, input: &MpcInput) {
         let n = self.layout.n;
         let dt = self.config.dt_s;
-        let lever_e = input.ext_point_w - input.com_pos_w;
+        let lever_e = input.hook_pos_w_m - input.com_pos_w_m;
         let ext = ExtWrench {
-            force_w: input.ext_force_w,
-            moment_w: lever_e.cross(&input.ext_force_w) + input.ext_torque_w,
+            force_w: input.hook_force_w_n,
+            moment_w: lever_e.cross(&input.hook_force_w_n) + input.ext_torque_w_nm,
         };
-        let vel_xy = Vector3::new(input.com_vel_ref_w.x, input.com_vel_ref_w.y, 0.0);
-        let ground_z = ground_height(&input.foot_pos_w[0], &input.contact_plan[0]);
-        let weight_n = self.srbd.mass_kg * GRAVITY_MPS2 - input.ext_force_w.z;
+        let vel_xy = Vector3::new(input.com_vel_ref_w_mps.x, input.com_vel_ref_w_mps.y, 0.0);
+        let ground_z = ground_height(&input.foot_pos_w_m[0], &input.contact_plan[0]);
+        let weight_n = self.srbd.mass_kg * GRAVITY_MPS2 - input.hook_force_w_n.z;
         // The ZMP of the body with the external force, relative to the CoM xy:
         // ((c - e)_xy F_z + (e_z - h_F) F_xy - h sum f_xy) / (m g - F_z), heights above the
         // ground. The static ZMP takes the ground forces at rest (sum f_xy = -F_xy, so
@@ -546,8 +546,8 @@ impl Mpc {
         let dynamic = self.layout.dynamic_support;
         let com_h_m = input.com_height_ref_m;
         let (zmp_shift_xy, zmp_gain) = if weight_n > 1.0 {
-            let f = &input.ext_force_w;
-            let e_h = input.ext_point_w.z - ground_z - if dynamic { com_h_m } else { 0.0 };
+            let f = &input.hook_force_w_n;
+            let e_h = input.hook_pos_w_m.z - ground_z - if dynamic { com_h_m } else { 0.0 };
             let shift = Vector2::new(
                 (-lever_e.x * f.z + e_h * f.x) / weight_n,
                 (-lever_e.y * f.z + e_h * f.y) / weight_n,
@@ -561,8 +561,8 @@ impl Mpc {
         for k in 0..n {
             let t_s = k as f64 * dt;
             let yaw = input.rpy_ref_rad.z + input.yaw_rate_ref_radps * t_s;
-            let com_ref = input.com_pos_w + vel_xy * t_s;
-            let feet = &input.foot_pos_w[k];
+            let com_ref = input.com_pos_w_m + vel_xy * t_s;
+            let feet = &input.foot_pos_w_m[k];
             let contact = input.contact_plan[k];
             let levers = [
                 feet[0] - com_ref,
@@ -591,14 +591,14 @@ impl Mpc {
             xr[RPY] = input.rpy_ref_rad.x;
             xr[RPY + 1] = input.rpy_ref_rad.y;
             xr[RPY + 2] = input.rpy_ref_rad.z + input.yaw_rate_ref_radps * t1;
-            xr[POS] = input.com_pos_w.x + vel_xy.x * t1;
-            xr[POS + 1] = input.com_pos_w.y + vel_xy.y * t1;
+            xr[POS] = input.com_pos_w_m.x + vel_xy.x * t1;
+            xr[POS + 1] = input.com_pos_w_m.y + vel_xy.y * t1;
             xr[POS + 2] = ground_z + input.com_height_ref_m;
             xr[ANGVEL] = 0.0;
             xr[ANGVEL + 1] = 0.0;
             xr[ANGVEL + 2] = input.yaw_rate_ref_radps;
             for j in 0..3 {
-                xr[VEL + j] = input.com_vel_ref_w[j];
+                xr[VEL + j] = input.com_vel_ref_w_mps[j];
             }
             if self.layout.support {
                 // Support group k + 1: x_{k+1} with step k + 1's contacts (static), or x_k and
@@ -607,7 +607,7 @@ impl Mpc {
                 let contact = &input.contact_plan[ks];
                 let stance = contact.iter().filter(|c| **c).count();
                 self.support[k] = if phases.applies_to(stance) {
-                    SupportPolygon::of_contacts(&input.foot_pos_w[ks], contact)
+                    SupportPolygon::of_contacts(&input.foot_pos_w_m[ks], contact)
                         .shifted_by(-zmp_shift_xy)
                 } else {
                     SupportPolygon::INACTIVE
@@ -633,15 +633,15 @@ impl Mpc {
             input.rpy_rad.x,
             input.rpy_rad.y,
             input.rpy_rad.z,
-            input.com_pos_w.x,
-            input.com_pos_w.y,
-            input.com_pos_w.z,
-            input.angvel_w.x,
-            input.angvel_w.y,
-            input.angvel_w.z,
-            input.com_vel_w.x,
-            input.com_vel_w.y,
-            input.com_vel_w.z,
+            input.com_pos_w_m.x,
+            input.com_pos_w_m.y,
+            input.com_pos_w_m.z,
+            input.angvel_w_radps.x,
+            input.angvel_w_radps.y,
+            input.angvel_w_radps.z,
+            input.com_vel_w_mps.x,
+            input.com_vel_w_mps.y,
+            input.com_vel_w_mps.z,
         ];
         qp::fill_rhs(
             &self.layout,
@@ -803,7 +803,7 @@ impl Mpc {
             }
         }
         self.solution.support_slack_max_m = slack_max;
-        self.solution.forces_w = self.solution.force_plan_w[0];
+        self.solution.grf_w_n = self.solution.force_plan_w[0];
         status
     }
 
@@ -820,7 +820,7 @@ impl Mpc {
                 }
             }
         }
-        sol.forces_w = sol.force_plan_w[0];
+        sol.grf_w_n = sol.force_plan_w[0];
     }
 }
 
@@ -1004,15 +1004,15 @@ fn ground_height(feet_w: &[Vector3<f64>; 4], contact: &[bool; 4]) -> f64 {
 
 fn validate_input(input: &MpcInput, n: usize) -> Result<(), MpcInputError> {
     let vectors = [
-        ("com_pos_w", &input.com_pos_w),
-        ("com_vel_w", &input.com_vel_w),
+        ("com_pos_w_m", &input.com_pos_w_m),
+        ("com_vel_w_mps", &input.com_vel_w_mps),
         ("rpy_rad", &input.rpy_rad),
-        ("angvel_w", &input.angvel_w),
-        ("com_vel_ref_w", &input.com_vel_ref_w),
+        ("angvel_w_radps", &input.angvel_w_radps),
+        ("com_vel_ref_w_mps", &input.com_vel_ref_w_mps),
         ("rpy_ref_rad", &input.rpy_ref_rad),
-        ("ext_force_w", &input.ext_force_w),
-        ("ext_point_w", &input.ext_point_w),
-        ("ext_torque_w", &input.ext_torque_w),
+        ("hook_force_w_n", &input.hook_force_w_n),
+        ("hook_pos_w_m", &input.hook_pos_w_m),
+        ("ext_torque_w_nm", &input.ext_torque_w_nm),
     ];
     for (field, v) in vectors {
         if v.iter().any(|x| !x.is_finite()) {
@@ -1029,7 +1029,7 @@ fn validate_input(input: &MpcInput, n: usize) -> Result<(), MpcInputError> {
     }
     for (field, len) in [
         ("contact_plan", input.contact_plan.len()),
-        ("foot_pos_w", input.foot_pos_w.len()),
+        ("foot_pos_w_m", input.foot_pos_w_m.len()),
     ] {
         if len < n {
             return Err(MpcInputError::PlanTooShort {
@@ -1039,7 +1039,7 @@ fn validate_input(input: &MpcInput, n: usize) -> Result<(), MpcInputError> {
             });
         }
     }
-    for (step, feet) in input.foot_pos_w.iter().take(n).enumerate() {
+    for (step, feet) in input.foot_pos_w_m.iter().take(n).enumerate() {
         for (leg, f) in feet.iter().enumerate() {
             if f.iter().any(|x| !x.is_finite()) {
                 return Err(MpcInputError::NonFiniteFoot { step, leg });

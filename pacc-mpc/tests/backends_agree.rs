@@ -76,19 +76,19 @@ fn input_for<'a>(
         HEIGHT_M - 0.01,
     );
     MpcInput {
-        com_pos_w: com,
-        com_vel_w: Vector3::new(0.1 + 0.05 * (s * 0.9).sin(), 0.02 * s.cos(), 0.01),
+        com_pos_w_m: com,
+        com_vel_w_mps: Vector3::new(0.1 + 0.05 * (s * 0.9).sin(), 0.02 * s.cos(), 0.01),
         rpy_rad: Vector3::new(0.02 * s.sin(), -0.03 * (0.5 * s).cos(), 0.1 * s.sin()),
-        angvel_w: Vector3::new(0.1 * (2.0 * s).sin(), 0.05, -0.1 * s.cos()),
-        com_vel_ref_w: Vector3::new(0.1, 0.0, 0.0),
+        angvel_w_radps: Vector3::new(0.1 * (2.0 * s).sin(), 0.05, -0.1 * s.cos()),
+        com_vel_ref_w_mps: Vector3::new(0.1, 0.0, 0.0),
         yaw_rate_ref_radps: if i % 3 == 0 { 0.2 } else { 0.0 },
         com_height_ref_m: HEIGHT_M,
         rpy_ref_rad: Vector3::new(0.0, 0.0, 0.1 * s.sin()),
         contact_plan: plan,
-        foot_pos_w: foot_pos,
-        ext_force_w: Vector3::new(0.0, 0.0, -10.0 * (i % 6) as f64),
-        ext_point_w: com + Vector3::new(0.55, 0.0, 0.05),
-        ext_torque_w: Vector3::zeros(),
+        foot_pos_w_m: foot_pos,
+        hook_force_w_n: Vector3::new(0.0, 0.0, -10.0 * (i % 6) as f64),
+        hook_pos_w_m: com + Vector3::new(0.55, 0.0, 0.05),
+        ext_torque_w_nm: Vector3::zeros(),
     }
 }
 
@@ -189,7 +189,7 @@ fn riccati_iteration_limit_fails_cleanly_with_the_shifted_plan() {
     assert_eq!(failed.status, SolveStatus::Failed("iteration limit"));
     assert_eq!(mpc.stats().failures, 1);
     // The previous plan advanced by one step (legs in swing now zeroed).
-    for (leg, f) in failed.forces_w.iter().enumerate() {
+    for (leg, f) in failed.grf_w_n.iter().enumerate() {
         let expected = if plan[0][leg] {
             first.force_plan_w()[1][leg]
         } else {

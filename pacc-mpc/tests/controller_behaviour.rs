@@ -227,7 +227,7 @@ fn standing_forces_carry_the_weight() {
         c.tick(DT_S, &state, &Command::stand()).unwrap();
     }
     let t = c.telemetry();
-    let total: Vector3<f64> = t.forces_w.iter().sum();
+    let total: Vector3<f64> = t.grf_w_n.iter().sum();
     let weight = RobotParams::aliengo_with_arm().mass_kg * GRAVITY_MPS2;
     // At rest and at (almost) the nominal height the MPC carries m g, within 3 %
     // (it also corrects the 1.3 cm height error).
@@ -261,13 +261,13 @@ fn payload_seen_through_the_arm_loads_the_front_legs() {
     }
     let w = with.telemetry();
     assert!(
-        (w.wrench.force_w_n - Vector3::new(0.0, 0.0, -2.0 * GRAVITY_MPS2)).norm()
+        (w.wrench.hook_force_w_n - Vector3::new(0.0, 0.0, -2.0 * GRAVITY_MPS2)).norm()
             < 0.01 * 2.0 * GRAVITY_MPS2,
         "{}",
-        w.wrench.force_w_n
+        w.wrench.hook_force_w_n
     );
     assert!(w.wrench_used);
-    let fz = |t: &pacc_mpc::Telemetry| t.forces_w.map(|f| f.z);
+    let fz = |t: &pacc_mpc::Telemetry| t.grf_w_n.map(|f| f.z);
     let (fw, fo) = (fz(w), fz(without.telemetry()));
     let extra: f64 = fw.iter().sum::<f64>() - fo.iter().sum::<f64>();
     assert!(
@@ -325,10 +325,10 @@ fn swing_legs_get_no_force_and_follow_the_curve_from_liftoff() {
         for (leg, &in_stance) in t.contact.iter().enumerate() {
             if in_stance {
                 assert!(t.swing_targets_w[leg].is_none());
-                assert!(t.forces_w[leg].z >= -1e-6);
+                assert!(t.grf_w_n[leg].z >= -1e-6);
             } else {
                 assert_eq!(
-                    t.forces_w[leg],
+                    t.grf_w_n[leg],
                     Vector3::zeros(),
                     "swing leg {leg} has a force"
                 );
@@ -337,10 +337,10 @@ fn swing_legs_get_no_force_and_follow_the_curve_from_liftoff() {
                     swings_seen += 1;
                     // At lift-off the curve starts at the measured foot.
                     assert!(
-                        (target.pos_w - t.foot_pos_w[leg]).norm() < 1e-3,
+                        (target.pos_w - t.foot_pos_w_m[leg]).norm() < 1e-3,
                         "leg {leg}: {} vs {}",
                         target.pos_w,
-                        t.foot_pos_w[leg]
+                        t.foot_pos_w_m[leg]
                     );
                 }
             }
@@ -373,7 +373,7 @@ fn foothold_is_the_raibert_point_ahead_of_the_hip() {
                 hip.x + v * phase.time_remaining_s + 0.5 * gait.stance_duration_s() * v
                     - (0.35f64 / GRAVITY_MPS2).sqrt() * v;
             let expected_y = hip.y + if leg % 2 == 0 { 0.083 } else { -0.083 };
-            let foothold = t.footholds_w[leg];
+            let foothold = t.footholds_w_m[leg];
             if phase.phase < 0.8 {
                 assert!(
                     (foothold.x - expected_x).abs() < 1e-9,
@@ -404,7 +404,7 @@ fn forced_solver_failure_degrades_and_is_counted() {
     assert!(stats.solves >= 4, "{} solves", stats.solves);
     assert_eq!(stats.failures, stats.solves);
     // The fallback plan still holds the robot up.
-    let fz: f64 = c.telemetry().forces_w.iter().map(|f| f.z).sum();
+    let fz: f64 = c.telemetry().grf_w_n.iter().map(|f| f.z).sum();
     assert!(
         fz > 0.5 * RobotParams::aliengo_with_arm().mass_kg * GRAVITY_MPS2,
         "{fz}"
@@ -463,9 +463,9 @@ fn loaded_com_footholds_move_with_the_payload() {
         if let Some(leg) = (0..4).find(|&leg| !t.contact[leg]) {
             let hook = l.wrench.hook_pos_w_m;
             let m = robot.mass_kg;
-            let loaded_com = (l.com_pos_w * m + hook * 2.0) / (m + 2.0);
-            let shift = loaded_com - state.base_pos_w;
-            let d = l.footholds_w[leg] - t.footholds_w[leg];
+            let loaded_com = (l.com_pos_w_m * m + hook * 2.0) / (m + 2.0);
+            let shift = loaded_com - state.base_pos_w_m;
+            let d = l.footholds_w_m[leg] - t.footholds_w_m[leg];
             assert!(
                 (d.x - shift.x).abs() < 2e-3 && (d.y - shift.y).abs() < 2e-3,
                 "leg {leg}: {d} vs {shift}"
@@ -503,7 +503,7 @@ fn clearing_walk_stops_the_gait_on_four_feet() {
         c.tick(DT_S, &state, &Command::stand()).unwrap();
         assert!(c.telemetry().contact.iter().all(|s| *s));
     }
-    assert_eq!(c.telemetry().com_vel_ref_w, Vector3::zeros());
+    assert_eq!(c.telemetry().com_vel_ref_w_mps, Vector3::zeros());
 }
 
 #[test]
@@ -522,14 +522,14 @@ fn wrench_low_pass_follows_a_step_with_its_time_constant() {
     let mut state = standing_state();
     state.arm_q_rad = q;
     c.tick(DT_S, &state, &Command::stand()).unwrap();
-    let f0 = c.telemetry().wrench_force_filtered_w_n;
+    let f0 = c.telemetry().hook_force_filtered_w_n;
     assert!((c.telemetry().payload_mass_estimate_kg - 2.0).abs() < 0.02);
     // The arm deflects further: the raw estimate steps, the filtered one moves by
     // dt / (tau + dt) of the step per tick.
     state.arm_q_rad = [0.0, 0.5, -0.3];
     c.tick(DT_S, &state, &Command::stand()).unwrap();
-    let f1_raw = c.telemetry().wrench.force_w_n;
-    let f1 = c.telemetry().wrench_force_filtered_w_n;
+    let f1_raw = c.telemetry().wrench.hook_force_w_n;
+    let f1 = c.telemetry().hook_force_filtered_w_n;
     let alpha = DT_S / (tau_s + DT_S);
     assert!((f1 - (f0 + (f1_raw - f0) * alpha)).norm() < 1e-9);
     assert!(
@@ -542,8 +542,8 @@ fn wrench_low_pass_follows_a_step_with_its_time_constant() {
     }
     let t = c.telemetry();
     assert!(
-        (t.wrench_force_filtered_w_n - t.wrench.force_w_n).norm()
-            < 1e-3 * t.wrench.force_w_n.norm()
+        (t.hook_force_filtered_w_n - t.wrench.hook_force_w_n).norm()
+            < 1e-3 * t.wrench.hook_force_w_n.norm()
     );
 }
 
@@ -568,21 +568,21 @@ fn velocity_integral_raises_the_mpc_reference_while_the_robot_lags() {
     let t = c.telemetry();
     let expected = 0.1 + gain * 0.1 * (ticks as f64 * DT_S);
     assert!(
-        (t.mpc_vel_ref_w.x - expected).abs() < 1e-9,
+        (t.mpc_vel_ref_w_mps.x - expected).abs() < 1e-9,
         "{} vs {expected}",
-        t.mpc_vel_ref_w.x
+        t.mpc_vel_ref_w_mps.x
     );
-    assert_eq!(t.com_vel_ref_w.x, 0.1);
+    assert_eq!(t.com_vel_ref_w_mps.x, 0.1);
     for _ in 0..10_000 {
         c.tick(DT_S, &state, &Command::walk_forward(0.1)).unwrap();
     }
-    assert!((c.telemetry().mpc_vel_ref_w.x - (0.1 + limit)).abs() < 1e-12);
+    assert!((c.telemetry().mpc_vel_ref_w_mps.x - (0.1 + limit)).abs() < 1e-12);
     // Standing resets it.
     while c.gait().mode() != pacc_gait::GaitMode::Standing {
         c.tick(DT_S, &state, &Command::stand()).unwrap();
     }
     c.tick(DT_S, &state, &Command::stand()).unwrap();
-    assert_eq!(c.telemetry().mpc_vel_ref_w, Vector3::zeros());
+    assert_eq!(c.telemetry().mpc_vel_ref_w_mps, Vector3::zeros());
 }
 
 #[test]
@@ -647,9 +647,9 @@ fn a_robot_without_an_arm_gets_no_payload_wrench() {
     state.arm_q_rad = [0.3, 0.2, 0.1]; // ignored without an arm
     let mut c = Controller::new(robot, ControllerConfig::default()).unwrap();
     c.tick(0.002, &state, &Command::stand()).unwrap();
-    assert_eq!(c.wrench_estimate().force_w_n, Vector3::zeros());
+    assert_eq!(c.wrench_estimate().hook_force_w_n, Vector3::zeros());
     assert!(c.arm_estimator().is_none());
-    let fz: f64 = c.telemetry().forces_w.iter().map(|f| f.z).sum();
+    let fz: f64 = c.telemetry().grf_w_n.iter().map(|f| f.z).sum();
     let weight = c.robot_params().mass_kg * GRAVITY_MPS2;
     assert!((fz - weight).abs() < 0.02 * weight, "{fz} vs {weight}");
 }

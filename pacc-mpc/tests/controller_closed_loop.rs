@@ -59,7 +59,7 @@ fn walk(
         let time_s = tick as f64 * DT_S;
         let state = plant.state(time_s, dq);
         if time_s >= stand_time_s + 1.0 && x_at_start.is_none() {
-            x_at_start = Some(state.base_pos_w.x);
+            x_at_start = Some(state.base_pos_w_m.x);
         }
         let torques = controller
             .tick(DT_S, &state, &Command::walk_forward(0.1))
@@ -69,7 +69,7 @@ fn walk(
             .step(&controller, &torques)
             .ok_or(format!("a foot went out of reach at {time_s} s"))?;
         let (roll, pitch, _) = plant.rot_w.euler_angles();
-        let z = plant.base_pos_w().z;
+        let z = plant.base_pos_w_m().z;
         if z < 0.2 {
             return Err(format!("trunk at {z} m at {time_s} s"));
         }
@@ -77,7 +77,7 @@ fn walk(
         z_max_m = z_max_m.max(z);
         tilt_max_rad = tilt_max_rad.max(roll.abs()).max(pitch.abs());
     }
-    let distance_m = plant.base_pos_w().x - x_at_start.unwrap();
+    let distance_m = plant.base_pos_w_m().x - x_at_start.unwrap();
     let walk = Walk {
         distance_m,
         z_min_m,

@@ -13,16 +13,16 @@ const HEIGHT_M: f64 = 0.35;
 
 /// A scenario that owns the per-step slices an [`MpcInput`] borrows.
 struct Scenario {
-    com_pos_w: Vector3<f64>,
-    com_vel_w: Vector3<f64>,
+    com_pos_w_m: Vector3<f64>,
+    com_vel_w_mps: Vector3<f64>,
     rpy_rad: Vector3<f64>,
-    angvel_w: Vector3<f64>,
-    com_vel_ref_w: Vector3<f64>,
+    angvel_w_radps: Vector3<f64>,
+    com_vel_ref_w_mps: Vector3<f64>,
     yaw_rate_ref_radps: f64,
     contact_plan: Vec<[bool; 4]>,
-    foot_pos_w: Vec<[Vector3<f64>; 4]>,
-    ext_force_w: Vector3<f64>,
-    ext_point_w: Vector3<f64>,
+    foot_pos_w_m: Vec<[Vector3<f64>; 4]>,
+    hook_force_w_n: Vector3<f64>,
+    hook_pos_w_m: Vector3<f64>,
 }
 
 impl Scenario {
@@ -35,34 +35,34 @@ impl Scenario {
             Vector3::new(-FOOT_X_M, -FOOT_Y_M, 0.0),
         ];
         Self {
-            com_pos_w: Vector3::new(0.0, 0.0, HEIGHT_M),
-            com_vel_w: Vector3::zeros(),
+            com_pos_w_m: Vector3::new(0.0, 0.0, HEIGHT_M),
+            com_vel_w_mps: Vector3::zeros(),
             rpy_rad: Vector3::zeros(),
-            angvel_w: Vector3::zeros(),
-            com_vel_ref_w: Vector3::zeros(),
+            angvel_w_radps: Vector3::zeros(),
+            com_vel_ref_w_mps: Vector3::zeros(),
             yaw_rate_ref_radps: 0.0,
             contact_plan: vec![[true; 4]; n],
-            foot_pos_w: vec![feet; n],
-            ext_force_w: Vector3::zeros(),
-            ext_point_w: Vector3::new(0.0, 0.0, HEIGHT_M),
+            foot_pos_w_m: vec![feet; n],
+            hook_force_w_n: Vector3::zeros(),
+            hook_pos_w_m: Vector3::new(0.0, 0.0, HEIGHT_M),
         }
     }
 
     fn input(&self) -> MpcInput<'_> {
         MpcInput {
-            com_pos_w: self.com_pos_w,
-            com_vel_w: self.com_vel_w,
+            com_pos_w_m: self.com_pos_w_m,
+            com_vel_w_mps: self.com_vel_w_mps,
             rpy_rad: self.rpy_rad,
-            angvel_w: self.angvel_w,
-            com_vel_ref_w: self.com_vel_ref_w,
+            angvel_w_radps: self.angvel_w_radps,
+            com_vel_ref_w_mps: self.com_vel_ref_w_mps,
             yaw_rate_ref_radps: self.yaw_rate_ref_radps,
             com_height_ref_m: HEIGHT_M,
             rpy_ref_rad: Vector3::new(0.0, 0.0, self.rpy_rad.z),
             contact_plan: &self.contact_plan,
-            foot_pos_w: &self.foot_pos_w,
-            ext_force_w: self.ext_force_w,
-            ext_point_w: self.ext_point_w,
-            ext_torque_w: Vector3::zeros(),
+            foot_pos_w_m: &self.foot_pos_w_m,
+            hook_force_w_n: self.hook_force_w_n,
+            hook_pos_w_m: self.hook_pos_w_m,
+            ext_torque_w_nm: Vector3::zeros(),
         }
     }
 }
@@ -81,16 +81,20 @@ fn standing_forces_carry_the_weight() {
     let sc = Scenario::standing(mpc.config().horizon_steps);
     let sol = mpc.solve(&sc.input()).unwrap();
     assert_eq!(sol.status, SolveStatus::Solved);
-    let sum: Vector3<f64> = sol.forces_w.iter().sum();
+    let sum: Vector3<f64> = sol.grf_w_n.iter().sum();
     let w = weight_n();
     assert!((sum.z - w).abs() < 0.01 * w, "sum f_z {} vs m g {w}", sum.z);
     assert!(sum.xy().norm() < 0.5, "horizontal sum {:?}", sum.xy());
-    for f in &sol.forces_w {
+    for f in &sol.grf_w_n {
         assert!((f.z - w / 4.0).abs() < 0.01 * w / 4.0, "leg share {}", f.z);
     }
     // The body is held: the predicted height stays at the reference.
     for x in sol.predicted_states() {
-        assert!((x.com_pos_w.z - HEIGHT_M).abs() < 1e-3, "{}", x.com_pos_w.z);
+        assert!(
+            (x.com_pos_w_m.z - HEIGHT_M).abs() < 1e-3,
+            "{}",
+            x.com_pos_w_m.z
+        );
     }
 }
 
@@ -100,11 +104,11 @@ fn load_ahead_of_the_com_goes_to_the_front_legs() {
     let mut sc = Scenario::standing(mpc.config().horizon_steps);
     let load_n = 35.0;
     let lever_x_m = 0.55;
-    sc.ext_force_w = Vector3::new(0.0, 0.0, -load_n);
-    sc.ext_point_w = sc.com_pos_w + Vector3::new(lever_x_m, 0.0, 0.05);
+    sc.hook_force_w_n = Vector3::new(0.0, 0.0, -load_n);
+    sc.hook_pos_w_m = sc.com_pos_w_m + Vector3::new(lever_x_m, 0.0, 0.05);
     let sol = mpc.solve(&sc.input()).unwrap();
     assert!(sol.status.is_ok());
-    let f = &sol.forces_w;
+    let f = &sol.grf_w_n;
     let front = f[0].z + f[1].z;
     let rear = f[2].z + f[3].z;
     // Static balance: front + rear = m g + F, FOOT_X (front - rear) = lever F.
@@ -134,9 +138,9 @@ fn forces_respect_the_friction_pyramid_and_bounds() {
     let mut mpc = mpc_with(config);
     let mut sc = Scenario::standing(mpc.config().horizon_steps);
     // A demanding command from rest: a sideways lunge with a yaw rate.
-    sc.com_vel_ref_w = Vector3::new(1.5, 1.0, 0.0);
+    sc.com_vel_ref_w_mps = Vector3::new(1.5, 1.0, 0.0);
     sc.yaw_rate_ref_radps = 1.0;
-    sc.com_vel_w = Vector3::new(-0.3, 0.0, -0.2);
+    sc.com_vel_w_mps = Vector3::new(-0.3, 0.0, -0.2);
     let sol = mpc.solve(&sc.input()).unwrap();
     assert!(sol.status.is_ok(), "{:?}", sol.status);
     let tol = 1e-3;
@@ -182,10 +186,10 @@ fn swing_legs_get_exactly_zero_force() {
     let mut sc = Scenario::standing(n);
     sc.contact_plan = one_swing_plan(n, 0, 1);
     sc.contact_plan[n - 1] = [true, true, false, true];
-    sc.com_vel_ref_w = Vector3::new(0.1, 0.0, 0.0);
+    sc.com_vel_ref_w_mps = Vector3::new(0.1, 0.0, 0.0);
     let sol = mpc.solve(&sc.input()).unwrap();
     assert!(sol.status.is_ok());
-    assert_eq!(sol.forces_w[1], Vector3::zeros());
+    assert_eq!(sol.grf_w_n[1], Vector3::zeros());
     for (k, forces) in sol.force_plan_w().iter().enumerate() {
         let mut loaded = 0;
         for (leg, (f, in_contact)) in forces.iter().zip(sc.contact_plan[k]).enumerate() {
@@ -198,7 +202,7 @@ fn swing_legs_get_exactly_zero_force() {
         // At least the two legs of the diagonal opposite the swing leg carry the body.
         assert!(loaded >= 2, "step {k}: {forces:?}");
     }
-    let sum_z: f64 = sol.forces_w.iter().map(|f| f.z).sum();
+    let sum_z: f64 = sol.grf_w_n.iter().map(|f| f.z).sum();
     assert!((sum_z - weight_n()).abs() < 0.03 * weight_n(), "{sum_z}");
 }
 
@@ -210,14 +214,14 @@ fn integrate_plan(
     forces: &[[Vector3<f64>; 4]],
 ) -> Vec<SrbdState> {
     let inertia_inv_b = srbd.inertia_b_kgm2.try_inverse().unwrap();
-    let lever_e = sc.ext_point_w - sc.com_pos_w;
-    let moment_e = lever_e.cross(&sc.ext_force_w);
-    let vel_xy = Vector3::new(sc.com_vel_ref_w.x, sc.com_vel_ref_w.y, 0.0);
+    let lever_e = sc.hook_pos_w_m - sc.com_pos_w_m;
+    let moment_e = lever_e.cross(&sc.hook_force_w_n);
+    let vel_xy = Vector3::new(sc.com_vel_ref_w_mps.x, sc.com_vel_ref_w_mps.y, 0.0);
     let mut x = SrbdState {
         rpy_rad: sc.rpy_rad,
-        com_pos_w: sc.com_pos_w,
-        angvel_w: sc.angvel_w,
-        com_vel_w: sc.com_vel_w,
+        com_pos_w_m: sc.com_pos_w_m,
+        angvel_w_radps: sc.angvel_w_radps,
+        com_vel_w_mps: sc.com_vel_w_mps,
     };
     let mut out = vec![x];
     for (k, f_k) in forces.iter().enumerate() {
@@ -225,10 +229,10 @@ fn integrate_plan(
         let yaw = sc.rpy_rad.z + sc.yaw_rate_ref_radps * t_k;
         let rz: Matrix3<f64> = *Rotation3::from_axis_angle(&Vector3::z_axis(), yaw).matrix();
         let iw_inv = rz * inertia_inv_b * rz.transpose();
-        let com_ref = sc.com_pos_w + vel_xy * t_k;
-        let mut force = sc.ext_force_w + Vector3::new(0.0, 0.0, -GRAVITY_MPS2 * srbd.mass_kg);
+        let com_ref = sc.com_pos_w_m + vel_xy * t_k;
+        let mut force = sc.hook_force_w_n + Vector3::new(0.0, 0.0, -GRAVITY_MPS2 * srbd.mass_kg);
         let mut moment = moment_e;
-        for ((f, foot), in_contact) in f_k.iter().zip(&sc.foot_pos_w[k]).zip(sc.contact_plan[k]) {
+        for ((f, foot), in_contact) in f_k.iter().zip(&sc.foot_pos_w_m[k]).zip(sc.contact_plan[k]) {
             if in_contact {
                 force += f;
                 moment += (foot - com_ref).cross(f);
@@ -237,16 +241,16 @@ fn integrate_plan(
         let accel = force / srbd.mass_kg;
         let angaccel = iw_inv * moment;
         let deriv = |s: &SrbdState| SrbdState {
-            rpy_rad: rz.transpose() * s.angvel_w,
-            com_pos_w: s.com_vel_w,
-            angvel_w: angaccel,
-            com_vel_w: accel,
+            rpy_rad: rz.transpose() * s.angvel_w_radps,
+            com_pos_w_m: s.com_vel_w_mps,
+            angvel_w_radps: angaccel,
+            com_vel_w_mps: accel,
         };
         let axpy = |s: &SrbdState, h: f64, d: &SrbdState| SrbdState {
             rpy_rad: s.rpy_rad + d.rpy_rad * h,
-            com_pos_w: s.com_pos_w + d.com_pos_w * h,
-            angvel_w: s.angvel_w + d.angvel_w * h,
-            com_vel_w: s.com_vel_w + d.com_vel_w * h,
+            com_pos_w_m: s.com_pos_w_m + d.com_pos_w_m * h,
+            angvel_w_radps: s.angvel_w_radps + d.angvel_w_radps * h,
+            com_vel_w_mps: s.com_vel_w_mps + d.com_vel_w_mps * h,
         };
         let substeps = 10;
         let h = dt_s / substeps as f64;
@@ -257,10 +261,20 @@ fn integrate_plan(
             let k4 = deriv(&axpy(&x, h, &k3));
             let d = SrbdState {
                 rpy_rad: (k1.rpy_rad + 2.0 * k2.rpy_rad + 2.0 * k3.rpy_rad + k4.rpy_rad) / 6.0,
-                com_pos_w: (k1.com_pos_w + 2.0 * k2.com_pos_w + 2.0 * k3.com_pos_w + k4.com_pos_w)
+                com_pos_w_m: (k1.com_pos_w_m
+                    + 2.0 * k2.com_pos_w_m
+                    + 2.0 * k3.com_pos_w_m
+                    + k4.com_pos_w_m)
                     / 6.0,
-                angvel_w: (k1.angvel_w + 2.0 * k2.angvel_w + 2.0 * k3.angvel_w + k4.angvel_w) / 6.0,
-                com_vel_w: (k1.com_vel_w + 2.0 * k2.com_vel_w + 2.0 * k3.com_vel_w + k4.com_vel_w)
+                angvel_w_radps: (k1.angvel_w_radps
+                    + 2.0 * k2.angvel_w_radps
+                    + 2.0 * k3.angvel_w_radps
+                    + k4.angvel_w_radps)
+                    / 6.0,
+                com_vel_w_mps: (k1.com_vel_w_mps
+                    + 2.0 * k2.com_vel_w_mps
+                    + 2.0 * k3.com_vel_w_mps
+                    + k4.com_vel_w_mps)
                     / 6.0,
             };
             x = axpy(&x, h, &d);
@@ -279,15 +293,15 @@ fn predicted_trajectory_obeys_the_model() {
     let mut sc = Scenario::standing(n);
     sc.contact_plan = one_swing_plan(n, 3, 0);
     for k in 3..n {
-        sc.foot_pos_w[k][0] = Vector3::new(FOOT_X_M + 0.08, FOOT_Y_M, 0.0);
+        sc.foot_pos_w_m[k][0] = Vector3::new(FOOT_X_M + 0.08, FOOT_Y_M, 0.0);
     }
-    sc.com_vel_w = Vector3::new(0.05, -0.02, 0.01);
+    sc.com_vel_w_mps = Vector3::new(0.05, -0.02, 0.01);
     sc.rpy_rad = Vector3::new(0.03, -0.02, 0.4);
-    sc.angvel_w = Vector3::new(0.1, -0.2, 0.05);
-    sc.com_vel_ref_w = Vector3::new(0.1, 0.0, 0.0);
+    sc.angvel_w_radps = Vector3::new(0.1, -0.2, 0.05);
+    sc.com_vel_ref_w_mps = Vector3::new(0.1, 0.0, 0.0);
     sc.yaw_rate_ref_radps = 0.3;
-    sc.ext_force_w = Vector3::new(2.0, -1.0, -35.0);
-    sc.ext_point_w = sc.com_pos_w + Vector3::new(0.55, 0.02, 0.05);
+    sc.hook_force_w_n = Vector3::new(2.0, -1.0, -35.0);
+    sc.hook_pos_w_m = sc.com_pos_w_m + Vector3::new(0.55, 0.02, 0.05);
     let sol = mpc.solve(&sc.input()).unwrap().clone();
     assert!(sol.status.is_ok());
     let integrated = integrate_plan(mpc.srbd(), &sc, dt, sol.force_plan_w());
@@ -296,9 +310,9 @@ fn predicted_trajectory_obeys_the_model() {
     for (k, (p, q)) in predicted.iter().zip(&integrated).enumerate() {
         let err = [
             (p.rpy_rad - q.rpy_rad).amax(),
-            (p.com_pos_w - q.com_pos_w).amax(),
-            (p.angvel_w - q.angvel_w).amax(),
-            (p.com_vel_w - q.com_vel_w).amax(),
+            (p.com_pos_w_m - q.com_pos_w_m).amax(),
+            (p.angvel_w_radps - q.angvel_w_radps).amax(),
+            (p.com_vel_w_mps - q.com_vel_w_mps).amax(),
         ];
         for e in err {
             assert!(e < 1e-5, "step {k}: predicted {p:?} vs integrated {q:?}");
@@ -342,8 +356,8 @@ fn support_constraint_moves_the_com_into_the_triangle() {
     let (with, n) = run(Some(margin));
     let (without, _) = run(None);
     for k in four_foot_steps..=n {
-        let d_with = depth_in_fr_swing_triangle(&with.predicted_states()[k].com_pos_w);
-        let d_without = depth_in_fr_swing_triangle(&without.predicted_states()[k].com_pos_w);
+        let d_with = depth_in_fr_swing_triangle(&with.predicted_states()[k].com_pos_w_m);
+        let d_without = depth_in_fr_swing_triangle(&without.predicted_states()[k].com_pos_w_m);
         assert!(
             d_with > margin - 0.005,
             "step {k}: depth {d_with} with the constraint"
@@ -373,15 +387,15 @@ fn support_constraint_keeps_the_static_zmp_with_the_payload_inside() {
     let n = mpc.config().horizon_steps;
     let mut sc = Scenario::standing(n);
     sc.contact_plan = one_swing_plan(n, four_foot_steps, 1);
-    sc.ext_force_w = Vector3::new(0.0, 0.0, -5.0 * 9.81);
-    sc.ext_point_w = sc.com_pos_w + Vector3::new(0.55, 0.0, 0.05);
-    let weight_n = mpc.srbd().mass_kg * 9.81 - sc.ext_force_w.z;
+    sc.hook_force_w_n = Vector3::new(0.0, 0.0, -5.0 * 9.81);
+    sc.hook_pos_w_m = sc.com_pos_w_m + Vector3::new(0.55, 0.0, 0.05);
+    let weight_n = mpc.srbd().mass_kg * 9.81 - sc.hook_force_w_n.z;
     let sol = mpc.solve(&sc.input()).unwrap().clone();
     assert!(sol.status.is_ok());
     for k in four_foot_steps..=n {
-        let c = sol.predicted_states()[k].com_pos_w;
+        let c = sol.predicted_states()[k].com_pos_w_m;
         // F_xy = 0: shift = (c - e)_xy F_z / (m g - F_z), 0.55 m x 49 N / 305 N ahead.
-        let shift = (sc.com_pos_w - sc.ext_point_w) * sc.ext_force_w.z / weight_n;
+        let shift = (sc.com_pos_w_m - sc.hook_pos_w_m) * sc.hook_force_w_n.z / weight_n;
         let zmp = Vector3::new(c.x + shift.x, c.y + shift.y, 0.0);
         let depth_zmp = depth_in_fr_swing_triangle(&zmp);
         assert!(
@@ -401,22 +415,22 @@ fn forced_failure_keeps_the_shifted_plan_and_is_counted() {
     let mut mpc = mpc_with(MpcConfig::default());
     let n = mpc.config().horizon_steps;
     let mut sc = Scenario::standing(n);
-    sc.com_vel_ref_w = Vector3::new(0.3, 0.0, 0.0);
-    sc.ext_force_w = Vector3::new(0.0, 0.0, -35.0);
-    sc.ext_point_w = sc.com_pos_w + Vector3::new(0.55, 0.0, 0.05);
+    sc.com_vel_ref_w_mps = Vector3::new(0.3, 0.0, 0.0);
+    sc.hook_force_w_n = Vector3::new(0.0, 0.0, -35.0);
+    sc.hook_pos_w_m = sc.com_pos_w_m + Vector3::new(0.55, 0.0, 0.05);
     let good = mpc.solve(&sc.input()).unwrap().clone();
     assert!(good.status.is_ok());
 
     mpc.set_max_iter(1).unwrap();
     let failed = mpc.solve(&sc.input()).unwrap().clone();
     assert_eq!(failed.status, SolveStatus::Failed("iteration limit"));
-    assert_eq!(failed.forces_w, good.force_plan_w()[1]);
+    assert_eq!(failed.grf_w_n, good.force_plan_w()[1]);
     assert_eq!(failed.force_plan_w()[..n - 1], good.force_plan_w()[1..]);
     assert_eq!(failed.predicted_states()[..n], good.predicted_states()[1..]);
     assert_eq!(mpc.stats().failures, 1);
     assert_eq!(mpc.stats().consecutive_failures, 1);
     assert!(failed
-        .forces_w
+        .grf_w_n
         .iter()
         .all(|f| f.iter().all(|v| v.is_finite())));
 
@@ -439,8 +453,8 @@ fn failure_before_any_solve_falls_back_to_the_static_share() {
     let sol = mpc.solve(&sc.input()).unwrap();
     assert!(!sol.status.is_ok());
     // The initial plan (static share) shifted, with FL now planned in swing.
-    assert_eq!(sol.forces_w[0], Vector3::zeros());
-    for f in &sol.forces_w[1..] {
+    assert_eq!(sol.grf_w_n[0], Vector3::zeros());
+    for f in &sol.grf_w_n[1..] {
         assert!((f.z - weight_n() / 4.0).abs() < 1e-9);
     }
     assert_eq!(mpc.stats().failures, 1);
@@ -451,22 +465,27 @@ fn non_finite_input_is_rejected_with_the_field_name() {
     let mut mpc = mpc_with(MpcConfig::default());
     let n = mpc.config().horizon_steps;
     let mut sc = Scenario::standing(n);
-    sc.com_vel_w.y = f64::NAN;
+    sc.com_vel_w_mps.y = f64::NAN;
     let err = mpc.solve(&sc.input()).unwrap_err();
-    assert_eq!(err, MpcInputError::NonFinite { field: "com_vel_w" });
-    assert!(err.to_string().contains("com_vel_w"));
+    assert_eq!(
+        err,
+        MpcInputError::NonFinite {
+            field: "com_vel_w_mps"
+        }
+    );
+    assert!(err.to_string().contains("com_vel_w_mps"));
 
     let mut sc = Scenario::standing(n);
-    sc.foot_pos_w[4][2].z = f64::INFINITY;
+    sc.foot_pos_w_m[4][2].z = f64::INFINITY;
     let err = mpc.solve(&sc.input()).unwrap_err();
     assert_eq!(err, MpcInputError::NonFiniteFoot { step: 4, leg: 2 });
 
     let mut sc = Scenario::standing(n);
-    sc.ext_force_w.x = f64::NAN;
+    sc.hook_force_w_n.x = f64::NAN;
     assert_eq!(
         mpc.solve(&sc.input()).unwrap_err(),
         MpcInputError::NonFinite {
-            field: "ext_force_w"
+            field: "hook_force_w_n"
         }
     );
 
@@ -499,8 +518,8 @@ fn support_constraint_is_inactive_on_two_feet() {
         });
         let n = mpc.config().horizon_steps;
         let mut sc = Scenario::standing(n);
-        sc.com_pos_w.x = 0.05;
-        sc.com_vel_ref_w = Vector3::new(0.3, 0.0, 0.0);
+        sc.com_pos_w_m.x = 0.05;
+        sc.com_vel_ref_w_mps = Vector3::new(0.3, 0.0, 0.0);
         sc.contact_plan = (0..n)
             .map(|k| {
                 if (k / 3) % 2 == 0 {
@@ -550,9 +569,9 @@ fn default_tolerance_forces_match_a_tight_solve() {
         let n = mpc.config().horizon_steps;
         let mut sc = Scenario::standing(n);
         sc.contact_plan = one_swing_plan(n, 2, 3);
-        sc.com_vel_ref_w = Vector3::new(0.1, 0.0, 0.0);
-        sc.ext_force_w = Vector3::new(0.0, 0.0, -35.0);
-        sc.ext_point_w = sc.com_pos_w + Vector3::new(0.55, 0.0, 0.05);
+        sc.com_vel_ref_w_mps = Vector3::new(0.1, 0.0, 0.0);
+        sc.hook_force_w_n = Vector3::new(0.0, 0.0, -35.0);
+        sc.hook_pos_w_m = sc.com_pos_w_m + Vector3::new(0.55, 0.0, 0.05);
         let sol = mpc.solve(&sc.input()).unwrap().clone();
         assert_eq!(sol.status, SolveStatus::Solved);
         sol
@@ -578,13 +597,15 @@ fn dynamic_zmp(
     k: usize,
     weight_n: f64,
 ) -> Vector3<f64> {
-    let c = sol.predicted_states()[k].com_pos_w;
+    let c = sol.predicted_states()[k].com_pos_w_m;
     let f_sum: Vector3<f64> = sol.force_plan_w()[k].iter().sum();
-    let f = sc.ext_force_w;
+    let f = sc.hook_force_w_n;
     let h = HEIGHT_M; // feet on z = 0
-    let e_h = sc.ext_point_w.z - h;
-    let shift_x = ((sc.com_pos_w.x - sc.ext_point_w.x) * f.z + e_h * f.x - h * f_sum.x) / weight_n;
-    let shift_y = ((sc.com_pos_w.y - sc.ext_point_w.y) * f.z + e_h * f.y - h * f_sum.y) / weight_n;
+    let e_h = sc.hook_pos_w_m.z - h;
+    let shift_x =
+        ((sc.com_pos_w_m.x - sc.hook_pos_w_m.x) * f.z + e_h * f.x - h * f_sum.x) / weight_n;
+    let shift_y =
+        ((sc.com_pos_w_m.y - sc.hook_pos_w_m.y) * f.z + e_h * f.y - h * f_sum.y) / weight_n;
     Vector3::new(c.x + shift_x, c.y + shift_y, 0.0)
 }
 
@@ -603,9 +624,9 @@ fn dynamic_support_constraint_keeps_the_dynamic_zmp_inside() {
     let n = mpc.config().horizon_steps;
     let mut sc = Scenario::standing(n);
     sc.contact_plan = one_swing_plan(n, four_foot_steps, 1);
-    sc.ext_force_w = Vector3::new(-3.0, 2.0, -5.0 * 9.81);
-    sc.ext_point_w = sc.com_pos_w + Vector3::new(0.55, 0.0, 0.05);
-    let weight_n = mpc.srbd().mass_kg * 9.81 - sc.ext_force_w.z;
+    sc.hook_force_w_n = Vector3::new(-3.0, 2.0, -5.0 * 9.81);
+    sc.hook_pos_w_m = sc.com_pos_w_m + Vector3::new(0.55, 0.0, 0.05);
+    let weight_n = mpc.srbd().mass_kg * 9.81 - sc.hook_force_w_n.z;
     let sol = mpc.solve(&sc.input()).unwrap().clone();
     assert!(sol.status.is_ok());
     assert!(
@@ -620,7 +641,7 @@ fn dynamic_support_constraint_keeps_the_dynamic_zmp_inside() {
         assert!(depth > margin - 2e-3, "step {k}: dynamic ZMP depth {depth}");
         // The ground forces do shift the ZMP away from the static one.
         let f_sum: Vector3<f64> = sol.force_plan_w()[k].iter().sum();
-        moved |= (f_sum.xy() + sc.ext_force_w.xy()).norm() > 1.0;
+        moved |= (f_sum.xy() + sc.hook_force_w_n.xy()).norm() > 1.0;
     }
     assert!(moved, "the plan never accelerates the body sideways");
     // Four-foot steps are left free by the three-feet-only rule: the same plan with the
@@ -638,7 +659,7 @@ fn dynamic_support_constraint_keeps_the_dynamic_zmp_inside() {
         ..MpcConfig::default()
     });
     let mut sc4 = Scenario::standing(n);
-    sc4.com_pos_w.y = 0.05; // 0.084 m from the left edge: inside a 0.12 m margin only when moved
+    sc4.com_pos_w_m.y = 0.05; // 0.084 m from the left edge: inside a 0.12 m margin only when moved
     let free = three.solve(&sc4.input()).unwrap().clone();
     let held = both.solve(&sc4.input()).unwrap().clone();
     assert!(

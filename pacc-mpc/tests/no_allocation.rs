@@ -149,21 +149,21 @@ fn solves_do_not_allocate(backend: QpBackend) {
                 .collect()
         })
         .collect();
-    let foot_pos_w = vec![feet; n];
+    let foot_pos_w_m = vec![feet; n];
     let mut input = MpcInput {
-        com_pos_w: Vector3::new(0.0, 0.0, 0.35),
-        com_vel_w: Vector3::zeros(),
+        com_pos_w_m: Vector3::new(0.0, 0.0, 0.35),
+        com_vel_w_mps: Vector3::zeros(),
         rpy_rad: Vector3::zeros(),
-        angvel_w: Vector3::zeros(),
-        com_vel_ref_w: Vector3::new(0.1, 0.0, 0.0),
+        angvel_w_radps: Vector3::zeros(),
+        com_vel_ref_w_mps: Vector3::new(0.1, 0.0, 0.0),
         yaw_rate_ref_radps: 0.0,
         com_height_ref_m: 0.35,
         rpy_ref_rad: Vector3::zeros(),
         contact_plan: &plans[0],
-        foot_pos_w: &foot_pos_w,
-        ext_force_w: Vector3::new(0.0, 0.0, -35.0),
-        ext_point_w: Vector3::new(0.55, 0.0, 0.4),
-        ext_torque_w: Vector3::zeros(),
+        foot_pos_w_m: &foot_pos_w_m,
+        hook_force_w_n: Vector3::new(0.0, 0.0, -35.0),
+        hook_pos_w_m: Vector3::new(0.55, 0.0, 0.4),
+        ext_torque_w_nm: Vector3::zeros(),
     };
     // Warm-up (any lazily created solver state).
     mpc.solve(&input).unwrap();
@@ -171,7 +171,7 @@ fn solves_do_not_allocate(backend: QpBackend) {
     let before = allocations();
     for (i, plan) in plans.iter().enumerate() {
         input.contact_plan = plan;
-        input.com_vel_w.x = 0.02 * i as f64;
+        input.com_vel_w_mps.x = 0.02 * i as f64;
         let sol = mpc.solve(&input).unwrap();
         assert!(sol.status.is_ok());
     }

@@ -268,15 +268,15 @@ fn print_summary(s: &RunSummary, dir: &std::path::Path) {
     println!("arm RMS q1..3  {rms} rad, A13 {} rad", f(m.a13_rad, 4));
     println!(
         "hook |f_xy|    RMS {} N, peak {} N",
-        f(m.ee_force_xy_rms_n, 3),
-        f(m.ee_force_xy_peak_n, 3)
+        f(m.hook_force_xy_rms_n, 3),
+        f(m.hook_force_xy_peak_n, 3)
     );
     println!(
         "ZMP margin     mean {} m, min {} m, <0.04 m {} %, <0 {} %",
         f(m.zmp_margin_mean_m, 4),
         f(m.zmp_margin_min_m, 4),
-        f(m.pct_time_margin_below_0_04, 2),
-        f(m.pct_time_margin_below_0, 2)
+        f(m.pct_time_margin_near_boundary, 2),
+        f(m.pct_time_margin_violation, 2)
     );
     println!(
         "MPC            {} solves, median {} us, p99 {} us, {} failures",

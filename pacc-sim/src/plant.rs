@@ -39,7 +39,7 @@ pub struct Truth {
     /// Hook point, world, m.
     pub hook_w_m: [f64; 3],
     /// Force of the payload on the robot at the hook, world, N (from the hook force sensor).
-    pub hook_force_on_robot_w_n: [f64; 3],
+    pub hook_force_w_n: [f64; 3],
     /// Payload centre, world, m.
     pub payload_w_m: [f64; 3],
     /// Payload mass, kg.
@@ -68,7 +68,7 @@ impl Truth {
             robot_mass_kg: self.robot_mass_kg,
             com_w_m: self.com_w_m,
             com_acc_w_mps2: self.com_acc_w_mps2,
-            hook_force_on_robot_w_n: self.hook_force_on_robot_w_n,
+            hook_force_w_n: self.hook_force_w_n,
             hook_w_m: self.hook_w_m,
         }
     }
@@ -547,13 +547,13 @@ impl Plant {
             lin[i] = v[da + i] + rng.normal(noise.linvel_std_mps);
             ang[i] = v[da + 3 + i] + rng.normal(noise.gyro_std_radps);
         }
-        let (base_pos_w, base_quat_w) = self.base_pose_w();
+        let (base_pos_w_m, base_quat_w) = self.base_pose_w();
         RobotState {
             time_s: self.data.time_s(),
-            base_pos_w,
+            base_pos_w_m,
             base_quat_w,
-            base_linvel_w: Vector3::from(lin),
-            base_angvel_b: Vector3::from(ang),
+            base_linvel_w_mps: Vector3::from(lin),
+            base_angvel_b_radps: Vector3::from(ang),
             joint_q_rad,
             joint_dq_radps,
             arm_q_rad,
@@ -583,7 +583,7 @@ impl Plant {
     }
 
     /// Exact trunk origin velocity, world, m/s.
-    pub fn base_linvel_w(&self) -> Vector3<f64> {
+    pub fn base_linvel_w_mps(&self) -> Vector3<f64> {
         let v = self.data.qvel();
         let a = self.root_dadr;
         Vector3::new(v[a], v[a + 1], v[a + 2])
@@ -673,7 +673,7 @@ impl Plant {
             com_w_m: com,
             com_acc_w_mps2: acc,
             hook_w_m: d.site_xpos_w_m(ids.hook_site),
-            hook_force_on_robot_w_n: hook_force,
+            hook_force_w_n: hook_force,
             payload_w_m: d.body_com_w_m(ids.payload),
             payload_mass_kg: m.body_mass_kg(ids.payload),
             payload_acc_w_mps2: {

@@ -76,7 +76,8 @@ pub struct RunSummary {
     #[serde(default)]
     pub excitation: Option<crate::episode::excitation::ExcitationSummary>,
     /// RMS of the hook-force estimate's error (estimate - truth, 3D) after the transient, N.
-    pub ee_force_est_error_rms_n: Option<f64>,
+    #[serde(alias = "ee_force_est_error_rms_n")]
+    pub hook_force_estimate_error_rms_n: Option<f64>,
     /// Median MPC solve time, us.
     pub mpc_solve_us_median: Option<f64>,
     /// 99th percentile of the MPC solve time, us.

@@ -108,7 +108,7 @@ fn zmp_equals_centre_of_pressure_standing() {
                     robot_mass_kg: t.robot_mass_kg,
                     com_w_m: t.com_w_m,
                     com_acc_w_mps2: t.com_acc_w_mps2,
-                    hook_force_on_robot_w_n: t.hook_force_on_robot_w_n,
+                    hook_force_w_n: t.hook_force_w_n,
                     hook_w_m: t.hook_w_m,
                 },
                 &ZmpConfig::default(),
@@ -137,7 +137,7 @@ fn zmp_equals_centre_of_pressure_standing() {
             let err = ((cart[0] - cop[0]).powi(2) + (cart[1] - cop[1]).powi(2)).sqrt();
             worst_cart_m = worst_cart_m.max(err);
             let w = payload_kg * 9.81;
-            let f = t.hook_force_on_robot_w_n;
+            let f = t.hook_force_w_n;
             assert!(
                 (f[2] + w).abs() <= 0.02 * w + 0.05 && f[0].abs() < 0.5 && f[1].abs() < 0.5,
                 "{payload_kg} kg: hook force {f:?}"

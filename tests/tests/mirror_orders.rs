@@ -63,7 +63,7 @@ fn a_crawl_and_its_mirror_give_the_same_statistics() {
         ),
         (
             "% time margin < 0.04 m",
-            |s| s.metrics.pct_time_margin_below_0_04,
+            |s| s.metrics.pct_time_margin_near_boundary,
             1.0,
             0.0,
         ),
@@ -75,7 +75,7 @@ fn a_crawl_and_its_mirror_give_the_same_statistics() {
         ),
         (
             "cart-table % time margin < 0.04 m",
-            |s| s.metrics.cart_zmp_pct_time_margin_below_0_04,
+            |s| s.metrics.cart_zmp_pct_time_margin_near_boundary,
             1.0,
             0.0,
         ),

@@ -20,7 +20,7 @@ pub struct Plant {
     vel_w: Vector3<f64>,
     /// Trunk orientation, world.
     pub rot_w: UnitQuaternion<f64>,
-    angvel_w: Vector3<f64>,
+    angvel_w_radps: Vector3<f64>,
     foot_w: [Vector3<f64>; 4],
     q: [f64; 12],
     payload_kg: f64,
@@ -34,13 +34,13 @@ impl Plant {
         let rot_w = state.base_quat_w;
         let foot_w = std::array::from_fn(|leg| {
             let q = state.leg_q_rad(leg);
-            state.base_pos_w + rot_w * robot.legs.foot_kinematics_b(leg, &q).0
+            state.base_pos_w_m + rot_w * robot.legs.foot_kinematics_b(leg, &q).0
         });
         Self {
-            com_w: state.base_pos_w + rot_w * robot.com_offset_b_m,
+            com_w: state.base_pos_w_m + rot_w * robot.com_offset_b_m,
             vel_w: Vector3::zeros(),
             rot_w,
-            angvel_w: Vector3::zeros(),
+            angvel_w_radps: Vector3::zeros(),
             foot_w,
             q: state.joint_q_rad,
             robot,
@@ -50,13 +50,13 @@ impl Plant {
     }
 
     /// Trunk origin, world, m.
-    pub fn base_pos_w(&self) -> Vector3<f64> {
+    pub fn base_pos_w_m(&self) -> Vector3<f64> {
         self.com_w - self.rot_w * self.robot.com_offset_b_m
     }
 
     /// Joint angles for the current foot positions (None: a foot is out of reach).
     fn joint_angles(&self) -> Option<[f64; 12]> {
-        let base = self.base_pos_w();
+        let base = self.base_pos_w_m();
         let mut q = [0.0; 12];
         for leg in 0..4 {
             let foot_b = self
@@ -73,10 +73,10 @@ impl Plant {
         let offset_w = self.rot_w * self.robot.com_offset_b_m;
         RobotState {
             time_s,
-            base_pos_w: self.base_pos_w(),
+            base_pos_w_m: self.base_pos_w_m(),
             base_quat_w: self.rot_w,
-            base_linvel_w: self.vel_w - self.angvel_w.cross(&offset_w),
-            base_angvel_b: self.rot_w.inverse_transform_vector(&self.angvel_w),
+            base_linvel_w_mps: self.vel_w - self.angvel_w_radps.cross(&offset_w),
+            base_angvel_b_radps: self.rot_w.inverse_transform_vector(&self.angvel_w_radps),
             joint_q_rad: self.q,
             joint_dq_radps: dq,
             arm_q_rad: self.arm_q,
@@ -105,7 +105,7 @@ impl Plant {
                 .cross(&f_w);
         }
         if let Some(arm) = &self.robot.arm {
-            let hook_w = self.base_pos_w() + self.rot_w * arm.kinematics(&self.arm_q).hook_b_m;
+            let hook_w = self.base_pos_w_m() + self.rot_w * arm.kinematics(&self.arm_q).hook_b_m;
             let payload_w = Vector3::new(0.0, 0.0, -self.payload_kg * GRAVITY_MPS2);
             force_w += payload_w;
             moment_w += (hook_w - self.com_w).cross(&payload_w);
@@ -114,11 +114,14 @@ impl Plant {
         let inertia_w: Matrix3<f64> =
             r.matrix() * self.robot.inertia_b_kgm2 * r.matrix().transpose();
         let angacc_w = inertia_w.try_inverse()?
-            * (moment_w - self.angvel_w.cross(&(inertia_w * self.angvel_w)));
+            * (moment_w
+                - self
+                    .angvel_w_radps
+                    .cross(&(inertia_w * self.angvel_w_radps)));
         self.vel_w += force_w / self.robot.mass_kg * DT_S;
         self.com_w += self.vel_w * DT_S;
-        self.angvel_w += angacc_w * DT_S;
-        self.rot_w = UnitQuaternion::from_scaled_axis(self.angvel_w * DT_S) * self.rot_w;
+        self.angvel_w_radps += angacc_w * DT_S;
+        self.rot_w = UnitQuaternion::from_scaled_axis(self.angvel_w_radps * DT_S) * self.rot_w;
         for leg in 0..4 {
             if let Some(target) = t.swing_targets_w[leg] {
                 // The swing curve may aim below the ground; the foot stops on it.

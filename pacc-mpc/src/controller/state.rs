@@ -13,21 +13,21 @@ pub type JointTorques = [f64; NUM_LEG_JOINTS];
 
 /// The measured (or estimated) state of the robot at one control tick.
 ///
-/// From MuJoCo: `base_pos_w` = qpos[0..3], `base_quat_w` = qpos[3..7] (w, x, y, z),
-/// `base_linvel_w` = qvel[0..3] (world frame), `base_angvel_b` = qvel[3..6] (the free joint's
+/// From MuJoCo: `base_pos_w_m` = qpos[0..3], `base_quat_w` = qpos[3..7] (w, x, y, z),
+/// `base_linvel_w_mps` = qvel[0..3] (world frame), `base_angvel_b_radps` = qvel[3..6] (the free joint's
 /// angular velocity is in the body frame).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RobotState {
     /// Time, s (informational; the controller integrates the tick `dt_s`).
     pub time_s: f64,
     /// Trunk origin position, world frame, m.
-    pub base_pos_w: Vector3<f64>,
+    pub base_pos_w_m: Vector3<f64>,
     /// Trunk orientation (trunk -> world).
     pub base_quat_w: UnitQuaternion<f64>,
     /// Trunk origin velocity, world frame, m/s.
-    pub base_linvel_w: Vector3<f64>,
+    pub base_linvel_w_mps: Vector3<f64>,
     /// Trunk angular velocity, trunk frame, rad/s.
-    pub base_angvel_b: Vector3<f64>,
+    pub base_angvel_b_radps: Vector3<f64>,
     /// Leg joint angles, rad, order FL, FR, RL, RR x (hip, thigh, calf).
     pub joint_q_rad: [f64; NUM_LEG_JOINTS],
     /// Leg joint rates, rad/s, same order.
@@ -60,10 +60,10 @@ impl RobotState {
         }
         Some(Self {
             time_s: 0.0,
-            base_pos_w: Vector3::new(0.0, 0.0, h),
+            base_pos_w_m: Vector3::new(0.0, 0.0, h),
             base_quat_w: UnitQuaternion::identity(),
-            base_linvel_w: Vector3::zeros(),
-            base_angvel_b: Vector3::zeros(),
+            base_linvel_w_mps: Vector3::zeros(),
+            base_angvel_b_radps: Vector3::zeros(),
             joint_q_rad,
             joint_dq_radps: [0.0; NUM_LEG_JOINTS],
             arm_q_rad: [0.0; 3],
@@ -95,10 +95,10 @@ impl RobotState {
         let q = self.base_quat_w.quaternion();
         let fields: [(&'static str, &[f64]); 9] = [
             ("time_s", std::slice::from_ref(&self.time_s)),
-            ("base_pos_w", self.base_pos_w.as_slice()),
+            ("base_pos_w_m", self.base_pos_w_m.as_slice()),
             ("base_quat_w", &[q.w, q.i, q.j, q.k]),
-            ("base_linvel_w", self.base_linvel_w.as_slice()),
-            ("base_angvel_b", self.base_angvel_b.as_slice()),
+            ("base_linvel_w_mps", self.base_linvel_w_mps.as_slice()),
+            ("base_angvel_b_radps", self.base_angvel_b_radps.as_slice()),
             ("joint_q_rad", &self.joint_q_rad),
             ("joint_dq_radps", &self.joint_dq_radps),
             ("arm_q_rad", &self.arm_q_rad),

@@ -406,7 +406,7 @@ impl fmt::Display for MpcInputError {
             }
             Self::NonFiniteFoot { step, leg } => write!(
                 f,
-                "MPC input: foot_pos_w[{step}][{leg}] is not finite (NaN or infinite)"
+                "MPC input: foot_pos_w_m[{step}][{leg}] is not finite (NaN or infinite)"
             ),
             Self::PlanTooShort {
                 field,

@@ -51,11 +51,11 @@ pub struct SrbdState {
     /// Roll, pitch, yaw (ZYX Euler angles) of the trunk \[rad\].
     pub rpy_rad: Vector3<f64>,
     /// CoM position, world frame \[m\].
-    pub com_pos_w: Vector3<f64>,
+    pub com_pos_w_m: Vector3<f64>,
     /// Angular velocity, world frame \[rad/s\].
-    pub angvel_w: Vector3<f64>,
+    pub angvel_w_radps: Vector3<f64>,
     /// CoM velocity, world frame \[m/s\].
-    pub com_vel_w: Vector3<f64>,
+    pub com_vel_w_mps: Vector3<f64>,
 }
 
 impl SrbdState {
@@ -64,9 +64,9 @@ impl SrbdState {
         let mut x = [0.0; NX];
         for j in 0..3 {
             x[RPY + j] = self.rpy_rad[j];
-            x[POS + j] = self.com_pos_w[j];
-            x[ANGVEL + j] = self.angvel_w[j];
-            x[VEL + j] = self.com_vel_w[j];
+            x[POS + j] = self.com_pos_w_m[j];
+            x[ANGVEL + j] = self.angvel_w_radps[j];
+            x[VEL + j] = self.com_vel_w_mps[j];
         }
         x
     }
@@ -76,9 +76,9 @@ impl SrbdState {
         let v = |o: usize| Vector3::new(x[o], x[o + 1], x[o + 2]);
         Self {
             rpy_rad: v(RPY),
-            com_pos_w: v(POS),
-            angvel_w: v(ANGVEL),
-            com_vel_w: v(VEL),
+            com_pos_w_m: v(POS),
+            angvel_w_radps: v(ANGVEL),
+            com_vel_w_mps: v(VEL),
         }
     }
 }

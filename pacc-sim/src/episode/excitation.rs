@@ -168,7 +168,7 @@ impl ExcitationRecorder {
         let (s, c) = obs.yaw_rad.sin_cos();
         let to_h = |v: [f64; 3]| [c * v[0] + s * v[1], -s * v[0] + c * v[1], v[2]];
         let acc_h = to_h(obs.truth.payload_acc_w_mps2);
-        let force_h = to_h(obs.truth.hook_force_on_robot_w_n);
+        let force_h = to_h(obs.truth.hook_force_w_n);
         let q = obs.arm_q_rad;
         let signals = [
             q[0],

@@ -83,7 +83,7 @@ impl LocomotionStats {
         let _ = self.trunk_height_m.push(obs.base_pos_w_m[2]);
         let err2: f64 = hook_force_estimate_w_n
             .iter()
-            .zip(&obs.truth.hook_force_on_robot_w_n)
+            .zip(&obs.truth.hook_force_w_n)
             .map(|(e, t)| (e - t).powi(2))
             .sum();
         let _ = self.estimate_error_sq_n2.push(err2);

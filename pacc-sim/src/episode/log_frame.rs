@@ -25,7 +25,7 @@ pub fn log_frame(
     // simulator's): isolates the effect of the wrench estimator on the metric.
     let zmp_est = pacc_metrics::zmp_on_ground(
         &ZmpInput {
-            hook_force_on_robot_w_n: est.force_w_n.into(),
+            hook_force_w_n: est.hook_force_w_n.into(),
             hook_w_m: est.hook_pos_w_m.into(),
             ..t.zmp_input()
         },
@@ -39,16 +39,16 @@ pub fn log_frame(
         time_s: t.time_s,
         base_pos_w_m: obs.base_pos_w_m,
         base_quat_wxyz: obs.base_quat_wxyz,
-        base_linvel_w_mps: s.base_linvel_w.into(),
-        base_angvel_b_radps: s.base_angvel_b.into(),
+        base_linvel_w_mps: s.base_linvel_w_mps.into(),
+        base_angvel_b_radps: s.base_angvel_b_radps.into(),
         com_pos_w_m: t.com_w_m,
         joint_q_rad: s.joint_q_rad,
         joint_dq_radps: s.joint_dq_radps,
         joint_tau_nm: *tau_nm,
         arm_q_rad: s.arm_q_rad,
         arm_dq_radps: s.arm_dq_radps,
-        hook_force_w_n: t.hook_force_on_robot_w_n,
-        hook_force_estimate_w_n: est.force_w_n.into(),
+        hook_force_w_n: t.hook_force_w_n,
+        hook_force_estimate_w_n: est.hook_force_w_n.into(),
         hook_pos_w_m: t.hook_w_m,
         payload_pos_w_m: t.payload_w_m,
         zmp_w_m: obs.zmp.as_ref().and_then(|z| z.xy_w()),
@@ -60,7 +60,7 @@ pub fn log_frame(
         contact: t.foot_contact,
         contact_planned: tel.contact,
         grf_w_n: t.grf_w_n,
-        grf_mpc_w_n: tel.forces_w.map(|f| f.into()),
+        grf_mpc_w_n: tel.grf_w_n.map(|f| f.into()),
         mpc_solved,
         mpc_solve_time_us: if mpc_solved {
             solution.solve_time_s * 1e6

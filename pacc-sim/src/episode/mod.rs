@@ -478,11 +478,11 @@ impl<'a> Episode<'a> {
         let _ = self.metrics.push(&MetricsSample {
             time_s: obs.truth.time_s,
             arm_q_rad: obs.arm_q_rad,
-            ee_force_w_n: obs.truth.hook_force_on_robot_w_n,
+            hook_force_w_n: obs.truth.hook_force_w_n,
             zmp_margin: obs.margin,
             pressure: Some(obs.pressure),
         });
-        let estimate_w_n: [f64; 3] = self.controller.wrench_estimate().force_w_n.into();
+        let estimate_w_n: [f64; 3] = self.controller.wrench_estimate().hook_force_w_n.into();
         self.locomotion.push(&obs, estimate_w_n);
         self.excitation.push(&obs, self.plant.base_twist());
         self.recorder.record(
@@ -580,7 +580,7 @@ impl<'a> Episode<'a> {
             trunk_height_range_m: loco.trunk_height_range_m,
             metrics: self.metrics.summary(),
             excitation,
-            ee_force_est_error_rms_n: loco.hook_force_estimate_error_rms_n,
+            hook_force_estimate_error_rms_n: loco.hook_force_estimate_error_rms_n,
             mpc_solve_us_median: med,
             mpc_solve_us_p99: p99,
             mpc_solves: stats.solves,

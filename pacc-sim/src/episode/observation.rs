@@ -61,7 +61,7 @@ impl Observation {
         }
         let cop = Some(reaction.zero_moment_point(zmp_config)).filter(Zmp::is_defined);
         let static_hook = ZmpInput {
-            hook_force_on_robot_w_n: GRAVITY_W_MPS2.map(|g| truth.payload_mass_kg * g),
+            hook_force_w_n: GRAVITY_W_MPS2.map(|g| truth.payload_mass_kg * g),
             ..truth.zmp_input()
         };
         let static_zmp = pacc_metrics::zmp_on_ground(&static_hook, zmp_config).ok();
@@ -99,7 +99,7 @@ impl Observation {
             truth,
             base_pos_w_m: pos.into(),
             base_quat_wxyz: [quat.w, quat.i, quat.j, quat.k],
-            base_linvel_w_mps: plant.base_linvel_w().into(),
+            base_linvel_w_mps: plant.base_linvel_w_mps().into(),
             roll_rad,
             pitch_rad,
             yaw_rad,

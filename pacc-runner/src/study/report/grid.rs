@@ -61,7 +61,7 @@ pub const GRID_MAPS: [GridMapSpec; 5] = [
     },
     GridMapSpec {
         stem: "grid_margin_below_0_04",
-        metric: SummaryMetric::PctTimeMarginBelow0_04,
+        metric: SummaryMetric::PctTimeMarginNearBoundary,
         title: "Crawls: time with ZMP margin < 0.04 m",
         value_label: "time with margin < 0.04 m (%)",
         crawls_only: true,
@@ -427,7 +427,7 @@ pub enum Criterion {
 impl Criterion {
     fn metric(self) -> SummaryMetric {
         match self {
-            Criterion::Margin => SummaryMetric::PctTimeMarginBelow0_04,
+            Criterion::Margin => SummaryMetric::PctTimeMarginNearBoundary,
             Criterion::A13 => SummaryMetric::A13Rad,
         }
     }
@@ -526,7 +526,7 @@ pub fn tuning_guide(
                 .collect();
             let has_margin = with_data
                 .iter()
-                .any(|g| value(&g.label, SummaryMetric::PctTimeMarginBelow0_04).is_some());
+                .any(|g| value(&g.label, SummaryMetric::PctTimeMarginNearBoundary).is_some());
             // The trot's line support is left out of the margin statistics (its few samples
             // on three or four feet are the transitions): it is ranked by A13.
             let criterion = if has_margin && gait != "trot" {
@@ -548,7 +548,7 @@ pub fn tuning_guide(
                     .filter_map(|g| {
                         Some((
                             *g,
-                            value(&g.label, SummaryMetric::PctTimeMarginBelow0_04)?,
+                            value(&g.label, SummaryMetric::PctTimeMarginNearBoundary)?,
                             value(&g.label, SummaryMetric::ZmpMarginMinM).unwrap_or(f64::NAN),
                         ))
                     })
@@ -595,7 +595,7 @@ pub fn tuning_guide(
                     .map(|g| g.condition.clone()),
                 best_values: best.map_or((None, None, None), |g| {
                     (
-                        value(&g.label, SummaryMetric::PctTimeMarginBelow0_04),
+                        value(&g.label, SummaryMetric::PctTimeMarginNearBoundary),
                         value(&g.label, SummaryMetric::ZmpMarginMinM),
                         value(&g.label, SummaryMetric::A13Rad),
                     )

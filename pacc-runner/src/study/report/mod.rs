@@ -145,7 +145,7 @@ fn rms_payload(study: &Study) -> f64 {
 }
 
 fn crawl_margin_figure(study: &Study, lookup: &Lookup) -> BarFigure {
-    let metric = SummaryMetric::PctTimeMarginBelow0_04;
+    let metric = SummaryMetric::PctTimeMarginNearBoundary;
     BarFigure {
         title: "Crawls: time with ZMP margin < 0.04 m, D vs UD".into(),
         y_label: "time with margin < 0.04 m (%)".into(),
@@ -223,14 +223,14 @@ fn design_panels(study: &Study) -> [DesignPanel<'_>; 3] {
             title: "% time margin < 0.04 m (crawls)",
             value_label: "Δ time (percentage points)",
             unit: "percentage points",
-            metric: SummaryMetric::PctTimeMarginBelow0_04,
+            metric: SummaryMetric::PctTimeMarginNearBoundary,
             rows: crawls(study),
         },
         DesignPanel {
             title: "% time margin < 0 (crawls)",
             value_label: "Δ time (percentage points)",
             unit: "percentage points",
-            metric: SummaryMetric::PctTimeMarginBelow0,
+            metric: SummaryMetric::PctTimeMarginViolation,
             rows: crawls(study),
         },
         DesignPanel {
@@ -286,19 +286,19 @@ fn stability_panels(study: &Study) -> [DesignPanel<'_>; 4] {
     [
         panel(
             "ZMP (hook force): % time margin < 0.04 m",
-            SummaryMetric::PctTimeMarginBelow0_04,
+            SummaryMetric::PctTimeMarginNearBoundary,
         ),
         panel(
             "centre of pressure: % time margin < 0.04 m",
-            SummaryMetric::PctTimeCopMarginBelow0_04,
+            SummaryMetric::PctTimeCopMarginNearBoundary,
         ),
         panel(
             "cart-table ZMP: % time margin < 0.04 m",
-            SummaryMetric::CartZmpPctTimeMarginBelow0_04,
+            SummaryMetric::CartZmpPctTimeMarginNearBoundary,
         ),
         panel(
             "cart-table ZMP: % time margin < 0",
-            SummaryMetric::CartZmpPctTimeMarginBelow0,
+            SummaryMetric::CartZmpPctTimeMarginViolation,
         ),
     ]
 }
@@ -446,12 +446,12 @@ fn time_series_figure(folder: &StudyFolder) -> Result<TimeSeriesFigure, String> 
 /// sample is 0.004 % of 50 s), angles to 0.1 mrad, distances to 0.1 mm.
 fn decimals(metric: SummaryMetric) -> usize {
     match metric {
-        SummaryMetric::PctTimeMarginBelow0_04
-        | SummaryMetric::PctTimeMarginBelow0
-        | SummaryMetric::PctTimeCopMarginBelow0_04
-        | SummaryMetric::PctTimeStaticHookMarginBelow0_04
-        | SummaryMetric::CartZmpPctTimeMarginBelow0_04
-        | SummaryMetric::CartZmpPctTimeMarginBelow0 => 2,
+        SummaryMetric::PctTimeMarginNearBoundary
+        | SummaryMetric::PctTimeMarginViolation
+        | SummaryMetric::PctTimeCopMarginNearBoundary
+        | SummaryMetric::PctTimeStaticHookMarginNearBoundary
+        | SummaryMetric::CartZmpPctTimeMarginNearBoundary
+        | SummaryMetric::CartZmpPctTimeMarginViolation => 2,
         _ => 4,
     }
 }
@@ -671,12 +671,12 @@ fn conditions_table(groups: &[ConditionRuns<'_>]) -> String {
             SummaryMetric::MeanQ1Rad,
             SummaryMetric::MeanQ3Rad,
             SummaryMetric::A13EqRad,
-            SummaryMetric::PctTimeMarginBelow0_04,
-            SummaryMetric::PctTimeMarginBelow0,
+            SummaryMetric::PctTimeMarginNearBoundary,
+            SummaryMetric::PctTimeMarginViolation,
             SummaryMetric::ZmpMarginMeanM,
-            SummaryMetric::CartZmpPctTimeMarginBelow0_04,
-            SummaryMetric::CartZmpPctTimeMarginBelow0,
-            SummaryMetric::PctTimeCopMarginBelow0_04,
+            SummaryMetric::CartZmpPctTimeMarginNearBoundary,
+            SummaryMetric::CartZmpPctTimeMarginViolation,
+            SummaryMetric::PctTimeCopMarginNearBoundary,
         ] {
             let _ = write!(md, " {} |", mean_std(g.stats(m), m));
         }

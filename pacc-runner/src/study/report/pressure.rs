@@ -74,9 +74,9 @@ pub fn section(
                 runs.iter().map(|s| m.value(&s.metrics)).collect()
             };
             let (Some(zmp), Some(cop), Some(stat), Some(d_rms), Some(d_max)) = (
-                value(SummaryMetric::PctTimeMarginBelow0_04),
-                value(SummaryMetric::PctTimeCopMarginBelow0_04),
-                value(SummaryMetric::PctTimeStaticHookMarginBelow0_04),
+                value(SummaryMetric::PctTimeMarginNearBoundary),
+                value(SummaryMetric::PctTimeCopMarginNearBoundary),
+                value(SummaryMetric::PctTimeStaticHookMarginNearBoundary),
                 value(SummaryMetric::ZmpCopDistanceRmsM),
                 value(SummaryMetric::ZmpCopDistanceMaxM),
             ) else {

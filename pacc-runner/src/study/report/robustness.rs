@@ -17,11 +17,11 @@ use std::fmt::Write as _;
 /// The metrics whose conclusions the table follows: the near-edge and violation times under
 /// each stability metric, the minimum margin, and the arm's oscillation index.
 pub const ROBUSTNESS_METRICS: [SummaryMetric; 8] = [
-    SummaryMetric::PctTimeMarginBelow0_04,
-    SummaryMetric::PctTimeMarginBelow0,
-    SummaryMetric::PctTimeCopMarginBelow0_04,
-    SummaryMetric::CartZmpPctTimeMarginBelow0_04,
-    SummaryMetric::CartZmpPctTimeMarginBelow0,
+    SummaryMetric::PctTimeMarginNearBoundary,
+    SummaryMetric::PctTimeMarginViolation,
+    SummaryMetric::PctTimeCopMarginNearBoundary,
+    SummaryMetric::CartZmpPctTimeMarginNearBoundary,
+    SummaryMetric::CartZmpPctTimeMarginViolation,
     SummaryMetric::ZmpMarginMinM,
     SummaryMetric::CartZmpMarginMinM,
     SummaryMetric::A13Rad,
@@ -29,11 +29,11 @@ pub const ROBUSTNESS_METRICS: [SummaryMetric; 8] = [
 
 /// The stability metrics compared for the same quantity (% time near an edge).
 const NEAR_EDGE_BY_METRIC: [(&str, SummaryMetric); 3] = [
-    ("ZMP", SummaryMetric::PctTimeMarginBelow0_04),
-    ("CoP", SummaryMetric::PctTimeCopMarginBelow0_04),
+    ("ZMP", SummaryMetric::PctTimeMarginNearBoundary),
+    ("CoP", SummaryMetric::PctTimeCopMarginNearBoundary),
     (
         "cart-table ZMP",
-        SummaryMetric::CartZmpPctTimeMarginBelow0_04,
+        SummaryMetric::CartZmpPctTimeMarginNearBoundary,
     ),
 ];
 
