@@ -763,6 +763,20 @@ impl Model {
         Ok(())
     }
 
+    /// Sets the gravity vector (`opt.gravity`, world frame, m/s^2, each component finite).
+    pub fn set_gravity_w_mps2(&mut self, gravity_w_mps2: [f64; 3]) -> Result<()> {
+        if let Some(&value) = gravity_w_mps2.iter().find(|g| !g.is_finite()) {
+            return Err(Error::OutOfRange {
+                field: "opt.gravity",
+                object: "model options".to_owned(),
+                value,
+                allowed: "finite",
+            });
+        }
+        self.raw_mut().opt.gravity = gravity_w_mps2;
+        Ok(())
+    }
+
     /// Enables or disables an equality constraint (`eq_active`).
     pub fn set_equality_active(&mut self, eq: EqualityId, active: bool) {
         let neq = self.neq();

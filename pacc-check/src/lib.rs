@@ -17,6 +17,11 @@
 
 use std::fmt;
 
+/// Gravity the controller, the gait planner and the metrics assume, m/s^2, acting along -z of
+/// the world frame. A simulation whose model has another gravity is refused rather than
+/// measured with this one (`pacc_sim`'s plant checks it).
+pub const GRAVITY_MPS2: f64 = 9.81;
+
 /// A number outside its allowed range (or not finite).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RangeError {

@@ -20,7 +20,7 @@ use crate::error::{require_finite, require_non_negative};
 use crate::{GaitError, Leg};
 
 /// Standard gravity in m/s^2 used for the capture-point feedback gain.
-pub const GRAVITY_MPS2: f64 = 9.81;
+pub use pacc_check::GRAVITY_MPS2;
 
 /// Ground height in world z as a function of world x, y.
 ///

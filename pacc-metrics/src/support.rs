@@ -242,7 +242,7 @@ impl Default for SupportPolygon {
     }
 }
 
-/// Andrew's monotone chain on distinct, lexicographically sorted points (at most four).
+/// The hull of distinct, lexicographically sorted points (at most four).
 fn convex_hull_of_sorted(points: &[[f64; 2]]) -> SupportPolygon {
     let mut hull = SupportPolygon::empty();
     if points.len() <= 2 {
@@ -250,20 +250,63 @@ fn convex_hull_of_sorted(points: &[[f64; 2]]) -> SupportPolygon {
         hull.len = points.len();
         return hull;
     }
-    // Lower then upper chain; at most 2 * 4 entries before the closing point is dropped.
     let mut chain = [[0.0; 2]; 2 * MAX_SUPPORT_POINTS];
-    let mut k = 0;
-    for &p in points {
-        push_left_turn(&mut chain, &mut k, 0, p);
-    }
-    let lower_len = k - 1;
-    for &p in points.iter().rev().skip(1) {
-        push_left_turn(&mut chain, &mut k, lower_len, p);
-    }
-    let n = k - 1; // the last point repeats the first
+    let n = convex_hull_of_sorted_into(points, &mut chain);
     hull.vertices_w_m[..n].copy_from_slice(&chain[..n]);
     hull.len = n;
     hull
+}
+
+/// Convex hull of `points` (distinct within [`SUPPORT_TOLERANCE_M`], sorted by x then y) by
+/// Andrew's monotone chain: the vertices counter-clockwise from the first point, without
+/// vertices that do not make a strict left turn (within the tolerance), written to
+/// `chain[..n]`; returns n. Fewer than three points are copied as they are. Allocation-free:
+/// `chain` must hold `2 * points.len()` entries.
+///
+/// ```
+/// use pacc_metrics::support::convex_hull_of_sorted_into;
+/// let square = [[0.0, 0.0], [0.0, 1.0], [0.5, 0.5], [1.0, 0.0], [1.0, 1.0]];
+/// let mut chain = [[0.0; 2]; 10];
+/// let n = convex_hull_of_sorted_into(&square, &mut chain);
+/// assert_eq!(&chain[..n], &[[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]);
+/// ```
+///
+/// # Panics
+/// When `chain` is shorter than `2 * points.len()`.
+pub fn convex_hull_of_sorted_into(points: &[[f64; 2]], chain: &mut [[f64; 2]]) -> usize {
+    assert!(chain.len() >= 2 * points.len(), "chain too short");
+    if points.len() <= 2 {
+        chain[..points.len()].copy_from_slice(points);
+        return points.len();
+    }
+    // Lower then upper chain; the closing point (the first again) is dropped.
+    let mut k = 0;
+    for &p in points {
+        push_left_turn(chain, &mut k, 0, p);
+    }
+    let lower_len = k - 1;
+    for &p in points.iter().rev().skip(1) {
+        push_left_turn(chain, &mut k, lower_len, p);
+    }
+    k - 1
+}
+
+/// Convex hull of any finite points (any order, duplicates allowed), counter-clockwise from the
+/// smallest (x, y): [`convex_hull_of_sorted_into`] after sorting and merging duplicates. For
+/// tools and figures (it allocates); the support polygon itself uses the fixed-size path.
+///
+/// ```
+/// let hull = pacc_metrics::support::convex_hull_ccw(&[[1.0, 1.0], [0.0, 0.0], [1.0, 0.0], [0.2, 0.1]]);
+/// assert_eq!(hull, vec![[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]]);
+/// ```
+pub fn convex_hull_ccw(points: &[[f64; 2]]) -> Vec<[f64; 2]> {
+    let mut sorted: Vec<[f64; 2]> = points.to_vec();
+    sorted.sort_unstable_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
+    sorted.dedup_by(|a, b| distance(*a, *b) <= SUPPORT_TOLERANCE_M);
+    let mut chain = vec![[0.0; 2]; 2 * sorted.len()];
+    let n = convex_hull_of_sorted_into(&sorted, &mut chain);
+    chain.truncate(n);
+    chain
 }
 
 /// Appends `p` to `chain[..*k]` after dropping the trailing vertices above `floor` that would not

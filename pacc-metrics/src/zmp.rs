@@ -44,7 +44,7 @@ use serde::Serialize;
 use crate::error::{ensure_finite, ensure_finite_vec, MetricsError, RangeError};
 
 /// Gravity in the world frame (z up), in m/s^2: the study's value (`docs/protocol.md`).
-pub const GRAVITY_W_MPS2: [f64; 3] = [0.0, 0.0, -9.81];
+pub const GRAVITY_W_MPS2: [f64; 3] = [0.0, 0.0, -pacc_check::GRAVITY_MPS2];
 
 /// Default minimum normal load (N) below which the ZMP is reported as undefined.
 pub const DEFAULT_MIN_NORMAL_LOAD_N: f64 = 1.0;

@@ -10,6 +10,7 @@
 use std::collections::HashMap;
 
 use foxglove::messages::{FrameTransforms, Pose, SceneUpdate};
+use pacc_metrics::support::convex_hull_ccw;
 use pacc_sim::log::{compose, BodyPose, WORLD_FRAME};
 use plotters::prelude::*;
 use prost::Message as _;
@@ -138,7 +139,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             .build_cartesian_2d(centre[a] - 0.55..centre[a] + 0.75, lo_b..lo_b + 1.1)?;
         chart.configure_mesh().light_line_style(WHITE).draw()?;
         for s in &solids {
-            let pts: Vec<(f64, f64)> = s.corners().iter().map(|c| (c[a], c[b])).collect();
+            let pts: Vec<[f64; 2]> = s.corners().iter().map(|c| [c[a], c[b]]).collect();
             if s.round {
                 let c = (s.pose_w.pos_m[a], s.pose_w.pos_m[b]);
                 let (x0, _) = chart.backend_coord(&(c.0, c.1));
@@ -146,36 +147,15 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 chart.draw_series([Circle::new(c, (x1 - x0).max(1), s.rgb.filled())])?;
             } else {
                 // The convex hull of the projected corners of the box.
-                chart.draw_series([Polygon::new(hull(pts), s.rgb.mix(0.85).filled())])?;
+                let hull: Vec<(f64, f64)> = convex_hull_ccw(&pts)
+                    .into_iter()
+                    .map(|[x, y]| (x, y))
+                    .collect();
+                chart.draw_series([Polygon::new(hull, s.rgb.mix(0.85).filled())])?;
             }
         }
     }
     root.present()?;
     println!("{png}: {} shapes on {} frames", solids.len(), tf.len());
     Ok(())
-}
-
-/// Convex hull of 2-D points (monotone chain), counter-clockwise.
-fn hull(mut p: Vec<(f64, f64)>) -> Vec<(f64, f64)> {
-    p.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
-    let cross = |o: (f64, f64), a: (f64, f64), b: (f64, f64)| {
-        (a.0 - o.0) * (b.1 - o.1) - (a.1 - o.1) * (b.0 - o.0)
-    };
-    let mut h: Vec<(f64, f64)> = Vec::new();
-    for pass in 0..2 {
-        let start = h.len();
-        let points: Vec<(f64, f64)> = if pass == 0 {
-            p.clone()
-        } else {
-            p.iter().rev().copied().collect()
-        };
-        for q in points {
-            while h.len() >= start + 2 && cross(h[h.len() - 2], h[h.len() - 1], q) <= 0.0 {
-                h.pop();
-            }
-            h.push(q);
-        }
-        h.pop();
-    }
-    h
 }

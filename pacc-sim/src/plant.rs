@@ -96,6 +96,12 @@ pub enum PlantError {
         /// when even 1000 N m/rad more does not).
         smallest_nm_per_rad: Option<f64>,
     },
+    /// The model's gravity is not the one the controller and the metrics assume
+    /// ([`pacc_mpc::GRAVITY_MPS2`] along -z).
+    Gravity {
+        /// The model's gravity, world frame, m/s^2.
+        model_w_mps2: [f64; 3],
+    },
 }
 
 impl std::fmt::Display for PlantError {
@@ -103,6 +109,12 @@ impl std::fmt::Display for PlantError {
         match self {
             PlantError::Mujoco(e) => write!(f, "{e}"),
             PlantError::Diverged(s) => write!(f, "simulation diverged: {s}"),
+            PlantError::Gravity { model_w_mps2 } => write!(
+                f,
+                "the scene's gravity (`<option gravity>`) is {model_w_mps2:?} m/s^2; the \
+                 controller and the metrics assume (0, 0, -{}) m/s^2, nothing was run",
+                pacc_mpc::GRAVITY_MPS2
+            ),
             PlantError::ArmCannotHold {
                 joint,
                 stiffness_nm_per_rad,
@@ -251,6 +263,17 @@ impl Plant {
         seed: u64,
         arm_start: ArmStart,
     ) -> Result<Plant, PlantError> {
+        let gravity = model.gravity_w_mps2();
+        let expected = [0.0, 0.0, -pacc_mpc::GRAVITY_MPS2];
+        if gravity
+            .iter()
+            .zip(expected)
+            .any(|(g, e)| (g - e).abs() > 1e-9)
+        {
+            return Err(PlantError::Gravity {
+                model_w_mps2: gravity,
+            });
+        }
         let mut rng = Rng::new(seed);
         let rng = &mut rng;
         let ids = SceneIds::look_up(&model)?;

@@ -25,6 +25,22 @@ fn plant(s: &Scenario) -> Plant {
     Plant::new(model, &s.noise, 0, s.arm.start).unwrap()
 }
 
+/// A scene with another gravity than the controller's and the metrics' is refused with the
+/// model's value in the message; the shipped scene has exactly that gravity.
+#[test]
+fn a_scene_with_another_gravity_is_refused() {
+    let s = scenario("cdc", 2.0);
+    let scene = resolve_scene(&s.sim.scene);
+    let mut model = configured_model(&scene, &s).unwrap();
+    assert_eq!(model.gravity_w_mps2(), [0.0, 0.0, -pacc_mpc::GRAVITY_MPS2]);
+    model.set_gravity_w_mps2([0.0, 0.0, -9.7]).unwrap();
+    let Err(error) = Plant::new(Arc::new(model), &s.noise, 0, s.arm.start) else {
+        panic!("a scene with g = 9.7 m/s^2 was accepted");
+    };
+    assert!(matches!(error, pacc_sim::plant::PlantError::Gravity { .. }));
+    assert!(error.to_string().contains("[0.0, 0.0, -9.7]"), "{error}");
+}
+
 /// The controller's analytic leg kinematics (trunk frame) equal MuJoCo's foot-site position and
 /// Jacobian to 1e-6 at random joint angles.
 #[test]

@@ -43,7 +43,7 @@ pub(crate) const ANGVEL: usize = 6;
 pub(crate) const VEL: usize = 9;
 
 /// Gravitational acceleration \[m/s^2\], acting along -z of the world.
-pub const GRAVITY_MPS2: f64 = 9.81;
+pub use pacc_check::GRAVITY_MPS2;
 
 /// State of the single rigid body.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]

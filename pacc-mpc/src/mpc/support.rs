@@ -1,6 +1,7 @@
 //! Support polygon of the planned contacts as half-planes in the ground (xy) plane.
 
 use nalgebra::{Vector2, Vector3};
+use pacc_metrics::SupportKind;
 
 /// Maximum number of edges (four feet).
 pub(crate) const MAX_EDGES: usize = 4;
@@ -38,29 +39,20 @@ impl SupportPolygon {
         self
     }
 
-    /// The convex hull of the xy positions of the feet in contact, when three or four feet are
-    /// in contact; otherwise [`SupportPolygon::INACTIVE`].
+    /// The convex hull of the xy positions of the feet in contact (the metrics' support
+    /// polygon, [`pacc_metrics::SupportPolygon`]), when three or four feet are in contact and
+    /// their hull has an area; otherwise [`SupportPolygon::INACTIVE`].
     pub fn of_contacts(feet_w: &[Vector3<f64>; 4], contact: &[bool; 4]) -> Self {
-        let mut pts = [Vector2::zeros(); 4];
-        let mut n = 0;
-        for leg in 0..4 {
-            if contact[leg] {
-                pts[n] = feet_w[leg].xy();
-                n += 1;
-            }
-        }
-        if n < 3 {
-            return Self::INACTIVE;
-        }
-        let mut hull = [Vector2::zeros(); 4];
-        let n_hull = convex_hull_ccw(&mut pts[..n], &mut hull);
+        let feet_xy = feet_w.map(|f| [f.x, f.y]);
+        let hull = match pacc_metrics::SupportPolygon::from_stance(feet_xy, *contact) {
+            Ok(hull) if hull.kind() == SupportKind::Polygon => hull,
+            _ => return Self::INACTIVE,
+        };
+        let vertices = hull.vertices_w_m();
         let mut poly = Self::INACTIVE;
-        if n_hull < 3 {
-            return poly;
-        }
-        for e in 0..n_hull {
-            let a = hull[e];
-            let d = hull[(e + 1) % n_hull] - a;
+        for (e, a) in vertices.iter().enumerate() {
+            let a = Vector2::from(*a);
+            let d = Vector2::from(vertices[(e + 1) % vertices.len()]) - a;
             let len = d.norm();
             if len < MIN_EDGE_LENGTH_M {
                 continue;
@@ -81,41 +73,6 @@ impl SupportPolygon {
             .map(|e| self.offset_m[e] - self.normal[e].dot(p_xy))
             .reduce(f64::min)
     }
-}
-
-/// Andrew's monotone chain for at most four points; writes the hull counter-clockwise (no
-/// collinear vertices) into `hull` and returns its vertex count. Sorts `pts` in place.
-fn convex_hull_ccw(pts: &mut [Vector2<f64>], hull: &mut [Vector2<f64>; 4]) -> usize {
-    // Insertion sort by (x, y): at most four points, no allocation.
-    for i in 1..pts.len() {
-        let mut j = i;
-        while j > 0 && (pts[j].x, pts[j].y) < (pts[j - 1].x, pts[j - 1].y) {
-            pts.swap(j, j - 1);
-            j -= 1;
-        }
-    }
-    let cross = |o: Vector2<f64>, a: Vector2<f64>, b: Vector2<f64>| (a - o).perp(&(b - o));
-    // Lower then upper chain in one buffer of size 2n.
-    let mut buf = [Vector2::zeros(); 8];
-    let mut k = 0;
-    for &p in pts.iter() {
-        while k >= 2 && cross(buf[k - 2], buf[k - 1], p) <= 1e-12 {
-            k -= 1;
-        }
-        buf[k] = p;
-        k += 1;
-    }
-    let lower = k + 1;
-    for &p in pts.iter().rev().skip(1) {
-        while k >= lower && cross(buf[k - 2], buf[k - 1], p) <= 1e-12 {
-            k -= 1;
-        }
-        buf[k] = p;
-        k += 1;
-    }
-    let n = (k - 1).min(4);
-    hull[..n].copy_from_slice(&buf[..n]);
-    n
 }
 
 #[cfg(test)]
