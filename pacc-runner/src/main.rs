@@ -502,11 +502,11 @@ fn sweep_main(
     install_stop_handlers();
     let study = Study::from_file(path)?;
     if let Some(run) = study.runs().first() {
-        check_scene_file(&resolve_scene(&run.scenario.sim.scene)).map_err(|message| {
+        check_scene_file(&resolve_scene(&run.scenario.sim.scene)).map_err(|why| {
             study::StudyError::File {
                 file: path.display().to_string(),
                 key: "base.sim.scene".into(),
-                message,
+                message: why.to_string(),
             }
         })?;
     }

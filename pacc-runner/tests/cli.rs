@@ -145,7 +145,7 @@ fn a_short_run_writes_summary_and_log() {
         "/joint_states",
         "/base",
         "/arm",
-        "/ee_force",
+        "/hook_force",
         "/zmp",
         "/contacts",
         "/mpc",

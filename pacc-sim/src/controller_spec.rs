@@ -21,8 +21,7 @@ use pacc_mpc::mpc::{QpBackend, SupportPhases, SupportZmp};
 use pacc_mpc::{ControllerConfig, ControllerProfile, FootholdCentre};
 use serde::{Deserialize, Serialize};
 
-/// A problem with one key: (dotted key below `controller`, message).
-pub type KeyError = (String, String);
+pub use crate::scenario::KeyError;
 
 /// `[controller]`: profile, rates and overrides.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -269,7 +268,7 @@ fn check(key: &str, v: f64, lo: f64, hi: f64, lo_open: bool) -> Result<f64, KeyE
         Ok(v)
     } else {
         let l = if lo_open { "(" } else { "[" };
-        Err((
+        Err(KeyError::new(
             key.to_string(),
             format!("value {v} is out of range, expected {l}{lo}, {hi}]"),
         ))
@@ -287,7 +286,7 @@ fn check_count(key: &str, v: u32, lo: u32, hi: u32) -> Result<u32, KeyError> {
     if (lo..=hi).contains(&v) {
         Ok(v)
     } else {
-        Err((
+        Err(KeyError::new(
             key.to_string(),
             format!("value {v} is out of range, expected [{lo}, {hi}]"),
         ))
@@ -299,7 +298,7 @@ impl ControllerSpec {
     pub fn profile(&self) -> Result<ControllerProfile, KeyError> {
         ControllerProfile::from_name(&self.profile).ok_or_else(|| {
             let names: Vec<&str> = ControllerProfile::ALL.iter().map(|p| p.name()).collect();
-            (
+            KeyError::new(
                 "profile".to_string(),
                 format!(
                     "unknown profile {:?}, expected one of {}",
@@ -353,7 +352,7 @@ impl ControllerSpec {
         if let Some(v) = &m.backend {
             c.mpc.backend = QpBackend::from_name(v).map_err(|_| {
                 let names: Vec<&str> = QpBackend::ALL.iter().map(|b| b.name()).collect();
-                (
+                KeyError::new(
                     "mpc.backend".to_string(),
                     format!(
                         "unknown backend {v:?}, expected one of {}",
@@ -393,8 +392,8 @@ impl ControllerSpec {
             c.mpc.f_max_n = check("forces.max_normal_n", v, 0.0, 5000.0, true)?;
         }
         if c.mpc.f_max_n <= c.mpc.f_min_n {
-            return Err((
-                "forces.max_normal_n".into(),
+            return Err(KeyError::new(
+                "forces.max_normal_n",
                 format!(
                     "value {} must be above forces.min_normal_n = {}",
                     c.mpc.f_max_n, c.mpc.f_min_n
@@ -421,8 +420,8 @@ impl ControllerSpec {
                 if c.mpc.support_margin_m.is_some() {
                     c.mpc.support_margin_m = Some(margin_m);
                 } else if s.margin_m.is_some() {
-                    return Err((
-                        "support.margin_m".into(),
+                    return Err(KeyError::new(
+                        "support.margin_m",
                         format!(
                             "the {} profile has no support constraint: set support.mode = \
                              \"static\" or \"dynamic\" with it",
@@ -509,7 +508,7 @@ impl ControllerSpec {
         }
         // The library's own checks as a backstop (they cover cross-field rules).
         c.validate().map_err(|e| {
-            (
+            KeyError::new(
                 String::new(),
                 format!("the controller rejects this table: {e}"),
             )
@@ -520,7 +519,8 @@ impl ControllerSpec {
 
     /// The gait of the scenario with the table's timing overrides.
     fn gait_params(&self, profile: ControllerProfile, gait: &str) -> Result<GaitParams, KeyError> {
-        let named = GaitParams::from_name(gait).map_err(|e| ("gait".to_string(), e.to_string()))?;
+        let named =
+            GaitParams::from_name(gait).map_err(|e| KeyError::new("gait", e.to_string()))?;
         let named = profile.gait(named);
         let g = &self.gait;
         let frequency_hz = match g.frequency_hz {
@@ -535,7 +535,7 @@ impl ControllerSpec {
             Some(v) => {
                 for (i, x) in v.iter().enumerate() {
                     if !(x.is_finite() && (0.0..1.0).contains(x)) {
-                        return Err((
+                        return Err(KeyError::new(
                             format!("gait.phase_offsets[{i}]"),
                             format!("value {x} is out of range, expected [0, 1)"),
                         ));
@@ -560,7 +560,7 @@ impl ControllerSpec {
             } else {
                 "gait.frequency_hz"
             };
-            (
+            KeyError::new(
                 key.to_string(),
                 format!(
                     "{e} (a {gait} keeps at least {} feet down)",
@@ -743,35 +743,39 @@ mod tests {
     #[test]
     fn bad_values_name_their_key() {
         let e = spec("profile = \"fast\"").build("cc", 0.002).unwrap_err();
-        assert_eq!(e.0, "profile");
-        assert!(e.1.contains("pacc, pacc_upstream, robust"), "{}", e.1);
+        assert_eq!(e.key, "profile");
+        assert!(
+            e.message.contains("pacc, pacc_upstream, robust"),
+            "{}",
+            e.message
+        );
         let e = spec("[support]\nmargin_m = 0.5")
             .build("cc", 0.002)
             .unwrap_err();
-        assert_eq!(e.0, "support.margin_m");
-        assert!(e.1.contains("[0, 0.2]"), "{}", e.1);
+        assert_eq!(e.key, "support.margin_m");
+        assert!(e.message.contains("[0, 0.2]"), "{}", e.message);
         let e = spec("[weights]\nattitude_per_rad2 = [1, -1, 0]")
             .build("cc", 0.002)
             .unwrap_err();
-        assert_eq!(e.0, "weights.attitude_per_rad2[1]");
+        assert_eq!(e.key, "weights.attitude_per_rad2[1]");
         let e = spec("[gait]\nduty_factor = 0.6")
             .build("cc", 0.002)
             .unwrap_err();
-        assert_eq!(e.0, "gait.duty_factor");
+        assert_eq!(e.key, "gait.duty_factor");
         let e = spec("[forces]\nmin_normal_n = 300\n")
             .build("cc", 0.002)
             .unwrap_err();
-        assert_eq!(e.0, "forces.max_normal_n");
+        assert_eq!(e.key, "forces.max_normal_n");
         let e = spec("profile = \"robust\"\n[support]\nmargin_m = 0.03")
             .build("cc", 0.002)
             .unwrap_err();
-        assert_eq!(e.0, "support.margin_m");
+        assert_eq!(e.key, "support.margin_m");
         assert!(toml::from_str::<ControllerSpec>("[support]\nmode = \"on\"").is_err());
         let e = spec("[mpc]\nbackend = \"osqp\"")
             .build("cc", 0.002)
             .unwrap_err();
-        assert_eq!(e.0, "mpc.backend");
-        assert!(e.1.contains("clarabel, riccati"), "{}", e.1);
+        assert_eq!(e.key, "mpc.backend");
+        assert!(e.message.contains("clarabel, riccati"), "{}", e.message);
         let unknown = toml::from_str::<ControllerSpec>("[swing]\napex_m = 0.1").unwrap_err();
         assert!(unknown.to_string().contains("apex_m"), "{unknown}");
     }

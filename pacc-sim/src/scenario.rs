@@ -76,7 +76,7 @@ pub fn printable(text: &str, max_chars: usize) -> String {
 ///     assert!(check_name(bad).is_err(), "{bad:?}");
 /// }
 /// ```
-pub fn check_name(name: &str) -> Result<(), String> {
+pub fn check_name(name: &str) -> Result<(), NameError> {
     let ok = !name.is_empty()
         && name.chars().count() <= MAX_NAME_CHARS
         && !name.starts_with('.')
@@ -86,27 +86,96 @@ pub fn check_name(name: &str) -> Result<(), String> {
     if ok {
         Ok(())
     } else {
-        Err(format!(
-            "{} is not allowed, expected 1 to {MAX_NAME_CHARS} letters, digits, `_`, `-`, `.`, \
-             not starting with `.`",
-            shorten(name)
-        ))
+        Err(NameError {
+            shown: shorten(name),
+        })
     }
 }
+
+/// A run or study name that cannot be a folder name ([`check_name`]).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct NameError {
+    /// The name as shown in messages (quoted, escaped and shortened).
+    pub shown: String,
+}
+
+impl fmt::Display for NameError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "{} is not allowed, expected 1 to {MAX_NAME_CHARS} letters, digits, `_`, `-`, `.`, \
+             not starting with `.`",
+            self.shown
+        )
+    }
+}
+
+impl std::error::Error for NameError {}
 
 /// Reads a scenario or study file: a regular file (a link to one is followed) of at most
 /// [`MAX_INPUT_BYTES`], so that `/dev/zero`, a FIFO that nobody writes or a log given by
 /// mistake is refused at once instead of blocking or filling the memory.
-pub fn read_input_file(path: &Path) -> Result<String, String> {
-    use crate::output::read::{read_text_capped, Links, ReadError};
-    read_text_capped(path, MAX_INPUT_BYTES, Links::Follow).map_err(|why| match why {
-        ReadError::TooLarge { .. } => {
-            format!("the file {why}, which no scenario or study file is; is it the right file?")
-        }
-        ReadError::Io(_) => why.to_string(),
-        _ => format!("the file {why}"),
-    })
+pub fn read_input_file(path: &Path) -> Result<String, InputFileError> {
+    use crate::output::read::{read_text_capped, Links};
+    read_text_capped(path, MAX_INPUT_BYTES, Links::Follow).map_err(InputFileError)
 }
+
+/// A scenario or study file that could not be read ([`read_input_file`]).
+#[derive(Debug)]
+pub struct InputFileError(pub crate::output::read::ReadError);
+
+impl fmt::Display for InputFileError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        use crate::output::read::ReadError;
+        let why = &self.0;
+        match why {
+            ReadError::TooLarge { .. } => write!(
+                f,
+                "the file {why}, which no scenario or study file is; is it the right file?"
+            ),
+            ReadError::Io(_) => write!(f, "{why}"),
+            _ => write!(f, "the file {why}"),
+        }
+    }
+}
+
+impl std::error::Error for InputFileError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        Some(&self.0)
+    }
+}
+
+/// A problem with one key of a scenario or study file: the dotted key (empty when the problem
+/// is not at one key) and what is wrong with its value.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct KeyError {
+    /// Dotted key, e.g. `controller.support.margin_m`.
+    pub key: String,
+    /// The problem and the allowed values.
+    pub message: String,
+}
+
+impl KeyError {
+    /// The problem `message` at `key`.
+    pub fn new(key: impl Into<String>, message: impl Into<String>) -> Self {
+        Self {
+            key: key.into(),
+            message: message.into(),
+        }
+    }
+}
+
+impl fmt::Display for KeyError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.key.is_empty() {
+            write!(f, "{}", self.message)
+        } else {
+            write!(f, "`{}`: {}", self.key, self.message)
+        }
+    }
+}
+
+impl std::error::Error for KeyError {}
 
 /// A validated scenario.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -454,10 +523,10 @@ impl Scenario {
     /// Reads and validates a scenario file.
     pub fn from_file(path: &Path) -> Result<Scenario, ScenarioError> {
         let label = path.display().to_string();
-        let text = read_input_file(path).map_err(|message| ScenarioError {
+        let text = read_input_file(path).map_err(|why| ScenarioError {
             file: label.clone(),
             key: String::new(),
-            message,
+            message: why.to_string(),
         })?;
         let mut s = Scenario::from_toml_str(&text, &label)?;
         if s.name.is_empty() {
@@ -479,18 +548,19 @@ impl Scenario {
     /// Parses and validates scenario text; `label` names it in errors.
     pub fn from_toml_str(text: &str, label: &str) -> Result<Scenario, ScenarioError> {
         let s: Scenario = toml::from_str(text).map_err(|e| {
-            let (key, message) = describe_toml_error(text, &e, allowed_values);
+            let KeyError { key, message } = describe_toml_error(text, &e, allowed_values);
             ScenarioError {
                 file: label.to_string(),
                 key,
                 message,
             }
         })?;
-        s.validate().map_err(|(key, message)| ScenarioError {
-            file: label.to_string(),
-            key,
-            message,
-        })?;
+        s.validate()
+            .map_err(|KeyError { key, message }| ScenarioError {
+                file: label.to_string(),
+                key,
+                message,
+            })?;
         Ok(s)
     }
 
@@ -527,27 +597,21 @@ impl Scenario {
     }
 
     /// Checks every value; returns (key, message) for the first problem.
-    fn validate(&self) -> Result<(), (String, String)> {
+    fn validate(&self) -> Result<(), KeyError> {
         if !self.name.is_empty() {
-            check_name(&self.name).map_err(|m| ("name".to_string(), m))?;
+            check_name(&self.name).map_err(|e| KeyError::new("name", e.to_string()))?;
         }
         if self.seed > MAX_SEED {
-            return Err(("seed".into(), seed_range_message(self.seed)));
+            return Err(KeyError::new("seed", seed_range_message(self.seed)));
         }
-        fn range(
-            key: &str,
-            v: f64,
-            lo: f64,
-            hi: f64,
-            lo_open: bool,
-        ) -> Result<(), (String, String)> {
+        fn range(key: &str, v: f64, lo: f64, hi: f64, lo_open: bool) -> Result<(), KeyError> {
             let ok = v.is_finite() && (if lo_open { v > lo } else { v >= lo }) && v <= hi;
             if ok {
                 Ok(())
             } else {
                 let l = if lo_open { "(" } else { "[" };
-                Err((
-                    key.into(),
+                Err(KeyError::new(
+                    key,
                     format!("value {v} is out of range, expected {l}{lo}, {hi}]"),
                 ))
             }
@@ -556,8 +620,8 @@ impl Scenario {
         range("duration_s", self.duration_s, 0.0, 3600.0, true)?;
         range("transient_s", self.transient_s, 0.0, 3600.0, false)?;
         if self.transient_s >= self.duration_s {
-            return Err((
-                "transient_s".into(),
+            return Err(KeyError::new(
+                "transient_s",
                 format!(
                     "value {} must be shorter than duration_s = {}",
                     self.transient_s, self.duration_s
@@ -565,8 +629,8 @@ impl Scenario {
             ));
         }
         if self.duration_s < self.sim.timestep_s {
-            return Err((
-                "duration_s".into(),
+            return Err(KeyError::new(
+                "duration_s",
                 format!(
                     "value {} s is shorter than one physics step (sim.timestep_s = {} s)",
                     self.duration_s, self.sim.timestep_s
@@ -596,8 +660,8 @@ impl Scenario {
         )?;
         range("command.stand_s", self.command.stand_s, 0.0, 10.0, false)?;
         if self.repetition >= 1000 {
-            return Err((
-                "repetition".into(),
+            return Err(KeyError::new(
+                "repetition",
                 format!(
                     "value {} is out of range, expected [0, 999]",
                     self.repetition
@@ -606,17 +670,17 @@ impl Scenario {
         }
         range("sim.timestep_s", self.sim.timestep_s, 0.0005, 0.005, false)?;
         if self.sim.scene.as_os_str().is_empty() {
-            return Err(("sim.scene".into(), "must name an MJCF file".into()));
+            return Err(KeyError::new("sim.scene", "must name an MJCF file"));
         }
         self.controller
             .build(self.gait.as_str(), self.control_tick_s())
-            .map_err(|(key, message)| {
+            .map_err(|KeyError { key, message }| {
                 let key = if key.is_empty() {
                     "controller".to_string()
                 } else {
                     format!("controller.{key}")
                 };
-                (key, message)
+                KeyError { key, message }
             })?;
         let n = &self.noise;
         range("noise.encoder_std_rad", n.encoder_std_rad, 0.0, 0.05, false)?;
@@ -661,8 +725,8 @@ impl Scenario {
             ),
         ] {
             if !(1..=1000).contains(&v) {
-                return Err((
-                    key.into(),
+                return Err(KeyError::new(
+                    key,
                     format!("value {v} is out of range, expected [1, 1000]"),
                 ));
             }
@@ -671,15 +735,15 @@ impl Scenario {
         match a.preset {
             ArmPreset::Custom => {
                 let (Some(k), Some(d)) = (a.k_nm_per_rad, a.d_nms_per_rad) else {
-                    return Err((
-                        "arm".into(),
-                        "preset \"custom\" needs both k_nm_per_rad and d_nms_per_rad".into(),
+                    return Err(KeyError::new(
+                        "arm",
+                        "preset \"custom\" needs both k_nm_per_rad and d_nms_per_rad",
                     ));
                 };
                 if a.k2_nm_per_rad.is_some() {
-                    return Err((
-                        "arm.k2_nm_per_rad".into(),
-                        "not allowed with preset \"custom\" (give k_nm_per_rad[1])".into(),
+                    return Err(KeyError::new(
+                        "arm.k2_nm_per_rad",
+                        "not allowed with preset \"custom\" (give k_nm_per_rad[1])",
                     ));
                 }
                 for i in 0..3 {
@@ -689,10 +753,9 @@ impl Scenario {
             }
             _ => {
                 if a.k_nm_per_rad.is_some() || a.d_nms_per_rad.is_some() {
-                    return Err((
-                        "arm".into(),
-                        "k_nm_per_rad / d_nms_per_rad are only allowed with preset \"custom\""
-                            .into(),
+                    return Err(KeyError::new(
+                        "arm",
+                        "k_nm_per_rad / d_nms_per_rad are only allowed with preset \"custom\"",
                     ));
                 }
                 if let Some(k2) = a.k2_nm_per_rad {
@@ -716,11 +779,11 @@ pub fn describe_toml_error(
     text: &str,
     e: &toml::de::Error,
     allowed: fn(&str, &str) -> Option<String>,
-) -> (String, String) {
+) -> KeyError {
     // The parser quotes the offending text as it is: it may hold line breaks or be huge.
     let mut message = printable(e.message().trim_end(), 300);
     let Some(span) = e.span() else {
-        return (String::new(), message);
+        return KeyError::new(String::new(), message);
     };
     let line = text.as_bytes()[..span.start.min(text.len())]
         .iter()
@@ -736,7 +799,7 @@ pub fn describe_toml_error(
             message = format!("{message}; allowed: {a}");
         }
     }
-    (key, format!("{message} (line {line})"))
+    KeyError::new(key, format!("{message} (line {line})"))
 }
 
 /// The dotted key path (`arm.k_nm_per_rad[1]`) whose key or value covers byte `pos` of `text`,
@@ -824,7 +887,9 @@ fn allowed_values(text: &str, key: &str) -> Option<String> {
         *value_at_mut(&mut t, key)? = probe;
         let s: Scenario = t.try_into().ok()?;
         match s.validate() {
-            Err((k, m)) if k == key => m.find("expected ").map(|i| m[i + 9..].to_string()),
+            Err(KeyError { key: k, message: m }) if k == key => {
+                m.find("expected ").map(|i| m[i + 9..].to_string())
+            }
             _ => None,
         }
     })

@@ -1,10 +1,11 @@
 //! `summary.json`: one run's outcome, locomotion quality, the study's metrics and the scenario.
 
+use crate::output::read::{read_text_capped, Links, ReadError};
 use crate::output::{write_file, OutputError};
 use crate::scenario::Scenario;
 use pacc_metrics::RunSummaryMetrics;
 use serde::{Deserialize, Serialize};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// How a run ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -119,11 +120,57 @@ impl RunSummary {
     /// Reads a summary written by [`RunSummary::write`]: a regular file of at most
     /// [`MAX_SUMMARY_BYTES`], never through a symbolic link (a FIFO, a device or a link in a
     /// run folder is refused at once, see [`read_capped`](crate::output::read::read_capped)).
-    pub fn read(path: &Path) -> Result<RunSummary, String> {
-        use crate::output::read::{read_text_capped, Links};
+    pub fn read(path: &Path) -> Result<RunSummary, SummaryReadError> {
+        let fail = |problem| SummaryReadError {
+            path: path.to_path_buf(),
+            problem,
+        };
         let text = read_text_capped(path, MAX_SUMMARY_BYTES, Links::Refuse)
-            .map_err(|e| format!("{}: {e}", path.display()))?;
-        serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))
+            .map_err(|e| fail(SummaryProblem::Read(e)))?;
+        serde_json::from_str(&text).map_err(|e| fail(SummaryProblem::Parse(e)))
+    }
+}
+
+/// A summary that could not be read: the file and what went wrong.
+#[derive(Debug)]
+pub struct SummaryReadError {
+    /// The summary file.
+    pub path: PathBuf,
+    /// What went wrong.
+    pub problem: SummaryProblem,
+}
+
+/// What went wrong reading a summary.
+#[derive(Debug)]
+pub enum SummaryProblem {
+    /// The file could not be read (missing, not a regular file, too large, a link).
+    Read(ReadError),
+    /// The file is not a summary of this format (damaged, truncated, another file).
+    Parse(serde_json::Error),
+}
+
+impl SummaryReadError {
+    /// No file at the path (a run that never wrote one), as opposed to a damaged one.
+    pub fn is_missing(&self) -> bool {
+        matches!(&self.problem, SummaryProblem::Read(ReadError::Io(e)) if e.kind() == std::io::ErrorKind::NotFound)
+    }
+}
+
+impl std::fmt::Display for SummaryReadError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match &self.problem {
+            SummaryProblem::Read(e) => write!(f, "{}: {e}", self.path.display()),
+            SummaryProblem::Parse(e) => write!(f, "{}: {e}", self.path.display()),
+        }
+    }
+}
+
+impl std::error::Error for SummaryReadError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match &self.problem {
+            SummaryProblem::Read(e) => Some(e),
+            SummaryProblem::Parse(e) => Some(e),
+        }
     }
 }
 

@@ -358,8 +358,8 @@ impl StudyFolder {
                 }
             }
             Ok(_) => {}
-            Err(why) if std::fs::symlink_metadata(&path).is_ok() => {
-                return RunState::Unreadable(printable(&why, MAX_REASON_CHARS))
+            Err(why) if !why.is_missing() => {
+                return RunState::Unreadable(printable(&why.to_string(), MAX_REASON_CHARS))
             }
             Err(_) => {}
         }

@@ -27,7 +27,7 @@ use super::grid::{
 };
 use pacc_sim::episode::resolve_scene;
 use pacc_sim::scenario::{
-    check_name, describe_toml_error, read_input_file, ArmPreset, GaitName, Scenario,
+    check_name, describe_toml_error, read_input_file, ArmPreset, GaitName, KeyError, Scenario,
 };
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -265,10 +265,10 @@ impl Study {
     /// Reads, validates and expands a study file.
     pub fn from_file(path: &Path) -> Result<Study, StudyError> {
         let label = path.display().to_string();
-        let text = read_input_file(path).map_err(|message| StudyError::File {
+        let text = read_input_file(path).map_err(|why| StudyError::File {
             file: label.clone(),
             key: String::new(),
-            message,
+            message: why.to_string(),
         })?;
         Study::from_toml_str(&text, &label)
     }
@@ -281,7 +281,7 @@ impl Study {
             message,
         };
         let spec: StudySpec = toml::from_str(text).map_err(|e| {
-            let (key, message) = describe_toml_error(text, &e, |_, _| None);
+            let KeyError { key, message } = describe_toml_error(text, &e, |_, _| None);
             err(&key, message)
         })?;
         validate(&spec).map_err(|(key, message)| err(&key, message))?;
@@ -442,7 +442,7 @@ fn check_size(
 /// Checks the matrix keys; returns (key, message) for the first problem.
 fn validate(spec: &StudySpec) -> Result<(), (String, String)> {
     let bad = |key: String, message: String| Err((key, message));
-    check_name(&spec.name).map_err(|m| ("name".to_string(), m))?;
+    check_name(&spec.name).map_err(|e| ("name".to_string(), e.to_string()))?;
     if spec.gaits.is_empty() {
         return bad("gaits".into(), "needs at least one gait".into());
     }

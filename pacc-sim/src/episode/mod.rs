@@ -42,6 +42,7 @@ use crate::log::{
 use crate::output::{error_chain, stop, OutputError, RunFolder};
 use crate::plant::{configured_model, Plant, PlantError};
 use crate::robot::robot_params;
+use crate::scenario::KeyError;
 use crate::scenario::Scenario;
 use crate::summary::{median_p99, Outcome, RunSummary};
 use mujoco_sys::Model;
@@ -169,24 +170,50 @@ pub fn resolve_scene(scene: &Path) -> PathBuf {
 ///
 /// ```
 /// use pacc_sim::episode::check_scene_file;
-/// assert!(check_scene_file("/dev/zero".as_ref()).unwrap_err().contains("a device"));
-/// assert!(check_scene_file("/tmp".as_ref()).unwrap_err().contains("a folder"));
-/// assert!(check_scene_file("/no/such.xml".as_ref()).unwrap_err().contains("not found"));
+/// let why = |path: &str| check_scene_file(path.as_ref()).unwrap_err().to_string();
+/// assert!(why("/dev/zero").contains("a device"));
+/// assert!(why("/tmp").contains("a folder"));
+/// assert!(why("/no/such.xml").contains("not found"));
 /// ```
-pub fn check_scene_file(scene: &Path) -> Result<(), String> {
-    let shown = scene.display();
+pub fn check_scene_file(scene: &Path) -> Result<(), SceneFileError> {
+    let path = scene.to_path_buf();
     match std::fs::metadata(scene) {
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
-            Err(format!("file {shown} not found"))
-        }
-        Err(e) => Err(format!("file {shown} cannot be read: {e}")),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Err(SceneFileError::NotFound(path)),
+        Err(e) => Err(SceneFileError::Unreadable(path, e)),
         Ok(m) if m.is_file() => Ok(()),
-        Ok(m) => {
-            let what = crate::output::read::kind_of(m.file_type());
-            Err(format!("{shown} is {what}, not an MJCF file"))
+        Ok(m) => Err(SceneFileError::NotAFile(
+            path,
+            crate::output::read::kind_of(m.file_type()),
+        )),
+    }
+}
+
+/// A scene path that is not a readable MJCF file ([`check_scene_file`]).
+#[derive(Debug)]
+pub enum SceneFileError {
+    /// Nothing at the path.
+    NotFound(PathBuf),
+    /// The path cannot be examined (permissions, I/O).
+    Unreadable(PathBuf, std::io::Error),
+    /// Something else than a regular file is there (what it is, in words).
+    NotAFile(PathBuf, &'static str),
+}
+
+impl std::fmt::Display for SceneFileError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            SceneFileError::NotFound(p) => write!(f, "file {} not found", p.display()),
+            SceneFileError::Unreadable(p, e) => {
+                write!(f, "file {} cannot be read: {e}", p.display())
+            }
+            SceneFileError::NotAFile(p, what) => {
+                write!(f, "{} is {what}, not an MJCF file", p.display())
+            }
         }
     }
 }
+
+impl std::error::Error for SceneFileError {}
 
 /// The controller of a scenario: the robot's parameters read from the scenario's scene (with
 /// its arm impedance; the payload stays unknown to the controller) and the `[controller]`
@@ -219,7 +246,7 @@ fn build_controller(
     let (mut config, resolved) = scenario
         .controller
         .build(scenario.gait.as_str(), scenario.control_tick_s())
-        .map_err(|(key, message)| EpisodeError::ControllerTable { key, message })?;
+        .map_err(|KeyError { key, message }| EpisodeError::ControllerTable { key, message })?;
     config.stand_time_s = scenario.command.stand_s;
     configure(&mut config);
     let controller = Controller::new(robot, config).map_err(EpisodeError::Controller)?;

@@ -180,13 +180,11 @@ impl RunLogger {
         robot: RobotModel,
     ) -> Result<Self, LogError> {
         options.validate()?;
-        robot
-            .validate()
-            .map_err(|message| LogError::InvalidOption {
-                field: "robot",
-                value: message,
-                allowed: "bodies after their parents, parts on existing bodies, unique names",
-            })?;
+        robot.validate().map_err(|why| LogError::InvalidOption {
+            field: "robot",
+            value: why.to_string(),
+            allowed: "bodies after their parents, parts on existing bodies, unique names",
+        })?;
         if let Some(live) = &target.live {
             live.validate()?;
         }

@@ -60,6 +60,8 @@ pub use frame::{
 pub use live::{LiveOptions, LiveServer, Pacer, LIVE_HOST};
 pub use logger::{LogOptions, LogStats, LogTarget, RunLogger, LOG_FORMAT};
 pub use record::FieldSchema;
-pub use robot::{compose, relative_pose, Body, BodyPose, FixedFrame, Part, RobotModel, Shape};
+pub use robot::{
+    compose, relative_pose, Body, BodyPose, FixedFrame, Part, RobotModel, RobotModelError, Shape,
+};
 pub use scene::{FORCE_ARROW_M_PER_N, GROUND_OFFSET_M, TRUNK_FRAME, WORLD_FRAME};
 pub use schema::{channel_schema, json_schema};

@@ -144,39 +144,94 @@ impl RobotModel {
     /// robot.bodies.push(Body { name: "hip".into(), parent: Some(0) });
     /// assert!(robot.validate().is_ok());
     /// robot.bodies[0].parent = Some(1);
-    /// assert!(robot.validate().unwrap_err().contains("trunk"));
+    /// assert!(robot.validate().unwrap_err().to_string().contains("trunk"));
     /// ```
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), RobotModelError> {
         let mut names = std::collections::BTreeSet::new();
         for (i, body) in self.bodies.iter().enumerate() {
             if body.parent.is_some_and(|p| p >= i) {
-                return Err(format!(
-                    "body {:?}: parent index {:?} must be below {i}",
-                    body.name, body.parent
-                ));
+                return Err(RobotModelError::ParentAfterChild {
+                    body: body.name.clone(),
+                    parent: body.parent,
+                    index: i,
+                });
             }
             if !names.insert(body.name.as_str()) || body.name == super::WORLD_FRAME {
-                return Err(format!("body {:?}: duplicate frame name", body.name));
+                return Err(RobotModelError::DuplicateName(body.name.clone()));
             }
         }
         for frame in &self.fixed_frames {
             if frame.body >= self.bodies.len() || !names.insert(frame.name.as_str()) {
-                return Err(format!(
-                    "fixed frame {:?}: body index {} out of range or duplicate name",
-                    frame.name, frame.body
-                ));
+                return Err(RobotModelError::FixedFrame {
+                    name: frame.name.clone(),
+                    body: frame.body,
+                });
             }
         }
         if let Some(part) = self.parts.iter().find(|p| p.body >= self.bodies.len()) {
-            return Err(format!(
-                "part on body index {}: out of range (0..{})",
-                part.body,
-                self.bodies.len()
-            ));
+            return Err(RobotModelError::PartBody {
+                body: part.body,
+                bodies: self.bodies.len(),
+            });
         }
         Ok(())
     }
 }
+
+/// A [`RobotModel`] whose frames do not form a tree ([`RobotModel::validate`]).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum RobotModelError {
+    /// A body's parent index is not below its own.
+    ParentAfterChild {
+        /// The body's name.
+        body: String,
+        /// Its parent index.
+        parent: Option<usize>,
+        /// Its own index.
+        index: usize,
+    },
+    /// Two frames share a name (or a body is named like the world frame).
+    DuplicateName(String),
+    /// A fixed frame names no body, or a taken name.
+    FixedFrame {
+        /// The frame's name.
+        name: String,
+        /// Its body index.
+        body: usize,
+    },
+    /// A part on a body index out of range.
+    PartBody {
+        /// The part's body index.
+        body: usize,
+        /// The number of bodies.
+        bodies: usize,
+    },
+}
+
+impl std::fmt::Display for RobotModelError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::ParentAfterChild {
+                body,
+                parent,
+                index,
+            } => write!(
+                f,
+                "body {body:?}: parent index {parent:?} must be below {index}"
+            ),
+            Self::DuplicateName(name) => write!(f, "body {name:?}: duplicate frame name"),
+            Self::FixedFrame { name, body } => write!(
+                f,
+                "fixed frame {name:?}: body index {body} out of range or duplicate name"
+            ),
+            Self::PartBody { body, bodies } => {
+                write!(f, "part on body index {body}: out of range (0..{bodies})")
+            }
+        }
+    }
+}
+
+impl std::error::Error for RobotModelError {}
 
 /// `a * b` for unit quaternions (w, x, y, z).
 pub(crate) fn quat_mul(a: &[f64; 4], b: &[f64; 4]) -> [f64; 4] {
