@@ -194,6 +194,73 @@ pub struct MpcStats {
     pub last_iterations: u32,
 }
 
+/// A read-only view of the MPC's current QP, exactly as it is handed to the backends
+/// (Clarabel's form), from [`Mpc::qp_data`]:
+///
+/// ```text
+/// minimise   1/2 z' P z + q' z
+/// subject to A z + s = b,   s in K = {0}^n_eq x R+^n_ineq
+/// ```
+///
+/// i.e. the first `n_eq` rows of A are equalities (`A z = b`, the dynamics) and the remaining
+/// `n_ineq` rows are inequalities (`A z <= b`: friction pyramid, force bounds, support rows
+/// and slack signs). Both matrices are in compressed sparse column (CSC) form with 0-based
+/// indices: column `j` holds the entries `nzval[colptr[j]..colptr[j + 1]]` at rows
+/// `rowval[colptr[j]..colptr[j + 1]]`, rows sorted within a column. P is given by its upper
+/// triangle only (row <= column) and is constant for an `Mpc`; A keeps its structural
+/// non-zeros even where a value is 0 in this solve (a swing leg's force columns, disabled
+/// rows), so the pattern is the same for every solve.
+///
+/// Columns: the states x_1..x_N (`NX` = 12 each: roll, pitch, yaw, CoM position, angular
+/// velocity, CoM velocity), then the forces u_0..u_{N-1} (`NU` = 12 each: FL, FR, RL, RR, x y
+/// z), then, with the support constraint on, one slack per state x_1..x_N. `N` is
+/// [`QpData::horizon_steps`].
+///
+/// The objective omits the constant of the tracking cost (the value the backends report).
+/// Before the first [`Mpc::solve`] the data are the nominal set-up data; after a solve they
+/// are that solve's (also when the solve failed).
+///
+/// ```
+/// use pacc_mpc::mpc::{Mpc, MpcConfig, SrbdParams};
+///
+/// let mpc = Mpc::new(SrbdParams::aliengo_with_arm(), MpcConfig::default()).unwrap();
+/// let qp = mpc.qp_data();
+/// assert_eq!(qp.n_eq + qp.n_ineq, qp.m);
+/// assert_eq!(qp.p_colptr.len(), qp.n + 1);
+/// assert_eq!(qp.a_colptr.len(), qp.n + 1);
+/// assert_eq!((qp.q.len(), qp.b.len()), (qp.n, qp.m));
+/// assert_eq!(qp.n_eq, 12 * qp.horizon_steps);
+/// ```
+#[derive(Debug, Clone, Copy)]
+pub struct QpData<'a> {
+    /// Horizon steps N.
+    pub horizon_steps: usize,
+    /// Number of variables (columns).
+    pub n: usize,
+    /// Number of constraint rows, `n_eq + n_ineq`.
+    pub m: usize,
+    /// Equality rows (zero cone), the first rows of A.
+    pub n_eq: usize,
+    /// Inequality rows (nonnegative cone), after the equality rows.
+    pub n_ineq: usize,
+    /// P (upper triangle, CSC): column pointers (`n + 1`).
+    pub p_colptr: &'a [usize],
+    /// P: row indices.
+    pub p_rowval: &'a [usize],
+    /// P: values.
+    pub p_nzval: &'a [f64],
+    /// Linear cost (`n`).
+    pub q: &'a [f64],
+    /// A (CSC): column pointers (`n + 1`).
+    pub a_colptr: &'a [usize],
+    /// A: row indices.
+    pub a_rowval: &'a [usize],
+    /// A: values.
+    pub a_nzval: &'a [f64],
+    /// Right-hand side (`m`).
+    pub b: &'a [f64],
+}
+
 /// The SRBD MPC: set up once, then [`Mpc::solve`] per MPC tick without allocation.
 ///
 /// ```
@@ -470,6 +537,26 @@ impl Mpc {
     /// Running statistics.
     pub fn stats(&self) -> &MpcStats {
         &self.stats
+    }
+
+    /// The current QP (P, q, A, b and the cone sizes) in the form the backends receive it;
+    /// see [`QpData`]. Read-only; does not allocate.
+    pub fn qp_data(&self) -> QpData<'_> {
+        QpData {
+            horizon_steps: self.layout.n,
+            n: self.layout.n_var(),
+            m: self.b.len(),
+            n_eq: self.layout.n_eq(),
+            n_ineq: self.layout.n_ineq(),
+            p_colptr: &self.p.colptr,
+            p_rowval: &self.p.rowval,
+            p_nzval: &self.p.nzval,
+            q: &self.q,
+            a_colptr: &self.a_colptr,
+            a_rowval: &self.a_rowval,
+            a_nzval: &self.a_nzval,
+            b: &self.b,
+        }
     }
 
     /// The plan of the last solve (the static share before the first one).
