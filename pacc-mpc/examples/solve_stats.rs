@@ -4,6 +4,7 @@
 //! cargo run --release -p pacc-mpc --example solve_stats             # backends, default and 2x horizon
 //! cargo run --release -p pacc-mpc --example solve_stats -- --sweep  # + settings sweep
 //! cargo run --release -p pacc-mpc --example solve_stats -- --backends-only [--repeats R]
+//! cargo run --release -p pacc-mpc --example solve_stats -- --backends-only --dump DIR [--dump-every N]
 //! ```
 //!
 //! Backends: the closed loop below (driven by Clarabel) is recorded once per horizon
@@ -12,7 +13,14 @@
 //! 99th percentile over all repeats). One line per backend,
 //! `backend=NAME solve_us_median=X solve_us_p99=Y iterations_median=Z`, then
 //! `speedup_median=R` (Clarabel's median over the Riccati backend's) and the largest force
-//! difference between the backends' step-0 forces.
+//! difference between the backends' step-0 forces. `solver_us_median` is the time in the QP
+//! backend alone (`MpcSolution::solver_time_s`), `solve_us_*` all of `Mpc::solve`.
+//!
+//! `--dump DIR` also writes every `N`th QP of each recorded sequence (`--dump-every N`, default
+//! 10: 300 QPs per horizon, about 40 MB in all) to `DIR/<steps>x<dt>/qps.jsonl`, one JSON object
+//! a line with the QP in Clarabel's form (`pacc_mpc::mpc::QpData`) and both backends' answers
+//! and per-QP median times over the repeats; the format is described in `docs/benchmarks.md`
+//! ("Against the public solvers") and read by `scripts/peer_bench.py`.
 //!
 //! A closed loop on the MPC's own model: a 0.5 Hz crawl (duty 0.8, lift-off order FL, RR, FR,
 //! RL, 0.25 cycle apart, after 1 s of standing) at 0.1 m/s with a 2 kg payload at the hook,
@@ -25,7 +33,10 @@
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, SupportedConeT};
 use nalgebra::{DMatrix, Matrix3, Rotation3, Vector3};
-use pacc_mpc::mpc::{Mpc, MpcConfig, MpcInput, QpBackend, SrbdParams, GRAVITY_MPS2};
+use pacc_mpc::mpc::{Mpc, MpcConfig, MpcInput, QpBackend, QpData, SrbdParams, GRAVITY_MPS2};
+use std::fmt::Write as _;
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 /// Solves per run.
@@ -427,7 +438,10 @@ fn condensed_snapshot(srbd: &SrbdParams, config: &MpcConfig) -> (f64, u32, f64) 
 
 /// Per-backend solve times [us], iterations and step-0 forces of a recorded sequence.
 struct Replay {
+    /// `Mpc::solve` wall times, repeat after repeat (`repeats * inputs` entries).
     solve_us: Vec<f64>,
+    /// Time in the QP backend alone, in the same order.
+    solver_us: Vec<f64>,
     iterations: Vec<u32>,
     failures: u64,
     forces: Vec<[Vector3<f64>; 4]>,
@@ -441,6 +455,7 @@ fn replay(
 ) -> Replay {
     let mut out = Replay {
         solve_us: Vec::with_capacity(inputs.len() * repeats),
+        solver_us: Vec::with_capacity(inputs.len() * repeats),
         iterations: Vec::with_capacity(inputs.len()),
         failures: 0,
         forces: Vec::with_capacity(inputs.len()),
@@ -451,6 +466,7 @@ fn replay(
         for rec in inputs {
             let sol = mpc.solve(&rec.input()).expect("finite input");
             out.solve_us.push(sol.solve_time_s * 1e6);
+            out.solver_us.push(sol.solver_time_s * 1e6);
             if r == 0 {
                 out.iterations.push(sol.iterations);
                 out.forces.push(sol.forces_w);
@@ -463,14 +479,25 @@ fn replay(
     out
 }
 
-/// Solves the recorded sequence of `config` with every backend and prints one line each.
+impl Replay {
+    /// Median over the repeats of input `i`'s entries of `times` (`solve_us` or `solver_us`).
+    fn median_of_input(&self, times: &[f64], i: usize) -> f64 {
+        let len = self.iterations.len();
+        let mut v: Vec<f64> = times.iter().skip(i).step_by(len).copied().collect();
+        v.sort_by(f64::total_cmp);
+        percentile(&v, 0.5)
+    }
+}
+
+/// Solves the recorded sequence of `config` with every backend and prints one line each;
+/// returns the replays in `QpBackend::ALL` order (times in solve order, unsorted).
 fn compare_backends(
     label: &str,
     srbd: &SrbdParams,
     config: &MpcConfig,
     inputs: &[RecordedInput],
     repeats: usize,
-) {
+) -> Vec<Replay> {
     println!(
         "run={label} horizon_steps={} dt_s={} solves={} repeats={repeats}",
         config.horizon_steps,
@@ -479,26 +506,33 @@ fn compare_backends(
     );
     let mut medians = Vec::new();
     let mut forces = Vec::new();
+    let mut replays = Vec::new();
     for backend in QpBackend::ALL {
         let c = MpcConfig {
             backend,
             ..config.clone()
         };
-        let mut r = replay(srbd, &c, inputs, repeats);
-        r.solve_us.sort_by(f64::total_cmp);
-        r.iterations.sort_unstable();
-        let median = percentile(&r.solve_us, 0.5);
+        let r = replay(srbd, &c, inputs, repeats);
+        let mut solve_us = r.solve_us.clone();
+        solve_us.sort_by(f64::total_cmp);
+        let mut solver_us = r.solver_us.clone();
+        solver_us.sort_by(f64::total_cmp);
+        let mut iterations = r.iterations.clone();
+        iterations.sort_unstable();
+        let median = percentile(&solve_us, 0.5);
         println!(
             "backend={} solve_us_median={median:.1} solve_us_p99={:.1} iterations_median={} \
-             iterations_max={} failures={}",
+             iterations_max={} failures={} solver_us_median={:.1}",
             backend.name(),
-            percentile(&r.solve_us, 0.99),
-            r.iterations[r.iterations.len() / 2],
-            r.iterations[r.iterations.len() - 1],
-            r.failures
+            percentile(&solve_us, 0.99),
+            iterations[iterations.len() / 2],
+            iterations[iterations.len() - 1],
+            r.failures,
+            percentile(&solver_us, 0.5),
         );
         medians.push(median);
-        forces.push(r.forces);
+        forces.push(r.forces.clone());
+        replays.push(r);
     }
     let max_diff = forces[0]
         .iter()
@@ -510,6 +544,139 @@ fn compare_backends(
         medians[0] / medians[1]
     );
     println!();
+    replays
+}
+
+/// Appends `[v0,v1,...]` to `out`; floats in Rust's shortest round-trip form (valid JSON).
+fn json_array<T: std::fmt::Debug>(out: &mut String, values: &[T]) {
+    out.push('[');
+    for (i, v) in values.iter().enumerate() {
+        if i > 0 {
+            out.push(',');
+        }
+        let _ = write!(out, "{v:?}");
+    }
+    out.push(']');
+}
+
+/// A CSC matrix as `{"colptr":[..],"rowval":[..],"nzval":[..]}`.
+fn json_csc(out: &mut String, colptr: &[usize], rowval: &[usize], nzval: &[f64]) {
+    out.push_str("{\"colptr\":");
+    json_array(out, colptr);
+    out.push_str(",\"rowval\":");
+    json_array(out, rowval);
+    out.push_str(",\"nzval\":");
+    json_array(out, nzval);
+    out.push('}');
+}
+
+/// One dumped QP as a JSON object on one line (the format of `docs/benchmarks.md`).
+fn qp_json(
+    horizon: &str,
+    config: &MpcConfig,
+    index: usize,
+    qp: &QpData,
+    backends: &[(&str, &pacc_mpc::mpc::BackendResult, f64, f64)],
+    repeats: usize,
+) -> String {
+    let mut s = String::with_capacity(64 * 1024);
+    let _ = write!(
+        s,
+        "{{\"format\":\"pacc-mpc-qp/1\",\"horizon\":\"{horizon}\",\"horizon_steps\":{},\
+         \"dt_s\":{:?},\"tol\":{:?},\"index\":{index},\"n\":{},\"m\":{},\"n_eq\":{},\
+         \"n_ineq\":{},\"P\":",
+        qp.horizon_steps, config.dt_s, config.tol, qp.n, qp.m, qp.n_eq, qp.n_ineq
+    );
+    json_csc(&mut s, qp.p_colptr, qp.p_rowval, qp.p_nzval);
+    s.push_str(",\"q\":");
+    json_array(&mut s, qp.q);
+    s.push_str(",\"A\":");
+    json_csc(&mut s, qp.a_colptr, qp.a_rowval, qp.a_nzval);
+    s.push_str(",\"b\":");
+    json_array(&mut s, qp.b);
+    for (key, result, solve_us, solver_us) in backends {
+        let status = match result.status {
+            pacc_mpc::mpc::SolveStatus::Solved => "solved",
+            pacc_mpc::mpc::SolveStatus::AlmostSolved => "almost_solved",
+            pacc_mpc::mpc::SolveStatus::Failed(_) => "failed",
+        };
+        let _ = write!(
+            s,
+            ",\"{key}\":{{\"backend\":\"{}\",\"status\":\"{status}\",\"iterations\":{},\
+             \"objective\":{:?},\"max_violation\":{:?},\"solver_us_median\":{solver_us:?},\
+             \"solve_us_median\":{solve_us:?},\"repeats\":{repeats}}}",
+            result.backend.name(),
+            result.iterations,
+            result.objective,
+            result.max_violation,
+        );
+    }
+    s.push('}');
+    s
+}
+
+/// Writes every `every`th QP of the recorded sequence to `dir/<horizon>/qps.jsonl`, with both
+/// backends' answers (re-solved once by `Mpc::compare_backends`) and the per-QP median times
+/// of `replays` (in `QpBackend::ALL` order). Returns the file and the number of QPs.
+fn dump_qps(
+    dir: &Path,
+    srbd: &SrbdParams,
+    config: &MpcConfig,
+    inputs: &[RecordedInput],
+    replays: &[Replay],
+    every: usize,
+    repeats: usize,
+) -> std::io::Result<(PathBuf, usize)> {
+    let horizon = format!("{}x{}", config.horizon_steps, config.dt_s);
+    let sub = dir.join(&horizon);
+    std::fs::create_dir_all(&sub)?;
+    let path = sub.join("qps.jsonl");
+    let mut file = std::io::BufWriter::new(std::fs::File::create(&path)?);
+    let c = MpcConfig {
+        backend: QpBackend::Riccati,
+        ..config.clone()
+    };
+    let mut mpc = Mpc::new(srbd.clone(), c).expect("valid config");
+    let clarabel = QpBackend::ALL
+        .iter()
+        .position(|b| *b == QpBackend::Clarabel)
+        .expect("Clarabel backend");
+    let riccati = QpBackend::ALL
+        .iter()
+        .position(|b| *b == QpBackend::Riccati)
+        .expect("Riccati backend");
+    let mut count = 0;
+    for (i, rec) in inputs.iter().enumerate() {
+        mpc.solve(&rec.input()).expect("finite input");
+        if i % every != 0 {
+            continue;
+        }
+        let cmp = mpc.compare_backends();
+        let time = |b: usize| {
+            let r = &replays[b];
+            (
+                r.median_of_input(&r.solve_us, i),
+                r.median_of_input(&r.solver_us, i),
+            )
+        };
+        let (ours_solve, ours_solver) = time(riccati);
+        let (cl_solve, cl_solver) = time(clarabel);
+        let line = qp_json(
+            &horizon,
+            config,
+            i,
+            &mpc.qp_data(),
+            &[
+                ("ours", &cmp.results[riccati], ours_solve, ours_solver),
+                ("clarabel_rs", &cmp.results[clarabel], cl_solve, cl_solver),
+            ],
+            repeats,
+        );
+        writeln!(file, "{line}")?;
+        count += 1;
+    }
+    file.flush()?;
+    Ok((path, count))
 }
 
 fn main() {
@@ -527,6 +694,27 @@ fn main() {
             }),
         None => 3,
     };
+    let dump_dir = args
+        .iter()
+        .position(|a| a == "--dump")
+        .map(|i| match args.get(i + 1) {
+            Some(d) if !d.starts_with("--") => PathBuf::from(d),
+            _ => {
+                eprintln!("--dump needs a directory");
+                std::process::exit(2)
+            }
+        });
+    let dump_every = match args.iter().position(|a| a == "--dump-every") {
+        Some(i) => args
+            .get(i + 1)
+            .and_then(|v| v.parse::<usize>().ok())
+            .filter(|&r| r >= 1)
+            .unwrap_or_else(|| {
+                eprintln!("--dump-every needs an integer >= 1");
+                std::process::exit(2)
+            }),
+        None => 10,
+    };
     let srbd = SrbdParams::aliengo_with_arm();
     let default = MpcConfig::default();
     for (label, steps, dt_s) in [
@@ -541,7 +729,24 @@ fn main() {
             ..default.clone()
         };
         let recorded = run(&srbd, config.clone());
-        compare_backends(label, &srbd, &config, &recorded.inputs, repeats);
+        let replays = compare_backends(label, &srbd, &config, &recorded.inputs, repeats);
+        if let Some(dir) = &dump_dir {
+            match dump_qps(
+                dir,
+                &srbd,
+                &config,
+                &recorded.inputs,
+                &replays,
+                dump_every,
+                repeats,
+            ) {
+                Ok((path, count)) => println!("dump={} qps={count}\n", path.display()),
+                Err(e) => {
+                    eprintln!("cannot write the dump under {}: {e}", dir.display());
+                    std::process::exit(1)
+                }
+            }
+        }
     }
     if backends_only {
         return;
