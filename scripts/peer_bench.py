@@ -27,7 +27,9 @@ over the QPs. One line per horizon and solver, ours first:
 A QP agrees when the peer reports success, its objective (computed here from its x) is within
 `--obj-rtol` of ours relative to max(1, |ours|), and its x violates no constraint by more than
 `--viol-tol`. A second line per peer (`detail peer=...`) gives the solver-reported median time,
-the largest objective difference and the largest violation.
+the median time of the (untimed above) set-up call, failures, the largest objective difference
+and the largest violation. Ours (`solver_us_median`) includes loading q, A and b into the
+backend each solve; a peer's set-up (scaling, symbolic factorisation) is not in its time.
 
 Exit status: 0 on success, 2 on a missing or malformed dump (the message names the file and
 line), 1 if a requested solver package is missing.
@@ -135,6 +137,14 @@ class Qp:
         self.b_in = self.b[n_eq:]
         self.ours = ours
         self.clarabel_rs = clar
+        self._cache = {}
+
+    def cached(self, key, make):
+        """Data derived for one peer (dense copies, reordered matrices), made once per QP so
+        that the timed set-up is the solver's own."""
+        if key not in self._cache:
+            self._cache[key] = make()
+        return self._cache[key]
 
     def objective(self, x):
         return 0.5 * float(x @ (self.P_full @ x)) + float(self.q @ x)
@@ -297,19 +307,22 @@ class Piqp:
         st.compute_timings = True
         st.eps_abs = st.eps_rel = TOL
         st.eps_duality_gap_abs = st.eps_duality_gap_rel = TOL
-        P, q, A, G = qp.P_upper, qp.q, qp.A_eq, qp.A_in
         perm = None
         if self.kind == "multistage":
             st.kkt_solver = p.KKTSolver.sparse_multistage
-            perm = qp.stagewise_permutation()
-            P = sp.triu(qp.P_full[perm, :][:, perm], format="csc")
-            q = q[perm]
-            A = A[:, perm].tocsc()
-            G = G[:, perm].tocsc()
-        if self.kind == "dense":
-            s.setup(P.toarray(), q, A.toarray(), qp.b_eq, G.toarray(), None, qp.b_in)
+
+            def reorder():
+                perm = qp.stagewise_permutation()
+                return (perm, sp.triu(qp.P_full[perm, :][:, perm], format="csc"), qp.q[perm],
+                        qp.A_eq[:, perm].tocsc(), qp.A_in[:, perm].tocsc())
+
+            perm, P, q, A, G = qp.cached("stagewise", reorder)
+        elif self.kind == "dense":
+            P, q, A, G = qp.cached("dense", lambda: (qp.P_upper.toarray(), qp.q,
+                                                      qp.A_eq.toarray(), qp.A_in.toarray()))
         else:
-            s.setup(P, q, A, qp.b_eq, G, None, qp.b_in)
+            P, q, A, G = qp.P_upper, qp.q, qp.A_eq, qp.A_in
+        s.setup(P, q, A, qp.b_eq, G, None, qp.b_in)
         return {"solver": s, "perm": perm}
 
     def solve(self, st):
@@ -352,8 +365,9 @@ class ProxQp:
         if self.kind == "sparse":
             s.init(qp.P_full, qp.q, qp.A_eq, qp.b_eq, qp.A_in, lo, qp.b_in)
         else:
-            s.init(qp.P_full.toarray(), qp.q, qp.A_eq.toarray(), qp.b_eq, qp.A_in.toarray(),
-                   lo, qp.b_in)
+            H, A, C = qp.cached("dense_full", lambda: (qp.P_full.toarray(), qp.A_eq.toarray(),
+                                                       qp.A_in.toarray()))
+            s.init(H, qp.q, A, qp.b_eq, C, lo, qp.b_in)
         return {"solver": s}
 
     def solve(self, st):
@@ -395,19 +409,22 @@ def median_int(values):
 
 
 def bench_peer(peer, qps, repeats, obj_rtol, viol_tol):
-    times, reported, iters = [], [], []
+    times, reported, iters, setups = [], [], [], []
     agree, obj_diff_max, viol_max, failed = 0, 0.0, 0.0, 0
     for qp in qps:
-        t_qp, rep_qp = [], []
+        t_qp, rep_qp, setup_qp = [], [], []
         for _ in range(repeats):
+            ts = time.perf_counter_ns()
             st = peer.setup(qp)
             t0 = time.perf_counter_ns()
+            setup_qp.append((t0 - ts) / 1e3)
             peer.solve(st)
             t1 = time.perf_counter_ns()
             t_qp.append((t1 - t0) / 1e3)
             ok, x, it, rep_us = peer.result(st, qp)
             rep_qp.append(rep_us)
         times.append(pct(t_qp, 0.5))
+        setups.append(pct(setup_qp, 0.5))
         reported.append(pct(rep_qp, 0.5))
         iters.append(int(it))
         ours = float(qp.ours["objective"])
@@ -424,7 +441,7 @@ def bench_peer(peer, qps, repeats, obj_rtol, viol_tol):
         "median": pct(times, 0.5), "p99": pct(times, 0.99), "iters": median_int(iters),
         "reported_median": pct(reported, 0.5) if not any(map(math.isnan, reported)) else math.nan,
         "agree": agree, "n": len(qps), "obj_diff_max": obj_diff_max, "viol_max": viol_max,
-        "failed": failed,
+        "failed": failed, "setup_median": pct(setups, 0.5),
     }
 
 
@@ -447,6 +464,7 @@ def dumped_stats(qps, key, obj_rtol, viol_tol):
         "median": pct(times, 0.5), "p99": pct(times, 0.99), "iters": median_int(iters),
         "reported_median": math.nan, "agree": agree, "n": len(qps),
         "obj_diff_max": obj_diff_max, "viol_max": viol_max, "failed": failed,
+        "setup_median": math.nan,
     }
 
 
@@ -458,7 +476,9 @@ def print_line(name, horizon, s, ours_median):
 
 def print_detail(name, horizon, s):
     rep = "nan" if math.isnan(s["reported_median"]) else f"{s['reported_median']:.1f}"
+    setup = "nan" if math.isnan(s["setup_median"]) else f"{s['setup_median']:.1f}"
     print(f"detail peer={name} horizon={horizon} reported_solve_us_median={rep} "
+          f"setup_us_median={setup} "
           f"failed={s['failed']} obj_rel_diff_max={s['obj_diff_max']:.2e} "
           f"violation_max={s['viol_max']:.2e}")
 
