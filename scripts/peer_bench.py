@@ -339,6 +339,30 @@ class Piqp:
         return ok, x, s.result.info.iter, s.result.info.solve_time * 1e6
 
 
+class PiqpUpdate(Piqp):
+    """PIQP as an MPC would use it: one solver per horizon, set up once on the horizon's
+    first QP; each solve is timed as update(c, A, b, G, h_u) + solve() (the pattern is the
+    same for every QP of a horizon), like ours, which loads q, A and b every solve."""
+
+    def __init__(self):
+        super().__init__("sparse")
+        self.name = "piqp_update"
+        self.settings_doc = ("SparseSolver as piqp, set up once per horizon (first QP); "
+                             "timed: update(c, A, b, G, h_u) + solve() (update redoes the "
+                             "scaling: preconditioner_reuse_on_update off, the default)")
+        self.solvers = {}
+
+    def setup(self, qp):
+        if qp.horizon not in self.solvers:
+            self.solvers[qp.horizon] = super().setup(qp)["solver"]
+        return {"solver": self.solvers[qp.horizon], "perm": None, "qp": qp}
+
+    def solve(self, st):
+        qp = st["qp"]
+        st["solver"].update(c=qp.q, A=qp.A_eq, b=qp.b_eq, G=qp.A_in, h_u=qp.b_in)
+        st["status"] = st["solver"].solve()
+
+
 class ProxQp:
     def __init__(self, kind="sparse"):
         import proxsuite
@@ -384,6 +408,7 @@ PEERS = {
     "osqp": lambda: Osqp(),
     "osqp_polish": lambda: Osqp(polishing=True),
     "piqp": lambda: Piqp("sparse"),
+    "piqp_update": lambda: PiqpUpdate(),
     "piqp_multistage": lambda: Piqp("multistage"),
     "piqp_dense": lambda: Piqp("dense"),
     "proxqp": lambda: ProxQp("sparse"),
