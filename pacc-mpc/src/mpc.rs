@@ -220,6 +220,10 @@ pub struct MpcStats {
 /// Before the first [`Mpc::solve`] the data are the nominal set-up data; after a solve they
 /// are that solve's (also when the solve failed).
 ///
+/// The example `solve_stats --dump DIR` writes these fields, one QP per JSON line (keys `n`,
+/// `m`, `n_eq`, `n_ineq`, `P` and `A` as `{colptr, rowval, nzval}`, `q`, `b`), for the
+/// comparison with public solvers in `docs/benchmarks.md` ("Against the public solvers").
+///
 /// ```
 /// use pacc_mpc::mpc::{Mpc, MpcConfig, SrbdParams};
 ///
