@@ -67,7 +67,7 @@ mod support;
 
 pub use config::{
     MpcConfig, MpcConfigError, MpcInputError, MpcWeights, QpBackend, SrbdParams, SupportPhases,
-    SupportZmp, MAX_HORIZON_STEPS,
+    SupportZmp, MAX_HORIZON_STEPS, MAX_SUPPORT_MARGIN_M,
 };
 pub use model::{SrbdState, GRAVITY_MPS2, NU, NX};
 

@@ -268,7 +268,7 @@ impl MpcConfig {
             return Err(MpcConfigError::OutOfRange(RangeError {
                 field: "horizon_steps",
                 value: self.horizon_steps as f64,
-                allowed: "1..=200",
+                allowed: "1..=200 (MAX_HORIZON_STEPS)",
             }));
         }
         check_range("dt_s", self.dt_s, "> 0 and <= 1", |v| v > 0.0 && v <= 1.0)?;
@@ -289,8 +289,8 @@ impl MpcConfig {
         }
         check_range("weights.force", w.force, "> 0", |v| v > 0.0)?;
         if let Some(margin) = self.support_margin_m {
-            check_range("support_margin_m", margin, "0..=0.5", |v| {
-                (0.0..=0.5).contains(&v)
+            check_range("support_margin_m", margin, "0..=0.2", |v| {
+                (0.0..=MAX_SUPPORT_MARGIN_M).contains(&v)
             })?;
             check_range(
                 "support_slack_weight",
@@ -322,6 +322,10 @@ impl MpcConfig {
 
 /// Longest accepted horizon (a guard against accidental huge allocations).
 pub const MAX_HORIZON_STEPS: usize = 200;
+
+/// Largest support margin, m: beyond it the margin-shrunk polygon of a three-foot support of a
+/// robot of Aliengo's size (feet about 0.27 m apart sideways) is empty.
+pub const MAX_SUPPORT_MARGIN_M: f64 = 0.2;
 
 fn check_range(
     field: &'static str,

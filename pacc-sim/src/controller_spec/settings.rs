@@ -1,0 +1,378 @@
+//! The machinery of the one declaration of the `[controller.*]` subtables (in `mod.rs`): each
+//! key's type, allowed values, meaning (its doc comment) and the controller setting it sets. From it
+//! come the serde structs, the range check of every key, the assignment of the plain keys, the
+//! resolved table and the README's table of settings ([`settings_markdown`]). A new setting is
+//! one line there.
+
+use nalgebra::Vector3;
+use pacc_mpc::mpc::SupportPhases;
+use pacc_mpc::FootholdCentre;
+
+use super::{FootholdCentreName, SupportMode, SupportPhaseName};
+use crate::scenario::KeyError;
+
+/// The values a key accepts.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Allowed {
+    /// `[lo, hi]`.
+    Closed(f64, f64),
+    /// `(lo, hi]`.
+    AboveUpTo(f64, f64),
+    /// `[lo, hi)`.
+    FromBelow(f64, f64),
+    /// `(lo, hi)`.
+    Open(f64, f64),
+    /// Every value of the key's type; the text lists them (`bool`, names).
+    Any(&'static str),
+}
+
+impl Allowed {
+    fn contains(self, v: f64) -> bool {
+        v.is_finite()
+            && match self {
+                Allowed::Closed(lo, hi) => v >= lo && v <= hi,
+                Allowed::AboveUpTo(lo, hi) => v > lo && v <= hi,
+                Allowed::FromBelow(lo, hi) => v >= lo && v < hi,
+                Allowed::Open(lo, hi) => v > lo && v < hi,
+                Allowed::Any(_) => true,
+            }
+    }
+
+    /// The range in interval notation (`[1, 100]`, `(0, 1]`), or the listed values.
+    pub fn text(self) -> String {
+        let n = show_number;
+        match self {
+            Allowed::Closed(lo, hi) => format!("[{}, {}]", n(lo), n(hi)),
+            Allowed::AboveUpTo(lo, hi) => format!("({}, {}]", n(lo), n(hi)),
+            Allowed::FromBelow(lo, hi) => format!("[{}, {})", n(lo), n(hi)),
+            Allowed::Open(lo, hi) => format!("({}, {})", n(lo), n(hi)),
+            Allowed::Any(text) => text.to_string(),
+        }
+    }
+
+    fn check(self, key: &str, v: f64) -> Result<f64, KeyError> {
+        if self.contains(v) {
+            Ok(v)
+        } else {
+            Err(KeyError::new(
+                key,
+                format!("value {v} is out of range, expected {}", self.text()),
+            ))
+        }
+    }
+}
+
+/// A key's value type: how it is checked against its [`Allowed`] values and how its range
+/// reads in the README.
+pub trait SettingValue: Clone {
+    /// `self` if allowed, else an error naming `key` (with the index for arrays).
+    fn check(self, key: &str, allowed: Allowed) -> Result<Self, KeyError>;
+    /// The allowed values in words.
+    fn allowed_text(allowed: Allowed) -> String {
+        allowed.text()
+    }
+}
+
+impl SettingValue for f64 {
+    fn check(self, key: &str, allowed: Allowed) -> Result<Self, KeyError> {
+        allowed.check(key, self)
+    }
+}
+
+impl SettingValue for u32 {
+    fn check(self, key: &str, allowed: Allowed) -> Result<Self, KeyError> {
+        allowed.check(key, self as f64).map(|_| self)
+    }
+}
+
+impl<const N: usize> SettingValue for [f64; N] {
+    fn check(self, key: &str, allowed: Allowed) -> Result<Self, KeyError> {
+        for (i, x) in self.iter().enumerate() {
+            allowed.check(&format!("{key}[{i}]"), *x)?;
+        }
+        Ok(self)
+    }
+    fn allowed_text(allowed: Allowed) -> String {
+        format!("{N} x {}", allowed.text())
+    }
+}
+
+macro_rules! any_value {
+    ($($t:ty),*) => {$(
+        impl SettingValue for $t {
+            fn check(self, _key: &str, _allowed: Allowed) -> Result<Self, KeyError> {
+                Ok(self)
+            }
+        }
+    )*};
+}
+any_value!(
+    bool,
+    String,
+    SupportMode,
+    SupportPhaseName,
+    FootholdCentreName
+);
+
+/// How a key's value becomes the controller setting it sets, and back.
+pub trait IntoField<F> {
+    /// The setting's value.
+    fn into_field(self) -> F;
+    /// The key's value of a setting.
+    fn from_field(field: &F) -> Self;
+}
+
+macro_rules! same_field {
+    ($($t:ty),*) => {$(
+        impl IntoField<$t> for $t {
+            fn into_field(self) -> $t {
+                self
+            }
+            fn from_field(field: &$t) -> Self {
+                field.clone()
+            }
+        }
+    )*};
+}
+same_field!(f64, u32, bool);
+
+impl IntoField<usize> for u32 {
+    fn into_field(self) -> usize {
+        self as usize
+    }
+    fn from_field(field: &usize) -> Self {
+        *field as u32
+    }
+}
+
+impl IntoField<Vector3<f64>> for [f64; 3] {
+    fn into_field(self) -> Vector3<f64> {
+        self.into()
+    }
+    fn from_field(field: &Vector3<f64>) -> Self {
+        (*field).into()
+    }
+}
+
+impl IntoField<FootholdCentre> for FootholdCentreName {
+    fn into_field(self) -> FootholdCentre {
+        match self {
+            FootholdCentreName::Trunk => FootholdCentre::Trunk,
+            FootholdCentreName::LoadedCom => FootholdCentre::LoadedCom,
+        }
+    }
+    fn from_field(field: &FootholdCentre) -> Self {
+        match field {
+            FootholdCentre::Trunk => FootholdCentreName::Trunk,
+            FootholdCentre::LoadedCom => FootholdCentreName::LoadedCom,
+        }
+    }
+}
+
+impl IntoField<SupportPhases> for SupportPhaseName {
+    fn into_field(self) -> SupportPhases {
+        match self {
+            SupportPhaseName::ThreeFeet => SupportPhases::ThreeFeet,
+            SupportPhaseName::ThreeOrFourFeet => SupportPhases::ThreeOrFourFeet,
+        }
+    }
+    fn from_field(field: &SupportPhases) -> Self {
+        match field {
+            SupportPhases::ThreeFeet => SupportPhaseName::ThreeFeet,
+            SupportPhases::ThreeOrFourFeet => SupportPhaseName::ThreeOrFourFeet,
+        }
+    }
+}
+
+/// One key of a subtable, as declared.
+#[derive(Debug, Clone, Copy)]
+pub struct SettingInfo {
+    /// The subtable (`mpc`, `weights`, ...).
+    pub table: &'static str,
+    /// The key within it.
+    pub key: &'static str,
+    /// Its allowed values in words.
+    pub allowed: fn() -> String,
+    /// Its doc comment (the README's meaning).
+    pub meaning: &'static str,
+}
+
+/// Declares the subtables (see the module documentation). A key with `=> |c| field` sets that
+/// field of the `ControllerConfig` `c`; a key without is checked here and applied by hand in
+/// `ControllerSpec::build` (it interacts with other keys).
+macro_rules! settings_tables {
+    (@get $config:ident) => { None };
+    (@get $config:ident, $c:ident, $field:expr) => {{
+        let $c = $config;
+        Some(IntoField::from_field(&$field))
+    }};
+    ($(
+        $(#[doc = $tdoc:literal])*
+        $table:ident: $Spec:ident {
+            $(
+                $(#[doc = $kdoc:literal])*
+                $key:ident: $ty:ty $(, with $with:literal)? = $allowed:expr $(=> |$c:ident| $field:expr)?;
+            )*
+        }
+    )*) => {
+        $(
+            $(#[doc = $tdoc])*
+            #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize, Default)]
+            #[serde(deny_unknown_fields)]
+            pub struct $Spec {
+                $(
+                    $(#[doc = $kdoc])*
+                    $(#[serde(default, with = $with)])?
+                    pub $key: Option<$ty>,
+                )*
+            }
+        )*
+
+        /// Every key of the subtables, in declaration order.
+        pub const TABLE_SETTINGS: &[$crate::controller_spec::settings::SettingInfo] = &[
+            $( $( $crate::controller_spec::settings::SettingInfo {
+                table: stringify!($table),
+                key: stringify!($key),
+                allowed: || <$ty as $crate::controller_spec::settings::SettingValue>::allowed_text($allowed),
+                meaning: concat!($($kdoc, " "),*),
+            }, )* )*
+        ];
+
+        impl $crate::controller_spec::ControllerSpec {
+            /// Checks every given key of the subtables against its allowed values and sets
+            /// the keys that map to one setting.
+            fn apply_tables(
+                &self,
+                config: &mut pacc_mpc::ControllerConfig,
+            ) -> Result<(), $crate::scenario::KeyError> {
+                use $crate::controller_spec::settings::{IntoField, SettingValue};
+                $( $(
+                    if let Some(v) = self.$table.$key.clone() {
+                        let v = v.check(concat!(stringify!($table), ".", stringify!($key)), $allowed)?;
+                        $( {
+                            let $c = &mut *config;
+                            $field = IntoField::into_field(v.clone());
+                        } )?
+                        let _ = v;
+                    }
+                )* )*
+                Ok(())
+            }
+
+            /// Every subtable key that maps to one setting, read from `config`; the others
+            /// `None` (the caller fills them).
+            fn resolve_tables(&mut self, config: &pacc_mpc::ControllerConfig) {
+                #[allow(unused_imports)]
+                use $crate::controller_spec::settings::IntoField;
+                $( self.$table = $Spec {
+                    $( $key: settings_tables!(@get config $(, $c, $field)?), )*
+                }; )*
+            }
+        }
+    };
+}
+
+pub(crate) use settings_tables;
+
+/// Markdown of a resolved value for the README's table.
+fn show(value: &toml::Value) -> String {
+    match value {
+        toml::Value::Float(f) => show_number(*f),
+        toml::Value::Integer(i) => i.to_string(),
+        toml::Value::Boolean(b) => b.to_string(),
+        toml::Value::String(s) => format!("`{s}`"),
+        toml::Value::Array(items) => {
+            let items: Vec<String> = items
+                .iter()
+                .map(|v| match v {
+                    toml::Value::Float(f) => show_number(*f),
+                    other => show(other),
+                })
+                .collect();
+            format!("[{}]", items.join(", "))
+        }
+        other => other.to_string(),
+    }
+}
+
+/// A doc comment's first word lower-cased for a table cell, unless it is an acronym (`CoM`,
+/// `QP`).
+fn sentence_case(text: &str) -> String {
+    let word_end = text
+        .find(|c: char| !c.is_alphanumeric())
+        .unwrap_or(text.len());
+    let mut chars = text[..word_end].chars();
+    match chars.next() {
+        Some(first) if chars.all(|c| !c.is_uppercase()) => first
+            .to_lowercase()
+            .chain(text[first.len_utf8()..].chars())
+            .collect(),
+        _ => text.to_string(),
+    }
+}
+
+fn show_number(f: f64) -> String {
+    if f != 0.0 && (f.abs() < 1e-3 || f.abs() >= 1e5) {
+        format!("{f:e}")
+    } else {
+        format!("{f}")
+    }
+}
+
+/// The README's table of `[controller]` settings: every key, its value in the `pacc` and
+/// `robust` profiles (per gait where the gaits differ), its allowed values and meaning.
+/// `root` lists the keys of the table itself (before the subtables) as (key, allowed, meaning).
+pub fn settings_markdown(root: &[(&str, &str, &str)]) -> String {
+    use super::ControllerSpec;
+    let resolved = |profile: &str, gait: &str| -> toml::Value {
+        let spec = ControllerSpec {
+            profile: profile.to_string(),
+            ..ControllerSpec::default()
+        };
+        let r = spec.resolved(gait, 0.002).expect("a profile resolves");
+        toml::Value::try_from(r).expect("a resolved table serialises")
+    };
+    let value = |profile: &str, path: &[&str]| -> String {
+        let at = |gait| {
+            let mut v = resolved(profile, gait);
+            for p in path {
+                v = match v.get(p) {
+                    Some(x) => x.clone(),
+                    None => return "off".to_string(),
+                };
+            }
+            show(&v)
+        };
+        let crawls = [at("bdc"), at("cdc"), at("cc")];
+        let trot = at("trot");
+        if crawls.iter().all(|c| *c == trot) {
+            trot
+        } else if crawls.iter().all(|c| *c == crawls[0]) {
+            format!("crawls {}, trot {trot}", crawls[0])
+        } else {
+            "the gait's".to_string()
+        }
+    };
+    let mut out =
+        String::from("| key | `pacc` | `robust` | allowed | meaning |\n|---|---|---|---|---|\n");
+    let row = |out: &mut String, key: &str, path: &[&str], allowed: &str, meaning: &str| {
+        let (pacc, robust) = if key == "profile" {
+            (String::new(), String::new())
+        } else {
+            (value("pacc", path), value("robust", path))
+        };
+        let meaning = meaning.split_whitespace().collect::<Vec<_>>().join(" ");
+        let meaning = sentence_case(meaning.trim_end_matches('.')).replace('|', "\\|");
+        out.push_str(&format!(
+            "| `{key}` | {pacc} | {robust} | {allowed} | {meaning} |\n"
+        ));
+    };
+    for (key, allowed, meaning) in root {
+        row(&mut out, key, &[key], allowed, meaning);
+    }
+    for s in super::TABLE_SETTINGS {
+        let key = format!("{}.{}", s.table, s.key);
+        row(&mut out, &key, &[s.table, s.key], &(s.allowed)(), s.meaning);
+    }
+    out
+}

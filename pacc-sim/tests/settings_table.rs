@@ -1,0 +1,45 @@
+//! The README's table of `[controller]` settings is the one generated from their declaration:
+//! a new or changed setting fails here until the table is regenerated
+//! (`cargo run -p pacc-sim --example settings_table`).
+
+use pacc_sim::controller_spec::{settings_markdown, ROOT_SETTINGS, TABLE_SETTINGS};
+
+const START: &str = "<!-- generated from pacc-sim/src/controller_spec/mod.rs: \
+                     cargo run -p pacc-sim --example settings_table -->\n";
+const END: &str = "<!-- end of the generated table -->";
+
+#[test]
+fn the_readme_table_is_the_generated_one() {
+    let readme =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../README.md")).unwrap();
+    let start = readme
+        .find(START)
+        .expect("the README marks the generated table")
+        + START.len();
+    let end = start + readme[start..].find(END).expect("the table's end marker");
+    let generated = settings_markdown(&ROOT_SETTINGS);
+    assert!(
+        readme[start..end] == generated,
+        "README.md's settings table is stale: regenerate it with \
+         `cargo run -p pacc-sim --example settings_table`\n{generated}"
+    );
+}
+
+#[test]
+fn every_declared_key_is_accepted_by_the_scenario_parser() {
+    // Each key of the declaration, set to its resolved value, parses and builds.
+    for s in TABLE_SETTINGS {
+        let resolved = pacc_sim::controller_spec::ControllerSpec::default()
+            .resolved("cdc", 0.002)
+            .unwrap();
+        let table = toml::Value::try_from(&resolved).unwrap();
+        let Some(value) = table.get(s.table).and_then(|t| t.get(s.key)) else {
+            continue; // a key without a value in this profile (a margin with the support off)
+        };
+        let text = format!("[{}]\n{} = {}\n", s.table, s.key, value);
+        let spec: pacc_sim::controller_spec::ControllerSpec =
+            toml::from_str(&text).unwrap_or_else(|e| panic!("{text}: {e}"));
+        spec.build("cdc", 0.002)
+            .unwrap_or_else(|e| panic!("{text}: {e}"));
+    }
+}
