@@ -679,21 +679,26 @@ fn dump_qps(
     Ok((path, count))
 }
 
-fn main() {
-    let args: Vec<String> = std::env::args().collect();
-    let sweep = args.iter().any(|a| a == "--sweep");
-    let backends_only = args.iter().any(|a| a == "--backends-only");
-    let repeats = match args.iter().position(|a| a == "--repeats") {
+/// The integer >= 1 after `flag`, or `default` without the flag; exits with 2 on a bad value.
+fn count_arg(args: &[String], flag: &str, default: usize) -> usize {
+    match args.iter().position(|a| a == flag) {
         Some(i) => args
             .get(i + 1)
             .and_then(|v| v.parse::<usize>().ok())
             .filter(|&r| r >= 1)
             .unwrap_or_else(|| {
-                eprintln!("--repeats needs an integer >= 1");
+                eprintln!("{flag} needs an integer >= 1");
                 std::process::exit(2)
             }),
-        None => 3,
-    };
+        None => default,
+    }
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let sweep = args.iter().any(|a| a == "--sweep");
+    let backends_only = args.iter().any(|a| a == "--backends-only");
+    let repeats = count_arg(&args, "--repeats", 3);
     let dump_dir = args
         .iter()
         .position(|a| a == "--dump")
@@ -704,17 +709,7 @@ fn main() {
                 std::process::exit(2)
             }
         });
-    let dump_every = match args.iter().position(|a| a == "--dump-every") {
-        Some(i) => args
-            .get(i + 1)
-            .and_then(|v| v.parse::<usize>().ok())
-            .filter(|&r| r >= 1)
-            .unwrap_or_else(|| {
-                eprintln!("--dump-every needs an integer >= 1");
-                std::process::exit(2)
-            }),
-        None => 10,
-    };
+    let dump_every = count_arg(&args, "--dump-every", 10);
     let srbd = SrbdParams::aliengo_with_arm();
     let default = MpcConfig::default();
     for (label, steps, dt_s) in [
