@@ -23,6 +23,10 @@ impl Leg {
     /// All legs in index order.
     pub const ALL: [Leg; 4] = [Leg::FL, Leg::FR, Leg::RL, Leg::RR];
 
+    /// A leg's joints from the trunk out (hip abduction, thigh, calf): the suffixes of their
+    /// names in the MJCF (`FL_hip_joint`, ...) and the order of the per-leg joint arrays.
+    pub const JOINTS: [&'static str; 3] = ["hip", "thigh", "calf"];
+
     /// Study notation: left front.
     pub const LF: Leg = Leg::FL;
     /// Study notation: right front.
@@ -65,6 +69,17 @@ impl Leg {
             1.0
         } else {
             -1.0
+        }
+    }
+
+    /// Name in the model's and the logs' notation (`FL`, `FR`, `RL`, `RR`): the prefix of the
+    /// leg's joints, bodies and sites in the MJCF.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Leg::FL => "FL",
+            Leg::FR => "FR",
+            Leg::RL => "RL",
+            Leg::RR => "RR",
         }
     }
 

@@ -8,6 +8,7 @@
 //! All kinematics are in the trunk (body) frame; `foot_pos_b` is the centre of the foot sphere.
 
 use nalgebra::{Matrix3, UnitQuaternion, Vector3};
+use pacc_gait::Leg;
 
 /// Number of legs.
 pub const NUM_LEGS: usize = 4;
@@ -35,13 +36,9 @@ pub struct LegParams {
 /// A leg parameter out of range (the shared out-of-range error).
 pub type LegParamError = pacc_check::RangeError;
 
-/// Lateral sign of a leg: +1 for left legs (FL, RL), -1 for right legs.
-pub const fn lateral_sign(leg: usize) -> f64 {
-    if matches!(leg, 0 | 2) {
-        1.0
-    } else {
-        -1.0
-    }
+/// Lateral sign of leg `leg` (index in FL, FR, RL, RR order): [`Leg::lateral_sign`].
+pub(crate) fn lateral_sign(leg: usize) -> f64 {
+    Leg::ALL[leg].lateral_sign()
 }
 
 impl LegParams {

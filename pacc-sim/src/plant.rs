@@ -17,13 +17,19 @@ use crate::noise::Rng;
 use crate::scenario::{ArmImpedance, ArmStart, NoiseSpec, Scenario};
 use mujoco_sys::{ActuatorId, BodyId, Data, GeomId, GeomType, JointId, Model, SensorId, SiteId};
 use nalgebra::{UnitQuaternion, Vector3};
+use pacc_gait::Leg;
 use pacc_mpc::RobotState;
 use std::path::Path;
 use std::sync::Arc;
 
-/// Leg names in the project's order.
-pub const LEG_NAMES: [&str; 4] = ["FL", "FR", "RL", "RR"];
-const LEG_JOINTS: [&str; 3] = ["hip", "thigh", "calf"];
+/// The legs' name prefixes in the MJCF, FL, FR, RL, RR ([`Leg::name`]).
+pub const LEG_NAMES: [&str; 4] = [
+    Leg::FL.name(),
+    Leg::FR.name(),
+    Leg::RL.name(),
+    Leg::RR.name(),
+];
+const LEG_JOINTS: [&str; 3] = Leg::JOINTS;
 
 /// The simulator's ground truth at one instant.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]

@@ -119,14 +119,13 @@ pub struct RobotModel {
 
 impl Default for RobotModel {
     fn default() -> Self {
-        const LEGS: [&str; 4] = ["FL", "FR", "RL", "RR"];
-        const JOINTS: [&str; 3] = ["hip", "thigh", "calf"];
+        use pacc_gait::Leg;
         Self {
             bodies: Vec::new(),
             fixed_frames: Vec::new(),
             parts: Vec::new(),
             leg_joint_names: std::array::from_fn(|j| {
-                format!("{}_{}_joint", LEGS[j / 3], JOINTS[j % 3])
+                format!("{}_{}_joint", Leg::ALL[j / 3].name(), Leg::JOINTS[j % 3])
             }),
             arm_joint_names: std::array::from_fn(|j| format!("arm_joint{}", j + 1)),
         }
