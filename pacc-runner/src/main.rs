@@ -253,13 +253,13 @@ fn print_summary(s: &RunSummary, dir: &std::path::Path) {
     );
     println!(
         "velocity       {} m/s forward (command {:.3})",
-        f(s.mean_forward_velocity_mps, 4),
+        f(s.locomotion.mean_forward_velocity_mps, 4),
         s.scenario.command.forward_mps
     );
     println!(
         "attitude       max |roll| {} rad, max |pitch| {} rad",
-        f(s.max_abs_roll_rad, 4),
-        f(s.max_abs_pitch_rad, 4)
+        f(s.locomotion.max_abs_roll_rad, 4),
+        f(s.locomotion.max_abs_pitch_rad, 4)
     );
     let m = &s.metrics;
     let rms = m.rms_q_rad.map_or("n/a".into(), |q| {

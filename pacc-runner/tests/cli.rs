@@ -199,8 +199,11 @@ fn the_same_seed_reproduces_the_metrics_and_another_seed_differs() {
         serde_json::to_value(&a.metrics).unwrap(),
         serde_json::to_value(&b.metrics).unwrap()
     );
-    assert_eq!(a.mean_forward_velocity_mps, b.mean_forward_velocity_mps);
-    assert_eq!(a.max_abs_roll_rad, b.max_abs_roll_rad);
+    assert_eq!(
+        a.locomotion.mean_forward_velocity_mps,
+        b.locomotion.mean_forward_velocity_mps
+    );
+    assert_eq!(a.locomotion.max_abs_roll_rad, b.locomotion.max_abs_roll_rad);
     assert_ne!(a.metrics.rms_q_rad, c.metrics.rms_q_rad);
 }
 

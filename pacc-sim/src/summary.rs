@@ -1,5 +1,6 @@
 //! `summary.json`: one run's outcome, locomotion quality, the study's metrics and the scenario.
 
+use crate::episode::LocomotionSummary;
 use crate::output::read::{read_text_capped, Links, ReadError};
 use crate::output::{write_file, OutputError};
 use crate::scenario::Scenario;
@@ -55,20 +56,9 @@ pub struct RunSummary {
     pub wall_time_s: f64,
     /// Physics steps taken.
     pub steps: u64,
-    /// Mean forward (heading-frame) trunk velocity after the transient, m/s.
-    pub mean_forward_velocity_mps: Option<f64>,
-    /// Mean lateral (heading-frame) trunk velocity after the transient, m/s.
-    pub mean_lateral_velocity_mps: Option<f64>,
-    /// Largest |roll| after the transient, rad.
-    pub max_abs_roll_rad: Option<f64>,
-    /// Largest |pitch| after the transient, rad.
-    pub max_abs_pitch_rad: Option<f64>,
-    /// Smallest number of feet in contact (simulator truth) after the transient.
-    pub min_stance_feet: Option<u32>,
-    /// Longest interval with fewer than three feet in contact after the transient, s.
-    pub max_time_below_three_feet_s: f64,
-    /// Trunk height range after the transient, m: (min, max).
-    pub trunk_height_range_m: Option<(f64, f64)>,
+    /// Speed, attitude, stance, height and hook-force estimate error after the transient.
+    #[serde(flatten)]
+    pub locomotion: LocomotionSummary,
     /// The study's metrics over the post-transient interval.
     #[serde(flatten)]
     pub metrics: RunSummaryMetrics,
@@ -76,9 +66,6 @@ pub struct RunSummary {
     /// model's prediction from the measured trunk motion (`None`: too short a run).
     #[serde(default)]
     pub excitation: Option<crate::episode::excitation::ExcitationSummary>,
-    /// RMS of the hook-force estimate's error (estimate - truth, 3D) after the transient, N.
-    #[serde(alias = "ee_force_est_error_rms_n")]
-    pub hook_force_estimate_error_rms_n: Option<f64>,
     /// Median MPC solve time, us.
     pub mpc_solve_us_median: Option<f64>,
     /// 99th percentile of the MPC solve time, us.

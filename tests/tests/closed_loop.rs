@@ -48,14 +48,14 @@ fn check(gait: &str, payloads_kg: &[f64], controller: &str) {
     for &payload_kg in payloads_kg {
         for preset in ["damped", "underdamped"] {
             let s = run(gait, payload_kg, preset, controller);
-            let v = s.mean_forward_velocity_mps.unwrap_or(f64::NAN);
-            let roll = s.max_abs_roll_rad.unwrap_or(f64::NAN);
-            let pitch = s.max_abs_pitch_rad.unwrap_or(f64::NAN);
+            let v = s.locomotion.mean_forward_velocity_mps.unwrap_or(f64::NAN);
+            let roll = s.locomotion.max_abs_roll_rad.unwrap_or(f64::NAN);
+            let pitch = s.locomotion.max_abs_pitch_rad.unwrap_or(f64::NAN);
             table += &format!(
                 "{:<24} {:<16} v {v:.4} roll {roll:.3} pitch {pitch:.3} below3 {:.3} s margin mean {:?}\n",
                 s.name,
                 s.outcome.as_str(),
-                s.max_time_below_three_feet_s,
+                s.locomotion.max_time_below_three_feet_s,
                 s.metrics.zmp_margin_mean_m
             );
             let mut why = Vec::new();
@@ -68,10 +68,10 @@ fn check(gait: &str, payloads_kg: &[f64], controller: &str) {
             if !(roll < 0.15 && pitch < 0.15) {
                 why.push(format!("roll {roll:.3} / pitch {pitch:.3} rad"));
             }
-            if gait != "trot" && s.max_time_below_three_feet_s > MAX_BELOW_THREE_S {
+            if gait != "trot" && s.locomotion.max_time_below_three_feet_s > MAX_BELOW_THREE_S {
                 why.push(format!(
                     "fewer than three feet for {:.3} s",
-                    s.max_time_below_three_feet_s
+                    s.locomotion.max_time_below_three_feet_s
                 ));
             }
             if !why.is_empty() {

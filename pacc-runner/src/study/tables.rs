@@ -237,7 +237,7 @@ pub fn runs_csv(states: &[(&StudyRun, RunState)]) -> String {
             field(&detail),
             num(summary.map(|s| s.sim_time_s)),
             num(summary.map(|s| s.wall_time_s)),
-            num(summary.and_then(|s| s.mean_forward_velocity_mps)),
+            num(summary.and_then(|s| s.locomotion.mean_forward_velocity_mps)),
         ]);
         for m in TABLE_METRICS {
             row.push(num(summary.and_then(|s| m.value(&s.metrics))));

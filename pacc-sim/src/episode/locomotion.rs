@@ -20,8 +20,9 @@ pub struct LocomotionStats {
     max_below_three_s: f64,
 }
 
-/// The statistics at the end of a run (`None`: no post-transient sample).
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+/// The statistics at the end of a run (`None`: no post-transient sample), part of the run's
+/// summary (`summary.json`).
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct LocomotionSummary {
     /// Mean forward (heading-frame) trunk velocity, m/s.
     pub mean_forward_velocity_mps: Option<f64>,
@@ -37,7 +38,8 @@ pub struct LocomotionSummary {
     pub max_time_below_three_feet_s: f64,
     /// Trunk height (min, max), m.
     pub trunk_height_range_m: Option<(f64, f64)>,
-    /// RMS of the hook-force estimate's error (3D), N.
+    /// RMS of the hook-force estimate's error (estimate - truth, 3D), N.
+    #[serde(alias = "ee_force_est_error_rms_n")]
     pub hook_force_estimate_error_rms_n: Option<f64>,
 }
 

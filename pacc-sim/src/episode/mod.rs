@@ -586,7 +586,6 @@ impl<'a> Episode<'a> {
         let has_log = self.recorder.finish_log();
         let stats = self.controller.mpc_stats();
         let (med, p99) = median_p99(&mut self.solve_us);
-        let loco = self.locomotion.summary();
         let stride_frequency_hz = self.controller.config().gait.frequency_hz();
         let arm = self.excitation_arm_model();
         let excitation = self.excitation.summarise(stride_frequency_hz, arm.as_ref());
@@ -598,16 +597,9 @@ impl<'a> Episode<'a> {
             sim_time_s: self.steps as f64 * dt_s,
             wall_time_s,
             steps: self.steps,
-            mean_forward_velocity_mps: loco.mean_forward_velocity_mps,
-            mean_lateral_velocity_mps: loco.mean_lateral_velocity_mps,
-            max_abs_roll_rad: loco.max_abs_roll_rad,
-            max_abs_pitch_rad: loco.max_abs_pitch_rad,
-            min_stance_feet: loco.min_stance_feet,
-            max_time_below_three_feet_s: loco.max_time_below_three_feet_s,
-            trunk_height_range_m: loco.trunk_height_range_m,
+            locomotion: self.locomotion.summary(),
             metrics: self.metrics.summary(),
             excitation,
-            hook_force_estimate_error_rms_n: loco.hook_force_estimate_error_rms_n,
             mpc_solve_us_median: med,
             mpc_solve_us_p99: p99,
             mpc_solves: stats.solves,
