@@ -92,14 +92,28 @@ impl std::fmt::Debug for Data {
     }
 }
 
-fn vec3(s: &[f64], i: usize) -> [f64; 3] {
-    [s[3 * i], s[3 * i + 1], s[3 * i + 2]]
+/// Row `i` of a table of `N`-entry rows (one per object).
+fn row<const N: usize>(s: &[f64], i: usize) -> [f64; N] {
+    let mut out = [0.0; N];
+    out.copy_from_slice(&s[N * i..N * i + N]);
+    out
 }
 
-fn mat9(s: &[f64], i: usize) -> [f64; 9] {
-    let mut out = [0.0; 9];
-    out.copy_from_slice(&s[9 * i..9 * i + 9]);
-    out
+/// Declares the accessors of the per-object arrays of `mjData`, one line each: the accessor,
+/// its id type, the entries per object, the `mjData` field and the model's object count
+/// (MuJoCo's own `mjxmacro.h` lists its arrays the same way). An id out of range panics.
+macro_rules! object_rows {
+    ($(
+        $(#[doc = $doc:literal])*
+        $name:ident($id:ident: $Id:ty) -> [$n:literal] = $field:ident per $count:ident;
+    )*) => {$(
+        $(#[doc = $doc])*
+        pub fn $name(&self, $id: $Id) -> [f64; $n] {
+            // SAFETY: the field holds `$n` entries for each of the model's `$count` objects.
+            let all = unsafe { raw_slice(self.raw().$field, $n * self.model.$count()) };
+            row(all, $id.index())
+        }
+    )*};
 }
 
 impl Data {
@@ -333,81 +347,42 @@ impl Data {
         self.model.nbody()
     }
 
-    /// Body frame origin in the world frame, m.
-    pub fn body_xpos_w_m(&self, body: BodyId) -> [f64; 3] {
-        // SAFETY: xpos has 3 * nbody entries.
-        vec3(
-            unsafe { raw_slice(self.raw().xpos, 3 * self.nbody()) },
-            body.index(),
-        )
-    }
-    /// Body frame orientation, quaternion (w, x, y, z), body to world.
-    pub fn body_xquat_w(&self, body: BodyId) -> [f64; 4] {
-        // SAFETY: xquat has 4 * nbody entries.
-        let s = unsafe { raw_slice(self.raw().xquat, 4 * self.nbody()) };
-        let i = body.index();
-        [s[4 * i], s[4 * i + 1], s[4 * i + 2], s[4 * i + 3]]
-    }
-    /// Body frame orientation, rotation matrix body to world, row-major.
-    pub fn body_xmat_w(&self, body: BodyId) -> [f64; 9] {
-        // SAFETY: xmat has 9 * nbody entries.
-        mat9(
-            unsafe { raw_slice(self.raw().xmat, 9 * self.nbody()) },
-            body.index(),
-        )
-    }
-    /// Orientation of a body's inertial frame (the principal axes of
-    /// [`Model::body_inertia_kgm2`](crate::Model::body_inertia_kgm2)), rotation matrix to
-    /// world, row-major.
-    pub fn body_ximat_w(&self, body: BodyId) -> [f64; 9] {
-        // SAFETY: ximat has 9 * nbody entries.
-        mat9(
-            unsafe { raw_slice(self.raw().ximat, 9 * self.nbody()) },
-            body.index(),
-        )
-    }
-    /// Body CoM in the world frame, m.
-    pub fn body_com_w_m(&self, body: BodyId) -> [f64; 3] {
-        // SAFETY: xipos has 3 * nbody entries.
-        vec3(
-            unsafe { raw_slice(self.raw().xipos, 3 * self.nbody()) },
-            body.index(),
-        )
-    }
-    /// CoM of the subtree rooted at a body, world frame, m.
-    pub fn subtree_com_w_m(&self, body: BodyId) -> [f64; 3] {
-        // SAFETY: subtree_com has 3 * nbody entries.
-        vec3(
-            unsafe { raw_slice(self.raw().subtree_com, 3 * self.nbody()) },
-            body.index(),
-        )
-    }
-    /// Linear velocity of the subtree CoM, world frame, m/s. Valid after
-    /// [`Data::update_subtree_velocities`].
-    pub fn subtree_linvel_w_mps(&self, body: BodyId) -> [f64; 3] {
-        // SAFETY: subtree_linvel has 3 * nbody entries.
-        vec3(
-            unsafe { raw_slice(self.raw().subtree_linvel, 3 * self.nbody()) },
-            body.index(),
-        )
-    }
-    /// Angular momentum of the subtree about its CoM, world frame, kg m^2/s. Valid after
-    /// [`Data::update_subtree_velocities`].
-    pub fn subtree_angmom_w(&self, body: BodyId) -> [f64; 3] {
-        // SAFETY: subtree_angmom has 3 * nbody entries.
-        vec3(
-            unsafe { raw_slice(self.raw().subtree_angmom, 3 * self.nbody()) },
-            body.index(),
-        )
-    }
-    /// Spatial velocity of a body `cvel` = (angular, linear), world orientation, expressed at
-    /// the CoM of the whole model (MuJoCo's com-based convention).
-    pub fn body_cvel(&self, body: BodyId) -> [f64; 6] {
-        // SAFETY: cvel has 6 * nbody entries.
-        let s = unsafe { raw_slice(self.raw().cvel, 6 * self.nbody()) };
-        let mut out = [0.0; 6];
-        out.copy_from_slice(&s[6 * body.index()..6 * body.index() + 6]);
-        out
+    object_rows! {
+        /// Body frame origin in the world frame, m.
+        body_xpos_w_m(body: BodyId) -> [3] = xpos per nbody;
+        /// Body frame orientation, quaternion (w, x, y, z), body to world.
+        body_xquat_w(body: BodyId) -> [4] = xquat per nbody;
+        /// Body frame orientation, rotation matrix body to world, row-major.
+        body_xmat_w(body: BodyId) -> [9] = xmat per nbody;
+        /// Orientation of a body's inertial frame (the principal axes of
+        /// [`Model::body_inertia_kgm2`](crate::Model::body_inertia_kgm2)), rotation matrix to
+        /// world, row-major.
+        body_ximat_w(body: BodyId) -> [9] = ximat per nbody;
+        /// Body CoM in the world frame, m.
+        body_com_w_m(body: BodyId) -> [3] = xipos per nbody;
+        /// CoM of the subtree rooted at a body, world frame, m.
+        subtree_com_w_m(body: BodyId) -> [3] = subtree_com per nbody;
+        /// Linear velocity of the subtree CoM, world frame, m/s. Valid after
+        /// [`Data::update_subtree_velocities`].
+        subtree_linvel_w_mps(body: BodyId) -> [3] = subtree_linvel per nbody;
+        /// Angular momentum of the subtree about its CoM, world frame, kg m^2/s. Valid after
+        /// [`Data::update_subtree_velocities`].
+        subtree_angmom_w(body: BodyId) -> [3] = subtree_angmom per nbody;
+        /// Spatial velocity of a body `cvel` = (angular, linear), world orientation, expressed at
+        /// the CoM of the whole model (MuJoCo's com-based convention).
+        body_cvel(body: BodyId) -> [6] = cvel per nbody;
+        /// Joint anchor point (`xanchor`), world frame, m.
+        joint_anchor_w_m(joint: JointId) -> [3] = xanchor per njnt;
+        /// Joint axis (`xaxis`, unit vector), world frame.
+        joint_axis_w(joint: JointId) -> [3] = xaxis per njnt;
+        /// Site position, world frame, m.
+        site_xpos_w_m(site: SiteId) -> [3] = site_xpos per nsite;
+        /// Site orientation, rotation matrix site to world, row-major.
+        site_xmat_w(site: SiteId) -> [9] = site_xmat per nsite;
+        /// Geom centre, world frame, m.
+        geom_xpos_w_m(geom: GeomId) -> [3] = geom_xpos per ngeom;
+        /// Geom orientation, rotation matrix geom to world, row-major.
+        geom_xmat_w(geom: GeomId) -> [9] = geom_xmat per ngeom;
     }
     /// Velocity of a body's CoM: (angular rad/s, linear m/s), world frame
     /// (`mj_objectVelocity`, world orientation).
@@ -454,54 +429,6 @@ impl Data {
             out[3 + k] += g[k];
         }
         out
-    }
-    /// Joint anchor point (`xanchor`), world frame, m.
-    pub fn joint_anchor_w_m(&self, joint: JointId) -> [f64; 3] {
-        // SAFETY: xanchor has 3 * njnt entries.
-        vec3(
-            unsafe { raw_slice(self.raw().xanchor, 3 * self.model.njnt()) },
-            joint.index(),
-        )
-    }
-    /// Joint axis (`xaxis`, unit vector), world frame.
-    pub fn joint_axis_w(&self, joint: JointId) -> [f64; 3] {
-        // SAFETY: xaxis has 3 * njnt entries.
-        vec3(
-            unsafe { raw_slice(self.raw().xaxis, 3 * self.model.njnt()) },
-            joint.index(),
-        )
-    }
-    /// Site position, world frame, m.
-    pub fn site_xpos_w_m(&self, site: SiteId) -> [f64; 3] {
-        // SAFETY: site_xpos has 3 * nsite entries.
-        vec3(
-            unsafe { raw_slice(self.raw().site_xpos, 3 * self.model.nsite()) },
-            site.index(),
-        )
-    }
-    /// Site orientation, rotation matrix site to world, row-major.
-    pub fn site_xmat_w(&self, site: SiteId) -> [f64; 9] {
-        // SAFETY: site_xmat has 9 * nsite entries.
-        mat9(
-            unsafe { raw_slice(self.raw().site_xmat, 9 * self.model.nsite()) },
-            site.index(),
-        )
-    }
-    /// Geom centre, world frame, m.
-    pub fn geom_xpos_w_m(&self, geom: GeomId) -> [f64; 3] {
-        // SAFETY: geom_xpos has 3 * ngeom entries.
-        vec3(
-            unsafe { raw_slice(self.raw().geom_xpos, 3 * self.model.ngeom()) },
-            geom.index(),
-        )
-    }
-    /// Geom orientation, rotation matrix geom to world, row-major.
-    pub fn geom_xmat_w(&self, geom: GeomId) -> [f64; 9] {
-        // SAFETY: geom_xmat has 9 * ngeom entries.
-        mat9(
-            unsafe { raw_slice(self.raw().geom_xmat, 9 * self.model.ngeom()) },
-            geom.index(),
-        )
     }
 
     fn check_jac_buffers(&self, jacp: &[f64], jacr: &[f64]) -> Result<()> {
