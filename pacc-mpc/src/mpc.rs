@@ -368,15 +368,8 @@ impl Mpc {
             f_max_n: config.f_max_n,
         };
         let w = &config.weights;
-        let mut state_w = [0.0; NX];
-        for j in 0..3 {
-            state_w[RPY + j] = w.rpy[j];
-            state_w[POS + j] = w.pos[j];
-            state_w[ANGVEL + j] = w.angvel[j];
-            state_w[VEL + j] = w.vel[j];
-        }
         let weights = CostWeights {
-            state: state_w,
+            state: model::pack_state(&w.rpy, &w.pos, &w.angvel, &w.vel),
             force: w.force,
             slack_linear: config.support_slack_weight,
             slack_quadratic: config.support_slack_quadratic_weight,

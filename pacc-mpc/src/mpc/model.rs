@@ -58,17 +58,33 @@ pub struct SrbdState {
     pub com_vel_w_mps: Vector3<f64>,
 }
 
+/// The MPC's 12-vector layout (rpy, CoM position, angular velocity, CoM velocity) of four
+/// 3-vectors: the state itself, or anything indexed like it (its cost weights).
+pub(crate) fn pack_state(
+    rpy: &Vector3<f64>,
+    pos: &Vector3<f64>,
+    angvel: &Vector3<f64>,
+    vel: &Vector3<f64>,
+) -> [f64; NX] {
+    let mut x = [0.0; NX];
+    for j in 0..3 {
+        x[RPY + j] = rpy[j];
+        x[POS + j] = pos[j];
+        x[ANGVEL + j] = angvel[j];
+        x[VEL + j] = vel[j];
+    }
+    x
+}
+
 impl SrbdState {
     /// The state as the MPC's 12-vector (rpy, p, w, v).
     pub fn to_array(&self) -> [f64; NX] {
-        let mut x = [0.0; NX];
-        for j in 0..3 {
-            x[RPY + j] = self.rpy_rad[j];
-            x[POS + j] = self.com_pos_w_m[j];
-            x[ANGVEL + j] = self.angvel_w_radps[j];
-            x[VEL + j] = self.com_vel_w_mps[j];
-        }
-        x
+        pack_state(
+            &self.rpy_rad,
+            &self.com_pos_w_m,
+            &self.angvel_w_radps,
+            &self.com_vel_w_mps,
+        )
     }
 
     /// The state from the MPC's 12-vector (rpy, p, w, v).

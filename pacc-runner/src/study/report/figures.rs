@@ -27,6 +27,33 @@ fn e<T: std::fmt::Display>(x: T) -> String {
     x.to_string()
 }
 
+/// A chart of `cols` x `rows` unit cells (a heat map's grid) with its caption and without a
+/// mesh or ticks (the cells carry their own labels); `[margin, left margin, x label area, y
+/// label area]` in pixels at the reference size.
+fn cell_chart<'a, DB: DrawingBackend>(
+    area: &'a DrawingArea<DB, Shift>,
+    title: &str,
+    (cols, rows): (usize, usize),
+    [margin, margin_left, x_labels, y_labels]: [u32; 4],
+) -> Result<ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>, String> {
+    let mut chart = ChartBuilder::on(area)
+        .caption(title, (FONT, sz(15)))
+        .margin(margin)
+        .margin_left(sz(margin_left))
+        .x_label_area_size(sz(x_labels))
+        .y_label_area_size(sz(y_labels))
+        .build_cartesian_2d(0f64..cols as f64, 0f64..rows as f64)
+        .map_err(e)?;
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_labels(0)
+        .y_labels(0)
+        .draw()
+        .map_err(e)?;
+    Ok(chart)
+}
+
 /// Something drawable on any plotters backend.
 pub trait Figure {
     /// Size in pixels (PNG) and user units (SVG).
@@ -509,21 +536,7 @@ pub fn draw_heat_map<DB: DrawingBackend>(
     let (nr, nc) = (map.rows.len().max(1), map.cols.len().max(1));
     let (w, _) = area.dim_in_pixel();
     let (cells_area, bar_area) = area.split_horizontally(w.saturating_sub(sz(100)));
-    let mut chart = ChartBuilder::on(&cells_area)
-        .caption(&map.title, (FONT, sz(15)))
-        .margin(10)
-        .margin_left(sz(30))
-        .x_label_area_size(sz(46))
-        .y_label_area_size(sz(44))
-        .build_cartesian_2d(0f64..nc as f64, 0f64..nr as f64)
-        .map_err(e)?;
-    chart
-        .configure_mesh()
-        .disable_mesh()
-        .x_labels(0)
-        .y_labels(0)
-        .draw()
-        .map_err(e)?;
+    let mut chart = cell_chart(&cells_area, &map.title, (nc, nr), [10, 30, 46, 44])?;
     let scale = map.scale();
     let largest = map
         .cells
@@ -1025,21 +1038,7 @@ impl Figure for GridMapFigure {
         for (k, (panel, area)) in self.panels.iter().zip(&areas).enumerate() {
             let Some(panel) = panel else { continue };
             let (row, col) = (k / self.columns.max(1), k % self.columns.max(1));
-            let mut chart = ChartBuilder::on(area)
-                .caption(&panel.title, (FONT, sz(15)))
-                .margin(8)
-                .margin_left(sz(26))
-                .x_label_area_size(sz(44))
-                .y_label_area_size(sz(46))
-                .build_cartesian_2d(0f64..nx as f64, 0f64..ny as f64)
-                .map_err(e)?;
-            chart
-                .configure_mesh()
-                .disable_mesh()
-                .x_labels(0)
-                .y_labels(0)
-                .draw()
-                .map_err(e)?;
+            let mut chart = cell_chart(area, &panel.title, (nx, ny), [8, 26, 44, 46])?;
             for (r, cells) in panel.cells.iter().enumerate() {
                 for (c, cell) in cells.iter().enumerate() {
                     let (x0, y0) = (c as f64, r as f64);
