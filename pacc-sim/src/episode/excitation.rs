@@ -11,7 +11,8 @@
 //! (world axes turned by the trunk's yaw: x forward, y left, z up).
 
 use super::observation::Observation;
-use pacc_metrics::{ArmLinearModel, Psd, WelchSettings, INPUT_CHANNEL_COUNT};
+use crate::arm_model::ArmLinearisation;
+use pacc_metrics::{Psd, WelchSettings, INPUT_CHANNEL_COUNT};
 use serde::{Deserialize, Serialize};
 
 /// The recorded signals, in the order of [`ExcitationSummary::spectra`].
@@ -237,7 +238,7 @@ impl ExcitationRecorder {
     pub fn summarise(
         &self,
         stride_frequency_hz: f64,
-        arm: Option<&ArmModelAtEquilibrium>,
+        arm: Option<&ArmLinearisation>,
     ) -> Option<ExcitationSummary> {
         if self.samples() < MIN_SAMPLES {
             return None;
@@ -259,7 +260,7 @@ impl ExcitationRecorder {
         })
     }
 
-    fn predict(&self, arm: &ArmModelAtEquilibrium, f0_hz: f64) -> Option<ArmPrediction> {
+    fn predict(&self, arm: &ArmLinearisation, f0_hz: f64) -> Option<ArmPrediction> {
         let dt = self.sample_period_s;
         let prediction = arm.model.predict(&self.inputs, dt).ok()?;
         let measured_q: [Vec<f64>; 3] = [0, 1, 2].map(|j| self.column(j));
@@ -297,7 +298,7 @@ impl ExcitationRecorder {
                 (rate > 0.0 && rate.is_finite()).then(|| 1.0 / rate)
             }),
             frequency_ratio: arm.joint_frequency_hz.map(|f| f / f0_hz),
-            modal_frequency_hz: arm.modal_frequency_hz,
+            modal_frequency_hz: arm.model.natural_frequencies_hz().ok()?,
             rms_q_predicted_rad: prediction.rms_x(),
             rms_q_measured_rad,
             hook_force_rms_predicted_n,
@@ -307,21 +308,6 @@ impl ExcitationRecorder {
             q_amplitude_measured_rad,
         })
     }
-}
-
-/// What the prediction needs of the arm's linearisation.
-#[derive(Debug, Clone)]
-pub struct ArmModelAtEquilibrium {
-    /// Carrying equilibrium, rad.
-    pub equilibrium_rad: [f64; 3],
-    /// Single-joint natural frequencies, Hz.
-    pub joint_frequency_hz: [f64; 3],
-    /// Single-joint damping ratios.
-    pub joint_damping_ratio: [f64; 3],
-    /// Coupled natural frequencies, Hz.
-    pub modal_frequency_hz: [f64; 3],
-    /// The linear model (inputs in the heading frame; outputs: the hook force on the robot).
-    pub model: ArmLinearModel,
 }
 
 fn harmonic_amplitudes(psd: &Psd, f0_hz: f64) -> Vec<f64> {

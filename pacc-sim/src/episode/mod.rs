@@ -27,8 +27,7 @@ mod observation;
 mod termination;
 
 pub use excitation::{
-    ArmModelAtEquilibrium, ArmPrediction, ExcitationRecorder, ExcitationSummary, SignalSpectrum,
-    SIGNALS,
+    ArmPrediction, ExcitationRecorder, ExcitationSummary, SignalSpectrum, SIGNALS,
 };
 pub use locomotion::{LocomotionStats, LocomotionSummary};
 pub use log_frame::log_frame;
@@ -561,18 +560,11 @@ impl<'a> Episode<'a> {
 
     /// The arm's linear model at the run's carrying equilibrium for the excitation's prediction
     /// (`None` when the arm cannot be linearised, e.g. a statically unstable joint).
-    fn excitation_arm_model(&self) -> Option<ArmModelAtEquilibrium> {
+    fn excitation_arm_model(&self) -> Option<crate::arm_model::ArmLinearisation> {
         if self.excitation.samples() < excitation::MIN_SAMPLES {
             return None;
         }
-        let lin = crate::arm_model::linearise_arm(self.plant.model()).ok()?;
-        Some(ArmModelAtEquilibrium {
-            equilibrium_rad: lin.equilibrium_rad,
-            joint_frequency_hz: lin.joint_frequency_hz,
-            joint_damping_ratio: lin.joint_damping_ratio,
-            modal_frequency_hz: lin.model.natural_frequencies_hz().ok()?,
-            model: lin.model,
-        })
+        crate::arm_model::linearise_arm(self.plant.model()).ok()
     }
 
     /// Ends the episode (where it is, if it still runs: outcome `completed` up to the time
