@@ -54,6 +54,47 @@ fn cell_chart<'a, DB: DrawingBackend>(
     Ok(chart)
 }
 
+/// Draws `text` at the pixel `at`, anchored at `pos`, in the text style of size `size_px`.
+fn draw_label<DB: DrawingBackend, S: Into<String>>(
+    root: &DrawingArea<DB, Shift>,
+    text: S,
+    at: (i32, i32),
+    size_px: u32,
+    pos: Pos,
+) -> DrawResult {
+    root.draw(&Text::new(text.into(), at, text_style(size_px, pos)))
+        .map_err(e)
+}
+
+/// The labels of a cell chart's columns (under each column) and rows (left of each row; the
+/// first row at the top when `rows_top_down`, else at the bottom).
+fn draw_cell_labels<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    chart: &ChartContext<'_, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+    cols: &[String],
+    rows: &[String],
+    rows_top_down: bool,
+    size_px: u32,
+) -> DrawResult {
+    let nr = rows.len();
+    for (r, text) in rows.iter().enumerate() {
+        let y = if rows_top_down {
+            (nr - r) as f64 - 0.5
+        } else {
+            r as f64 + 0.5
+        };
+        let (px, py) = chart.backend_coord(&(0.0, y));
+        let anchor = Pos::new(HPos::Right, VPos::Center);
+        draw_label(root, text.clone(), (px - 6, py), size_px, anchor)?;
+    }
+    for (c, text) in cols.iter().enumerate() {
+        let (px, py) = chart.backend_coord(&(c as f64 + 0.5, 0.0));
+        let anchor = Pos::new(HPos::Center, VPos::Top);
+        draw_label(root, text.clone(), (px, py + 6), size_px, anchor)?;
+    }
+    Ok(())
+}
+
 /// Something drawable on any plotters backend.
 pub trait Figure {
     /// Size in pixels (PNG) and user units (SVG).
@@ -318,12 +359,13 @@ fn header<DB: DrawingBackend>(
 ) -> Result<DrawingArea<DB, Shift>, String> {
     root.fill(&WHITE).map_err(e)?;
     let (w, _) = root.dim_in_pixel();
-    root.draw(&Text::new(
+    draw_label(
+        root,
         title.to_string(),
         (w as i32 / 2, 6),
-        text_style(sz(22), Pos::new(HPos::Center, VPos::Top)),
-    ))
-    .map_err(e)?;
+        sz(22),
+        Pos::new(HPos::Center, VPos::Top),
+    )?;
     let mut x = 16;
     let legend_y = sz(22) as i32 + 22;
     for s in series {
@@ -432,12 +474,13 @@ fn draw_bar_panel<DB: DrawingBackend>(
                 .map_err(e)?;
         }
         let (px, py) = chart.backend_coord(&(i as f64 + 0.5, y_lo));
-        root.draw(&Text::new(
+        draw_label(
+            root,
             group.label.clone(),
             (px, py + 8),
-            text_style(sz(14), Pos::new(HPos::Center, VPos::Top)),
-        ))
-        .map_err(e)?;
+            sz(14),
+            Pos::new(HPos::Center, VPos::Top),
+        )?;
     }
     Ok(())
 }
@@ -560,33 +603,17 @@ pub fn draw_heat_map<DB: DrawingBackend>(
             draw_cell(&mut chart, (x0, y0), fill, text, ink, 12)?;
         }
     }
-    for (r, label) in map.rows.iter().enumerate() {
-        let (px, py) = chart.backend_coord(&(0.0, (nr - r) as f64 - 0.5));
-        root.draw(&Text::new(
-            label.clone(),
-            (px - 6, py),
-            text_style(sz(13), Pos::new(HPos::Right, VPos::Center)),
-        ))
-        .map_err(e)?;
-    }
-    for (c, label) in map.cols.iter().enumerate() {
-        let (px, py) = chart.backend_coord(&(c as f64 + 0.5, 0.0));
-        root.draw(&Text::new(
-            label.clone(),
-            (px, py + 6),
-            text_style(sz(13), Pos::new(HPos::Center, VPos::Top)),
-        ))
-        .map_err(e)?;
-    }
+    draw_cell_labels(root, &chart, &map.cols, &map.rows, true, sz(13))?;
     // Axis titles: columns under their labels, rows turned along the left edge.
     let (left, bottom) = chart.backend_coord(&(0.0, 0.0));
     let (right, top) = chart.backend_coord(&(nc as f64, nr as f64));
-    root.draw(&Text::new(
+    draw_label(
+        root,
         map.cols_title.clone(),
         ((left + right) / 2, bottom + sz(24) as i32),
-        text_style(sz(14), Pos::new(HPos::Center, VPos::Top)),
-    ))
-    .map_err(e)?;
+        sz(14),
+        Pos::new(HPos::Center, VPos::Top),
+    )?;
     root.draw(&Text::new(
         map.rows_title.clone(),
         (left - sz(46) as i32, (top + bottom) / 2),
@@ -629,12 +656,13 @@ fn draw_bar<DB: DrawingBackend>(
         let y = bottom - (t * (bottom - top) as f64).round() as i32;
         root.draw(&PathElement::new(vec![(right, y), (right + 4, y)], BLACK))
             .map_err(e)?;
-        root.draw(&Text::new(
+        draw_label(
+            root,
             label.clone(),
             (right + 6, y),
-            text_style(sz(12), Pos::new(HPos::Left, VPos::Center)),
-        ))
-        .map_err(e)?;
+            sz(12),
+            Pos::new(HPos::Left, VPos::Center),
+        )?;
     }
     root.draw(&Text::new(
         title.to_string(),
@@ -1066,41 +1094,26 @@ impl Figure for GridMapFigure {
             for m in &panel.markers {
                 let (px, py) = chart.backend_coord(&(m.x, m.y));
                 draw_marker(root, (px, py), m.shape, m.filled, 7)?;
-                root.draw(&Text::new(
+                draw_label(
+                    root,
                     m.label.clone(),
                     (px + 10, py - 10),
-                    text_style(sz(11), Pos::new(HPos::Left, VPos::Center)),
-                ))
-                .map_err(e)?;
+                    sz(11),
+                    Pos::new(HPos::Left, VPos::Center),
+                )?;
             }
-            for (c, label) in self.x_ticks.iter().enumerate() {
-                let (px, py) = chart.backend_coord(&(c as f64 + 0.5, 0.0));
-                root.draw(&Text::new(
-                    label.clone(),
-                    (px, py + 6),
-                    text_style(sz(12), Pos::new(HPos::Center, VPos::Top)),
-                ))
-                .map_err(e)?;
-            }
-            for (r, label) in self.y_ticks.iter().enumerate() {
-                let (px, py) = chart.backend_coord(&(0.0, r as f64 + 0.5));
-                root.draw(&Text::new(
-                    label.clone(),
-                    (px - 6, py),
-                    text_style(sz(12), Pos::new(HPos::Right, VPos::Center)),
-                ))
-                .map_err(e)?;
-            }
+            draw_cell_labels(root, &chart, &self.x_ticks, &self.y_ticks, false, sz(12))?;
             let (left, bottom) = chart.backend_coord(&(0.0, 0.0));
             let (right, top) = chart.backend_coord(&(nx as f64, ny as f64));
             extent = Some(extent.map_or((top, bottom), |(t, b)| (t.min(top), b.max(bottom))));
             if row == last_row || k + self.columns.max(1) >= self.panels.len() {
-                root.draw(&Text::new(
+                draw_label(
+                    root,
                     self.x_title.clone(),
                     ((left + right) / 2, bottom + sz(24) as i32),
-                    text_style(sz(13), Pos::new(HPos::Center, VPos::Top)),
-                ))
-                .map_err(e)?;
+                    sz(13),
+                    Pos::new(HPos::Center, VPos::Top),
+                )?;
             }
             if col == 0 {
                 root.draw(&Text::new(
@@ -1278,12 +1291,13 @@ impl Figure for ScatterFigure {
                     .draw_series(LineSeries::new([(l, y0), (l, y1)], GRID.stroke_width(1)))
                     .map_err(e)?;
                 let (px, py) = chart.backend_coord(&(l, y0));
-                root.draw(&Text::new(
+                draw_label(
+                    root,
                     format_log_tick(v),
                     (px, py + 6),
-                    text_style(sz(12), Pos::new(HPos::Center, VPos::Top)),
-                ))
-                .map_err(e)?;
+                    sz(12),
+                    Pos::new(HPos::Center, VPos::Top),
+                )?;
             }
             for v in log_ticks(y0, y1) {
                 let l = v.log10();
@@ -1291,12 +1305,13 @@ impl Figure for ScatterFigure {
                     .draw_series(LineSeries::new([(x0, l), (x1, l)], GRID.stroke_width(1)))
                     .map_err(e)?;
                 let (px, py) = chart.backend_coord(&(x0, l));
-                root.draw(&Text::new(
+                draw_label(
+                    root,
                     format_log_tick(v),
                     (px - 6, py),
-                    text_style(sz(12), Pos::new(HPos::Right, VPos::Center)),
-                ))
-                .map_err(e)?;
+                    sz(12),
+                    Pos::new(HPos::Right, VPos::Center),
+                )?;
             }
             if panel.identity_line {
                 let (a, b) = (x0.max(y0), x1.min(y1));
