@@ -347,6 +347,35 @@ impl Data {
         self.model.nbody()
     }
 
+    /// `mj_objectVelocity` or `mj_objectAcceleration` of a body's CoM, world orientation.
+    fn object_motion(
+        &self,
+        f: unsafe extern "C" fn(
+            *const ffi::mjModel,
+            *const ffi::mjData,
+            c_int,
+            c_int,
+            *mut f64,
+            c_int,
+        ),
+        body: BodyId,
+    ) -> [f64; 6] {
+        assert!(body.index() < self.nbody(), "body id out of range");
+        let mut out = [0.0; 6];
+        // SAFETY: id in range, out has 6 entries.
+        unsafe {
+            f(
+                self.m(),
+                self.raw(),
+                ffi::mjtObj::mjOBJ_BODY as c_int,
+                body.index() as c_int,
+                out.as_mut_ptr(),
+                0,
+            )
+        }
+        out
+    }
+
     object_rows! {
         /// Body frame origin in the world frame, m.
         body_xpos_w_m(body: BodyId) -> [3] = xpos per nbody;
@@ -387,20 +416,7 @@ impl Data {
     /// Velocity of a body's CoM: (angular rad/s, linear m/s), world frame
     /// (`mj_objectVelocity`, world orientation).
     pub fn body_com_vel_w(&self, body: BodyId) -> [f64; 6] {
-        assert!(body.index() < self.nbody(), "body id out of range");
-        let mut out = [0.0; 6];
-        // SAFETY: id in range, out has 6 entries.
-        unsafe {
-            ffi::mj_objectVelocity(
-                self.m(),
-                self.raw(),
-                ffi::mjtObj::mjOBJ_BODY as c_int,
-                body.index() as c_int,
-                out.as_mut_ptr(),
-                0,
-            )
-        }
-        out
+        self.object_motion(ffi::mj_objectVelocity, body)
     }
     /// Kinematic acceleration of a body's CoM: (angular rad/s^2, linear m/s^2), world frame,
     /// including the velocity-product term (`mj_objectAcceleration`, world orientation).
@@ -411,19 +427,7 @@ impl Data {
     /// force sensors (the shipped scene has both); otherwise call
     /// [`Data::update_body_accelerations`] first.
     pub fn body_com_acc_w(&self, body: BodyId) -> [f64; 6] {
-        assert!(body.index() < self.nbody(), "body id out of range");
-        let mut out = [0.0; 6];
-        // SAFETY: id in range, out has 6 entries.
-        unsafe {
-            ffi::mj_objectAcceleration(
-                self.m(),
-                self.raw(),
-                ffi::mjtObj::mjOBJ_BODY as c_int,
-                body.index() as c_int,
-                out.as_mut_ptr(),
-                0,
-            )
-        }
+        let mut out = self.object_motion(ffi::mj_objectAcceleration, body);
         let g = self.model.gravity_w_mps2();
         for k in 0..3 {
             out[3 + k] += g[k];
