@@ -1,6 +1,6 @@
 //! `summary.json`: one run's outcome, locomotion quality, the study's metrics and the scenario.
 
-use crate::episode::LocomotionSummary;
+use crate::episode::locomotion::LocomotionSummary;
 use crate::output::read::{read_text_capped, Links, ReadError};
 use crate::output::{write_file, OutputError};
 use crate::scenario::Scenario;

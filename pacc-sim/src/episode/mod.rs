@@ -21,7 +21,7 @@
 //! [`run_episode`] runs an episode to its end and returns its [`RunSummary`].
 
 pub(crate) mod excitation;
-mod locomotion;
+pub(crate) mod locomotion;
 mod log_frame;
 mod observation;
 mod termination;

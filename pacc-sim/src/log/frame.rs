@@ -9,9 +9,9 @@
 pub use pacc_metrics::SupportKind;
 
 use super::channel::Topic;
-use super::messages::roll_pitch_yaw_rad;
 use super::record::log_frame;
 pub use super::record::{SupportPolygon, SupportShape, MAX_SUPPORT_POINTS};
+use nalgebra::{Quaternion, UnitQuaternion};
 
 /// Number of legs.
 pub const N_LEGS: usize = 4;
@@ -168,6 +168,43 @@ impl LogMetadata {
             seed,
             software_name: env!("CARGO_PKG_NAME").to_owned(),
             software_version: env!("CARGO_PKG_VERSION").to_owned(),
+        }
+    }
+}
+
+/// Roll, pitch, yaw (Z-Y-X Euler angles, rad) of a (w, x, y, z) quaternion, normalised first;
+/// a non-finite or (near) zero quaternion has no orientation and gives NaN angles.
+pub fn roll_pitch_yaw_rad(quat_wxyz: &[f64; 4]) -> [f64; 3] {
+    let [w, x, y, z] = *quat_wxyz;
+    let q = Quaternion::new(w, x, y, z);
+    let norm = q.norm();
+    if !(norm.is_finite() && norm > 1e-9) {
+        return [f64::NAN; 3];
+    }
+    let (roll, pitch, yaw) = UnitQuaternion::from_quaternion(q).euler_angles();
+    [roll, pitch, yaw]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rpy_of_a_pure_pitch() {
+        let half = 0.1_f64;
+        let rpy = roll_pitch_yaw_rad(&[half.cos(), 0.0, half.sin(), 0.0]);
+        assert!(rpy[0].abs() < 1e-12);
+        assert!((rpy[1] - 0.2).abs() < 1e-12);
+        assert!(rpy[2].abs() < 1e-12);
+        // Not normalised: same angles.
+        let scaled = roll_pitch_yaw_rad(&[2.0 * half.cos(), 0.0, 2.0 * half.sin(), 0.0]);
+        assert!((scaled[1] - 0.2).abs() < 1e-12);
+        for q in [
+            [0.0; 4],
+            [f64::NAN, 0.0, 0.0, 0.0],
+            [f64::INFINITY, 0.0, 0.0, 0.0],
+        ] {
+            assert!(roll_pitch_yaw_rad(&q).iter().all(|a| a.is_nan()), "{q:?}");
         }
     }
 }

@@ -1,11 +1,9 @@
-//! The `/joint_states` message (`foxglove.JointStates`) of a [`LogFrame`], and the Euler angles
-//! of the `/base` message. The JSON messages of the time series are generated with the frame
+//! The `/joint_states` message (`foxglove.JointStates`) of a [`LogFrame`]. The JSON messages of the time series are generated with the frame
 //! (`frame.rs`); `serde_json` writes non-finite numbers as `null`.
 
 use super::frame::LogFrame;
 use super::robot::RobotModel;
 use foxglove::messages::{JointState, JointStates, Timestamp};
-use nalgebra::{Quaternion, UnitQuaternion};
 
 /// `/joint_states`: the 12 leg joints (position, velocity, applied torque) then the 3 passive
 /// arm joints (position, velocity; no actuator, so no effort), named after `robot`.
@@ -30,41 +28,9 @@ pub fn joint_states(robot: &RobotModel, f: &LogFrame, stamp: Timestamp) -> Joint
     }
 }
 
-/// Roll, pitch, yaw (Z-Y-X Euler angles, rad) of a (w, x, y, z) quaternion, normalised first;
-/// a non-finite or (near) zero quaternion has no orientation and gives NaN angles.
-pub fn roll_pitch_yaw_rad(quat_wxyz: &[f64; 4]) -> [f64; 3] {
-    let [w, x, y, z] = *quat_wxyz;
-    let q = Quaternion::new(w, x, y, z);
-    let norm = q.norm();
-    if !(norm.is_finite() && norm > 1e-9) {
-        return [f64::NAN; 3];
-    }
-    let (roll, pitch, yaw) = UnitQuaternion::from_quaternion(q).euler_angles();
-    [roll, pitch, yaw]
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn rpy_of_a_pure_pitch() {
-        let half = 0.1_f64;
-        let rpy = roll_pitch_yaw_rad(&[half.cos(), 0.0, half.sin(), 0.0]);
-        assert!(rpy[0].abs() < 1e-12);
-        assert!((rpy[1] - 0.2).abs() < 1e-12);
-        assert!(rpy[2].abs() < 1e-12);
-        // Not normalised: same angles.
-        let scaled = roll_pitch_yaw_rad(&[2.0 * half.cos(), 0.0, 2.0 * half.sin(), 0.0]);
-        assert!((scaled[1] - 0.2).abs() < 1e-12);
-        for q in [
-            [0.0; 4],
-            [f64::NAN, 0.0, 0.0, 0.0],
-            [f64::INFINITY, 0.0, 0.0, 0.0],
-        ] {
-            assert!(roll_pitch_yaw_rad(&q).iter().all(|a| a.is_nan()), "{q:?}");
-        }
-    }
 
     #[test]
     fn non_finite_numbers_encode_as_null() {
