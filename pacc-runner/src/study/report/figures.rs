@@ -20,6 +20,8 @@ pub const COLOR_D: RGBColor = RGBColor(31, 119, 180);
 /// Colour of the underdamped configuration (UD).
 pub const COLOR_UD: RGBColor = RGBColor(214, 39, 40);
 const MISSING: RGBColor = RGBColor(200, 200, 200);
+/// Ink of the keys that explain a figure's marks.
+const KEY_INK: RGBColor = RGBColor(90, 90, 90);
 
 type DrawResult = Result<(), String>;
 
@@ -351,11 +353,13 @@ fn tick_decimals(span: f64) -> usize {
     (-step.log10().floor()).clamp(0.0, 5.0) as usize
 }
 
-/// Title and legend across the top; returns the area below.
+/// Title and legend across the top, then `key` (what the marks mean) after the legend in
+/// grey; returns the area below.
 fn header<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     title: &str,
     series: &[SeriesStyle],
+    key: &str,
 ) -> Result<DrawingArea<DB, Shift>, String> {
     root.fill(&WHITE).map_err(e)?;
     let (w, _) = root.dim_in_pixel();
@@ -379,6 +383,11 @@ fn header<DB: DrawingBackend>(
         root.draw(&Text::new(s.label.clone(), (x + 20, legend_y), style))
             .map_err(e)?;
         x += 20 + text_w as i32 + 24;
+    }
+    if !key.is_empty() {
+        let style = text_style(sz(14), Pos::new(HPos::Left, VPos::Center)).color(&KEY_INK);
+        root.draw(&Text::new(key.to_string(), (x.max(16), legend_y), style))
+            .map_err(e)?;
     }
     Ok(root.clone().split_vertically(legend_y as u32 + 16).1)
 }
@@ -490,7 +499,8 @@ impl Figure for BarFigure {
         ((430 * self.panels.len().max(1) as u32).max(760), 520)
     }
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult {
-        let body = header(root, &self.title, &self.series)?;
+        let key = "bar: mean over repetitions, whisker: ± 1 sample std, dots: repetitions";
+        let body = header(root, &self.title, &self.series, key)?;
         let areas = body.split_evenly((1, self.panels.len().max(1)));
         let shared = self
             .panels
@@ -712,7 +722,7 @@ impl Figure for HeatMapFigure {
         ((560 * self.maps.len().max(1) as u32).max(760), 460)
     }
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult {
-        let body = header(root, &self.title, &[])?;
+        let body = header(root, &self.title, &[], "")?;
         let areas = body.split_evenly((1, self.maps.len().max(1)));
         for (map, area) in self.maps.iter().zip(&areas) {
             draw_heat_map(root, area, map)?;
@@ -747,7 +757,7 @@ impl Figure for TimeSeriesFigure {
         (1300, 80 + 250 * self.panels.len().max(1) as u32)
     }
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult {
-        let body = header(root, &self.title, &self.series)?;
+        let body = header(root, &self.title, &self.series, "")?;
         let areas = body.split_evenly((self.panels.len().max(1), 1));
         for (panel, area) in self.panels.iter().zip(&areas) {
             let ((t0, t1), (y0, y1)) = time_range(panel);
@@ -1040,7 +1050,7 @@ impl Figure for GridMapFigure {
     }
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult {
-        let body = header(root, &self.title, &[])?;
+        let body = header(root, &self.title, &[], "")?;
         let (w, _) = root.dim_in_pixel();
         let legend_y = sz(22) as i32 + 22;
         if let Some(note) = &self.flag_note {
@@ -1239,7 +1249,7 @@ impl Figure for ScatterFigure {
                 });
             }
         }
-        let body = header(root, &self.title, &legend)?;
+        let body = header(root, &self.title, &legend, "")?;
         let areas = body.split_evenly((1, self.panels.len().max(1)));
         let all = |axis: usize| {
             self.panels

@@ -148,7 +148,7 @@ fn crawl_margin_figure(study: &Study, lookup: &Lookup) -> BarFigure {
     let metric = SummaryMetric::PctTimeMarginNearBoundary;
     BarFigure {
         title: "Crawls: time with ZMP margin < 0.04 m, D vs UD".into(),
-        y_label: "time with margin < 0.04 m (%)".into(),
+        y_label: "time with margin < 0.04 m (%), lower is better".into(),
         series: figures::d_ud_styles(),
         panels: crawls(study)
             .into_iter()
@@ -181,7 +181,7 @@ fn arm_rms_figure(study: &Study, lookup: &Lookup) -> BarFigure {
     ];
     BarFigure {
         title: format!("Arm oscillation RMS at {}, D vs UD", kg(p)),
-        y_label: "RMS about the post-settling mean (rad)".into(),
+        y_label: "RMS about the post-settling mean (rad), lower is better".into(),
         series: figures::d_ud_styles(),
         panels: joints
             .iter()
@@ -306,7 +306,7 @@ fn stability_panels(study: &Study) -> [DesignPanel<'_>; 4] {
 fn stability_map_figure(study: &Study, lookup: &Lookup) -> HeatMapFigure {
     HeatMapFigure {
         title: format!(
-            "Design map by stability metric ({}): Δ = UD − D (mean over repetitions)",
+            "Design map by stability metric ({}): Δ = UD − D (mean over repetitions), Δ > 0: UD worse",
             lookup.controller
         ),
         maps: stability_panels(study)
@@ -319,7 +319,7 @@ fn stability_map_figure(study: &Study, lookup: &Lookup) -> HeatMapFigure {
 fn design_map_figure(study: &Study, lookup: &Lookup) -> HeatMapFigure {
     HeatMapFigure {
         title: format!(
-            "Design map ({}): Δ = UD − D (mean over repetitions)",
+            "Design map ({}): Δ = UD − D (mean over repetitions), Δ > 0: UD worse",
             lookup.controller
         ),
         maps: design_panels(study)
@@ -387,7 +387,7 @@ fn time_series_figure(folder: &StudyFolder) -> Result<TimeSeriesFigure, String> 
         .collect();
     panels.push(TimePanel {
         title: "ZMP margin (ground truth)".into(),
-        y_label: "margin (m)".into(),
+        y_label: "margin (m), higher is safer".into(),
         lines: Vec::new(),
         references: vec![(0.04, "0.04 m".into()), (0.0, "0".into())],
     });
