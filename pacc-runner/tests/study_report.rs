@@ -25,7 +25,8 @@ fn write_mcap(path: &Path, amplitude_rad: f64) {
     let zmp = w
         .add_channel(schema, "/zmp", "json", &BTreeMap::new())
         .unwrap();
-    for i in 0..100u32 {
+    // 20 s at 100 Hz, as the study's runs log them.
+    for i in 0..2000u32 {
         let t = f64::from(i) * 0.01;
         let q = amplitude_rad * (6.0 * t).sin();
         let margin = if i % 25 < 3 { None } else { Some(0.05 + q) };
@@ -158,6 +159,11 @@ fn report_draws_every_panel_from_summaries_and_logs() {
             (1300, 1080),
             vec!["arm joint q1", "ZMP margin", "cc, 5 kg", "transient"],
         ),
+        (
+            "time_series_zoom",
+            (1300, 1080),
+            vec!["arm joint q1", "ZMP margin", "3 strides from t = 5 s"],
+        ),
     ];
     for (stem, size, texts) in expected {
         let svg = std::fs::read_to_string(report.join(format!("{stem}.svg"))).unwrap();
@@ -191,7 +197,13 @@ fn report_draws_every_panel_from_summaries_and_logs() {
     );
 
     let md = std::fs::read_to_string(report.join("report.md")).unwrap();
-    for stem in ["crawl_margin", "arm_rms_2kg", "design_map", "time_series"] {
+    for stem in [
+        "crawl_margin",
+        "arm_rms_2kg",
+        "design_map",
+        "time_series",
+        "time_series_zoom",
+    ] {
         assert!(md.contains(&format!("![{stem}]({stem}.png)")), "{md}");
     }
     assert!(md.contains("28 of 32 runs completed"), "{md}");

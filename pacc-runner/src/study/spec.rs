@@ -685,7 +685,7 @@ fn expand_one(
 }
 
 /// The stride frequency of a scenario's gait under its controller, Hz.
-fn stride_frequency_hz(scenario: &Scenario) -> f64 {
+pub(crate) fn stride_frequency_hz(scenario: &Scenario) -> f64 {
     scenario
         .controller
         .resolved(scenario.gait.as_str(), scenario.control_tick_s())

@@ -10,7 +10,8 @@
 //!   in the file, if the study has no 2 kg), every gait, D vs UD;
 //! - `design_map`: Delta = UD - D of % time < 0.04 m (crawls), % time < 0 (crawls), A13 (all);
 //! - `time_series`: arm joints and ZMP margin of repetition 0 of the circular crawl at 5 kg,
-//!   D vs UD (the first gait / the largest payload when the study lacks `cc` / 5 kg).
+//!   D vs UD (the first gait / the largest payload when the study lacks `cc` / 5 kg), and
+//!   `time_series_zoom`: the same, three strides from the end of the transient at full rate.
 //!
 //! These four need the presets: a study without any (an `[impedance]` grid alone) leaves them
 //! out. A study with an `[impedance]` grid adds ([`grid`](mod@grid)):
@@ -373,7 +374,16 @@ fn decimate<T: Copy>(v: &[T]) -> impl Iterator<Item = T> + '_ {
     v.iter().step_by(step).copied()
 }
 
-fn time_series_figure(folder: &StudyFolder) -> Result<TimeSeriesFigure, String> {
+/// Strides of the zoomed time series ([`TIME_SERIES_ZOOM`]).
+const ZOOM_STRIDES: f64 = 3.0;
+
+/// The stem of the zoomed time series: [`ZOOM_STRIDES`] strides from the end of the transient,
+/// every logged sample.
+pub const TIME_SERIES_ZOOM: &str = "time_series_zoom";
+
+/// The time-series figure: the whole run (decimated to [`MAX_POINTS_PER_LINE`]), or with
+/// `zoom`, [`ZOOM_STRIDES`] strides of the gait from the end of the transient at full rate.
+fn time_series_figure(folder: &StudyFolder, zoom: bool) -> Result<TimeSeriesFigure, String> {
     let study = &folder.study;
     let (gait, payload) = time_series_condition(study);
     let mut panels: Vec<TimePanel> = ["q1 (yaw)", "q2 (pitch)", "q3 (pitch)"]
@@ -391,6 +401,8 @@ fn time_series_figure(folder: &StudyFolder) -> Result<TimeSeriesFigure, String> 
         lines: Vec::new(),
         references: vec![(0.04, "0.04 m".into()), (0.0, "0".into())],
     });
+    let mut window = (0.0, 0.0);
+    let mut samples_in_window = 0;
     for (series, arm) in ARMS.iter().enumerate() {
         let run = study
             .runs()
@@ -417,7 +429,19 @@ fn time_series_figure(folder: &StudyFolder) -> Result<TimeSeriesFigure, String> 
         if !path.exists() {
             return Err(format!("run {name} has no run.mcap"));
         }
-        let ts = read_time_series(&path).map_err(|e| e.to_string())?;
+        let mut ts = read_time_series(&path).map_err(|e| e.to_string())?;
+        if zoom {
+            let stride_s = 1.0 / crate::study::spec::stride_frequency_hz(&run.scenario);
+            window = (
+                study.spec.transient_s,
+                study.spec.transient_s + ZOOM_STRIDES * stride_s,
+            );
+            let inside = |t: f64| t >= window.0 && t <= window.1;
+            ts.arm_q_rad.retain(|(t, _)| inside(*t));
+            ts.zmp_margin_m.retain(|(t, _)| inside(*t));
+            // A run that ended before the window (a fall) draws no line there.
+            samples_in_window += ts.arm_q_rad.len();
+        }
         for (j, panel) in panels.iter_mut().take(3).enumerate() {
             panel.lines.push(Line {
                 series,
@@ -434,9 +458,24 @@ fn time_series_figure(folder: &StudyFolder) -> Result<TimeSeriesFigure, String> 
         }
         panels[3].lines.push(Line { series, segments });
     }
+    if zoom && samples_in_window == 0 {
+        return Err(format!(
+            "no log has a sample from {} s to {} s",
+            window.0, window.1
+        ));
+    }
+    let title = if zoom {
+        format!(
+            "{gait}, {}, repetition 0: D vs UD, {ZOOM_STRIDES} strides from t = {} s",
+            kg(payload),
+            window.0
+        )
+    } else {
+        format!("{gait}, {}, repetition 0: D vs UD", kg(payload))
+    };
     Ok(TimeSeriesFigure {
-        title: format!("{gait}, {}, repetition 0: D vs UD", kg(payload)),
-        transient_s: Some(study.spec.transient_s),
+        title,
+        transient_s: (!zoom).then_some(study.spec.transient_s),
         series: figures::d_ud_styles(),
         panels,
     })
@@ -492,6 +531,7 @@ fn markdown(
     lookup: &Lookup,
     not_completed: &[(String, String)],
     time_series_missing: &Option<String>,
+    zoom_drawn: bool,
     grid_md: Option<&str>,
 ) -> String {
     let study = &folder.study;
@@ -562,6 +602,14 @@ fn markdown(
             md,
             "## {caption}\n\n![{stem}]({stem}.png)\n\n[SVG]({stem}.svg)\n"
         );
+        if *stem == FIGURES[3] && zoom_drawn {
+            let _ = writeln!(
+                md,
+                "The same runs, {ZOOM_STRIDES} strides from the end of the transient at the \
+                 logged rate: ![{z}]({z}.png) [SVG]({z}.svg)\n",
+                z = TIME_SERIES_ZOOM
+            );
+        }
     }
     let _ = writeln!(
         md,
@@ -750,12 +798,18 @@ pub fn report(dir: &Path) -> Result<ReportOutput, StudyError> {
             files.extend(render(&design_map_figure(study, &lookup), &out, &stem)?);
         }
     }
+    let mut zoom_drawn = false;
     let time_series_missing = if !has_presets {
         Some("the study runs no preset".to_string())
     } else {
-        match time_series_figure(&folder) {
+        match time_series_figure(&folder, false) {
             Ok(fig) => {
                 files.extend(render(&fig, &out, FIGURES[3])?);
+                // A log that ends before the window (a short run) leaves the zoom out.
+                if let Ok(zoom) = time_series_figure(&folder, true) {
+                    files.extend(render(&zoom, &out, TIME_SERIES_ZOOM)?);
+                    zoom_drawn = true;
+                }
                 None
             }
             Err(why) => Some(why),
@@ -768,6 +822,7 @@ pub fn report(dir: &Path) -> Result<ReportOutput, StudyError> {
         &lookup,
         &not_completed,
         &time_series_missing,
+        zoom_drawn,
         grid_md.as_deref(),
     );
     write_atomic(&md_path, &md)?;
