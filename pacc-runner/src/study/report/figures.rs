@@ -554,6 +554,9 @@ pub fn format_delta(v: f64, scale: f64) -> String {
 }
 
 /// One heat-map cell: the unit square at `(x0, y0)` filled, outlined in white, its text centred.
+/// A cell at `(x0, y0)` (lower left, unit size) with its text at the height `text_at` of the
+/// cell (0.5: centred).
+#[allow(clippy::too_many_arguments)]
 fn draw_cell<DB: DrawingBackend>(
     chart: &mut ChartContext<'_, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
     (x0, y0): (f64, f64),
@@ -561,6 +564,7 @@ fn draw_cell<DB: DrawingBackend>(
     text: String,
     ink: RGBColor,
     size: u32,
+    text_at: f64,
 ) -> DrawResult {
     let square = [(x0, y0), (x0 + 1.0, y0 + 1.0)];
     chart
@@ -572,7 +576,7 @@ fn draw_cell<DB: DrawingBackend>(
     chart
         .draw_series([Text::new(
             text,
-            (x0 + 0.5, y0 + 0.5),
+            (x0 + 0.5, y0 + text_at),
             text_style(sz(size), Pos::new(HPos::Center, VPos::Center)).color(&ink),
         )])
         .map_err(e)?;
@@ -610,7 +614,7 @@ pub fn draw_heat_map<DB: DrawingBackend>(
                 None => (MISSING, "n/a".to_string(), false),
             };
             let ink = if dark { WHITE } else { BLACK };
-            draw_cell(&mut chart, (x0, y0), fill, text, ink, 12)?;
+            draw_cell(&mut chart, (x0, y0), fill, text, ink, 12, 0.5)?;
         }
     }
     draw_cell_labels(root, &chart, &map.cols, &map.rows, true, sz(13))?;
@@ -1098,7 +1102,18 @@ impl Figure for GridMapFigure {
                         None => (MISSING, "n/a".to_string(), false),
                     };
                     let ink = if light_ink { WHITE } else { BLACK };
-                    draw_cell(&mut chart, (x0, y0), fill, text, ink, 11)?;
+                    // A preset marker in the cell: the value moves to the half the marker
+                    // leaves free, so that neither hides the other.
+                    let marker_in_cell = panel
+                        .markers
+                        .iter()
+                        .find(|m| (x0..x0 + 1.0).contains(&m.x) && (y0..y0 + 1.0).contains(&m.y));
+                    let text_at = match marker_in_cell {
+                        Some(m) if m.y - y0 >= 0.5 => 0.22,
+                        Some(_) => 0.78,
+                        None => 0.5,
+                    };
+                    draw_cell(&mut chart, (x0, y0), fill, text, ink, 11, text_at)?;
                 }
             }
             for m in &panel.markers {
