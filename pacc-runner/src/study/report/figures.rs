@@ -1205,6 +1205,8 @@ pub struct ScatterFigure {
     pub panels: Vec<ScatterPanel>,
     /// Same square range on both axes in every panel (predicted vs measured).
     pub equal_axes: bool,
+    /// What the marks mean, beside the legend (empty: nothing).
+    pub key: String,
 }
 
 /// The log10 range covering `values` (> 0), widened to whole 1-2-5 steps.
@@ -1264,7 +1266,7 @@ impl Figure for ScatterFigure {
                 });
             }
         }
-        let body = header(root, &self.title, &legend, "")?;
+        let body = header(root, &self.title, &legend, &self.key)?;
         let areas = body.split_evenly((1, self.panels.len().max(1)));
         let all = |axis: usize| {
             self.panels

@@ -810,6 +810,7 @@ pub fn prediction_figure(study: &Study, pred: &[JointPrediction; 2]) -> ScatterF
         y_label: "predicted RMS (rad)".into(),
         panels,
         equal_axes: true,
+        key: "line: prediction = simulation".into(),
     }
 }
 
@@ -868,7 +869,7 @@ pub fn transmissibility_figure(
                 x_references: std::iter::once((1.0, "resonance".to_string()))
                     .chain(preset_marks.iter().cloned())
                     .collect(),
-                note: "filled: simulation, hollow: model; lines: presets' harmonics".into(),
+                note: String::new(),
             }
         })
         .collect();
@@ -878,6 +879,8 @@ pub fn transmissibility_figure(
         y_label: "amplitude at the harmonic (rad)".into(),
         panels,
         equal_axes: false,
+        key: "filled: simulation, hollow: linear model; vertical lines: the presets' harmonics"
+            .into(),
     }
 }
 
