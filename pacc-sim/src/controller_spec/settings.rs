@@ -324,24 +324,30 @@ fn show_number(f: f64) -> String {
 /// `root` lists the keys of the table itself (before the subtables) as (key, allowed, meaning).
 pub fn settings_markdown(root: &[(&str, &str, &str)]) -> String {
     use super::ControllerSpec;
-    let resolved = |profile: &str, gait: &str| -> toml::Value {
-        let spec = ControllerSpec {
-            profile: profile.to_string(),
-            ..ControllerSpec::default()
-        };
-        let r = spec.resolved(gait, 0.002).expect("a profile resolves");
-        toml::Value::try_from(r).expect("a resolved table serialises")
-    };
+    // Each profile resolved once per gait; every row reads its value from these tables.
+    const GAITS: [&str; 4] = ["bdc", "cdc", "cc", "trot"];
+    let resolved: Vec<(&str, &str, toml::Value)> = ["pacc", "robust"]
+        .iter()
+        .flat_map(|&profile| GAITS.iter().map(move |&gait| (profile, gait)))
+        .map(|(profile, gait)| {
+            let spec = ControllerSpec {
+                profile: profile.to_string(),
+                ..ControllerSpec::default()
+            };
+            let r = spec.resolved(gait, 0.002).expect("a profile resolves");
+            let table = toml::Value::try_from(r).expect("a resolved table serialises");
+            (profile, gait, table)
+        })
+        .collect();
     let value = |profile: &str, path: &[&str]| -> String {
-        let at = |gait| {
-            let mut v = resolved(profile, gait);
-            for p in path {
-                v = match v.get(p) {
-                    Some(x) => x.clone(),
-                    None => return "off".to_string(),
-                };
-            }
-            show(&v)
+        let at = |gait: &str| {
+            let (_, _, table) = resolved
+                .iter()
+                .find(|(p, g, _)| *p == profile && *g == gait)
+                .expect("every profile and gait is resolved");
+            path.iter()
+                .try_fold(table, |v, key| v.get(key))
+                .map_or("off".to_string(), show)
         };
         let crawls = [at("bdc"), at("cdc"), at("cc")];
         let trot = at("trot");
