@@ -325,6 +325,53 @@ impl Data {
         unsafe { raw_slice(self.raw().qfrc_constraint, self.model.nv()) }
     }
 
+    /// The external force (N) and torque (N m) applied to `body` at its centre of mass, both in
+    /// the world frame (MuJoCo's `xfrc_applied` row; it stays until changed). Non-finite
+    /// values are refused, naming the body.
+    ///
+    /// ```no_run
+    /// # use mujoco_sys::{Data, Model};
+    /// # use std::sync::Arc;
+    /// # let model = Arc::new(Model::from_xml_path("scene.xml")?);
+    /// let mut data = Data::new(Arc::clone(&model))?;
+    /// let trunk = model.body("trunk")?;
+    /// data.set_body_applied_wrench_w(trunk, [0.0, 50.0, 0.0], [0.0; 3])?; // 50 N to the left
+    /// data.step();
+    /// data.set_body_applied_wrench_w(trunk, [0.0; 3], [0.0; 3])?; // and off again
+    /// # Ok::<(), mujoco_sys::Error>(())
+    /// ```
+    pub fn set_body_applied_wrench_w(
+        &mut self,
+        body: BodyId,
+        force_w_n: [f64; 3],
+        torque_w_nm: [f64; 3],
+    ) -> Result<()> {
+        if let Some(v) = force_w_n.iter().chain(&torque_w_nm).find(|v| !v.is_finite()) {
+            return Err(Error::OutOfRange {
+                field: "xfrc_applied",
+                object: self.model.describe(body),
+                value: *v,
+                allowed: "finite",
+            });
+        }
+        let nbody = self.model.nbody();
+        let i = body.index();
+        // SAFETY: xfrc_applied holds 6 entries per body; &mut self gives exclusive access.
+        let all = unsafe { raw_slice_mut(self.raw_mut().xfrc_applied, 6 * nbody) };
+        all[6 * i..6 * i + 3].copy_from_slice(&force_w_n);
+        all[6 * i + 3..6 * i + 6].copy_from_slice(&torque_w_nm);
+        Ok(())
+    }
+
+    /// The force (N) and torque (N m) applied to `body` at its centre of mass, world frame
+    /// ([`Data::set_body_applied_wrench_w`]).
+    pub fn body_applied_wrench_w(&self, body: BodyId) -> ([f64; 3], [f64; 3]) {
+        // SAFETY: xfrc_applied holds 6 entries per body.
+        let all = unsafe { raw_slice(self.raw().xfrc_applied, 6 * self.model.nbody()) };
+        let r: [f64; 6] = row(all, body.index());
+        ([r[0], r[1], r[2]], [r[3], r[4], r[5]])
+    }
+
     /// Dense joint-space mass matrix (including armature) into `out`, row-major nv x nv
     /// (`mj_fullM`).
     pub fn mass_matrix(&self, out: &mut [f64]) -> Result<()> {

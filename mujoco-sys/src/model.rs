@@ -390,7 +390,7 @@ impl Model {
         (!s.is_empty()).then_some(s)
     }
 
-    fn describe<I: ObjectId>(&self, id: I) -> String {
+    pub(crate) fn describe<I: ObjectId>(&self, id: I) -> String {
         match self.name(id) {
             Some(n) => format!("{} {n:?}", I::KIND),
             None => format!("{} #{}", I::KIND, id.index()),

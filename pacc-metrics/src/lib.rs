@@ -71,6 +71,8 @@
 //!         com_acc_w_mps2: [0.0; 3],
 //!         hook_force_w_n: [0.0, 0.0, -2.0 * 9.81],
 //!         hook_w_m: [0.52, 0.0, 0.45],
+//!         push_force_w_n: [0.0; 3],
+//!         push_point_w_m: [0.0; 3],
 //!     },
 //!     &ZmpConfig::default(),
 //! )?;
@@ -95,6 +97,7 @@
 
 pub mod arm_response;
 pub mod error;
+pub mod events;
 pub mod repetition;
 pub mod run;
 pub mod spectrum;

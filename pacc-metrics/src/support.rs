@@ -507,6 +507,8 @@ mod tests {
             com_acc_w_mps2: [0.0; 3],
             hook_force_w_n: [0.0; 3],
             hook_w_m: [0.0; 3],
+            push_force_w_n: [0.0; 3],
+            push_point_w_m: [0.0; 3],
         };
         let zmp = zmp_on_ground(&input, &ZmpConfig::default()).unwrap();
         let m = sq.zmp_margin(&zmp);

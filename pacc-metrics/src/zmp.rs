@@ -31,6 +31,12 @@
 //! with `a = 0` and a hanging payload of mass `M` (`F = (0, 0, -M g)`),
 //! `p_xy = (m c_xy + M e_xy) / (m + M)`: the payload pulls the ZMP towards the hook.
 //!
+//! # Other external forces
+//! A push `P` on the robot at a point `s` (a disturbance, [`ZmpInput::push_force_w_n`]) enters
+//! the same way as the hook force: Newton reads `m a = m g + F + P + R`, and the ground reaction
+//! is equivalent to `A` at `c`, `-F` at `e` and `-P` at `s`. Leaving it out would make the ZMP
+//! disagree with the centre of pressure for as long as the push lasts.
+//!
 //! # Degenerate case
 //! When the normal load is below [`ZmpConfig::min_normal_load_n`] (1 N by default:
 //! [`DEFAULT_MIN_NORMAL_LOAD_N`]) — flight, or a "ground" that would have to pull — the ZMP is
@@ -235,6 +241,10 @@ pub struct ZmpInput {
     pub hook_force_w_n: [f64; 3],
     /// Hook (point of application of the force), world frame, in m.
     pub hook_w_m: [f64; 3],
+    /// Any other external force on the robot (a push), world frame, in N; zero when none.
+    pub push_force_w_n: [f64; 3],
+    /// Point of application of `push_force_w_n`, world frame, in m.
+    pub push_point_w_m: [f64; 3],
 }
 
 /// ZMP on the ground plane from the robot's centroidal motion and the hook force (see the
@@ -249,10 +259,17 @@ pub struct ZmpInput {
 ///     com_acc_w_mps2: [0.0; 3],
 ///     hook_force_w_n: [0.0, 0.0, -5.0 * 9.81],
 ///     hook_w_m: [0.5, 0.0, 0.4],
+///     push_force_w_n: [0.0; 3],
+///     push_point_w_m: [0.0; 3],
 /// };
 /// let zmp = zmp_on_ground(&input, &ZmpConfig::default())?;
 /// let [x, y] = zmp.xy_w().expect("loaded ground");
 /// assert!((x - 0.1).abs() < 1e-12 && y.abs() < 1e-12); // (20 * 0 + 5 * 0.5) / 25
+/// // A 20 N push backwards at the CoM's height, standing still: the feet must push forwards,
+/// // and the ground's moment moves the ZMP back by 20 N * 0.4 m / 245 N.
+/// let pushed = ZmpInput { push_force_w_n: [-20.0, 0.0, 0.0], push_point_w_m: [0.0, 0.0, 0.4], ..input };
+/// let [xp, _] = zmp_on_ground(&pushed, &ZmpConfig::default())?.xy_w().unwrap();
+/// assert!((xp - (0.1 - 20.0 * 0.4 / (25.0 * 9.81))).abs() < 1e-9);
 /// assert!((zmp.normal_load_n() - 25.0 * 9.81).abs() < 1e-9);
 /// # Ok::<(), pacc_metrics::MetricsError>(())
 /// ```
@@ -295,6 +312,25 @@ pub fn zmp_on_ground(input: &ZmpInput, config: &ZmpConfig) -> Result<Zmp, Metric
     let mut reaction = GroundReaction::new();
     reaction.add_force(c, inertial_w_n)?;
     reaction.add_force(e, f.map(|fi| -fi))?;
+    let p = ensure_finite_vec(
+        [
+            "push_force_w_n[0]",
+            "push_force_w_n[1]",
+            "push_force_w_n[2]",
+        ],
+        input.push_force_w_n,
+    )?;
+    if p != [0.0; 3] {
+        let at = ensure_finite_vec(
+            [
+                "push_point_w_m[0]",
+                "push_point_w_m[1]",
+                "push_point_w_m[2]",
+            ],
+            input.push_point_w_m,
+        )?;
+        reaction.add_force(at, p.map(|pi| -pi))?;
+    }
     Ok(reaction.zero_moment_point(config))
 }
 
@@ -367,6 +403,8 @@ mod tests {
             com_acc_w_mps2: [0.0; 3],
             hook_force_w_n: [0.0; 3],
             hook_w_m: [0.0; 3],
+            push_force_w_n: [0.0; 3],
+            push_point_w_m: [0.0; 3],
         }
     }
 
@@ -460,6 +498,8 @@ mod tests {
             com_acc_w_mps2: [0.3, 0.7, -0.5],
             hook_force_w_n: [2.0, -3.0, -30.0],
             hook_w_m: [0.55, 0.04, 0.38],
+            push_force_w_n: [0.0; 3],
+            push_point_w_m: [0.0; 3],
         };
         let mirror = |v: [f64; 3]| [v[0], -v[1], v[2]];
         let mirrored = ZmpInput {
@@ -491,6 +531,8 @@ mod tests {
             com_acc_w_mps2: [0.3, 0.7, -0.5],
             hook_force_w_n: [2.0, -3.0, -30.0],
             hook_w_m: [0.55, 0.04, 0.38],
+            push_force_w_n: [0.0; 3],
+            push_point_w_m: [0.0; 3],
         };
         let h = 0.12;
         let lift = |v: [f64; 3]| [v[0], v[1], v[2] + h];
@@ -535,6 +577,8 @@ mod tests {
             com_acc_w_mps2: [0.0; 3],
             hook_force_w_n: [0.0, 0.0, -payload_n],
             hook_w_m: e,
+            push_force_w_n: [0.0; 3],
+            push_point_w_m: [0.0; 3],
         };
         let config = ZmpConfig::default();
         let cop = cop.zero_moment_point(&config);
@@ -552,6 +596,8 @@ mod tests {
             com_acc_w_mps2: [0.8, -0.6, 1.1],
             hook_force_w_n: [3.0, 1.5, -22.0],
             hook_w_m: [0.52, 0.06, 0.37],
+            push_force_w_n: [0.0; 3],
+            push_point_w_m: [0.0; 3],
         };
         let [px, py] = xy(&input, &ZmpConfig::default());
         let p = [px, py, 0.0];

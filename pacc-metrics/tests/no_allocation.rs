@@ -58,6 +58,8 @@ fn per_sample_path_does_not_allocate() {
                 com_acc_w_mps2: [0.3 * phase, 0.0, 0.1],
                 hook_force_w_n: [2.0 * phase, 0.5, -19.6],
                 hook_w_m: [0.52, 0.0, 0.45],
+                push_force_w_n: [0.0; 3],
+                push_point_w_m: [0.0; 3],
             },
             &zmp_config,
         )

@@ -66,7 +66,7 @@ proptest! {
             com_z_m,
         ];
         let zmp = zmp_on_ground(
-            &ZmpInput { robot_mass_kg, com_w_m, com_acc_w_mps2, hook_force_w_n, hook_w_m },
+            &ZmpInput { robot_mass_kg, com_w_m, com_acc_w_mps2, hook_force_w_n, hook_w_m, push_force_w_n: [0.0; 3], push_point_w_m: [0.0; 3] },
             &ZmpConfig::default(),
         )
         .unwrap();
@@ -89,6 +89,8 @@ proptest! {
             com_acc_w_mps2: [0.5, 0.0, acc_z_mps2],
             hook_force_w_n: [0.0, 0.0, hook_force_z_n],
             hook_w_m: [0.5, 0.0, 0.4],
+            push_force_w_n: [0.0; 3],
+            push_point_w_m: [0.0; 3],
         };
         let zmp = zmp_on_ground(&input, &ZmpConfig::new(0.0, threshold_n).unwrap()).unwrap();
         let load_n = robot_mass_kg * (acc_z_mps2 - GRAVITY_W_MPS2[2]) - hook_force_z_n;
