@@ -346,7 +346,11 @@ impl Data {
         force_w_n: [f64; 3],
         torque_w_nm: [f64; 3],
     ) -> Result<()> {
-        if let Some(v) = force_w_n.iter().chain(&torque_w_nm).find(|v| !v.is_finite()) {
+        if let Some(v) = force_w_n
+            .iter()
+            .chain(&torque_w_nm)
+            .find(|v| !v.is_finite())
+        {
             return Err(Error::OutOfRange {
                 field: "xfrc_applied",
                 object: self.model.describe(body),

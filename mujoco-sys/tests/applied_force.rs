@@ -51,7 +51,8 @@ fn applied_force_and_torque_accelerate_a_free_body() {
     assert!((v[5] - 3.0 * t_s).abs() < 1e-9, "{v:?}");
     assert!(v[3].abs() < 1e-9 && v[4].abs() < 1e-9, "{v:?}");
     // Off again: the velocity stays.
-    data.set_body_applied_wrench_w(body, [0.0; 3], [0.0; 3]).unwrap();
+    data.set_body_applied_wrench_w(body, [0.0; 3], [0.0; 3])
+        .unwrap();
     data.step();
     assert!((data.qvel()[0] - v[0]).abs() < 1e-12);
 }
@@ -63,7 +64,13 @@ fn non_finite_applied_force_is_refused_naming_the_body() {
     let err = data
         .set_body_applied_wrench_w(body, [f64::NAN, 0.0, 0.0], [0.0; 3])
         .unwrap_err();
-    assert!(matches!(err, Error::OutOfRange { field: "xfrc_applied", .. }));
+    assert!(matches!(
+        err,
+        Error::OutOfRange {
+            field: "xfrc_applied",
+            ..
+        }
+    ));
     assert!(err.to_string().contains("box"), "{err}");
     assert_eq!(data.body_applied_wrench_w(body), ([0.0; 3], [0.0; 3]));
 }

@@ -465,7 +465,14 @@ mod tests {
         let t = times();
         assert!(bad(EventTimes { end_s: 9.0, ..t }, c).contains("end_s"));
         assert!(bad(EventTimes { after_s: 0.0, ..t }, c).contains("after_s"));
-        assert!(bad(EventTimes { start_s: f64::NAN, ..t }, c).contains("start_s"));
+        assert!(bad(
+            EventTimes {
+                start_s: f64::NAN,
+                ..t
+            },
+            c
+        )
+        .contains("start_s"));
         assert!(bad(t, EventMetricsConfig { hold_s: -1.0, ..c }).contains("hold_s"));
     }
 }

@@ -53,7 +53,9 @@ mod error;
 mod foot_plan;
 mod state;
 
-pub use config::{ControllerConfig, ControllerProfile, FootholdCentre, RobotParams};
+pub use config::{
+    ControllerConfig, ControllerProfile, FootholdCentre, RobotParams, MAX_PAYLOAD_OFFSET_KG,
+};
 pub use error::ControllerError;
 pub use state::{Command, JointTorques, RobotState, NUM_LEG_JOINTS};
 
@@ -450,7 +452,7 @@ impl Controller {
 
     /// First-order low-pass of the hook force
     /// ([`ControllerConfig::wrench_filter_time_constant_s`]; the hook position is not
-    /// filtered).
+    /// filtered), plus the weight of [`ControllerConfig::payload_offset_kg`].
     fn filter_wrench(&mut self, dt_s: f64, raw: &ArmWrenchEstimate) -> ArmWrenchEstimate {
         let tau_s = self.config.wrench_filter_time_constant_s;
         let filtered = match self.hook_force_filtered_w_n {
@@ -460,8 +462,10 @@ impl Controller {
             _ => raw.hook_force_w_n,
         };
         self.hook_force_filtered_w_n = Some(filtered);
+        // A mis-known payload: its weight error is added to what the controller believes.
+        let offset_w_n = Vector3::new(0.0, 0.0, -self.config.payload_offset_kg * GRAVITY_MPS2);
         ArmWrenchEstimate {
-            hook_force_w_n: filtered,
+            hook_force_w_n: filtered + offset_w_n,
             ..*raw
         }
     }

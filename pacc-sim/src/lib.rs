@@ -10,6 +10,7 @@
 //! - [`plant`]: the MuJoCo scene configured for a scenario, its sensors and its truth;
 //! - [`arm_model`]: the arm linearised at its carrying equilibrium, and springs and dampers
 //!   designed for target frequencies;
+//! - [`events`]: disturbances during a run (pushes, hook impulses, payload changes);
 //! - [`noise`]: the seeded sensor model;
 //! - [`robot`]: the controller's robot description read from the model;
 //! - [`episode`]: one run from the standing pose to its end, with its termination rules;
@@ -32,6 +33,7 @@
 pub mod arm_model;
 pub mod controller_spec;
 pub mod episode;
+pub mod events;
 pub mod fixed_array;
 pub mod log;
 pub mod noise;

@@ -12,6 +12,7 @@
 //!   them with that time stamp, so CoM, CoM acceleration, contact forces and hook force are
 //!   mutually consistent.
 
+use crate::events::Disturbance;
 use crate::log::{Body, BodyPose, FixedFrame, Part, RobotModel, Shape};
 use crate::noise::Rng;
 use crate::scenario::{ArmImpedance, ArmStart, NoiseSpec, Scenario};
@@ -60,6 +61,10 @@ pub struct Truth {
     pub foot_ground_w_m: [[f64; 3]; 4],
     /// Floor force on each foot, world, N.
     pub grf_w_n: [[f64; 3]; 4],
+    /// A push on the trunk by an event, world, N (zero when none).
+    pub push_force_w_n: [f64; 3],
+    /// Where it acts (the trunk's centre of mass), world, m.
+    pub push_point_w_m: [f64; 3],
     /// The payload touches the floor.
     pub payload_on_floor: bool,
     /// Contacts of the floor with anything else than the feet and the payload (trunk, knees).
@@ -67,8 +72,8 @@ pub struct Truth {
 }
 
 impl Truth {
-    /// The ZMP's input of this state: the robot without the payload, and the payload's force
-    /// on it at the hook.
+    /// The ZMP's input of this state: the robot without the payload, the payload's force on
+    /// it at the hook and an event's push on the trunk.
     pub fn zmp_input(&self) -> pacc_metrics::ZmpInput {
         pacc_metrics::ZmpInput {
             robot_mass_kg: self.robot_mass_kg,
@@ -76,6 +81,8 @@ impl Truth {
             com_acc_w_mps2: self.com_acc_w_mps2,
             hook_force_w_n: self.hook_force_w_n,
             hook_w_m: self.hook_w_m,
+            push_force_w_n: self.push_force_w_n,
+            push_point_w_m: self.push_point_w_m,
         }
     }
 }
@@ -108,6 +115,9 @@ pub enum PlantError {
         /// The model's gravity, world frame, m/s^2.
         model_w_mps2: [f64; 3],
     },
+    /// A model parameter (the payload's mass) was to change during the run while another
+    /// owner holds the plant's model.
+    ModelShared,
 }
 
 impl std::fmt::Display for PlantError {
@@ -115,6 +125,11 @@ impl std::fmt::Display for PlantError {
         match self {
             PlantError::Mujoco(e) => write!(f, "{e}"),
             PlantError::Diverged(s) => write!(f, "simulation diverged: {s}"),
+            PlantError::ModelShared => write!(
+                f,
+                "the payload's mass cannot change during the run: the plant's model is shared \
+                 (drop the other `Arc<Model>` clones before stepping)"
+            ),
             PlantError::Gravity { model_w_mps2 } => write!(
                 f,
                 "the scene's gravity (`<option gravity>`) is {model_w_mps2:?} m/s^2; the \
@@ -166,6 +181,7 @@ struct SceneIds {
     leg_joints: [JointId; 12],
     motors: [ActuatorId; 12],
     arm_joints: [JointId; 3],
+    trunk: BodyId,
     payload: BodyId,
     feet: [GeomId; 4],
     floor: GeomId,
@@ -201,6 +217,7 @@ impl SceneIds {
                 m.joint(ARM_JOINT_NAMES[1])?,
                 m.joint(ARM_JOINT_NAMES[2])?,
             ],
+            trunk: m.body("trunk")?,
             payload,
             feet: feet.try_into().expect("4 feet"),
             floor: m.geom("floor")?,
@@ -232,14 +249,20 @@ pub struct Plant {
 /// sphere of the scene's `payload_geom` radius.
 pub fn configured_model(scene: &Path, scenario: &Scenario) -> Result<Model, PlantError> {
     let mut model = Model::from_xml_path(scene)?;
-    let payload = model.body("payload")?;
-    let radius_m = model.geom_size_m(model.geom("payload_geom")?)[0];
-    let m = scenario.payload_kg;
-    let i = 0.4 * m * radius_m * radius_m;
-    model.set_body_mass_inertia(payload, m, [i, i, i])?;
+    set_payload_mass(&mut model, scenario.payload_kg)?;
     apply_arm_impedance(&mut model, &scenario.arm_impedance())?;
     model.set_timestep_s(scenario.sim.timestep_s)?;
     Ok(model)
+}
+
+/// Gives the scene's payload the mass `payload_kg` as a solid sphere of the `payload_geom`'s
+/// radius (its centre at the hook).
+pub fn set_payload_mass(model: &mut Model, payload_kg: f64) -> Result<(), PlantError> {
+    let payload = model.body("payload")?;
+    let radius_m = model.geom_size_m(model.geom("payload_geom")?)[0];
+    let i = 0.4 * payload_kg * radius_m * radius_m;
+    model.set_body_mass_inertia(payload, payload_kg, [i, i, i])?;
+    Ok(())
 }
 
 /// Names of the three arm joints in the scene, joint 1 (yaw) to joint 3.
@@ -635,6 +658,23 @@ impl Plant {
         }
     }
 
+    /// Applies what the events do on the next physics step: the push on the trunk (at its
+    /// centre of mass) and the hook impulse's force on the payload (at the hook), both world
+    /// frame and held until changed, and a new payload mass. Changing the mass needs the
+    /// plant to own its model alone ([`PlantError::ModelShared`] otherwise).
+    pub fn apply_disturbance(&mut self, d: &Disturbance) -> Result<(), PlantError> {
+        let (trunk, payload) = (self.ids.trunk, self.ids.payload);
+        self.data
+            .set_body_applied_wrench_w(trunk, d.push_force_w_n, [0.0; 3])?;
+        self.data
+            .set_body_applied_wrench_w(payload, d.hook_force_w_n, [0.0; 3])?;
+        if let Some(kg) = d.payload_kg {
+            let model = self.data.model_mut().ok_or(PlantError::ModelShared)?;
+            set_payload_mass(model, kg)?;
+        }
+        Ok(())
+    }
+
     /// One physics step; an error when the state diverged (NaN, bad accelerations).
     pub fn step(&mut self) -> Result<(), PlantError> {
         self.data.step();
@@ -696,7 +736,10 @@ impl Plant {
         for (i, h) in hook_force.iter_mut().enumerate() {
             *h = -(r[3 * i] * f_s[0] + r[3 * i + 1] * f_s[1] + r[3 * i + 2] * f_s[2]);
         }
+        let (push_force_w_n, _) = d.body_applied_wrench_w(ids.trunk);
         let mut t = Truth {
+            push_force_w_n,
+            push_point_w_m: d.body_com_w_m(ids.trunk),
             time_s: d.time_s() - m.timestep_s(),
             robot_mass_kg: self.robot_mass_kg,
             com_w_m: com,

@@ -219,6 +219,9 @@ pub struct Scenario {
     /// Output settings.
     #[serde(default)]
     pub output: OutputSpec,
+    /// Disturbances during the run (`[[events]]`: pushes, hook impulses, payload changes).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub events: Vec<crate::events::EventSpec>,
 }
 
 fn default_duration() -> f64 {
@@ -682,6 +685,9 @@ impl Scenario {
                 };
                 KeyError { key, message }
             })?;
+        for (i, event) in self.events.iter().enumerate() {
+            event.validate(i, self.duration_s, self.sim.timestep_s)?;
+        }
         let n = &self.noise;
         range("noise.encoder_std_rad", n.encoder_std_rad, 0.0, 0.05, false)?;
         range(

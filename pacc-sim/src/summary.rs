@@ -66,6 +66,9 @@ pub struct RunSummary {
     /// model's prediction from the measured trunk motion (`None`: too short a run).
     #[serde(default)]
     pub excitation: Option<crate::episode::excitation::ExcitationSummary>,
+    /// What each of the scenario's events did, in the file's order (empty without events).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub events: Vec<EventSummary>,
     /// Median MPC solve time, us.
     pub mpc_solve_us_median: Option<f64>,
     /// 99th percentile of the MPC solve time, us.
@@ -87,6 +90,20 @@ pub struct RunSummary {
     pub output_error: Option<String>,
     /// The scenario that produced the run.
     pub scenario: Scenario,
+}
+
+/// One event of the run and what it did ([`pacc_metrics::events`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EventSummary {
+    /// The event's `kind` (`push`, `hook_impulse`, `payload_mass`).
+    pub kind: String,
+    /// Its start, s.
+    pub start_s: f64,
+    /// How long it acted, s (0 for a mass change).
+    pub duration_s: f64,
+    /// Margins in its window, recovery, arm excursion, fall.
+    #[serde(flatten)]
+    pub metrics: pacc_metrics::events::EventMetrics,
 }
 
 /// The largest `summary.json` read, bytes (a summary has a few tens of kilobytes).

@@ -126,6 +126,8 @@ fn zmp_equals_centre_of_pressure_standing() {
                     com_acc_w_mps2: t.com_acc_w_mps2,
                     hook_force_w_n: t.hook_force_w_n,
                     hook_w_m: t.hook_w_m,
+                    push_force_w_n: [0.0; 3],
+                    push_point_w_m: [0.0; 3],
                 },
                 &ZmpConfig::default(),
             )

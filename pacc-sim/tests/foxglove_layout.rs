@@ -95,12 +95,13 @@ fn every_panel_is_configured_and_the_3d_view_follows_the_trunk() {
             topic.name()
         );
     }
-    // Plots of margin, arm joints, forces and MPC timing.
+    // Plots of margin, arm joints, forces, MPC timing and disturbance events.
     for needle in [
         "/zmp.zmp_margin_m",
         "/arm.arm_q_rad",
         "/hook_force.",
         "/mpc.mpc_solve_time_us",
+        "/disturbance.push_force_w_n",
     ] {
         assert!(
             layout.to_string().contains(needle),

@@ -67,6 +67,14 @@ fn frame_at(k: u64) -> LogFrame {
             [x - 0.2399, -0.134],
         ]),
         mpc_failures_total: k / 1000,
+        has_events: true,
+        push_force_w_n: if (40..60).contains(&k) {
+            [0.0, 50.0, 0.0]
+        } else {
+            [0.0; 3]
+        },
+        payload_mass_kg: 2.0,
+        event_active: (40..60).contains(&k),
         ..LogFrame::default()
     };
     for j in 0..12 {
@@ -309,9 +317,9 @@ fn assert_messages_match_schemas(read: &ReadBack) {
     }
 }
 
-/// 100 frames: scalar channels at every 2nd (50), scene every 10th (10), MPC every 5th (20),
+/// 100 frames: scalar channels (and `/disturbance`) at every 2nd (50), scene every 10th (10), MPC every 5th (20),
 /// the robot once.
-const EXPECTED_100: [(Topic, usize); 10] = [
+const EXPECTED_100: [(Topic, usize); 11] = [
     (Topic::Tf, 10),
     (Topic::Robot, 1),
     (Topic::Scene, 10),
@@ -322,6 +330,7 @@ const EXPECTED_100: [(Topic, usize); 10] = [
     (Topic::Zmp, 50),
     (Topic::Contacts, 50),
     (Topic::Mpc, 20),
+    (Topic::Disturbance, 50),
 ];
 
 #[test]
@@ -332,7 +341,7 @@ fn finished_log_reads_back_with_channels_schemas_counts_metadata_and_values() {
     for (topic, n) in EXPECTED_100 {
         assert_eq!(stats.messages(topic), n as u64, "{}", topic.name());
     }
-    assert_eq!(stats.total_messages(), 341);
+    assert_eq!(stats.total_messages(), 391);
     assert_eq!(
         stats.file_size_bytes,
         std::fs::metadata(&path).unwrap().len()

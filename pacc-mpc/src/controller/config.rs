@@ -10,6 +10,9 @@ use crate::leg::{LegParams, SwingGains};
 use crate::mpc::{MpcConfig, MpcWeights, SrbdParams, SupportPhases, SupportZmp};
 use crate::GRAVITY_MPS2;
 
+/// Largest [`ControllerConfig::payload_offset_kg`] either way, kg.
+pub const MAX_PAYLOAD_OFFSET_KG: f64 = 10.0;
+
 /// Everything the controller needs to know about the robot.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RobotParams {
@@ -164,6 +167,11 @@ pub struct ControllerConfig {
     /// Give the estimated payload wrench to the MPC. Default true; false turns the controller
     /// into a plain SRBD MPC that treats the payload as an unknown disturbance.
     pub use_arm_wrench: bool,
+    /// An error in the payload the controller believes it carries, kg: the estimated hook
+    /// force used by the MPC and the footholds gets `payload_offset_kg * g` more downward
+    /// force (positive: heavier than it is; negative: lighter). Default 0. For studies of a
+    /// payload the controller mis-knows; it has no effect with `use_arm_wrench` off.
+    pub payload_offset_kg: f64,
     /// Gain of the integral velocity correction added to the MPC's velocity reference, 1/s
     /// (0 turns it off). Default 0.3 (a 3.3 s time constant, longer than a crawl cycle so
     /// that the within-cycle sway is averaged out). It removes the steady speed shortfall
@@ -405,6 +413,7 @@ impl ControllerConfig {
             arm_estimator: ArmEstimatorConfig::default(),
             wrench_filter_time_constant_s: 0.0,
             use_arm_wrench: true,
+            payload_offset_kg: 0.0,
             velocity_integral_gain_per_s: 0.3,
             velocity_integral_limit_mps: 0.05,
             stand_time_s: 0.5,
@@ -470,6 +479,10 @@ impl ControllerConfig {
         let tau_s = self.wrench_filter_time_constant_s;
         if !(tau_s >= 0.0 && tau_s.is_finite()) {
             return invalid("wrench_filter_time_constant_s", tau_s, ">= 0 and finite");
+        }
+        let offset_kg = self.payload_offset_kg;
+        if !(offset_kg.is_finite() && offset_kg.abs() <= MAX_PAYLOAD_OFFSET_KG) {
+            return invalid("payload_offset_kg", offset_kg, "[-10, 10]");
         }
         let gain = self.velocity_integral_gain_per_s;
         if !(gain >= 0.0 && gain.is_finite()) {

@@ -145,6 +145,7 @@ pub fn fake_summary(
         },
         metrics,
         excitation: None,
+        events: Vec::new(),
         mpc_solve_us_median: Some(500.0),
         mpc_solve_us_p99: Some(900.0),
         mpc_solves: 10,

@@ -20,6 +20,7 @@ mod settings;
 
 use pacc_gait::GaitParams;
 use pacc_mpc::mpc::{QpBackend, SupportZmp, MAX_HORIZON_STEPS, MAX_SUPPORT_MARGIN_M};
+use pacc_mpc::MAX_PAYLOAD_OFFSET_KG;
 use pacc_mpc::{ControllerConfig, ControllerProfile};
 use serde::{Deserialize, Serialize};
 
@@ -237,6 +238,10 @@ settings_tables! {
         /// Low-pass on that estimate, s (0: off).
         filter_time_constant_s: f64 = Allowed::Closed(0.0, 1.0)
             => |c| c.wrench_filter_time_constant_s;
+        /// Payload error the controller believes, kg (+: heavier than it is; the run's true
+        /// payload is unchanged).
+        payload_offset_kg: f64 = Allowed::Closed(-MAX_PAYLOAD_OFFSET_KG, MAX_PAYLOAD_OFFSET_KG)
+            => |c| c.payload_offset_kg;
     }
     /// `[controller.velocity_integral]`: integral correction of the velocity reference.
     velocity_integral: VelocityIntegralSpec {

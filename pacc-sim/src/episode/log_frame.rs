@@ -2,6 +2,7 @@
 //! exact state and the controller's telemetry.
 
 use super::observation::Observation;
+use crate::events::Disturbance;
 use crate::log::{LogFrame, SupportPolygon, SupportShape};
 use crate::plant::Plant;
 use pacc_metrics::{ZmpConfig, ZmpInput};
@@ -9,13 +10,15 @@ use pacc_mpc::mpc::SolveStatus;
 use pacc_mpc::Controller;
 
 /// The frame of `obs`, with the torques `tau_nm` applied in the step; `ticked`: the
-/// controller ran in this step (its MPC statistics are logged only then).
+/// controller ran in this step (its MPC statistics are logged only then); `disturbance`: what
+/// the events applied in the step (`None`: the run has no events).
 pub fn log_frame(
     obs: &Observation,
     plant: &Plant,
     controller: &Controller,
     tau_nm: &[f64; 12],
     ticked: bool,
+    disturbance: Option<&Disturbance>,
 ) -> LogFrame {
     let t = &obs.truth;
     let tel = controller.telemetry();
@@ -75,5 +78,10 @@ pub fn log_frame(
             (true, SolveStatus::Failed(why)) => why,
         },
         mpc_failures_total: controller.mpc_stats().failures,
+        has_events: disturbance.is_some(),
+        push_force_w_n: t.push_force_w_n,
+        hook_impulse_force_w_n: disturbance.map_or([0.0; 3], |d| d.hook_force_w_n),
+        payload_mass_kg: t.payload_mass_kg,
+        event_active: disturbance.is_some_and(|d| d.active),
     }
 }

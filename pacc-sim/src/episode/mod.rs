@@ -11,9 +11,11 @@
 //! one way through a step, each part doing one thing:
 //!
 //! ```text
-//! plant.robot_state() -> controller.tick() -> plant.apply_torques() -> plant.step()
+//! plant.robot_state() -> controller.tick() -> plant.apply_torques()
+//!   -> plant.apply_disturbance()   what the scenario's events do on this step
+//!   -> plant.step()
 //!   -> Observation::of(plant)      truth of the state the step started from, ZMP, margin
-//!   -> RunMetrics, LocomotionStats (after the transient)
+//!   -> RunMetrics, LocomotionStats (after the transient), EventRecorders (event windows)
 //!   -> log frame -> RunLogger      (when logging)
 //!   -> Termination::check          fall, payload on the floor
 //! ```
@@ -35,6 +37,7 @@ pub use observation::Observation;
 pub use termination::{Ending, Termination};
 
 use crate::controller_spec::ControllerSpec;
+use crate::events::{Disturbance, EventSchedule};
 use crate::log::{
     BodyPose, LiveOptions, LogError, LogMetadata, LogOptions, LogTarget, Pacer, RunLogger,
 };
@@ -43,9 +46,10 @@ use crate::plant::{configured_model, Plant, PlantError};
 use crate::robot::robot_params;
 use crate::scenario::KeyError;
 use crate::scenario::Scenario;
-use crate::summary::{median_p99, Outcome, RunSummary};
+use crate::summary::{median_p99, EventSummary, Outcome, RunSummary};
 use mujoco_sys::Model;
 use nalgebra::Vector2;
+use pacc_metrics::events::{EventMetricsConfig, EventRecorder};
 use pacc_metrics::{MetricsError, MetricsSample, RunMetrics, RunMetricsConfig, ZmpConfig};
 use pacc_mpc::{Command, Controller, ControllerConfig, ControllerError, RobotParams};
 use std::path::{Path, PathBuf};
@@ -313,12 +317,13 @@ impl Recorder {
         controller: &Controller,
         tau: &[f64; 12],
         ticked: bool,
+        disturbance: Option<&Disturbance>,
     ) {
         let Some(log) = self.logger.as_mut() else {
             return;
         };
         plant.body_poses_w(&mut self.body_poses);
-        let frame = log_frame(obs, plant, controller, tau, ticked);
+        let frame = log_frame(obs, plant, controller, tau, ticked, disturbance);
         if let Err(e) = log.log_with_bodies(&frame, &self.body_poses) {
             self.error = Some(error_chain(&e));
             self.logger = None;
@@ -375,6 +380,9 @@ pub struct Episode<'a> {
     locomotion: LocomotionStats,
     excitation: ExcitationRecorder,
     termination: Termination,
+    events: EventSchedule,
+    event_recorders: Vec<EventRecorder>,
+    disturbance: Disturbance,
     zmp_config: ZmpConfig,
     recorder: Recorder,
     pacer: Option<Pacer>,
@@ -421,8 +429,24 @@ impl<'a> Episode<'a> {
                 live.url()
             );
         }
+        let event_config = EventMetricsConfig {
+            near_boundary_margin_m: metrics_cfg.near_boundary_margin_m(),
+            violation_margin_m: metrics_cfg.violation_margin_m(),
+            ..EventMetricsConfig::default()
+        };
+        let event_recorders = scenario
+            .events
+            .iter()
+            .map(|e| EventRecorder::new(e.times(), event_config))
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(EpisodeError::Metrics)?;
         let dt_s = model.timestep_s();
+        // The plant owns its model alone from here on (a payload event edits it).
+        drop(model);
         Ok(Episode {
+            events: EventSchedule::new(&scenario.events),
+            event_recorders,
+            disturbance: Disturbance::default(),
             scenario: scenario.clone(),
             command: Command {
                 vel_b_mps: Vector2::new(scenario.command.forward_mps, scenario.command.lateral_mps),
@@ -495,19 +519,29 @@ impl<'a> Episode<'a> {
             }
         }
         self.plant.apply_torques(&self.tau_nm);
+        if !self.events.is_empty() {
+            self.disturbance = self.events.at(self.plant.time_s());
+            if let Err(e) = self.plant.apply_disturbance(&self.disturbance) {
+                return Some(Ending::new(Outcome::Diverged, e.to_string()));
+            }
+        }
         if let Err(e) = self.plant.step() {
             return Some(Ending::new(Outcome::Diverged, e.to_string()));
         }
         self.steps += 1;
 
         let obs = Observation::of(&self.plant, &self.zmp_config);
-        let _ = self.metrics.push(&MetricsSample {
+        let sample = MetricsSample {
             time_s: obs.truth.time_s,
             arm_q_rad: obs.arm_q_rad,
             hook_force_w_n: obs.truth.hook_force_w_n,
             zmp_margin: obs.margin,
             pressure: Some(obs.pressure),
-        });
+        };
+        let _ = self.metrics.push(&sample);
+        for recorder in &mut self.event_recorders {
+            recorder.push(&sample);
+        }
         let estimate_w_n: [f64; 3] = self.controller.wrench_estimate().hook_force_w_n.into();
         self.locomotion.push(&obs, estimate_w_n);
         self.excitation.push(&obs, self.plant.base_twist());
@@ -517,6 +551,7 @@ impl<'a> Episode<'a> {
             &self.controller,
             &self.tau_nm,
             self.ticked_mpc,
+            (!self.events.is_empty()).then_some(&self.disturbance),
         );
         let ending = self.termination.check(&obs);
         if ending.is_none() {
@@ -582,16 +617,32 @@ impl<'a> Episode<'a> {
         let arm = self.excitation_arm_model();
         let excitation = self.excitation.summarise(stride_frequency_hz, arm.as_ref());
         let dt_s = self.plant.model().timestep_s();
+        let sim_time_s = self.steps as f64 * dt_s;
+        let fell_at_s =
+            matches!(ending.outcome, Outcome::Fell | Outcome::PayloadOnFloor).then_some(sim_time_s);
+        let events = self
+            .scenario
+            .events
+            .iter()
+            .zip(&self.event_recorders)
+            .map(|(event, recorder)| EventSummary {
+                kind: event.kind_name().to_owned(),
+                start_s: event.start_s(),
+                duration_s: event.duration_s(),
+                metrics: recorder.summary(fell_at_s),
+            })
+            .collect();
         let mut summary = RunSummary {
             name: self.scenario.name.clone(),
             outcome: ending.outcome,
             outcome_detail: ending.detail,
-            sim_time_s: self.steps as f64 * dt_s,
+            sim_time_s,
             wall_time_s,
             steps: self.steps,
             locomotion: self.locomotion.summary(),
             metrics: self.metrics.summary(),
             excitation,
+            events,
             mpc_solve_us_median: med,
             mpc_solve_us_p99: p99,
             mpc_solves: stats.solves,

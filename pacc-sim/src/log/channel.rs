@@ -35,6 +35,9 @@ pub enum Topic {
     Contacts,
     /// `/mpc`: solve time, iterations, status and failure count, on every tick with a solve.
     Mpc,
+    /// `/disturbance`: what the scenario's events apply (push, hook impulse, payload mass), at
+    /// the scalar rate in runs with events.
+    Disturbance,
 }
 
 /// How a channel's messages are encoded.
@@ -66,7 +69,7 @@ impl Encoding {
 
 impl Topic {
     /// Number of channels.
-    pub const COUNT: usize = 10;
+    pub const COUNT: usize = 11;
 
     /// Every channel, in the order of their channel ids.
     pub const ALL: [Topic; Topic::COUNT] = [
@@ -80,6 +83,7 @@ impl Topic {
         Topic::Zmp,
         Topic::Contacts,
         Topic::Mpc,
+        Topic::Disturbance,
     ];
 
     /// Topic name in the file.
@@ -95,6 +99,7 @@ impl Topic {
             Topic::Zmp => "/zmp",
             Topic::Contacts => "/contacts",
             Topic::Mpc => "/mpc",
+            Topic::Disturbance => "/disturbance",
         }
     }
 
@@ -110,6 +115,7 @@ impl Topic {
             Topic::Zmp => "pacc.Zmp",
             Topic::Contacts => "pacc.Contacts",
             Topic::Mpc => "pacc.Mpc",
+            Topic::Disturbance => "pacc.Disturbance",
         }
     }
 

@@ -41,6 +41,8 @@ log_frame! {
         joint_tau_nm: [f64; N_LEG_JOINTS] = [0.0; N_LEG_JOINTS],
         /// An MPC solve was done on this tick (then `/mpc` carries the `mpc_*` fields).
         mpc_solved: bool = false,
+        /// The run has disturbance events (then `/disturbance` is written).
+        has_events: bool = false,
     }
 
     /// Trunk pose and twist and the robot's centre of mass (payload excluded).
@@ -114,6 +116,18 @@ log_frame! {
         grf_w_n: [[f64; 3]; N_LEGS] = [[0.0; 3]; N_LEGS],
         /// Ground reaction force on each foot planned by the MPC, world frame (N).
         grf_mpc_w_n: [[f64; 3]; N_LEGS] = [[0.0; 3]; N_LEGS],
+    }
+
+    /// What the scenario's events apply on this step.
+    channel Disturbance Disturbance {
+        /// Push on the trunk at its centre of mass, world frame (N).
+        push_force_w_n: [f64; 3] = [0.0; 3],
+        /// Force of a hook impulse on the payload at the hook, world frame (N).
+        hook_impulse_force_w_n: [f64; 3] = [0.0; 3],
+        /// Payload mass (kg).
+        payload_mass_kg: f64 = 0.0,
+        /// Some event acts on this step.
+        event_active: bool = false,
     }
 
     /// Statistics of one MPC solve (written on the ticks with a solve, `mpc_solved`).

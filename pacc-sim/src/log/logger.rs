@@ -302,6 +302,10 @@ impl RunLogger {
             self.write_json(Topic::HookForce, log_time_ns, &json::HookForce::new(frame))?;
             self.write_json(Topic::Zmp, log_time_ns, &json::Zmp::new(frame))?;
             self.write_json(Topic::Contacts, log_time_ns, &json::Contacts::new(frame))?;
+            if frame.has_events {
+                let message = json::Disturbance::new(frame);
+                self.write_json(Topic::Disturbance, log_time_ns, &message)?;
+            }
         }
         if is_sampled(index, self.options.scene_every_n) {
             if let Some(live) = &self.live {
