@@ -3,7 +3,8 @@
 # then one short CLI run whose MCAP log is read back with the official Python reader (protobuf
 # channels decoded with their own schemas), the live view checked with a real Foxglove WebSocket
 # client, two runs stopped by SIGINT and SIGTERM whose logs are read back the same way, and a
-# small study and a small impedance grid swept and reported end to end.
+# small study, a small impedance grid and a small push-recovery envelope swept and reported end
+# to end.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
@@ -51,5 +52,13 @@ for f in grid_a13 grid_margin_below_0_04 grid_prediction grid_transmissibility; 
   test -s "$out/grid/report/$f.svg"
 done
 grep -q "Tuning guide" "$out/grid/report/report.md"
+# A push-recovery envelope: 4 directions, bisection in 3 probes each (12 runs of 4.5 s), drawn
+# as a polar plot; a second sweep resumes from the probes in the folder.
+cargo run -q -p pacc-runner -- sweep scenarios/push_envelope_smoke.toml --out "$out/envelope" --jobs 2
+test "$(wc -l < "$out/envelope/envelope.csv")" = 5
+cargo run -q -p pacc-runner -- sweep scenarios/push_envelope_smoke.toml --out "$out/envelope" | grep -q "survived"
+cargo run -q -p pacc-runner -- report "$out/envelope"
+test -s "$out/envelope/report/push_envelope.svg"
+grep -q "Push-recovery envelope" "$out/envelope/report/report.md"
 echo "scripts/test.sh: all checks passed"
 grep '^test result' "$out/cargo-test.log" | awk '{p += $4; f += $6} END {print "tests: " p " passed, " f " failed"}'

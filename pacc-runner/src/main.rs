@@ -516,6 +516,9 @@ fn sweep_main(
         |j| j as usize,
     );
     let out = out_of(&study, out);
+    if study.spec.push_envelope.is_some() {
+        return envelope_main(&study, &out, jobs, shard);
+    }
     let bar: Option<ProgressBar> = std::io::stderr().is_terminal().then(|| {
         let b = ProgressBar::new(0);
         b.set_style(
@@ -601,6 +604,74 @@ fn sweep_main(
         shown(&out.join("report"))
     );
     Ok(sweep_exit_code(&report))
+}
+
+/// A `[push_envelope]` study: a bisection per condition and direction (not sharded).
+fn envelope_main(
+    study: &Study,
+    out: &std::path::Path,
+    jobs: usize,
+    shard: Shard,
+) -> Result<ExitCode, study::StudyError> {
+    use study::envelope::{sweep_envelope, ENVELOPE_FILE};
+    if shard != Shard::parse("1/1")? {
+        return Err(study::StudyError::Shard {
+            value: shard.to_string(),
+            message: "a [push_envelope] study is not sharded; run it whole (the bisections \
+                      resume from the runs already in the folder)"
+                .into(),
+        });
+    }
+    let spec = study
+        .spec
+        .push_envelope
+        .as_ref()
+        .expect("an envelope study");
+    println!(
+        "envelope {:?} into {}: {} condition(s) x {} directions, up to {} probes each, on {jobs} \
+         worker(s)",
+        study.spec.name,
+        shown(out),
+        study.runs().len(),
+        spec.directions,
+        spec.max_probes()
+    );
+    let mut on_point = |p: &study::envelope::EnvelopePoint, done: usize, total: usize| {
+        let failed = p
+            .failed_n
+            .map_or("none up to the maximum".into(), |f| format!("{f} N"));
+        println!(
+            "[{done}/{total}] {} at {:.0} deg: survived {} N, failed {failed} ({} probes){}",
+            p.run.scenario.name,
+            p.direction_deg,
+            p.survived_n,
+            p.probes,
+            if p.problems.is_empty() {
+                String::new()
+            } else {
+                format!("; {}", p.problems.join("; "))
+            }
+        );
+    };
+    let report = sweep_envelope(study, out, jobs, &study::default_episode, &mut on_point)?;
+    println!("table {}", shown(&out.join(ENVELOPE_FILE)));
+    println!(
+        "next: pacc-runner report {}   (polar plots and report.md in {})",
+        shown(out),
+        shown(&out.join("report"))
+    );
+    if let Some(signal) = pacc_sim::output::stop::requested() {
+        println!(
+            "stopped by {}: run the same command again to resume",
+            signal.name()
+        );
+        return Ok(ExitCode::from(signal.exit_code()));
+    }
+    if report.points.iter().all(|p| p.problems.is_empty()) {
+        Ok(ExitCode::SUCCESS)
+    } else {
+        Ok(ExitCode::from(1))
+    }
 }
 
 /// The exit code of a sweep: a write error first, then a stop signal, then the runs' outcomes.

@@ -194,3 +194,20 @@ fn event_tables_are_validated_by_name() {
     let e = err("[controller.arm_wrench]\npayload_offset_kg = 11.0\n");
     assert_eq!(e.key, "controller.arm_wrench.payload_offset_kg", "{e}");
 }
+
+/// The shipped example: a push during a 2 kg UD crawl, measured for 10 s after it.
+#[test]
+fn the_shipped_push_example_is_a_push_during_a_ud_crawl() {
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios/push_cdc_2kg_ud.toml");
+    let s = Scenario::from_file(&path).unwrap();
+    assert_eq!(s.arm.preset, pacc_sim::scenario::ArmPreset::Underdamped);
+    assert_eq!(s.payload_kg, 2.0);
+    assert_eq!(s.events.len(), 1);
+    assert_eq!(s.events[0].kind_name(), "push");
+    let t = s.events[0].times();
+    assert!(
+        t.start_s >= s.transient_s && t.window_end_s() <= s.duration_s,
+        "{t:?}"
+    );
+}

@@ -8,7 +8,8 @@
 //! - [`sweep`](mod@sweep): worker threads, resume, failure capture ([`sweep()`]);
 //! - [`tables`]: `runs.csv` and `table.csv`;
 //! - [`merge`](mod@merge): combining shard folders ([`merge()`]);
-//! - [`report`](mod@report): figures and `report.md` ([`report()`]).
+//! - [`report`](mod@report): figures and `report.md` ([`report()`]);
+//! - [`envelope`]: push-recovery envelopes, the largest push survived per direction.
 //!
 //! The user documentation is `docs/study.md`.
 //!
@@ -25,6 +26,7 @@
 //! assert_eq!(mine, 6);
 //! ```
 
+pub mod envelope;
 pub mod error;
 pub mod folder;
 pub mod grid;

@@ -83,6 +83,10 @@ pub struct StudySpec {
     /// Scenario keys shared by every run (any scenario key but the matrix's own).
     #[serde(default)]
     pub base: toml::Table,
+    /// Makes the study a push-recovery envelope ([`super::envelope`]): each condition is
+    /// pushed in several directions, the largest survived force found by bisection.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub push_envelope: Option<super::envelope::PushEnvelopeSpec>,
 }
 
 /// One level of the controller factor.
@@ -401,6 +405,9 @@ impl Study {
         let scenarios: Vec<&Scenario> = self.runs.iter().map(|r| &r.scenario).collect();
         let mut hasher = Hasher(FNV_OFFSET);
         serde_json::to_writer(&mut hasher, &scenarios).expect("scenarios serialise");
+        if let Some(envelope) = &self.spec.push_envelope {
+            serde_json::to_writer(&mut hasher, envelope).expect("the envelope serialises");
+        }
         format!("{:016x}", hasher.0)
     }
 }
@@ -548,6 +555,25 @@ fn validate(spec: &StudySpec) -> Result<(), (String, String)> {
             return bad(
                 "base.output.dir".into(),
                 "is set by `sweep --out` (runs go to <out>/runs/<name>/)".into(),
+            );
+        }
+    }
+    if let Some(envelope) = &spec.push_envelope {
+        envelope.validate(spec.duration_s, spec.transient_s)?;
+        if spec.repetitions != 1 {
+            return bad(
+                "repetitions".into(),
+                format!(
+                    "value {} is not allowed in a [push_envelope] study, expected 1 (each \
+                     direction's bisection is one sequence of runs)",
+                    spec.repetitions
+                ),
+            );
+        }
+        if spec.base.contains_key("events") {
+            return bad(
+                "base.events".into(),
+                "is set by the [push_envelope] table in an envelope study".into(),
             );
         }
     }

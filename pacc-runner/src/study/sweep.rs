@@ -288,7 +288,7 @@ pub fn plan<'a>(
 }
 
 /// Runs one episode into its folder; a panic or a set-up error becomes `failure.txt`.
-fn execute(folder: &StudyFolder, run: &StudyRun, episode: &EpisodeFn) -> RunResult {
+pub(crate) fn execute(folder: &StudyFolder, run: &StudyRun, episode: &EpisodeFn) -> RunResult {
     let dir = match folder.checked_run_dir(&run.scenario.name, true) {
         Ok(dir) => dir,
         Err(e @ StudyError::Io { .. }) => return RunResult::OutputError(e.to_string()),

@@ -240,7 +240,10 @@ settings_tables! {
             => |c| c.wrench_filter_time_constant_s;
         /// Payload error the controller believes, kg (+: heavier than it is; the run's true
         /// payload is unchanged).
-        payload_offset_kg: f64 = Allowed::Closed(-MAX_PAYLOAD_OFFSET_KG, MAX_PAYLOAD_OFFSET_KG)
+        // Left out of the scenario's JSON when unset: scenarios (and the fingerprints of
+        // study folders) written before the key existed stay the same.
+        payload_offset_kg [skip_serializing_if = "Option::is_none"]: f64
+            = Allowed::Closed(-MAX_PAYLOAD_OFFSET_KG, MAX_PAYLOAD_OFFSET_KG)
             => |c| c.payload_offset_kg;
     }
     /// `[controller.velocity_integral]`: integral correction of the velocity reference.

@@ -211,7 +211,8 @@ macro_rules! settings_tables {
         $table:ident: $Spec:ident {
             $(
                 $(#[doc = $kdoc:literal])*
-                $key:ident: $ty:ty $(, with $with:literal)? = $allowed:expr $(=> |$c:ident| $field:expr)?;
+                $key:ident $([skip_serializing_if = $skip:literal])?: $ty:ty $(, with $with:literal)?
+                    = $allowed:expr $(=> |$c:ident| $field:expr)?;
             )*
         }
     )*) => {
@@ -223,6 +224,7 @@ macro_rules! settings_tables {
                 $(
                     $(#[doc = $kdoc])*
                     $(#[serde(default, with = $with)])?
+                    $(#[serde(skip_serializing_if = $skip)])?
                     pub $key: Option<$ty>,
                 )*
             }

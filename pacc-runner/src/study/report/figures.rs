@@ -14,18 +14,18 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 use std::path::{Path, PathBuf};
 
-const FONT: &str = "sans-serif";
+pub(super) const FONT: &str = "sans-serif";
 /// Colour of the damped configuration (D).
 pub const COLOR_D: RGBColor = RGBColor(31, 119, 180);
 /// Colour of the underdamped configuration (UD).
 pub const COLOR_UD: RGBColor = RGBColor(214, 39, 40);
 const MISSING: RGBColor = RGBColor(200, 200, 200);
 /// Ink of the keys that explain a figure's marks.
-const KEY_INK: RGBColor = RGBColor(90, 90, 90);
+pub(super) const KEY_INK: RGBColor = RGBColor(90, 90, 90);
 
-type DrawResult = Result<(), String>;
+pub(super) type DrawResult = Result<(), String>;
 
-fn e<T: std::fmt::Display>(x: T) -> String {
+pub(super) fn e<T: std::fmt::Display>(x: T) -> String {
     x.to_string()
 }
 
@@ -317,16 +317,16 @@ pub struct TimeSeriesFigure {
 const TEXT_SCALE: f64 = 1.45;
 
 /// A text size or label room (pixels) scaled by [`TEXT_SCALE`].
-fn sz(size: u32) -> u32 {
+pub(super) fn sz(size: u32) -> u32 {
     (size as f64 * TEXT_SCALE).round() as u32
 }
 
-fn text_style(size: u32, pos: Pos) -> TextStyle<'static> {
+pub(super) fn text_style(size: u32, pos: Pos) -> TextStyle<'static> {
     TextStyle::from((FONT, size).into_font()).pos(pos)
 }
 
 /// Colour of the major grid lines (no minor grid is drawn).
-const GRID: RGBColor = RGBColor(228, 228, 228);
+pub(super) const GRID: RGBColor = RGBColor(228, 228, 228);
 /// Fill of the transient interval in the time series.
 const TRANSIENT_FILL: RGBColor = RGBColor(236, 236, 236);
 
@@ -355,7 +355,7 @@ fn tick_decimals(span: f64) -> usize {
 
 /// Title and legend across the top, then `key` (what the marks mean) after the legend in
 /// grey; returns the area below.
-fn header<DB: DrawingBackend>(
+pub(super) fn header<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     title: &str,
     series: &[SeriesStyle],

@@ -21,6 +21,7 @@
 //!   when the runs' summaries have its prediction;
 //! - in `report.md`, where the presets sit and the tuning guide.
 
+mod envelope;
 mod figures;
 mod font;
 pub mod grid;
@@ -736,6 +737,9 @@ fn conditions_table(groups: &[ConditionRuns<'_>]) -> String {
 /// Writes the figures and `report.md` into `dir/report/` (see the module docs).
 pub fn report(dir: &Path) -> Result<ReportOutput, StudyError> {
     let folder = StudyFolder::open(dir)?;
+    if folder.study.spec.push_envelope.is_some() {
+        return envelope::envelope_report(&folder, dir);
+    }
     let states = folder.states();
     let groups = group_by_condition(&folder, &states);
     let lookup = Lookup {
