@@ -1,4 +1,5 @@
-//! `runs.csv` (one row a run) and `table.csv` (one row a condition: mean, sample standard
+//! `runs.csv` (one row a run), `events.csv` (one row an event of a run, for studies whose runs
+//! have disturbance events) and `table.csv` (one row a condition: mean, sample standard
 //! deviation, minimum and maximum over the completed repetitions of every metric).
 //!
 //! Only runs whose outcome is `completed` enter `table.csv`; the others are counted in its
@@ -289,10 +290,88 @@ pub fn table_csv(groups: &[ConditionRuns<'_>]) -> String {
     out
 }
 
-/// Writes `runs.csv` and `table.csv` into the folder, for the runs it holds.
+/// The columns of `events.csv` after the run's name and the event's index, kind and times.
+const EVENT_COLUMNS: [&str; 17] = [
+    "zmp_min_m",
+    "zmp_time_below_violation_s",
+    "zmp_time_below_near_boundary_s",
+    "cop_min_m",
+    "cop_time_below_violation_s",
+    "static_hook_min_m",
+    "cart_zmp_min_m",
+    "cart_zmp_time_below_violation_s",
+    "cart_zmp_time_below_near_boundary_s",
+    "recovery_time_s",
+    "recovered",
+    "arm_peak_excursion_q1_rad",
+    "arm_peak_excursion_q2_rad",
+    "arm_peak_excursion_q3_rad",
+    "fell",
+    "samples",
+    "outcome",
+];
+
+/// Text of `events.csv`: one row per event of every finished run (`None` when no run has
+/// events). The columns are those of the summary's `events` ([`pacc_metrics::events`]).
+pub fn events_csv(states: &[(&StudyRun, RunState)]) -> Option<String> {
+    let mut out = format!(
+        "name,gait,payload_kg,arm,controller,repetition,event,kind,start_s,duration_s,{}\n",
+        EVENT_COLUMNS.join(",")
+    );
+    let mut any = false;
+    for (run, state) in states {
+        let RunState::Finished(s) = state else {
+            continue;
+        };
+        let c = &run.condition;
+        for (i, e) in s.events.iter().enumerate() {
+            any = true;
+            let m = &e.metrics;
+            let peak = m.arm_peak_excursion_rad;
+            let row = [
+                field(&run.scenario.name),
+                field(c.gait.as_str()),
+                c.payload_kg.to_string(),
+                field(c.arm.label()),
+                field(&c.controller),
+                run.repetition.to_string(),
+                i.to_string(),
+                field(&e.kind),
+                e.start_s.to_string(),
+                e.duration_s.to_string(),
+                num(m.zmp.min_m),
+                m.zmp.time_below_violation_s.to_string(),
+                m.zmp.time_below_near_boundary_s.to_string(),
+                num(m.cop.min_m),
+                m.cop.time_below_violation_s.to_string(),
+                num(m.static_hook.min_m),
+                num(m.cart_zmp.min_m),
+                m.cart_zmp.time_below_violation_s.to_string(),
+                m.cart_zmp.time_below_near_boundary_s.to_string(),
+                num(m.recovery_time_s),
+                m.recovered.to_string(),
+                num(peak.map(|p| p[0])),
+                num(peak.map(|p| p[1])),
+                num(peak.map(|p| p[2])),
+                m.fell.to_string(),
+                m.samples.to_string(),
+                s.outcome.as_str().to_string(),
+            ];
+            out.push_str(&row.join(","));
+            out.push('\n');
+        }
+    }
+    any.then_some(out)
+}
+
+/// Writes `runs.csv` and `table.csv` into the folder, for the runs it holds, and
+/// `events.csv` when its runs have disturbance events.
 pub fn write_tables(folder: &StudyFolder) -> Result<(), StudyError> {
     let states = folder.states();
     write_atomic(&folder.dir.join("runs.csv"), &runs_csv(&states))?;
+    if let Some(events) = events_csv(&states) {
+        write_atomic(&folder.dir.join("events.csv"), &events)?;
+    }
     let groups = group_by_condition(folder, &states);
     write_atomic(&folder.dir.join("table.csv"), &table_csv(&groups))
 }

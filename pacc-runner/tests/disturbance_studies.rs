@@ -1,5 +1,6 @@
-//! Push-recovery envelopes: the bisection finds a known survival threshold per direction,
-//! resumes from the probes already in the folder, and the report reads its table.
+//! Studies with disturbances: push-recovery envelopes (the bisection finds a known survival
+//! threshold per direction, resumes from the probes already in the folder, and the report reads
+//! its table) and `events.csv` for studies whose runs share an event.
 
 mod study_support;
 
@@ -123,4 +124,68 @@ fn envelope_tables_are_validated_by_name() {
     assert!(err("after_s = 2.0", "after_s = 5.0").contains("push_envelope.after_s"));
     assert!(err("repetitions = 1", "repetitions = 2").contains("repetitions"));
     assert!(err("directions = 4", "directions = 100").contains("push_envelope.directions"));
+}
+
+/// A study whose runs share a push (`[[base.events]]`) gets `events.csv`: one row per event of
+/// each finished run, with the summary's event metrics.
+#[test]
+fn a_study_with_events_writes_one_row_per_event() {
+    let text = r#"
+name = "events-test"
+gaits = ["cdc", "trot"]
+payloads_kg = [2.0]
+arms = ["damped"]
+repetitions = 2
+duration_s = 8.0
+transient_s = 2.0
+
+[[base.events]]
+kind = "push"
+start_s = 4.0
+duration_s = 0.1
+force_w_n = [0.0, 50.0, 0.0]
+"#;
+    let study = Study::from_toml_str(text, "events.toml").unwrap();
+    assert!(study.runs().iter().all(|r| r.scenario.events.len() == 1));
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("events");
+    let episode = |s: &pacc_sim::scenario::Scenario, run_dir: &Path| {
+        let mut summary = fake_summary(s, Outcome::Completed, [0.1, 0.02, 0.05], None, None);
+        let mut metrics = pacc_metrics::events::EventMetrics {
+            recovery_time_s: Some(1.25),
+            recovered: true,
+            arm_peak_excursion_rad: Some([0.2, 0.01, 0.1]),
+            ..Default::default()
+        };
+        metrics.zmp.min_m = Some(0.012);
+        summary.events = vec![pacc_sim::summary::EventSummary {
+            kind: "push".into(),
+            start_s: 4.0,
+            duration_s: 0.1,
+            metrics,
+        }];
+        std::fs::create_dir_all(run_dir).unwrap();
+        summary.write(&run_dir.join("summary.json")).unwrap();
+        Ok(summary)
+    };
+    let options = pacc_runner::study::SweepOptions {
+        jobs: 1,
+        shard: pacc_runner::study::Shard::ALL,
+    };
+    pacc_runner::study::sweep_with(&study, &out, options, &episode, &mut |_| {}, &mut |_| {})
+        .unwrap();
+    let table = std::fs::read_to_string(out.join("events.csv")).unwrap();
+    let lines: Vec<&str> = table.lines().collect();
+    assert_eq!(lines.len(), 1 + 4, "{table}");
+    assert!(lines[0].starts_with("name,gait,payload_kg,arm,controller,repetition,event,kind"));
+    assert!(
+        lines[1].starts_with("cdc_2kg_D_r0,cdc,2,D,pacc,0,0,push,4,0.1,0.012,"),
+        "{}",
+        lines[1]
+    );
+    assert!(
+        lines[1].contains(",1.25,true,0.2,0.01,0.1,false,0,completed"),
+        "{}",
+        lines[1]
+    );
 }
