@@ -188,4 +188,13 @@ force_w_n = [0.0, 50.0, 0.0]
         "{}",
         lines[1]
     );
+    // The report's section: per condition, the means over the repetitions.
+    let r = report(&out);
+    let md = std::fs::read_to_string(out.join("report/report.md"))
+        .unwrap_or_else(|e| panic!("{e}: {r:?}"));
+    assert!(md.contains("## Disturbance events"), "{md}");
+    assert!(
+        md.contains("| cdc | 2 | D | pacc | push 4 s | 0.012 m | - | 2/2 | 1.250 s | 0.200 rad | 0.100 rad |"),
+        "{md}"
+    );
 }

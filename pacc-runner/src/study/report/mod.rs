@@ -22,6 +22,7 @@
 //! - in `report.md`, where the presets sit and the tuning guide.
 
 mod envelope;
+mod events;
 mod figures;
 mod font;
 pub mod grid;
@@ -581,6 +582,9 @@ fn markdown(
             "The study runs no preset (`arms`): the D vs UD figures and the design map are left \
              out.\n"
         );
+        if let Some(section) = events::section(groups) {
+            md.push_str(&section);
+        }
         md.push_str(&conditions_table(groups));
         return md;
     }
@@ -678,6 +682,9 @@ fn markdown(
         md.push_str(&section);
     }
     if let Some(section) = settling::section(study, groups) {
+        md.push_str(&section);
+    }
+    if let Some(section) = events::section(groups) {
         md.push_str(&section);
     }
     md.push_str(&conditions_table(groups));
