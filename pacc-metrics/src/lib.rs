@@ -111,7 +111,7 @@ pub use arm_response::{
     INPUT_CHANNEL_COUNT, MASS_SYMMETRY_TOLERANCE,
 };
 pub use error::{MetricsError, RangeError};
-pub use repetition::{DesignDelta, RepetitionStats, SummaryMetric};
+pub use repetition::{DesignDelta, RepetitionStats, SummaryMetric, WelchTest};
 pub use run::{
     MetricsSample, PressureSample, RunMetrics, RunMetricsConfig, RunSummaryMetrics, SampleClass,
     DEFAULT_NEAR_BOUNDARY_MARGIN_M, DEFAULT_VIOLATION_MARGIN_M,

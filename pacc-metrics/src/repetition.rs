@@ -219,7 +219,9 @@ impl RepetitionStats {
     }
 }
 
-/// One design-map cell: `delta = ud.mean - d.mean` for one gait and payload.
+/// One design-map cell: `delta = ud.mean - d.mean` for one gait and payload, with Welch's
+/// unequal-variance t interval and test (the D and UD runs have their own seeds, so the
+/// comparison is unpaired).
 ///
 /// ```
 /// use pacc_metrics::{DesignDelta, RepetitionStats};
@@ -227,6 +229,9 @@ impl RepetitionStats {
 /// let d = RepetitionStats::from_values("a13_rad", [0.10, 0.11, 0.12])?;
 /// let cell = DesignDelta::new(ud, d);
 /// assert!((cell.delta - 0.21).abs() < 1e-12);
+/// let welch = cell.welch.unwrap();
+/// let (lo, hi) = welch.ci95;
+/// assert!(lo > 0.15 && hi < 0.27 && welch.p_value < 0.001);
 /// # Ok::<(), pacc_metrics::MetricsError>(())
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -240,6 +245,41 @@ pub struct DesignDelta {
     /// Standard error of `delta`, `sqrt(s_ud^2 / n_ud + s_d^2 / n_d)`; `None` when either side
     /// has fewer than two repetitions.
     pub delta_std_error: Option<f64>,
+    /// Welch's t interval and test of `delta` (`None` when either side has fewer than two
+    /// repetitions, or both have no spread).
+    #[serde(default)]
+    pub welch: Option<WelchTest>,
+}
+
+/// Welch's t interval and test of a difference of two means.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct WelchTest {
+    /// Welch-Satterthwaite degrees of freedom.
+    pub dof: f64,
+    /// 95 % confidence interval of the difference, in the metric's unit.
+    pub ci95: (f64, f64),
+    /// Two-sided p-value of "no difference".
+    pub p_value: f64,
+}
+
+impl WelchTest {
+    /// The test of `delta` with the two sides' variances of the mean `v_a = s_a^2 / n_a`.
+    fn new(delta: f64, a: &RepetitionStats, b: &RepetitionStats) -> Option<Self> {
+        let (sa, sb) = (a.std_sample?, b.std_sample?);
+        let (va, vb) = (sa * sa / a.n as f64, sb * sb / b.n as f64);
+        let se2 = va + vb;
+        if !(se2 > 0.0 && se2.is_finite()) {
+            return None;
+        }
+        let dof = se2 * se2 / (va * va / (a.n as f64 - 1.0) + vb * vb / (b.n as f64 - 1.0));
+        let se = se2.sqrt();
+        let half = crate::stats::student_t_critical(0.95, dof) * se;
+        Some(WelchTest {
+            dof,
+            ci95: (delta - half, delta + half),
+            p_value: crate::stats::student_t_two_sided_p(delta / se, dof),
+        })
+    }
 }
 
 impl DesignDelta {
@@ -251,11 +291,13 @@ impl DesignDelta {
             }
             _ => None,
         };
+        let delta = ud.mean - d.mean;
         Self {
             ud,
             d,
-            delta: ud.mean - d.mean,
+            delta,
             delta_std_error,
+            welch: WelchTest::new(delta, &ud, &d),
         }
     }
 

@@ -198,8 +198,132 @@ impl FractionBelow {
     }
 }
 
+/// `ln Γ(x)` for `x > 0` (Lanczos approximation, g = 7, nine coefficients; relative error
+/// below 1e-13 on the range the t distribution needs).
+fn ln_gamma(x: f64) -> f64 {
+    const C: [f64; 9] = [
+        0.999_999_999_999_809_9,
+        676.520_368_121_885_1,
+        -1_259.139_216_722_402_8,
+        771.323_428_777_653_1,
+        -176.615_029_162_140_6,
+        12.507_343_278_686_905,
+        -0.138_571_095_265_720_12,
+        9.984_369_578_019_572e-6,
+        1.505_632_735_149_311_6e-7,
+    ];
+    if x < 0.5 {
+        // Reflection: Γ(x) Γ(1 - x) = π / sin(π x).
+        return (std::f64::consts::PI / (std::f64::consts::PI * x).sin()).ln() - ln_gamma(1.0 - x);
+    }
+    let x = x - 1.0;
+    let mut a = C[0];
+    let t = x + 7.5;
+    for (i, c) in C.iter().enumerate().skip(1) {
+        a += c / (x + i as f64);
+    }
+    0.5 * (2.0 * std::f64::consts::PI).ln() + (x + 0.5) * t.ln() - t + a.ln()
+}
+
+/// The regularised incomplete beta function `I_x(a, b)` (continued fraction, modified Lentz).
+fn incomplete_beta(x: f64, a: f64, b: f64) -> f64 {
+    if x <= 0.0 {
+        return 0.0;
+    }
+    if x >= 1.0 {
+        return 1.0;
+    }
+    let front =
+        (ln_gamma(a + b) - ln_gamma(a) - ln_gamma(b) + a * x.ln() + b * (1.0 - x).ln()).exp();
+    // The fraction converges fast for x < (a + 1) / (a + b + 2); use the symmetry otherwise.
+    if x > (a + 1.0) / (a + b + 2.0) {
+        return 1.0 - incomplete_beta(1.0 - x, b, a);
+    }
+    const TINY: f64 = 1e-300;
+    let (mut c, mut d) = (1.0, 1.0 - (a + b) * x / (a + 1.0));
+    d = if d.abs() < TINY { TINY } else { d };
+    d = 1.0 / d;
+    let mut f = d;
+    for m in 1..300 {
+        let m = m as f64;
+        for num in [
+            m * (b - m) * x / ((a + 2.0 * m - 1.0) * (a + 2.0 * m)),
+            -(a + m) * (a + b + m) * x / ((a + 2.0 * m) * (a + 2.0 * m + 1.0)),
+        ] {
+            d = 1.0 + num * d;
+            d = if d.abs() < TINY { TINY } else { d };
+            c = 1.0 + num / c;
+            c = if c.abs() < TINY { TINY } else { c };
+            d = 1.0 / d;
+            f *= c * d;
+        }
+        if (c * d - 1.0).abs() < 1e-15 {
+            break;
+        }
+    }
+    front * f / a
+}
+
+/// Two-sided p-value of Student's t statistic `t` with `dof` degrees of freedom (`dof > 0`):
+/// the probability of a |T| at least as large under the null hypothesis.
+///
+/// ```
+/// use pacc_metrics::stats::student_t_two_sided_p;
+/// assert!((student_t_two_sided_p(2.0, 10.0) - 0.073388).abs() < 1e-6);
+/// assert!((student_t_two_sided_p(0.0, 3.0) - 1.0).abs() < 1e-12);
+/// ```
+pub fn student_t_two_sided_p(t: f64, dof: f64) -> f64 {
+    if !(t.is_finite() && dof > 0.0) {
+        return f64::NAN;
+    }
+    incomplete_beta(dof / (dof + t * t), 0.5 * dof, 0.5)
+}
+
+/// The `t` with a two-sided p-value of `1 - level` (e.g. `level = 0.95`: the 97.5 % quantile)
+/// for `dof > 0` degrees of freedom, by bisection to 1e-10.
+///
+/// ```
+/// use pacc_metrics::stats::student_t_critical;
+/// assert!((student_t_critical(0.95, 2.0) - 4.302653).abs() < 1e-6);
+/// assert!((student_t_critical(0.95, 1e6) - 1.959966).abs() < 1e-5);
+/// ```
+pub fn student_t_critical(level: f64, dof: f64) -> f64 {
+    if !(level > 0.0 && level < 1.0 && dof > 0.0) {
+        return f64::NAN;
+    }
+    let (mut lo, mut hi) = (0.0_f64, 1e4_f64);
+    while hi - lo > 1e-10 * hi.max(1.0) {
+        let mid = 0.5 * (lo + hi);
+        if student_t_two_sided_p(mid, dof) > 1.0 - level {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn student_t_matches_tabulated_values() {
+        for (dof, t) in [
+            (1.0, 12.706205),
+            (4.0, 2.776445),
+            (10.0, 2.228139),
+            (30.0, 2.042272),
+        ] {
+            assert!((student_t_critical(0.95, dof) - t).abs() < 1e-5, "{dof}");
+        }
+        assert!((student_t_critical(0.99, 5.0) - 4.032143).abs() < 1e-5);
+        assert!((student_t_two_sided_p(3.0, 2.0) - 0.095466).abs() < 1e-5);
+        // Fractional degrees of freedom (Welch) lie between their neighbours.
+        let t = student_t_critical(0.95, 3.5);
+        assert!(t < student_t_critical(0.95, 3.0) && t > student_t_critical(0.95, 4.0));
+        assert!(student_t_two_sided_p(f64::NAN, 3.0).is_nan());
+        assert!(student_t_critical(0.95, 0.0).is_nan());
+    }
+
     use super::*;
     use proptest::prelude::*;
 

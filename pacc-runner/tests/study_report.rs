@@ -220,7 +220,11 @@ fn report_draws_every_panel_from_summaries_and_logs() {
     // Percentages of time to 0.01 percentage point.
     assert!(md.contains("| bdc | +10.50 |"), "{md}");
     // cdc 5 kg UD keeps only its completed repetition (31.0): Delta = 31.0 - 20.5.
-    assert!(md.contains("| cdc | +10.00 ± 0.71 | +10.50 |"), "{md}");
+    // With it, Welch's interval and p-value of the two-repetition side.
+    assert!(
+        md.contains("| cdc | +10.00 ± 0.71 [+6.96, +13.04] p = 0.0050 | +10.50 |"),
+        "{md}"
+    );
     assert!(
         md.contains("| trot | +0.2000 ± 0.0000 | +0.2000 ± 0.0000 |"),
         "{md}"

@@ -512,18 +512,41 @@ fn mean_std(s: Option<RepetitionStats>, metric: SummaryMetric) -> String {
     }
 }
 
-/// A signed difference with its standard error, at the metric's precision, never "-0".
-fn signed(delta: f64, std_error: Option<f64>, metric: SummaryMetric) -> String {
+/// A signed number at the metric's precision, never "-0".
+fn signed_number(v: f64, metric: SummaryMetric) -> String {
     let d = decimals(metric);
-    let text = figures::format_number(delta, d);
-    let text = if delta > 0.0 && text != figures::format_number(0.0, d) {
+    let text = figures::format_number(v, d);
+    if v > 0.0 && text != figures::format_number(0.0, d) {
         format!("+{text}")
     } else {
         text
-    };
-    match std_error {
-        Some(se) => format!("{text} ± {}", figures::format_number(se, d)),
-        None => text,
+    }
+}
+
+/// A design-map difference with its standard error, Welch's 95 % interval and p-value.
+fn signed(delta: &DesignDelta, metric: SummaryMetric) -> String {
+    let text = signed_number(delta.delta, metric);
+    match (delta.delta_std_error, delta.welch) {
+        (Some(se), Some(w)) => format!(
+            "{text} ± {} [{}, {}] p = {}",
+            figures::format_number(se, decimals(metric)),
+            signed_number(w.ci95.0, metric),
+            signed_number(w.ci95.1, metric),
+            format_p(w.p_value)
+        ),
+        (Some(se), None) => format!("{text} ± {}", figures::format_number(se, decimals(metric))),
+        _ => text,
+    }
+}
+
+/// A p-value with two significant digits (`< 0.001` below it).
+fn format_p(p: f64) -> String {
+    if p < 0.001 {
+        "< 0.001".into()
+    } else if p < 0.01 {
+        format!("{p:.4}")
+    } else {
+        format!("{p:.2}")
     }
 }
 
@@ -618,7 +641,12 @@ fn markdown(
     }
     let _ = writeln!(
         md,
-        "## Design map values (Delta = UD - D, ± standard error)\n"
+        "## Design map values\n\nEach cell: Delta = UD - D of the repetition means, ± its \
+         standard error, [Welch's 95 % confidence interval] and Welch's two-sided p-value of \
+         \"no difference\". The D and UD runs have their own seeds, so the comparison is \
+         unpaired; with {} repetitions a side the interval is wide, and a p-value is one test \
+         among the map's many cells (no correction for multiple comparisons).\n",
+        study.spec.repetitions
     );
     let stability = if crawls(study).is_empty() {
         Vec::new()
@@ -651,7 +679,7 @@ fn markdown(
             for &p in &study.spec.payloads_kg {
                 let cell = match lookup.delta(g, p, metric) {
                     None => "n/a".to_string(),
-                    Some(d) => signed(d.delta, d.delta_std_error, metric),
+                    Some(d) => signed(&d, metric),
                 };
                 let _ = write!(row, " {cell} |");
             }
