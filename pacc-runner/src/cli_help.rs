@@ -16,7 +16,7 @@ Examples:
   # Live at half speed on another port
   pacc-runner scenarios/cdc_2kg.toml --live --live-port 9000 --realtime-factor 0.5
 
-Study commands: pacc-runner sweep|merge|report --help
+Study commands: pacc-runner sweep|merge|report --help; videos of runs: pacc-runner render --help
 
 Exit codes (the same for every command; README, \"Exit codes and files on disk\"):
   0        completed (sweep: every run of the plan; merge, report, --dry-run: done)
@@ -80,6 +80,36 @@ Environment:
 Exit codes: 0 done, 1 a run ended early or failed, 2 refused before anything ran (input,
 output folder, lock), 3 a file could not be written, 130/143 SIGINT/SIGTERM (`pacc-runner
 --help` lists them in full).";
+
+/// Shown after `pacc-runner render --help`.
+pub const RENDER_HELP: &str = "\
+Each frame: the run's name, the time and the ZMP margin (orange below 0.04 m, red below 0);
+a side view (x-z, the robot seen from its right, walking to the right) and a top view (x-y)
+that follow the trunk, with the support polygon (blue), the ZMP (red) and the hook force
+(purple arrow from the hook: 1 cm/N in the side view, its horizontal part 5 cm/N in the top
+view). Videos play at real time: round((to - from) * fps) frames.
+
+Examples:
+  # A 10 s window of a run, 1280x720 at 30 fps
+  pacc-runner render out/cdc_2kg --from 10 --to 20 --out cdc_2kg.mp4
+  # Damped against underdamped arm, side by side, as a small GIF
+  pacc-runner render out/study/runs/cc_5kg_D_pacc_r0 --beside out/study/runs/cc_5kg_UD_pacc_r0 \\
+    --from 20 --to 26 --width 960 --height 360 --fps 15 --out cc_5kg_D_vs_UD.gif
+  # One frame at t = 20 s as a PNG (no ffmpeg needed)
+  pacc-runner render out/cdc_2kg/run.mcap --still 20 --out cdc_2kg.png
+
+Videos are encoded by the system's ffmpeg (Debian: apt-get install --no-install-recommends
+ffmpeg; scripts/setup.sh installs it). ffmpeg writes a hidden .<name>.partial beside the
+output, renamed into place once it has finished: a failure leaves nothing under that name.
+
+Environment:
+  PACC_FFMPEG       the ffmpeg program [default: ffmpeg on the PATH]
+  PACC_REPORT_FONT  a .ttf/.otf file for the text [default: the first found of DejaVu Sans,
+                    Liberation Sans, FreeSans (Linux), Arial (macOS)]
+
+Exit codes: 0 done; 2 refused, nothing written (unknown extension, odd MP4 size, a window
+outside the log's time range, a log without the needed channels, ffmpeg missing); 3 the
+file could not be written (ffmpeg failed, full disk).";
 
 /// One line a run: matrix position, name, seed, state; then a count per state.
 pub fn print_dry_run(study: &Study, out: &Path, planned: &[PlannedRun<'_>]) {

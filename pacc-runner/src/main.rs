@@ -6,6 +6,8 @@
 //! pacc-runner sweep scenarios/study.toml [--out DIR] [--jobs N] [--shard I/N] [--dry-run]
 //! pacc-runner merge DIR... --out DIR
 //! pacc-runner report DIR
+//! pacc-runner render RUN_DIR --out run.mp4 [--from S] [--to S] [--width PX] [--height PX]
+//!     [--fps N] [--beside OTHER_RUN_DIR] [--still T]
 //! ```
 //!
 //! Exit codes (README, "Exit codes and files on disk"): 0 = every run completed (or the command
@@ -190,6 +192,42 @@ enum StudyCommand {
         /// Study output folder.
         dir: PathBuf,
     },
+    /// Draw a run's log into a video (.mp4, .gif) or a still (.png): the robot in a side and
+    /// a top view, the support polygon, the ZMP and the hook force, the time and the ZMP
+    /// margin on each frame; two runs side by side with --beside.
+    #[command(after_help = cli_help::RENDER_HELP)]
+    Render(RenderArgs),
+}
+
+/// The arguments of `render`.
+#[derive(clap::Args, Debug)]
+struct RenderArgs {
+    /// A run's output folder (holding run.mcap), or the .mcap file itself.
+    run: PathBuf,
+    /// Output file: .mp4 (H.264) or .gif by its extension; .png with --still.
+    #[arg(long)]
+    out: PathBuf,
+    /// Start of the window, simulation time in s [default: the log's start].
+    #[arg(long, value_name = "S", conflicts_with = "still")]
+    from: Option<f64>,
+    /// End of the window, simulation time in s [default: the log's end].
+    #[arg(long, value_name = "S", conflicts_with = "still")]
+    to: Option<f64>,
+    /// Frame width in pixels, in [160, 7680] (even for .mp4).
+    #[arg(long, value_name = "PX", default_value_t = 1280)]
+    width: u32,
+    /// Frame height in pixels, in [160, 7680] (even for .mp4).
+    #[arg(long, value_name = "PX", default_value_t = 720)]
+    height: u32,
+    /// Frames per simulated second, in [1, 120] (the video plays at real time).
+    #[arg(long, value_name = "N", default_value_t = 30, conflicts_with = "still")]
+    fps: u32,
+    /// A second run drawn beside the first (right half), at the same scale and times.
+    #[arg(long, value_name = "OTHER_RUN_DIR")]
+    beside: Option<PathBuf>,
+    /// Draw one frame at this simulation time (s) into a .png instead of a video (no ffmpeg).
+    #[arg(long, value_name = "T")]
+    still: Option<f64>,
 }
 
 /// The arguments of the single-run form.
@@ -453,6 +491,7 @@ fn study_main(command: &StudyCommand) -> ExitCode {
         }
         StudyCommand::Merge { dirs, out } => merge_main(dirs, out),
         StudyCommand::Report { dir } => report_main(dir),
+        StudyCommand::Render(args) => return render_main(args),
     };
     match result {
         Ok(code) => code,
@@ -666,4 +705,65 @@ fn report_main(dir: &std::path::Path) -> Result<ExitCode, study::StudyError> {
         return Ok(ExitCode::from(1));
     }
     Ok(ExitCode::SUCCESS)
+}
+
+fn render_main(args: &RenderArgs) -> ExitCode {
+    use pacc_runner::render::{render_still, render_video, RenderError, VideoOptions};
+    let mut runs = vec![args.run.as_path()];
+    if let Some(other) = &args.beside {
+        runs.push(other.as_path());
+    }
+    let result = match args.still {
+        Some(t) => render_still(&runs, t, &args.out, (args.width, args.height)),
+        None => {
+            let options = VideoOptions {
+                from_s: args.from,
+                to_s: args.to,
+                width_px: args.width,
+                height_px: args.height,
+                fps: args.fps,
+            };
+            let bar = std::io::stderr().is_terminal().then(|| {
+                let b = ProgressBar::new(0);
+                b.set_style(
+                    ProgressStyle::with_template("frames [{bar:40}] {pos}/{len} eta {eta}")
+                        .expect("valid template")
+                        .progress_chars("=> "),
+                );
+                b
+            });
+            let mut progress = |done: usize, total: usize| {
+                if let Some(b) = &bar {
+                    b.set_length(total as u64);
+                    b.set_position(done as u64);
+                }
+            };
+            let r = render_video(&runs, &args.out, &options, &mut progress);
+            if let Some(b) = &bar {
+                b.finish_and_clear();
+            }
+            r
+        }
+    };
+    match result {
+        Ok(r) => {
+            println!(
+                "{}: {} frame(s), {}x{} px, t = {:.3}..{:.3} s",
+                shown(&r.path),
+                r.frames,
+                r.size_px.0,
+                r.size_px.1,
+                r.window_s.0,
+                r.window_s.1
+            );
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            console::error(&e);
+            ExitCode::from(match e {
+                RenderError::Output { .. } => EXIT_WRITE_FAILED,
+                RenderError::Refused(_) | RenderError::FfmpegMissing { .. } => EXIT_REFUSED,
+            })
+        }
+    }
 }

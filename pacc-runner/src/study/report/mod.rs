@@ -36,6 +36,7 @@ pub use figures::{
     MarkerShape, ScatterFigure, ScatterPanel, ScatterSeries, SeriesStyle, TimePanel,
     TimeSeriesFigure,
 };
+pub(crate) use font::ensure_font;
 pub use font::{font_path, FONT_ENV};
 pub use robustness::{robustness_table, RobustnessRow};
 pub use timeseries::{read_time_series, RunTimeSeries};
