@@ -125,24 +125,18 @@ fn margin_text(margin_m: Option<f64>) -> (String, &'static RGBColor) {
     }
 }
 
-/// Draws the run `log` at `t_s` into `area` (a whole frame, or half of one beside another
-/// run), with `extent` the views' fixed extent and `frame_height_px` the frame's height (text
-/// sizes follow it).
+/// Draws the run `log` at `t_s` into `area` (a whole frame but its key, or half of it beside
+/// another run), with `extent` the views' fixed extent and `f` the text size (pixels).
 pub fn draw_run<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     log: &RunLog,
     t_s: f64,
     extent: &Extent,
-    frame_height_px: u32,
+    f: u32,
 ) -> DrawResult {
-    let f = font_px(frame_height_px);
-    let h = area.dim_in_pixel().1;
     let header_h = (f as f64 * 2.7) as u32;
-    let key_h = (f as f64 * 1.7) as u32;
-    let (header, rest) = area.split_vertically(header_h);
-    let (body, key) = rest.split_vertically(h.saturating_sub(header_h + key_h));
+    let (header, body) = area.split_vertically(header_h);
     draw_header(&header, log, t_s, f)?;
-    draw_key(&key, f)?;
     let (bw, bh) = body.dim_in_pixel();
     let (side, top) = if bw as f64 >= 1.6 * bh as f64 {
         body.split_horizontally(bw / 2)
@@ -211,10 +205,15 @@ fn draw_key<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, f: u32) -> DrawRe
     let pad = (f / 2) as i32;
     let left = Pos::new(HPos::Left, VPos::Center);
     let y = (area.dim_in_pixel().1 / 2) as i32;
+    let force_key = format!(
+        "hook force (side {} cm/N, top {} cm/N)",
+        SIDE_FORCE_M_PER_N * 100.0,
+        TOP_FORCE_M_PER_N * 100.0
+    );
     let items = [
         ("support polygon", &SUPPORT),
         ("ZMP", &ZMP),
-        ("hook force (side 1 cm/N, top 5 cm/N horizontal)", &FORCE),
+        (force_key.as_str(), &FORCE),
         ("margin < 0.04 m", &NEAR),
     ];
     let mut x = pad;
@@ -500,7 +499,8 @@ fn draw_arrow<DB: DrawingBackend>(
     Ok(())
 }
 
-/// Draws one frame: the runs side by side (one or two), each in its own panel, at `t_s`.
+/// Draws one frame: the runs side by side (one or two), each in its own panel, at `t_s`, and
+/// the key across the bottom.
 pub fn draw_frame<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     runs: &[&RunLog],
@@ -509,18 +509,21 @@ pub fn draw_frame<DB: DrawingBackend>(
 ) -> DrawResult {
     root.fill(&WHITE).map_err(e)?;
     let (w, h) = root.dim_in_pixel();
+    let f = font_px(h);
+    let key_h = (f as f64 * 1.7) as u32;
+    let (body, key) = root.split_vertically(h.saturating_sub(key_h));
     let n = runs.len().max(1) as u32;
-    let panels = root.split_evenly((1, n as usize));
+    let panels = body.split_evenly((1, n as usize));
     for (panel, log) in panels.iter().zip(runs) {
-        draw_run(panel, log, t_s, extent, h)?;
+        draw_run(panel, log, t_s, extent, f)?;
     }
     for k in 1..n {
         let x = (k * w / n) as i32;
         root.draw(&PathElement::new(
-            vec![(x, 0), (x, h as i32)],
+            vec![(x, 0), (x, h.saturating_sub(key_h) as i32)],
             GROUND.stroke_width(2),
         ))
         .map_err(e)?;
     }
-    Ok(())
+    draw_key(&key, f)
 }
