@@ -4,6 +4,8 @@
 # TrueType font for the report figures.
 set -euo pipefail
 pkgs=(libmujoco-dev libclang-dev clang python3 python3-venv python3-pip fonts-dejavu-core)
+# ffmpeg encodes the videos of `pacc-runner render` (and its tests decode them with ffprobe).
+pkgs+=(ffmpeg)
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
