@@ -94,7 +94,7 @@ Examples:
   pacc-runner render out/cdc_2kg --from 10 --to 20 --out cdc_2kg.mp4
   # Damped against underdamped arm, side by side, as a small GIF
   pacc-runner render out/study/runs/cc_5kg_D_pacc_r0 --beside out/study/runs/cc_5kg_UD_pacc_r0 \\
-    --from 20 --to 26 --width 960 --height 360 --fps 15 --out cc_5kg_D_vs_UD.gif
+    --from 20 --to 26 --width 960 --height 540 --fps 15 --out cc_5kg_D_vs_UD.gif
   # One frame at t = 20 s as a PNG (no ffmpeg needed)
   pacc-runner render out/cdc_2kg/run.mcap --still 20 --out cdc_2kg.png
 

@@ -300,6 +300,16 @@ fn every_help_has_examples_and_names_the_environment_it_reads() {
             vec!["report", "--help"],
             vec!["Examples:", "PACC_REPORT_FONT"],
         ),
+        (
+            vec!["render", "--help"],
+            vec![
+                "Examples:",
+                "--beside",
+                "--still",
+                "PACC_FFMPEG",
+                "PACC_REPORT_FONT",
+            ],
+        ),
     ] {
         let out = runner(&args, dir.path());
         assert!(out.status.success(), "{args:?}");
