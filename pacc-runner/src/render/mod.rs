@@ -66,7 +66,7 @@ impl std::fmt::Display for RenderError {
             ),
             RenderError::Output { path, message } => write!(
                 f,
-                "{}: the video could not be written: {message}; nothing was left under that name",
+                "{}: could not be written: {message}; nothing was left under that name",
                 path.display()
             ),
         }
@@ -214,9 +214,10 @@ fn check_window(logs: &[RunLog], from_s: f64, to_s: f64) -> Result<(), RenderErr
 /// The views' extent for `logs` over `[from, to]`: one for all runs, so that two runs beside
 /// each other are drawn at the same scale.
 fn extent_of(logs: &[RunLog], from_s: f64, to_s: f64) -> Extent {
-    const SAMPLES: usize = 24;
-    let times: Vec<f64> = (0..SAMPLES)
-        .map(|k| from_s + (to_s - from_s) * k as f64 / (SAMPLES - 1) as f64)
+    // Two instants a second (24 to 240), so that a swinging payload stays in the picture.
+    let samples = ((to_s - from_s) * 2.0).clamp(24.0, 240.0) as usize;
+    let times: Vec<f64> = (0..samples)
+        .map(|k| from_s + (to_s - from_s) * k as f64 / (samples - 1) as f64)
         .collect();
     logs.iter()
         .map(|l| Extent::of_run(l, &times))
