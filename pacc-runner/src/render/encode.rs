@@ -5,7 +5,8 @@
 //! ffmpeg writes a hidden file beside the output (`.<name>.partial`), renamed to the output's
 //! name once ffmpeg has finished without an error: a failing or interrupted encoding never
 //! leaves a half-written file under the final name (the hidden file is removed on every error;
-//! only a killed process leaves it, and the next render of that name replaces it).
+//! only a process stopped by a signal (Ctrl-C, `kill`) leaves it, and the next render of that
+//! name replaces it).
 
 use super::RenderError;
 use std::ffi::OsString;
