@@ -155,16 +155,7 @@ impl EventSpec {
     ) -> Result<(), KeyError> {
         let key = |field: &str| format!("events[{index}].{field}");
         let range = |field: &str, v: f64, lo: f64, hi: f64, lo_open: bool| {
-            let ok = v.is_finite() && (if lo_open { v > lo } else { v >= lo }) && v <= hi;
-            if ok {
-                Ok(())
-            } else {
-                let l = if lo_open { "(" } else { "[" };
-                Err(KeyError::new(
-                    key(field),
-                    format!("value {v} is out of range, expected {l}{lo}, {hi}]"),
-                ))
-            }
+            crate::scenario::range(&key(field), v, lo, hi, lo_open)
         };
         let start_s = self.start_s();
         if !(start_s.is_finite() && (0.0..run_duration_s).contains(&start_s)) {

@@ -177,6 +177,20 @@ impl fmt::Display for KeyError {
 
 impl std::error::Error for KeyError {}
 
+/// Checks that `v` lies in `[lo, hi]` (`(lo, hi]` with `lo_open`); the error names `key`.
+pub(crate) fn range(key: &str, v: f64, lo: f64, hi: f64, lo_open: bool) -> Result<(), KeyError> {
+    let ok = v.is_finite() && (if lo_open { v > lo } else { v >= lo }) && v <= hi;
+    if ok {
+        Ok(())
+    } else {
+        let l = if lo_open { "(" } else { "[" };
+        Err(KeyError::new(
+            key,
+            format!("value {v} is out of range, expected {l}{lo}, {hi}]"),
+        ))
+    }
+}
+
 /// A validated scenario.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -606,18 +620,6 @@ impl Scenario {
         }
         if self.seed > MAX_SEED {
             return Err(KeyError::new("seed", seed_range_message(self.seed)));
-        }
-        fn range(key: &str, v: f64, lo: f64, hi: f64, lo_open: bool) -> Result<(), KeyError> {
-            let ok = v.is_finite() && (if lo_open { v > lo } else { v >= lo }) && v <= hi;
-            if ok {
-                Ok(())
-            } else {
-                let l = if lo_open { "(" } else { "[" };
-                Err(KeyError::new(
-                    key,
-                    format!("value {v} is out of range, expected {l}{lo}, {hi}]"),
-                ))
-            }
         }
         range("payload_kg", self.payload_kg, 0.0, 10.0, false)?;
         range("duration_s", self.duration_s, 0.0, 3600.0, true)?;

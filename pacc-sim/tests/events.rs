@@ -15,6 +15,18 @@ fn scenario(extra: &str) -> Scenario {
     s
 }
 
+/// Ends the episode, which must have completed.
+fn finish_completed(episode: Episode<'_>) -> pacc_sim::summary::RunSummary {
+    let summary = episode.finish();
+    assert_eq!(
+        summary.outcome,
+        Outcome::Completed,
+        "{}",
+        summary.outcome_detail
+    );
+    summary
+}
+
 fn distance(a: [f64; 2], b: [f64; 2]) -> f64 {
     (a[0] - b[0]).hypot(a[1] - b[1])
 }
@@ -72,13 +84,7 @@ fn a_push_enters_the_zmp_as_the_centre_of_pressure_shows() {
         with < 0.5 * quiet + 0.02,
         "ZMP with the push: {with} m (walking: {quiet} m)"
     );
-    let summary = episode.finish();
-    assert_eq!(
-        summary.outcome,
-        Outcome::Completed,
-        "{}",
-        summary.outcome_detail
-    );
+    let summary = finish_completed(episode);
     let event = &summary.events[0];
     assert_eq!(event.kind, "push");
     assert!(event.metrics.samples > 800, "{:?}", event.metrics);
@@ -114,13 +120,7 @@ fn a_dropped_payload_leaves_the_hook_unloaded() {
         (before_n - 2.0 * 9.81).abs() < 3.0,
         "hook force before: {before_n} N"
     );
-    let summary = episode.finish();
-    assert_eq!(
-        summary.outcome,
-        Outcome::Completed,
-        "{}",
-        summary.outcome_detail
-    );
+    let summary = finish_completed(episode);
     // The arm springs up when its load goes: its pitch joints move far from their mean.
     let peak = summary.events[0].metrics.arm_peak_excursion_rad.unwrap();
     assert!(peak[1] > 0.1, "{peak:?}");
