@@ -310,7 +310,8 @@ pub fn envelope_csv(spec: &PushEnvelopeSpec, points: &[EnvelopePoint]) -> String
             p.direction_deg,
             p.survived_n,
             p.failed_n.map_or(String::new(), |f| f.to_string()),
-            p.survived_n * spec.duration_s,
+            // Force x duration, to 1e-6 N s (no binary-fraction tail in the table).
+            (p.survived_n * spec.duration_s * 1e6).round() / 1e6,
             p.failed_outcome.map_or("", |o| o.as_str()),
             p.probes,
             p.problems.is_empty(),

@@ -103,7 +103,7 @@ pub struct PolarFigure {
 impl Figure for PolarFigure {
     fn size(&self) -> (u32, u32) {
         (
-            (560 * self.panels.len().max(1) as u32).max(900),
+            (640 * self.panels.len().max(1) as u32).max(1200),
             sz(22) + 40 + 620,
         )
     }
@@ -151,7 +151,8 @@ fn draw_polar_panel<DB: DrawingBackend>(
         area.draw(&PathElement::new(pts, GRID.stroke_width(1)))
             .map_err(e)?;
         let label = text_style(sz(11), Pos::new(HPos::Left, VPos::Bottom)).color(&KEY_INK);
-        let (x, y) = at(0.0, *ring);
+        // Along 22.5 deg (between ahead and 45 deg), clear of the spokes' labels.
+        let (x, y) = at(22.5, *ring);
         let text = if k == 3 {
             format!("{ring:.0} N")
         } else {
@@ -271,11 +272,11 @@ pub fn envelope_report(folder: &StudyFolder, dir: &Path) -> Result<ReportOutput,
         .collect();
     let figure = PolarFigure {
         title: format!(
-            "Largest push survived ({} s from t = {} s, force in N, seen from above)",
+            "Largest push survived, N ({} s at t = {} s; seen from above, ahead up)",
             spec.duration_s, spec.start_s
         ),
         key: format!(
-            "dot: bisection to {} N; ring: the largest force tried ({} N) was survived",
+            "dot: bracketed to {} N; ring: {} N survived",
             spec.resolution_n, spec.max_force_n
         ),
         series,
