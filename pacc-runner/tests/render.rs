@@ -23,9 +23,11 @@ fn runs() -> &'static (tempfile::TempDir, PathBuf, PathBuf) {
     RUNS.get_or_init(|| {
         let dir = tempfile::tempdir().unwrap();
         let base = std::fs::read_to_string(root().join("scenarios/cdc_2kg.toml")).unwrap();
+        // The UD run is pushed to the left from 1.2 s to 1.5 s (drawn as the push arrow).
         let ud = base
             .replace("name = \"cdc_2kg\"", "name = \"cdc_2kg_UD\"")
-            .replace("preset = \"damped\"", "preset = \"underdamped\"");
+            .replace("preset = \"damped\"", "preset = \"underdamped\"")
+            + "\n[[events]]\nkind = \"push\"\nstart_s = 1.2\nduration_s = 0.3\nforce_w_n = [0.0, 40.0, 0.0]\n";
         assert_ne!(ud, base, "the scenario's name and arm preset lines changed");
         let ud_file = dir.path().join("cdc_2kg_UD.toml");
         std::fs::write(&ud_file, ud).unwrap();
@@ -352,4 +354,16 @@ fn a_failing_ffmpeg_leaves_no_file_under_the_final_name() {
         assert!(text(&o).contains(name), "{}", text(&o));
         assert!(names(&videos).is_empty(), "{name}: {:?}", names(&videos));
     }
+}
+
+/// The log's `/disturbance` channel gives the push the video draws on the trunk, while it acts.
+#[test]
+fn a_runs_push_is_read_from_its_log() {
+    let (_, d, ud) = runs();
+    let pushed = pacc_runner::render::RunLog::read(&ud.join("run.mcap")).unwrap();
+    assert_eq!(pushed.push_at(1.0), [0.0; 3]);
+    assert_eq!(pushed.push_at(1.3), [0.0, 40.0, 0.0]);
+    assert_eq!(pushed.push_at(1.7), [0.0; 3]);
+    let calm = pacc_runner::render::RunLog::read(&d.join("run.mcap")).unwrap();
+    assert_eq!(calm.push_at(1.3), [0.0; 3]);
 }

@@ -21,6 +21,10 @@ const SUPPORT: RGBColor = RGBColor(26, 115, 242);
 const ZMP: RGBColor = RGBColor(220, 20, 20);
 /// Hook force arrow.
 const FORCE: RGBColor = RGBColor(160, 0, 170);
+/// An event's push on the trunk.
+const PUSH: RGBColor = RGBColor(0, 150, 140);
+/// Scale of the push arrow in both views, m per N (a 100 N push: 0.2 m).
+pub const PUSH_M_PER_N: f64 = 0.002;
 const GROUND: RGBColor = RGBColor(90, 90, 90);
 const GRID: RGBColor = RGBColor(225, 225, 225);
 const INK: RGBColor = RGBColor(20, 20, 20);
@@ -215,6 +219,7 @@ fn draw_key<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, f: u32) -> DrawRe
         ("ZMP", &ZMP),
         (force_key.as_str(), &FORCE),
         ("margin < 0.04 m", &NEAR),
+        ("push (0.2 cm/N)", &PUSH),
     ];
     let mut x = pad;
     for (label, color) in items {
@@ -398,7 +403,28 @@ fn draw_view<DB: DrawingBackend>(
         hook.hook_force_w_n[a] * scale,
         hook.hook_force_w_n[b] * scale,
     );
-    draw_arrow(&mut chart, tail, d, px(f as f64 * 0.6), (f / 6).max(2))?;
+    draw_arrow(
+        &mut chart,
+        tail,
+        d,
+        px(f as f64 * 0.6),
+        (f / 6).max(2),
+        &FORCE,
+    )?;
+    // An event's push, its head on the trunk's origin.
+    let push = log.push_at(t_s);
+    if push.iter().any(|p| *p != 0.0) {
+        let d = (push[a] * PUSH_M_PER_N, push[b] * PUSH_M_PER_N);
+        let tail = (trunk[a] - d.0, trunk[b] - d.1);
+        draw_arrow(
+            &mut chart,
+            tail,
+            d,
+            px(f as f64 * 0.8),
+            (f / 4).max(2),
+            &PUSH,
+        )?;
+    }
     // The view's name in its top-left corner.
     let name = match view {
         View::Side => "side (from the right)",
@@ -465,7 +491,7 @@ fn draw_robot<DB: DrawingBackend>(
     Ok(())
 }
 
-/// An arrow from `tail` along `d` (world metres), its head `head_m` long; nothing for a
+/// An arrow from `tail` along `d` (world metres) in `color`, its head `head_m` long; nothing for a
 /// non-finite or negligible vector.
 fn draw_arrow<DB: DrawingBackend>(
     chart: &mut Chart<'_, DB>,
@@ -473,6 +499,7 @@ fn draw_arrow<DB: DrawingBackend>(
     d: (f64, f64),
     head_m: f64,
     width_px: u32,
+    color: &RGBColor,
 ) -> DrawResult {
     let len = d.0.hypot(d.1);
     if !(len.is_finite() && tail.0.is_finite() && tail.1.is_finite()) || len < 0.25 * head_m {
@@ -487,13 +514,13 @@ fn draw_arrow<DB: DrawingBackend>(
     chart
         .draw_series([PathElement::new(
             vec![tail, base],
-            FORCE.stroke_width(width_px),
+            color.stroke_width(width_px),
         )])
         .map_err(e)?;
     chart
         .draw_series([Polygon::new(
             vec![tip, wing(1.0), wing(-1.0)],
-            FORCE.filled(),
+            color.filled(),
         )])
         .map_err(e)?;
     Ok(())

@@ -92,6 +92,8 @@ pub struct RunLog {
     zmp: Vec<ZmpSample>,
     arm: Vec<(f64, [f64; 3])>,
     hook_force: Vec<(f64, [f64; 3])>,
+    /// Pushes of the run's events on the trunk (`/disturbance`, in runs with events).
+    push_force: Vec<(f64, [f64; 3])>,
     /// First and last log time of `/tf` (s): the times the robot can be drawn at.
     pub range_s: (f64, f64),
 }
@@ -108,6 +110,12 @@ struct ZmpMsg {
 struct ArmMsg {
     time_s: f64,
     hook_pos_w_m: [Option<f64>; 3],
+}
+
+#[derive(Deserialize)]
+struct DisturbanceMsg {
+    time_s: f64,
+    push_force_w_n: [Option<f64>; 3],
 }
 
 #[derive(Deserialize)]
@@ -256,6 +264,7 @@ impl RunLog {
             zmp: Vec::new(),
             arm: Vec::new(),
             hook_force: Vec::new(),
+            push_force: Vec::new(),
             range_s: (0.0, 0.0),
         };
         // The metadata records sit outside the chunks: read them without a summary section,
@@ -365,6 +374,11 @@ impl RunLog {
                         .map_err(|e| json("pacc.HookForce", e))?;
                     log.hook_force.push((m.time_s, nan(m.hook_force_w_n)));
                 }
+                "/disturbance" => {
+                    let m: DisturbanceMsg = serde_json::from_slice(&message.data)
+                        .map_err(|e| json("pacc.Disturbance", e))?;
+                    log.push_force.push((m.time_s, nan(m.push_force_w_n)));
+                }
                 _ => {}
             }
         }
@@ -381,7 +395,7 @@ impl RunLog {
                 missing.join(", ")
             )));
         }
-        for samples in [&mut log.arm, &mut log.hook_force] {
+        for samples in [&mut log.arm, &mut log.hook_force, &mut log.push_force] {
             samples.sort_by(|a, b| a.0.total_cmp(&b.0));
         }
         log.zmp.sort_by(|a, b| a.time_s.total_cmp(&b.time_s));
@@ -486,6 +500,11 @@ impl RunLog {
             hook_pos_w_m: held(&self.arm, t_s, |s| s.0).map_or([f64::NAN; 3], |s| s.1),
             hook_force_w_n: held(&self.hook_force, t_s, |s| s.0).map_or([f64::NAN; 3], |s| s.1),
         }
+    }
+
+    /// The push of an event on the trunk held at `t_s`, world frame, N (zero without one).
+    pub fn push_at(&self, t_s: f64) -> [f64; 3] {
+        held(&self.push_force, t_s, |s| s.0).map_or([0.0; 3], |s| s.1)
     }
 
     /// The world points of every solid at `t_s`, in [`RunLog::solids`]' order (empty for a
