@@ -1383,18 +1383,22 @@ impl Figure for ScatterFigure {
                     )])
                     .map_err(e)?;
             }
+            // A dense panel (hundreds of points) draws smaller, lighter points, so that
+            // where they pile up shows as depth of colour instead of one blot.
+            let points: usize = panel.series.iter().map(|s| s.points.len()).sum();
+            let (radius, fill) = if points > 400 { (2, 0.35) } else { (3, 0.8) };
             for s in &panel.series {
                 let style = if s.filled {
-                    s.color.mix(0.8).filled()
+                    s.color.mix(fill).filled()
                 } else {
-                    s.color.stroke_width(1)
+                    s.color.mix(fill.max(0.6)).stroke_width(1)
                 };
                 chart
                     .draw_series(
                         s.points
                             .iter()
                             .filter(|(x, y)| *x > 0.0 && *y > 0.0)
-                            .map(|(x, y)| Circle::new((x.log10(), y.log10()), 3, style)),
+                            .map(|(x, y)| Circle::new((x.log10(), y.log10()), radius, style)),
                     )
                     .map_err(e)?;
             }

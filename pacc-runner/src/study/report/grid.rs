@@ -766,6 +766,57 @@ const GAIT_COLORS: [RGBColor; 4] = [
     RGBColor(148, 103, 189),
 ];
 
+/// The runs whose predicted RMS is off the simulated one by more than a factor of 2.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PredictionOutliers {
+    /// Runs compared.
+    pub runs: usize,
+    /// Runs predicted above twice the simulated RMS.
+    pub over: usize,
+    /// Runs predicted below half the simulated RMS.
+    pub under: usize,
+    /// The largest predicted / simulated ratio, with its gait and predicted RMS (rad).
+    pub worst: Option<(f64, String, f64)>,
+}
+
+impl PredictionOutliers {
+    /// One line for the figure's panel and the report.
+    pub fn text(&self) -> String {
+        let worst = self.worst.as_ref().map_or(String::new(), |(r, g, p)| {
+            format!(
+                ", largest {} ({g}, predicted {} rad)",
+                format_number(*r, 1),
+                format_number(*p, 3)
+            )
+        });
+        format!(
+            "{} of {} runs > 2x, {} < 0.5x{worst}",
+            self.over, self.runs, self.under
+        )
+    }
+}
+
+/// Counts the (gait, simulated, predicted) RMS pairs off by more than a factor of 2.
+pub fn prediction_outliers(rms: &[(String, f64, f64)]) -> PredictionOutliers {
+    let valid = rms.iter().filter(|(_, m, p)| *m > 0.0 && p.is_finite());
+    let mut out = PredictionOutliers {
+        runs: 0,
+        over: 0,
+        under: 0,
+        worst: None,
+    };
+    for (gait, m, p) in valid {
+        let ratio = p / m;
+        out.runs += 1;
+        out.over += usize::from(ratio > 2.0);
+        out.under += usize::from(ratio < 0.5);
+        if out.worst.as_ref().is_none_or(|(r, _, _)| ratio > *r) {
+            out.worst = Some((ratio, gait.clone(), *p));
+        }
+    }
+    out
+}
+
 /// Predicted against simulated RMS of q1 and q3, one point a run, coloured by gait.
 pub fn prediction_figure(study: &Study, pred: &[JointPrediction; 2]) -> ScatterFigure {
     let panels = pred
@@ -775,6 +826,7 @@ pub fn prediction_figure(study: &Study, pred: &[JointPrediction; 2]) -> ScatterF
             let pairs: Vec<(f64, f64)> = jp.rms.iter().map(|(_, m, p)| (*m, *p)).collect();
             let r = correlation(&pairs);
             let ratio = median(pairs.iter().map(|(m, p)| p / m).collect());
+            let outliers = prediction_outliers(&jp.rms);
             ScatterPanel {
                 title: format!("RMS of {name}"),
                 series: study
@@ -797,9 +849,10 @@ pub fn prediction_figure(study: &Study, pred: &[JointPrediction; 2]) -> ScatterF
                 identity_line: true,
                 x_references: Vec::new(),
                 note: format!(
-                    "r = {}, median predicted / simulated = {}",
+                    "r = {}, median predicted / simulated = {}; {}",
                     r.map_or("n/a".into(), |r| format_number(r, 3)),
-                    ratio.map_or("n/a".into(), |r| format_number(r, 3))
+                    ratio.map_or("n/a".into(), |r| format_number(r, 3)),
+                    outliers.text()
                 ),
             }
         })
@@ -812,6 +865,17 @@ pub fn prediction_figure(study: &Study, pred: &[JointPrediction; 2]) -> ScatterF
         equal_axes: true,
         key: "line: prediction = simulation".into(),
     }
+}
+
+/// The presets' harmonic marks numbered from 1 in increasing ratio: (number, ratio, label).
+pub fn numbered_marks(marks: &[(f64, String)]) -> Vec<(usize, f64, String)> {
+    let mut sorted = marks.to_vec();
+    sorted.sort_by(|a, b| a.0.total_cmp(&b.0));
+    sorted
+        .into_iter()
+        .enumerate()
+        .map(|(i, (x, label))| (i + 1, x, label))
+        .collect()
 }
 
 /// Colours of the levels of the grid's second axis in the harmonics figure, lowest first.
@@ -862,12 +926,17 @@ pub fn transmissibility_figure(
                     points: at().map(|h| (h.1, h.3)).collect(),
                 });
             }
+            // The presets' marks carry their number ([`numbered_marks`]); the report lists them.
             ScatterPanel {
                 title: format!("{joint} at the stride harmonics"),
                 series,
                 identity_line: false,
                 x_references: std::iter::once((1.0, "resonance".to_string()))
-                    .chain(preset_marks.iter().cloned())
+                    .chain(
+                        numbered_marks(preset_marks)
+                            .into_iter()
+                            .map(|(n, x, _)| (x, n.to_string())),
+                    )
                     .collect(),
                 note: String::new(),
             }
@@ -879,7 +948,8 @@ pub fn transmissibility_figure(
         y_label: "amplitude at the harmonic (rad)".into(),
         panels,
         equal_axes: false,
-        key: "filled: simulation, hollow: linear model; vertical lines: the presets' harmonics"
+        key: "filled: simulation, hollow: linear model; numbered lines: the presets' harmonics \
+              (listed in report.md)"
             .into(),
     }
 }
@@ -911,6 +981,7 @@ pub fn markdown(
     presets: &PresetMap,
     guide: &[TuningRow],
     pred: &[JointPrediction; 2],
+    marks: &[Vec<(f64, String)>; 2],
     predictions_drawn: bool,
 ) -> String {
     let mut md = String::new();
@@ -1111,6 +1182,26 @@ pub fn markdown(
          ![{0}]({0}.png)\n\n[SVG]({0}.svg)\n\n![{1}]({1}.png)\n\n[SVG]({1}.svg)\n",
         PREDICTION_FIGURES[0], PREDICTION_FIGURES[1]
     );
+    for (joint_marks, joint) in marks.iter().zip(["q1", "q3"]) {
+        let list: Vec<String> = numbered_marks(joint_marks)
+            .into_iter()
+            .map(|(n, x, label)| format!("{n}: {label} ({})", format_number(x, 2)))
+            .collect();
+        if !list.is_empty() {
+            let _ = writeln!(
+                md,
+                "Numbered lines of the {joint} panel (harmonic / natural frequency): {}.\n",
+                list.join("; ")
+            );
+        }
+    }
+    for (jp, joint) in pred.iter().zip(["q1", "q3"]) {
+        let _ = writeln!(
+            md,
+            "Predicted / simulated RMS of {joint}: {}.\n",
+            prediction_outliers(&jp.rms).text()
+        );
+    }
     let _ = writeln!(
         md,
         "| joint | runs | r (RMS) | r (log10 RMS) | median predicted / simulated RMS | median ratio \
@@ -1178,5 +1269,31 @@ mod tests {
         assert_eq!(median(vec![3.0, 1.0, 2.0]), Some(2.0));
         assert_eq!(median(vec![4.0, 1.0, 2.0, 3.0]), Some(2.5));
         assert_eq!(median(Vec::new()), None);
+    }
+
+    #[test]
+    fn outliers_are_counted_both_ways_and_the_worst_named() {
+        let rms = vec![
+            ("cc".to_string(), 0.1, 0.11),
+            ("cdc".to_string(), 0.05, 5.0),
+            ("trot".to_string(), 0.02, 0.005),
+            ("bdc".to_string(), 0.0, 1.0),
+        ];
+        let o = prediction_outliers(&rms);
+        assert_eq!((o.runs, o.over, o.under), (3, 1, 1));
+        assert_eq!(o.worst, Some((100.0, "cdc".to_string(), 5.0)));
+        assert_eq!(
+            o.text(),
+            "1 of 3 runs > 2x, 1 < 0.5x, largest 100.0 (cdc, predicted 5.000 rad)"
+        );
+    }
+
+    #[test]
+    fn marks_are_numbered_in_increasing_ratio() {
+        let marks = vec![(1.2, "b".to_string()), (0.8, "a".to_string())];
+        assert_eq!(
+            numbered_marks(&marks),
+            vec![(1, 0.8, "a".to_string()), (2, 1.2, "b".to_string())]
+        );
     }
 }

@@ -912,17 +912,16 @@ fn grid_report(
             out,
             grid::PREDICTION_FIGURES[0],
         )?);
+    }
+    let marks = grid::preset_harmonic_marks(groups, controller);
+    if drawn {
         files.extend(render(
-            &grid::transmissibility_figure(
-                g,
-                &pred,
-                &grid::preset_harmonic_marks(groups, controller),
-            ),
+            &grid::transmissibility_figure(g, &pred, &marks),
             out,
             grid::PREDICTION_FIGURES[1],
         )?);
     }
     Ok(grid::markdown(
-        study, g, controller, &presets, &guide, &pred, drawn,
+        study, g, controller, &presets, &guide, &pred, &marks, drawn,
     ))
 }
