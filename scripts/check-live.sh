@@ -37,7 +37,12 @@ if [ -z "$port" ]; then
   cat "$work/stderr" >&2
   exit 1
 fi
-"$venv/bin/python" "$root/pacc-sim/python/check_live.py" --port "$port" --timeout 30
+# Every channel but /disturbance, which carries messages only in runs with [[events]].
+expect=()
+for c in /tf /robot /scene /joint_states /base /arm /hook_force /zmp /contacts /mpc; do
+  expect+=(--expect-channel "$c")
+done
+"$venv/bin/python" "$root/pacc-sim/python/check_live.py" --port "$port" --timeout 30 "${expect[@]}"
 wait "$runner_pid"
 runner_pid=""
 grep -q "outcome        completed" "$work/stdout"
