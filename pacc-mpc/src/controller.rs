@@ -279,6 +279,59 @@ impl Controller {
         Ok(torques)
     }
 
+    /// Replaces the configuration between two ticks, keeping the controller's state (gait
+    /// phase, swings, estimates, solve statistics). `config` is validated as [`Controller::new`]
+    /// validates it; on an error nothing changes.
+    ///
+    /// Every setting may change except the gait ([`ControllerConfig::gait`]: its phase would
+    /// jump), the arm estimator's ([`ControllerConfig::arm_estimator`]) and the standing time
+    /// ([`ControllerConfig::stand_time_s`]): they are refused with
+    /// [`ControllerError::NotChangeable`]. A change of the MPC's settings rebuilds the MPC
+    /// (it allocates: call this outside a hard real-time loop) and solves it at the next tick.
+    ///
+    /// ```
+    /// use pacc_mpc::{Controller, ControllerConfig, RobotParams};
+    /// let mut c = Controller::new(RobotParams::aliengo_with_arm(), ControllerConfig::pacc()).unwrap();
+    /// let mut wider = c.config().clone();
+    /// wider.mpc.support_margin_m = Some(0.04);
+    /// c.reconfigure(wider).unwrap();
+    /// assert_eq!(c.config().mpc.support_margin_m, Some(0.04));
+    /// let mut other_gait = c.config().clone();
+    /// other_gait.gait = pacc_gait::GaitParams::trot();
+    /// assert!(c.reconfigure(other_gait).is_err());
+    /// ```
+    pub fn reconfigure(&mut self, config: ControllerConfig) -> Result<(), ControllerError> {
+        config.validate()?;
+        if config.gait != self.config.gait {
+            return Err(ControllerError::NotChangeable { setting: "gait" });
+        }
+        if config.arm_estimator != self.config.arm_estimator {
+            return Err(ControllerError::NotChangeable {
+                setting: "arm_estimator",
+            });
+        }
+        if config.stand_time_s != self.config.stand_time_s {
+            return Err(ControllerError::NotChangeable {
+                setting: "stand_time_s",
+            });
+        }
+        check_weight_support(&self.robot, &config)?;
+        let footholds = FootholdPlanner::new(config.footholds)?;
+        if config.mpc != self.config.mpc {
+            let mut mpc = Mpc::new(self.robot.srbd(), config.mpc.clone())?;
+            mpc.continue_stats_of(&self.mpc);
+            let n = config.mpc.horizon_steps;
+            self.contact_plan.resize(n, [true; NUM_LEGS]);
+            self.foot_plan_w.resize(n, [Vector3::zeros(); NUM_LEGS]);
+            self.mpc = mpc;
+            // The new MPC has no plan yet: solve at the next tick.
+            self.ticks_since_solve = config.mpc_period_ticks;
+        }
+        self.footholds = footholds;
+        self.config = config;
+        Ok(())
+    }
+
     /// The robot description in use.
     pub fn robot_params(&self) -> &RobotParams {
         &self.robot

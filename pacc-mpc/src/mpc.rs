@@ -526,6 +526,12 @@ impl Mpc {
         Ok(())
     }
 
+    /// Takes over `previous`'s solve statistics (a controller that rebuilds its MPC for a new
+    /// configuration keeps counting its solves and failures).
+    pub(crate) fn continue_stats_of(&mut self, previous: &Mpc) {
+        self.stats = previous.stats.clone();
+    }
+
     /// The rigid-body parameters.
     pub fn srbd(&self) -> &SrbdParams {
         &self.srbd

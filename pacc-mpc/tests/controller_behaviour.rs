@@ -653,3 +653,44 @@ fn a_robot_without_an_arm_gets_no_payload_wrench() {
     let weight = c.robot_params().mass_kg * GRAVITY_MPS2;
     assert!((fz - weight).abs() < 0.02 * weight, "{fz} vs {weight}");
 }
+
+/// A configuration changed between ticks takes effect at once, keeps the solve count and
+/// re-solves the rebuilt MPC; a refused change (the gait, an out-of-range value) changes
+/// nothing.
+#[test]
+fn reconfigure_between_ticks() {
+    let mut c = controller(ControllerConfig::pacc());
+    for _ in 0..10 {
+        c.tick(DT_S, &standing_state(), &Command::stand()).unwrap();
+    }
+    let solves = c.mpc_stats().solves;
+    assert!(solves > 0);
+
+    let mut longer = c.config().clone();
+    longer.mpc.horizon_steps = 12;
+    longer.swing_height_m = 0.1;
+    c.reconfigure(longer).unwrap();
+    assert_eq!(c.config().mpc.horizon_steps, 12);
+    assert_eq!(c.config().swing_height_m, 0.1);
+    assert_eq!(c.mpc_stats().solves, solves, "the count carries over");
+    c.tick(DT_S, &standing_state(), &Command::stand()).unwrap();
+    assert!(
+        c.telemetry().mpc_solved,
+        "the rebuilt MPC solves at the next tick"
+    );
+    assert_eq!(c.mpc_stats().solves, solves + 1);
+    assert_eq!(c.contact_plan().len(), 12);
+
+    let before = c.config().clone();
+    let mut trot = before.clone();
+    trot.gait = GaitParams::trot();
+    let err = c.reconfigure(trot).unwrap_err();
+    assert!(
+        matches!(err, ControllerError::NotChangeable { setting: "gait" }),
+        "{err:?}"
+    );
+    let mut bad = before.clone();
+    bad.mpc.mu = -1.0;
+    assert!(c.reconfigure(bad).is_err());
+    assert_eq!(c.config(), &before);
+}

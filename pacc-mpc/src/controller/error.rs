@@ -55,6 +55,12 @@ pub enum ControllerError {
     },
     /// The MPC rejected its input (a defect: the controller validates the state first).
     MpcInput(MpcInputError),
+    /// [`crate::Controller::reconfigure`] was given a change of a setting that is fixed once
+    /// the controller runs (the gait's timing, the arm estimator).
+    NotChangeable {
+        /// The setting, as a field of [`crate::ControllerConfig`].
+        setting: &'static str,
+    },
     /// A computed joint torque was not finite (a defect; no torques are returned).
     NonFiniteTorque {
         /// Joint index 0..12 (FL, FR, RL, RR x hip, thigh, calf).
@@ -94,6 +100,11 @@ impl fmt::Display for ControllerError {
                 weight_n / (*min_stance_feet).max(1) as f64
             ),
             Self::MpcInput(e) => write!(f, "{e}"),
+            Self::NotChangeable { setting } => write!(
+                f,
+                "`{setting}` cannot change while the controller runs (it is fixed when the \
+                 controller is built)"
+            ),
             Self::NonFiniteTorque { joint } => {
                 write!(f, "computed torque of joint {joint} is not finite")
             }
