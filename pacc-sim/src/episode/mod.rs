@@ -64,7 +64,7 @@ pub struct EpisodeOptions<'a> {
     /// Folder for `summary.json` and `run.mcap`; `None` writes nothing.
     pub run_dir: Option<PathBuf>,
     /// Called now and then with (simulated time, duration), s.
-    pub progress: Option<&'a mut dyn FnMut(f64, f64)>,
+    pub progress: Option<&'a mut (dyn FnMut(f64, f64) + Send)>,
     /// Serve the log's channels live (Foxglove WebSocket on 127.0.0.1) and pace the run to
     /// the given real-time factor; `None`: as fast as possible, no server.
     pub live: Option<LiveOptions>,
@@ -378,7 +378,7 @@ pub struct Episode<'a> {
     zmp_config: ZmpConfig,
     recorder: Recorder,
     pacer: Option<Pacer>,
-    progress: Option<&'a mut dyn FnMut(f64, f64)>,
+    progress: Option<&'a mut (dyn FnMut(f64, f64) + Send)>,
     control_every_n_steps: u64,
     n_steps: u64,
     steps: u64,
@@ -536,6 +536,55 @@ impl<'a> Episode<'a> {
     /// The last step's observation (`None` before the first step).
     pub fn observation(&self) -> Option<&Observation> {
         self.observation.as_ref()
+    }
+
+    /// The scenario the episode runs (its `[controller]` table as last set by
+    /// [`Episode::reconfigure_controller`]).
+    pub fn scenario(&self) -> &Scenario {
+        &self.scenario
+    }
+
+    /// The `[controller]` table resolved: every key with the value the controller runs with
+    /// now (what the summary records as `controller_config`).
+    pub fn controller_settings(&self) -> &ControllerSpec {
+        &self.controller_config
+    }
+
+    /// Replaces the controller's `[controller]` table between two steps. The table is checked
+    /// as a scenario's is ([`ControllerSpec::build`]: an error names the key below
+    /// `controller.` and its allowed range) and applied with
+    /// [`pacc_mpc::Controller::reconfigure`]: the gait's timing (including a profile that
+    /// changes it) cannot change while the episode runs. On an error nothing changes. The
+    /// summary then records the new table. A `configure` function given to [`Episode::new`]
+    /// is not applied again.
+    ///
+    /// ```no_run
+    /// use pacc_sim::episode::{Episode, EpisodeOptions};
+    /// use pacc_sim::scenario::Scenario;
+    ///
+    /// let scenario = Scenario::from_file("scenarios/cdc_2kg.toml".as_ref())?;
+    /// let mut episode = Episode::new(&scenario, EpisodeOptions::headless(&scenario), &|_| {})?;
+    /// for _ in 0..1000 {
+    ///     episode.step();
+    /// }
+    /// let mut table = episode.scenario().controller.clone();
+    /// table.support.margin_m = Some(0.04);
+    /// episode.reconfigure_controller(&table)?;
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn reconfigure_controller(&mut self, table: &ControllerSpec) -> Result<(), EpisodeError> {
+        let tick_s = self.plant.model().timestep_s() * table.control_every_n_steps as f64;
+        let (mut config, resolved) = table
+            .build(self.scenario.gait.as_str(), tick_s)
+            .map_err(|KeyError { key, message }| EpisodeError::ControllerTable { key, message })?;
+        config.stand_time_s = self.scenario.command.stand_s;
+        self.controller
+            .reconfigure(config)
+            .map_err(EpisodeError::Controller)?;
+        self.control_every_n_steps = table.control_every_n_steps as u64;
+        self.scenario.controller = table.clone();
+        self.controller_config = resolved;
+        Ok(())
     }
 
     /// The plant.
