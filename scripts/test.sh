@@ -51,5 +51,11 @@ for f in grid_a13 grid_margin_below_0_04 grid_prediction grid_transmissibility; 
   test -s "$out/grid/report/$f.svg"
 done
 grep -q "Tuning guide" "$out/grid/report/report.md"
+# The Python package (docs/python.md), with the venv's python that scripts/setup.sh made: its
+# tests (the CLI's messages compared with the debug pacc-runner's) and the stiffness example.
+PACC_RUNNER="${CARGO_TARGET_DIR:-target}/debug/pacc-runner" \
+  .venv/bin/python -m pytest -q -p no:cacheprovider pacc-py/tests
+.venv/bin/python examples/python/stiffness_sweep.py "$out/python" --duration 4
+test -s "$out/python/stiffness_sweep.png"
 echo "scripts/test.sh: all checks passed"
 grep '^test result' "$out/cargo-test.log" | awk '{p += $4; f += $6} END {print "tests: " p " passed, " f " failed"}'
