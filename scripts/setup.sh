@@ -27,7 +27,8 @@ if [ ! -x "$venv/bin/python" ]; then
   /usr/bin/python3 -m venv "$venv" 2>/dev/null || python3 -m venv "$venv"
 fi
 if [ ! -x "$venv/bin/maturin" ] \
-  || ! "$venv/bin/python" -c "import numpy, pytest, pandas, matplotlib, mcap" 2>/dev/null; then
+  || ! "$venv/bin/python" -c "import importlib.util as u, sys; sys.exit(any(u.find_spec(m) is None
+for m in ('numpy', 'pytest', 'pandas', 'matplotlib', 'mcap')))" 2>/dev/null; then
   "$venv/bin/pip" install -q --disable-pip-version-check maturin numpy pytest pandas matplotlib mcap
 fi
 (cd "$root" && VIRTUAL_ENV="$venv" PATH="$venv/bin:$PATH" \

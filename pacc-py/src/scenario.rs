@@ -94,9 +94,6 @@ pub fn load(
     Ok(Loaded { scenario, label })
 }
 
-/// load_scenario(scenario, *, duration_s=None, seed=None)
-/// --
-///
 /// Reads and validates a scenario: a path to a TOML file or a dict with the same keys
 /// (nested tables as dicts). Returns the scenario with every default filled in, as a dict
 /// (it can be passed back to `run` or `Episode`). `duration_s` and `seed` override the
@@ -116,15 +113,12 @@ pub fn load_scenario<'py>(
     toml_to_py(py, &value)
 }
 
-/// run(scenario, *, out_dir=None, duration_s=None, seed=None, mcap=True)
-/// --
-///
 /// Runs one headless episode of `scenario` (a TOML path or a dict) to its end and returns
 /// its summary (the contents of `summary.json`) as a dict. With `out_dir`, writes
 /// `<out_dir>/<name>/summary.json` and (unless `mcap=False`) `run.mcap` as the CLI's `--out`
 /// does, holding the run folder's lock; without it nothing is written. The GIL is released
-/// while the episode runs; Ctrl-C stops it between steps (`KeyboardInterrupt`, nothing is
-/// written). Raises `ScenarioError`, `ControllerError` or `OutputError` with the CLI's
+/// while the episode runs; Ctrl-C stops it between steps (`KeyboardInterrupt`, no summary
+/// is written). Raises `ScenarioError`, `ControllerError` or `OutputError` with the CLI's
 /// messages when the run cannot start.
 #[pyfunction]
 #[pyo3(signature = (scenario, *, out_dir=None, duration_s=None, seed=None, mcap=true))]
