@@ -2,8 +2,8 @@
 //! (the `pacc-mpc` API that `pacc-mpc/examples/other_robot.rs` uses): state in, 12 joint
 //! torques out.
 
+use crate::convert::{bool_array, f64_array};
 use crate::errors::raise;
-use numpy::PyArray1;
 use pacc_gait::GaitParams;
 use pacc_mpc::leg::LegParams;
 use pacc_mpc::nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector2, Vector3};
@@ -231,29 +231,20 @@ impl Controller {
         let d = PyDict::new(py);
         let q = s.base_quat_w;
         d.set_item("time_s", s.time_s)?;
-        d.set_item(
-            "base_pos_w_m",
-            PyArray1::from_slice(py, s.base_pos_w_m.as_slice()),
-        )?;
-        d.set_item(
-            "base_quat_wxyz",
-            PyArray1::from_slice(py, &[q.w, q.i, q.j, q.k]),
-        )?;
+        d.set_item("base_pos_w_m", f64_array(py, s.base_pos_w_m.as_slice())?)?;
+        d.set_item("base_quat_wxyz", f64_array(py, &[q.w, q.i, q.j, q.k])?)?;
         d.set_item(
             "base_linvel_w_mps",
-            PyArray1::from_slice(py, s.base_linvel_w_mps.as_slice()),
+            f64_array(py, s.base_linvel_w_mps.as_slice())?,
         )?;
         d.set_item(
             "base_angvel_b_radps",
-            PyArray1::from_slice(py, s.base_angvel_b_radps.as_slice()),
+            f64_array(py, s.base_angvel_b_radps.as_slice())?,
         )?;
-        d.set_item("joint_q_rad", PyArray1::from_slice(py, &s.joint_q_rad))?;
-        d.set_item(
-            "joint_dq_radps",
-            PyArray1::from_slice(py, &s.joint_dq_radps),
-        )?;
-        d.set_item("arm_q_rad", PyArray1::from_slice(py, &s.arm_q_rad))?;
-        d.set_item("arm_dq_radps", PyArray1::from_slice(py, &s.arm_dq_radps))?;
+        d.set_item("joint_q_rad", f64_array(py, &s.joint_q_rad)?)?;
+        d.set_item("joint_dq_radps", f64_array(py, &s.joint_dq_radps)?)?;
+        d.set_item("arm_q_rad", f64_array(py, &s.arm_q_rad)?)?;
+        d.set_item("arm_dq_radps", f64_array(py, &s.arm_dq_radps)?)?;
         Ok(d)
     }
 
@@ -275,7 +266,7 @@ impl Controller {
         lateral_mps: f64,
         yaw_rate_radps: f64,
         walk: bool,
-    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    ) -> PyResult<Bound<'py, PyAny>> {
         let state = state_from_dict(state)?;
         let command = Command {
             vel_b_mps: Vector2::new(forward_mps, lateral_mps),
@@ -286,13 +277,13 @@ impl Controller {
         let torques = py
             .allow_threads(move || inner.tick(dt_s, &state, &command))
             .map_err(|e| raise(py, "ControllerError", &format!("controller: {e}"), &[]))?;
-        Ok(PyArray1::from_slice(py, &torques))
+        f64_array(py, &torques)
     }
 
     /// Scheduled contact per leg after the last tick (FL, FR, RL, RR; True = stance).
     #[getter]
-    fn contact<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<bool>> {
-        PyArray1::from_slice(py, &self.inner.telemetry().contact)
+    fn contact<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        bool_array(py, &self.inner.telemetry().contact)
     }
 
     /// Whether the last tick solved the MPC.

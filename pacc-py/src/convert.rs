@@ -107,3 +107,32 @@ pub fn to_py<'py, T: serde::Serialize>(py: Python<'py>, value: &T) -> PyResult<B
         .map_err(|e| PyTypeError::new_err(format!("cannot convert: {e}")))?;
     json_to_py(py, &text)
 }
+
+/// A NumPy array of `values` (`numpy.array(values, dtype)`): a list, or a list of rows.
+pub fn array<'py, T: IntoPyObject<'py> + Clone>(
+    py: Python<'py>,
+    values: &[T],
+    dtype: &str,
+) -> PyResult<Bound<'py, PyAny>> {
+    py.import("numpy")?
+        .call_method1("array", (values.to_vec(), dtype))
+}
+
+/// A float64 NumPy array of `values`, shape (n,).
+pub fn f64_array<'py>(py: Python<'py>, values: &[f64]) -> PyResult<Bound<'py, PyAny>> {
+    array(py, values, "float64")
+}
+
+/// A float64 NumPy array of `rows`, shape (n, N).
+pub fn f64_rows<'py, const N: usize>(
+    py: Python<'py>,
+    rows: &[[f64; N]],
+) -> PyResult<Bound<'py, PyAny>> {
+    let rows: Vec<Vec<f64>> = rows.iter().map(|r| r.to_vec()).collect();
+    array(py, &rows, "float64")
+}
+
+/// A bool NumPy array of `values`, shape (n,).
+pub fn bool_array<'py>(py: Python<'py>, values: &[bool]) -> PyResult<Bound<'py, PyAny>> {
+    array(py, values, "bool")
+}

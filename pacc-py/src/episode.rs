@@ -1,9 +1,8 @@
 //! `pacc.Episode`: one closed-loop MuJoCo episode stepped from Python.
 
-use crate::convert::{dict_to_toml, py_to_toml, to_py};
+use crate::convert::{bool_array, dict_to_toml, f64_array, f64_rows, py_to_toml, to_py};
 use crate::errors::{episode_error, raise, scenario_error};
 use crate::scenario::{load, Loaded};
-use numpy::{PyArray1, PyArray2, PyArrayMethods};
 use pacc_sim::episode::{resolve_scene, Episode as SimEpisode, EpisodeOptions};
 use pacc_sim::output::FolderLock;
 use pacc_sim::scenario::Scenario;
@@ -127,17 +126,6 @@ impl Episode {
     }
 }
 
-fn vec1<'py>(py: Python<'py>, values: &[f64]) -> Bound<'py, PyArray1<f64>> {
-    PyArray1::from_slice(py, values)
-}
-
-fn vec2<'py, const N: usize>(py: Python<'py>, rows: &[[f64; N]]) -> Bound<'py, PyArray2<f64>> {
-    let flat: Vec<f64> = rows.iter().flatten().copied().collect();
-    PyArray1::from_vec(py, flat)
-        .reshape([rows.len(), N])
-        .expect("the length is rows x N")
-}
-
 #[pymethods]
 impl Episode {
     #[new]
@@ -224,67 +212,67 @@ impl Episode {
 
     /// Joint torques applied in the last step, N m, shape (12,).
     #[getter]
-    fn torques_nm<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        Ok(vec1(py, self.sim()?.torques_nm()))
+    fn torques_nm<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        f64_array(py, self.sim()?.torques_nm())
     }
 
     /// Trunk origin, world, m, shape (3,).
     #[getter]
-    fn base_pos_w_m<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    fn base_pos_w_m<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let (p, _) = self.sim()?.plant().base_pose_w();
-        Ok(vec1(py, p.as_slice()))
+        f64_array(py, p.as_slice())
     }
 
     /// Trunk orientation (trunk to world) as a quaternion w, x, y, z, shape (4,).
     #[getter]
-    fn base_quat_wxyz<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    fn base_quat_wxyz<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let (_, q) = self.sim()?.plant().base_pose_w();
-        Ok(vec1(py, &[q.w, q.i, q.j, q.k]))
+        f64_array(py, &[q.w, q.i, q.j, q.k])
     }
 
     /// Trunk roll, pitch, yaw (ZYX), rad, shape (3,).
     #[getter]
-    fn base_rpy_rad<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    fn base_rpy_rad<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let (_, q) = self.sim()?.plant().base_pose_w();
         let (r, p, y) = q.euler_angles();
-        Ok(vec1(py, &[r, p, y]))
+        f64_array(py, &[r, p, y])
     }
 
     /// Trunk origin velocity, world, m/s, shape (3,).
     #[getter]
-    fn base_linvel_w_mps<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        Ok(vec1(py, self.sim()?.plant().base_linvel_w_mps().as_slice()))
+    fn base_linvel_w_mps<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        f64_array(py, self.sim()?.plant().base_linvel_w_mps().as_slice())
     }
 
     /// Trunk angular velocity, trunk frame, rad/s, shape (3,).
     #[getter]
-    fn base_angvel_b_radps<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    fn base_angvel_b_radps<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let s = self.sim()?.plant().exact_state();
-        Ok(vec1(py, s.base_angvel_b_radps.as_slice()))
+        f64_array(py, s.base_angvel_b_radps.as_slice())
     }
 
     /// Leg joint angles, rad, shape (12,).
     #[getter]
-    fn joint_q_rad<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        Ok(vec1(py, &self.sim()?.plant().exact_state().joint_q_rad))
+    fn joint_q_rad<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        f64_array(py, &self.sim()?.plant().exact_state().joint_q_rad)
     }
 
     /// Leg joint rates, rad/s, shape (12,).
     #[getter]
-    fn joint_dq_radps<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        Ok(vec1(py, &self.sim()?.plant().exact_state().joint_dq_radps))
+    fn joint_dq_radps<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        f64_array(py, &self.sim()?.plant().exact_state().joint_dq_radps)
     }
 
     /// Arm joint angles (yaw, pitch, pitch), rad, shape (3,).
     #[getter]
-    fn arm_q_rad<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        Ok(vec1(py, &self.sim()?.plant().exact_state().arm_q_rad))
+    fn arm_q_rad<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        f64_array(py, &self.sim()?.plant().exact_state().arm_q_rad)
     }
 
     /// Arm joint rates, rad/s, shape (3,).
     #[getter]
-    fn arm_dq_radps<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        Ok(vec1(py, &self.sim()?.plant().exact_state().arm_dq_radps))
+    fn arm_dq_radps<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        f64_array(py, &self.sim()?.plant().exact_state().arm_dq_radps)
     }
 
     /// The signed distance of the ZMP (with the hook force) to the support polygon after the
@@ -307,29 +295,32 @@ impl Episode {
         let t = &o.truth;
         let d = PyDict::new(py);
         d.set_item("time_s", t.time_s)?;
-        d.set_item("base_pos_w_m", vec1(py, &o.base_pos_w_m))?;
-        d.set_item("base_quat_wxyz", vec1(py, &o.base_quat_wxyz))?;
-        d.set_item("base_linvel_w_mps", vec1(py, &o.base_linvel_w_mps))?;
+        d.set_item("base_pos_w_m", f64_array(py, &o.base_pos_w_m)?)?;
+        d.set_item("base_quat_wxyz", f64_array(py, &o.base_quat_wxyz)?)?;
+        d.set_item("base_linvel_w_mps", f64_array(py, &o.base_linvel_w_mps)?)?;
         d.set_item("roll_rad", o.roll_rad)?;
         d.set_item("pitch_rad", o.pitch_rad)?;
         d.set_item("yaw_rad", o.yaw_rad)?;
-        d.set_item("arm_q_rad", vec1(py, &o.arm_q_rad))?;
+        d.set_item("arm_q_rad", f64_array(py, &o.arm_q_rad)?)?;
         let xy = |z: &Option<pacc_metrics::Zmp>| z.as_ref().and_then(|z| z.xy_w());
-        d.set_item("zmp_w_m", xy(&o.zmp).map(|p| vec1(py, &p)))?;
+        d.set_item(
+            "zmp_w_m",
+            xy(&o.zmp).map(|p| f64_array(py, &p)).transpose()?,
+        )?;
         d.set_item("zmp_margin_m", o.margin.margin_m)?;
         d.set_item("support", support_name(&o.margin))?;
-        d.set_item("cop_w_m", xy(&o.cop).map(|p| vec1(py, &p)))?;
+        d.set_item(
+            "cop_w_m",
+            xy(&o.cop).map(|p| f64_array(py, &p)).transpose()?,
+        )?;
         d.set_item("cop_margin_m", o.pressure.cop_margin.margin_m)?;
         d.set_item("cart_zmp_margin_m", o.pressure.cart_zmp_margin.margin_m)?;
-        d.set_item("hook_force_w_n", vec1(py, &t.hook_force_w_n))?;
-        d.set_item("com_w_m", vec1(py, &t.com_w_m))?;
-        d.set_item("payload_w_m", vec1(py, &t.payload_w_m))?;
-        d.set_item(
-            "foot_contact",
-            numpy::PyArray1::from_slice(py, &t.foot_contact),
-        )?;
-        d.set_item("feet_w_m", vec2(py, &t.feet_w_m))?;
-        d.set_item("grf_w_n", vec2(py, &t.grf_w_n))?;
+        d.set_item("hook_force_w_n", f64_array(py, &t.hook_force_w_n)?)?;
+        d.set_item("com_w_m", f64_array(py, &t.com_w_m)?)?;
+        d.set_item("payload_w_m", f64_array(py, &t.payload_w_m)?)?;
+        d.set_item("foot_contact", bool_array(py, &t.foot_contact)?)?;
+        d.set_item("feet_w_m", f64_rows(py, &t.feet_w_m)?)?;
+        d.set_item("grf_w_n", f64_rows(py, &t.grf_w_n)?)?;
         d.set_item("payload_on_floor", t.payload_on_floor)?;
         Ok(Some(d))
     }
