@@ -60,5 +60,11 @@ cargo run -q -p pacc-runner -- sweep scenarios/push_envelope_smoke.toml --out "$
 cargo run -q -p pacc-runner -- report "$out/envelope"
 test -s "$out/envelope/report/push_envelope.svg"
 grep -q "Push-recovery envelope" "$out/envelope/report/report.md"
+# The Python package (docs/python.md), with the venv's python that scripts/setup.sh made: its
+# tests (the CLI's messages compared with the debug pacc-runner's) and the stiffness example.
+PACC_RUNNER="${CARGO_TARGET_DIR:-target}/debug/pacc-runner" \
+  .venv/bin/python -m pytest -q -p no:cacheprovider pacc-py/tests
+.venv/bin/python examples/python/stiffness_sweep.py "$out/python" --duration 4
+test -s "$out/python/stiffness_sweep.png"
 echo "scripts/test.sh: all checks passed"
 grep '^test result' "$out/cargo-test.log" | awk '{p += $4; f += $6} END {print "tests: " p " passed, " f " failed"}'
