@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Installs the system packages the project needs on Debian 12 (run as root): MuJoCo 2.2.2 and
-# libclang (bindgen) for the -sys crate, Python with venv for the MCAP reader check, and a
-# TrueType font for the report figures.
+# libclang (bindgen) for the -sys crate, Python with venv for the Python package and the MCAP
+# reader check, a TrueType font for the report figures and ffmpeg for videos; then builds the
+# Python package into the project's `.venv`.
 set -euo pipefail
 pkgs=(libmujoco-dev libclang-dev clang python3 python3-venv python3-pip fonts-dejavu-core)
 # ffmpeg encodes the videos of `pacc-runner render` (and its tests decode them with ffprobe).
