@@ -615,7 +615,7 @@ fn markdown(
     let captions = [
         "Crawls: % time with ZMP margin < 0.04 m (bar: mean, whisker: ± 1 sample std, dots: repetitions).",
         "Arm oscillation RMS of q1, q2, q3, every gait, D vs UD.",
-        "Design map: Delta = UD - D of the repetition means.",
+        "Design map: Δ = UD − D of the repetition means.",
         "Representative time series, D vs UD: arm joints and ZMP margin.",
     ];
     let arm_rms = arm_rms_stem(study);
@@ -642,7 +642,7 @@ fn markdown(
     }
     let _ = writeln!(
         md,
-        "## Design map values\n\nEach cell: Delta = UD - D of the repetition means, ± its \
+        "## Design map values\n\nEach cell: Δ = UD − D of the repetition means, ± its \
          standard error, [Welch's 95 % confidence interval] and Welch's two-sided p-value of \
          \"no difference\". The D and UD runs have their own seeds, so the comparison is \
          unpaired; with {} repetitions a side the interval is wide, and a p-value is one test \
@@ -667,7 +667,7 @@ fn markdown(
         ..
     } in design_panels(study).into_iter().chain(stability)
     {
-        let _ = writeln!(md, "Delta {title}, {unit}\n");
+        let _ = writeln!(md, "Δ {title}, {unit}\n");
         let mut head = String::from("| gait |");
         let mut rule = String::from("|---|");
         for p in &study.spec.payloads_kg {

@@ -247,7 +247,7 @@ pub fn changed_conclusions(vars: &[Variant], rows: &[RobustnessRow]) -> Vec<Stri
                 .map(|(v, s)| format!("{s} ({})", v.label()))
                 .collect();
             out.push(format!(
-                "`{metric}` at {}: the sign of {crawl}'s Delta changes: {}",
+                "`{metric}` at {}: the sign of {crawl}'s Δ changes: {}",
                 kg(row.payload_kg),
                 parts.join(", ")
             ));
@@ -265,7 +265,7 @@ pub fn changed_conclusions(vars: &[Variant], rows: &[RobustnessRow]) -> Vec<Stri
                 })
                 .collect();
             out.push(format!(
-                "`{metric}` at {}: the crawl with the largest Delta changes: {}",
+                "`{metric}` at {}: the crawl with the largest Δ changes: {}",
                 kg(row.payload_kg),
                 parts.join("; ")
             ));
