@@ -1375,11 +1375,21 @@ impl Figure for ScatterFigure {
                 } else {
                     (0.01 * (x1 - x0), HPos::Left)
                 };
+                // The first line (the panel's own reference, e.g. resonance) is labelled at the
+                // bottom, the others in up to 14 staggered rows from the top.
+                let (y, v) = if i == 0 {
+                    (y0 + 0.03 * (y1 - y0), VPos::Bottom)
+                } else {
+                    (
+                        y1 - (0.09 + 0.05 * ((i - 1) % 14) as f64) * (y1 - y0),
+                        VPos::Top,
+                    )
+                };
                 chart
                     .draw_series([Text::new(
                         label.clone(),
-                        (l + dx, y1 - (0.09 + 0.05 * (i % 8) as f64) * (y1 - y0)),
-                        text_style(sz(12), Pos::new(h, VPos::Top)),
+                        (l + dx, y),
+                        text_style(sz(12), Pos::new(h, v)),
                     )])
                     .map_err(e)?;
             }
@@ -1402,11 +1412,15 @@ impl Figure for ScatterFigure {
                     )
                     .map_err(e)?;
             }
-            if !panel.note.is_empty() {
+            // The note, one line per `\n`.
+            for (k, line) in panel.note.lines().enumerate() {
                 chart
                     .draw_series([Text::new(
-                        panel.note.clone(),
-                        (x0 + 0.02 * (x1 - x0), y1 - 0.03 * (y1 - y0)),
+                        line.to_string(),
+                        (
+                            x0 + 0.02 * (x1 - x0),
+                            y1 - (0.03 + 0.06 * k as f64) * (y1 - y0),
+                        ),
                         text_style(sz(13), Pos::new(HPos::Left, VPos::Top)),
                     )])
                     .map_err(e)?;

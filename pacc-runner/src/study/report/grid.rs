@@ -780,7 +780,18 @@ pub struct PredictionOutliers {
 }
 
 impl PredictionOutliers {
-    /// One line for the figure's panel and the report.
+    /// The figure panel's line: counts and the largest ratio.
+    pub fn short_text(&self) -> String {
+        let worst = self.worst.as_ref().map_or(String::new(), |(r, g, _)| {
+            format!(", largest {} ({g})", format_number(*r, 1))
+        });
+        format!(
+            "{} of {} > 2x, {} < 0.5x{worst}",
+            self.over, self.runs, self.under
+        )
+    }
+
+    /// The report's line: counts, the largest ratio and its predicted RMS.
     pub fn text(&self) -> String {
         let worst = self.worst.as_ref().map_or(String::new(), |(r, g, p)| {
             format!(
@@ -849,10 +860,10 @@ pub fn prediction_figure(study: &Study, pred: &[JointPrediction; 2]) -> ScatterF
                 identity_line: true,
                 x_references: Vec::new(),
                 note: format!(
-                    "r = {}, median predicted / simulated = {}; {}",
+                    "r = {}, median predicted / simulated = {}\n{}",
                     r.map_or("n/a".into(), |r| format_number(r, 3)),
                     ratio.map_or("n/a".into(), |r| format_number(r, 3)),
-                    outliers.text()
+                    outliers.short_text()
                 ),
             }
         })
@@ -948,9 +959,7 @@ pub fn transmissibility_figure(
         y_label: "amplitude at the harmonic (rad)".into(),
         panels,
         equal_axes: false,
-        key: "filled: simulation, hollow: linear model; numbered lines: the presets' harmonics \
-              (listed in report.md)"
-            .into(),
+        key: "filled: simulation, hollow: model; numbered lines: report.md".into(),
     }
 }
 
