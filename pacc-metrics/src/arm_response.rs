@@ -481,7 +481,7 @@ impl OutputMatrices {
 
 /// A validated linear model of the passive arm under base excitation; see the [module
 /// documentation](self) for the equations.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct ArmLinearModel {
     arm: ArmMatrices,
     outputs: OutputMatrices,

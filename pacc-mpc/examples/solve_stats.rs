@@ -131,6 +131,8 @@ impl RecordedInput {
                 hook_force_w_n: input.hook_force_w_n,
                 hook_pos_w_m: input.hook_pos_w_m,
                 ext_torque_w_nm: input.ext_torque_w_nm,
+                arm_q_rad: input.arm_q_rad,
+                arm_dq_radps: input.arm_dq_radps,
             },
             contact_plan: input.contact_plan.to_vec(),
             foot_pos_w_m: input.foot_pos_w_m.to_vec(),
@@ -247,6 +249,8 @@ fn run(srbd: &SrbdParams, config: MpcConfig) -> RunStats {
             hook_force_w_n: payload_force_w,
             hook_pos_w_m,
             ext_torque_w_nm: Vector3::zeros(),
+            arm_q_rad: [0.0; 3],
+            arm_dq_radps: [0.0; 3],
         };
         stats.inputs.push(RecordedInput::of(&input));
         let sol = mpc.solve(&input).expect("finite input");

@@ -273,7 +273,14 @@ impl Controller {
         let contact_changed = self.update_swings(&kin, &footholds)?;
         let solve_now = self.mpc_due(contact_changed);
         if solve_now {
-            self.solve_mpc(&kin, &footholds, &mpc_vel_ref_w_mps, command, &wrench)?;
+            self.solve_mpc(
+                &kin,
+                state,
+                &footholds,
+                &mpc_vel_ref_w_mps,
+                command,
+                &wrench,
+            )?;
         }
         let torques = self.leg_torques(&kin, state)?;
         self.telemetry.mpc_vel_ref_w_mps = mpc_vel_ref_w_mps;
@@ -626,6 +633,7 @@ impl Controller {
     fn solve_mpc(
         &mut self,
         kin: &TickKinematics,
+        state: &RobotState,
         footholds: &FootholdRule,
         mpc_vel_ref_w_mps: &Vector3<f64>,
         command: &Command,
@@ -673,6 +681,8 @@ impl Controller {
             hook_force_w_n,
             hook_pos_w_m,
             ext_torque_w_nm: Vector3::zeros(),
+            arm_q_rad: state.arm_q_rad,
+            arm_dq_radps: state.arm_dq_radps,
         };
         let solution = self.mpc.solve(&input)?;
         self.grf_w_n = solution.grf_w_n;

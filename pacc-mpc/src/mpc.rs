@@ -59,26 +59,29 @@
 //! commands that reproduce them (`cargo run --release -p pacc-mpc --example solve_stats`):
 //! `docs/benchmarks.md`.
 
+mod arm_prediction;
 mod config;
 mod model;
 mod qp;
 mod riccati;
 mod support;
 
+pub use arm_prediction::ArmPrediction;
 pub use config::{
     MpcConfig, MpcConfigError, MpcInputError, MpcWeights, QpBackend, SrbdParams, SupportPhases,
     SupportZmp, MAX_HORIZON_STEPS, MAX_SUPPORT_MARGIN_M,
 };
 pub use model::{SrbdState, GRAVITY_MPS2, NU, NX};
 
+use arm_prediction::{ArmCoupling, ArmStep, ARM_DQ, ARM_Q, NXA};
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
     DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
 };
 use model::{ExtWrench, StepModel, ANGVEL, POS, RPY, VEL};
-use nalgebra::{Matrix3, Vector2, Vector3};
+use nalgebra::{Matrix2x3, Matrix3, Vector2, Vector3};
 use pacc_check::RangeError;
-use qp::{CostWeights, ForceLimits, Layout, PatternRecorder, ValueWriter};
+use qp::{ArmZmp, CostWeights, ForceLimits, Layout, PatternRecorder, RowData, ValueWriter};
 use riccati::{CscView, RiccatiSettings, RiccatiSolver, RiccatiStatus, VarRole};
 use std::time::Instant;
 use support::SupportPolygon;
@@ -121,6 +124,11 @@ pub struct MpcInput<'a> {
     pub hook_pos_w_m: Vector3<f64>,
     /// Additional pure external moment \[N m\] (usually zero).
     pub ext_torque_w_nm: Vector3<f64>,
+    /// The arm's joint angles \[rad\] (joints 1-3); read by the arm-aware prediction only
+    /// ([`MpcConfig::arm_prediction`]).
+    pub arm_q_rad: [f64; 3],
+    /// The arm's joint rates \[rad/s\]; read by the arm-aware prediction only.
+    pub arm_dq_radps: [f64; 3],
 }
 
 /// Outcome of one solve.
@@ -161,9 +169,24 @@ pub struct MpcSolution {
     pub support_slack_max_m: f64,
     force_plan_w: Vec<[Vector3<f64>; 4]>,
     predicted: Vec<SrbdState>,
+    hook_force_plan_w: Vec<Vector3<f64>>,
+    arm_plan_rad: Vec<[f64; 3]>,
 }
 
 impl MpcSolution {
+    /// The hook force on the robot the plan assumes during steps 0..N, world frame \[N\]:
+    /// the input's force held constant, or with the arm-aware prediction the arm model's
+    /// output at the start of each step.
+    pub fn hook_force_plan_w_n(&self) -> &[Vector3<f64>] {
+        &self.hook_force_plan_w
+    }
+
+    /// The arm's predicted joint angles at x_0..x_N \[rad\] (the arm-aware prediction; empty
+    /// without it).
+    pub fn arm_plan_rad(&self) -> &[[f64; 3]] {
+        &self.arm_plan_rad
+    }
+
     /// Planned forces of steps 0..N, world frame \[N\].
     pub fn force_plan_w(&self) -> &[[Vector3<f64>; 4]] {
         &self.force_plan_w
@@ -299,6 +322,8 @@ pub struct QpData<'a> {
 ///     hook_force_w_n: Vector3::zeros(),
 ///     hook_pos_w_m: Vector3::zeros(),
 ///     ext_torque_w_nm: Vector3::zeros(),
+///     arm_q_rad: [0.0; 3],
+///     arm_dq_radps: [0.0; 3],
 /// };
 /// let solution = mpc.solve(&input).unwrap();
 /// assert!(solution.status.is_ok());
@@ -331,6 +356,15 @@ pub struct Mpc {
     zmp_force_gain_m_per_n: f64,
     x_ref: Vec<[f64; NX]>,
     u_ref_z: Vec<[f64; 4]>,
+    /// The arm-aware prediction's coupling, its step models and support-group ZMP maps
+    /// (empty without it).
+    arm: Option<ArmCoupling>,
+    arm_steps: Vec<ArmStep>,
+    arm_zmp: Vec<ArmZmp>,
+    /// The measured state of the current QP (the first `layout.nx()` entries used).
+    x0: [f64; NXA],
+    /// The hook force of the current QP's plain model, world frame \[N\].
+    hook_force_w_n: Vector3<f64>,
     solution: MpcSolution,
     stats: MpcStats,
 }
@@ -361,7 +395,13 @@ impl Mpc {
             support: config.support_margin_m.is_some(),
             f_min_row: config.f_min_n > 0.0,
             dynamic_support: config.support_zmp == SupportZmp::Dynamic,
+            arm: config.arm_prediction.is_some(),
         };
+        let arm = config
+            .arm_prediction
+            .as_ref()
+            .map(|p| ArmCoupling::new(p, srbd.mass_kg, &srbd.inertia_b_kgm2))
+            .transpose()?;
         let limits = ForceLimits {
             mu: config.mu,
             f_min_n: config.f_min_n,
@@ -370,6 +410,7 @@ impl Mpc {
         let w = &config.weights;
         let weights = CostWeights {
             state: model::pack_state(&w.rpy, &w.pos, &w.angvel, &w.vel),
+            arm: arm.as_ref().map(|c| c.terminal_weight(&w.vel, n)),
             force: w.force,
             slack_linear: config.support_slack_weight,
             slack_quadratic: config.support_slack_quadratic_weight,
@@ -405,14 +446,38 @@ impl Mpc {
 
         let mut recorder = PatternRecorder::default();
         let nominal_zmp_gain_m_per_n = nominal_height_m / (srbd.mass_kg * GRAVITY_MPS2);
-        qp::fill_constraint_matrix(
-            &layout,
-            &limits,
-            &steps,
-            &support,
-            nominal_zmp_gain_m_per_n,
-            &mut recorder,
-        );
+        let (arm_steps, arm_zmp) = match &arm {
+            Some(coupling) => {
+                let nominal_hook_lever_m = Vector3::new(0.3, 0.0, 0.1);
+                let heading = coupling.heading(
+                    config.dt_s,
+                    0.0,
+                    &nominal_hook_lever_m,
+                    &Vector3::zeros(),
+                    &Vector3::zeros(),
+                );
+                let mut step = ArmStep::zeros();
+                heading.step(&nominal_feet, &[true; 4], &mut step);
+                let mut zmp = ArmZmp::com();
+                if layout.dynamic_support {
+                    for leg in 0..4 {
+                        zmp.zu[(0, 3 * leg)] = -nominal_zmp_gain_m_per_n;
+                        zmp.zu[(1, 3 * leg + 1)] = -nominal_zmp_gain_m_per_n;
+                    }
+                }
+                (vec![step; n], vec![zmp; n])
+            }
+            None => (Vec::new(), Vec::new()),
+        };
+        let rows = RowData {
+            limits: &limits,
+            steps: &steps,
+            support: &support,
+            zmp_force_gain_m_per_n: nominal_zmp_gain_m_per_n,
+            arm_steps: &arm_steps,
+            arm_zmp: &arm_zmp,
+        };
+        qp::fill_constraint_matrix(&layout, &rows, &mut recorder);
         let n_rows = layout.n_eq() + layout.n_ineq();
         let pattern = recorder.into_csc(n_rows, layout.n_var());
         let p: CscMatrix<f64> = qp::cost_matrix(&layout, &weights);
@@ -427,13 +492,13 @@ impl Mpc {
         // instead of 9) in the benchmark.
         let q = vec![0.0; layout.n_var()];
         let mut b = vec![0.0; n_rows];
+        let mut x0_full = [0.0; NXA];
+        x0_full[..NX].copy_from_slice(&x0.to_array());
         qp::fill_rhs(
             &layout,
-            &limits,
-            &steps,
-            &support,
+            &rows,
             config.support_margin_m.unwrap_or(0.0),
-            &x0.to_array(),
+            &x0_full[..layout.nx()],
             &mut b,
         );
         let cones = [
@@ -472,6 +537,11 @@ impl Mpc {
             support_slack_max_m: 0.0,
             force_plan_w: vec![[static_share; 4]; n],
             predicted: vec![x0; n + 1],
+            hook_force_plan_w: vec![Vector3::zeros(); n],
+            arm_plan_rad: match &arm {
+                Some(c) => vec![c.equilibrium_rad.into(); n + 1],
+                None => Vec::new(),
+            },
         };
         Ok(Self {
             srbd,
@@ -495,6 +565,11 @@ impl Mpc {
             zmp_force_gain_m_per_n: nominal_zmp_gain_m_per_n,
             x_ref,
             u_ref_z,
+            arm,
+            arm_steps,
+            arm_zmp,
+            x0: x0_full,
+            hook_force_w_n: Vector3::zeros(),
             solution,
             stats: MpcStats::default(),
             config,
@@ -620,13 +695,24 @@ impl Mpc {
         let n = self.layout.n;
         let dt = self.config.dt_s;
         let lever_e = input.hook_pos_w_m - input.com_pos_w_m;
+        // The arm-aware prediction holds the payload's weight here and adds the arm model's
+        // fluctuation in its own rows.
+        self.fill_measured_state(input);
+        let (hook_force_w_n, hook_offset_w_n) = match &self.arm {
+            Some(arm) => {
+                let offset = self.measured_hook_force_offset(arm, input, &lever_e);
+                (arm.static_force_w_n + offset, offset)
+            }
+            None => (input.hook_force_w_n, Vector3::zeros()),
+        };
+        self.hook_force_w_n = hook_force_w_n;
         let ext = ExtWrench {
-            force_w: input.hook_force_w_n,
-            moment_w: lever_e.cross(&input.hook_force_w_n) + input.ext_torque_w_nm,
+            force_w: hook_force_w_n,
+            moment_w: lever_e.cross(&hook_force_w_n) + input.ext_torque_w_nm,
         };
         let vel_xy = Vector3::new(input.com_vel_ref_w_mps.x, input.com_vel_ref_w_mps.y, 0.0);
         let ground_z = ground_height(&input.foot_pos_w_m[0], &input.contact_plan[0]);
-        let weight_n = self.srbd.mass_kg * GRAVITY_MPS2 - input.hook_force_w_n.z;
+        let weight_n = self.srbd.mass_kg * GRAVITY_MPS2 - hook_force_w_n.z;
         // The ZMP of the body with the external force, relative to the CoM xy:
         // ((c - e)_xy F_z + (e_z - h_F) F_xy - h sum f_xy) / (m g - F_z), heights above the
         // ground. The static ZMP takes the ground forces at rest (sum f_xy = -F_xy, so
@@ -635,19 +721,30 @@ impl Mpc {
         // (a front payload moves it forward).
         let dynamic = self.layout.dynamic_support;
         let com_h_m = input.com_height_ref_m;
-        let (zmp_shift_xy, zmp_gain) = if weight_n > 1.0 {
-            let f = &input.hook_force_w_n;
+        // With the arm-aware prediction, the ZMP's first-order change with the hook force's
+        // fluctuation dF: d shift / dF (2 x 3).
+        let (zmp_shift_xy, zmp_gain, zmp_per_force) = if weight_n > 1.0 {
+            let f = &hook_force_w_n;
             let e_h = input.hook_pos_w_m.z - ground_z - if dynamic { com_h_m } else { 0.0 };
             let shift = Vector2::new(
                 (-lever_e.x * f.z + e_h * f.x) / weight_n,
                 (-lever_e.y * f.z + e_h * f.y) / weight_n,
             );
-            (shift, com_h_m / weight_n)
+            let per_force = Matrix2x3::new(
+                e_h / weight_n,
+                0.0,
+                (shift.x - lever_e.x) / weight_n,
+                0.0,
+                e_h / weight_n,
+                (shift.y - lever_e.y) / weight_n,
+            );
+            (shift, com_h_m / weight_n, per_force)
         } else {
-            (Vector2::zeros(), 0.0)
+            (Vector2::zeros(), 0.0, Matrix2x3::zeros())
         };
         self.zmp_force_gain_m_per_n = zmp_gain;
         let phases = self.config.support_phases;
+        let mut heading = None;
         for k in 0..n {
             let t_s = k as f64 * dt;
             let yaw = input.rpy_ref_rad.z + input.yaw_rate_ref_radps * t_s;
@@ -669,6 +766,18 @@ impl Mpc {
                 contact,
                 &ext,
             );
+            if let Some(arm) = &self.arm {
+                // The heading part is shared by the steps of one yaw (all of them when the
+                // yaw rate is zero).
+                if heading.as_ref().is_none_or(|(y, _)| *y != yaw) {
+                    let h =
+                        arm.heading(dt, yaw, &lever_e, &input.ext_torque_w_nm, &hook_offset_w_n);
+                    heading = Some((yaw, h));
+                }
+                if let Some((_, h)) = &heading {
+                    h.step(&levers, &contact, &mut self.arm_steps[k]);
+                }
+            }
             let n_stance = contact.iter().filter(|c| **c).count();
             let share_n =
                 (weight_n / n_stance.max(1) as f64).clamp(self.config.f_min_n, self.config.f_max_n);
@@ -702,6 +811,26 @@ impl Mpc {
                 } else {
                     SupportPolygon::INACTIVE
                 };
+                if let Some((_, h)) = &heading {
+                    // The ZMP with the predicted hook force: over step k from (x_k, u_k)
+                    // (dynamic), or its quasi-static part at x_{k+1} (static).
+                    let mut zmp = ArmZmp::com();
+                    if dynamic {
+                        let st = &self.arm_steps[k];
+                        zmp.zx += zmp_per_force * st.force_x;
+                        zmp.zu = zmp_per_force * st.force_u;
+                        zmp.z0 = zmp_per_force * st.force_0;
+                        for (leg, on) in contact.iter().enumerate() {
+                            if *on {
+                                zmp.zu[(0, 3 * leg)] -= zmp_gain;
+                                zmp.zu[(1, 3 * leg + 1)] -= zmp_gain;
+                            }
+                        }
+                    } else {
+                        zmp.zx += zmp_per_force * h.force_qs_x;
+                    }
+                    self.arm_zmp[k] = zmp;
+                }
             }
         }
         let mut writer = ValueWriter {
@@ -710,36 +839,21 @@ impl Mpc {
             coords: &self.a_coords,
             next: 0,
         };
-        qp::fill_constraint_matrix(
-            &self.layout,
-            &self.limits,
-            &self.steps,
-            &self.support,
-            self.zmp_force_gain_m_per_n,
-            &mut writer,
-        );
+        let rows = RowData {
+            limits: &self.limits,
+            steps: &self.steps,
+            support: &self.support,
+            zmp_force_gain_m_per_n: self.zmp_force_gain_m_per_n,
+            arm_steps: &self.arm_steps,
+            arm_zmp: &self.arm_zmp,
+        };
+        qp::fill_constraint_matrix(&self.layout, &rows, &mut writer);
         debug_assert_eq!(writer.next, self.a_slot.len());
-        let x0 = [
-            input.rpy_rad.x,
-            input.rpy_rad.y,
-            input.rpy_rad.z,
-            input.com_pos_w_m.x,
-            input.com_pos_w_m.y,
-            input.com_pos_w_m.z,
-            input.angvel_w_radps.x,
-            input.angvel_w_radps.y,
-            input.angvel_w_radps.z,
-            input.com_vel_w_mps.x,
-            input.com_vel_w_mps.y,
-            input.com_vel_w_mps.z,
-        ];
         qp::fill_rhs(
             &self.layout,
-            &self.limits,
-            &self.steps,
-            &self.support,
+            &rows,
             self.config.support_margin_m.unwrap_or(0.0),
-            &x0,
+            &self.x0[..self.layout.nx()],
             &mut self.b,
         );
         qp::fill_linear_cost(
@@ -749,6 +863,60 @@ impl Mpc {
             &self.u_ref_z,
             &mut self.q,
         );
+    }
+
+    /// The measured state x_0 of the QP (with the arm's deviations and rates).
+    fn fill_measured_state(&mut self, input: &MpcInput) {
+        let srbd_x0 = model::pack_state(
+            &input.rpy_rad,
+            &input.com_pos_w_m,
+            &input.angvel_w_radps,
+            &input.com_vel_w_mps,
+        );
+        self.x0[..NX].copy_from_slice(&srbd_x0);
+        if let Some(arm) = &self.arm {
+            for j in 0..3 {
+                self.x0[ARM_Q + j] = input.arm_q_rad[j] - arm.equilibrium_rad[j];
+                self.x0[ARM_DQ + j] = input.arm_dq_radps[j];
+            }
+        }
+    }
+
+    /// The arm-aware prediction's correction to the measured hook force: the input's force
+    /// (the wrench estimate) minus the model's at the measured state under the forces applied
+    /// now (the last plan's first step), held over the horizon. It absorbs what the linear
+    /// model misses (a payload heavier or lighter than modelled, a dropped one, the
+    /// nonlinearity of large swings), so that the plan starts from the force the robot feels.
+    fn measured_hook_force_offset(
+        &self,
+        arm: &ArmCoupling,
+        input: &MpcInput,
+        hook_lever_w_m: &Vector3<f64>,
+    ) -> Vector3<f64> {
+        let dt = self.config.dt_s;
+        let zero = Vector3::zeros();
+        let heading = arm.heading(
+            dt,
+            input.rpy_ref_rad.z,
+            hook_lever_w_m,
+            &input.ext_torque_w_nm,
+            &zero,
+        );
+        let feet = &input.foot_pos_w_m[0];
+        let levers = feet.map(|f| f - input.com_pos_w_m);
+        let mut step = ArmStep::zeros();
+        heading.step(&levers, &input.contact_plan[0], &mut step);
+        let applied = &self.solution.grf_w_n;
+        let mut model = arm.static_force_w_n + step.force_0;
+        for r in 0..3 {
+            for j in 0..NXA {
+                model[r] += step.force_x[(r, j)] * self.x0[j];
+            }
+            for c in 0..NU {
+                model[r] += step.force_u[(r, c)] * applied[c / 3][c % 3];
+            }
+        }
+        input.hook_force_w_n - model
     }
 
     /// Solves the current QP data (q, A, b) with `backend`; on success the variables are in
@@ -894,7 +1062,41 @@ impl Mpc {
         }
         self.solution.support_slack_max_m = slack_max;
         self.solution.grf_w_n = self.solution.force_plan_w[0];
+        self.read_arm_plan(z);
         status
+    }
+
+    /// The hook force (and with the arm-aware prediction the arm's angles) along the plan `z`.
+    fn read_arm_plan(&mut self, z: &[f64]) {
+        let l = self.layout;
+        let sol = &mut self.solution;
+        let Some(arm) = &self.arm else {
+            sol.hook_force_plan_w.fill(self.hook_force_w_n);
+            return;
+        };
+        let state = |k: usize, j: usize| {
+            if k == 0 {
+                self.x0[j]
+            } else {
+                z[l.x(k, j)]
+            }
+        };
+        for k in 0..=l.n {
+            sol.arm_plan_rad[k] =
+                std::array::from_fn(|j| arm.equilibrium_rad[j] + state(k, ARM_Q + j));
+        }
+        for (k, st) in self.arm_steps.iter().enumerate() {
+            let mut f = self.hook_force_w_n + st.force_0;
+            for r in 0..3 {
+                for j in 0..NXA {
+                    f[r] += st.force_x[(r, j)] * state(k, j);
+                }
+                for c in 0..NU {
+                    f[r] += st.force_u[(r, c)] * z[l.u(k, c / 3, c % 3)];
+                }
+            }
+            sol.hook_force_plan_w[k] = f;
+        }
     }
 
     /// Failure fallback: the previous plan advanced by one step, swing legs zeroed.
@@ -903,6 +1105,10 @@ impl Mpc {
         let sol = &mut self.solution;
         sol.force_plan_w.copy_within(1..n, 0);
         sol.predicted.copy_within(1..=n, 0);
+        sol.hook_force_plan_w.copy_within(1..n, 0);
+        if !sol.arm_plan_rad.is_empty() {
+            sol.arm_plan_rad.copy_within(1..=n, 0);
+        }
         for (forces, contact) in sol.force_plan_w.iter_mut().zip(plan) {
             for (f, in_contact) in forces.iter_mut().zip(contact) {
                 if !in_contact {
@@ -1042,7 +1248,7 @@ fn riccati_for(
 ) -> Result<RiccatiSolver, MpcConfigError> {
     let mut known = vec![None; layout.n_var()];
     for k in 1..=layout.n {
-        for j in 0..NX {
+        for j in 0..layout.nx() {
             known[layout.x(k, j)] = Some(VarRole::State { stage: k, index: j });
         }
     }
@@ -1114,6 +1320,14 @@ fn validate_input(input: &MpcInput, n: usize) -> Result<(), MpcInputError> {
         ("com_height_ref_m", input.com_height_ref_m),
     ] {
         if !v.is_finite() {
+            return Err(MpcInputError::NonFinite { field });
+        }
+    }
+    for (field, v) in [
+        ("arm_q_rad", &input.arm_q_rad),
+        ("arm_dq_radps", &input.arm_dq_radps),
+    ] {
+        if v.iter().any(|x| !x.is_finite()) {
             return Err(MpcInputError::NonFinite { field });
         }
     }

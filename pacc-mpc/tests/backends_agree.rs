@@ -4,8 +4,10 @@
 //! controller uses. Closed-loop data from MuJoCo episodes is checked in pacc-runner's tests.
 
 use nalgebra::Vector3;
+use pacc_metrics::{ArmLinearModel, ArmMatrices, OutputMatrices};
 use pacc_mpc::mpc::{
-    BackendComparison, BackendVerdict, Mpc, MpcConfig, MpcInput, QpBackend, SolveStatus, SrbdParams,
+    ArmPrediction, BackendComparison, BackendVerdict, Mpc, MpcConfig, MpcInput, QpBackend,
+    SolveStatus, SrbdParams, SupportZmp,
 };
 
 const HEIGHT_M: f64 = 0.35;
@@ -89,6 +91,44 @@ fn input_for<'a>(
         hook_force_w_n: Vector3::new(0.0, 0.0, -10.0 * (i % 6) as f64),
         hook_pos_w_m: com + Vector3::new(0.55, 0.0, 0.05),
         ext_torque_w_nm: Vector3::zeros(),
+        // Read by the arm-aware prediction only.
+        arm_q_rad: [0.05 * s.sin(), 0.25 + 0.03 * s.cos(), -0.02],
+        arm_dq_radps: [0.1 * (2.0 * s).sin(), -0.2 * s.cos(), 0.05],
+    }
+}
+
+/// A 3-joint arm carrying `payload_kg` 0.5 m ahead of the yaw joint and 0.3 m below pitch
+/// joint 2 (the test's own data): joints couple to the trunk's lateral, forward and pitching
+/// motion.
+fn arm_prediction(payload_kg: f64) -> ArmPrediction {
+    let (ahead, below) = (0.5, 0.3);
+    let mut arm = ArmMatrices::decoupled(
+        [
+            0.02 + payload_kg * ahead * ahead,
+            0.02 + payload_kg * below * below,
+            0.01,
+        ],
+        [10.0, 12.0, 10.0],
+        [1.0, 0.5, 1.0],
+    );
+    arm.mass_kgm2[1][2] = 0.005;
+    arm.mass_kgm2[2][1] = 0.005;
+    arm.base_acc_gain[0][1] = -payload_kg * ahead;
+    arm.base_acc_gain[1][0] = payload_kg * below;
+    arm.base_acc_gain[1][4] = payload_kg * below * ahead;
+    arm.base_rot_gain_nm_per_rad[1][1] = 2.0;
+    let mut out = OutputMatrices::zeros(3);
+    out.c_xdd[0][1] = payload_kg * below;
+    out.c_xdd[1][0] = -payload_kg * ahead;
+    out.c_xdd[2][1] = -payload_kg * 0.1;
+    for i in 0..3 {
+        out.c_a[i][i] = -payload_kg;
+    }
+    out.c_a[2][4] = payload_kg * ahead;
+    ArmPrediction {
+        model: ArmLinearModel::new(arm, out).unwrap(),
+        equilibrium_rad: [0.0, 0.25, -0.1],
+        payload_mass_kg: payload_kg,
     }
 }
 
@@ -157,6 +197,30 @@ fn backends_agree_at_every_horizon_with_and_without_support() {
                 ..MpcConfig::default()
             };
             check_config(&format!("{steps}x{dt_s} support {support:?}"), config, 24);
+        }
+    }
+}
+
+#[test]
+fn backends_agree_with_the_arm_aware_prediction() {
+    // The pacc horizon with dynamic-ZMP rows, the default one with static rows; 2 and 5 kg.
+    for (steps, dt_s, zmp, payload_kg) in [
+        (20, 0.04, SupportZmp::Dynamic, 2.0),
+        (20, 0.04, SupportZmp::Dynamic, 5.0),
+        (10, 0.05, SupportZmp::Static, 5.0),
+    ] {
+        for support in [Some(0.02), None] {
+            let config = MpcConfig {
+                horizon_steps: steps,
+                dt_s,
+                support_margin_m: support,
+                support_zmp: zmp,
+                tol: TIGHT_TOL,
+                arm_prediction: Some(arm_prediction(payload_kg)),
+                ..MpcConfig::default()
+            };
+            let label = format!("arm-aware {payload_kg} kg {steps}x{dt_s} {zmp:?} {support:?}");
+            check_config(&label, config, 24);
         }
     }
 }

@@ -63,6 +63,8 @@ impl Scenario {
             hook_force_w_n: self.hook_force_w_n,
             hook_pos_w_m: self.hook_pos_w_m,
             ext_torque_w_nm: Vector3::zeros(),
+            arm_q_rad: [0.0; 3],
+            arm_dq_radps: [0.0; 3],
         }
     }
 }
@@ -678,4 +680,67 @@ fn dynamic_support_constraint_keeps_the_dynamic_zmp_inside() {
         "four-foot constraint left the ZMP at y = {y_held} (slack {})",
         held.support_slack_max_m
     );
+}
+
+/// An arm model without coupling (no payload mass in its outputs, no trunk input): the
+/// arm-aware MPC must plan the plain MPC's forces, with the measured hook force held.
+fn uncoupled_arm(payload_kg: f64) -> pacc_mpc::mpc::ArmPrediction {
+    use pacc_metrics::{ArmLinearModel, ArmMatrices, OutputMatrices};
+    let arm = ArmMatrices::decoupled([0.3, 0.2, 0.1], [10.0, 12.0, 10.0], [1.0, 1.0, 1.0]);
+    pacc_mpc::mpc::ArmPrediction {
+        model: ArmLinearModel::new(arm, OutputMatrices::zeros(3)).unwrap(),
+        equilibrium_rad: [0.0, 0.3, -0.2],
+        payload_mass_kg: payload_kg,
+    }
+}
+
+#[test]
+fn arm_aware_without_coupling_plans_the_plain_forces() {
+    for (zmp, phases) in [
+        (SupportZmp::Dynamic, SupportPhases::ThreeFeet),
+        (SupportZmp::Static, SupportPhases::ThreeOrFourFeet),
+    ] {
+        let plain = MpcConfig {
+            horizon_steps: 20,
+            dt_s: 0.04,
+            support_zmp: zmp,
+            support_phases: phases,
+            tol: 1e-9,
+            ..MpcConfig::default()
+        };
+        let aware = MpcConfig {
+            arm_prediction: Some(uncoupled_arm(3.0)),
+            ..plain.clone()
+        };
+        let n = plain.horizon_steps;
+        let mut sc = Scenario::standing(n);
+        for k in 4..10 {
+            sc.contact_plan[k][1] = false;
+        }
+        sc.com_vel_w_mps = Vector3::new(0.08, 0.01, 0.0);
+        sc.com_vel_ref_w_mps = Vector3::new(0.1, 0.0, 0.0);
+        sc.rpy_rad = Vector3::new(0.02, -0.01, 0.05);
+        sc.hook_force_w_n = Vector3::new(1.5, -0.5, -30.0);
+        sc.hook_pos_w_m = Vector3::new(0.5, 0.0, HEIGHT_M + 0.05);
+        let mut a = mpc_with(plain);
+        let mut b = mpc_with(aware);
+        let pa = a.solve(&sc.input()).unwrap().clone();
+        let pb = b.solve(&sc.input()).unwrap().clone();
+        assert!(
+            pa.status.is_ok() && pb.status.is_ok(),
+            "{:?} {:?}",
+            pa.status,
+            pb.status
+        );
+        let worst = pa
+            .force_plan_w()
+            .iter()
+            .zip(pb.force_plan_w())
+            .flat_map(|(x, y)| x.iter().zip(y).map(|(f, g)| (f - g).norm()))
+            .fold(0.0, f64::max);
+        assert!(worst < 1e-3, "{zmp:?}: forces differ by {worst} N");
+        for f in pb.hook_force_plan_w_n() {
+            assert!((f - sc.hook_force_w_n).norm() < 1e-9, "held force {f:?}");
+        }
+    }
 }

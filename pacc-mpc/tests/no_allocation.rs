@@ -164,6 +164,8 @@ fn solves_do_not_allocate(backend: QpBackend) {
         hook_force_w_n: Vector3::new(0.0, 0.0, -35.0),
         hook_pos_w_m: Vector3::new(0.55, 0.0, 0.4),
         ext_torque_w_nm: Vector3::zeros(),
+        arm_q_rad: [0.0; 3],
+        arm_dq_radps: [0.0; 3],
     };
     // Warm-up (any lazily created solver state).
     mpc.solve(&input).unwrap();

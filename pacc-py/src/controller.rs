@@ -212,6 +212,17 @@ impl Controller {
                 &[],
             )
         })?;
+        if profile_value.needs_arm_prediction() {
+            return Err(raise(
+                py,
+                "ControllerError",
+                &format!(
+                    "profile {profile:?} needs the arm's linear model, which is made from the \
+                     scene: use it in a simulated run (pacc.run, pacc.Episode)"
+                ),
+                &[],
+            ));
+        }
         let mut config = ControllerConfig::for_robot(&robot, profile_value);
         let named = GaitParams::from_name(gait)
             .map_err(|e| raise(py, "ControllerError", &format!("gait: {e}"), &[]))?;

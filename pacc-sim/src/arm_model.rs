@@ -423,6 +423,35 @@ pub fn linearise_arm(model: &Arc<Model>) -> Result<ArmLinearisation, ArmLinearis
     })
 }
 
+impl ArmLinearisation {
+    /// The arm model of the arm-aware MPC ([`pacc_mpc::mpc::ArmPrediction`]): the linear model
+    /// with its hook-force outputs, the equilibrium and the payload mass.
+    pub fn prediction(&self) -> pacc_mpc::mpc::ArmPrediction {
+        pacc_mpc::mpc::ArmPrediction {
+            model: self.model.clone(),
+            equilibrium_rad: self.equilibrium_rad,
+            payload_mass_kg: self.payload_mass_kg,
+        }
+    }
+}
+
+/// The arm-aware MPC's arm model for `scenario` in `scene`: the arm linearised with the payload
+/// the controller believes it carries, the scenario's `payload_kg` plus `payload_offset_kg`
+/// (the controller mismatch setting; at least 0), with the scenario's arm impedance.
+///
+/// # Errors
+/// As [`configured_model`] and [`linearise_arm`].
+pub fn arm_prediction_for(
+    scene: &Path,
+    scenario: &Scenario,
+    payload_offset_kg: f64,
+) -> Result<pacc_mpc::mpc::ArmPrediction, ArmLinearisationError> {
+    let mut believed = scenario.clone();
+    believed.payload_kg = (scenario.payload_kg + payload_offset_kg).max(0.0);
+    let model = configured_model(scene, &believed)?;
+    Ok(linearise_arm(&Arc::new(model))?.prediction())
+}
+
 /// How one arm joint's spring and damper are chosen by [`impedance_for_settings`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum JointSetting {

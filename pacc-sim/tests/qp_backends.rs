@@ -8,7 +8,8 @@
 //! with the default backend at a tight tolerance; after every fourth MPC solve the same QP
 //! is solved again with every backend ([`pacc_mpc::Controller::compare_mpc_backends`]):
 //! planned forces within 0.05 N of Clarabel's and objectives within 1e-6 (relative), see
-//! [`BackendComparison::verdict`].
+//! [`BackendComparison::verdict`]. Four more episodes run the `arm_aware` profile (the arm's
+//! states in the MPC) in the four gaits.
 
 use pacc_mpc::mpc::{BackendComparison, BackendVerdict};
 use pacc_sim::episode::{run_episode_with, EpisodeHooks, EpisodeOptions};
@@ -57,59 +58,96 @@ fn backends_agree_on_mujoco_episodes() {
                  [arm]\npreset = \"{preset}\"\n[controller]\nprofile = \"{profile}\"\n\
                  mpc_rate_hz = {rate_hz}\n"
             );
-            let scenario = Scenario::from_toml_str(&text, "qp_backends.rs").unwrap();
-            let configure = |c: &mut pacc_mpc::ControllerConfig| {
-                c.mpc.horizon_steps = steps;
-                c.mpc.dt_s = dt_s;
-                c.mpc.support_margin_m = support;
-                c.mpc.tol = TIGHT_TOL;
-            };
-            let (mut solves, mut compared, mut inaccurate) = (0u64, 0usize, 0usize);
-            let (mut worst_force, mut worst_obj) = (0.0f64, 0.0f64);
-            let mut disagreements = Vec::new();
-            let mut compare = |c: &mut pacc_mpc::Controller| {
-                solves += 1;
-                if solves % COMPARE_EVERY != 0 {
-                    return;
-                }
-                let cmp: BackendComparison = c.compare_mpc_backends();
-                compared += 1;
-                worst_obj = worst_obj.max(cmp.objective_rel_diff());
-                match cmp.verdict(FORCE_TOL_N, OBJECTIVE_REL_TOL, REFERENCE_VIOLATION_MAX) {
-                    BackendVerdict::Agree => worst_force = worst_force.max(cmp.max_force_diff_n),
-                    BackendVerdict::ReferenceInaccurate => inaccurate += 1,
-                    BackendVerdict::Disagree(why) => {
-                        disagreements.push(format!("solve {solves}: {why}"))
-                    }
-                }
-            };
-            let hooks = EpisodeHooks {
-                configure: Some(&configure),
-                after_mpc_solve: Some(&mut compare),
-                after_step: None,
-            };
-            let summary =
-                run_episode_with(&scenario, EpisodeOptions::headless(&scenario), hooks).unwrap();
-            table += &format!(
-                "{name:<58} {:<10} {compared:>4} QPs, max force diff {worst_force:.2e} N, \
-                 max objective diff {worst_obj:.2e}, {inaccurate} without accurate reference\n",
-                summary.outcome.as_str()
-            );
-            if summary.outcome != Outcome::Completed {
-                failures.push(format!("{name}: {}", summary.outcome.as_str()));
-            }
-            if compared < 20 || inaccurate * 10 > compared {
-                failures.push(format!(
-                    "{name}: {compared} QPs compared, {inaccurate} without an accurate reference"
-                ));
-            }
-            failures.extend(
-                disagreements
-                    .into_iter()
-                    .take(3)
-                    .map(|d| format!("{name}: {d}")),
-            );
+            let (row, mut errs) = compare_on_episode(&name, &text, steps, dt_s, support);
+            table += &row;
+            failures.append(&mut errs);
         }
+    }
+    println!("{table}");
+    assert!(failures.is_empty(), "{}\n{table}", failures.join("\n"));
+}
+
+/// Runs one episode of `text` with the MPC at `steps` x `dt_s` and `support`, comparing the
+/// backends on every fourth QP: the table row and the failures.
+fn compare_on_episode(
+    name: &str,
+    text: &str,
+    steps: usize,
+    dt_s: f64,
+    support: Option<f64>,
+) -> (String, Vec<String>) {
+    let mut failures = Vec::new();
+    let scenario = Scenario::from_toml_str(&text, "qp_backends.rs").unwrap();
+    let configure = |c: &mut pacc_mpc::ControllerConfig| {
+        c.mpc.horizon_steps = steps;
+        c.mpc.dt_s = dt_s;
+        c.mpc.support_margin_m = support;
+        c.mpc.tol = TIGHT_TOL;
+    };
+    let (mut solves, mut compared, mut inaccurate) = (0u64, 0usize, 0usize);
+    let (mut worst_force, mut worst_obj) = (0.0f64, 0.0f64);
+    let mut disagreements = Vec::new();
+    let mut compare = |c: &mut pacc_mpc::Controller| {
+        solves += 1;
+        if solves % COMPARE_EVERY != 0 {
+            return;
+        }
+        let cmp: BackendComparison = c.compare_mpc_backends();
+        compared += 1;
+        worst_obj = worst_obj.max(cmp.objective_rel_diff());
+        match cmp.verdict(FORCE_TOL_N, OBJECTIVE_REL_TOL, REFERENCE_VIOLATION_MAX) {
+            BackendVerdict::Agree => worst_force = worst_force.max(cmp.max_force_diff_n),
+            BackendVerdict::ReferenceInaccurate => inaccurate += 1,
+            BackendVerdict::Disagree(why) => disagreements.push(format!("solve {solves}: {why}")),
+        }
+    };
+    let hooks = EpisodeHooks {
+        configure: Some(&configure),
+        after_mpc_solve: Some(&mut compare),
+        after_step: None,
+    };
+    let summary = run_episode_with(&scenario, EpisodeOptions::headless(&scenario), hooks).unwrap();
+    let row = format!(
+        "{name:<58} {:<10} {compared:>4} QPs, max force diff {worst_force:.2e} N, \
+                 max objective diff {worst_obj:.2e}, {inaccurate} without accurate reference\n",
+        summary.outcome.as_str()
+    );
+    if summary.outcome != Outcome::Completed {
+        failures.push(format!("{name}: {}", summary.outcome.as_str()));
+    }
+    if compared < 20 || inaccurate * 10 > compared {
+        failures.push(format!(
+            "{name}: {compared} QPs compared, {inaccurate} without an accurate reference"
+        ));
+    }
+    failures.extend(
+        disagreements
+            .into_iter()
+            .take(3)
+            .map(|d| format!("{name}: {d}")),
+    );
+    (row, failures)
+}
+
+/// The arm-aware profile's QPs (18 states per stage, dense dynamics and support rows): the four
+/// gaits at the profile's own horizon, 2 and 5 kg, both arms, support rows on.
+#[test]
+fn backends_agree_on_arm_aware_mujoco_episodes() {
+    let mut table = String::new();
+    let mut failures = Vec::new();
+    let text_gaits = GaitName::ALL.into_iter().filter(|g| !g.is_lab_order());
+    for (g, gait) in text_gaits.enumerate() {
+        let payload_kg = [2.0, 5.0][g % 2];
+        let preset = ["damped", "underdamped"][(g / 2) % 2];
+        let name = format!("arm_aware_{gait}_{payload_kg}kg_{preset}");
+        let text = format!(
+            "name = \"{name}\"\ngait = \"{gait}\"\npayload_kg = {payload_kg}\n\
+             duration_s = {DURATION_S}\ntransient_s = 1.0\nseed = 5\n\
+             [arm]\npreset = \"{preset}\"\n[controller]\nprofile = \"arm_aware\"\n"
+        );
+        let (row, mut errs) = compare_on_episode(&name, &text, 20, 0.04, Some(0.02));
+        table += &row;
+        failures.append(&mut errs);
     }
     println!("{table}");
     assert!(failures.is_empty(), "{}\n{table}", failures.join("\n"));

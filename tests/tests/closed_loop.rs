@@ -2,7 +2,8 @@
 //! each: the study's controller (profile `pacc`) in every gait x payload x arm configuration
 //! with each of the MPC's QP backends, and in the lab's executed crawl orders without and with
 //! 5 kg; the `robust` profile and the `pacc_upstream` profile with a 0.04 m support margin in the
-//! hardest conditions (5 kg).
+//! hardest conditions (5 kg); the `arm_aware` profile (the arm's motion and the hook force
+//! predicted over the MPC's horizon) in every gait at 0, 2 and 5 kg with both arms.
 //!
 //! Pass criteria per episode (after the start-up interval of 8 s: 1 s standing, the gait's
 //! start and the arm's settling):
@@ -31,6 +32,8 @@ const ROBUST: &str = "profile = \"robust\"";
 const UPSTREAM_MARGIN_0_04: &str = "profile = \"pacc_upstream\"\nsupport.margin_m = 0.04";
 /// The study's controller with the reference QP backend.
 const PACC_CLARABEL: &str = "profile = \"pacc\"\nmpc.backend = \"clarabel\"";
+/// The study's controller with the arm-aware prediction.
+const ARM_AWARE: &str = "profile = \"arm_aware\"";
 
 fn run(gait: &str, payload_kg: f64, preset: &str, controller: &str) -> RunSummary {
     let text = format!(
@@ -145,4 +148,26 @@ fn lab_orders_walk_without_and_with_5kg() {
     for gait in ["bdc_lab", "cdc_lab", "cc_lab"] {
         check(gait, &[0.0, 5.0], PACC);
     }
+}
+
+const ARM_AWARE_PAYLOADS_KG: [f64; 3] = [0.0, 2.0, 5.0];
+
+#[test]
+fn arm_aware_bdc_walks_with_0_2_5kg_and_both_arms() {
+    check("bdc", &ARM_AWARE_PAYLOADS_KG, ARM_AWARE);
+}
+
+#[test]
+fn arm_aware_cdc_walks_with_0_2_5kg_and_both_arms() {
+    check("cdc", &ARM_AWARE_PAYLOADS_KG, ARM_AWARE);
+}
+
+#[test]
+fn arm_aware_cc_walks_with_0_2_5kg_and_both_arms() {
+    check("cc", &ARM_AWARE_PAYLOADS_KG, ARM_AWARE);
+}
+
+#[test]
+fn arm_aware_trot_walks_with_0_2_5kg_and_both_arms() {
+    check("trot", &ARM_AWARE_PAYLOADS_KG, ARM_AWARE);
 }

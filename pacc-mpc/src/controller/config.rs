@@ -7,7 +7,7 @@ use pacc_gait::{FootholdParams, GaitParams};
 use super::ControllerError;
 use crate::arm::{ArmEstimatorConfig, ArmParams};
 use crate::leg::{LegParams, SwingGains};
-use crate::mpc::{MpcConfig, MpcWeights, SrbdParams, SupportPhases, SupportZmp};
+use crate::mpc::{ArmPrediction, MpcConfig, MpcWeights, SrbdParams, SupportPhases, SupportZmp};
 use crate::GRAVITY_MPS2;
 
 /// Largest [`ControllerConfig::payload_offset_kg`] either way, kg.
@@ -196,6 +196,10 @@ pub struct ControllerConfig {
 ///   `pacc` profile of earlier releases, kept so that studies can compare the two.
 /// - [`ControllerProfile::Robust`]: a tuning for robustness across every gait, payload and arm
 ///   (see [`ControllerConfig::robust`]).
+/// - [`ControllerProfile::ArmAware`]: `pacc` with the arm-aware prediction: the MPC predicts
+///   the arm's motion and the hook force over its horizon from the arm's linear model
+///   ([`crate::mpc::ArmPrediction`]), which the profile needs from its user
+///   ([`ControllerConfig::arm_aware`]; the simulation makes it from the scene).
 ///
 /// A profile may set its own crawl timing ([`ControllerProfile::crawl_timing`]); apply it to a
 /// gait with [`ControllerProfile::gait`]:
@@ -217,23 +221,34 @@ pub enum ControllerProfile {
     PaccUpstream,
     /// Robustness tuning (high roll weight, no support constraint, 50 Hz MPC).
     Robust,
+    /// The study's controller with the arm-aware prediction.
+    ArmAware,
 }
 
 impl ControllerProfile {
     /// Every profile, in documentation order.
-    pub const ALL: [ControllerProfile; 3] = [
+    pub const ALL: [ControllerProfile; 4] = [
         ControllerProfile::Pacc,
         ControllerProfile::PaccUpstream,
         ControllerProfile::Robust,
+        ControllerProfile::ArmAware,
     ];
 
-    /// The name users type (`"pacc"`, `"pacc_upstream"`, `"robust"`).
+    /// The name users type (`"pacc"`, `"pacc_upstream"`, `"robust"`, `"arm_aware"`).
     pub fn name(self) -> &'static str {
         match self {
             Self::Pacc => "pacc",
             Self::PaccUpstream => "pacc_upstream",
             Self::Robust => "robust",
+            Self::ArmAware => "arm_aware",
         }
+    }
+
+    /// Whether the profile needs the arm's linear model in
+    /// [`crate::mpc::MpcConfig::arm_prediction`] ([`ControllerConfig::arm_aware`]); its
+    /// [`ControllerProfile::config`] leaves it `None`, to be filled.
+    pub fn needs_arm_prediction(self) -> bool {
+        self == Self::ArmAware
     }
 
     /// The crawl timing the profile sets, (step frequency Hz, duty factor), or `None` to keep
@@ -241,7 +256,7 @@ impl ControllerProfile {
     /// author's controller configuration (`docs/controller.md`, "Profile `pacc`").
     pub fn crawl_timing(self) -> Option<(f64, f64)> {
         match self {
-            Self::Pacc => Some((0.4, 0.78)),
+            Self::Pacc | Self::ArmAware => Some((0.4, 0.78)),
             Self::PaccUpstream | Self::Robust => None,
         }
     }
@@ -270,9 +285,11 @@ impl ControllerProfile {
 
     /// The profile's settings (the back-diagonal crawl in the profile's timing; for another gait
     /// set `config.gait = profile.gait(GaitParams::...)`, [`ControllerProfile::gait`]).
+    /// [`ControllerProfile::ArmAware`]'s are `pacc`'s, its arm model still to be set
+    /// ([`ControllerProfile::needs_arm_prediction`]).
     pub fn config(self) -> ControllerConfig {
         match self {
-            Self::Pacc => ControllerConfig::pacc(),
+            Self::Pacc | Self::ArmAware => ControllerConfig::pacc(),
             Self::PaccUpstream => ControllerConfig::pacc_upstream(),
             Self::Robust => ControllerConfig::robust(),
         }
@@ -319,6 +336,16 @@ impl ControllerConfig {
             swing_height_m: 0.07,
             ..upstream
         }
+    }
+
+    /// [`ControllerProfile::ArmAware`]: [`ControllerConfig::pacc`] with the arm-aware
+    /// prediction of `arm` ([`crate::mpc::MpcConfig::arm_prediction`]): the MPC's state holds
+    /// the arm's joints and rates, and the hook force over the horizon follows the planned
+    /// trunk motion. Everything else is `pacc`'s.
+    pub fn arm_aware(arm: ArmPrediction) -> Self {
+        let mut c = Self::pacc();
+        c.mpc.arm_prediction = Some(arm);
+        c
     }
 
     /// [`ControllerProfile::PaccUpstream`]: [`ControllerConfig::pacc`] with the swing apex at

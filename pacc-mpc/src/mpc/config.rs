@@ -1,5 +1,6 @@
 //! Parameters, weights and configuration of the SRBD MPC, with their validation.
 
+use super::arm_prediction::ArmPrediction;
 use nalgebra::{Matrix3, Vector3};
 use std::fmt;
 
@@ -164,6 +165,12 @@ pub struct MpcConfig {
     pub equilibrate: bool,
     /// The QP solver. `max_iter`, `time_limit_s` and `tol` apply to either.
     pub backend: QpBackend,
+    /// The arm-aware prediction: with `Some(arm)`, the state grows by the arm's joint
+    /// deviations and rates, and the hook force over the horizon is the arm's linear model's
+    /// output driven by the planned trunk motion, instead of [`crate::mpc::MpcInput`]'s
+    /// `hook_force_w_n` held constant (see [`crate::mpc::ArmPrediction`]). `None`: the plain
+    /// single rigid body.
+    pub arm_prediction: Option<ArmPrediction>,
 }
 
 /// The QP solver of the MPC. Both solve the same QP (same data).
@@ -253,6 +260,7 @@ impl Default for MpcConfig {
             tol: 1e-5,
             equilibrate: true,
             backend: QpBackend::default(),
+            arm_prediction: None,
         }
     }
 }
@@ -316,6 +324,9 @@ impl MpcConfig {
             check_range("time_limit_s", limit, "> 0", |v| v > 0.0)?;
         }
         check_range("tol", self.tol, "> 0 and <= 1e-2", |v| v > 0.0 && v <= 1e-2)?;
+        if let Some(arm) = &self.arm_prediction {
+            arm.validate()?;
+        }
         Ok(())
     }
 }

@@ -15,9 +15,11 @@
 //! written as zeros (a force row becomes `0 <= 1`), so their forces only see the cost and
 //! are decoupled from the rest of the problem.
 
+use super::arm_prediction::{ArmStep, ARM_Q, NXA};
 use super::model::{StepModel, ANGVEL, NU, NX, POS, RPY, VEL};
 use super::support::{SupportPolygon, MAX_EDGES};
 use clarabel::algebra::CscMatrix;
+use nalgebra::{SMatrix, Vector2};
 
 /// Force rows per leg: four pyramid faces and the upper normal-force bound, plus the lower
 /// bound when it is positive.
@@ -38,23 +40,34 @@ pub(crate) struct Layout {
     pub f_min_row: bool,
     /// Whether the support rows hold the dynamic ZMP (entries on the horizontal forces).
     pub dynamic_support: bool,
+    /// Whether the states include the arm's (the arm-aware prediction: `NXA` states, dense
+    /// explicit dynamics rows).
+    pub arm: bool,
 }
 
 impl Layout {
+    /// States per stage.
+    pub fn nx(&self) -> usize {
+        if self.arm {
+            NXA
+        } else {
+            NX
+        }
+    }
     /// Column of state component `j` of x_k, k in 1..=N.
     pub fn x(&self, k: usize, j: usize) -> usize {
-        debug_assert!(k >= 1 && k <= self.n && j < NX);
-        (k - 1) * NX + j
+        debug_assert!(k >= 1 && k <= self.n && j < self.nx());
+        (k - 1) * self.nx() + j
     }
     /// Column of force component `c` of leg `leg` in step k, k in 0..N.
     pub fn u(&self, k: usize, leg: usize, c: usize) -> usize {
         debug_assert!(k < self.n && leg < 4 && c < 3);
-        self.n * NX + k * NU + leg * 3 + c
+        self.n * self.nx() + k * NU + leg * 3 + c
     }
     /// Column of the support slack of x_k, k in 1..=N.
     pub fn slack(&self, k: usize) -> usize {
         debug_assert!(self.support && k >= 1 && k <= self.n);
-        self.n * (NX + NU) + (k - 1)
+        self.n * (self.nx() + NU) + (k - 1)
     }
     /// State whose CoM the support group k (1..=N) constrains: x_k (static ZMP) or x_{k-1}
     /// (dynamic ZMP); `None` for the measured x_0.
@@ -79,11 +92,11 @@ impl Layout {
     }
     /// Number of variables.
     pub fn n_var(&self) -> usize {
-        self.n * (NX + NU) + if self.support { self.n } else { 0 }
+        self.n * (self.nx() + NU) + if self.support { self.n } else { 0 }
     }
     /// Number of equality rows (dynamics).
     pub fn n_eq(&self) -> usize {
-        self.n * NX
+        self.n * self.nx()
     }
     /// Number of inequality rows.
     pub fn n_ineq(&self) -> usize {
@@ -96,7 +109,7 @@ impl Layout {
     }
     /// Row of the dynamics equality for state component `j` of x_{k+1}, k in 0..N.
     pub fn dyn_row(&self, k: usize, j: usize) -> usize {
-        k * NX + j
+        k * self.nx() + j
     }
     /// Row `r` of the force constraints of leg `leg` in step k.
     pub fn force_row(&self, k: usize, leg: usize, r: usize) -> usize {
@@ -200,20 +213,128 @@ pub(crate) struct ForceLimits {
     pub f_max_n: f64,
 }
 
-/// Emits every entry of A. `steps\[k\]` is the model of step k (0..N), `support\[k - 1\]` the
-/// polygon of support group k (k in 1..=N; empty slice when the layout has no support rows).
-/// `zmp_force_gain_m_per_n` is the dynamic ZMP's sensitivity to the summed horizontal ground
-/// force, `h / (m g - F_z)` (unused with the static ZMP).
-pub(crate) fn fill_constraint_matrix(
-    layout: &Layout,
-    limits: &ForceLimits,
-    steps: &[StepModel],
-    support: &[SupportPolygon],
-    zmp_force_gain_m_per_n: f64,
-    sink: &mut impl EntrySink,
-) {
+/// The data the constraint rows and their right-hand sides are written from.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct RowData<'a> {
+    pub limits: &'a ForceLimits,
+    /// The model of step k, k in 0..N.
+    pub steps: &'a [StepModel],
+    /// The polygon of support group k (k in 1..=N, at index k - 1; empty without support
+    /// rows).
+    pub support: &'a [SupportPolygon],
+    /// The dynamic ZMP's sensitivity to the summed horizontal ground force,
+    /// `h / (m g - F_z)` (unused with the static ZMP and with the arm, whose `arm_zmp` holds
+    /// it).
+    pub zmp_force_gain_m_per_n: f64,
+    /// With the arm: the explicit dynamics of step k, k in 0..N (empty without).
+    pub arm_steps: &'a [ArmStep],
+    /// With the arm: the ZMP of support group k (k in 1..=N, at index k - 1; empty without).
+    pub arm_zmp: &'a [ArmZmp],
+}
+
+/// The ZMP a support group constrains, as an affine map of the group's state and forces (see
+/// [`Layout::support_state`], [`Layout::support_force_step`]): `zmp_xy = zx X + zu u + z0`,
+/// in the frame of the group's polygon (the static ZMP shift is in the polygon).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct ArmZmp {
+    pub zx: SMatrix<f64, 2, NXA>,
+    pub zu: SMatrix<f64, 2, NU>,
+    pub z0: Vector2<f64>,
+}
+
+impl ArmZmp {
+    /// The bare CoM.
+    pub fn com() -> Self {
+        let mut zx = SMatrix::zeros();
+        zx[(0, POS)] = 1.0;
+        zx[(1, POS + 1)] = 1.0;
+        Self {
+            zx,
+            zu: SMatrix::zeros(),
+            z0: Vector2::zeros(),
+        }
+    }
+}
+
+/// Emits every entry of A from `rows`; with the arm, the dynamics and support rows come from
+/// its explicit steps and ZMP maps.
+pub(crate) fn fill_constraint_matrix(layout: &Layout, rows: &RowData, sink: &mut impl EntrySink) {
+    let RowData {
+        limits,
+        steps,
+        support,
+        zmp_force_gain_m_per_n,
+        arm_steps,
+        arm_zmp,
+    } = *rows;
     let n = layout.n;
+    if layout.arm {
+        fill_arm_dynamics(layout, arm_steps, sink);
+    } else {
+        fill_srbd_dynamics(layout, steps, sink);
+    }
     for (k, step) in steps.iter().enumerate().take(n) {
+        for leg in 0..4 {
+            let on = if step.contact[leg] { 1.0 } else { 0.0 };
+            let mu = limits.mu * on;
+            let (fx, fy, fz) = (
+                layout.u(k, leg, 0),
+                layout.u(k, leg, 1),
+                layout.u(k, leg, 2),
+            );
+            let row = |r| layout.force_row(k, leg, r);
+            // +-f_x - mu f_z <= 0, +-f_y - mu f_z <= 0
+            sink.put(row(0), fx, on);
+            sink.put(row(0), fz, -mu);
+            sink.put(row(1), fx, -on);
+            sink.put(row(1), fz, -mu);
+            sink.put(row(2), fy, on);
+            sink.put(row(2), fz, -mu);
+            sink.put(row(3), fy, -on);
+            sink.put(row(3), fz, -mu);
+            // f_z <= f_max (and -f_z <= -f_min)
+            sink.put(row(4), fz, on);
+            if layout.f_min_row {
+                sink.put(row(5), fz, -on);
+            }
+        }
+    }
+    if layout.support && layout.arm {
+        fill_arm_support(layout, support, arm_zmp, sink);
+    } else if layout.support {
+        for k in 1..=n {
+            let poly = &support[k - 1];
+            for e in 0..MAX_EDGES {
+                // n . p_xy - slack <= offset - margin
+                let normal = if poly.active[e] {
+                    poly.normal[e]
+                } else {
+                    nalgebra::Vector2::zeros()
+                };
+                let row = layout.support_row(k, e);
+                if let Some(ks) = layout.support_state(k) {
+                    sink.put(row, layout.x(ks, POS), normal.x);
+                    sink.put(row, layout.x(ks, POS + 1), normal.y);
+                }
+                if let Some(kf) = layout.support_force_step(k) {
+                    // The ZMP moves against the summed horizontal ground force.
+                    for leg in 0..4 {
+                        let on = if steps[kf].contact[leg] { 1.0 } else { 0.0 };
+                        let g = -zmp_force_gain_m_per_n * on;
+                        sink.put(row, layout.u(kf, leg, 0), g * normal.x);
+                        sink.put(row, layout.u(kf, leg, 1), g * normal.y);
+                    }
+                }
+                sink.put(row, layout.slack(k), -1.0);
+            }
+            sink.put(layout.slack_row(k), layout.slack(k), -1.0);
+        }
+    }
+}
+
+/// The rigid body's dynamics rows in their sparse trapezoidal form (see [`StepModel`]).
+fn fill_srbd_dynamics(layout: &Layout, steps: &[StepModel], sink: &mut impl EntrySink) {
+    for (k, step) in steps.iter().enumerate().take(layout.n) {
         // rpy+ - rpy - dt/2 T (w + w+) = 0,  p+ - p - dt/2 (v + v+) = 0,
         // w+ - w - B_w u = e_w,               v+ - v - B_v u = e_v   (x_0 terms in b).
         let half_dt = 0.5 * step.dt_s;
@@ -260,83 +381,105 @@ pub(crate) fn fill_constraint_matrix(
             }
         }
     }
-    for (k, step) in steps.iter().enumerate().take(n) {
-        for leg in 0..4 {
-            let on = if step.contact[leg] { 1.0 } else { 0.0 };
-            let mu = limits.mu * on;
-            let (fx, fy, fz) = (
-                layout.u(k, leg, 0),
-                layout.u(k, leg, 1),
-                layout.u(k, leg, 2),
-            );
-            let row = |r| layout.force_row(k, leg, r);
-            // +-f_x - mu f_z <= 0, +-f_y - mu f_z <= 0
-            sink.put(row(0), fx, on);
-            sink.put(row(0), fz, -mu);
-            sink.put(row(1), fx, -on);
-            sink.put(row(1), fz, -mu);
-            sink.put(row(2), fy, on);
-            sink.put(row(2), fz, -mu);
-            sink.put(row(3), fy, -on);
-            sink.put(row(3), fz, -mu);
-            // f_z <= f_max (and -f_z <= -f_min)
-            sink.put(row(4), fz, on);
-            if layout.f_min_row {
-                sink.put(row(5), fz, -on);
-            }
-        }
-    }
-    if layout.support {
-        for k in 1..=n {
-            let poly = &support[k - 1];
-            for e in 0..MAX_EDGES {
-                // n . p_xy - slack <= offset - margin
-                let normal = if poly.active[e] {
-                    poly.normal[e]
-                } else {
-                    nalgebra::Vector2::zeros()
-                };
-                let row = layout.support_row(k, e);
-                if let Some(ks) = layout.support_state(k) {
-                    sink.put(row, layout.x(ks, POS), normal.x);
-                    sink.put(row, layout.x(ks, POS + 1), normal.y);
+}
+
+/// The arm-aware dynamics rows `x_{k+1} - Phi x_k - Gamma u_k = c` (x_0 terms in b), dense.
+fn fill_arm_dynamics(layout: &Layout, steps: &[ArmStep], sink: &mut impl EntrySink) {
+    for (k, st) in steps.iter().enumerate().take(layout.n) {
+        for j in 0..NXA {
+            let row = layout.dyn_row(k, j);
+            sink.put(row, layout.x(k + 1, j), 1.0);
+            if k >= 1 {
+                for l in 0..NXA {
+                    sink.put(row, layout.x(k, l), -st.phi[(j, l)]);
                 }
-                if let Some(kf) = layout.support_force_step(k) {
-                    // The ZMP moves against the summed horizontal ground force.
-                    for leg in 0..4 {
-                        let on = if steps[kf].contact[leg] { 1.0 } else { 0.0 };
-                        let g = -zmp_force_gain_m_per_n * on;
-                        sink.put(row, layout.u(kf, leg, 0), g * normal.x);
-                        sink.put(row, layout.u(kf, leg, 1), g * normal.y);
-                    }
-                }
-                sink.put(row, layout.slack(k), -1.0);
             }
-            sink.put(layout.slack_row(k), layout.slack(k), -1.0);
+            for leg in 0..4 {
+                for c in 0..3 {
+                    sink.put(row, layout.u(k, leg, c), -st.gamma[(j, 3 * leg + c)]);
+                }
+            }
         }
     }
 }
 
-/// Writes b. `x0` is the measured state.
+/// The arm-aware support rows `n . (zx X + zu u) - slack <= ...`, dense in the group's state
+/// and forces.
+fn fill_arm_support(
+    layout: &Layout,
+    support: &[SupportPolygon],
+    zmp: &[ArmZmp],
+    sink: &mut impl EntrySink,
+) {
+    for k in 1..=layout.n {
+        let (poly, z) = (&support[k - 1], &zmp[k - 1]);
+        for e in 0..MAX_EDGES {
+            let normal = if poly.active[e] {
+                poly.normal[e]
+            } else {
+                Vector2::zeros()
+            };
+            let row = layout.support_row(k, e);
+            if let Some(ks) = layout.support_state(k) {
+                for l in 0..NXA {
+                    let v = normal.x * z.zx[(0, l)] + normal.y * z.zx[(1, l)];
+                    sink.put(row, layout.x(ks, l), v);
+                }
+            }
+            if let Some(kf) = layout.support_force_step(k) {
+                for leg in 0..4 {
+                    for c in 0..3 {
+                        let col = 3 * leg + c;
+                        let v = normal.x * z.zu[(0, col)] + normal.y * z.zu[(1, col)];
+                        sink.put(row, layout.u(kf, leg, c), v);
+                    }
+                }
+            }
+            sink.put(row, layout.slack(k), -1.0);
+        }
+        sink.put(layout.slack_row(k), layout.slack(k), -1.0);
+    }
+}
+
+/// Writes b from `rows`. `x0` is the measured state.
 pub(crate) fn fill_rhs(
     layout: &Layout,
-    limits: &ForceLimits,
-    steps: &[StepModel],
-    support: &[SupportPolygon],
+    rows: &RowData,
     support_margin_m: f64,
-    x0: &[f64; NX],
+    x0: &[f64],
     b: &mut [f64],
 ) {
+    let RowData {
+        limits,
+        steps,
+        support,
+        arm_steps,
+        arm_zmp,
+        ..
+    } = *rows;
+    debug_assert_eq!(x0.len(), layout.nx());
     let n = layout.n;
     for (k, step) in steps.iter().enumerate().take(n) {
-        let (e_angvel, e_vel) = step.velocity_affine();
-        for j in 0..3 {
-            b[layout.dyn_row(k, RPY + j)] = 0.0;
-            b[layout.dyn_row(k, POS + j)] = 0.0;
-            b[layout.dyn_row(k, ANGVEL + j)] = e_angvel[j];
-            b[layout.dyn_row(k, VEL + j)] = e_vel[j];
+        if layout.arm {
+            let st = &arm_steps[k];
+            for j in 0..NXA {
+                let measured: f64 = if k == 0 {
+                    (0..NXA).map(|l| st.phi[(j, l)] * x0[l]).sum()
+                } else {
+                    0.0
+                };
+                b[layout.dyn_row(k, j)] = st.c[j] + measured;
+            }
+        } else {
+            let (e_angvel, e_vel) = step.velocity_affine();
+            for j in 0..3 {
+                b[layout.dyn_row(k, RPY + j)] = 0.0;
+                b[layout.dyn_row(k, POS + j)] = 0.0;
+                b[layout.dyn_row(k, ANGVEL + j)] = e_angvel[j];
+                b[layout.dyn_row(k, VEL + j)] = e_vel[j];
+            }
         }
-        if k == 0 {
+        if k == 0 && !layout.arm {
             // The known x_0 terms move to the right-hand side.
             for j in 0..NX {
                 b[layout.dyn_row(0, j)] += x0[j];
@@ -367,12 +510,19 @@ pub(crate) fn fill_rhs(
             let poly = &support[k - 1];
             for e in 0..MAX_EDGES {
                 b[layout.support_row(k, e)] = if poly.active[e] {
+                    let normal = poly.normal[e];
+                    // The ZMP's constant and its measured x_0 part move to the right-hand side.
+                    let (zx, z0) = match arm_zmp.get(k - 1) {
+                        Some(z) if layout.arm => (z.zx, z.z0),
+                        _ => (ArmZmp::com().zx, Vector2::zeros()),
+                    };
                     let measured = match layout.support_state(k) {
                         Some(_) => 0.0,
-                        // The measured CoM of x_0 moves to the right-hand side.
-                        None => poly.normal[e].x * x0[POS] + poly.normal[e].y * x0[POS + 1],
+                        None => (0..layout.nx())
+                            .map(|l| (normal.x * zx[(0, l)] + normal.y * zx[(1, l)]) * x0[l])
+                            .sum(),
                     };
-                    poly.offset_m[e] - support_margin_m - measured
+                    poly.offset_m[e] - support_margin_m - measured - normal.dot(&z0)
                 } else {
                     INACTIVE_ROW_RHS
                 };
@@ -386,6 +536,9 @@ pub(crate) fn fill_rhs(
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct CostWeights {
     pub state: [f64; NX],
+    /// With the arm: the terminal weight of its joint deviations and rates at x_N (6 x 6,
+    /// symmetric, in the state's order) \[1/rad^2, s/rad^2, s^2/rad^2\].
+    pub arm: Option<SMatrix<f64, 6, 6>>,
     pub force: f64,
     pub slack_linear: f64,
     pub slack_quadratic: f64,
@@ -412,7 +565,37 @@ pub(crate) fn cost_matrix(layout: &Layout, w: &CostWeights) -> CscMatrix<f64> {
             diag[layout.slack(k)] = 2.0 * w.slack_quadratic;
         }
     }
-    CscMatrix::new(nv, nv, (0..=nv).collect(), (0..nv).collect(), diag)
+    // Upper triangle by column: the diagonal, and with the arm the 6 x 6 block of x_N's arm.
+    let mut colptr = Vec::with_capacity(nv + 1);
+    let (mut rowval, mut nzval) = (Vec::with_capacity(nv), Vec::with_capacity(nv));
+    colptr.push(0);
+    for (col, d) in diag.iter().enumerate() {
+        // The arm's weight is a terminal cost: on x_N only.
+        let in_x_n = (layout.n - 1) * layout.nx() <= col && col < layout.n * layout.nx();
+        let arm_block = match (&w.arm, layout.arm && in_x_n) {
+            (Some(block), true) => {
+                let j = col % layout.nx();
+                (ARM_Q..ARM_Q + 6)
+                    .contains(&j)
+                    .then(|| (col - j, j - ARM_Q, block))
+            }
+            _ => None,
+        };
+        match arm_block {
+            Some((stage_start, c, block)) => {
+                for r in 0..=c {
+                    rowval.push(stage_start + ARM_Q + r);
+                    nzval.push(2.0 * block[(r, c)]);
+                }
+            }
+            None => {
+                rowval.push(col);
+                nzval.push(*d);
+            }
+        }
+        colptr.push(rowval.len());
+    }
+    CscMatrix::new(nv, nv, colptr, rowval, nzval)
 }
 
 /// Writes q from the state references `x_ref\[k - 1\]` (k in 1..=N) and force references

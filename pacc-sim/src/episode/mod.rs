@@ -107,6 +107,8 @@ pub enum EpisodeError {
     Output(OutputError),
     /// The log could not be created (nothing was simulated).
     Log(LogError),
+    /// The arm-aware profile's arm model could not be made from the scene.
+    ArmModel(crate::arm_model::ArmLinearisationError),
 }
 
 impl EpisodeError {
@@ -134,6 +136,10 @@ impl std::fmt::Display for EpisodeError {
             EpisodeError::Metrics(e) => write!(f, "metrics: {e}"),
             EpisodeError::Output(e) => write!(f, "{e}"),
             EpisodeError::Log(e) => write!(f, "log: {}", error_chain(e)),
+            EpisodeError::ArmModel(e) => write!(
+                f,
+                "controller.profile = \"arm_aware\" needs the arm's linear model: {e}"
+            ),
         }
     }
 }
@@ -147,6 +153,7 @@ impl std::error::Error for EpisodeError {
             EpisodeError::Metrics(e) => Some(e),
             EpisodeError::Output(e) => Some(e),
             EpisodeError::Log(e) => Some(e),
+            EpisodeError::ArmModel(e) => Some(e),
         }
     }
 }
@@ -251,6 +258,18 @@ fn build_controller(
         .build(scenario.gait.as_str(), scenario.control_tick_s())
         .map_err(|KeyError { key, message }| EpisodeError::ControllerTable { key, message })?;
     config.stand_time_s = scenario.command.stand_s;
+    if scenario
+        .controller
+        .profile()
+        .is_ok_and(|p| p.needs_arm_prediction())
+    {
+        // The arm-aware MPC's arm model, at the payload the controller believes.
+        let scene = resolve_scene(&scenario.sim.scene);
+        let prediction =
+            crate::arm_model::arm_prediction_for(&scene, scenario, config.payload_offset_kg)
+                .map_err(EpisodeError::ArmModel)?;
+        config.mpc.arm_prediction = Some(prediction);
+    }
     configure(&mut config);
     let controller = Controller::new(robot, config).map_err(EpisodeError::Controller)?;
     Ok((controller, resolved))
