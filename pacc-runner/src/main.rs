@@ -762,6 +762,9 @@ fn report_main(dir: &std::path::Path) -> Result<ExitCode, study::StudyError> {
     if let Some(why) = &r.time_series_missing {
         println!("  time-series figure not drawn: {why}");
     }
+    if let Some(why) = &r.presets_missing {
+        eprintln!("note: the presets are not marked on the grid maps: {why}");
+    }
     for (name, state) in &r.not_completed {
         println!("  not completed: {name}: {state}");
     }

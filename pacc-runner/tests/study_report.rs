@@ -523,3 +523,118 @@ fn report_of_a_grid_alone_leaves_the_preset_figures_out() {
         "{row}"
     );
 }
+
+/// A folder of the grid study without preset runs, set up as `sweep` does, with a completed
+/// summary of every run.
+fn grid_alone_folder(dir: &Path) -> Study {
+    let text = GRID_STUDY.replace("arms = [\"damped\", \"underdamped\"]\n", "");
+    let study = Study::from_toml_str(&text, "grid.toml").unwrap();
+    let folder = StudyFolder::prepare(dir, &study).unwrap();
+    for run in study.runs() {
+        let (a13, pct, _) = grid_values(run.condition.arm.label());
+        let d = folder.run_dir(&run.scenario.name);
+        std::fs::create_dir_all(&d).unwrap();
+        fake_summary(
+            &run.scenario,
+            Outcome::Completed,
+            [a13, 0.01, 0.0],
+            Some(pct),
+            Some(0.0),
+        )
+        .write(&d.join("summary.json"))
+        .unwrap();
+    }
+    study
+}
+
+#[test]
+fn the_presets_on_a_grid_report_come_from_the_folders_presets_csv() {
+    let dir = tempfile::tempdir().unwrap();
+    grid_alone_folder(dir.path());
+    let path = dir.path().join("presets.csv");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next(),
+        Some(pacc_runner::study::presets::PRESETS_HEADER)
+    );
+    // One payload x D, UD x three joints, each linearised.
+    let rows: Vec<&str> = lines.collect();
+    assert_eq!(rows.len(), 6, "{text}");
+    assert!(rows[0].starts_with("2,D,1,10,1,1.19"), "{text}");
+    assert!(rows[3].starts_with("2,UD,1,0.5,0.05,0.22"), "{text}");
+    assert!(rows.iter().all(|r| r.ends_with(',')), "{text}");
+    // The report reads the recorded values, not the arm's model: a value changed in the file
+    // is the value reported.
+    let edited = text.replacen("2,D,1,10,1,1.19", "2,D,1,10,1,3.19", 1);
+    std::fs::write(&path, edited).unwrap();
+    let out = run(&["report", dir.path().to_str().unwrap()]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{stderr}");
+    assert!(!stderr.contains("presets"), "{stderr}");
+    let md = std::fs::read_to_string(dir.path().join("report/report.md")).unwrap();
+    assert!(
+        md.contains("as recorded in the study folder's `presets.csv`"),
+        "{md}"
+    );
+    let row = md
+        .lines()
+        .find(|l| l.starts_with("| cc | 2 kg | D | q1 (yaw) |"))
+        .expect(&md);
+    // 3.194 Hz is a ratio of 6.39 to the 0.5 Hz crawl: outside the grid.
+    assert!(
+        row.starts_with("| cc | 2 kg | D | q1 (yaw) | 3.194 | 0.3752 | 6.3")
+            && row.ends_with(" no |"),
+        "{row}"
+    );
+    assert!(
+        md.contains("| cc | 2 kg | UD | q1 (yaw) | 0.224 | 0.0704 | 0.448 | no |"),
+        "{md}"
+    );
+}
+
+#[test]
+fn a_grid_folder_without_presets_csv_reports_without_the_preset_marks() {
+    let dir = tempfile::tempdir().unwrap();
+    grid_alone_folder(dir.path());
+    // A folder set up by an older version has no presets.csv.
+    std::fs::remove_file(dir.path().join("presets.csv")).unwrap();
+    let out = run(&["report", dir.path().to_str().unwrap()]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{stderr}");
+    assert!(
+        stderr.contains("note: the presets are not marked on the grid maps: ")
+            && stderr.contains("presets.csv is missing (a study folder set up by an older version"),
+        "{stderr}"
+    );
+    assert!(!dir.path().join("presets.csv").exists());
+    let report = dir.path().join("report");
+    let md = std::fs::read_to_string(report.join("report.md")).unwrap();
+    assert!(
+        md.contains("Not known: ")
+            && md.contains("The maps are drawn without the presets' markers"),
+        "{md}"
+    );
+    assert!(!md.contains("| cc | 2 kg | D | q1 (yaw) |"), "{md}");
+    // The maps are drawn, without markers or their legend.
+    let svg = std::fs::read_to_string(report.join("grid_a13.svg")).unwrap();
+    assert!(
+        svg.contains("cc, 2 kg") && !svg.contains("D q1 (yaw)"),
+        "{svg}"
+    );
+    // The guide still ranks the grid; D and UD, not run, have no nearest point.
+    let row = md
+        .lines()
+        .find(|l| l.starts_with("| cc | 2 kg | % < 0.04 m |"))
+        .expect(&md);
+    assert!(
+        row.contains("| `fr4_z0.05` |") && row.ends_with("| n/a (n/a) | n/a (n/a) |"),
+        "{row}"
+    );
+    // The library says the same.
+    let r = pacc_runner::study::report(dir.path()).unwrap();
+    assert!(r
+        .presets_missing
+        .unwrap()
+        .contains("presets.csv is missing"));
+}

@@ -4,6 +4,8 @@
 //! <out>/.lock                   lock file of the writers (see `output::lock`)
 //! <out>/study.toml              the study file, as given
 //! <out>/fingerprint             hash of the expanded matrix (Study::fingerprint)
+//! <out>/presets.csv             with an `[impedance]` grid: the presets' arm facts
+//!                               (`super::presets`), for the report's maps
 //! <out>/runs/<name>/summary.json written last, atomically: its presence marks a finished run
 //! <out>/runs/<name>/run.mcap     the time series
 //! <out>/runs/<name>/failure.txt  why a run could not produce a summary (panic, set-up error)
@@ -155,10 +157,11 @@ enum LockScope<'a> {
 }
 
 impl StudyFolder {
-    /// Opens `dir` for writing `study` and locks all of it: creates it (with `study.toml` and
-    /// `fingerprint`) when it is new or empty, accepts it when it holds the same study, and
-    /// refuses it, touching nothing, when it holds a different study or anything else, or
-    /// when another process writes into it.
+    /// Opens `dir` for writing `study` and locks all of it: creates it (with `study.toml`,
+    /// `fingerprint` and, for a grid study, `presets.csv`; rewritten when it already holds the
+    /// study) when it is new or empty, accepts it when it holds the same study, and refuses it,
+    /// touching nothing, when it holds a different study or anything else, or when another
+    /// process writes into it.
     pub fn prepare(dir: &Path, study: &Study) -> Result<StudyFolder, StudyError> {
         StudyFolder::prepare_locked(dir, study, LockScope::Whole)
     }
@@ -196,6 +199,9 @@ impl StudyFolder {
                 &dir.join(FINGERPRINT_FILE),
                 &format!("{}\n", study.fingerprint()),
             )?;
+            if study.grid.is_some() && study.spec.push_envelope.is_none() {
+                super::presets::write_presets(dir, study)?;
+            }
             inside(dir, Path::new(RUNS_DIR), true).map(|_| ())
         };
         lock.during_setup(setup).map_err(lock_error)??;

@@ -7,6 +7,7 @@
 //! - [`shard`]: deterministic slices of the run list ([`Shard`]);
 //! - [`sweep`](mod@sweep): worker threads, resume, failure capture ([`sweep()`]);
 //! - [`tables`]: `runs.csv` and `table.csv`;
+//! - [`presets`]: `presets.csv`, the presets' arm facts a grid study's report marks on its maps;
 //! - [`merge`](mod@merge): combining shard folders ([`merge()`]);
 //! - [`report`](mod@report): figures and `report.md` ([`report()`]);
 //! - [`envelope`]: push-recovery envelopes, the largest push survived per direction.
@@ -31,6 +32,7 @@ pub mod error;
 pub mod folder;
 pub mod grid;
 pub mod merge;
+pub mod presets;
 pub mod report;
 pub mod shard;
 pub mod spec;

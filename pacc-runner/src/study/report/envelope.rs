@@ -335,6 +335,7 @@ pub fn envelope_report(folder: &StudyFolder, dir: &Path) -> Result<ReportOutput,
         completed: rows.len() - incomplete.len(),
         not_completed: incomplete,
         time_series_missing: None,
+        presets_missing: None,
         unreadable: Vec::new(),
     })
 }

@@ -9,11 +9,13 @@ use super::figures::{
     ScatterSeries,
 };
 use crate::study::grid::{label_number, GridKind, GridPoint, ImpedanceGrid};
+use crate::study::presets::{preset_scenario, PresetArm, PresetModes, PRESETS, PRESETS_FILE};
 use crate::study::spec::{ArmLevel, Condition, Study};
 use crate::study::tables::ConditionRuns;
 use pacc_metrics::SummaryMetric;
-use pacc_sim::scenario::{ArmPreset, ArmSpec, Scenario};
+use pacc_sim::scenario::ArmPreset;
 use plotters::style::RGBColor;
+use std::fmt;
 use std::fmt::Write as _;
 
 /// The bound on the arm's motion of the tuning guide: a grid point qualifies when the mean A13
@@ -170,57 +172,99 @@ pub struct PresetPosition {
     pub coords: (f64, f64),
 }
 
-/// A scenario of the study at `payload_kg` with the arm of `preset`.
-fn preset_scenario(study: &Study, payload_kg: f64, preset: ArmPreset) -> Option<Scenario> {
-    let mut s = study
-        .runs()
-        .iter()
-        .find(|r| r.condition.payload_kg == payload_kg)?
-        .scenario
-        .clone();
-    s.arm = ArmSpec {
-        preset,
-        ..ArmSpec::default()
-    };
-    Some(s)
+/// Why the presets' positions at one payload are not known.
+#[derive(Debug, Clone, PartialEq)]
+pub enum PresetsUnknown {
+    /// The study has no run at the payload.
+    NoRun {
+        /// Payload, kg.
+        payload_kg: f64,
+    },
+    /// The study folder has no usable `presets.csv` (the report says why, once).
+    NotRecorded,
+    /// `presets.csv` has no row of the preset at the payload.
+    NoRow {
+        /// The preset.
+        preset: ArmPreset,
+        /// Payload, kg.
+        payload_kg: f64,
+    },
+    /// The arm with the preset could not be linearised when the folder was set up.
+    NotLinearised {
+        /// The preset.
+        preset: ArmPreset,
+        /// Why, as recorded in `presets.csv`.
+        reason: String,
+    },
 }
 
+impl fmt::Display for PresetsUnknown {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            PresetsUnknown::NoRun { payload_kg } => {
+                write!(f, "the study has no run at {payload_kg} kg")
+            }
+            PresetsUnknown::NotRecorded => write!(f, "not recorded in `{PRESETS_FILE}`"),
+            PresetsUnknown::NoRow { preset, payload_kg } => write!(
+                f,
+                "`{PRESETS_FILE}` has no row of {} at {payload_kg} kg",
+                preset.label()
+            ),
+            PresetsUnknown::NotLinearised { preset, reason } => {
+                write!(f, "{} not linearised: {reason}", preset.label())
+            }
+        }
+    }
+}
+
+impl std::error::Error for PresetsUnknown {}
+
 /// Natural frequency (Hz) and damping ratio of each joint of `preset` at `payload_kg`, each held
-/// alone at the carrying equilibrium (the arm's linearisation in the study's scene).
+/// alone at the carrying equilibrium, as recorded in the study folder's `presets.csv`
+/// (`recorded`: its rows, `None` when the folder has none).
 pub fn preset_frequencies(
-    study: &Study,
+    recorded: Option<&[PresetArm]>,
     payload_kg: f64,
     preset: ArmPreset,
-) -> Result<[(f64, f64); 3], String> {
-    use pacc_sim::arm_model::linearise_arm;
-    let s = preset_scenario(study, payload_kg, preset)
-        .ok_or_else(|| format!("the study has no run at {payload_kg} kg"))?;
-    let scene = pacc_sim::episode::resolve_scene(&s.sim.scene);
-    let model = pacc_sim::plant::configured_model(&scene, &s).map_err(|e| e.to_string())?;
-    let lin = linearise_arm(&std::sync::Arc::new(model)).map_err(|e| e.to_string())?;
-    Ok(std::array::from_fn(|j| {
-        (lin.joint_frequency_hz[j], lin.joint_damping_ratio[j])
-    }))
+) -> Result<[(f64, f64); 3], PresetsUnknown> {
+    let arm = recorded
+        .ok_or(PresetsUnknown::NotRecorded)?
+        .iter()
+        .find(|a| a.payload_kg == payload_kg && a.preset == preset)
+        .ok_or(PresetsUnknown::NoRow { preset, payload_kg })?;
+    match &arm.modes {
+        PresetModes::Linearised {
+            frequency_hz,
+            damping_ratio,
+        } => Ok(std::array::from_fn(|j| (frequency_hz[j], damping_ratio[j]))),
+        PresetModes::NotLinearised(reason) => Err(PresetsUnknown::NotLinearised {
+            preset,
+            reason: reason.clone(),
+        }),
+    }
 }
 
 /// The positions of both presets' grid joints for a gait of `stride_frequency_hz` at
-/// `payload_kg`, in the grid's coordinates.
+/// `payload_kg`, in the grid's coordinates: target grids from the recorded linearisation
+/// (`recorded`, [`preset_frequencies`]), stiffness x damping grids from the presets' springs and
+/// dampers in the study's scenarios.
 pub fn preset_positions(
     study: &Study,
     grid: &ImpedanceGrid,
+    recorded: Option<&[PresetArm]>,
     payload_kg: f64,
     stride_frequency_hz: f64,
-) -> Result<Vec<PresetPosition>, String> {
+) -> Result<Vec<PresetPosition>, PresetsUnknown> {
     let mut out = Vec::new();
-    for preset in [ArmPreset::Damped, ArmPreset::Underdamped] {
+    for preset in PRESETS {
         let raw: [(f64, f64); 3] = match grid.kind {
             GridKind::Impedance => {
                 let imp = preset_scenario(study, payload_kg, preset)
-                    .ok_or_else(|| format!("the study has no run at {payload_kg} kg"))?
+                    .ok_or(PresetsUnknown::NoRun { payload_kg })?
                     .arm_impedance();
                 std::array::from_fn(|j| (imp.k_nm_per_rad[j], imp.d_nms_per_rad[j]))
             }
-            _ => preset_frequencies(study, payload_kg, preset)?,
+            _ => preset_frequencies(recorded, payload_kg, preset)?,
         };
         for joint in (0..3).filter(|j| grid.joints[*j]) {
             let (a, b) = raw[joint];
@@ -270,11 +314,17 @@ fn preset_tag(p: ArmPreset) -> &'static str {
 }
 
 /// Per gait and payload (in study order) the presets' positions, or why they are unknown.
-pub type PresetMap = Vec<((String, f64), Result<Vec<PresetPosition>, String>)>;
+pub type PresetMap = Vec<((String, f64), Result<Vec<PresetPosition>, PresetsUnknown>)>;
 
-/// The presets' positions for every gait and payload of the study.
-pub fn preset_map(study: &Study, grid: &ImpedanceGrid, controller: &str) -> PresetMap {
-    let mut by_payload: Vec<(f64, f64, Result<Vec<PresetPosition>, String>)> = Vec::new();
+/// The presets' positions for every gait and payload of the study (`recorded`: the rows of the
+/// folder's `presets.csv`, `None` when it has none; see [`preset_positions`]).
+pub fn preset_map(
+    study: &Study,
+    grid: &ImpedanceGrid,
+    controller: &str,
+    recorded: Option<&[PresetArm]>,
+) -> PresetMap {
+    let mut by_payload: Vec<(f64, f64, Result<Vec<PresetPosition>, PresetsUnknown>)> = Vec::new();
     let mut out = Vec::new();
     for gait in &study.spec.gaits {
         for &p in &study.spec.payloads_kg {
@@ -286,7 +336,7 @@ pub fn preset_map(study: &Study, grid: &ImpedanceGrid, controller: &str) -> Pres
             let r = match cached {
                 Some((_, _, r)) => r.clone(),
                 None => {
-                    let r = preset_positions(study, grid, p, f);
+                    let r = preset_positions(study, grid, recorded, p, f);
                     by_payload.push((p, f, r.clone()));
                     r
                 }
@@ -384,8 +434,12 @@ pub fn grid_map_figure(
             }));
         }
     }
+    // The markers' legend, when the presets' positions are known.
+    let marked = panels
+        .iter()
+        .any(|p| p.as_ref().is_some_and(|p| !p.markers.is_empty()));
     let mut legend = Vec::new();
-    for preset in [ArmPreset::Damped, ArmPreset::Underdamped] {
+    for preset in PRESETS.into_iter().filter(|_| marked) {
         for j in (0..3).filter(|j| grid.joints[*j]) {
             legend.push((
                 SHAPES[j],
@@ -563,7 +617,7 @@ pub fn tuning_guide(
             let metric = criterion.metric();
             let best_value = best.and_then(|g| value(&g.label, metric));
             let positions = positions_for(presets, gait.as_str(), p).unwrap_or(&[]);
-            let comparisons = [ArmPreset::Damped, ArmPreset::Underdamped]
+            let comparisons = PRESETS
                 .into_iter()
                 .map(|preset| {
                     let (label, nearest) = if study_presets.contains(&preset) {
@@ -982,12 +1036,15 @@ fn signed_opt(v: Option<f64>, decimals: usize) -> String {
 }
 
 /// The grid part of `report.md`: the maps, where the presets sit, the tuning guide and the
-/// linear model's checks (`predictions_drawn`: whether its figures were drawn).
+/// linear model's checks (`predictions_drawn`: whether its figures were drawn;
+/// `presets_missing`: why the folder's `presets.csv` could not be used, when it could not).
+#[allow(clippy::too_many_arguments)]
 pub fn markdown(
     study: &Study,
     grid: &ImpedanceGrid,
     controller: &str,
     presets: &PresetMap,
+    presets_missing: Option<&str>,
     guide: &[TuningRow],
     pred: &[JointPrediction; 2],
     marks: &[Vec<(f64, String)>; 2],
@@ -1054,11 +1111,18 @@ pub fn markdown(
             "D: k = 10 N m/rad, d = 1 N m s/rad on joints 1 and 3; UD: k1 = 0.5, k3 = 0.1 N m/rad, \
              d = 0.05 N m s/rad.\n"
         );
+    } else if let Some(why) = presets_missing {
+        let _ = writeln!(
+            md,
+            "Not known: {why}. The maps are drawn without the presets' markers, and the tuning \
+             guide compares a preset the study does not run with no grid point.\n"
+        );
     } else {
         let _ = writeln!(
             md,
-            "Each joint held alone at the carrying equilibrium (gravity included): natural \
-             frequency, damping ratio and, for the map, the grid coordinate.\n"
+            "Each joint held alone at the carrying equilibrium (gravity included), as recorded in \
+             the study folder's `{PRESETS_FILE}`: natural frequency, damping ratio and, for the \
+             map, the grid coordinate.\n"
         );
         let _ = writeln!(
             md,

@@ -75,6 +75,9 @@ pub struct ReportOutput {
     pub not_completed: Vec<(String, String)>,
     /// Why the time-series figure is absent, when it is.
     pub time_series_missing: Option<String>,
+    /// Why the presets are not marked on a target grid's maps, when they are not: the study
+    /// folder's `presets.csv` is missing (a folder set up by an older version) or unusable.
+    pub presets_missing: Option<String>,
     /// Runs whose `summary.json` is damaged, with the reason (they count as not completed).
     pub unreadable: Vec<(String, String)>,
     /// Completed runs (those every figure and table is drawn from).
@@ -798,8 +801,13 @@ pub fn report(dir: &Path) -> Result<ReportOutput, StudyError> {
         .collect();
     let study = &folder.study;
     let mut files = Vec::new();
+    let mut presets_missing = None;
     let grid_md = match &study.grid {
-        Some(g) => Some(grid_report(study, g, &groups, &out, &mut files)?),
+        Some(g) => {
+            let (md, missing) = grid_report(study, g, &groups, dir, &out, &mut files)?;
+            presets_missing = missing;
+            Some(md)
+        }
         None => None,
     };
     let has_presets = !study.spec.arm_presets().is_empty();
@@ -880,22 +888,32 @@ pub fn report(dir: &Path) -> Result<ReportOutput, StudyError> {
         completed: states.len() - not_completed.len(),
         not_completed,
         time_series_missing,
+        presets_missing,
         unreadable,
     })
 }
 
 /// Draws the grid's figures into `out` (adding them to `files`) and returns its part of
-/// `report.md`.
+/// `report.md`, and why the presets are not marked when the study folder `dir` has no usable
+/// `presets.csv` for a target grid (a stiffness x damping grid marks them from its scenarios).
 fn grid_report(
     study: &Study,
     g: &super::grid::ImpedanceGrid,
     groups: &[ConditionRuns<'_>],
+    dir: &Path,
     out: &Path,
     files: &mut Vec<PathBuf>,
-) -> Result<String, StudyError> {
+) -> Result<(String, Option<String>), StudyError> {
     let controller = primary_controller(study);
     let lookup = grid::GridLookup { groups, controller };
-    let presets = grid::preset_map(study, g, controller);
+    let (recorded, presets_missing) = match g.kind {
+        super::grid::GridKind::Impedance => (None, None),
+        _ => match super::presets::read_presets(dir) {
+            Ok(rows) => (Some(rows), None),
+            Err(e) => (None, Some(e.to_string())),
+        },
+    };
+    let presets = grid::preset_map(study, g, controller, recorded.as_deref());
     for spec in &grid::GRID_MAPS {
         if spec.crawls_only && crawls(study).is_empty() {
             continue;
@@ -921,7 +939,16 @@ fn grid_report(
             grid::PREDICTION_FIGURES[1],
         )?);
     }
-    Ok(grid::markdown(
-        study, g, controller, &presets, &guide, &pred, &marks, drawn,
-    ))
+    let md = grid::markdown(
+        study,
+        g,
+        controller,
+        &presets,
+        presets_missing.as_deref(),
+        &guide,
+        &pred,
+        &marks,
+        drawn,
+    );
+    Ok((md, presets_missing))
 }
