@@ -27,6 +27,7 @@ use pacc_sim::events::{EventSpec, MAX_PUSH_N};
 use pacc_sim::output::stop;
 use pacc_sim::summary::Outcome;
 use serde::{Deserialize, Serialize};
+use std::fmt;
 use std::path::Path;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::mpsc;
@@ -165,20 +166,43 @@ pub fn probe_run(run: &StudyRun, spec: &PushEnvelopeSpec, k: u32, force_n: f64) 
     probe
 }
 
+/// Why a probe has no outcome.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ProbeError {
+    /// It was stopped by a signal.
+    Interrupted,
+    /// It failed to start or panicked: the sweep's reason.
+    Failed(String),
+    /// Its files could not all be written: the path and the OS error.
+    Output(String),
+}
+
+impl fmt::Display for ProbeError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            ProbeError::Interrupted => write!(f, "interrupted"),
+            ProbeError::Failed(why) | ProbeError::Output(why) => write!(f, "{why}"),
+        }
+    }
+}
+
+impl std::error::Error for ProbeError {}
+
 /// Outcome of a probe, running it unless the folder holds its summary; `Err` with the reason
 /// when it has none (failed to start, interrupted, files not written).
 fn probe_outcome(
     folder: &StudyFolder,
     probe: &StudyRun,
     episode: &EpisodeFn,
-) -> Result<Outcome, String> {
+) -> Result<Outcome, ProbeError> {
     if let RunState::Finished(s) = folder.state(probe) {
         return Ok(s.outcome);
     }
     match execute(folder, probe, episode) {
-        RunResult::Finished(Outcome::Interrupted) => Err("interrupted".into()),
+        RunResult::Finished(Outcome::Interrupted) => Err(ProbeError::Interrupted),
         RunResult::Finished(o) => Ok(o),
-        RunResult::Failed(why) | RunResult::OutputError(why) => Err(why),
+        RunResult::Failed(why) => Err(ProbeError::Failed(why)),
+        RunResult::OutputError(why) => Err(ProbeError::Output(why)),
     }
 }
 

@@ -781,6 +781,37 @@ struct UnitDesign {
     clamped: [bool; 3],
 }
 
+/// Why targets could not be turned into springs and dampers.
+#[derive(Debug)]
+pub enum TargetConversionError {
+    /// The design refused the targets (a negative spring, a value out of range, the scene).
+    Design(pacc_sim::arm_model::ImpedanceDesignError),
+    /// The scene could not be configured to damp a clamped joint.
+    Plant(pacc_sim::plant::PlantError),
+    /// The arm could not be linearised to damp a clamped joint.
+    Linearisation(pacc_sim::arm_model::ArmLinearisationError),
+}
+
+impl fmt::Display for TargetConversionError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            TargetConversionError::Design(e) => write!(f, "{e}"),
+            TargetConversionError::Plant(e) => write!(f, "{e}"),
+            TargetConversionError::Linearisation(e) => write!(f, "{e}"),
+        }
+    }
+}
+
+impl std::error::Error for TargetConversionError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            TargetConversionError::Design(e) => Some(e),
+            TargetConversionError::Plant(e) => Some(e),
+            TargetConversionError::Linearisation(e) => Some(e),
+        }
+    }
+}
+
 /// Turns targets into springs and dampers with the arm's linear model
 /// ([`pacc_sim::arm_model::impedance_for_settings`]), remembering the designs made (a study
 /// converts the same frequencies for many damping ratios, gaits and controllers).
@@ -799,7 +830,7 @@ impl TargetConverter {
         scenario: &Scenario,
         values: &[JointValue; 3],
         floor: GravityFloor,
-    ) -> Result<GridImpedance, String> {
+    ) -> Result<GridImpedance, TargetConversionError> {
         // Every target is designed at damping ratio 1; the dampers scale with the ratio.
         let settings = values.map(|v| match v {
             JointValue::Target { frequency_hz, .. } => JointValue::Target {
@@ -852,7 +883,7 @@ fn unit_design(
     scenario: &Scenario,
     mut settings: [pacc_sim::arm_model::JointSetting; 3],
     floor: GravityFloor,
-) -> Result<UnitDesign, String> {
+) -> Result<UnitDesign, TargetConversionError> {
     use pacc_sim::arm_model::{
         impedance_for_settings, linearise_arm, ImpedanceDesignError, JointSetting,
     };
@@ -869,16 +900,18 @@ fn unit_design(
                     d_nms_per_rad: 0.0,
                 };
             }
-            Err(e) => return Err(e.to_string()),
+            Err(e) => return Err(TargetConversionError::Design(e)),
         }
     };
     let mut d_per_damping_ratio = imp.d_nms_per_rad;
     if clamped.contains(&true) {
         // The clamped joints' dampers: damping ratio 1 at the frequency gravity gives them.
-        let mut model =
-            pacc_sim::plant::configured_model(scene, scenario).map_err(|e| e.to_string())?;
-        pacc_sim::plant::apply_arm_impedance(&mut model, &imp).map_err(|e| e.to_string())?;
-        let lin = linearise_arm(&std::sync::Arc::new(model)).map_err(|e| e.to_string())?;
+        let mut model = pacc_sim::plant::configured_model(scene, scenario)
+            .map_err(TargetConversionError::Plant)?;
+        pacc_sim::plant::apply_arm_impedance(&mut model, &imp)
+            .map_err(TargetConversionError::Plant)?;
+        let lin = linearise_arm(&std::sync::Arc::new(model))
+            .map_err(TargetConversionError::Linearisation)?;
         for j in (0..3).filter(|j| clamped[*j]) {
             let omega = 2.0 * std::f64::consts::PI * lin.joint_frequency_hz[j];
             d_per_damping_ratio[j] = 2.0 * omega * lin.joint_inertia_kgm2[j];

@@ -89,6 +89,18 @@ pub struct StudySpec {
     pub push_envelope: Option<super::envelope::PushEnvelopeSpec>,
 }
 
+/// A `controllers` table without a string `name`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct UnnamedController;
+
+impl std::fmt::Display for UnnamedController {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "a controller table needs `name = \"<label>\"`")
+    }
+}
+
+impl std::error::Error for UnnamedController {}
+
 /// One level of the controller factor.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(untagged)]
@@ -102,7 +114,7 @@ pub enum ControllerEntry {
 
 impl ControllerEntry {
     /// The label (run names, tables, report) and the `[controller]` keys of this level.
-    fn label_and_table(&self) -> Result<(String, toml::Table), String> {
+    fn label_and_table(&self) -> Result<(String, toml::Table), UnnamedController> {
         match self {
             ControllerEntry::Profile(p) => {
                 let mut t = toml::Table::new();
@@ -113,7 +125,7 @@ impl ControllerEntry {
                 let mut t = t.clone();
                 match t.remove("name") {
                     Some(toml::Value::String(name)) => Ok((name, t)),
-                    _ => Err("a controller table needs `name = \"<label>\"`".into()),
+                    _ => Err(UnnamedController),
                 }
             }
         }
@@ -296,7 +308,7 @@ impl Study {
             .transpose()
             .map_err(|(key, message)| err(&key, message))?;
         let levels = controller_levels(&spec).map_err(|(key, message)| err(&key, message))?;
-        check_size(&spec, grid.as_ref(), levels.len()).map_err(|m| err("", m))?;
+        check_size(&spec, grid.as_ref(), levels.len()).map_err(|e| err("", e.to_string()))?;
         let mut arm_levels: Vec<ArmLevel> = spec
             .arm_presets()
             .into_iter()
@@ -416,13 +428,41 @@ impl Study {
 /// takes about 300 MB to plan, and days of computing on a workstation.
 pub const MAX_STUDY_RUNS: u64 = 100_000;
 
+/// A matrix of more than [`MAX_STUDY_RUNS`] runs.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct TooManyRuns {
+    /// The number of runs.
+    pub runs: u128,
+    /// Each factor and its number of levels, in matrix order.
+    pub factors: Vec<(&'static str, u64)>,
+}
+
+impl std::fmt::Display for TooManyRuns {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let product: Vec<String> = self
+            .factors
+            .iter()
+            .map(|(factor, n)| format!("{n} {factor}"))
+            .collect();
+        write!(
+            f,
+            "the matrix has {} runs ({}), more than the {MAX_STUDY_RUNS} a study may have; \
+             split it into several studies",
+            self.runs,
+            product.join(" x ")
+        )
+    }
+}
+
+impl std::error::Error for TooManyRuns {}
+
 /// Refuses a matrix of more than [`MAX_STUDY_RUNS`] runs from the factors' counts, before any
 /// run is built; the message names each factor and the product.
 fn check_size(
     spec: &StudySpec,
     grid: Option<&ImpedanceGrid>,
     controllers: usize,
-) -> Result<(), String> {
+) -> Result<(), TooManyRuns> {
     let points = grid.map_or(0, |g| g.axes[0].len() as u64 * g.axes[1].len() as u64);
     let arms = spec.arm_presets().len() as u64 + points;
     let factors = [
@@ -436,12 +476,10 @@ fn check_size(
         .iter()
         .fold(1u128, |p, (_, n)| p.saturating_mul(u128::from(*n)));
     if runs > u128::from(MAX_STUDY_RUNS) {
-        let product: Vec<String> = factors.iter().map(|(f, n)| format!("{n} {f}")).collect();
-        return Err(format!(
-            "the matrix has {runs} runs ({}), more than the {MAX_STUDY_RUNS} a study may have; \
-             split it into several studies",
-            product.join(" x ")
-        ));
+        return Err(TooManyRuns {
+            runs,
+            factors: factors.to_vec(),
+        });
     }
     Ok(())
 }
@@ -593,7 +631,9 @@ fn controller_levels(spec: &StudySpec) -> Result<Vec<ControllerLevel>, (String, 
     let mut levels: Vec<ControllerLevel> = Vec::new();
     for (i, entry) in spec.controllers.iter().enumerate() {
         let key = format!("controllers[{i}]");
-        let (name, table) = entry.label_and_table().map_err(|m| (key.clone(), m))?;
+        let (name, table) = entry
+            .label_and_table()
+            .map_err(|e| (key.clone(), e.to_string()))?;
         if name.is_empty()
             || !name
                 .chars()
