@@ -42,10 +42,10 @@ pub const SIDE_FORCE_M_PER_N: f64 = FORCE_ARROW_M_PER_N;
 /// larger than the side view's, the horizontal force being a few newtons.
 pub const TOP_FORCE_M_PER_N: f64 = 0.05;
 
-type DrawResult = Result<(), String>;
+use crate::study::report::{DrawError, DrawResult};
 
-fn e<T: std::fmt::Display>(x: T) -> String {
-    x.to_string()
+fn e<T: std::fmt::Display>(x: T) -> DrawError {
+    DrawError::new(x)
 }
 
 /// What a view must show around the trunk, fixed for a whole video: x and y relative to the

@@ -88,6 +88,52 @@ impl Drop for Temp {
     }
 }
 
+/// Why ffmpeg did not encode its input.
+#[derive(Debug)]
+enum FfmpegFailed {
+    /// Waiting for it failed.
+    Wait {
+        /// The OS error.
+        source: std::io::Error,
+    },
+    /// It exited with an error.
+    Exit {
+        /// The program.
+        program: String,
+        /// Its exit status.
+        status: std::process::ExitStatus,
+        /// The last lines of its standard error, joined by ` | ` (empty: none).
+        tail: String,
+    },
+}
+
+impl std::fmt::Display for FfmpegFailed {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            FfmpegFailed::Wait { source } => write!(f, "{source}"),
+            FfmpegFailed::Exit {
+                program,
+                status,
+                tail,
+            } if tail.is_empty() => write!(f, "{program} failed ({status})"),
+            FfmpegFailed::Exit {
+                program,
+                status,
+                tail,
+            } => write!(f, "{program} failed ({status}): {tail}"),
+        }
+    }
+}
+
+impl std::error::Error for FfmpegFailed {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            FfmpegFailed::Wait { source } => Some(source),
+            FfmpegFailed::Exit { .. } => None,
+        }
+    }
+}
+
 /// A running ffmpeg fed with frames.
 struct Ffmpeg {
     child: Child,
@@ -149,9 +195,12 @@ impl Ffmpeg {
     }
 
     /// Closes the input and waits: `Err` with ffmpeg's own message when it failed.
-    fn finish(mut self) -> Result<(), String> {
+    fn finish(mut self) -> Result<(), FfmpegFailed> {
         drop(self.stdin.take());
-        let status = self.child.wait().map_err(|e| e.to_string())?;
+        let status = self
+            .child
+            .wait()
+            .map_err(|source| FfmpegFailed::Wait { source })?;
         let log = self
             .stderr
             .take()
@@ -162,15 +211,11 @@ impl Ffmpeg {
         }
         let tail: Vec<&str> = log.lines().filter(|l| !l.trim().is_empty()).collect();
         let tail = tail[tail.len().saturating_sub(6)..].join(" | ");
-        Err(format!(
-            "{} failed ({status}){}",
-            self.program.to_string_lossy(),
-            if tail.is_empty() {
-                String::new()
-            } else {
-                format!(": {tail}")
-            }
-        ))
+        Err(FfmpegFailed::Exit {
+            program: self.program.to_string_lossy().into_owned(),
+            status,
+            tail,
+        })
     }
 
     /// Stops ffmpeg (after an error of ours).
@@ -260,7 +305,7 @@ pub fn encode(
                     break;
                 }
             }
-            ff.finish().map_err(|m| failed(format!("palette: {m}")))?;
+            ff.finish().map_err(|e| failed(format!("palette: {e}")))?;
             args.push("-i".into());
             args.push(palette.path.clone().into());
             for a in [
@@ -289,7 +334,7 @@ pub fn encode(
         }
         progress(k + 1);
     }
-    ff.finish().map_err(failed)?;
+    ff.finish().map_err(|e| failed(e.to_string()))?;
     if !std::fs::metadata(&partial.path).is_ok_and(|m| m.is_file() && m.len() > 0) {
         return Err(failed(format!(
             "{} reported success but wrote no file",

@@ -247,7 +247,7 @@ fn draw_rgb(
     let refs: Vec<&RunLog> = logs.iter().collect();
     let root = BitMapBackend::with_buffer(rgb, size).into_drawing_area();
     draw_frame(&root, &refs, t_s, extent)
-        .and_then(|()| root.present().map_err(|e| e.to_string()))
+        .and_then(|()| root.present().map_err(crate::study::report::DrawError::new))
         .map_err(|e| RenderError::Refused(format!("drawing the frame at {t_s:.3} s: {e}")))
 }
 

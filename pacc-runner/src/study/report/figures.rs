@@ -23,10 +23,35 @@ const MISSING: RGBColor = RGBColor(200, 200, 200);
 /// Ink of the keys that explain a figure's marks.
 pub(super) const KEY_INK: RGBColor = RGBColor(90, 90, 90);
 
-pub(super) type DrawResult = Result<(), String>;
+/// Why a figure could not be drawn: what the plotting library reported. Its error type depends
+/// on the backend (SVG, bitmap), so the error keeps its message.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct DrawError {
+    message: String,
+}
 
-pub(super) fn e<T: std::fmt::Display>(x: T) -> String {
-    x.to_string()
+impl DrawError {
+    /// The error of a plotting call that failed with `what`.
+    pub fn new(what: impl std::fmt::Display) -> DrawError {
+        DrawError {
+            message: what.to_string(),
+        }
+    }
+}
+
+impl std::fmt::Display for DrawError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.message)
+    }
+}
+
+impl std::error::Error for DrawError {}
+
+/// What drawing a figure or a part of one gives.
+pub type DrawResult = Result<(), DrawError>;
+
+pub(super) fn e<T: std::fmt::Display>(x: T) -> DrawError {
+    DrawError::new(x)
 }
 
 /// A chart of `cols` x `rows` unit cells (a heat map's grid) with its caption and without a
@@ -37,7 +62,7 @@ fn cell_chart<'a, DB: DrawingBackend>(
     title: &str,
     (cols, rows): (usize, usize),
     [margin, margin_left, x_labels, y_labels]: [u32; 4],
-) -> Result<ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>, String> {
+) -> Result<ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>, DrawError> {
     let mut chart = ChartBuilder::on(area)
         .caption(title, (FONT, sz(15)))
         .margin(margin)
@@ -116,17 +141,18 @@ pub fn render<F: Figure>(figure: &F, dir: &Path, stem: &str) -> Result<[PathBuf;
     };
     {
         let root = SVGBackend::new(&svg, figure.size()).into_drawing_area();
-        figure.draw(&root).map_err(|m| fail(&svg, m))?;
-        root.present().map_err(|x| fail(&svg, e(x)))?;
+        figure.draw(&root).map_err(|m| fail(&svg, m.to_string()))?;
+        root.present().map_err(|x| fail(&svg, x.to_string()))?;
     }
     // The SVG text as glyph outlines of the same font: the same look in every viewer.
-    let font = ab_glyph::FontRef::try_from_slice(font_bytes).map_err(|x| fail(&svg, e(x)))?;
+    let font =
+        ab_glyph::FontRef::try_from_slice(font_bytes).map_err(|x| fail(&svg, x.to_string()))?;
     let text = std::fs::read_to_string(&svg).map_err(|x| StudyError::io(&svg, x))?;
     std::fs::write(&svg, outline_texts(&text, &font)).map_err(|x| StudyError::io(&svg, x))?;
     {
         let root = BitMapBackend::new(&png, figure.size()).into_drawing_area();
-        figure.draw(&root).map_err(|m| fail(&png, m))?;
-        root.present().map_err(|x| fail(&png, e(x)))?;
+        figure.draw(&root).map_err(|m| fail(&png, m.to_string()))?;
+        root.present().map_err(|x| fail(&png, x.to_string()))?;
     }
     Ok([svg, png])
 }
@@ -360,7 +386,7 @@ pub(super) fn header<DB: DrawingBackend>(
     title: &str,
     series: &[SeriesStyle],
     key: &str,
-) -> Result<DrawingArea<DB, Shift>, String> {
+) -> Result<DrawingArea<DB, Shift>, DrawError> {
     root.fill(&WHITE).map_err(e)?;
     let (w, _) = root.dim_in_pixel();
     draw_label(

@@ -34,12 +34,12 @@ mod timeseries;
 
 pub use figures::{
     draw_heat_map, format_delta, format_log_tick, format_number, render, Bar, BarFigure, BarGroup,
-    BarPanel, Figure, GridMapFigure, GridMarker, GridPanel, HeatMap, HeatMapFigure, Line,
-    MarkerShape, ScatterFigure, ScatterPanel, ScatterSeries, SeriesStyle, TimePanel,
-    TimeSeriesFigure,
+    BarPanel, DrawError, DrawResult, Figure, GridMapFigure, GridMarker, GridPanel, HeatMap,
+    HeatMapFigure, Line, MarkerShape, ScatterFigure, ScatterPanel, ScatterSeries, SeriesStyle,
+    TimePanel, TimeSeriesFigure,
 };
 pub(crate) use font::ensure_font;
-pub use font::{font_path, FONT_ENV};
+pub use font::{font_path, FontError, FONT_ENV};
 pub use robustness::{robustness_table, RobustnessRow};
 pub use timeseries::{read_time_series, RunTimeSeries};
 
@@ -387,9 +387,76 @@ const ZOOM_STRIDES: f64 = 3.0;
 /// every logged sample.
 pub const TIME_SERIES_ZOOM: &str = "time_series_zoom";
 
+/// Why the time-series figure (or its zoom) cannot be drawn.
+#[derive(Debug)]
+pub enum TimeSeriesMissing {
+    /// The study has no repetition 0 of the condition drawn.
+    NoRun {
+        /// The gait.
+        gait: String,
+        /// The payload, kg.
+        payload_kg: f64,
+        /// The preset's label.
+        arm: &'static str,
+    },
+    /// The run has no finished summary.
+    NoSummary {
+        /// The run's name.
+        run: String,
+    },
+    /// The run has no log.
+    NoLog {
+        /// The run's name.
+        run: String,
+    },
+    /// The log cannot be read.
+    Log(StudyError),
+    /// No log has a sample in the zoom's window, s.
+    EmptyWindow {
+        /// Start, s.
+        from_s: f64,
+        /// End, s.
+        to_s: f64,
+    },
+}
+
+impl std::fmt::Display for TimeSeriesMissing {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            TimeSeriesMissing::NoRun {
+                gait,
+                payload_kg,
+                arm,
+            } => write!(
+                f,
+                "the study has no run {gait} {} {arm} r0",
+                kg(*payload_kg)
+            ),
+            TimeSeriesMissing::NoSummary { run } => write!(f, "run {run} has no summary"),
+            TimeSeriesMissing::NoLog { run } => write!(f, "run {run} has no run.mcap"),
+            TimeSeriesMissing::Log(e) => write!(f, "{e}"),
+            TimeSeriesMissing::EmptyWindow { from_s, to_s } => {
+                write!(f, "no log has a sample from {from_s} s to {to_s} s")
+            }
+        }
+    }
+}
+
+impl std::error::Error for TimeSeriesMissing {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            TimeSeriesMissing::Log(e) => Some(e),
+            _ => None,
+        }
+    }
+}
+
 /// The time-series figure: the whole run (decimated to [`MAX_POINTS_PER_LINE`]), or with
 /// `zoom`, [`ZOOM_STRIDES`] strides of the gait from the end of the transient at full rate.
-fn time_series_figure(folder: &StudyFolder, zoom: bool) -> Result<TimeSeriesFigure, String> {
+fn time_series_figure(
+    folder: &StudyFolder,
+    zoom: bool,
+) -> Result<TimeSeriesFigure, TimeSeriesMissing> {
     let study = &folder.study;
     let (gait, payload) = time_series_condition(study);
     let mut panels: Vec<TimePanel> = ["q1 (yaw)", "q2 (pitch)", "q3 (pitch)"]
@@ -420,22 +487,20 @@ fn time_series_figure(folder: &StudyFolder, zoom: bool) -> Result<TimeSeriesFigu
                     && r.condition.controller == primary_controller(study)
                     && r.repetition == 0
             })
-            .ok_or_else(|| {
-                format!(
-                    "the study has no run {gait} {} {} r0",
-                    kg(payload),
-                    arm.label()
-                )
+            .ok_or_else(|| TimeSeriesMissing::NoRun {
+                gait: gait.to_string(),
+                payload_kg: payload,
+                arm: arm.label(),
             })?;
         let name = &run.scenario.name;
         if !matches!(folder.state(run), RunState::Finished(_)) {
-            return Err(format!("run {name} has no summary"));
+            return Err(TimeSeriesMissing::NoSummary { run: name.clone() });
         }
         let path = folder.run_dir(name).join("run.mcap");
         if !path.exists() {
-            return Err(format!("run {name} has no run.mcap"));
+            return Err(TimeSeriesMissing::NoLog { run: name.clone() });
         }
-        let mut ts = read_time_series(&path).map_err(|e| e.to_string())?;
+        let mut ts = read_time_series(&path).map_err(TimeSeriesMissing::Log)?;
         if zoom {
             let stride_s = 1.0 / crate::study::spec::stride_frequency_hz(&run.scenario);
             window = (
@@ -465,10 +530,10 @@ fn time_series_figure(folder: &StudyFolder, zoom: bool) -> Result<TimeSeriesFigu
         panels[3].lines.push(Line { series, segments });
     }
     if zoom && samples_in_window == 0 {
-        return Err(format!(
-            "no log has a sample from {} s to {} s",
-            window.0, window.1
-        ));
+        return Err(TimeSeriesMissing::EmptyWindow {
+            from_s: window.0,
+            to_s: window.1,
+        });
     }
     let title = if zoom {
         format!(
@@ -860,7 +925,7 @@ pub fn report(dir: &Path) -> Result<ReportOutput, StudyError> {
                 }
                 None
             }
-            Err(why) => Some(why),
+            Err(why) => Some(why.to_string()),
         }
     };
     let md_path = out.join("report.md");
