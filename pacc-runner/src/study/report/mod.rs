@@ -34,12 +34,12 @@ mod timeseries;
 
 pub use figures::{
     draw_heat_map, format_delta, format_log_tick, format_number, render, Bar, BarFigure, BarGroup,
-    BarPanel, Figure, GridMapFigure, GridMarker, GridPanel, HeatMap, HeatMapFigure, Line,
-    MarkerShape, ScatterFigure, ScatterPanel, ScatterSeries, SeriesStyle, TimePanel,
-    TimeSeriesFigure,
+    BarPanel, DrawError, DrawResult, Figure, GridMapFigure, GridMarker, GridPanel, HeatMap,
+    HeatMapFigure, Line, MarkerShape, ScatterFigure, ScatterPanel, ScatterSeries, SeriesStyle,
+    TimePanel, TimeSeriesFigure,
 };
 pub(crate) use font::ensure_font;
-pub use font::{font_path, FONT_ENV};
+pub use font::{font_path, FontError, FONT_ENV};
 pub use robustness::{robustness_table, RobustnessRow};
 pub use timeseries::{read_time_series, RunTimeSeries};
 
@@ -75,6 +75,9 @@ pub struct ReportOutput {
     pub not_completed: Vec<(String, String)>,
     /// Why the time-series figure is absent, when it is.
     pub time_series_missing: Option<String>,
+    /// Why the presets are not marked on a target grid's maps, when they are not: the study
+    /// folder's `presets.csv` is missing (a folder set up by an older version) or unusable.
+    pub presets_missing: Option<String>,
     /// Runs whose `summary.json` is damaged, with the reason (they count as not completed).
     pub unreadable: Vec<(String, String)>,
     /// Completed runs (those every figure and table is drawn from).
@@ -384,9 +387,76 @@ const ZOOM_STRIDES: f64 = 3.0;
 /// every logged sample.
 pub const TIME_SERIES_ZOOM: &str = "time_series_zoom";
 
+/// Why the time-series figure (or its zoom) cannot be drawn.
+#[derive(Debug)]
+pub enum TimeSeriesMissing {
+    /// The study has no repetition 0 of the condition drawn.
+    NoRun {
+        /// The gait.
+        gait: String,
+        /// The payload, kg.
+        payload_kg: f64,
+        /// The preset's label.
+        arm: &'static str,
+    },
+    /// The run has no finished summary.
+    NoSummary {
+        /// The run's name.
+        run: String,
+    },
+    /// The run has no log.
+    NoLog {
+        /// The run's name.
+        run: String,
+    },
+    /// The log cannot be read.
+    Log(StudyError),
+    /// No log has a sample in the zoom's window, s.
+    EmptyWindow {
+        /// Start, s.
+        from_s: f64,
+        /// End, s.
+        to_s: f64,
+    },
+}
+
+impl std::fmt::Display for TimeSeriesMissing {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            TimeSeriesMissing::NoRun {
+                gait,
+                payload_kg,
+                arm,
+            } => write!(
+                f,
+                "the study has no run {gait} {} {arm} r0",
+                kg(*payload_kg)
+            ),
+            TimeSeriesMissing::NoSummary { run } => write!(f, "run {run} has no summary"),
+            TimeSeriesMissing::NoLog { run } => write!(f, "run {run} has no run.mcap"),
+            TimeSeriesMissing::Log(e) => write!(f, "{e}"),
+            TimeSeriesMissing::EmptyWindow { from_s, to_s } => {
+                write!(f, "no log has a sample from {from_s} s to {to_s} s")
+            }
+        }
+    }
+}
+
+impl std::error::Error for TimeSeriesMissing {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            TimeSeriesMissing::Log(e) => Some(e),
+            _ => None,
+        }
+    }
+}
+
 /// The time-series figure: the whole run (decimated to [`MAX_POINTS_PER_LINE`]), or with
 /// `zoom`, [`ZOOM_STRIDES`] strides of the gait from the end of the transient at full rate.
-fn time_series_figure(folder: &StudyFolder, zoom: bool) -> Result<TimeSeriesFigure, String> {
+fn time_series_figure(
+    folder: &StudyFolder,
+    zoom: bool,
+) -> Result<TimeSeriesFigure, TimeSeriesMissing> {
     let study = &folder.study;
     let (gait, payload) = time_series_condition(study);
     let mut panels: Vec<TimePanel> = ["q1 (yaw)", "q2 (pitch)", "q3 (pitch)"]
@@ -417,22 +487,20 @@ fn time_series_figure(folder: &StudyFolder, zoom: bool) -> Result<TimeSeriesFigu
                     && r.condition.controller == primary_controller(study)
                     && r.repetition == 0
             })
-            .ok_or_else(|| {
-                format!(
-                    "the study has no run {gait} {} {} r0",
-                    kg(payload),
-                    arm.label()
-                )
+            .ok_or_else(|| TimeSeriesMissing::NoRun {
+                gait: gait.to_string(),
+                payload_kg: payload,
+                arm: arm.label(),
             })?;
         let name = &run.scenario.name;
         if !matches!(folder.state(run), RunState::Finished(_)) {
-            return Err(format!("run {name} has no summary"));
+            return Err(TimeSeriesMissing::NoSummary { run: name.clone() });
         }
         let path = folder.run_dir(name).join("run.mcap");
         if !path.exists() {
-            return Err(format!("run {name} has no run.mcap"));
+            return Err(TimeSeriesMissing::NoLog { run: name.clone() });
         }
-        let mut ts = read_time_series(&path).map_err(|e| e.to_string())?;
+        let mut ts = read_time_series(&path).map_err(TimeSeriesMissing::Log)?;
         if zoom {
             let stride_s = 1.0 / crate::study::spec::stride_frequency_hz(&run.scenario);
             window = (
@@ -462,10 +530,10 @@ fn time_series_figure(folder: &StudyFolder, zoom: bool) -> Result<TimeSeriesFigu
         panels[3].lines.push(Line { series, segments });
     }
     if zoom && samples_in_window == 0 {
-        return Err(format!(
-            "no log has a sample from {} s to {} s",
-            window.0, window.1
-        ));
+        return Err(TimeSeriesMissing::EmptyWindow {
+            from_s: window.0,
+            to_s: window.1,
+        });
     }
     let title = if zoom {
         format!(
@@ -798,8 +866,13 @@ pub fn report(dir: &Path) -> Result<ReportOutput, StudyError> {
         .collect();
     let study = &folder.study;
     let mut files = Vec::new();
+    let mut presets_missing = None;
     let grid_md = match &study.grid {
-        Some(g) => Some(grid_report(study, g, &groups, &out, &mut files)?),
+        Some(g) => {
+            let (md, missing) = grid_report(study, g, &groups, dir, &out, &mut files)?;
+            presets_missing = missing;
+            Some(md)
+        }
         None => None,
     };
     let has_presets = !study.spec.arm_presets().is_empty();
@@ -852,7 +925,7 @@ pub fn report(dir: &Path) -> Result<ReportOutput, StudyError> {
                 }
                 None
             }
-            Err(why) => Some(why),
+            Err(why) => Some(why.to_string()),
         }
     };
     let md_path = out.join("report.md");
@@ -880,22 +953,32 @@ pub fn report(dir: &Path) -> Result<ReportOutput, StudyError> {
         completed: states.len() - not_completed.len(),
         not_completed,
         time_series_missing,
+        presets_missing,
         unreadable,
     })
 }
 
 /// Draws the grid's figures into `out` (adding them to `files`) and returns its part of
-/// `report.md`.
+/// `report.md`, and why the presets are not marked when the study folder `dir` has no usable
+/// `presets.csv` for a target grid (a stiffness x damping grid marks them from its scenarios).
 fn grid_report(
     study: &Study,
     g: &super::grid::ImpedanceGrid,
     groups: &[ConditionRuns<'_>],
+    dir: &Path,
     out: &Path,
     files: &mut Vec<PathBuf>,
-) -> Result<String, StudyError> {
+) -> Result<(String, Option<String>), StudyError> {
     let controller = primary_controller(study);
     let lookup = grid::GridLookup { groups, controller };
-    let presets = grid::preset_map(study, g, controller);
+    let (recorded, presets_missing) = match g.kind {
+        super::grid::GridKind::Impedance => (None, None),
+        _ => match super::presets::read_presets(dir) {
+            Ok(rows) => (Some(rows), None),
+            Err(e) => (None, Some(e.to_string())),
+        },
+    };
+    let presets = grid::preset_map(study, g, controller, recorded.as_deref());
     for spec in &grid::GRID_MAPS {
         if spec.crawls_only && crawls(study).is_empty() {
             continue;
@@ -921,7 +1004,16 @@ fn grid_report(
             grid::PREDICTION_FIGURES[1],
         )?);
     }
-    Ok(grid::markdown(
-        study, g, controller, &presets, &guide, &pred, &marks, drawn,
-    ))
+    let md = grid::markdown(
+        study,
+        g,
+        controller,
+        &presets,
+        presets_missing.as_deref(),
+        &guide,
+        &pred,
+        &marks,
+        drawn,
+    );
+    Ok((md, presets_missing))
 }
