@@ -119,13 +119,38 @@ fn tick_does_not_allocate() {
 #[test]
 fn solve_does_not_allocate() {
     for backend in QpBackend::ALL {
-        solves_do_not_allocate(backend);
+        solves_do_not_allocate(backend, None);
     }
 }
 
-fn solves_do_not_allocate(backend: QpBackend) {
+/// The arm-aware prediction (its step models and hook-force maps are fixed-size) allocates no
+/// more than the plain MPC.
+#[test]
+fn arm_aware_solve_does_not_allocate() {
+    use pacc_metrics::{ArmLinearModel, ArmMatrices, OutputMatrices};
+    let mut arm = ArmMatrices::decoupled([0.6, 0.2, 0.15], [0.5, 14.0, 5.5], [0.1, 1.0, 0.05]);
+    arm.base_acc_gain[0][1] = -1.1;
+    arm.base_acc_gain[1][0] = 0.6;
+    let mut out = OutputMatrices::zeros(3);
+    out.c_xdd[0][1] = 0.6;
+    out.c_xdd[1][0] = -1.1;
+    for i in 0..3 {
+        out.c_a[i][i] = -2.0;
+    }
+    let prediction = pacc_mpc::mpc::ArmPrediction {
+        model: ArmLinearModel::new(arm, out).unwrap(),
+        equilibrium_rad: [0.0, 0.6, -0.45],
+        payload_mass_kg: 2.0,
+    };
+    for backend in QpBackend::ALL {
+        solves_do_not_allocate(backend, Some(prediction.clone()));
+    }
+}
+
+fn solves_do_not_allocate(backend: QpBackend, arm: Option<pacc_mpc::mpc::ArmPrediction>) {
     let config = MpcConfig {
         backend,
+        arm_prediction: arm,
         ..MpcConfig::default()
     };
     let mut mpc = Mpc::new(SrbdParams::aliengo_with_arm(), config).unwrap();
@@ -164,8 +189,8 @@ fn solves_do_not_allocate(backend: QpBackend) {
         hook_force_w_n: Vector3::new(0.0, 0.0, -35.0),
         hook_pos_w_m: Vector3::new(0.55, 0.0, 0.4),
         ext_torque_w_nm: Vector3::zeros(),
-        arm_q_rad: [0.0; 3],
-        arm_dq_radps: [0.0; 3],
+        arm_q_rad: [0.01, 0.62, -0.44],
+        arm_dq_radps: [0.1, -0.05, 0.02],
     };
     // Warm-up (any lazily created solver state).
     mpc.solve(&input).unwrap();

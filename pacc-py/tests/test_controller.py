@@ -57,3 +57,6 @@ def test_bad_input_names_the_field():
         pacc.Controller(weak)
     with pytest.raises(pacc.ControllerError, match="unknown profile"):
         pacc.Controller(profile="fast")
+    # The arm-aware profile needs the arm's linear model, made from a scene.
+    with pytest.raises(pacc.ControllerError, match="needs the arm's linear model"):
+        pacc.Controller(profile="arm_aware")

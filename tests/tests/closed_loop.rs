@@ -1,7 +1,7 @@
 //! Headless closed-loop episodes through the same entry point as the CLI (`run_episode`), 20 s
 //! each: the study's controller (profile `pacc`) in every gait x payload x arm configuration
-//! with each of the MPC's QP backends, and in the lab's executed crawl orders without and with
-//! 5 kg; the `robust` profile and the `pacc_upstream` profile with a 0.04 m support margin in the
+//! (with the reference QP backend at 0 and 5 kg), and in the lab's executed crawl orders
+//! without and with 5 kg; the `robust` profile and the `pacc_upstream` profile with a 0.04 m support margin in the
 //! hardest conditions (5 kg); the `arm_aware` profile (the arm's motion and the hook force
 //! predicted over the MPC's horizon) in every gait at 0, 2 and 5 kg with both arms.
 //!
@@ -87,6 +87,9 @@ fn check(gait: &str, payloads_kg: &[f64], controller: &str) {
 }
 
 const ALL_PAYLOADS_KG: [f64; 4] = [0.0, 1.0, 2.0, 5.0];
+/// The reference backend walks with the lightest and the heaviest payload (the two backends'
+/// answers to the same QPs are compared on MuJoCo episodes in `pacc-sim`'s `qp_backends`).
+const CLARABEL_PAYLOADS_KG: [f64; 2] = [0.0, 5.0];
 
 #[test]
 fn bdc_walks_with_every_payload_and_arm() {
@@ -94,8 +97,8 @@ fn bdc_walks_with_every_payload_and_arm() {
 }
 
 #[test]
-fn bdc_walks_with_every_payload_and_arm_clarabel() {
-    check("bdc", &ALL_PAYLOADS_KG, PACC_CLARABEL);
+fn bdc_walks_with_0_and_5kg_and_both_arms_clarabel() {
+    check("bdc", &CLARABEL_PAYLOADS_KG, PACC_CLARABEL);
 }
 
 #[test]
@@ -104,8 +107,8 @@ fn cdc_walks_with_every_payload_and_arm() {
 }
 
 #[test]
-fn cdc_walks_with_every_payload_and_arm_clarabel() {
-    check("cdc", &ALL_PAYLOADS_KG, PACC_CLARABEL);
+fn cdc_walks_with_0_and_5kg_and_both_arms_clarabel() {
+    check("cdc", &CLARABEL_PAYLOADS_KG, PACC_CLARABEL);
 }
 
 #[test]
@@ -114,8 +117,8 @@ fn cc_walks_with_every_payload_and_arm() {
 }
 
 #[test]
-fn cc_walks_with_every_payload_and_arm_clarabel() {
-    check("cc", &ALL_PAYLOADS_KG, PACC_CLARABEL);
+fn cc_walks_with_0_and_5kg_and_both_arms_clarabel() {
+    check("cc", &CLARABEL_PAYLOADS_KG, PACC_CLARABEL);
 }
 
 #[test]
@@ -124,8 +127,8 @@ fn trot_walks_with_every_payload_and_arm() {
 }
 
 #[test]
-fn trot_walks_with_every_payload_and_arm_clarabel() {
-    check("trot", &ALL_PAYLOADS_KG, PACC_CLARABEL);
+fn trot_walks_with_0_and_5kg_and_both_arms_clarabel() {
+    check("trot", &CLARABEL_PAYLOADS_KG, PACC_CLARABEL);
 }
 
 #[test]

@@ -1,52 +1,5 @@
-//! The arm-aware prediction: the single rigid body coupled with the passive arm's linear model.
-//!
-//! With an [`ArmPrediction`] in [`super::MpcConfig::arm_prediction`], the MPC's state grows by
-//! the arm's three joint deviations from the carrying equilibrium and their rates, and the
-//! payload's force at the hook is no longer held constant over the horizon: it is the output of
-//! the arm's linear model, driven by the planned trunk motion.
-//!
-//! # The coupled model
-//! The arm's linear model (`pacc_metrics::arm_response`; frames and signs there) in the heading
-//! frame of a step (yaw `psi`, `R = Rz(psi)`), with `xi` the joint deviations:
-//!
-//! ```text
-//! M xi'' + D xi' + K xi = B_a,lin R' a + B_a,ang R' alpha + B_t theta
-//! dF = R (C_xdd xi'' + C_a,lin R' a + C_a,ang R' alpha)          (the hook force's fluctuation)
-//! ```
-//!
-//! with `a`, `alpha` the trunk's linear and angular acceleration (world), `theta` = (roll,
-//! pitch, 0) its tilt. The trunk is the single rigid body of [`super::model`] with the hook force
-//! `F_s + dF` at the hook (lever `l` from the CoM, held over the horizon as in the plain model),
-//! `F_s = -m_p g e_z` the payload's weight (`m_p` = [`ArmPrediction::payload_mass_kg`]):
-//!
-//! ```text
-//! m a       = sum_i s_i f_i + m g + F_s + dF
-//! I_w alpha = sum_i s_i r_i x f_i + l x (F_s + dF) + (R J xi) x F_s + tau_ext
-//! ```
-//!
-//! where `J = -C_xdd / m_p` is the hook's Jacobian: the arm's deflection moves the payload's
-//! weight and so its moment. `dF` depends on the accelerations it causes (the payload's inertia
-//! adds to the trunk's); the 6 x 6 system in `(a, alpha)` is solved exactly, so the model is
-//! `X' = A X + B u + c` in `X = (rpy, p, w, v, xi, xi')` with `u` the twelve leg forces.
-//!
-//! Neglected: the trunk origin's acceleration is taken as the CoM's (the linear model's input
-//! is the trunk origin's; they differ by `alpha x r`, with `r` the few centimetres between
-//! them); the lever `l` does not follow the trunk's rotation (as the feet's levers do not);
-//! the arm links' own inertia forces on the trunk are not modelled (the links are part of the
-//! rigid body; only the payload's force is external).
-//!
-//! # Discretisation
-//! The trapezoidal rule with the forces held over the step:
-//! `(I - dt/2 A) X+ = (I + dt/2 A) X + dt (B u + c)`. For the rigid body alone (no arm coupling)
-//! it is the exact discretisation of [`super::model`]; for the arm it is A-stable and keeps an
-//! undamped oscillation's amplitude (implicit Euler would damp it, explicit Euler grow it), with
-//! a frequency error of `tan(w dt / 2) / (w dt / 2) - 1`: 1.2 % for 3 Hz at 0.02 s, 4.9 % at
-//! 0.04 s. The QP gets the explicit form `X+ = Phi X + Gamma u + c_d`.
-//!
-//! # The hook force in the support rows
-//! Over step k the force is evaluated at the step's start (`X_k`, `u_k`): `dF = G_x X_k + G_u
-//! u_k + g_0`. The dynamic ZMP of step k uses it (stage-local in `(X_k, u_k)`); the static ZMP,
-//! which ignores accelerations, uses its quasi-static part (the trunk at rest).
+//! The arm-aware prediction: the single rigid body coupled with the passive arm's linear model
+//! (the model and its discretisation: [`ArmPrediction`]).
 
 use nalgebra::{Matrix3, Rotation3, SMatrix, SVector, Vector3};
 use pacc_metrics::ArmLinearModel;
@@ -71,6 +24,66 @@ type VecX = SVector<f64, NXA>;
 type Mat6 = SMatrix<f64, 6, 6>;
 
 /// The passive arm's linear model at its carrying equilibrium, for the arm-aware MPC.
+///
+/// With an [`ArmPrediction`] in [`crate::mpc::MpcConfig::arm_prediction`], the MPC's state
+/// grows by the arm's three joint deviations from the carrying equilibrium and their rates,
+/// and the payload's force at the hook is no longer held constant over the horizon: it is the
+/// output of the arm's linear model, driven by the planned trunk motion.
+///
+/// # The coupled model
+/// The arm's linear model (`pacc_metrics::arm_response`; frames and signs there) in the heading
+/// frame of a step (yaw `psi`, `R = Rz(psi)`), with `xi` the joint deviations:
+///
+/// ```text
+/// M xi'' + D xi' + K xi = B_a,lin R' a + B_a,ang R' alpha + B_t theta
+/// dF = R (C_xdd xi'' + C_a,lin R' a + C_a,ang R' alpha)          (the hook force's fluctuation)
+/// ```
+///
+/// with `a`, `alpha` the trunk's linear and angular acceleration (world), `theta` = (roll,
+/// pitch, 0) its tilt. The trunk is the single rigid body of the plain model ([`crate::mpc`])
+/// with the hook force `F_s + d + dF` at the hook (lever `l` from the CoM, held over the
+/// horizon as in the plain model), `F_s = -m_p g e_z` the payload's weight (`m_p` =
+/// [`ArmPrediction::payload_mass_kg`]) and `d` the correction to the measured force (below):
+///
+/// ```text
+/// m a       = sum_i s_i f_i + m g + F_s + d + dF
+/// I_w alpha = sum_i s_i r_i x f_i + l x (F_s + d + dF) + (R J xi) x F_s + tau_ext
+/// ```
+///
+/// where `J = -C_xdd / m_p` is the hook's Jacobian: the arm's deflection moves the payload's
+/// weight and so its moment. `dF` depends on the accelerations it causes (the payload's inertia
+/// adds to the trunk's); the 6 x 6 system in `(a, alpha)` is solved exactly, so the model is
+/// `X' = A X + B u + c` in `X = (rpy, p, w, v, xi, xi')` with `u` the twelve leg forces.
+///
+/// Neglected: the trunk origin's acceleration is taken as the CoM's (the linear model's input
+/// is the trunk origin's; they differ by `alpha x r`, with `r` the few centimetres between
+/// them); the lever `l` does not follow the trunk's rotation (as the feet's levers do not);
+/// the arm links' own inertia forces on the trunk are not modelled (the links are part of the
+/// rigid body; only the payload's force is external).
+///
+/// # Discretisation
+/// The trapezoidal rule with the forces held over the step:
+/// `(I - dt/2 A) X+ = (I + dt/2 A) X + dt (B u + c)`. For the rigid body alone (no arm coupling)
+/// it is the exact discretisation of the plain model ([`crate::mpc`]); for the arm it is
+/// A-stable and keeps an undamped oscillation's amplitude (implicit Euler would damp it,
+/// explicit Euler grow it), with a frequency error of `tan(w dt / 2) / (w dt / 2) - 1`: 1.2 %
+/// for 3 Hz at 0.02 s, 4.9 % at 0.04 s. The QP gets the explicit form
+/// `X+ = Phi X + Gamma u + c_d`.
+///
+/// # The hook force in the support rows
+/// Over step k the force is evaluated at the step's start (`X_k`, `u_k`): `dF = G_x X_k + G_u
+/// u_k + g_0`. The dynamic ZMP of step k uses it (stage-local in `(X_k, u_k)`); the static ZMP,
+/// which ignores accelerations, uses its quasi-static part (the trunk at rest).
+///
+/// # The force the plan starts from, and the arm's energy
+/// `d` is [`crate::mpc::MpcInput::hook_force_w_n`] (the wrench estimate) minus the model's force
+/// at the measured state under the forces applied when the solve starts (the last plan's
+/// first step), held over the horizon: it absorbs what the linear model misses (a payload
+/// lighter or heavier than modelled, a dropped one, large swings). The arm's states carry a
+/// terminal cost at x_N, the payload's mechanical energy relative to the trunk (see
+/// `docs/controller.md`, "Profile `arm_aware`", for the weight and why).
+///
+/// # The model's data
 ///
 /// `model` must have three outputs, the x, y, z components of the force the payload exerts on
 /// the robot at the hook \[N\] (its fluctuation about the payload's weight), in the model's

@@ -259,7 +259,7 @@ settings_tables! {
 pub const ROOT_SETTINGS: [(&str, &str, &str); 4] = [
     (
         "profile",
-        "`pacc`, `pacc_upstream`, `robust`",
+        "`pacc`, `pacc_upstream`, `robust`, `arm_aware`",
         "the named settings below",
     ),
     (
@@ -548,7 +548,7 @@ mod tests {
         let e = spec("profile = \"fast\"").build("cc", 0.002).unwrap_err();
         assert_eq!(e.key, "profile");
         assert!(
-            e.message.contains("pacc, pacc_upstream, robust"),
+            e.message.contains("pacc, pacc_upstream, robust, arm_aware"),
             "{}",
             e.message
         );
