@@ -6,6 +6,7 @@ use crate::convert::{bool_array, f64_array};
 use crate::errors::raise;
 use pacc_gait::GaitParams;
 use pacc_mpc::leg::LegParams;
+use pacc_mpc::mpc::ArmPrediction;
 use pacc_mpc::nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector2, Vector3};
 use pacc_mpc::{
     Command, Controller as MpcController, ControllerConfig, ControllerProfile, RobotParams,
@@ -189,12 +190,13 @@ pub struct Controller {
 #[pymethods]
 impl Controller {
     #[new]
-    #[pyo3(signature = (robot=None, *, profile="pacc", gait="trot"))]
+    #[pyo3(signature = (robot=None, *, profile="pacc", gait="trot", payload_kg=None))]
     fn new(
         py: Python<'_>,
         robot: Option<&Bound<'_, PyDict>>,
         profile: &str,
         gait: &str,
+        payload_kg: Option<f64>,
     ) -> PyResult<Self> {
         let robot = match robot {
             Some(d) => robot_from_dict(d)?,
@@ -212,18 +214,24 @@ impl Controller {
                 &[],
             )
         })?;
-        if profile_value.needs_arm_prediction() {
-            return Err(raise(
-                py,
-                "ControllerError",
-                &format!(
-                    "profile {profile:?} needs the arm's linear model, which is made from the \
-                     scene: use it in a simulated run (pacc.run, pacc.Episode)"
-                ),
-                &[],
-            ));
-        }
         let mut config = ControllerConfig::for_robot(&robot, profile_value);
+        if profile_value.needs_arm_prediction() {
+            // The arm model from the robot's arm description, every link a point mass.
+            let error = |message: &str| raise(py, "ControllerError", message, &[]);
+            let payload_kg = payload_kg.ok_or_else(|| {
+                error(&format!(
+                    "profile {profile:?} needs payload_kg, the payload the arm carries (kg): its \
+                     arm model is made from the robot's arm and that payload"
+                ))
+            })?;
+            let arm = robot
+                .arm
+                .as_ref()
+                .ok_or_else(|| error(&format!("profile {profile:?} needs a robot with an arm")))?;
+            let prediction = ArmPrediction::of_point_masses(arm, payload_kg)
+                .map_err(|e| error(&format!("arm model: {e}")))?;
+            config.mpc.arm_prediction = Some(prediction);
+        }
         let named = GaitParams::from_name(gait)
             .map_err(|e| raise(py, "ControllerError", &format!("gait: {e}"), &[]))?;
         config.gait = profile_value.gait(named);

@@ -36,7 +36,8 @@ pub fn scenario_error(py: Python<'_>, e: &ScenarioError) -> PyErr {
 }
 
 /// An episode that could not start, as the CLI reports it: a `[controller]` key, the scene,
-/// the arm or the metrics' settings are `ScenarioError`s; a controller that refuses its
+/// the arm (its linear model for `arm_aware` included) or the metrics' settings are
+/// `ScenarioError`s; a controller that refuses its
 /// configuration a `ControllerError`; the run folder or the log an `OutputError`.
 pub fn episode_error(py: Python<'_>, file: &str, e: &EpisodeError) -> PyErr {
     let text = e.to_string();
@@ -47,7 +48,7 @@ pub fn episode_error(py: Python<'_>, file: &str, e: &EpisodeError) -> PyErr {
             &text,
             &[("file", file), ("key", &format!("controller.{key}"))],
         ),
-        EpisodeError::Plant(_) | EpisodeError::Metrics(_) => {
+        EpisodeError::Plant(_) | EpisodeError::Metrics(_) | EpisodeError::ArmModel(_) => {
             raise(py, "ScenarioError", &text, &[("file", file), ("key", "")])
         }
         EpisodeError::Controller(_) => raise(py, "ControllerError", &text, &[]),

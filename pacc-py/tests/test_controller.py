@@ -32,6 +32,14 @@ def test_standing_state_gives_finite_torques_that_carry_the_robot():
     assert np.ptp(np.abs(calf)) < 0.5 * np.abs(calf).mean(), tau
 
 
+def test_arm_aware_profile_stands_with_the_payload_it_is_told():
+    c = pacc.Controller(profile="arm_aware", gait="bdc", payload_kg=2.0)
+    state = c.standing_state()
+    tau = c.tick(0.002, state, walk=False)
+    assert tau.shape == (12,) and np.all(np.isfinite(tau))
+    assert c.mpc_solved and c.mpc_failures == 0
+
+
 def test_another_robot_with_its_own_parameters():
     c = pacc.Controller(SMALL_ROBOT, profile="pacc", gait="cdc")
     assert c.mass_kg == 12.0
@@ -57,6 +65,8 @@ def test_bad_input_names_the_field():
         pacc.Controller(weak)
     with pytest.raises(pacc.ControllerError, match="unknown profile"):
         pacc.Controller(profile="fast")
-    # The arm-aware profile needs the arm's linear model, made from a scene.
-    with pytest.raises(pacc.ControllerError, match="needs the arm's linear model"):
+    # The arm-aware profile makes its arm model from the robot's arm and the payload.
+    with pytest.raises(pacc.ControllerError, match="needs payload_kg"):
         pacc.Controller(profile="arm_aware")
+    with pytest.raises(pacc.ControllerError, match="needs a robot with an arm"):
+        pacc.Controller(SMALL_ROBOT, profile="arm_aware", payload_kg=2.0)

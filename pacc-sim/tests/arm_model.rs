@@ -821,3 +821,38 @@ fn linear_model_predicts_the_arm_shaken_in_mujoco() {
     println!("total {:.2?}", start.elapsed());
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
+
+/// The arm model a robot without a physics engine makes from the estimator's description
+/// (`ArmPrediction::of_point_masses`, every link a point mass) beside the scene's linearisation:
+/// the same carrying equilibrium (the same springs and masses), and coupled modes within the
+/// links' rotational inertia and the joints' armature, which the point masses leave out
+/// (measured: 2.5-6.9 % higher, the point masses being lighter in rotation).
+#[test]
+fn point_mass_arm_model_is_near_the_scenes_linearisation() {
+    let mut worst_mode: f64 = 0.0;
+    for preset in ["damped", "underdamped"] {
+        for payload_kg in [2.0, 5.0] {
+            let s = scenario(preset, payload_kg);
+            let lin = linearised(&s, None);
+            let model = Arc::new(configured_model(&scene(&s), &s).unwrap());
+            let robot = pacc_sim::robot::robot_params(&model, 0.35).unwrap();
+            let arm = robot.arm.expect("the scene has an arm");
+            let point = pacc_mpc::mpc::ArmPrediction::of_point_masses(&arm, payload_kg).unwrap();
+            let modes = lin.model.natural_frequencies_hz().unwrap();
+            let point_modes = point.model.natural_frequencies_hz().unwrap();
+            println!(
+                "{preset} {payload_kg} kg: equilibrium {:.4?} / scene {:.4?} rad, modes {:.3?} / \
+                 scene {:.3?} Hz",
+                point.equilibrium_rad, lin.equilibrium_rad, point_modes, modes
+            );
+            for j in 0..3 {
+                let dq = (point.equilibrium_rad[j] - lin.equilibrium_rad[j]).abs();
+                assert!(dq < 1e-3, "{preset} {payload_kg} kg joint {}: {dq} rad", j + 1);
+                let rel = (point_modes[j] / modes[j] - 1.0).abs();
+                worst_mode = worst_mode.max(rel);
+                assert!(rel < 0.1, "{preset} {payload_kg} kg mode {}: {rel}", j + 1);
+            }
+        }
+    }
+    println!("largest relative mode difference {worst_mode:.3}");
+}

@@ -342,6 +342,17 @@ impl ControllerConfig {
     /// prediction of `arm` ([`crate::mpc::MpcConfig::arm_prediction`]): the MPC's state holds
     /// the arm's joints and rates, and the hook force over the horizon follows the planned
     /// trunk motion. Everything else is `pacc`'s.
+    ///
+    /// ```
+    /// use pacc_mpc::mpc::ArmPrediction;
+    /// use pacc_mpc::{Controller, ControllerConfig, RobotParams};
+    ///
+    /// let robot = RobotParams::aliengo_with_arm();
+    /// // The arm model from the arm's description and the payload it carries (2 kg).
+    /// let arm = ArmPrediction::of_point_masses(robot.arm.as_ref().unwrap(), 2.0).unwrap();
+    /// let controller = Controller::new(robot, ControllerConfig::arm_aware(arm)).unwrap();
+    /// assert!(controller.config().mpc.arm_prediction.is_some());
+    /// ```
     pub fn arm_aware(arm: ArmPrediction) -> Self {
         let mut c = Self::pacc();
         c.mpc.arm_prediction = Some(arm);

@@ -1,8 +1,10 @@
 //! The arm-aware prediction: the single rigid body coupled with the passive arm's linear model
 //! (the model and its discretisation: [`ArmPrediction`]).
 
-use nalgebra::{Matrix3, Rotation3, SMatrix, SVector, Vector3};
-use pacc_metrics::ArmLinearModel;
+use nalgebra::{Matrix3, Rotation3, SMatrix, SVector, UnitQuaternion, Vector3};
+use pacc_metrics::{ArmLinearModel, ArmMatrices, OutputMatrices};
+
+use crate::arm::ArmParams;
 
 use super::config::MpcConfigError;
 use super::model::{ANGVEL, NU, NX, POS, RPY, VEL};
@@ -149,6 +151,171 @@ impl ArmPrediction {
             }));
         }
         Ok(())
+    }
+}
+
+/// Step of the central differences of [`ArmPrediction::of_point_masses`], rad.
+const POINT_MASS_STEP_RAD: f64 = 1e-6;
+/// Newton iterations of the carrying equilibrium, and the torque residual that ends them.
+const EQUILIBRIUM_ITERATIONS: usize = 50;
+const EQUILIBRIUM_TOL_NM: f64 = 1e-10;
+
+impl ArmPrediction {
+    /// The arm's linear model made from its kinematics and masses alone ([`ArmParams`], the
+    /// arm estimator's description), for a robot without a physics engine: every link a point
+    /// mass at its centre of mass, the hook body and a payload of `payload_kg` point masses at
+    /// the hook, the trunk level at the standing pose. The carrying equilibrium is found by
+    /// Newton's method on the joints' torque balance (springs about `spring_ref_rad`, gravity
+    /// of links, hook and payload); the matrices are the same first-order expansion a MuJoCo
+    /// scene's linearisation makes, without the links' rotational inertia and the joints'
+    /// armature (measured against the scene's in `pacc-sim`'s `arm_model` test).
+    ///
+    /// ```
+    /// use pacc_mpc::arm::ArmParams;
+    /// use pacc_mpc::mpc::ArmPrediction;
+    ///
+    /// let arm = ArmPrediction::of_point_masses(&ArmParams::pacc_default(), 2.0).unwrap();
+    /// assert_eq!(arm.payload_mass_kg, 2.0);
+    /// assert!(arm.equilibrium_rad[1] > 0.0); // the payload pulls link 2 down
+    /// ```
+    ///
+    /// # Errors
+    /// [`MpcConfigError::OutOfRange`] for invalid arm parameters or payload mass, a mass matrix
+    /// that is not positive definite, or an equilibrium that Newton's method does not find
+    /// (a joint that gravity overturns).
+    pub fn of_point_masses(arm: &ArmParams, payload_kg: f64) -> Result<Self, MpcConfigError> {
+        arm.validate().map_err(MpcConfigError::OutOfRange)?;
+        if !(payload_kg >= 0.0 && payload_kg.is_finite()) {
+            return Err(MpcConfigError::OutOfRange(RangeError {
+                field: "payload_kg",
+                value: payload_kg,
+                allowed: ">= 0 and finite",
+            }));
+        }
+        let h = POINT_MASS_STEP_RAD;
+        let g_level = Vector3::new(0.0, 0.0, -GRAVITY_MPS2);
+        let k_spring = Vector3::from(arm.stiffness_nm_per_rad);
+        let q_ref = Vector3::from(arm.spring_ref_rad);
+        // Gravity torques of links, hook and payload with gravity `g_b` in the trunk frame.
+        let gravity_torque = |q: &Vector3<f64>, g_b: &Vector3<f64>| -> Vector3<f64> {
+            let kin = arm.kinematics(&[q.x, q.y, q.z]);
+            let links = Vector3::from(arm.gravity_torques_nm(&kin, g_b));
+            links + kin.hook_jacobian_b().transpose() * (g_b * payload_kg)
+        };
+        let balance = |q: &Vector3<f64>| {
+            gravity_torque(q, &g_level) - k_spring.component_mul(&(q - q_ref))
+        };
+        let jacobian = |f: &dyn Fn(&Vector3<f64>) -> Vector3<f64>, q: &Vector3<f64>| {
+            let mut j = Matrix3::zeros();
+            for c in 0..3 {
+                let mut dq = Vector3::zeros();
+                dq[c] = h;
+                j.set_column(c, &((f(&(q + dq)) - f(&(q - dq))) / (2.0 * h)));
+            }
+            j
+        };
+        let mut q = q_ref;
+        let mut residual = balance(&q);
+        for _ in 0..EQUILIBRIUM_ITERATIONS {
+            if residual.amax() < EQUILIBRIUM_TOL_NM {
+                break;
+            }
+            // A joint without total stiffness (a free yaw joint) keeps its angle.
+            let j = jacobian(&balance, &q) - Matrix3::identity() * 1e-12;
+            let step = j.lu().solve(&residual).unwrap_or_else(Vector3::zeros);
+            q -= step;
+            residual = balance(&q);
+        }
+        if !(residual.amax() < 1e-6) {
+            return Err(MpcConfigError::OutOfRange(RangeError {
+                field: "arm: carrying equilibrium, torque residual N m",
+                value: residual.amax(),
+                allowed: "a static equilibrium (< 1e-6 N m)",
+            }));
+        }
+        let q_arr = [q.x, q.y, q.z];
+        let kin = arm.kinematics(&q_arr);
+        // Point masses and their Jacobians d p / d q (trunk frame).
+        let point_jacobian = |point: &dyn Fn(&crate::arm::ArmKinematics) -> Vector3<f64>| {
+            let mut j = Matrix3::zeros();
+            for c in 0..3 {
+                let (mut plus, mut minus) = (q_arr, q_arr);
+                plus[c] += h;
+                minus[c] -= h;
+                let d = point(&arm.kinematics(&plus)) - point(&arm.kinematics(&minus));
+                j.set_column(c, &(d / (2.0 * h)));
+            }
+            j
+        };
+        let mut points: Vec<(f64, Vector3<f64>, Matrix3<f64>)> = (0..3)
+            .map(|i| {
+                let jac = point_jacobian(&|k: &crate::arm::ArmKinematics| k.link_com_b_m[i]);
+                (arm.links[i].mass_kg, kin.link_com_b_m[i], jac)
+            })
+            .collect();
+        let hook_jac = kin.hook_jacobian_b();
+        points.push((arm.hook_mass_kg + payload_kg, kin.hook_b_m, hook_jac));
+        let mut mass = Matrix3::zeros();
+        let mut ba_lin = Matrix3::zeros();
+        let mut ba_ang = Matrix3::zeros();
+        for (m, p, j) in &points {
+            mass += *m * j.transpose() * j;
+            // Minus the arm-to-trunk block of the mass matrix: a point moves by v + w x p.
+            ba_lin -= *m * j.transpose();
+            ba_ang += *m * j.transpose() * p.cross_matrix();
+        }
+        let stiffness = Matrix3::from_diagonal(&k_spring) - jacobian(&|x| gravity_torque(x, &g_level), &q);
+        // Trunk rotation theta about its own axes: gravity in the trunk frame turns the other way.
+        let mut bt = Matrix3::zeros();
+        for c in 0..3 {
+            let axis = Vector3::ith_axis(c);
+            let g_at = |s: f64| {
+                UnitQuaternion::from_axis_angle(&axis, s).inverse_transform_vector(&g_level)
+            };
+            let d = (gravity_torque(&q, &g_at(h)) - gravity_torque(&q, &g_at(-h))) / (2.0 * h);
+            bt.set_column(c, &d);
+        }
+        let rows3 = |m: &Matrix3<f64>| -> [[f64; 3]; 3] {
+            std::array::from_fn(|r| std::array::from_fn(|c| m[(r, c)]))
+        };
+        let matrices = ArmMatrices {
+            mass_kgm2: rows3(&(0.5 * (mass + mass.transpose()))),
+            stiffness_nm_per_rad: rows3(&stiffness),
+            damping_nms_per_rad: rows3(&Matrix3::from_diagonal(&Vector3::from(
+                arm.damping_nms_per_rad,
+            ))),
+            base_acc_gain: std::array::from_fn(|r| {
+                std::array::from_fn(|c| if c < 3 { ba_lin[(r, c)] } else { ba_ang[(r, c - 3)] })
+            }),
+            base_rot_gain_nm_per_rad: rows3(&bt),
+        };
+        // The payload's force on the robot: -m_p (J q'' + a + alpha x p_hook).
+        let mut outputs = OutputMatrices::zeros(3);
+        let hook_x = kin.hook_b_m.cross_matrix();
+        for r in 0..3 {
+            for c in 0..3 {
+                outputs.c_xdd[r][c] = -payload_kg * hook_jac[(r, c)];
+                outputs.c_a[r][c] = if r == c { -payload_kg } else { 0.0 };
+                outputs.c_a[r][3 + c] = payload_kg * hook_x[(r, c)];
+            }
+        }
+        let model = ArmLinearModel::new(matrices, outputs).map_err(|e| {
+            MpcConfigError::OutOfRange(RangeError {
+                field: "arm: point-mass model",
+                value: f64::NAN,
+                allowed: match e {
+                    pacc_metrics::ArmModelError::NotPositiveDefinite { .. } => {
+                        "a positive definite mass matrix (every joint moves a mass)"
+                    }
+                    _ => "finite matrices",
+                },
+            })
+        })?;
+        Ok(Self {
+            model,
+            equilibrium_rad: q_arr,
+            payload_mass_kg: payload_kg,
+        })
     }
 }
 
@@ -495,7 +662,6 @@ impl ArmHeading {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use pacc_metrics::{ArmMatrices, OutputMatrices};
 
     /// A 2 kg payload 0.3 m below a pitch joint, stiff in the other two.
     fn pendulum(stiffness: f64, damping: f64) -> ArmPrediction {

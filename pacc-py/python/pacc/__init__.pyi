@@ -131,9 +131,12 @@ class Controller:
         self,
         robot: Optional[Mapping[str, Any]] = None,
         *,
-        profile: Literal["pacc", "pacc_upstream", "robust"] = "pacc",
+        profile: Literal["pacc", "pacc_upstream", "robust", "arm_aware"] = "pacc",
         gait: str = "trot",
-    ) -> None: ...
+        payload_kg: Optional[float] = None,
+    ) -> None:
+        """`payload_kg` (the payload the arm carries, kg) is needed by `arm_aware` only: its arm
+        model is made from the robot's arm, every link a point mass."""
     def standing_state(self) -> Dict[str, Any]:
         """A standing state at rest for this robot, with the keys `tick` takes."""
     def tick(
