@@ -475,24 +475,8 @@ fn report_of_an_impedance_grid_maps_the_grid_and_recommends_a_point() {
 #[test]
 fn report_of_a_grid_alone_leaves_the_preset_figures_out() {
     let dir = tempfile::tempdir().unwrap();
-    let text = GRID_STUDY.replace("arms = [\"damped\", \"underdamped\"]\n", "");
-    let study = Study::from_toml_str(&text, "grid.toml").unwrap();
+    let study = grid_alone_folder(dir.path());
     assert_eq!(study.runs().len(), 8);
-    let folder = StudyFolder::prepare(dir.path(), &study).unwrap();
-    for run in study.runs() {
-        let (a13, pct, _) = grid_values(run.condition.arm.label());
-        let d = folder.run_dir(&run.scenario.name);
-        std::fs::create_dir_all(&d).unwrap();
-        fake_summary(
-            &run.scenario,
-            Outcome::Completed,
-            [a13, 0.01, 0.0],
-            Some(pct),
-            Some(0.0),
-        )
-        .write(&d.join("summary.json"))
-        .unwrap();
-    }
     let r = pacc_runner::study::report(dir.path()).unwrap();
     assert_eq!(r.completed, 8);
     for stem in [

@@ -847,7 +847,11 @@ fn point_mass_arm_model_is_near_the_scenes_linearisation() {
             );
             for j in 0..3 {
                 let dq = (point.equilibrium_rad[j] - lin.equilibrium_rad[j]).abs();
-                assert!(dq < 1e-3, "{preset} {payload_kg} kg joint {}: {dq} rad", j + 1);
+                assert!(
+                    dq < 1e-3,
+                    "{preset} {payload_kg} kg joint {}: {dq} rad",
+                    j + 1
+                );
                 let rel = (point_modes[j] / modes[j] - 1.0).abs();
                 worst_mode = worst_mode.max(rel);
                 assert!(rel < 0.1, "{preset} {payload_kg} kg mode {}: {rel}", j + 1);

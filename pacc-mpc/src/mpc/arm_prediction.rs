@@ -202,9 +202,8 @@ impl ArmPrediction {
             let links = Vector3::from(arm.gravity_torques_nm(&kin, g_b));
             links + kin.hook_jacobian_b().transpose() * (g_b * payload_kg)
         };
-        let balance = |q: &Vector3<f64>| {
-            gravity_torque(q, &g_level) - k_spring.component_mul(&(q - q_ref))
-        };
+        let balance =
+            |q: &Vector3<f64>| gravity_torque(q, &g_level) - k_spring.component_mul(&(q - q_ref));
         let jacobian = |f: &dyn Fn(&Vector3<f64>) -> Vector3<f64>, q: &Vector3<f64>| {
             let mut j = Matrix3::zeros();
             for c in 0..3 {
@@ -264,7 +263,8 @@ impl ArmPrediction {
             ba_lin -= *m * j.transpose();
             ba_ang += *m * j.transpose() * p.cross_matrix();
         }
-        let stiffness = Matrix3::from_diagonal(&k_spring) - jacobian(&|x| gravity_torque(x, &g_level), &q);
+        let stiffness =
+            Matrix3::from_diagonal(&k_spring) - jacobian(&|x| gravity_torque(x, &g_level), &q);
         // Trunk rotation theta about its own axes: gravity in the trunk frame turns the other way.
         let mut bt = Matrix3::zeros();
         for c in 0..3 {
@@ -285,7 +285,13 @@ impl ArmPrediction {
                 arm.damping_nms_per_rad,
             ))),
             base_acc_gain: std::array::from_fn(|r| {
-                std::array::from_fn(|c| if c < 3 { ba_lin[(r, c)] } else { ba_ang[(r, c - 3)] })
+                std::array::from_fn(|c| {
+                    if c < 3 {
+                        ba_lin[(r, c)]
+                    } else {
+                        ba_ang[(r, c - 3)]
+                    }
+                })
             }),
             base_rot_gain_nm_per_rad: rows3(&bt),
         };
@@ -684,6 +690,20 @@ mod tests {
         }
     }
 
+    /// A step at yaw `yaw_rad` with the hook at the CoM and one foot, under the CoM, carrying
+    /// the forces (no moment from the legs).
+    fn one_foot_under_the_com(
+        coupling: &ArmCoupling,
+        dt_s: f64,
+        yaw_rad: f64,
+    ) -> (ArmHeading, ArmStep) {
+        let zero = Vector3::zeros();
+        let heading = coupling.heading(dt_s, yaw_rad, &zero, &zero, &zero);
+        let mut step = ArmStep::zeros();
+        heading.step(&[zero; 4], &[true, false, false, false], &mut step);
+        (heading, step)
+    }
+
     /// A 2 kg payload 0.5 m ahead of the yaw joint and 0.3 m below pitch joint 2, lightly
     /// damped (both joints couple into the hook force).
     fn two_joint_arm() -> ArmPrediction {
@@ -722,19 +742,7 @@ mod tests {
         let coupling = ArmCoupling::new(&arm, mass, &(1e8 * Matrix3::identity())).unwrap();
         let (dt, f_hz): (f64, f64) = (0.005, 1.25);
         let period = (1.0 / (f_hz * dt)).round() as usize;
-        let heading = coupling.heading(
-            dt,
-            0.3,
-            &Vector3::zeros(),
-            &Vector3::zeros(),
-            &Vector3::zeros(),
-        );
-        let mut step = ArmStep::zeros();
-        heading.step(
-            &[Vector3::zeros(); 4],
-            &[true, false, false, false],
-            &mut step,
-        );
+        let (heading, step) = one_foot_under_the_com(&coupling, dt, 0.3);
         let omega = 2.0 * std::f64::consts::PI / (period as f64 * dt);
         let (warm, record) = (60 * period, 4 * period);
         let mut x = VecX::zeros();
@@ -800,19 +808,7 @@ mod tests {
         let arm = pendulum(1e7, 1e3);
         let mass = 20.0;
         let coupling = ArmCoupling::new(&arm, mass, &Matrix3::identity()).unwrap();
-        let heading = coupling.heading(
-            1e-3,
-            0.0,
-            &Vector3::zeros(),
-            &Vector3::zeros(),
-            &Vector3::zeros(),
-        );
-        let mut step = ArmStep::zeros();
-        heading.step(
-            &[Vector3::zeros(); 4],
-            &[true, false, false, false],
-            &mut step,
-        );
+        let (heading, step) = one_foot_under_the_com(&coupling, 1e-3, 0.0);
         let mut x = VecX::zeros();
         let mut u = SVector::<f64, NU>::zeros();
         u[0] = 10.0; // forward
