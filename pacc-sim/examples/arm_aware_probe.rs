@@ -32,6 +32,7 @@ fn main() {
     let mut sq = [[0.0f64; 2]; AHEAD.len()];
     let mut bias = [[0.0f64; 2]; AHEAD.len()];
     let mut count = [0usize; AHEAD.len()];
+    let (mut solve_us, mut solver_us) = (Vec::new(), Vec::new());
     let mut truth_sq = 0.0;
     let mut truth_n = 0usize;
     let mut step = 0usize;
@@ -69,6 +70,9 @@ fn main() {
             );
         }
         if ep.ticked_mpc() {
+            let sol = ep.controller().mpc_solution();
+            solve_us.push(sol.solve_time_s * 1e6);
+            solver_us.push(sol.solver_time_s * 1e6);
             let plan = ep.controller().mpc_solution().hook_force_plan_w_n();
             let est = ep.controller().wrench_estimate().hook_force_w_n;
             for (slot, &k) in AHEAD.iter().enumerate() {
@@ -96,6 +100,15 @@ fn main() {
             bias[slot][1] / n
         );
     }
+    let median = |v: &mut Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v.get(v.len() / 2).copied().unwrap_or(f64::NAN)
+    };
+    println!(
+        "MPC after the transient: solve median {:.0} us, of which in the QP backend {:.0} us",
+        median(&mut solve_us),
+        median(&mut solver_us)
+    );
     let sum = ep.finish();
     println!("outcome {} {}", sum.outcome.as_str(), sum.outcome_detail);
 }
