@@ -54,7 +54,7 @@ fn bad_scenarios_exit_nonzero_with_one_clear_message_and_write_nothing() {
         ),
         (
             "gait = \"cdc\"\npayload_kg = 1\n[controller]\nprofile = \"paccc\"\n",
-            "`controller.profile`: unknown profile \"paccc\", expected one of pacc, pacc_upstream, robust",
+            "`controller.profile`: unknown profile \"paccc\", expected one of pacc, pacc_upstream, robust, arm_aware",
         ),
         (
             "gait = \"cdc\"\npayload_kg = 1\n[controller.support]\nmargin_m = 0.3\n",
