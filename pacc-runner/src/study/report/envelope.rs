@@ -94,23 +94,37 @@ pub struct PolarFigure {
     pub key: String,
     /// Series (arms).
     pub series: Vec<SeriesStyle>,
-    /// Panels, left to right.
+    /// Panels, left to right and top to bottom, [`PANELS_PER_ROW`] a row.
     pub panels: Vec<PolarPanel>,
     /// The radial axis' end, N (the largest force tried).
     pub max_n: f64,
 }
 
+/// Most polar panels side by side; more conditions wrap to further rows (eight conditions in
+/// one row made a figure 5120 px wide).
+pub const PANELS_PER_ROW: usize = 4;
+
+impl PolarFigure {
+    /// (rows, columns) of the panel grid.
+    fn grid(&self) -> (usize, usize) {
+        let n = self.panels.len().max(1);
+        let cols = n.min(PANELS_PER_ROW);
+        (n.div_ceil(cols), cols)
+    }
+}
+
 impl Figure for PolarFigure {
     fn size(&self) -> (u32, u32) {
+        let (rows, cols) = self.grid();
         (
-            (640 * self.panels.len().max(1) as u32).max(1200),
-            sz(22) + 40 + 620,
+            (640 * cols as u32).max(1200),
+            sz(22) + 40 + 620 * rows as u32,
         )
     }
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult {
         let body = header(root, &self.title, &self.series, &self.key)?;
-        let cells = body.split_evenly((1, self.panels.len().max(1)));
+        let cells = body.split_evenly(self.grid());
         for (panel, area) in self.panels.iter().zip(&cells) {
             draw_polar_panel(area, panel, &self.series, self.max_n)?;
         }
