@@ -52,3 +52,40 @@ fn controller_table_changes_between_steps() {
     assert_eq!(summary.controller_config.swing.height_m, Some(0.09));
     assert!(summary.mpc_solves > 150, "{}", summary.mpc_solves);
 }
+
+/// A changed table keeps the arm-aware profile's arm model (made again from the scene for the
+/// payload the new table believes), and a table naming another profile drops it.
+#[test]
+fn arm_aware_keeps_its_arm_model_through_a_change() {
+    let scenario = Scenario::from_toml_str(
+        "gait = \"bdc\"\npayload_kg = 2\nduration_s = 1.0\ntransient_s = 0.5\n\
+         [controller]\nprofile = \"arm_aware\"\n",
+        "t.toml",
+    )
+    .unwrap();
+    let mut episode =
+        Episode::new(&scenario, EpisodeOptions::headless(&scenario), &|_| {}).unwrap();
+    for _ in 0..100 {
+        assert!(episode.step().is_none());
+    }
+    let mass = |e: &Episode| {
+        e.controller()
+            .config()
+            .mpc
+            .arm_prediction
+            .as_ref()
+            .map(|a| a.payload_mass_kg)
+    };
+    assert!((mass(&episode).unwrap() - 2.0).abs() < 1e-9);
+    let mut table = episode.scenario().controller.clone();
+    table.support.margin_m = Some(0.03);
+    table.arm_wrench.payload_offset_kg = Some(1.0);
+    episode.reconfigure_controller(&table).unwrap();
+    assert!((mass(&episode).unwrap() - 3.0).abs() < 1e-9);
+    let mut pacc = table.clone();
+    pacc.profile = "pacc".into();
+    episode.reconfigure_controller(&pacc).unwrap();
+    assert_eq!(mass(&episode), None);
+    while episode.step().is_none() {}
+    assert_eq!(episode.finish().outcome, Outcome::Completed);
+}

@@ -258,21 +258,28 @@ fn build_controller(
         .build(scenario.gait.as_str(), scenario.control_tick_s())
         .map_err(|KeyError { key, message }| EpisodeError::ControllerTable { key, message })?;
     config.stand_time_s = scenario.command.stand_s;
-    if scenario
-        .controller
-        .profile()
-        .is_ok_and(|p| p.needs_arm_prediction())
-    {
-        // The arm-aware MPC's arm model, at the payload the controller believes.
+    fill_arm_prediction(scenario, &scenario.controller, &mut config)?;
+    configure(&mut config);
+    let controller = Controller::new(robot, config).map_err(EpisodeError::Controller)?;
+    Ok((controller, resolved))
+}
+
+/// The arm-aware profile's arm model in `config` when `table` names that profile: the scene's
+/// arm linearised at the payload the controller believes (the scenario's plus the table's
+/// `arm_wrench.payload_offset_kg`).
+fn fill_arm_prediction(
+    scenario: &Scenario,
+    table: &ControllerSpec,
+    config: &mut ControllerConfig,
+) -> Result<(), EpisodeError> {
+    if table.profile().is_ok_and(|p| p.needs_arm_prediction()) {
         let scene = resolve_scene(&scenario.sim.scene);
         let prediction =
             crate::arm_model::arm_prediction_for(&scene, scenario, config.payload_offset_kg)
                 .map_err(EpisodeError::ArmModel)?;
         config.mpc.arm_prediction = Some(prediction);
     }
-    configure(&mut config);
-    let controller = Controller::new(robot, config).map_err(EpisodeError::Controller)?;
-    Ok((controller, resolved))
+    Ok(())
 }
 
 /// Optional callbacks into an episode, for tests and benchmarks ([`run_episode_with`]).
@@ -632,6 +639,7 @@ impl<'a> Episode<'a> {
             .build(self.scenario.gait.as_str(), tick_s)
             .map_err(|KeyError { key, message }| EpisodeError::ControllerTable { key, message })?;
         config.stand_time_s = self.scenario.command.stand_s;
+        fill_arm_prediction(&self.scenario, table, &mut config)?;
         self.controller
             .reconfigure(config)
             .map_err(EpisodeError::Controller)?;
