@@ -235,7 +235,8 @@ pub struct MpcStats {
 /// rows), so the pattern is the same for every solve.
 ///
 /// Columns: the states x_1..x_N (`NX` = 12 each: roll, pitch, yaw, CoM position, angular
-/// velocity, CoM velocity), then the forces u_0..u_{N-1} (`NU` = 12 each: FL, FR, RL, RR, x y
+/// velocity, CoM velocity; with [`MpcConfig::arm_prediction`] 18, the arm's three joint
+/// deviations and rates after them), then the forces u_0..u_{N-1} (`NU` = 12 each: FL, FR, RL, RR, x y
 /// z), then, with the support constraint on, one slack per state x_1..x_N. `N` is
 /// [`QpData::horizon_steps`].
 ///
@@ -695,8 +696,8 @@ impl Mpc {
         let n = self.layout.n;
         let dt = self.config.dt_s;
         let lever_e = input.hook_pos_w_m - input.com_pos_w_m;
-        // The arm-aware prediction holds the payload's weight here and adds the arm model's
-        // fluctuation in its own rows.
+        // The arm-aware prediction holds the payload's weight plus its correction to the
+        // measured force here and adds the arm model's fluctuation in its own rows.
         self.fill_measured_state(input);
         let (hook_force_w_n, hook_offset_w_n) = match &self.arm {
             Some(arm) => {

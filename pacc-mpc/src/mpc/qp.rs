@@ -1,7 +1,8 @@
 //! Sparse QP of the MPC: variable/row layout and the fill routines for P, q, A and b.
 //!
 //! Clarabel form: minimise `1/2 z' P z + q' z` subject to `A z + s = b`, `s` in
-//! `{0}^(12 N) x R+^m`. Variables `z = (x_1..x_N, u_0..u_{N-1}, slack_1..slack_N)`; rows:
+//! `{0}^(n_x N) x R+^m` (`n_x` = 12, or 18 with the arm-aware prediction's arm states).
+//! Variables `z = (x_1..x_N, u_0..u_{N-1}, slack_1..slack_N)`; rows:
 //! the dynamics equalities, five force rows per leg and step (four pyramid faces and the upper
 //! bound; a sixth for the lower bound when `f_min > 0`, otherwise the pyramid implies
 //! `f_z >= 0`), and (with the support constraint) four edge rows sharing one slack and the
