@@ -486,9 +486,23 @@ impl Data {
         out
     }
 
-    fn check_jac_buffers(&self, jacp: &[f64], jacr: &[f64]) -> Result<()> {
+    /// Fills `jacp` and `jacr` (3 x nv each) with one of MuJoCo's Jacobian functions
+    /// (`mj_jacSite`, `mj_jacBody`, `mj_jacBodyCom`: the same signature) for object `id`.
+    fn jacobian(
+        &self,
+        kernel: unsafe extern "C" fn(
+            *const ffi::mjModel,
+            *const ffi::mjData,
+            *mut f64,
+            *mut f64,
+            c_int,
+        ),
+        id: usize,
+        jacp: &mut [f64],
+        jacr: &mut [f64],
+    ) -> Result<()> {
         let n = 3 * self.model.nv();
-        for (buffer, b) in [("jacp", jacp), ("jacr", jacr)] {
+        for (buffer, b) in [("jacp", &*jacp), ("jacr", &*jacr)] {
             if b.len() != n {
                 return Err(Error::BufferLength {
                     buffer,
@@ -497,59 +511,36 @@ impl Data {
                 });
             }
         }
+        // SAFETY: both buffers have 3*nv entries; the callers check `id` against the model.
+        unsafe {
+            kernel(
+                self.m(),
+                self.raw(),
+                jacp.as_mut_ptr(),
+                jacr.as_mut_ptr(),
+                id as c_int,
+            )
+        }
         Ok(())
     }
 
     /// Translational (`jacp`) and rotational (`jacr`) Jacobians of a site, world frame,
     /// row-major 3 x nv each (`mj_jacSite`).
     pub fn jac_site(&self, site: SiteId, jacp: &mut [f64], jacr: &mut [f64]) -> Result<()> {
-        self.check_jac_buffers(jacp, jacr)?;
         assert!(site.index() < self.model.nsite(), "site id out of range");
-        // SAFETY: buffers have 3*nv entries, id in range.
-        unsafe {
-            ffi::mj_jacSite(
-                self.m(),
-                self.raw(),
-                jacp.as_mut_ptr(),
-                jacr.as_mut_ptr(),
-                site.index() as c_int,
-            )
-        }
-        Ok(())
+        self.jacobian(ffi::mj_jacSite, site.index(), jacp, jacr)
     }
 
     /// Jacobians of a body's frame origin, world frame, 3 x nv each (`mj_jacBody`).
     pub fn jac_body(&self, body: BodyId, jacp: &mut [f64], jacr: &mut [f64]) -> Result<()> {
-        self.check_jac_buffers(jacp, jacr)?;
         assert!(body.index() < self.nbody(), "body id out of range");
-        // SAFETY: buffers have 3*nv entries, id in range.
-        unsafe {
-            ffi::mj_jacBody(
-                self.m(),
-                self.raw(),
-                jacp.as_mut_ptr(),
-                jacr.as_mut_ptr(),
-                body.index() as c_int,
-            )
-        }
-        Ok(())
+        self.jacobian(ffi::mj_jacBody, body.index(), jacp, jacr)
     }
 
     /// Jacobians of a body's CoM, world frame, 3 x nv each (`mj_jacBodyCom`).
     pub fn jac_body_com(&self, body: BodyId, jacp: &mut [f64], jacr: &mut [f64]) -> Result<()> {
-        self.check_jac_buffers(jacp, jacr)?;
         assert!(body.index() < self.nbody(), "body id out of range");
-        // SAFETY: buffers have 3*nv entries, id in range.
-        unsafe {
-            ffi::mj_jacBodyCom(
-                self.m(),
-                self.raw(),
-                jacp.as_mut_ptr(),
-                jacr.as_mut_ptr(),
-                body.index() as c_int,
-            )
-        }
-        Ok(())
+        self.jacobian(ffi::mj_jacBodyCom, body.index(), jacp, jacr)
     }
 
     // ----- contacts -----

@@ -6,8 +6,8 @@
 //!
 //! ```text
 //! p_xy = r_xy + (0, s * lateral_offset_m)
-//!      + clip(velocity_gain * T_stance * v_cmd,               +-velocity_term_clip_m)
-//!      + clip(feedback_gain * sqrt(z_nom / g) * (v - v_cmd),  +-feedback_term_clip_m)
+//!      + clip(velocity_gain * T_stance * v_cmd,               +-velocity_clip_m)
+//!      + clip(feedback_gain * sqrt(z_nom / g) * (v - v_cmd),  +-feedback_clip_m)
 //! ```
 //!
 //! with `s = +1` for left legs and `-1` for right legs, clips per heading axis,
@@ -65,13 +65,13 @@ pub struct FootholdParams {
     /// (1.5 times the nominal trunk height, the value of the study's nominal
     /// controller: `docs/controller.md`). At 0.1 m/s a crawl's velocity term
     /// is 0.08 m, so the clip bounds only extreme commands.
-    pub velocity_term_clip_m: f64,
+    pub velocity_clip_m: f64,
     /// Multiplier on the capture-point gain `sqrt(z_nom / g)`; default 1.
     pub feedback_gain: f64,
     /// Per-axis clip of the velocity-error feedback term, m; default 0.05
     /// (the study's nominal controller's value: `docs/controller.md`): it
     /// bounds how far a velocity disturbance moves one foothold.
-    pub feedback_term_clip_m: f64,
+    pub feedback_clip_m: f64,
     /// Height of the tracked foot point above the ground at contact, m;
     /// default 0.0265 (Aliengo foot sphere radius, the foot point being the
     /// sphere's centre).
@@ -83,9 +83,9 @@ impl Default for FootholdParams {
         FootholdParams {
             lateral_offset_m: 0.083,
             velocity_gain: 0.5,
-            velocity_term_clip_m: 1.5 * 0.35,
+            velocity_clip_m: 1.5 * 0.35,
             feedback_gain: 1.0,
-            feedback_term_clip_m: 0.05,
+            feedback_clip_m: 0.05,
             foot_radius_m: 0.0265,
         }
     }
@@ -143,9 +143,9 @@ impl FootholdPlanner {
     pub fn new(params: FootholdParams) -> Result<Self, GaitError> {
         require_finite("lateral_offset_m", params.lateral_offset_m)?;
         require_non_negative("velocity_gain", params.velocity_gain)?;
-        require_non_negative("velocity_term_clip_m", params.velocity_term_clip_m)?;
+        require_non_negative("velocity_clip_m", params.velocity_clip_m)?;
         require_non_negative("feedback_gain", params.feedback_gain)?;
-        require_non_negative("feedback_term_clip_m", params.feedback_term_clip_m)?;
+        require_non_negative("feedback_clip_m", params.feedback_clip_m)?;
         require_non_negative("foot_radius_m", params.foot_radius_m)?;
         Ok(FootholdPlanner { params })
     }
@@ -171,20 +171,14 @@ impl FootholdPlanner {
         let v_meas_h = world_to_heading(input.yaw_rad, &input.v_meas_w);
 
         let stance_s = finite_or_zero(input.stance_duration_s);
-        let velocity_term_h = clip(
-            v_cmd_h * (p.velocity_gain * stance_s),
-            p.velocity_term_clip_m,
-        );
+        let velocity_term_h = clip(v_cmd_h * (p.velocity_gain * stance_s), p.velocity_clip_m);
         let feedback_gain_s = if input.nominal_height_m.is_finite() && input.nominal_height_m > 0.0
         {
             p.feedback_gain * (input.nominal_height_m / GRAVITY_MPS2).sqrt()
         } else {
             0.0
         };
-        let feedback_term_h = clip(
-            (v_meas_h - v_cmd_h) * feedback_gain_s,
-            p.feedback_term_clip_m,
-        );
+        let feedback_term_h = clip((v_meas_h - v_cmd_h) * feedback_gain_s, p.feedback_clip_m);
         let lateral_h = Vector2::new(0.0, leg.lateral_sign() * p.lateral_offset_m);
         let shift_h = lateral_h + velocity_term_h + feedback_term_h;
         let shift_w = heading_to_world(input.yaw_rad, &shift_h);
@@ -377,13 +371,13 @@ mod tests {
     #[test]
     fn bad_parameters_are_rejected() {
         let err = FootholdPlanner::new(FootholdParams {
-            feedback_term_clip_m: -0.05,
+            feedback_clip_m: -0.05,
             ..FootholdParams::default()
         })
         .unwrap_err();
         assert_eq!(
             err.to_string(),
-            "`feedback_term_clip_m` = -0.05 is out of range (allowed: >= 0)"
+            "`feedback_clip_m` = -0.05 is out of range (allowed: >= 0)"
         );
         assert!(FootholdPlanner::new(FootholdParams {
             lateral_offset_m: f64::NAN,

@@ -20,8 +20,11 @@ pub enum Leg {
 }
 
 impl Leg {
+    /// Number of legs: the length of every per-leg array.
+    pub const COUNT: usize = 4;
+
     /// All legs in index order.
-    pub const ALL: [Leg; 4] = [Leg::FL, Leg::FR, Leg::RL, Leg::RR];
+    pub const ALL: [Leg; Leg::COUNT] = [Leg::FL, Leg::FR, Leg::RL, Leg::RR];
 
     /// A leg's joints from the trunk out (hip abduction, thigh, calf): the suffixes of their
     /// names in the MJCF (`FL_hip_joint`, ...) and the order of the per-leg joint arrays.
@@ -96,13 +99,7 @@ impl Leg {
 
 impl fmt::Display for Leg {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let name = match self {
-            Leg::FL => "FL",
-            Leg::FR => "FR",
-            Leg::RL => "RL",
-            Leg::RR => "RR",
-        };
-        f.write_str(name)
+        f.write_str(self.name())
     }
 }
 

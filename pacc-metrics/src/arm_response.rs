@@ -1313,16 +1313,21 @@ mod tests {
         }
     }
 
-    #[test]
-    fn prediction_is_linear_and_zero_for_zero_or_constant_input() {
-        let mut arm = coupled_arm();
-        arm.damping_nms_per_rad = [[0.2, 0.0, 0.0], [0.0, 0.5, 0.05], [0.0, 0.05, 0.1]];
+    /// Gives `arm` base-acceleration and base-rotation gains on every joint.
+    fn couple_to_the_base(arm: &mut ArmMatrices) {
         arm.base_acc_gain = [
             [0.0, 0.3, 0.0, 0.02, 0.0, 0.1],
             [0.5, 0.0, -0.4, 0.0, 0.2, 0.0],
             [0.1, 0.0, -0.1, 0.0, 0.05, 0.0],
         ];
         arm.base_rot_gain_nm_per_rad = [[0.0, 0.0, 0.3], [0.0, 4.0, 0.0], [1.0, 1.0, 0.0]];
+    }
+
+    #[test]
+    fn prediction_is_linear_and_zero_for_zero_or_constant_input() {
+        let mut arm = coupled_arm();
+        arm.damping_nms_per_rad = [[0.2, 0.0, 0.0], [0.0, 0.5, 0.05], [0.0, 0.05, 0.1]];
+        couple_to_the_base(&mut arm);
         let mut outputs = OutputMatrices::zeros(1);
         outputs.c_x[0] = [0.1, 0.2, 0.3];
         outputs.c_xdd[0] = [0.0, 1.0, 0.4];
@@ -1466,12 +1471,7 @@ mod tests {
         arm.damping_nms_per_rad[1][2] += 0.03;
         arm.damping_nms_per_rad[0][0] += 0.05;
         arm.stiffness_nm_per_rad[0][1] = 0.5; // yaw couples weakly to joint 2
-        arm.base_acc_gain = [
-            [0.0, 0.3, 0.0, 0.02, 0.0, 0.1],
-            [0.5, 0.0, -0.4, 0.0, 0.2, 0.0],
-            [0.1, 0.0, -0.1, 0.0, 0.05, 0.0],
-        ];
-        arm.base_rot_gain_nm_per_rad = [[0.0, 0.0, 0.3], [0.0, 4.0, 0.0], [1.0, 1.0, 0.0]];
+        couple_to_the_base(&mut arm);
         let mut outputs = OutputMatrices::zeros(2);
         outputs.c_x[0] = [0.0, 0.6, 0.3];
         outputs.c_xdd[0] = [0.0, 1.0, 0.4];

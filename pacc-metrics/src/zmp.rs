@@ -490,9 +490,9 @@ mod tests {
         );
     }
 
-    #[test]
-    fn mirror_symmetric_inputs_give_mirrored_zmp() {
-        let input = ZmpInput {
+    /// A robot with a lateral offset, acceleration and hook force: no symmetry.
+    fn asymmetric_input() -> ZmpInput {
+        ZmpInput {
             robot_mass_kg: 23.0,
             com_w_m: [0.05, 0.03, 0.4],
             com_acc_w_mps2: [0.3, 0.7, -0.5],
@@ -500,7 +500,12 @@ mod tests {
             hook_w_m: [0.55, 0.04, 0.38],
             push_force_w_n: [0.0; 3],
             push_point_w_m: [0.0; 3],
-        };
+        }
+    }
+
+    #[test]
+    fn mirror_symmetric_inputs_give_mirrored_zmp() {
+        let input = asymmetric_input();
         let mirror = |v: [f64; 3]| [v[0], -v[1], v[2]];
         let mirrored = ZmpInput {
             com_w_m: mirror(input.com_w_m),
@@ -525,15 +530,7 @@ mod tests {
 
     #[test]
     fn ground_height_is_a_pure_vertical_shift() {
-        let input = ZmpInput {
-            robot_mass_kg: 23.0,
-            com_w_m: [0.05, 0.03, 0.4],
-            com_acc_w_mps2: [0.3, 0.7, -0.5],
-            hook_force_w_n: [2.0, -3.0, -30.0],
-            hook_w_m: [0.55, 0.04, 0.38],
-            push_force_w_n: [0.0; 3],
-            push_point_w_m: [0.0; 3],
-        };
+        let input = asymmetric_input();
         let h = 0.12;
         let lift = |v: [f64; 3]| [v[0], v[1], v[2] + h];
         let raised = ZmpInput {

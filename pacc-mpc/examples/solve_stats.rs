@@ -5,7 +5,14 @@
 //! cargo run --release -p pacc-mpc --example solve_stats -- --sweep  # + settings sweep
 //! cargo run --release -p pacc-mpc --example solve_stats -- --backends-only [--repeats R]
 //! cargo run --release -p pacc-mpc --example solve_stats -- --backends-only --dump DIR [--dump-every N]
+//! cargo run --release -p pacc-mpc --example solve_stats -- --backends-only --no-warm-start
+//! cargo run --release -p pacc-mpc --example solve_stats -- --riccati-only [--repeats R]
 //! ```
+//!
+//! `--riccati-only` is `--backends-only` with the Riccati backend alone (the recording still
+//! uses Clarabel). `--no-warm-start` solves every QP of the Riccati backend from the cold start
+//! (`MpcConfig::warm_start` off); `warm_starts` and `warm_retries` count the solves that
+//! converged from the previous answer and those repeated cold.
 //!
 //! Backends: the closed loop below (driven by Clarabel) is recorded once per horizon
 //! (10 x 0.05 s, 12 x 0.02 s, 25 x 0.02 s) and the same sequence of MPC inputs is then solved
@@ -181,7 +188,7 @@ fn touchdown_point(
 fn run(srbd: &SrbdParams, config: MpcConfig) -> RunStats {
     let crawl = Crawl::new();
     let n = config.horizon_steps;
-    let dt = config.dt_s;
+    let dt = config.step_s;
     let mut mpc = Mpc::new(srbd.clone(), config).expect("valid config");
     let inertia_inv_b = srbd.inertia_b_kgm2.try_inverse().unwrap();
     let mut body = Body {
@@ -293,7 +300,7 @@ fn report(label: &str, config: &MpcConfig, s: &RunStats) {
     it.sort_unstable();
     println!("run={label}");
     println!("horizon_steps={}", config.horizon_steps);
-    println!("dt_s={}", config.dt_s);
+    println!("dt_s={}", config.step_s);
     println!("solve_us_median={:.1}", percentile(&us, 0.5));
     println!("solve_us_p99={:.1}", percentile(&us, 0.99));
     println!("solve_us_max={:.1}", us[us.len() - 1]);
@@ -312,7 +319,7 @@ fn report(label: &str, config: &MpcConfig, s: &RunStats) {
 /// [us], median iterations, time to form P [us]). The condensing itself is timed separately.
 fn condensed_snapshot(srbd: &SrbdParams, config: &MpcConfig) -> (f64, u32, f64) {
     let n = config.horizon_steps;
-    let dt = config.dt_s;
+    let dt = config.step_s;
     let m = srbd.mass_kg;
     let iw_inv = srbd.inertia_b_kgm2.try_inverse().unwrap();
     // Discrete A (12x12) and B (12x12) at yaw 0, standing.
@@ -337,10 +344,10 @@ fn condensed_snapshot(srbd: &SrbdParams, config: &MpcConfig) -> (f64, u32, f64) 
     let w = &config.weights;
     let mut qd = [0.0; 12];
     for j in 0..3 {
-        qd[j] = w.rpy[j];
-        qd[3 + j] = w.pos[j];
-        qd[6 + j] = w.angvel[j];
-        qd[9 + j] = w.vel[j];
+        qd[j] = w.attitude_per_rad2[j];
+        qd[3 + j] = w.position_per_m2[j];
+        qd[6 + j] = w.angular_velocity_s2_per_rad2[j];
+        qd[9 + j] = w.velocity_s2_per_m2[j];
     }
     let start = Instant::now();
     // Su: block (k, j) = A^(k-j) B for j <= k.
@@ -359,7 +366,7 @@ fn condensed_snapshot(srbd: &SrbdParams, config: &MpcConfig) -> (f64, u32, f64) 
     let qbar = DMatrix::from_diagonal(&nalgebra::DVector::from_fn(12 * n, |i, _| qd[i % 12]));
     let mut p = 2.0 * su.transpose() * &qbar * &su;
     for i in 0..nu {
-        p[(i, i)] += 2.0 * w.force;
+        p[(i, i)] += 2.0 * w.force_per_n2;
     }
     let condense_us = start.elapsed().as_secs_f64() * 1e6;
     // Upper-triangular CSC of P.
@@ -378,13 +385,13 @@ fn condensed_snapshot(srbd: &SrbdParams, config: &MpcConfig) -> (f64, u32, f64) 
     let q: Vec<f64> = (0..nu)
         .map(|i| {
             if i % 3 == 2 {
-                -2.0 * w.force * m * GRAVITY_MPS2 / 4.0 - 50.0
+                -2.0 * w.force_per_n2 * m * GRAVITY_MPS2 / 4.0 - 50.0
             } else {
                 0.0
             }
         })
         .collect();
-    let mu = config.mu;
+    let mu = config.friction_coefficient;
     let mut trip = vec![];
     let mut bvec = vec![];
     for leg in 0..(4 * n) {
@@ -399,9 +406,9 @@ fn condensed_snapshot(srbd: &SrbdParams, config: &MpcConfig) -> (f64, u32, f64) 
             bvec.push(0.0);
         }
         trip.push((r0 + 4, fz, -1.0));
-        bvec.push(-config.f_min_n);
+        bvec.push(-config.min_normal_n);
         trip.push((r0 + 5, fz, 1.0));
-        bvec.push(config.f_max_n);
+        bvec.push(config.max_normal_n);
     }
     let rows = bvec.len();
     let a_csc = CscMatrix::new_from_triplets(
@@ -414,10 +421,10 @@ fn condensed_snapshot(srbd: &SrbdParams, config: &MpcConfig) -> (f64, u32, f64) 
     let settings = DefaultSettingsBuilder::default()
         .verbose(false)
         .presolve_enable(false)
-        .max_iter(config.max_iter)
-        .tol_gap_abs(config.tol)
-        .tol_gap_rel(config.tol)
-        .tol_feas(config.tol)
+        .max_iter(config.max_iterations)
+        .tol_gap_abs(config.tolerance)
+        .tol_gap_rel(config.tolerance)
+        .tol_feas(config.tolerance)
         .build()
         .unwrap();
     let cones = [SupportedConeT::NonnegativeConeT(rows)];
@@ -448,6 +455,9 @@ struct Replay {
     solver_us: Vec<f64>,
     iterations: Vec<u32>,
     failures: u64,
+    /// Warm solves that converged, and warm solves repeated cold (first repeat).
+    warm_starts: u64,
+    warm_retries: u64,
     forces: Vec<[Vector3<f64>; 4]>,
 }
 
@@ -462,6 +472,8 @@ fn replay(
         solver_us: Vec::with_capacity(inputs.len() * repeats),
         iterations: Vec::with_capacity(inputs.len()),
         failures: 0,
+        warm_starts: 0,
+        warm_retries: 0,
         forces: Vec::with_capacity(inputs.len()),
     };
     for r in 0..repeats {
@@ -478,6 +490,8 @@ fn replay(
         }
         if r == 0 {
             out.failures = mpc.stats().failures;
+            out.warm_starts = mpc.stats().warm_starts;
+            out.warm_retries = mpc.stats().warm_retries;
         }
     }
     out
@@ -501,17 +515,18 @@ fn compare_backends(
     config: &MpcConfig,
     inputs: &[RecordedInput],
     repeats: usize,
+    backends: &[QpBackend],
 ) -> Vec<Replay> {
     println!(
         "run={label} horizon_steps={} dt_s={} solves={} repeats={repeats}",
         config.horizon_steps,
-        config.dt_s,
+        config.step_s,
         inputs.len()
     );
     let mut medians = Vec::new();
     let mut forces = Vec::new();
     let mut replays = Vec::new();
-    for backend in QpBackend::ALL {
+    for &backend in backends {
         let c = MpcConfig {
             backend,
             ..config.clone()
@@ -526,17 +541,25 @@ fn compare_backends(
         let median = percentile(&solve_us, 0.5);
         println!(
             "backend={} solve_us_median={median:.1} solve_us_p99={:.1} iterations_median={} \
-             iterations_max={} failures={} solver_us_median={:.1}",
+             iterations_max={} iterations_mean={:.2} failures={} solver_us_median={:.1} \
+             warm_starts={} warm_retries={}",
             backend.name(),
             percentile(&solve_us, 0.99),
             iterations[iterations.len() / 2],
             iterations[iterations.len() - 1],
+            iterations.iter().map(|&i| i as f64).sum::<f64>() / iterations.len() as f64,
             r.failures,
             percentile(&solver_us, 0.5),
+            r.warm_starts,
+            r.warm_retries,
         );
         medians.push(median);
         forces.push(r.forces.clone());
         replays.push(r);
+    }
+    if replays.len() < 2 {
+        println!();
+        return replays;
     }
     let max_diff = forces[0]
         .iter()
@@ -589,7 +612,7 @@ fn qp_json(
         "{{\"format\":\"pacc-mpc-qp/1\",\"horizon\":\"{horizon}\",\"horizon_steps\":{},\
          \"dt_s\":{:?},\"tol\":{:?},\"index\":{index},\"n\":{},\"m\":{},\"n_eq\":{},\
          \"n_ineq\":{},\"P\":",
-        qp.horizon_steps, config.dt_s, config.tol, qp.n, qp.m, qp.n_eq, qp.n_ineq
+        qp.horizon_steps, config.step_s, config.tolerance, qp.n, qp.m, qp.n_eq, qp.n_ineq
     );
     json_csc(&mut s, qp.p_colptr, qp.p_rowval, qp.p_nzval);
     s.push_str(",\"q\":");
@@ -631,7 +654,7 @@ fn dump_qps(
     every: usize,
     repeats: usize,
 ) -> std::io::Result<(PathBuf, usize)> {
-    let horizon = format!("{}x{}", config.horizon_steps, config.dt_s);
+    let horizon = format!("{}x{}", config.horizon_steps, config.step_s);
     let sub = dir.join(&horizon);
     std::fs::create_dir_all(&sub)?;
     let path = sub.join("qps.jsonl");
@@ -701,7 +724,12 @@ fn count_arg(args: &[String], flag: &str, default: usize) -> usize {
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let sweep = args.iter().any(|a| a == "--sweep");
-    let backends_only = args.iter().any(|a| a == "--backends-only");
+    let riccati_only = args.iter().any(|a| a == "--riccati-only");
+    let backends_only = riccati_only || args.iter().any(|a| a == "--backends-only");
+    if riccati_only && args.iter().any(|a| a == "--dump") {
+        eprintln!("--dump needs both backends (not with --riccati-only)");
+        std::process::exit(2)
+    }
     let repeats = count_arg(&args, "--repeats", 3);
     let dump_dir = args
         .iter()
@@ -715,7 +743,10 @@ fn main() {
         });
     let dump_every = count_arg(&args, "--dump-every", 10);
     let srbd = SrbdParams::aliengo_with_arm();
-    let default = MpcConfig::default();
+    let default = MpcConfig {
+        warm_start: !args.iter().any(|a| a == "--no-warm-start"),
+        ..MpcConfig::default()
+    };
     for (label, steps, dt_s) in [
         ("backends_10x0.05", 10, 0.05),
         ("backends_12x0.02", 12, 0.02),
@@ -723,12 +754,17 @@ fn main() {
     ] {
         let config = MpcConfig {
             horizon_steps: steps,
-            dt_s,
+            step_s: dt_s,
             backend: QpBackend::Clarabel,
             ..default.clone()
         };
         let recorded = run(&srbd, config.clone());
-        let replays = compare_backends(label, &srbd, &config, &recorded.inputs, repeats);
+        let backends: &[QpBackend] = if riccati_only {
+            &[QpBackend::Riccati]
+        } else {
+            &QpBackend::ALL
+        };
+        let replays = compare_backends(label, &srbd, &config, &recorded.inputs, repeats, backends);
         if let Some(dir) = &dump_dir {
             match dump_qps(
                 dir,
@@ -773,14 +809,14 @@ fn main() {
             v.push(variant(
                 "tol_1e-6",
                 MpcConfig {
-                    tol: 1e-6,
+                    tolerance: 1e-6,
                     ..default.clone()
                 },
             ));
             v.push(variant(
                 "tol_1e-8",
                 MpcConfig {
-                    tol: 1e-8,
+                    tolerance: 1e-8,
                     ..default.clone()
                 },
             ));
@@ -795,7 +831,7 @@ fn main() {
                 "no_support_tol_1e-4",
                 MpcConfig {
                     support_margin_m: None,
-                    tol: 1e-4,
+                    tolerance: 1e-4,
                     ..default.clone()
                 },
             ));
@@ -804,7 +840,7 @@ fn main() {
                 MpcConfig {
                     support_margin_m: None,
                     horizon_steps: 8,
-                    dt_s: 0.0625,
+                    step_s: 0.0625,
                     ..default.clone()
                 },
             ));
@@ -819,7 +855,7 @@ fn main() {
                 "horizon_12x0.04",
                 MpcConfig {
                     horizon_steps: 12,
-                    dt_s: 0.04,
+                    step_s: 0.04,
                     ..default.clone()
                 },
             ));
@@ -827,7 +863,7 @@ fn main() {
                 "horizon_24x0.02",
                 MpcConfig {
                     horizon_steps: 24,
-                    dt_s: 0.02,
+                    step_s: 0.02,
                     ..default.clone()
                 },
             ));

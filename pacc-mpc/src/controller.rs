@@ -66,7 +66,7 @@ use pacc_gait::{
 };
 
 use crate::arm::{ArmWrenchEstimate, ArmWrenchEstimator};
-use crate::leg::{stance_torques_nm, swing_torques_nm, FootTargetB, NUM_LEGS};
+use crate::leg::{stance_torques_nm, swing_torques_nm, FootTargetB};
 use crate::mpc::{BackendComparison, Mpc, MpcInput, MpcSolution, MpcStats, SrbdState};
 use crate::GRAVITY_MPS2;
 
@@ -76,16 +76,16 @@ pub struct Telemetry {
     /// Controller time (sum of the tick steps since construction), s.
     pub elapsed_s: f64,
     /// Scheduled contact per leg (FL, FR, RL, RR), `true` = stance.
-    pub contact: [bool; NUM_LEGS],
+    pub contact: [bool; Leg::COUNT],
     /// Measured foot centres (forward kinematics), world, m.
-    pub foot_pos_w_m: [Vector3<f64>; NUM_LEGS],
+    pub foot_pos_w_m: [Vector3<f64>; Leg::COUNT],
     /// Planned touchdown of each swing leg (foot centre), world, m; the current foot centre
     /// for legs in stance.
-    pub footholds_w_m: [Vector3<f64>; NUM_LEGS],
+    pub footholds_w_m: [Vector3<f64>; Leg::COUNT],
     /// Desired swing foot motion this tick (None in stance), world.
-    pub swing_targets_w: [Option<SwingSample>; NUM_LEGS],
+    pub swing_targets_w: [Option<SwingSample>; Leg::COUNT],
     /// Ground reaction forces applied this tick (on the robot), world, N.
-    pub grf_w_n: [Vector3<f64>; NUM_LEGS],
+    pub grf_w_n: [Vector3<f64>; Leg::COUNT],
     /// The payload wrench estimate of this tick (before the low-pass filter).
     pub wrench: ArmWrenchEstimate,
     /// The low-pass filtered hook force the controller uses, world, N.
@@ -110,18 +110,18 @@ pub struct Telemetry {
     /// Whether the MPC was solved in this tick.
     pub mpc_solved: bool,
     /// Per leg: whether a joint torque hit the clamp.
-    pub torque_clamped: [bool; NUM_LEGS],
+    pub torque_clamped: [bool; Leg::COUNT],
 }
 
 impl Default for Telemetry {
     fn default() -> Self {
         Self {
             elapsed_s: 0.0,
-            contact: [true; NUM_LEGS],
-            foot_pos_w_m: [Vector3::zeros(); NUM_LEGS],
-            footholds_w_m: [Vector3::zeros(); NUM_LEGS],
-            swing_targets_w: [None; NUM_LEGS],
-            grf_w_n: [Vector3::zeros(); NUM_LEGS],
+            contact: [true; Leg::COUNT],
+            foot_pos_w_m: [Vector3::zeros(); Leg::COUNT],
+            footholds_w_m: [Vector3::zeros(); Leg::COUNT],
+            swing_targets_w: [None; Leg::COUNT],
+            grf_w_n: [Vector3::zeros(); Leg::COUNT],
             wrench: ArmWrenchEstimate::default(),
             hook_force_filtered_w_n: Vector3::zeros(),
             payload_mass_estimate_kg: 0.0,
@@ -133,7 +133,7 @@ impl Default for Telemetry {
             mpc_vel_ref_w_mps: Vector3::zeros(),
             ground_height_m: 0.0,
             mpc_solved: false,
-            torque_clamped: [false; NUM_LEGS],
+            torque_clamped: [false; Leg::COUNT],
         }
     }
 }
@@ -146,12 +146,12 @@ fn check_weight_support(
 ) -> Result<(), ControllerError> {
     let feet = config.gait.min_stance_feet().max(1) as f64;
     let weight_n = robot.mass_kg * GRAVITY_MPS2;
-    let capacity_n = feet * config.mpc.f_max_n;
+    let capacity_n = feet * config.mpc.max_normal_n;
     if capacity_n < weight_n {
         return Err(ControllerError::CannotCarryWeight {
             weight_n,
             min_stance_feet: config.gait.min_stance_feet(),
-            f_max_n: config.mpc.f_max_n,
+            f_max_n: config.mpc.max_normal_n,
         });
     }
     Ok(())
@@ -163,9 +163,9 @@ struct TickKinematics {
     yaw_rad: f64,
     rpy_rad: Vector3<f64>,
     angvel_w_radps: Vector3<f64>,
-    foot_b: [Vector3<f64>; NUM_LEGS],
-    jac_b: [Matrix3<f64>; NUM_LEGS],
-    foot_w: [Vector3<f64>; NUM_LEGS],
+    foot_b: [Vector3<f64>; Leg::COUNT],
+    jac_b: [Matrix3<f64>; Leg::COUNT],
+    foot_w: [Vector3<f64>; Leg::COUNT],
     com_pos_w_m: Vector3<f64>,
     com_vel_w_mps: Vector3<f64>,
 }
@@ -182,9 +182,9 @@ pub struct Controller {
     /// The estimate reported without an arm: no force, hook at the trunk origin.
     no_arm: ArmWrenchEstimate,
     mpc: Mpc,
-    contact_plan: Vec<[bool; NUM_LEGS]>,
-    foot_plan_w: Vec<[Vector3<f64>; NUM_LEGS]>,
-    swings: [Option<SwingTrajectory>; NUM_LEGS],
+    contact_plan: Vec<[bool; Leg::COUNT]>,
+    foot_plan_w: Vec<[Vector3<f64>; Leg::COUNT]>,
+    swings: [Option<SwingTrajectory>; Leg::COUNT],
     ground_height_m: Option<f64>,
     /// Low-pass filtered hook force (None before the first tick), world, N.
     hook_force_filtered_w_n: Option<Vector3<f64>>,
@@ -192,7 +192,7 @@ pub struct Controller {
     velocity_integral_h_mps: Vector2<f64>,
     elapsed_s: f64,
     ticks_since_solve: u32,
-    grf_w_n: [Vector3<f64>; NUM_LEGS],
+    grf_w_n: [Vector3<f64>; Leg::COUNT],
     telemetry: Telemetry,
 }
 
@@ -219,15 +219,15 @@ impl Controller {
             arm,
             no_arm: ArmWrenchEstimate::default(),
             mpc,
-            contact_plan: vec![[true; NUM_LEGS]; n],
-            foot_plan_w: vec![[Vector3::zeros(); NUM_LEGS]; n],
-            swings: [None; NUM_LEGS],
+            contact_plan: vec![[true; Leg::COUNT]; n],
+            foot_plan_w: vec![[Vector3::zeros(); Leg::COUNT]; n],
+            swings: [None; Leg::COUNT],
             ground_height_m: None,
             hook_force_filtered_w_n: None,
             velocity_integral_h_mps: Vector2::zeros(),
             elapsed_s: 0.0,
             ticks_since_solve: 0,
-            grf_w_n: [Vector3::zeros(); NUM_LEGS],
+            grf_w_n: [Vector3::zeros(); Leg::COUNT],
             telemetry: Telemetry::default(),
             robot,
             config,
@@ -330,8 +330,8 @@ impl Controller {
             let mut mpc = Mpc::new(self.robot.srbd(), config.mpc.clone())?;
             mpc.continue_stats_of(&self.mpc);
             let n = config.mpc.horizon_steps;
-            self.contact_plan.resize(n, [true; NUM_LEGS]);
-            self.foot_plan_w.resize(n, [Vector3::zeros(); NUM_LEGS]);
+            self.contact_plan.resize(n, [true; Leg::COUNT]);
+            self.foot_plan_w.resize(n, [Vector3::zeros(); Leg::COUNT]);
             self.mpc = mpc;
             // The new MPC has no plan yet: solve at the next tick.
             self.ticks_since_solve = config.mpc_period_ticks;
@@ -362,17 +362,17 @@ impl Controller {
     }
 
     /// The contact plan of the last MPC solve, one row per MPC step.
-    pub fn contact_plan(&self) -> &[[bool; NUM_LEGS]] {
+    pub fn contact_plan(&self) -> &[[bool; Leg::COUNT]] {
         &self.contact_plan
     }
 
     /// The planned foot ground points of the last MPC solve, one row per MPC step, world, m.
-    pub fn foot_plan_w(&self) -> &[[Vector3<f64>; NUM_LEGS]] {
+    pub fn foot_plan_w(&self) -> &[[Vector3<f64>; Leg::COUNT]] {
         &self.foot_plan_w
     }
 
     /// The swing curve of each leg in swing.
-    pub fn swings(&self) -> &[Option<SwingTrajectory>; NUM_LEGS] {
+    pub fn swings(&self) -> &[Option<SwingTrajectory>; Leg::COUNT] {
         &self.swings
     }
 
@@ -417,10 +417,10 @@ impl Controller {
         let rot_w = state.base_quat_w;
         let (roll, pitch, yaw) = rot_w.euler_angles();
         let angvel_w_radps = rot_w * state.base_angvel_b_radps;
-        let mut foot_b = [Vector3::zeros(); NUM_LEGS];
-        let mut jac_b = [Matrix3::zeros(); NUM_LEGS];
-        let mut foot_w = [Vector3::zeros(); NUM_LEGS];
-        for leg in 0..NUM_LEGS {
+        let mut foot_b = [Vector3::zeros(); Leg::COUNT];
+        let mut jac_b = [Matrix3::zeros(); Leg::COUNT];
+        let mut foot_w = [Vector3::zeros(); Leg::COUNT];
+        for leg in 0..Leg::COUNT {
             let (p, j) = self
                 .robot
                 .legs
@@ -460,7 +460,7 @@ impl Controller {
     /// Mean ground point height of the feet in stance (kept while none is).
     fn update_ground_height(&mut self, kin: &TickKinematics) {
         let contact = self.gait.contact();
-        let (sum, count) = (0..NUM_LEGS)
+        let (sum, count) = (0..Leg::COUNT)
             .filter(|&leg| contact[leg])
             .fold((0.0, 0usize), |(s, c), leg| (s + kin.foot_w[leg].z, c + 1));
         if count > 0 {
@@ -511,10 +511,10 @@ impl Controller {
     }
 
     /// First-order low-pass of the hook force
-    /// ([`ControllerConfig::wrench_filter_time_constant_s`]; the hook position is not
-    /// filtered), plus the weight of [`ControllerConfig::payload_offset_kg`].
+    /// ([`ControllerConfig::arm_wrench_filter_time_constant_s`]; the hook position is not
+    /// filtered), plus the weight of [`ControllerConfig::arm_wrench_payload_offset_kg`].
     fn filter_wrench(&mut self, dt_s: f64, raw: &ArmWrenchEstimate) -> ArmWrenchEstimate {
-        let tau_s = self.config.wrench_filter_time_constant_s;
+        let tau_s = self.config.arm_wrench_filter_time_constant_s;
         let filtered = match self.hook_force_filtered_w_n {
             Some(previous) if tau_s > 0.0 => {
                 previous + (raw.hook_force_w_n - previous) * (dt_s / (tau_s + dt_s))
@@ -523,7 +523,11 @@ impl Controller {
         };
         self.hook_force_filtered_w_n = Some(filtered);
         // A mis-known payload: its weight error is added to what the controller believes.
-        let offset_w_n = Vector3::new(0.0, 0.0, -self.config.payload_offset_kg * GRAVITY_MPS2);
+        let offset_w_n = Vector3::new(
+            0.0,
+            0.0,
+            -self.config.arm_wrench_payload_offset_kg * GRAVITY_MPS2,
+        );
         ArmWrenchEstimate {
             hook_force_w_n: filtered + offset_w_n,
             ..*raw
@@ -552,7 +556,7 @@ impl Controller {
         let centre_w = match self.config.foothold_centre {
             FootholdCentre::Trunk => state.base_pos_w_m,
             // The hip pattern (given about the trunk origin) is centred on the loaded CoM.
-            FootholdCentre::LoadedCom if self.config.use_arm_wrench => {
+            FootholdCentre::LoadedCom if self.config.arm_wrench_enabled => {
                 self.loaded_com(kin, wrench).1
             }
             FootholdCentre::LoadedCom => kin.com_pos_w_m,
@@ -611,7 +615,7 @@ impl Controller {
                 }
                 Some(swing) => {
                     let t_s = phase.time_in_phase_s;
-                    if t_s < self.config.retarget_until_swing_phase * swing.duration_s() {
+                    if t_s < self.config.swing_retarget_until_phase * swing.duration_s() {
                         swing.retarget(t_s, target_w)?;
                     }
                 }
@@ -639,13 +643,13 @@ impl Controller {
         command: &Command,
         wrench: &ArmWrenchEstimate,
     ) -> Result<(), ControllerError> {
-        let dt_s = self.config.mpc.dt_s;
+        let dt_s = self.config.mpc.step_s;
         self.gait.contact_plan(dt_s, dt_s, &mut self.contact_plan);
         let radius = self.robot.legs.foot_radius_m;
         let down = Vector3::new(0.0, 0.0, radius);
         let depth = Vector3::new(0.0, 0.0, self.config.swing_touchdown_depth_m);
         let current_w = kin.foot_w.map(|p| p - down);
-        let swing_target_w: [Vector3<f64>; NUM_LEGS] = std::array::from_fn(|i| {
+        let swing_target_w: [Vector3<f64>; Leg::COUNT] = std::array::from_fn(|i| {
             self.swings[i].map_or(kin.foot_w[i], |s| s.target_w() + depth) - down
         });
         let predict = |leg: usize, t_s: f64| footholds.touchdown_w(Leg::ALL[leg], t_s) - down;
@@ -658,7 +662,7 @@ impl Controller {
             predict,
             &mut self.foot_plan_w,
         );
-        let (hook_force_w_n, hook_pos_w_m) = if self.config.use_arm_wrench {
+        let (hook_force_w_n, hook_pos_w_m) = if self.config.arm_wrench_enabled {
             (wrench.hook_force_w_n, wrench.hook_pos_w_m)
         } else {
             (Vector3::zeros(), kin.com_pos_w_m)
@@ -773,7 +777,7 @@ impl Controller {
         t.hook_force_filtered_w_n = wrench.hook_force_w_n;
         t.payload_mass_estimate_kg = payload_mass_estimate_kg;
         t.loaded_com_pos_w_m = loaded_com_pos_w_m;
-        t.wrench_used = self.config.use_arm_wrench;
+        t.wrench_used = self.config.arm_wrench_enabled;
         t.com_pos_w_m = kin.com_pos_w_m;
         t.com_vel_w_mps = kin.com_vel_w_mps;
         t.com_vel_ref_w_mps = *com_vel_ref_w_mps;
@@ -794,7 +798,7 @@ struct FootholdRule {
     centre_w: Vector3<f64>,
     base_vel_w: Vector3<f64>,
     com_vel_ref_w_mps: Vector3<f64>,
-    hip_pos_b_m: [Vector3<f64>; NUM_LEGS],
+    hip_pos_b_m: [Vector3<f64>; Leg::COUNT],
 }
 
 impl FootholdRule {

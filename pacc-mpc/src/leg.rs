@@ -10,14 +10,11 @@
 use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 use pacc_gait::Leg;
 
-/// Number of legs.
-pub const NUM_LEGS: usize = 4;
-
 /// Geometry and actuator limits of the four legs.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LegParams {
     /// Hip abduction joint positions in the trunk frame, FL, FR, RL, RR, m.
-    pub hip_pos_b_m: [Vector3<f64>; NUM_LEGS],
+    pub hip_pos_b_m: [Vector3<f64>; Leg::COUNT],
     /// Lateral offset of the thigh joint from the hip joint, m (positive: outward; applied as
     /// +y for left legs, -y for right legs).
     pub thigh_offset_m: f64,
@@ -35,11 +32,6 @@ pub struct LegParams {
 
 /// A leg parameter out of range (the shared out-of-range error).
 pub type LegParamError = pacc_check::RangeError;
-
-/// Lateral sign of leg `leg` (index in FL, FR, RL, RR order): [`Leg::lateral_sign`].
-pub(crate) fn lateral_sign(leg: usize) -> f64 {
-    Leg::ALL[leg].lateral_sign()
-}
 
 impl LegParams {
     /// The Unitree Aliengo of our scene (facts: `docs/robot.md`).
@@ -116,7 +108,7 @@ impl LegParams {
     /// thigh, calf), for leg `leg` at joint angles `q_rad`.
     pub fn foot_kinematics_b(&self, leg: usize, q_rad: &[f64; 3]) -> (Vector3<f64>, Matrix3<f64>) {
         let (l1, l2) = (self.thigh_length_m, self.calf_length_m);
-        let d = lateral_sign(leg) * self.thigh_offset_m;
+        let d = Leg::ALL[leg].lateral_sign() * self.thigh_offset_m;
         let (s0, c0) = q_rad[0].sin_cos();
         let (s1, c1) = q_rad[1].sin_cos();
         let (s12, c12) = (q_rad[1] + q_rad[2]).sin_cos();
@@ -140,7 +132,7 @@ impl LegParams {
     /// frame), with the knee bent backwards (calf angle < 0). `None` when out of reach.
     pub fn inverse_kinematics(&self, leg: usize, foot_b_m: &Vector3<f64>) -> Option<[f64; 3]> {
         let (l1, l2) = (self.thigh_length_m, self.calf_length_m);
-        let d = lateral_sign(leg) * self.thigh_offset_m;
+        let d = Leg::ALL[leg].lateral_sign() * self.thigh_offset_m;
         let p = foot_b_m - self.hip_pos_b_m[leg];
         // Abduction: (py, pz) = Rx(q0) (d, z) with z < 0 the leg's length below the thigh axis.
         let r_sq = p.y * p.y + p.z * p.z;
@@ -195,9 +187,9 @@ pub fn stance_torques_nm(
 pub struct SwingGains {
     /// Cartesian stiffness (x, y, z in the body frame), N/m. Default 500 on each axis, the
     /// study's controllers' value (`docs/controller.md`).
-    pub kp_npm: Vector3<f64>,
+    pub kp_n_per_m: Vector3<f64>,
     /// Cartesian damping, N s/m. Default 10 on each axis, the study's controllers' value.
-    pub kd_nspm: Vector3<f64>,
+    pub kd_ns_per_m: Vector3<f64>,
     /// Lumped mass at the foot for the feed-forward `m (a_des - g)`, kg. 0.6 kg: thigh (0.639)
     /// and calf (0.267) seen at the foot, most of the thigh's mass sitting near the hip.
     pub feedforward_mass_kg: f64,
@@ -206,8 +198,8 @@ pub struct SwingGains {
 impl Default for SwingGains {
     fn default() -> Self {
         Self {
-            kp_npm: Vector3::repeat(500.0),
-            kd_nspm: Vector3::repeat(10.0),
+            kp_n_per_m: Vector3::repeat(500.0),
+            kd_ns_per_m: Vector3::repeat(10.0),
             feedforward_mass_kg: 0.6,
         }
     }
@@ -260,9 +252,9 @@ pub fn swing_torques_nm(
     gains: &SwingGains,
 ) -> [f64; 3] {
     let foot_vel_b = jac_b * Vector3::from(*dq_radps);
-    let force_b = gains.kp_npm.component_mul(&(target.pos_b_m - foot_b_m))
+    let force_b = gains.kp_n_per_m.component_mul(&(target.pos_b_m - foot_b_m))
         + gains
-            .kd_nspm
+            .kd_ns_per_m
             .component_mul(&(target.vel_b_mps - foot_vel_b))
         + gains.feedforward_mass_kg * (target.acc_b_mps2 - gravity_b_mps2);
     (jac_b.transpose() * force_b).into()
@@ -284,11 +276,11 @@ mod tests {
     #[test]
     fn standing_pose_feet_match_the_model() {
         let p = LegParams::aliengo();
-        for leg in 0..NUM_LEGS {
+        for leg in 0..Leg::COUNT {
             let (foot_b, _) = p.foot_kinematics_b(leg, &STAND);
             let foot_w = foot_b + Vector3::new(0.0, 0.0, 0.35);
             let sx = if leg < 2 { 1.0 } else { -1.0 };
-            let sy = lateral_sign(leg);
+            let sy = Leg::ALL[leg].lateral_sign();
             assert!((foot_w.x - sx * 0.2399).abs() < 1e-9, "leg {leg}: {foot_w}");
             assert!((foot_w.y - sy * 0.134).abs() < 1e-9, "leg {leg}: {foot_w}");
             // 0.35 - 2 * 0.25 cos(0.9) = 0.03920
@@ -312,7 +304,7 @@ mod tests {
     #[test]
     fn jacobian_matches_finite_differences() {
         let p = LegParams::aliengo();
-        for leg in 0..NUM_LEGS {
+        for leg in 0..Leg::COUNT {
             for q in &POSES {
                 let (_, jac) = p.foot_kinematics_b(leg, q);
                 for i in 0..3 {
@@ -333,7 +325,7 @@ mod tests {
     #[test]
     fn inverse_kinematics_inverts_forward_kinematics() {
         let p = LegParams::aliengo();
-        for leg in 0..NUM_LEGS {
+        for leg in 0..Leg::COUNT {
             for q in &POSES {
                 let (foot, _) = p.foot_kinematics_b(leg, q);
                 let q_ik = p.inverse_kinematics(leg, &foot).expect("reachable");
@@ -421,8 +413,8 @@ mod tests {
         let p = LegParams::aliengo();
         let (foot, jac) = p.foot_kinematics_b(0, &STAND);
         let gains = SwingGains {
-            kp_npm: Vector3::zeros(),
-            kd_nspm: Vector3::zeros(),
+            kp_n_per_m: Vector3::zeros(),
+            kd_ns_per_m: Vector3::zeros(),
             feedforward_mass_kg: 0.5,
         };
         let target = FootTargetB {

@@ -21,8 +21,10 @@
 //! # QP
 //! Sparse form (states are variables, the dynamics are equality rows), solved by the backend
 //! of [`MpcConfig::backend`]: the stage-wise interior point with a Riccati recursion (default,
-//! module `riccati`: it reads the stage structure from the same P, q, A, b) or Clarabel (the
-//! reference backend the other is checked against). [`Mpc::compare_backends`] solves one QP
+//! module `riccati`: it reads the stage structure from the same P, q, A, b, and starts each
+//! solve from the previous answer advanced to the new measured state,
+//! [`MpcConfig::warm_start`]) or Clarabel (the reference backend the other is checked
+//! against). [`Mpc::compare_backends`] solves one QP
 //! with both; figures and the commands that reproduce them are in `docs/benchmarks.md`.
 //! Per stance leg and step: the friction pyramid `|f_x|, |f_y| <= mu f_z` and
 //! `f_min <= f_z <= f_max`; a swing leg's force rows are disabled and its dynamics columns
@@ -61,6 +63,7 @@
 
 mod arm_prediction;
 mod config;
+mod error;
 mod model;
 mod qp;
 mod riccati;
@@ -68,10 +71,11 @@ mod support;
 
 pub use arm_prediction::ArmPrediction;
 pub use config::{
-    MpcConfig, MpcConfigError, MpcInputError, MpcWeights, QpBackend, SrbdParams, SupportPhases,
-    SupportZmp, MAX_HORIZON_STEPS, MAX_SUPPORT_MARGIN_M,
+    MpcConfig, MpcWeights, QpBackend, SupportPhases, SupportZmp, MAX_HORIZON_STEPS,
+    MAX_SUPPORT_MARGIN_M,
 };
-pub use model::{SrbdState, GRAVITY_MPS2, NU, NX};
+pub use error::{MpcConfigError, MpcInputError};
+pub use model::{SrbdParams, SrbdState, GRAVITY_MPS2, NU, NX};
 
 use arm_prediction::{ArmCoupling, ArmStep, ARM_DQ, ARM_Q, NXA};
 use clarabel::algebra::CscMatrix;
@@ -82,7 +86,7 @@ use model::{ExtWrench, StepModel, ANGVEL, POS, RPY, VEL};
 use nalgebra::{Matrix2x3, Matrix3, Vector2, Vector3};
 use pacc_check::RangeError;
 use qp::{ArmZmp, CostWeights, ForceLimits, Layout, PatternRecorder, RowData, ValueWriter};
-use riccati::{CscView, RiccatiSettings, RiccatiSolver, RiccatiStatus, VarRole};
+use riccati::{CscView, RiccatiSettings, RiccatiSolver, RiccatiStatus, Start, VarRole, WarmPoint};
 use std::time::Instant;
 use support::SupportPolygon;
 
@@ -215,6 +219,11 @@ pub struct MpcStats {
     pub total_solve_time_s: f64,
     /// Iterations of the last solve.
     pub last_iterations: u32,
+    /// Solves of the Riccati backend that started from the previous answer
+    /// ([`MpcConfig::warm_start`]) and converged from it.
+    pub warm_starts: u64,
+    /// Warm solves that did not converge and were repeated from the cold start.
+    pub warm_retries: u64,
 }
 
 /// A read-only view of the MPC's current QP, exactly as it is handed to the backends
@@ -366,8 +375,113 @@ pub struct Mpc {
     x0: [f64; NXA],
     /// The hook force of the current QP's plain model, world frame \[N\].
     hook_force_w_n: Vector3<f64>,
+    /// The warm start: the last successful Riccati solve's variables, slacks and duals (QP
+    /// order; NaN for rows that were not live) and measured state, and the point shifted from
+    /// them for the current QP.
+    warm: WarmStart,
     solution: MpcSolution,
     stats: MpcStats,
+}
+
+/// Buffers of the Riccati backend's warm start (sized at set-up).
+#[derive(Debug, Clone)]
+struct WarmStart {
+    prev_valid: bool,
+    prev_x0: [f64; NXA],
+    prev_z: Vec<f64>,
+    prev_s: Vec<f64>,
+    prev_lam: Vec<f64>,
+    /// Whether `z`, `s`, `lam` hold a start point for the current QP.
+    ready: bool,
+    z: Vec<f64>,
+    s: Vec<f64>,
+    lam: Vec<f64>,
+}
+
+impl WarmStart {
+    fn new(layout: &Layout) -> Self {
+        let (nv, ni) = (layout.n_var(), layout.n_ineq());
+        Self {
+            prev_valid: false,
+            prev_x0: [0.0; NXA],
+            prev_z: vec![0.0; nv],
+            prev_s: vec![0.0; ni],
+            prev_lam: vec![0.0; ni],
+            ready: false,
+            z: vec![0.0; nv],
+            s: vec![0.0; ni],
+            lam: vec![0.0; ni],
+        }
+    }
+
+    /// The previous answer advanced to the current measured state `x0`: by the number of
+    /// steps (0, 1 or 2) whose predicted CoM position is nearest to it. Step k of the new plan
+    /// takes step k + shift of the old one (the old plan's last step where it ends); inputs,
+    /// states, slacks, and the slacks and duals of the rows of that step.
+    fn shift(&mut self, layout: &Layout, x0: &[f64]) {
+        let n = layout.n;
+        let old_pos = |k: usize, j: usize| {
+            if k == 0 {
+                self.prev_x0[POS + j]
+            } else {
+                self.prev_z[layout.x(k, POS + j)]
+            }
+        };
+        let mut shift = 0;
+        let mut best = f64::INFINITY;
+        for k in 0..=n.min(2) {
+            let d: f64 = (0..3).map(|j| (x0[POS + j] - old_pos(k, j)).powi(2)).sum();
+            if d < best {
+                best = d;
+                shift = k;
+            }
+        }
+        let nx = layout.nx();
+        let n_eq = layout.n_eq();
+        // The step nearest to `src` (`src`, then the next, then the previous, in `first..=last`)
+        // whose row `row(step)` was live: a leg that lands or lifts off a step earlier or later
+        // than in the old plan takes its rows from the old plan's neighbouring step.
+        let prev_s = &self.prev_s;
+        let near = |src: usize, first: usize, last: usize, row: &dyn Fn(usize) -> usize| {
+            [src, src + 1, src.wrapping_sub(1)]
+                .into_iter()
+                .find(|&c| c >= first && c <= last && prev_s[row(c) - n_eq].is_finite())
+                .unwrap_or(src)
+        };
+        for k in 1..=n {
+            let src = (k + shift).min(n);
+            for j in 0..nx {
+                self.z[layout.x(k, j)] = self.prev_z[layout.x(src, j)];
+            }
+            if layout.support {
+                self.z[layout.slack(k)] = self.prev_z[layout.slack(src)];
+                for e in 0..support::MAX_EDGES {
+                    let se = near(src, 1, n, &|g| layout.support_row(g, e));
+                    let (r, rs) = (layout.support_row(k, e), layout.support_row(se, e));
+                    self.s[r - n_eq] = self.prev_s[rs - n_eq];
+                    self.lam[r - n_eq] = self.prev_lam[rs - n_eq];
+                }
+                let (r, rs) = (layout.slack_row(k), layout.slack_row(src));
+                self.s[r - n_eq] = self.prev_s[rs - n_eq];
+                self.lam[r - n_eq] = self.prev_lam[rs - n_eq];
+            }
+        }
+        for k in 0..n {
+            let src = (k + shift).min(n - 1);
+            for leg in 0..4 {
+                let sl = near(src, 0, n - 1, &|st| layout.force_row(st, leg, 0));
+                for c in 0..3 {
+                    self.z[layout.u(k, leg, c)] = self.prev_z[layout.u(sl, leg, c)];
+                }
+                for r in 0..layout.force_rows_per_leg() {
+                    let (row, rs) = (layout.force_row(k, leg, r), layout.force_row(sl, leg, r));
+                    self.s[row - n_eq] = self.prev_s[rs - n_eq];
+                    self.lam[row - n_eq] = self.prev_lam[rs - n_eq];
+                }
+            }
+        }
+        self.ready = true;
+    }
 }
 
 impl std::fmt::Debug for Mpc {
@@ -394,7 +508,7 @@ impl Mpc {
         let layout = Layout {
             n,
             support: config.support_margin_m.is_some(),
-            f_min_row: config.f_min_n > 0.0,
+            f_min_row: config.min_normal_n > 0.0,
             dynamic_support: config.support_zmp == SupportZmp::Dynamic,
             arm: config.arm_prediction.is_some(),
         };
@@ -404,17 +518,24 @@ impl Mpc {
             .map(|p| ArmCoupling::new(p, srbd.mass_kg, &srbd.inertia_b_kgm2))
             .transpose()?;
         let limits = ForceLimits {
-            mu: config.mu,
-            f_min_n: config.f_min_n,
-            f_max_n: config.f_max_n,
+            mu: config.friction_coefficient,
+            f_min_n: config.min_normal_n,
+            f_max_n: config.max_normal_n,
         };
         let w = &config.weights;
         let weights = CostWeights {
-            state: model::pack_state(&w.rpy, &w.pos, &w.angvel, &w.vel),
-            arm: arm.as_ref().map(|c| c.terminal_weight(&w.vel, n)),
-            force: w.force,
-            slack_linear: config.support_slack_weight,
-            slack_quadratic: config.support_slack_quadratic_weight,
+            state: model::pack_state(
+                &w.attitude_per_rad2,
+                &w.position_per_m2,
+                &w.angular_velocity_s2_per_rad2,
+                &w.velocity_s2_per_m2,
+            ),
+            arm: arm
+                .as_ref()
+                .map(|c| c.terminal_weight(&w.velocity_s2_per_m2, n)),
+            force: w.force_per_n2,
+            slack_linear: config.support_slack_cost_per_m,
+            slack_quadratic: config.support_slack_quadratic_cost_per_m2,
         };
 
         // Nominal data for the set-up (a typical quadruped standing at rest, every support edge
@@ -434,7 +555,7 @@ impl Mpc {
         let nominal_step = StepModel::new(
             &srbd,
             &inertia_inv_b,
-            config.dt_s,
+            config.step_s,
             0.0,
             nominal_feet,
             [true; 4],
@@ -451,7 +572,7 @@ impl Mpc {
             Some(coupling) => {
                 let nominal_hook_lever_m = Vector3::new(0.3, 0.0, 0.1);
                 let heading = coupling.heading(
-                    config.dt_s,
+                    config.step_s,
                     0.0,
                     &nominal_hook_lever_m,
                     &Vector3::zeros(),
@@ -510,11 +631,11 @@ impl Mpc {
             .verbose(false)
             .presolve_enable(false)
             .input_sparse_dropzeros(false)
-            .max_iter(config.max_iter)
+            .max_iter(config.max_iterations)
             .time_limit(config.time_limit_s.unwrap_or(f64::INFINITY))
-            .tol_gap_abs(config.tol)
-            .tol_gap_rel(config.tol)
-            .tol_feas(config.tol)
+            .tol_gap_abs(config.tolerance)
+            .tol_gap_rel(config.tolerance)
+            .tol_feas(config.tolerance)
             .equilibrate_enable(config.equilibrate)
             .iterative_refinement_enable(ITERATIVE_REFINEMENT)
             .build()
@@ -571,6 +692,7 @@ impl Mpc {
             arm_zmp,
             x0: x0_full,
             hook_force_w_n: Vector3::zeros(),
+            warm: WarmStart::new(&layout),
             solution,
             stats: MpcStats::default(),
             config,
@@ -587,7 +709,7 @@ impl Mpc {
     pub fn set_max_iter(&mut self, max_iter: u32) -> Result<(), MpcConfigError> {
         if max_iter == 0 {
             return Err(MpcConfigError::OutOfRange(RangeError {
-                field: "max_iter",
+                field: "max_iterations",
                 value: 0.0,
                 allowed: ">= 1",
             }));
@@ -598,7 +720,7 @@ impl Mpc {
             .update_settings(settings)
             .map_err(|e| MpcConfigError::SolverSetup(e.to_string()))?;
         self.riccati.set_max_iter(max_iter);
-        self.config.max_iter = max_iter;
+        self.config.max_iterations = max_iter;
         Ok(())
     }
 
@@ -657,6 +779,11 @@ impl Mpc {
             com_vel_w_mps: input.com_vel_w_mps,
         };
         let solver_start = Instant::now();
+        let riccati = self.config.backend == QpBackend::Riccati;
+        self.warm.ready = false;
+        if riccati && self.config.warm_start && self.warm.prev_valid {
+            self.warm.shift(&self.layout, &self.x0[..self.layout.nx()]);
+        }
         let (status, iterations) = self.solve_qp(self.config.backend);
         self.solution.solver_time_s = solver_start.elapsed().as_secs_f64();
         let status = match status {
@@ -668,6 +795,21 @@ impl Mpc {
                 read
             }
         };
+        if riccati {
+            match self.riccati.start() {
+                Start::Warm => self.stats.warm_starts += 1,
+                Start::WarmThenCold => self.stats.warm_retries += 1,
+                Start::Cold => {}
+            }
+            // The next solve starts from this answer (after a failure: cold).
+            self.warm.prev_valid = status.is_ok() && self.config.warm_start;
+            if self.warm.prev_valid {
+                let w = &mut self.warm;
+                w.prev_z.copy_from_slice(&self.z);
+                self.riccati.write_duals(&mut w.prev_s, &mut w.prev_lam);
+                w.prev_x0 = self.x0;
+            }
+        }
         if !status.is_ok() {
             self.shift_previous_plan(input.contact_plan);
         }
@@ -694,7 +836,7 @@ impl Mpc {
     /// Step models, support polygons and references from the input.
     fn update_problem(&mut self, input: &MpcInput) {
         let n = self.layout.n;
-        let dt = self.config.dt_s;
+        let dt = self.config.step_s;
         let lever_e = input.hook_pos_w_m - input.com_pos_w_m;
         // The arm-aware prediction holds the payload's weight plus its correction to the
         // measured force here and adds the arm model's fluctuation in its own rows.
@@ -780,8 +922,8 @@ impl Mpc {
                 }
             }
             let n_stance = contact.iter().filter(|c| **c).count();
-            let share_n =
-                (weight_n / n_stance.max(1) as f64).clamp(self.config.f_min_n, self.config.f_max_n);
+            let share_n = (weight_n / n_stance.max(1) as f64)
+                .clamp(self.config.min_normal_n, self.config.max_normal_n);
             for (u_ref, in_contact) in self.u_ref_z[k].iter_mut().zip(contact) {
                 *u_ref = if in_contact { share_n } else { 0.0 };
             }
@@ -894,7 +1036,7 @@ impl Mpc {
         input: &MpcInput,
         hook_lever_w_m: &Vector3<f64>,
     ) -> Vector3<f64> {
-        let dt = self.config.dt_s;
+        let dt = self.config.step_s;
         let zero = Vector3::zeros();
         let heading = arm.heading(
             dt,
@@ -939,8 +1081,13 @@ impl Mpc {
                 (status, self.solver.info.iterations)
             }
             QpBackend::Riccati => {
+                let warm = self.warm.ready.then_some(WarmPoint {
+                    z: &self.warm.z,
+                    s: &self.warm.s,
+                    lam: &self.warm.lam,
+                });
                 let status = match self.riccati.load(&self.a_nzval, &self.q, &self.b) {
-                    Ok(()) => match self.riccati.solve() {
+                    Ok(()) => match self.riccati.solve_from(warm) {
                         RiccatiStatus::Solved => {
                             self.riccati.write_solution(&mut self.z);
                             SolveStatus::Solved
@@ -960,7 +1107,9 @@ impl Mpc {
 
     /// Solves the QP of the last [`Mpc::solve`] again with every backend (in
     /// [`QpBackend::ALL`] order) and compares the answers: a cross-check of the backends on
-    /// real data for tests and benchmarks. Leaves the plan unchanged. Allocates.
+    /// real data for tests and benchmarks. Leaves the plan unchanged. Allocates. The Riccati
+    /// backend starts from the point the last solve started from (its warm start, when that
+    /// solve was the Riccati backend's and had one), so its answer is that solve's.
     pub fn compare_backends(&mut self) -> BackendComparison {
         let l = self.layout;
         let saved = self.z.clone();
@@ -1270,8 +1419,8 @@ fn riccati_for(
         }
     }
     let settings = RiccatiSettings {
-        max_iter: config.max_iter,
-        tol: config.tol,
+        max_iter: config.max_iterations,
+        tol: config.tolerance,
         time_limit_s: config.time_limit_s,
     };
     RiccatiSolver::new(

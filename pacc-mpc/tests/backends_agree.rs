@@ -191,9 +191,9 @@ fn backends_agree_at_every_horizon_with_and_without_support() {
         for support in [Some(0.02), None] {
             let config = MpcConfig {
                 horizon_steps: steps,
-                dt_s,
+                step_s: dt_s,
                 support_margin_m: support,
-                tol: TIGHT_TOL,
+                tolerance: TIGHT_TOL,
                 ..MpcConfig::default()
             };
             check_config(&format!("{steps}x{dt_s} support {support:?}"), config, 24);
@@ -212,10 +212,10 @@ fn backends_agree_with_the_arm_aware_prediction() {
         for support in [Some(0.02), None] {
             let config = MpcConfig {
                 horizon_steps: steps,
-                dt_s,
+                step_s: dt_s,
                 support_margin_m: support,
                 support_zmp: zmp,
-                tol: TIGHT_TOL,
+                tolerance: TIGHT_TOL,
                 arm_prediction: Some(arm_prediction(payload_kg)),
                 ..MpcConfig::default()
             };
@@ -229,8 +229,8 @@ fn backends_agree_with_the_arm_aware_prediction() {
 fn backends_agree_with_a_lower_force_bound() {
     // f_min > 0 adds the sixth force row per leg.
     let config = MpcConfig {
-        f_min_n: 5.0,
-        tol: TIGHT_TOL,
+        min_normal_n: 5.0,
+        tolerance: TIGHT_TOL,
         ..MpcConfig::default()
     };
     check_config("f_min 5 N", config, 12);
@@ -260,5 +260,79 @@ fn riccati_iteration_limit_fails_cleanly_with_the_shifted_plan() {
             Vector3::zeros()
         };
         assert_eq!(*f, expected, "leg {leg}");
+    }
+}
+
+/// A sequence of related QPs, as the controller solves them: the state advances one step of
+/// the horizon between solves and a crawl's legs lift off and land, so the Riccati backend
+/// starts from its previous answer (`MpcConfig::warm_start`). Its warm-started answers agree
+/// with Clarabel's as the cold ones do, and most solves converge from the warm start.
+#[test]
+fn warm_started_sequences_agree() {
+    for (steps, dt_s, zmp, arm) in [
+        (12, 0.02, SupportZmp::Static, None),
+        (25, 0.02, SupportZmp::Dynamic, None),
+        (10, 0.04, SupportZmp::Dynamic, Some(arm_prediction(2.0))),
+    ] {
+        let config = MpcConfig {
+            horizon_steps: steps,
+            step_s: dt_s,
+            support_zmp: zmp,
+            tolerance: TIGHT_TOL,
+            arm_prediction: arm,
+            ..MpcConfig::default()
+        };
+        assert!(config.warm_start);
+        let mut mpc = Mpc::new(srbd(), config).unwrap();
+        let label = format!("warm {steps}x{dt_s} {zmp:?}");
+        let cases = 30;
+        let mut check = Agreement::default();
+        let (mut plan, mut foot_pos) = (Vec::new(), Vec::new());
+        for i in 0..cases {
+            // A leg swings for 8 steps of every 12, one leg after the other.
+            plan.clear();
+            foot_pos.clear();
+            for k in 0..steps {
+                let t = i + k;
+                let mut c = [true; 4];
+                if t % 12 < 8 {
+                    c[(t / 12) % 4] = false;
+                }
+                plan.push(c);
+                foot_pos.push(feet(0.1 * dt_s * i as f64));
+            }
+            let s = i as f64 * dt_s;
+            let com = Vector3::new(0.1 * s, 0.005 * (3.0 * s).sin(), HEIGHT_M - 0.01);
+            let input = MpcInput {
+                com_pos_w_m: com,
+                com_vel_w_mps: Vector3::new(0.1, 0.015 * (3.0 * s).cos(), 0.0),
+                rpy_rad: Vector3::new(0.01 * (2.0 * s).sin(), -0.01, 0.0),
+                angvel_w_radps: Vector3::new(0.02 * (2.0 * s).cos(), 0.0, 0.0),
+                com_vel_ref_w_mps: Vector3::new(0.1, 0.0, 0.0),
+                yaw_rate_ref_radps: 0.0,
+                com_height_ref_m: HEIGHT_M,
+                rpy_ref_rad: Vector3::zeros(),
+                contact_plan: &plan,
+                foot_pos_w_m: &foot_pos,
+                hook_force_w_n: Vector3::new(0.0, 0.0, -20.0),
+                hook_pos_w_m: com + Vector3::new(0.55, 0.0, 0.05),
+                ext_torque_w_nm: Vector3::zeros(),
+                arm_q_rad: [0.0, 0.25 + 0.01 * s.sin(), -0.1],
+                arm_dq_radps: [0.0, 0.01 * s.cos(), 0.0],
+            };
+            mpc.solve(&input).unwrap();
+            check.add(&format!("{label} case {i}"), &mpc.compare_backends());
+        }
+        check.finish(&label, cases);
+        let stats = mpc.stats();
+        println!(
+            "{label}: {} warm solves, {} repeated cold",
+            stats.warm_starts, stats.warm_retries
+        );
+        assert!(
+            stats.warm_starts * 2 >= cases as u64,
+            "{label}: only {} of {cases} solves converged from the warm start",
+            stats.warm_starts
+        );
     }
 }

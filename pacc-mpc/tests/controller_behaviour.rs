@@ -22,7 +22,7 @@ fn controller(config: ControllerConfig) -> Controller {
 
 fn no_wrench() -> ControllerConfig {
     ControllerConfig {
-        use_arm_wrench: false,
+        arm_wrench_enabled: false,
         ..ControllerConfig::default()
     }
 }
@@ -166,8 +166,8 @@ fn bad_configuration_is_rejected() {
     horizon.mpc.horizon_steps = 0;
     assert_eq!(build(robot(), horizon), "horizon_steps");
     let mut mu = config();
-    mu.mpc.mu = 0.0;
-    assert_eq!(build(robot(), mu), "mu");
+    mu.mpc.friction_coefficient = 0.0;
+    assert_eq!(build(robot(), mu), "friction_coefficient");
     assert_eq!(
         build(
             robot(),
@@ -393,7 +393,7 @@ fn foothold_is_the_raibert_point_ahead_of_the_hip() {
 #[test]
 fn forced_solver_failure_degrades_and_is_counted() {
     let mut config = no_wrench();
-    config.mpc.max_iter = 1;
+    config.mpc.max_iterations = 1;
     let mut c = controller(config);
     let state = standing_state();
     for _ in 0..40 {
@@ -515,7 +515,7 @@ fn wrench_low_pass_follows_a_step_with_its_time_constant() {
     };
     let tau_s = 0.02;
     let config = ControllerConfig {
-        wrench_filter_time_constant_s: tau_s,
+        arm_wrench_filter_time_constant_s: tau_s,
         ..ControllerConfig::default()
     };
     let mut c = Controller::new(robot, config).unwrap();
@@ -611,7 +611,7 @@ fn a_force_cap_that_cannot_carry_the_robot_is_refused() {
     // The robot-derived configuration raises the cap to m g and is accepted.
     let mut derived = ControllerConfig::for_robot(&robot, pacc_mpc::ControllerProfile::Robust);
     derived.gait = pacc_gait::GaitParams::trot();
-    assert!((derived.mpc.f_max_n - 60.0 * GRAVITY_MPS2).abs() < 1e-9);
+    assert!((derived.mpc.max_normal_n - 60.0 * GRAVITY_MPS2).abs() < 1e-9);
     assert!(Controller::new(robot, derived).is_ok());
 }
 
@@ -622,13 +622,13 @@ fn for_robot_keeps_the_aliengo_values_of_the_profiles() {
         let named = profile.config();
         let derived = ControllerConfig::for_robot(&robot, profile);
         assert!(
-            (derived.mpc.f_max_n - named.mpc.f_max_n).abs() < 1.0,
+            (derived.mpc.max_normal_n - named.mpc.max_normal_n).abs() < 1.0,
             "{profile:?}"
         );
         let d = &derived.footholds;
         assert!((d.lateral_offset_m - named.footholds.lateral_offset_m).abs() < 1e-12);
         assert_eq!(d.foot_radius_m, named.footholds.foot_radius_m);
-        assert!((d.velocity_term_clip_m - named.footholds.velocity_term_clip_m).abs() < 1e-12);
+        assert!((d.velocity_clip_m - named.footholds.velocity_clip_m).abs() < 1e-12);
         let ff = derived.swing_gains.feedforward_mass_kg;
         assert!(
             (ff - named.swing_gains.feedforward_mass_kg).abs() < 0.02,
@@ -690,7 +690,7 @@ fn reconfigure_between_ticks() {
         "{err:?}"
     );
     let mut bad = before.clone();
-    bad.mpc.mu = -1.0;
+    bad.mpc.friction_coefficient = -1.0;
     assert!(c.reconfigure(bad).is_err());
     assert_eq!(c.config(), &before);
 }

@@ -45,7 +45,7 @@ fn walk(
     };
     let config = ControllerConfig {
         gait: GaitParams::from_name(gait).unwrap(),
-        use_arm_wrench,
+        arm_wrench_enabled: use_arm_wrench,
         ..ControllerConfig::default()
     };
     let stand_time_s = config.stand_time_s;

@@ -48,50 +48,50 @@ fn bad_scalars_are_rejected_naming_the_field() {
         (
             ok(),
             MpcConfig {
-                mu: 0.0,
+                friction_coefficient: 0.0,
                 ..MpcConfig::default()
             },
-            "mu",
+            "friction_coefficient",
         ),
         (
             ok(),
             MpcConfig {
-                mu: -0.5,
+                friction_coefficient: -0.5,
                 ..MpcConfig::default()
             },
-            "mu",
+            "friction_coefficient",
         ),
         (
             ok(),
             MpcConfig {
-                dt_s: 0.0,
+                step_s: 0.0,
                 ..MpcConfig::default()
             },
-            "dt_s",
+            "step_s",
         ),
         (
             ok(),
             MpcConfig {
-                dt_s: f64::NAN,
+                step_s: f64::NAN,
                 ..MpcConfig::default()
             },
-            "dt_s",
+            "step_s",
         ),
         (
             ok(),
             MpcConfig {
-                f_max_n: 0.0,
+                max_normal_n: 0.0,
                 ..MpcConfig::default()
             },
-            "f_max_n",
+            "max_normal_n",
         ),
         (
             ok(),
             MpcConfig {
-                max_iter: 0,
+                max_iterations: 0,
                 ..MpcConfig::default()
             },
-            "max_iter",
+            "max_iterations",
         ),
         (
             ok(),
@@ -112,14 +112,14 @@ fn error_message_names_field_value_and_range() {
     let err = Mpc::new(
         SrbdParams::aliengo_with_arm(),
         MpcConfig {
-            mu: -0.5,
+            friction_coefficient: -0.5,
             ..MpcConfig::default()
         },
     )
     .unwrap_err();
     let msg = err.to_string();
     assert!(
-        msg.contains("mu") && msg.contains("-0.5") && msg.contains("> 0"),
+        msg.contains("friction_coefficient") && msg.contains("-0.5") && msg.contains("> 0"),
         "{msg}"
     );
 }

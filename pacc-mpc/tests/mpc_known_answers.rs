@@ -133,10 +133,14 @@ fn load_ahead_of_the_com_goes_to_the_front_legs() {
 #[test]
 fn forces_respect_the_friction_pyramid_and_bounds() {
     let config = MpcConfig {
-        f_max_n: 90.0,
+        max_normal_n: 90.0,
         ..MpcConfig::default()
     };
-    let (mu, f_min, f_max) = (config.mu, config.f_min_n, config.f_max_n);
+    let (mu, f_min, f_max) = (
+        config.friction_coefficient,
+        config.min_normal_n,
+        config.max_normal_n,
+    );
     let mut mpc = mpc_with(config);
     let mut sc = Scenario::standing(mpc.config().horizon_steps);
     // A demanding command from rest: a sideways lunge with a yaw rate.
@@ -289,7 +293,7 @@ fn integrate_plan(
 #[test]
 fn predicted_trajectory_obeys_the_model() {
     let config = MpcConfig::default();
-    let dt = config.dt_s;
+    let dt = config.step_s;
     let mut mpc = mpc_with(config);
     let n = mpc.config().horizon_steps;
     let mut sc = Scenario::standing(n);
@@ -446,7 +450,7 @@ fn forced_failure_keeps_the_shifted_plan_and_is_counted() {
 #[test]
 fn failure_before_any_solve_falls_back_to_the_static_share() {
     let mut mpc = mpc_with(MpcConfig {
-        max_iter: 1,
+        max_iterations: 1,
         ..MpcConfig::default()
     });
     let n = mpc.config().horizon_steps;
@@ -565,7 +569,7 @@ fn time_limit_counts_as_failure() {
 fn default_tolerance_forces_match_a_tight_solve() {
     let solve = |tol: f64| {
         let mut mpc = mpc_with(MpcConfig {
-            tol,
+            tolerance: tol,
             ..MpcConfig::default()
         });
         let n = mpc.config().horizon_steps;
@@ -578,7 +582,7 @@ fn default_tolerance_forces_match_a_tight_solve() {
         assert_eq!(sol.status, SolveStatus::Solved);
         sol
     };
-    let default = solve(MpcConfig::default().tol);
+    let default = solve(MpcConfig::default().tolerance);
     let tight = solve(1e-9);
     let mut max_diff: f64 = 0.0;
     for (a, b) in default.force_plan_w().iter().zip(tight.force_plan_w()) {
@@ -702,10 +706,10 @@ fn arm_aware_without_coupling_plans_the_plain_forces() {
     ] {
         let plain = MpcConfig {
             horizon_steps: 20,
-            dt_s: 0.04,
+            step_s: 0.04,
             support_zmp: zmp,
             support_phases: phases,
-            tol: 1e-9,
+            tolerance: 1e-9,
             ..MpcConfig::default()
         };
         let aware = MpcConfig {

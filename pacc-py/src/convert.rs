@@ -123,15 +123,6 @@ pub fn f64_array<'py>(py: Python<'py>, values: &[f64]) -> PyResult<Bound<'py, Py
     array(py, values, "float64")
 }
 
-/// A float64 NumPy array of `rows`, shape (n, N).
-pub fn f64_rows<'py, const N: usize>(
-    py: Python<'py>,
-    rows: &[[f64; N]],
-) -> PyResult<Bound<'py, PyAny>> {
-    let rows: Vec<Vec<f64>> = rows.iter().map(|r| r.to_vec()).collect();
-    array(py, &rows, "float64")
-}
-
 /// A bool NumPy array of `values`, shape (n,).
 pub fn bool_array<'py>(py: Python<'py>, values: &[bool]) -> PyResult<Bound<'py, PyAny>> {
     array(py, values, "bool")

@@ -1,6 +1,7 @@
-//! `pacc.Episode`: one closed-loop MuJoCo episode stepped from Python.
+//! `pacc.Episode`: one closed-loop MuJoCo episode stepped from Python, and `pacc.run`: one
+//! episode run to its end.
 
-use crate::convert::{bool_array, dict_to_toml, f64_array, f64_rows, py_to_toml, to_py};
+use crate::convert::{dict_to_toml, f64_array, py_to_toml, to_py};
 use crate::errors::{episode_error, raise, scenario_error};
 use crate::scenario::{load, Loaded};
 use pacc_sim::episode::{resolve_scene, Episode as SimEpisode, EpisodeOptions};
@@ -9,7 +10,7 @@ use pacc_sim::scenario::Scenario;
 use pacc_sim::summary::{Outcome, RunSummary};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyDict, PyList};
 use std::path::PathBuf;
 
 /// Steps run with the GIL released before Ctrl-C is looked at (0.2 s of simulated time).
@@ -279,50 +280,29 @@ impl Episode {
     /// last step, m (positive inside); `None` before the first step or when undefined.
     #[getter]
     fn zmp_margin_m(&self) -> PyResult<Option<f64>> {
-        Ok(self.sim()?.observation().and_then(|o| o.margin.margin_m))
+        Ok(self.sim()?.record().and_then(|r| r.zmp_margin_m))
     }
 
-    /// The last step's measurements as a dict (`None` before the first step): `time_s`,
-    /// `base_pos_w_m`, `base_quat_wxyz`, `base_linvel_w_mps`, `roll_rad`, `pitch_rad`,
-    /// `yaw_rad`, `arm_q_rad`, `zmp_w_m` (x, y; `None` when undefined), `zmp_margin_m`,
-    /// `support` (`none`, `point`, `line`, `polygon`), `cop_w_m`, `cop_margin_m`,
-    /// `cart_zmp_margin_m`, `hook_force_w_n`, `com_w_m`, `payload_w_m`, `foot_contact` (4,
-    /// bool), `feet_w_m` (4, 3), `grf_w_n` (4, 3), `payload_on_floor`.
-    fn observation<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
-        let Some(o) = self.sim()?.observation() else {
+    /// The last step's record as a dict (`None` before the first step): every field of the
+    /// Rust `StepRecord` under its name (the simulator's truth, the ZMP, support polygon,
+    /// margins and centre of pressure, the controller's estimate, plan and MPC statistics), in
+    /// SI units with the frame in the name; arrays as NumPy arrays, undefined values `None`.
+    fn record<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
+        let Some(record) = self.sim()?.record() else {
             return Ok(None);
         };
-        let t = &o.truth;
-        let d = PyDict::new(py);
-        d.set_item("time_s", t.time_s)?;
-        d.set_item("base_pos_w_m", f64_array(py, &o.base_pos_w_m)?)?;
-        d.set_item("base_quat_wxyz", f64_array(py, &o.base_quat_wxyz)?)?;
-        d.set_item("base_linvel_w_mps", f64_array(py, &o.base_linvel_w_mps)?)?;
-        d.set_item("roll_rad", o.roll_rad)?;
-        d.set_item("pitch_rad", o.pitch_rad)?;
-        d.set_item("yaw_rad", o.yaw_rad)?;
-        d.set_item("arm_q_rad", f64_array(py, &o.arm_q_rad)?)?;
-        let xy = |z: &Option<pacc_metrics::Zmp>| z.as_ref().and_then(|z| z.xy_w());
-        d.set_item(
-            "zmp_w_m",
-            xy(&o.zmp).map(|p| f64_array(py, &p)).transpose()?,
-        )?;
-        d.set_item("zmp_margin_m", o.margin.margin_m)?;
-        d.set_item("support", support_name(&o.margin))?;
-        d.set_item(
-            "cop_w_m",
-            xy(&o.cop).map(|p| f64_array(py, &p)).transpose()?,
-        )?;
-        d.set_item("cop_margin_m", o.pressure.cop_margin.margin_m)?;
-        d.set_item("cart_zmp_margin_m", o.pressure.cart_zmp_margin.margin_m)?;
-        d.set_item("hook_force_w_n", f64_array(py, &t.hook_force_w_n)?)?;
-        d.set_item("com_w_m", f64_array(py, &t.com_w_m)?)?;
-        d.set_item("payload_w_m", f64_array(py, &t.payload_w_m)?)?;
-        d.set_item("foot_contact", bool_array(py, &t.foot_contact)?)?;
-        d.set_item("feet_w_m", f64_rows(py, &t.feet_w_m)?)?;
-        d.set_item("grf_w_n", f64_rows(py, &t.grf_w_n)?)?;
-        d.set_item("payload_on_floor", t.payload_on_floor)?;
-        Ok(Some(d))
+        let dict = to_py(py, record)?.downcast_into::<PyDict>()?;
+        let numpy = py.import("numpy")?;
+        let lists: Vec<Bound<'py, PyAny>> = dict
+            .iter()
+            .filter(|(_, v)| v.is_instance_of::<PyList>())
+            .map(|(k, _)| k)
+            .collect();
+        for key in lists {
+            let list = dict.get_item(&key)?.expect("listed above");
+            dict.set_item(&key, numpy.call_method1("array", (list,))?)?;
+        }
+        Ok(Some(dict))
     }
 
     /// The `[controller]` table the controller runs with now, every key filled in (as the
@@ -434,7 +414,26 @@ fn merge(into: &mut toml::Value, changes: toml::Table) {
     }
 }
 
-/// The support polygon's kind in words, as the log writes it.
-fn support_name(margin: &pacc_metrics::SignedMargin) -> String {
-    format!("{:?}", margin.kind).to_lowercase()
+/// Runs one headless episode of `scenario` (a TOML path or a dict) to its end and returns
+/// its summary (the contents of `summary.json`) as a dict. With `out_dir`, writes
+/// `<out_dir>/<name>/summary.json` and (unless `mcap=False`) `run.mcap` as the CLI's `--out`
+/// does, holding the run folder's lock; without it nothing is written. The GIL is released
+/// while the episode runs; Ctrl-C stops it between steps (`KeyboardInterrupt`, no summary
+/// is written). Raises `ScenarioError`, `ControllerError` or `OutputError` with the CLI's
+/// messages when the run cannot start.
+#[pyfunction]
+#[pyo3(signature = (scenario, *, out_dir=None, duration_s=None, seed=None, mcap=true))]
+pub fn run<'py>(
+    py: Python<'py>,
+    scenario: &Bound<'py, PyAny>,
+    out_dir: Option<PathBuf>,
+    duration_s: Option<f64>,
+    seed: Option<Bound<'py, PyAny>>,
+    mcap: bool,
+) -> PyResult<Bound<'py, PyAny>> {
+    let loaded = load(py, scenario, duration_s, seed.as_ref())?;
+    let mut running = Running::start(py, loaded, out_dir, mcap)?;
+    running.advance(py, u64::MAX)?;
+    let summary = running.finish();
+    to_py(py, &summary)
 }

@@ -1,13 +1,13 @@
 //! Python bindings of pacc: the native module `pacc._pacc` under the Python package `pacc`
 //! (`python/pacc/`), built by maturin as an abi3 wheel.
 //!
-//! - [`scenario`]: scenarios from a TOML file or a Python dict, validated as the CLI validates
-//!   them, and `pacc.run`;
-//! - [`episode`]: `pacc.Episode`, one MuJoCo episode stepped from Python;
-//! - [`controller`]: `pacc.Controller`, the embeddable controller alone (state in, torques out);
-//! - [`errors`]: the Python exceptions (defined in `pacc/_errors.py`) raised with the CLI's
+//! - `scenario`: scenarios from a TOML file or a Python dict, validated as the CLI validates
+//!   them;
+//! - `episode`: `pacc.Episode`, one MuJoCo episode stepped from Python, and `pacc.run`;
+//! - `controller`: `pacc.Controller`, the embeddable controller alone (state in, torques out);
+//! - `errors`: the Python exceptions (defined in `pacc/_errors.py`) raised with the CLI's
 //!   messages;
-//! - [`convert`]: values between TOML, JSON and Python.
+//! - `convert`: values between TOML, JSON and Python.
 //!
 //! The GIL is released while MuJoCo and the controller run (`Python::allow_threads`).
 
@@ -24,7 +24,7 @@ use pyo3::prelude::*;
 fn _pacc(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add_function(wrap_pyfunction!(scenario::load_scenario, m)?)?;
-    m.add_function(wrap_pyfunction!(scenario::run, m)?)?;
+    m.add_function(wrap_pyfunction!(episode::run, m)?)?;
     m.add_class::<episode::Episode>()?;
     m.add_class::<controller::Controller>()?;
     Ok(())

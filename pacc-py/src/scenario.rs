@@ -1,8 +1,7 @@
 //! Scenarios from Python (a TOML file or a dict), validated exactly as the CLI validates a
-//! scenario file, and `pacc.run`.
+//! scenario file.
 
-use crate::convert::{dict_to_toml, py_to_toml, to_py, toml_to_py};
-use crate::episode::Running;
+use crate::convert::{dict_to_toml, py_to_toml, toml_to_py};
 use crate::errors::{raise, scenario_error};
 use pacc_sim::episode::{check_scene_file, resolve_scene};
 use pacc_sim::scenario::Scenario;
@@ -111,28 +110,4 @@ pub fn load_scenario<'py>(
     let value: toml::Value =
         toml::from_str(&loaded.scenario.to_toml()).expect("a scenario's own TOML parses");
     toml_to_py(py, &value)
-}
-
-/// Runs one headless episode of `scenario` (a TOML path or a dict) to its end and returns
-/// its summary (the contents of `summary.json`) as a dict. With `out_dir`, writes
-/// `<out_dir>/<name>/summary.json` and (unless `mcap=False`) `run.mcap` as the CLI's `--out`
-/// does, holding the run folder's lock; without it nothing is written. The GIL is released
-/// while the episode runs; Ctrl-C stops it between steps (`KeyboardInterrupt`, no summary
-/// is written). Raises `ScenarioError`, `ControllerError` or `OutputError` with the CLI's
-/// messages when the run cannot start.
-#[pyfunction]
-#[pyo3(signature = (scenario, *, out_dir=None, duration_s=None, seed=None, mcap=true))]
-pub fn run<'py>(
-    py: Python<'py>,
-    scenario: &Bound<'py, PyAny>,
-    out_dir: Option<PathBuf>,
-    duration_s: Option<f64>,
-    seed: Option<Bound<'py, PyAny>>,
-    mcap: bool,
-) -> PyResult<Bound<'py, PyAny>> {
-    let loaded = load(py, scenario, duration_s, seed.as_ref())?;
-    let mut running = Running::start(py, loaded, out_dir, mcap)?;
-    running.advance(py, u64::MAX)?;
-    let summary = running.finish();
-    to_py(py, &summary)
 }

@@ -28,7 +28,7 @@ def test_run_writes_the_run_folder_only_when_asked(trot_2s, tmp_path):
 
 def test_stepped_episode_state_and_torques(trot_2s):
     ep = pacc.Episode(trot_2s)
-    assert ep.zmp_margin_m is None and ep.observation() is None
+    assert ep.zmp_margin_m is None and ep.record() is None
     assert ep.step() is None
     tau = ep.torques_nm
     assert tau.shape == (12,) and tau.dtype == np.float64
@@ -40,10 +40,12 @@ def test_stepped_episode_state_and_torques(trot_2s):
     assert ep.step(499) is None  # 1 s: still standing
     margin = ep.zmp_margin_m
     assert margin is not None and 0.0 < margin < 0.3
-    obs = ep.observation()
-    assert obs["zmp_margin_m"] == margin
-    assert obs["feet_w_m"].shape == (4, 3) and obs["foot_contact"].all()
-    assert 0.3 < obs["base_pos_w_m"][2] < 0.45
+    record = ep.record()
+    assert record["zmp_margin_m"] == margin
+    assert record["feet_pos_w_m"].shape == (4, 3) and record["contact"].all()
+    assert 0.3 < record["base_pos_w_m"][2] < 0.45
+    assert record["support_kind"] == "polygon" and record["support_polygon_w_m"].shape == (4, 2)
+    assert record["time_s"] == pytest.approx(ep.time_s - ep.timestep_s)
     outcome = ep.run_to_end()
     assert outcome == "completed" and ep.step() == "completed"
     summary = ep.finish()

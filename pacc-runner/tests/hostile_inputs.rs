@@ -446,7 +446,7 @@ fn text_from_files_is_escaped_and_formulas_are_quoted_as_text() {
         assert!(row.contains(",\"'-A1-B1\","), "{table}: {row}");
         assert!(!row.contains(",-A1-B1,"), "{table}: {row}");
         let field = row.split(',').find(|f| f.contains("A1-B1")).unwrap();
-        assert_eq!(pacc_runner::study::tables::read_field(field), "-A1-B1");
+        assert_eq!(pacc_runner::study::csv::read_field(field), "-A1-B1");
     }
 }
 

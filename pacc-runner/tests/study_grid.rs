@@ -57,7 +57,7 @@ fn the_shipped_grid_is_300_runs_of_custom_arms_beside_the_presets() {
         let s = &r.scenario;
         assert_eq!(s.arm.preset, ArmPreset::Custom);
         assert_eq!((s.duration_s, s.transient_s), (60.0, 10.0));
-        assert_eq!(s.controller.profile, "pacc");
+        assert_eq!(s.controller.profile, pacc_mpc::ControllerProfile::Pacc);
         let imp = s.arm_impedance();
         // Joint 2 keeps the payload rule and the damped preset's damper.
         let k2 = match s.payload_kg {
@@ -177,4 +177,39 @@ fn unreachable_targets_name_the_key_the_value_and_the_condition() {
     ));
     assert_eq!(key, "impedance.gravity_floor");
     assert!(msg.contains("target axes only"), "{msg}");
+}
+
+#[test]
+fn a_folder_records_its_target_designs_and_reads_them_back() {
+    use pacc_runner::study::folder::DESIGNS_FILE;
+    use pacc_runner::study::StudyFolder;
+    let text = "name = \"d\"\ngaits = [\"cc\"]\npayloads_kg = [2]\nrepetitions = 1\n\
+        duration_s = 4\ntransient_s = 2\n[impedance]\njoints = [1]\n\
+        frequency_ratio = [3.0]\ndamping_ratio = [0.1, 0.5]\n";
+    let study = Study::from_toml_str(text, "d.toml").unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    StudyFolder::prepare(dir.path(), &study).unwrap();
+    let designs = dir.path().join(DESIGNS_FILE);
+    let recorded = std::fs::read_to_string(&designs).unwrap();
+    // One design (one frequency at one payload) serves both damping ratios.
+    let parsed: serde_json::Value = serde_json::from_str(&recorded).unwrap();
+    assert_eq!(parsed.as_array().unwrap().len(), 1, "{recorded}");
+    let opened = StudyFolder::open(dir.path()).unwrap();
+    assert_eq!(opened.study.runs(), study.runs());
+    // Reading the folder takes the recorded design: an edited one no longer gives the runs the
+    // folder was made for, which the fingerprint refuses.
+    let k = parsed[0][1]["k_nm_per_rad"][0].as_f64().unwrap();
+    let mut edited = parsed.clone();
+    edited[0][1]["k_nm_per_rad"][0] = (2.0 * k).into();
+    std::fs::write(&designs, edited.to_string()).unwrap();
+    let refused = StudyFolder::open(dir.path())
+        .err()
+        .expect("a fingerprint mismatch");
+    assert!(refused.to_string().contains("fingerprint"), "{refused}");
+    // Without the file (a folder of an older version) the designs are made again.
+    std::fs::remove_file(&designs).unwrap();
+    assert_eq!(
+        StudyFolder::open(dir.path()).unwrap().study.runs(),
+        study.runs()
+    );
 }

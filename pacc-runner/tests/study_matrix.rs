@@ -88,7 +88,7 @@ fn the_smoke_study_is_small_and_short() {
     let profiles: Vec<&str> = study
         .runs()
         .iter()
-        .map(|r| r.scenario.controller.profile.as_str())
+        .map(|r| r.scenario.controller.profile.name())
         .collect();
     assert_eq!(profiles.iter().filter(|p| **p == "robust").count(), 12);
     // Runs that differ only in their controller share their seed (paired comparison).

@@ -24,7 +24,7 @@ fn main() {
             lin.model.natural_frequencies_hz()
         );
     }
-    let dt_mpc = ep.controller().config().mpc.dt_s;
+    let dt_mpc = ep.controller().config().mpc.step_s;
     let dt = ep.plant().model().timestep_s();
     let steps_per = (dt_mpc / dt).round() as usize;
     // (step index due, ahead slot, predicted xy, held estimate xy)
@@ -39,7 +39,7 @@ fn main() {
     let transient = (s.transient_s / dt) as usize;
     while ep.step().is_none() {
         step += 1;
-        let truth = ep.plant().truth().hook_force_w_n;
+        let truth = ep.plant().record().hook_force_w_n;
         pending.retain(|&(due, slot, pred, held)| {
             if due != step {
                 return due > step;

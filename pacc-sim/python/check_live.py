@@ -22,8 +22,10 @@ import struct
 import sys
 import time
 
+from log_checks import protobuf_class, report
+
 try:
-    from google.protobuf import descriptor_pb2, descriptor_pool, message_factory
+    import google.protobuf  # noqa: F401 - needed by log_checks.protobuf_class
     from websockets.sync.client import connect
 except ImportError as error:
     print(f"check_live: missing Python package ({error}); pip install websockets protobuf",
@@ -36,23 +38,6 @@ SUBPROTOCOL = "foxglove.sdk.v1"
 LEGACY_SUBPROTOCOL = "foxglove.websocket.v1"
 MESSAGE_DATA = 0x01
 TIME = 0x02
-
-
-def protobuf_class(schema_name, schema_b64):
-    """The message class `schema_name` built from a base64 FileDescriptorSet."""
-    files = descriptor_pb2.FileDescriptorSet.FromString(base64.b64decode(schema_b64)).file
-    pool = descriptor_pool.DescriptorPool()
-    pending = list(files)
-    added = set()
-    while pending:
-        ready = [f for f in pending if all(d in added for d in f.dependency)]
-        if not ready:
-            raise ValueError(f"{schema_name}: unresolved dependencies")
-        for f in ready:
-            pool.Add(f)
-            added.add(f.name)
-            pending.remove(f)
-    return message_factory.GetMessageClass(pool.FindMessageTypeByName(schema_name))
 
 
 def decoder(channel):
@@ -71,7 +56,7 @@ def decoder(channel):
 
         return decode_json
     if encoding == "protobuf":
-        cls = protobuf_class(channel["schemaName"], channel["schema"])
+        cls = protobuf_class(channel["schemaName"], base64.b64decode(channel["schema"]))
 
         def decode_protobuf(data):
             message = cls.FromString(data)
@@ -185,18 +170,12 @@ def main():
                         help="topic that must deliver a message (repeatable; default: all)")
     parser.add_argument("--timeout", type=float, default=60.0, help="seconds (default 60)")
     args = parser.parse_args()
-    try:
-        failures, lines = check(args.port, args.expect_channel, args.timeout)
-    except Exception as error:  # noqa: BLE001 - any connection or decoding error fails
-        failures, lines = [f"{type(error).__name__}: {error}"], []
-    for line in lines:
-        print(line)
-    if failures:
-        for failure in failures:
-            print(f"check_live: port {args.port}: FAIL: {failure}", file=sys.stderr)
-        return 1
-    print(f"check_live: port {args.port}: OK")
-    return 0
+    return report(
+        "check_live",
+        f"port {args.port}",
+        lambda: check(args.port, args.expect_channel, args.timeout),
+        lambda e: f"{type(e).__name__}: {e}",
+    )
 
 
 if __name__ == "__main__":

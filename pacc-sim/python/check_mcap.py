@@ -20,8 +20,10 @@ import argparse
 import json
 import sys
 
+from log_checks import protobuf_class, report
+
 try:
-    from google.protobuf import descriptor_pb2, descriptor_pool, message_factory
+    import google.protobuf  # noqa: F401 - needed by log_checks.protobuf_class
     from mcap.reader import make_reader
 except ImportError:
     print("check_mcap: the Python package `mcap` is missing (pip install mcap protobuf)",
@@ -35,22 +37,6 @@ REQUIRED_METADATA = {
 ENCODINGS = {"json": "jsonschema", "protobuf": "protobuf"}
 # Tolerance between a message's `time_s` and its log time (s): well below one 2 ms tick.
 TIME_TOLERANCE_S = 1e-6
-
-
-def protobuf_class(schema):
-    """The message class of a protobuf schema record (name + FileDescriptorSet)."""
-    files = list(descriptor_pb2.FileDescriptorSet.FromString(schema.data).file)
-    pool = descriptor_pool.DescriptorPool()
-    added = set()
-    while files:
-        ready = [f for f in files if all(d in added for d in f.dependency)]
-        if not ready:
-            raise ValueError(f"schema {schema.name}: unresolved dependencies")
-        for f in ready:
-            pool.Add(f)
-            added.add(f.name)
-            files.remove(f)
-    return message_factory.GetMessageClass(pool.FindMessageTypeByName(schema.name))
 
 
 def check(path, expected_channels):
@@ -88,7 +74,7 @@ def check(path, expected_channels):
                 continue
             if channel.message_encoding == "protobuf":
                 try:
-                    decoders[channel.id] = protobuf_class(schema).FromString
+                    decoders[channel.id] = protobuf_class(schema.name, schema.data).FromString
                 except Exception as error:  # noqa: BLE001 - a bad schema is a failure
                     failures.append(f"{where}: schema {schema.name}: {error}")
                 continue
@@ -189,18 +175,12 @@ def main():
         help="topic that must hold at least one message (repeatable)",
     )
     args = parser.parse_args()
-    try:
-        failures, lines = check(args.file, args.expect_channel)
-    except Exception as error:  # noqa: BLE001 - any read error is a failed check
-        failures, lines = [f"cannot read the file: {type(error).__name__}: {error}"], []
-    for line in lines:
-        print(line)
-    if failures:
-        for failure in failures:
-            print(f"check_mcap: {args.file}: FAIL: {failure}", file=sys.stderr)
-        return 1
-    print(f"check_mcap: {args.file}: OK")
-    return 0
+    return report(
+        "check_mcap",
+        args.file,
+        lambda: check(args.file, args.expect_channel),
+        lambda e: f"cannot read the file: {type(e).__name__}: {e}",
+    )
 
 
 if __name__ == "__main__":

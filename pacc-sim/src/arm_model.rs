@@ -57,7 +57,7 @@
 //! # The outputs: the force of the payload on the robot at the hook
 //! Three outputs, the x, y, z components (N, world axes) of the fluctuation of the force the
 //! payload exerts on the robot at the hook: `F = -m_p (a_p - g)` with `m_p` the payload mass and
-//! `a_p` its centre's acceleration (the quantity [`crate::plant::Truth`] reports from the hook
+//! `a_p` its centre's acceleration (the quantity [`crate::step::StepRecord`] records from the hook
 //! force sensor). The payload's centre is at the hook point, so its rotation does not enter.
 //! Linearised about the equilibrium,
 //!

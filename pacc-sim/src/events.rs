@@ -37,7 +37,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::scenario::KeyError;
+use crate::keys::{range, KeyError};
 
 /// Default `after_s` of an event, s.
 pub const DEFAULT_AFTER_S: f64 = 5.0;
@@ -155,7 +155,7 @@ impl EventSpec {
     ) -> Result<(), KeyError> {
         let key = |field: &str| format!("events[{index}].{field}");
         let range = |field: &str, v: f64, lo: f64, hi: f64, lo_open: bool| {
-            crate::scenario::range(&key(field), v, lo, hi, lo_open)
+            range(&key(field), v, lo, hi, lo_open)
         };
         let start_s = self.start_s();
         if !(start_s.is_finite() && (0.0..run_duration_s).contains(&start_s)) {
@@ -252,8 +252,8 @@ impl EventSchedule {
             let acting = time_s >= start && time_s < start + event.duration_s();
             match *event {
                 EventSpec::Push { force_w_n, .. } if acting => {
-                    for i in 0..3 {
-                        d.push_force_w_n[i] += force_w_n[i];
+                    for (total, f) in d.push_force_w_n.iter_mut().zip(force_w_n) {
+                        *total += f;
                     }
                     d.active = true;
                 }
@@ -262,8 +262,8 @@ impl EventSchedule {
                     duration_s,
                     ..
                 } if acting => {
-                    for i in 0..3 {
-                        d.hook_force_w_n[i] += impulse_w_ns[i] / duration_s;
+                    for (total, j) in d.hook_force_w_n.iter_mut().zip(impulse_w_ns) {
+                        *total += j / duration_s;
                     }
                     d.active = true;
                 }

@@ -6,16 +6,17 @@
 //!   pose and twist, leg and arm encoders) as the controller's own [`RobotState`], with the
 //!   plant's seeded sensor noise.
 //! - [`Plant::apply_torques`] + [`Plant::step`] advance the physics and detect divergence.
-//! - [`Plant::truth`] reads the simulator's ground truth for the metrics. After `mj_step`,
-//!   MuJoCo's derived quantities (body poses, `cacc`, contact forces, sensors) describe the
-//!   state at the *start* of that step, the one the applied torques acted on: `truth` reports
-//!   them with that time stamp, so CoM, CoM acceleration, contact forces and hook force are
-//!   mutually consistent.
+//! - [`Plant::record`] reads the simulator's ground truth into a step's [`StepRecord`]. After
+//!   `mj_step`, MuJoCo's derived quantities (body poses, `cacc`, contact forces, sensors)
+//!   describe the state at the *start* of that step, the one the applied torques acted on: the
+//!   record reports them with that time stamp, with the joints and the trunk's pose and twist of
+//!   that state (read before the step), so every field of the record is of one instant.
 
 use crate::events::Disturbance;
 use crate::log::{Body, BodyPose, FixedFrame, Part, RobotModel, Shape};
 use crate::noise::Rng;
 use crate::scenario::{ArmImpedance, ArmStart, NoiseSpec, Scenario};
+use crate::step::StepRecord;
 use mujoco_sys::{ActuatorId, BodyId, Data, GeomId, GeomType, JointId, Model, SensorId, SiteId};
 use nalgebra::{UnitQuaternion, Vector3};
 use pacc_gait::Leg;
@@ -23,69 +24,7 @@ use pacc_mpc::RobotState;
 use std::path::Path;
 use std::sync::Arc;
 
-/// The legs' name prefixes in the MJCF, FL, FR, RL, RR ([`Leg::name`]).
-pub const LEG_NAMES: [&str; 4] = [
-    Leg::FL.name(),
-    Leg::FR.name(),
-    Leg::RL.name(),
-    Leg::RR.name(),
-];
 const LEG_JOINTS: [&str; 3] = Leg::JOINTS;
-
-/// The simulator's ground truth at one instant.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct Truth {
-    /// Time of this state, s.
-    pub time_s: f64,
-    /// Mass of the robot without the payload (trunk, legs, arm, hook), kg.
-    pub robot_mass_kg: f64,
-    /// CoM of the robot without the payload, world, m.
-    pub com_w_m: [f64; 3],
-    /// Acceleration of that CoM, world, m/s^2.
-    pub com_acc_w_mps2: [f64; 3],
-    /// Hook point, world, m.
-    pub hook_w_m: [f64; 3],
-    /// Force of the payload on the robot at the hook, world, N (from the hook force sensor).
-    pub hook_force_w_n: [f64; 3],
-    /// Payload centre, world, m.
-    pub payload_w_m: [f64; 3],
-    /// Payload mass, kg.
-    pub payload_mass_kg: f64,
-    /// Acceleration of the payload's centre, world, m/s^2.
-    pub payload_acc_w_mps2: [f64; 3],
-    /// Foot centres, world, m.
-    pub feet_w_m: [[f64; 3]; 4],
-    /// Feet touching the floor.
-    pub foot_contact: [bool; 4],
-    /// Ground points of the feet (contact point when in contact, else the centre projected).
-    pub foot_ground_w_m: [[f64; 3]; 4],
-    /// Floor force on each foot, world, N.
-    pub grf_w_n: [[f64; 3]; 4],
-    /// A push on the trunk by an event, world, N (zero when none).
-    pub push_force_w_n: [f64; 3],
-    /// Where it acts (the trunk's centre of mass), world, m.
-    pub push_point_w_m: [f64; 3],
-    /// The payload touches the floor.
-    pub payload_on_floor: bool,
-    /// Contacts of the floor with anything else than the feet and the payload (trunk, knees).
-    pub body_floor_contacts: usize,
-}
-
-impl Truth {
-    /// The ZMP's input of this state: the robot without the payload, the payload's force on
-    /// it at the hook and an event's push on the trunk.
-    pub fn zmp_input(&self) -> pacc_metrics::ZmpInput {
-        pacc_metrics::ZmpInput {
-            robot_mass_kg: self.robot_mass_kg,
-            com_w_m: self.com_w_m,
-            com_acc_w_mps2: self.com_acc_w_mps2,
-            hook_force_w_n: self.hook_force_w_n,
-            hook_w_m: self.hook_w_m,
-            push_force_w_n: self.push_force_w_n,
-            push_point_w_m: self.push_point_w_m,
-        }
-    }
-}
 
 /// Errors of the plant: loading, configuring and stepping the scene.
 #[derive(Debug)]
@@ -196,7 +135,7 @@ impl SceneIds {
         let mut leg_joints = Vec::with_capacity(12);
         let mut motors = Vec::with_capacity(12);
         let mut feet = Vec::with_capacity(4);
-        for leg in LEG_NAMES {
+        for leg in Leg::ALL.map(Leg::name) {
             for j in LEG_JOINTS {
                 leg_joints.push(m.joint(&format!("{leg}_{j}_joint"))?);
                 motors.push(m.actuator(&format!("{leg}_{j}_motor"))?);
@@ -243,6 +182,9 @@ pub struct Plant {
     /// initial perturbation, then for every reading).
     noise: NoiseSpec,
     rng: Rng,
+    /// The exact state the last [`Plant::step`] started from (`None` before the first step):
+    /// the instant of MuJoCo's derived quantities after the step.
+    step_start: Option<RobotState>,
 }
 
 /// Loads the scene and applies a scenario's payload and arm impedance. The payload is a solid
@@ -354,6 +296,7 @@ impl Plant {
             arm_equilibrium_rad: [0.0; 3],
             noise: noise.clone(),
             rng: Rng::new(0),
+            step_start: None,
         };
         // Start with the arm at rest in its static equilibrium under the payload (springs
         // against link and payload weight), then perturb it: the payload is not dropped
@@ -567,37 +510,40 @@ impl Plant {
     /// would report it, with the scenario's seeded sensor noise.
     pub fn robot_state(&mut self) -> RobotState {
         let mut rng = self.rng.clone();
-        let state = self.read_state(&self.noise, &mut rng);
+        let noise = self.noise.clone();
+        let state = self.read_state(|std| rng.normal(std), &noise);
         self.rng = rng;
         state
     }
 
     /// The current state without noise (for logs and checks).
     pub fn exact_state(&self) -> RobotState {
-        self.read_state(&NoiseSpec::none(), &mut Rng::new(0))
+        self.read_state(|_| 0.0, &NoiseSpec::none())
     }
 
-    fn read_state(&self, noise: &NoiseSpec, rng: &mut Rng) -> RobotState {
+    /// The state with `noise(std)` added to each reading (in a fixed order: leg joints, arm
+    /// joints, then the trunk's twist).
+    fn read_state(&self, mut noise: impl FnMut(f64) -> f64, spec: &NoiseSpec) -> RobotState {
         let q = self.data.qpos();
         let v = self.data.qvel();
         let da = self.root_dadr;
         let mut joint_q_rad = [0.0; 12];
         let mut joint_dq_radps = [0.0; 12];
         for k in 0..12 {
-            joint_q_rad[k] = q[self.qadr[k]] + rng.normal(noise.encoder_std_rad);
-            joint_dq_radps[k] = v[self.dadr[k]] + rng.normal(noise.encoder_vel_std_radps);
+            joint_q_rad[k] = q[self.qadr[k]] + noise(spec.encoder_std_rad);
+            joint_dq_radps[k] = v[self.dadr[k]] + noise(spec.encoder_vel_std_radps);
         }
         let mut arm_q_rad = [0.0; 3];
         let mut arm_dq_radps = [0.0; 3];
         for k in 0..3 {
-            arm_q_rad[k] = q[self.qadr[12 + k]] + rng.normal(noise.encoder_std_rad);
-            arm_dq_radps[k] = v[self.dadr[12 + k]] + rng.normal(noise.encoder_vel_std_radps);
+            arm_q_rad[k] = q[self.qadr[12 + k]] + noise(spec.encoder_std_rad);
+            arm_dq_radps[k] = v[self.dadr[12 + k]] + noise(spec.encoder_vel_std_radps);
         }
         let mut lin = [0.0; 3];
         let mut ang = [0.0; 3];
         for i in 0..3 {
-            lin[i] = v[da + i] + rng.normal(noise.linvel_std_mps);
-            ang[i] = v[da + 3 + i] + rng.normal(noise.gyro_std_radps);
+            lin[i] = v[da + i] + noise(spec.linvel_std_mps);
+            ang[i] = v[da + 3 + i] + noise(spec.gyro_std_radps);
         }
         let (base_pos_w_m, base_quat_w) = self.base_pose_w();
         RobotState {
@@ -677,6 +623,7 @@ impl Plant {
 
     /// One physics step; an error when the state diverged (NaN, bad accelerations).
     pub fn step(&mut self) -> Result<(), PlantError> {
+        self.step_start = Some(self.exact_state());
         self.data.step();
         self.data
             .check_divergence()
@@ -693,7 +640,7 @@ impl Plant {
     }
 
     /// World poses of every body but the world, in [`Plant::robot_model`]'s order, at the
-    /// same instant as [`Plant::truth`]; `out` is cleared first.
+    /// same instant as [`Plant::record`]'s truth; `out` is cleared first.
     pub fn body_poses_w(&self, out: &mut Vec<BodyPose>) {
         let m = self.data.model();
         out.clear();
@@ -707,9 +654,17 @@ impl Plant {
         );
     }
 
-    /// Ground truth of the state the last [`Plant::step`] started from (or, before any step,
-    /// of the initial state after `forward`).
-    pub fn truth(&self) -> Truth {
+    /// Mass of the robot without the payload (trunk, legs, arm, hook), kg: a fact of the
+    /// scene, read once from the model.
+    pub fn robot_mass_kg(&self) -> f64 {
+        self.robot_mass_kg
+    }
+
+    /// The simulator's part of the step's record: the ground truth of the state the last
+    /// [`Plant::step`] started from (or, before any step, of the initial state after
+    /// `forward`), one instant for every field (see the [module docs](self)); the
+    /// measurements and the controller's fields are left at their defaults.
+    pub fn record(&self) -> StepRecord {
         let d = &self.data;
         let ids = &self.ids;
         let m = d.model();
@@ -737,26 +692,38 @@ impl Plant {
             *h = -(r[3 * i] * f_s[0] + r[3 * i + 1] * f_s[1] + r[3 * i + 2] * f_s[2]);
         }
         let (push_force_w_n, _) = d.body_applied_wrench_w(ids.trunk);
-        let mut t = Truth {
+        // The joints and the trunk's pose and twist of that same state.
+        let s = self.step_start.unwrap_or_else(|| self.exact_state());
+        let (roll, pitch, yaw) = s.base_quat_w.euler_angles();
+        let q = s.base_quat_w;
+        let mut t = StepRecord {
+            time_s: d.time_s() - m.timestep_s(),
+            base_pos_w_m: s.base_pos_w_m.into(),
+            base_quat_wxyz: [q.w, q.i, q.j, q.k],
+            base_rpy_rad: [roll, pitch, yaw],
+            base_linvel_w_mps: s.base_linvel_w_mps.into(),
+            base_angvel_b_radps: s.base_angvel_b_radps.into(),
+            joint_q_rad: s.joint_q_rad,
+            joint_dq_radps: s.joint_dq_radps,
+            arm_q_rad: s.arm_q_rad,
+            arm_dq_radps: s.arm_dq_radps,
             push_force_w_n,
             push_point_w_m: d.body_com_w_m(ids.trunk),
-            time_s: d.time_s() - m.timestep_s(),
-            robot_mass_kg: self.robot_mass_kg,
-            com_w_m: com,
+            com_pos_w_m: com,
             com_acc_w_mps2: acc,
-            hook_w_m: d.site_xpos_w_m(ids.hook_site),
+            hook_pos_w_m: d.site_xpos_w_m(ids.hook_site),
             hook_force_w_n: hook_force,
-            payload_w_m: d.body_com_w_m(ids.payload),
+            payload_pos_w_m: d.body_com_w_m(ids.payload),
             payload_mass_kg: m.body_mass_kg(ids.payload),
             payload_acc_w_mps2: {
                 let a = d.body_com_acc_w(ids.payload);
                 [a[3], a[4], a[5]]
             },
-            ..Truth::default()
+            ..StepRecord::default()
         };
         for leg in 0..4 {
             let p = d.geom_xpos_w_m(ids.feet[leg]);
-            t.feet_w_m[leg] = p;
+            t.feet_pos_w_m[leg] = p;
             t.foot_ground_w_m[leg] = [p[0], p[1], 0.0];
         }
         let mut contact_points = [0usize; 4];
@@ -775,15 +742,13 @@ impl Plant {
                 add_to(&mut t.foot_ground_w_m[leg], &c.pos_w_m);
             } else if other == ids.payload_geom {
                 t.payload_on_floor = true;
-            } else {
-                t.body_floor_contacts += 1;
             }
         }
         for (leg, n) in contact_points.into_iter().enumerate() {
             if n > 0 {
                 t.foot_ground_w_m[leg] = t.foot_ground_w_m[leg].map(|x| x / n as f64);
                 // A contact with no normal force (inside MuJoCo's margin) is no support.
-                t.foot_contact[leg] = t.grf_w_n[leg][2] > 1e-3;
+                t.contact[leg] = t.grf_w_n[leg][2] > 1e-3;
             }
         }
         t

@@ -9,9 +9,10 @@
 //! the pose the controller's single rigid body is defined in: the trunk level, the legs at the
 //! keyframe's angles, the arm treated as rigid.
 
-use crate::plant::{PlantError, ARM_JOINT_NAMES, LEG_NAMES};
+use crate::plant::{PlantError, ARM_JOINT_NAMES};
 use mujoco_sys::{BodyId, Data, Model};
 use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3};
+use pacc_gait::Leg;
 use pacc_mpc::arm::{ArmLinkParams, ArmParams};
 use pacc_mpc::leg::LegParams;
 use pacc_mpc::RobotParams;
@@ -81,7 +82,7 @@ pub fn robot_params(
         Ok(in_trunk(d.joint_anchor_w_m(m.joint(name)?)))
     };
     let mut hip_pos_b_m = [Vector3::zeros(); 4];
-    for (leg, name) in LEG_NAMES.iter().enumerate() {
+    for (leg, name) in Leg::ALL.iter().enumerate() {
         hip_pos_b_m[leg] = anchor(&format!("{name}_hip_joint"))?;
     }
     let (hip, thigh, calf) = (

@@ -14,6 +14,8 @@
 //! ```
 
 pub use crate::controller_spec::ControllerSpec;
+use crate::keys::range;
+pub use crate::keys::KeyError;
 use serde::{Deserialize, Serialize};
 use std::fmt;
 use std::path::{Path, PathBuf};
@@ -142,52 +144,6 @@ impl fmt::Display for InputFileError {
 impl std::error::Error for InputFileError {
     fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
         Some(&self.0)
-    }
-}
-
-/// A problem with one key of a scenario or study file: the dotted key (empty when the problem
-/// is not at one key) and what is wrong with its value.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct KeyError {
-    /// Dotted key, e.g. `controller.support.margin_m`.
-    pub key: String,
-    /// The problem and the allowed values.
-    pub message: String,
-}
-
-impl KeyError {
-    /// The problem `message` at `key`.
-    pub fn new(key: impl Into<String>, message: impl Into<String>) -> Self {
-        Self {
-            key: key.into(),
-            message: message.into(),
-        }
-    }
-}
-
-impl fmt::Display for KeyError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        if self.key.is_empty() {
-            write!(f, "{}", self.message)
-        } else {
-            write!(f, "`{}`: {}", self.key, self.message)
-        }
-    }
-}
-
-impl std::error::Error for KeyError {}
-
-/// Checks that `v` lies in `[lo, hi]` (`(lo, hi]` with `lo_open`); the error names `key`.
-pub(crate) fn range(key: &str, v: f64, lo: f64, hi: f64, lo_open: bool) -> Result<(), KeyError> {
-    let ok = v.is_finite() && (if lo_open { v > lo } else { v >= lo }) && v <= hi;
-    if ok {
-        Ok(())
-    } else {
-        let l = if lo_open { "(" } else { "[" };
-        Err(KeyError::new(
-            key,
-            format!("value {v} is out of range, expected {l}{lo}, {hi}]"),
-        ))
     }
 }
 
@@ -678,7 +634,7 @@ impl Scenario {
             return Err(KeyError::new("sim.scene", "must name an MJCF file"));
         }
         self.controller
-            .build(self.gait.as_str(), self.control_tick_s())
+            .build(self.gait, self.control_tick_s())
             .map_err(|KeyError { key, message }| {
                 let key = if key.is_empty() {
                     "controller".to_string()

@@ -7,6 +7,7 @@ use std::sync::Arc;
 
 use mujoco_sys::{Data, WeldTarget};
 use nalgebra::{Complex, Quaternion, UnitQuaternion, Vector3};
+use pacc_gait::Leg;
 use pacc_metrics::{
     ArmLinearModel, ArmMatrices, InputChannel, OutputMatrices, INPUT_CHANNEL_COUNT,
 };
@@ -14,7 +15,7 @@ use pacc_sim::arm_model::{
     impedance_for_settings, linearise_arm, ArmLinearisation, ImpedanceDesignError, JointSetting,
 };
 use pacc_sim::episode::resolve_scene;
-use pacc_sim::plant::{apply_arm_impedance, configured_model, ARM_JOINT_NAMES, LEG_NAMES};
+use pacc_sim::plant::{apply_arm_impedance, configured_model, ARM_JOINT_NAMES};
 use pacc_sim::scenario::{ArmImpedance, Scenario};
 
 /// Payload masses of the study, kg.
@@ -479,7 +480,7 @@ fn shake_on_weld(s: &Scenario, shake: Shake, frequency_hz: f64) -> ShakeOutcome 
     // (qpos address, dof address, motor, standing angle) of the 12 leg joints.
     let legs: Vec<(usize, usize, usize, f64)> = (0..12)
         .map(|i| {
-            let name = format!("{}_{}", LEG_NAMES[i / 3], ["hip", "thigh", "calf"][i % 3]);
+            let name = format!("{}_{}", Leg::ALL[i / 3].name(), Leg::JOINTS[i % 3]);
             let j = model.joint(&format!("{name}_joint")).unwrap();
             let motor = model.actuator(&format!("{name}_motor")).unwrap();
             let qa = model.joint_qpos_adr(j);

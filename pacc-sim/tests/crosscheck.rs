@@ -2,12 +2,13 @@
 
 use mujoco_sys::SiteId;
 use nalgebra::{Matrix3, UnitQuaternion, Vector3};
+use pacc_gait::Leg;
 use pacc_metrics::{GroundReaction, ZmpConfig, ZmpInput};
 use pacc_mpc::leg::LegParams;
 use pacc_mpc::Command;
 use pacc_sim::episode::{controller_for, resolve_scene};
 use pacc_sim::noise::Rng;
-use pacc_sim::plant::{configured_model, Plant, LEG_NAMES};
+use pacc_sim::plant::{configured_model, Plant};
 use pacc_sim::scenario::{NoiseSpec, Scenario};
 use std::path::Path;
 use std::sync::Arc;
@@ -48,7 +49,7 @@ fn leg_kinematics_match_mujoco() {
     let mut p = plant(&scenario("cdc", 0.0));
     let legs = LegParams::aliengo();
     let model = Arc::clone(p.model());
-    let sites: Vec<SiteId> = LEG_NAMES
+    let sites: Vec<SiteId> = Leg::ALL
         .iter()
         .map(|l| model.site(&format!("{l}_foot_site")).unwrap())
         .collect();
@@ -111,21 +112,21 @@ fn zmp_equals_centre_of_pressure_standing() {
             let tau = c.tick(dt, &state, &Command::stand()).unwrap();
             p.apply_torques(&tau);
             p.step().unwrap();
-            let t = p.truth();
+            let t = p.record();
             if step < 1000 {
                 continue; // let the stance settle (2 s)
             }
             assert!(
-                t.foot_contact.iter().all(|c| *c),
+                t.contact.iter().all(|c| *c),
                 "{payload_kg} kg: a foot lost contact"
             );
             let zmp = pacc_metrics::zmp_on_ground(
                 &ZmpInput {
-                    robot_mass_kg: t.robot_mass_kg,
-                    com_w_m: t.com_w_m,
+                    robot_mass_kg: p.robot_mass_kg(),
+                    com_w_m: t.com_pos_w_m,
                     com_acc_w_mps2: t.com_acc_w_mps2,
                     hook_force_w_n: t.hook_force_w_n,
-                    hook_w_m: t.hook_w_m,
+                    hook_w_m: t.hook_pos_w_m,
                     push_force_w_n: [0.0; 3],
                     push_point_w_m: [0.0; 3],
                 },
@@ -144,9 +145,10 @@ fn zmp_equals_centre_of_pressure_standing() {
             worst_m = worst_m.max(err);
             // The cart-table ZMP of the whole system (robot, arm, payload at the trunk's height)
             // equals the CoP as well when nothing accelerates.
-            let total = t.robot_mass_kg + t.payload_mass_kg;
+            let total = p.robot_mass_kg() + t.payload_mass_kg;
             let com: [f64; 2] = std::array::from_fn(|i| {
-                (t.robot_mass_kg * t.com_w_m[i] + t.payload_mass_kg * t.payload_w_m[i]) / total
+                (p.robot_mass_kg() * t.com_pos_w_m[i] + t.payload_mass_kg * t.payload_pos_w_m[i])
+                    / total
             });
             let trunk_height_m = p.base_pose_w().0[2];
             let cart =
@@ -177,11 +179,10 @@ fn zmp_equals_centre_of_pressure_standing() {
 fn robot_mass_excludes_the_payload() {
     for payload_kg in [0.0, 2.0, 5.0] {
         let p = plant(&scenario("trot", payload_kg));
-        let t = p.truth();
         assert!(
-            (t.robot_mass_kg - 26.046).abs() < 0.01,
+            (p.robot_mass_kg() - 26.046).abs() < 0.01,
             "{}",
-            t.robot_mass_kg
+            p.robot_mass_kg()
         );
         assert!((p.model().total_mass_kg() - 26.046 - payload_kg).abs() < 0.01);
     }

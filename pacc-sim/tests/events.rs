@@ -43,19 +43,17 @@ fn a_push_enters_the_zmp_as_the_centre_of_pressure_shows() {
     let (mut with, mut without, mut n) = (0.0, 0.0, 0);
     let mut quiet = (0.0, 0);
     while episode.step().is_none() {
-        let obs = episode.observation().unwrap();
-        let t = obs.truth.time_s;
-        let (Some(zmp), Some(cop)) = (
-            obs.zmp.as_ref().and_then(|z| z.xy_w()),
-            obs.cop.as_ref().and_then(|z| z.xy_w()),
-        ) else {
+        let record = *episode.record().unwrap();
+        let mass_kg = episode.plant().robot_mass_kg();
+        let t = record.time_s;
+        let (Some(zmp), Some(cop)) = (record.zmp_w_m, record.cop_w_m) else {
             continue;
         };
         if (3.02..3.2).contains(&t) {
-            assert!((obs.truth.push_force_w_n[1] - 50.0).abs() < 1e-12, "{t}");
+            assert!((record.push_force_w_n[1] - 50.0).abs() < 1e-12, "{t}");
             let unpushed = ZmpInput {
                 push_force_w_n: [0.0; 3],
-                ..obs.truth.zmp_input()
+                ..record.zmp_input(mass_kg)
             };
             let blind = zmp_on_ground(&unpushed, &ZmpConfig::default())
                 .unwrap()
@@ -65,7 +63,7 @@ fn a_push_enters_the_zmp_as_the_centre_of_pressure_shows() {
             without += distance(blind, cop);
             n += 1;
         } else if (2.0..2.9).contains(&t) {
-            assert_eq!(obs.truth.push_force_w_n, [0.0; 3]);
+            assert_eq!(record.push_force_w_n, [0.0; 3]);
             quiet.0 += distance(zmp, cop);
             quiet.1 += 1;
         }
@@ -106,7 +104,7 @@ fn a_dropped_payload_leaves_the_hook_unloaded() {
     let mut episode = Episode::new(&s, EpisodeOptions::headless(&s), &|_| {}).unwrap();
     let mut before_n = 0.0;
     while episode.step().is_none() {
-        let t = episode.observation().unwrap().truth;
+        let t = *episode.record().unwrap();
         if (1.9..2.0).contains(&t.time_s) {
             assert_eq!(t.payload_mass_kg, 2.0);
             before_n = -t.hook_force_w_n[2];
@@ -137,7 +135,7 @@ fn a_hook_impulse_swings_the_arm() {
     let mut episode = Episode::new(&s, EpisodeOptions::headless(&s), &|_| {}).unwrap();
     let mut peak_lateral_n: f64 = 0.0;
     while episode.step().is_none() {
-        let t = episode.observation().unwrap().truth;
+        let t = *episode.record().unwrap();
         if (2.5..2.52).contains(&t.time_s) {
             peak_lateral_n = peak_lateral_n.max(t.hook_force_w_n[1]);
         }
@@ -167,7 +165,7 @@ fn a_mis_known_payload_shifts_the_controllers_force_by_its_weight() {
         (shift_n + 1.5 * pacc_mpc::GRAVITY_MPS2).abs() < 1e-9,
         "{shift_n}"
     );
-    assert_eq!(episode.observation().unwrap().truth.payload_mass_kg, 2.0);
+    assert_eq!(episode.record().unwrap().payload_mass_kg, 2.0);
 }
 
 #[test]

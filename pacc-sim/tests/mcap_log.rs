@@ -7,8 +7,8 @@ use std::path::PathBuf;
 
 use foxglove::messages::{FrameTransforms, JointStates, SceneUpdate};
 use pacc_sim::log::{
-    Body, BodyPose, Encoding, FixedFrame, LogError, LogFrame, LogMetadata, LogOptions, LogTarget,
-    Part, RobotModel, RunLogger, Shape, SupportKind, SupportPolygon, SupportShape, Topic,
+    Body, BodyPose, Encoding, FixedFrame, LogError, LogMetadata, LogOptions, LogTarget, Part,
+    RobotModel, RunLogger, Shape, StepRecord, SupportKind, SupportPolygon, SupportShape, Topic,
 };
 use prost::Message as _;
 use serde_json::Value;
@@ -35,12 +35,12 @@ fn metadata() -> LogMetadata {
 /// identifies the frame it came from. The MPC "solves" every 5th tick.
 // `u64::is_multiple_of` needs Rust 1.87; the workspace supports 1.75.
 #[allow(unknown_lints, clippy::manual_is_multiple_of)]
-fn frame_at(k: u64) -> LogFrame {
+fn frame_at(k: u64) -> StepRecord {
     let t = k as f64 * DT_S;
     let phase = 2.0 * std::f64::consts::PI * 0.5 * t;
     let half_yaw = 0.01 * phase.sin();
     let x = 0.1 * t;
-    let mut f = LogFrame {
+    let mut f = StepRecord {
         time_s: t,
         base_pos_w_m: [x, 0.002 * phase.cos(), 0.35 + 0.003 * phase.sin()],
         base_quat_wxyz: [half_yaw.cos(), 0.0, 0.0, half_yaw.sin()],
@@ -75,7 +75,7 @@ fn frame_at(k: u64) -> LogFrame {
         },
         payload_mass_kg: 2.0,
         event_active: (40..60).contains(&k),
-        ..LogFrame::default()
+        ..StepRecord::default()
     };
     for j in 0..12 {
         let s = (phase + j as f64).sin();
@@ -640,6 +640,7 @@ fn non_finite_frames_are_written_as_null_and_stay_readable() {
         let mut frame = frame_at(k);
         frame.base_pos_w_m = [f64::NAN; 3];
         frame.base_quat_wxyz = [f64::NAN; 4];
+        frame.base_rpy_rad = [f64::NAN; 3];
         frame.joint_q_rad = [f64::NAN; 12];
         frame.joint_tau_nm = [f64::INFINITY; 12];
         frame.hook_force_w_n = [f64::NEG_INFINITY, 0.0, f64::NAN];
@@ -686,21 +687,21 @@ fn invalid_frames_are_rejected_and_not_counted() {
     let path = out_path("mcap_log_invalid_frame");
     let mut logger = RunLogger::create(&path, &metadata()).unwrap();
     for bad_time in [f64::NAN, -0.002, f64::INFINITY] {
-        let frame = LogFrame {
+        let frame = StepRecord {
             time_s: bad_time,
-            ..LogFrame::default()
+            ..StepRecord::default()
         };
         match logger.log(&frame) {
             Err(LogError::InvalidFrame { field, .. }) => assert_eq!(field, "time_s"),
             other => panic!("time {bad_time}: expected InvalidFrame, got {other:?}"),
         }
     }
-    let frame = LogFrame {
+    let frame = StepRecord {
         support_polygon_w_m: SupportPolygon {
             count: 5,
             ..SupportPolygon::default()
         },
-        ..LogFrame::default()
+        ..StepRecord::default()
     };
     let error = logger.log(&frame).unwrap_err();
     assert_eq!(

@@ -77,12 +77,12 @@ fn compare_on_episode(
     support: Option<f64>,
 ) -> (String, Vec<String>) {
     let mut failures = Vec::new();
-    let scenario = Scenario::from_toml_str(&text, "qp_backends.rs").unwrap();
+    let scenario = Scenario::from_toml_str(text, "qp_backends.rs").unwrap();
     let configure = |c: &mut pacc_mpc::ControllerConfig| {
         c.mpc.horizon_steps = steps;
-        c.mpc.dt_s = dt_s;
+        c.mpc.step_s = dt_s;
         c.mpc.support_margin_m = support;
-        c.mpc.tol = TIGHT_TOL;
+        c.mpc.tolerance = TIGHT_TOL;
     };
     let (mut solves, mut compared, mut inaccurate) = (0u64, 0usize, 0usize);
     let (mut worst_force, mut worst_obj) = (0.0f64, 0.0f64);

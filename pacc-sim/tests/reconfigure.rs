@@ -83,7 +83,7 @@ fn arm_aware_keeps_its_arm_model_through_a_change() {
     episode.reconfigure_controller(&table).unwrap();
     assert!((mass(&episode).unwrap() - 3.0).abs() < 1e-9);
     let mut pacc = table.clone();
-    pacc.profile = "pacc".into();
+    pacc.profile = pacc_mpc::ControllerProfile::Pacc;
     episode.reconfigure_controller(&pacc).unwrap();
     assert_eq!(mass(&episode), None);
     while episode.step().is_none() {}

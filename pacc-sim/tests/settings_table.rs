@@ -30,7 +30,7 @@ fn every_declared_key_is_accepted_by_the_scenario_parser() {
     // Each key of the declaration, set to its resolved value, parses and builds.
     for s in TABLE_SETTINGS {
         let resolved = pacc_sim::controller_spec::ControllerSpec::default()
-            .resolved("cdc", 0.002)
+            .resolved(pacc_sim::scenario::GaitName::Cdc, 0.002)
             .unwrap();
         let table = toml::Value::try_from(&resolved).unwrap();
         let Some(value) = table.get(s.table).and_then(|t| t.get(s.key)) else {
@@ -39,7 +39,7 @@ fn every_declared_key_is_accepted_by_the_scenario_parser() {
         let text = format!("[{}]\n{} = {}\n", s.table, s.key, value);
         let spec: pacc_sim::controller_spec::ControllerSpec =
             toml::from_str(&text).unwrap_or_else(|e| panic!("{text}: {e}"));
-        spec.build("cdc", 0.002)
+        spec.build(pacc_sim::scenario::GaitName::Cdc, 0.002)
             .unwrap_or_else(|e| panic!("{text}: {e}"));
     }
 }

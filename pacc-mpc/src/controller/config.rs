@@ -10,7 +10,7 @@ use crate::leg::{LegParams, SwingGains};
 use crate::mpc::{ArmPrediction, MpcConfig, MpcWeights, SrbdParams, SupportPhases, SupportZmp};
 use crate::GRAVITY_MPS2;
 
-/// Largest [`ControllerConfig::payload_offset_kg`] either way, kg.
+/// Largest [`ControllerConfig::arm_wrench_payload_offset_kg`] either way, kg.
 pub const MAX_PAYLOAD_OFFSET_KG: f64 = 10.0;
 
 /// Everything the controller needs to know about the robot.
@@ -104,10 +104,25 @@ pub enum FootholdCentre {
     Trunk,
     /// On the CoM of the robot plus the payload, the payload taken as a point mass at the hook
     /// with the mass the estimated vertical hook force implies (none when
-    /// [`ControllerConfig::use_arm_wrench`] is off). A front payload moves the footprint
+    /// [`ControllerConfig::arm_wrench_enabled`] is off). A front payload moves the footprint
     /// forward with the CoM, so that the crawl's three-foot triangles keep containing it.
     LoadedCom,
 }
+
+impl FootholdCentre {
+    /// Both centres.
+    pub const ALL: [FootholdCentre; 2] = [FootholdCentre::Trunk, FootholdCentre::LoadedCom];
+
+    /// The name users type (`trunk`, `loaded_com`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Trunk => "trunk",
+            Self::LoadedCom => "loaded_com",
+        }
+    }
+}
+
+crate::names::serde_by_name!(FootholdCentre, "foothold centre");
 
 /// Settings of the [`crate::Controller`].
 #[derive(Debug, Clone, PartialEq)]
@@ -147,7 +162,7 @@ pub struct ControllerConfig {
     pub swing_gains: SwingGains,
     /// The swing touchdown follows the foothold planner until this fraction of the swing
     /// and is then frozen (late re-targets demand large accelerations). Default 0.8.
-    pub retarget_until_swing_phase: f64,
+    pub swing_retarget_until_phase: f64,
     /// Torques are clamped to this fraction of the actuator limits. Default 0.9, the study's
     /// nominal controller's value (`docs/controller.md`).
     pub torque_limit_ratio: f64,
@@ -163,15 +178,15 @@ pub struct ControllerConfig {
     /// (off): the quasi-static estimate is smooth with noise-free encoders, and every filter
     /// delays the force the MPC compensates. About 0.02 s (an 8 Hz corner, well above the
     /// arm's ~1-2 Hz modes) suits noisy encoder rates.
-    pub wrench_filter_time_constant_s: f64,
+    pub arm_wrench_filter_time_constant_s: f64,
     /// Give the estimated payload wrench to the MPC. Default true; false turns the controller
     /// into a plain SRBD MPC that treats the payload as an unknown disturbance.
-    pub use_arm_wrench: bool,
+    pub arm_wrench_enabled: bool,
     /// An error in the payload the controller believes it carries, kg: the estimated hook
-    /// force used by the MPC and the footholds gets `payload_offset_kg * g` more downward
+    /// force used by the MPC and the footholds gets `arm_wrench_payload_offset_kg * g` more downward
     /// force (positive: heavier than it is; negative: lighter). Default 0. For studies of a
-    /// payload the controller mis-knows; it has no effect with `use_arm_wrench` off.
-    pub payload_offset_kg: f64,
+    /// payload the controller mis-knows; it has no effect with `arm_wrench_enabled` off.
+    pub arm_wrench_payload_offset_kg: f64,
     /// Gain of the integral velocity correction added to the MPC's velocity reference, 1/s
     /// (0 turns it off). Default 0.3 (a 3.3 s time constant, longer than a crawl cycle so
     /// that the within-cycle sway is averaged out). It removes the steady speed shortfall
@@ -213,9 +228,10 @@ pub struct ControllerConfig {
 /// assert_eq!(ControllerProfile::Pacc.gait(GaitParams::trot()), GaitParams::trot());
 /// assert_eq!(ControllerProfile::Robust.gait(GaitParams::bdc()), GaitParams::bdc());
 /// ```
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Default)]
 pub enum ControllerProfile {
     /// The study's controller.
+    #[default]
     Pacc,
     /// The study's controller with the upstream gait timing and swing height.
     PaccUpstream,
@@ -296,6 +312,8 @@ impl ControllerProfile {
     }
 }
 
+crate::names::serde_by_name!(ControllerProfile, "profile");
+
 impl ControllerConfig {
     /// The study's controller ([`ControllerProfile::Pacc`]): the settings published for it,
     /// and the project's choice where they are silent or disagree (each setting and its reason:
@@ -330,7 +348,7 @@ impl ControllerConfig {
             gait: ControllerProfile::Pacc.gait(GaitParams::bdc()),
             mpc: MpcConfig {
                 horizon_steps: 20,
-                dt_s: 0.04,
+                step_s: 0.04,
                 ..upstream.mpc.clone()
             },
             swing_height_m: 0.07,
@@ -366,15 +384,15 @@ impl ControllerConfig {
         let robust = Self::robust();
         let mpc = MpcConfig {
             horizon_steps: 25,
-            dt_s: 0.02,
+            step_s: 0.02,
             weights: MpcWeights {
-                rpy: Vector3::new(1000.0, 1200.0, 0.0),
-                angvel: Vector3::new(20.0, 20.0, 600.0),
+                attitude_per_rad2: Vector3::new(1000.0, 1200.0, 0.0),
+                angular_velocity_s2_per_rad2: Vector3::new(20.0, 20.0, 600.0),
                 ..MpcWeights::default()
             },
             support_margin_m: Some(0.02),
-            support_slack_weight: 1000.0,
-            support_slack_quadratic_weight: 1e3,
+            support_slack_cost_per_m: 1000.0,
+            support_slack_quadratic_cost_per_m2: 1e3,
             support_zmp: SupportZmp::Dynamic,
             support_phases: SupportPhases::ThreeFeet,
             ..robust.mpc.clone()
@@ -393,7 +411,7 @@ impl ControllerConfig {
     /// A profile's settings adapted to another robot: every value that depends on the robot is
     /// derived from `robot` instead of being Aliengo's.
     ///
-    /// - normal-force cap `mpc.f_max_n` = m g (Aliengo with the arm: 256 N), so that two
+    /// - normal-force cap `mpc.max_normal_n` = m g (Aliengo with the arm: 256 N), so that two
     ///   feet can carry the weight in a trot;
     /// - footholds: lateral offset from the legs (the thigh offset for `robust`; scaled by
     ///   0.1 / 0.083 for `pacc`, whose 0.1 m is Aliengo's 0.083 m thigh offset widened),
@@ -406,18 +424,18 @@ impl ControllerConfig {
     /// let mut robot = RobotParams::aliengo_with_arm();
     /// robot.mass_kg = 60.0;
     /// let config = ControllerConfig::for_robot(&robot, ControllerProfile::Robust);
-    /// assert!((config.mpc.f_max_n - 60.0 * 9.81).abs() < 1e-9);
+    /// assert!((config.mpc.max_normal_n - 60.0 * 9.81).abs() < 1e-9);
     /// assert!(Controller::new(robot, config).is_ok());
     /// ```
     pub fn for_robot(robot: &RobotParams, profile: ControllerProfile) -> Self {
         let mut c = profile.config();
         let legs = &robot.legs;
-        c.mpc.f_max_n = robot.mass_kg * GRAVITY_MPS2;
+        c.mpc.max_normal_n = robot.mass_kg * GRAVITY_MPS2;
         let aliengo_thigh_offset_m = 0.083;
         let widening = c.footholds.lateral_offset_m / aliengo_thigh_offset_m;
         c.footholds.lateral_offset_m = legs.thigh_offset_m * widening;
         c.footholds.foot_radius_m = legs.foot_radius_m;
-        c.footholds.velocity_term_clip_m = 1.5 * robot.nominal_trunk_height_m;
+        c.footholds.velocity_clip_m = 1.5 * robot.nominal_trunk_height_m;
         let [thigh_kg, calf_kg] = legs.thigh_calf_mass_kg;
         if thigh_kg + calf_kg > 0.0 {
             c.swing_gains.feedforward_mass_kg = calf_kg + 0.5 * thigh_kg;
@@ -433,10 +451,10 @@ impl ControllerConfig {
             mpc: {
                 let mut mpc = MpcConfig {
                     support_margin_m: None,
-                    tol: 1e-4,
+                    tolerance: 1e-4,
                     ..MpcConfig::default()
                 };
-                mpc.weights.rpy.x = 3000.0;
+                mpc.weights.attitude_per_rad2.x = 3000.0;
                 mpc
             },
             mpc_period_ticks: 10,
@@ -444,14 +462,14 @@ impl ControllerConfig {
             swing_height_m: 0.08,
             swing_touchdown_depth_m: 0.03,
             swing_gains: SwingGains::default(),
-            retarget_until_swing_phase: 0.8,
+            swing_retarget_until_phase: 0.8,
             torque_limit_ratio: 0.9,
             footholds: FootholdParams::default(),
             foothold_centre: FootholdCentre::LoadedCom,
             arm_estimator: ArmEstimatorConfig::default(),
-            wrench_filter_time_constant_s: 0.0,
-            use_arm_wrench: true,
-            payload_offset_kg: 0.0,
+            arm_wrench_filter_time_constant_s: 0.0,
+            arm_wrench_enabled: true,
+            arm_wrench_payload_offset_kg: 0.0,
             velocity_integral_gain_per_s: 0.3,
             velocity_integral_limit_mps: 0.05,
             stand_time_s: 0.5,
@@ -490,8 +508,8 @@ impl ControllerConfig {
         }
         let g = &self.swing_gains;
         for (field, v) in [
-            ("swing_gains.kp_npm", &g.kp_npm),
-            ("swing_gains.kd_nspm", &g.kd_nspm),
+            ("swing_gains.kp_n_per_m", &g.kp_n_per_m),
+            ("swing_gains.kd_ns_per_m", &g.kd_ns_per_m),
         ] {
             if let Some(&value) = v.iter().find(|c| !(**c >= 0.0 && c.is_finite())) {
                 return invalid(field, value, ">= 0 and finite");
@@ -504,23 +522,27 @@ impl ControllerConfig {
                 ">= 0 and finite",
             );
         }
-        if !(self.retarget_until_swing_phase >= 0.0 && self.retarget_until_swing_phase <= 1.0) {
+        if !(self.swing_retarget_until_phase >= 0.0 && self.swing_retarget_until_phase <= 1.0) {
             return invalid(
                 "retarget_until_swing_phase",
-                self.retarget_until_swing_phase,
+                self.swing_retarget_until_phase,
                 "0..=1",
             );
         }
         if !(self.torque_limit_ratio > 0.0 && self.torque_limit_ratio <= 1.0) {
             return invalid("torque_limit_ratio", self.torque_limit_ratio, "(0, 1]");
         }
-        let tau_s = self.wrench_filter_time_constant_s;
+        let tau_s = self.arm_wrench_filter_time_constant_s;
         if !(tau_s >= 0.0 && tau_s.is_finite()) {
-            return invalid("wrench_filter_time_constant_s", tau_s, ">= 0 and finite");
+            return invalid(
+                "arm_wrench_filter_time_constant_s",
+                tau_s,
+                ">= 0 and finite",
+            );
         }
-        let offset_kg = self.payload_offset_kg;
+        let offset_kg = self.arm_wrench_payload_offset_kg;
         if !(offset_kg.is_finite() && offset_kg.abs() <= MAX_PAYLOAD_OFFSET_KG) {
-            return invalid("payload_offset_kg", offset_kg, "[-10, 10]");
+            return invalid("arm_wrench_payload_offset_kg", offset_kg, "[-10, 10]");
         }
         let gain = self.velocity_integral_gain_per_s;
         if !(gain >= 0.0 && gain.is_finite()) {

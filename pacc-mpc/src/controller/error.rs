@@ -44,7 +44,7 @@ pub enum ControllerError {
         dt_s: f64,
     },
     /// The MPC's normal-force cap times the fewest feet the gait stands on is below the
-    /// robot's weight: raise `mpc.f_max_n` (e.g. with [`crate::ControllerConfig::for_robot`]).
+    /// robot's weight: raise `mpc.max_normal_n` (e.g. with [`crate::ControllerConfig::for_robot`]).
     CannotCarryWeight {
         /// m g of the robot, N.
         weight_n: f64,

@@ -3,7 +3,7 @@
 use nalgebra::{UnitQuaternion, Vector2, Vector3};
 
 use super::{ControllerError, RobotParams};
-use crate::leg::{lateral_sign, NUM_LEGS};
+use pacc_gait::Leg;
 
 /// Number of leg joints (FL, FR, RL, RR x hip, thigh, calf).
 pub const NUM_LEG_JOINTS: usize = 12;
@@ -48,11 +48,11 @@ impl RobotState {
         let legs = &robot.legs;
         let h = robot.nominal_trunk_height_m;
         let mut joint_q_rad = [0.0; NUM_LEG_JOINTS];
-        for leg in 0..NUM_LEGS {
+        for leg in 0..Leg::COUNT {
             let hip = legs.hip_pos_b_m[leg];
             let foot_b = Vector3::new(
                 hip.x,
-                hip.y + lateral_sign(leg) * legs.thigh_offset_m,
+                hip.y + Leg::ALL[leg].lateral_sign() * legs.thigh_offset_m,
                 legs.foot_radius_m - h,
             );
             let q = legs.inverse_kinematics(leg, &foot_b)?;

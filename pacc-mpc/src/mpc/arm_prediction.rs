@@ -6,9 +6,8 @@ use pacc_metrics::{ArmLinearModel, ArmMatrices, OutputMatrices};
 
 use crate::arm::ArmParams;
 
-use super::config::MpcConfigError;
-use super::model::{ANGVEL, NU, NX, POS, RPY, VEL};
-use super::GRAVITY_MPS2;
+use super::error::MpcConfigError;
+use super::model::{ANGVEL, GRAVITY_MPS2, NU, NX, POS, RPY, VEL};
 use pacc_check::RangeError;
 
 /// Arm states in the MPC: three joint deviations and their rates.
@@ -225,7 +224,8 @@ impl ArmPrediction {
             q -= step;
             residual = balance(&q);
         }
-        if !(residual.amax() < 1e-6) {
+        let worst = residual.amax();
+        if !worst.is_finite() || worst >= 1e-6 {
             return Err(MpcConfigError::OutOfRange(RangeError {
                 field: "arm: carrying equilibrium, torque residual N m",
                 value: residual.amax(),

@@ -1,54 +1,9 @@
 //! Parameters, weights and configuration of the SRBD MPC, with their validation.
 
 use super::arm_prediction::ArmPrediction;
-use nalgebra::{Matrix3, Vector3};
-use std::fmt;
-
-pub use pacc_check::RangeError;
-
-/// Single-rigid-body parameters of the whole robot (trunk, legs and arm; not the payload).
-#[derive(Debug, Clone, PartialEq)]
-pub struct SrbdParams {
-    /// Total mass \[kg\]. Must be positive and finite.
-    pub mass_kg: f64,
-    /// Rotational inertia about the CoM, in the body frame \[kg m^2\]. Must be symmetric
-    /// positive definite.
-    pub inertia_b_kgm2: Matrix3<f64>,
-}
-
-impl SrbdParams {
-    /// Aliengo with the passive arm (24.638 kg + 1.408 kg) and the SRBD inertia of that assembly,
-    /// diag (0.25, 1.5, 1.55) kg m^2. Useful for examples and tests.
-    pub fn aliengo_with_arm() -> Self {
-        Self {
-            mass_kg: 26.046,
-            inertia_b_kgm2: Matrix3::from_diagonal(&Vector3::new(0.25, 1.5, 1.55)),
-        }
-    }
-
-    pub(crate) fn validate(&self) -> Result<(), MpcConfigError> {
-        check_range("srbd.mass_kg", self.mass_kg, "> 0", |v| v > 0.0)?;
-        let i = &self.inertia_b_kgm2;
-        if i.iter().any(|v| !v.is_finite()) {
-            return Err(MpcConfigError::InertiaNotPositiveDefinite {
-                min_eigenvalue: f64::NAN,
-            });
-        }
-        let asym = (i - i.transpose()).abs().max();
-        if asym > 1e-9 * i.abs().max().max(1.0) {
-            return Err(MpcConfigError::InertiaNotSymmetric {
-                max_asymmetry: asym,
-            });
-        }
-        let min_eig = i.symmetric_eigenvalues().min();
-        if min_eig.is_nan() || min_eig <= 0.0 {
-            return Err(MpcConfigError::InertiaNotPositiveDefinite {
-                min_eigenvalue: min_eig,
-            });
-        }
-        Ok(())
-    }
-}
+use super::error::{check_range, MpcConfigError};
+use nalgebra::Vector3;
+use pacc_check::RangeError;
 
 /// Diagonal cost weights of the MPC. The stage cost of step k is
 /// `sum_j w_j (x_kj - xref_kj)^2 + force * |u_k - u_ref_k|^2`, where `u_ref_k` shares the
@@ -56,15 +11,15 @@ impl SrbdParams {
 #[derive(Debug, Clone, PartialEq)]
 pub struct MpcWeights {
     /// Roll, pitch, yaw error \[1/rad^2\].
-    pub rpy: Vector3<f64>,
+    pub attitude_per_rad2: Vector3<f64>,
     /// CoM position error, world x, y, z \[1/m^2\].
-    pub pos: Vector3<f64>,
+    pub position_per_m2: Vector3<f64>,
     /// Angular velocity error, world frame \[s^2/rad^2\].
-    pub angvel: Vector3<f64>,
+    pub angular_velocity_s2_per_rad2: Vector3<f64>,
     /// CoM velocity error, world frame \[s^2/m^2\].
-    pub vel: Vector3<f64>,
+    pub velocity_s2_per_m2: Vector3<f64>,
     /// Ground reaction force deviation from the static share, per component \[1/N^2\].
-    pub force: f64,
+    pub force_per_n2: f64,
 }
 
 impl Default for MpcWeights {
@@ -75,11 +30,11 @@ impl Default for MpcWeights {
     /// (the heading is commanded through the yaw rate); angular rate (20, 20, 50); force 1e-3.
     fn default() -> Self {
         Self {
-            rpy: Vector3::new(500.0, 500.0, 0.0),
-            pos: Vector3::new(0.0, 0.0, 1500.0),
-            angvel: Vector3::new(20.0, 20.0, 50.0),
-            vel: Vector3::new(200.0, 200.0, 200.0),
-            force: 1e-3,
+            attitude_per_rad2: Vector3::new(500.0, 500.0, 0.0),
+            position_per_m2: Vector3::new(0.0, 0.0, 1500.0),
+            angular_velocity_s2_per_rad2: Vector3::new(20.0, 20.0, 50.0),
+            velocity_s2_per_m2: Vector3::new(200.0, 200.0, 200.0),
+            force_per_n2: 1e-3,
         }
     }
 }
@@ -112,6 +67,17 @@ pub enum SupportPhases {
 }
 
 impl SupportPhases {
+    /// Both choices.
+    pub const ALL: [SupportPhases; 2] = [SupportPhases::ThreeFeet, SupportPhases::ThreeOrFourFeet];
+
+    /// The name users type (`three_feet`, `three_or_four_feet`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::ThreeFeet => "three_feet",
+            Self::ThreeOrFourFeet => "three_or_four_feet",
+        }
+    }
+
     /// Whether a step with `stance_feet` planned contacts is constrained.
     pub fn applies_to(self, stance_feet: usize) -> bool {
         match self {
@@ -128,13 +94,13 @@ pub struct MpcConfig {
     /// Number of prediction steps N (1..=200).
     pub horizon_steps: usize,
     /// Duration of one prediction step \[s\].
-    pub dt_s: f64,
+    pub step_s: f64,
     /// Friction coefficient of the (inner) friction pyramid, |f_x|, |f_y| <= mu f_z.
-    pub mu: f64,
+    pub friction_coefficient: f64,
     /// Minimum normal force of a stance leg \[N\] (>= 0).
-    pub f_min_n: f64,
+    pub min_normal_n: f64,
     /// Maximum normal force of a stance leg \[N\] (> f_min_n).
-    pub f_max_n: f64,
+    pub max_normal_n: f64,
     /// Cost weights.
     pub weights: MpcWeights,
     /// Soft support constraint: when `Some(margin)`, the zero-moment point chosen by
@@ -144,27 +110,32 @@ pub struct MpcConfig {
     pub support_margin_m: Option<f64>,
     /// Linear cost of the support slack of one step (its largest violation over the polygon's
     /// edges) \[1/m\] (> 0 when the support constraint is enabled).
-    pub support_slack_weight: f64,
+    pub support_slack_cost_per_m: f64,
     /// Quadratic cost of a support slack \[1/m^2\] (>= 0), keeps the slack problem strictly convex.
-    pub support_slack_quadratic_weight: f64,
+    pub support_slack_quadratic_cost_per_m2: f64,
     /// Which ZMP the support constraint keeps inside (see [`SupportZmp`]).
     pub support_zmp: SupportZmp,
     /// Which support phases are constrained (see [`SupportPhases`]).
     pub support_phases: SupportPhases,
     /// Iteration limit of the QP backend (>= 1). Reaching it counts as a failed solve (an
     /// almost-solved one when the reduced tolerance is met).
-    pub max_iter: u32,
+    pub max_iterations: u32,
     /// Optional wall-time limit of one solve \[s\] (> 0); reaching it counts as a failed solve
     /// (previous plan kept). `None`: only `max_iter` bounds the solve.
     pub time_limit_s: Option<f64>,
     /// Gap and feasibility tolerance of the QP backend, in (0, 1e-2] (Clarabel: absolute and
     /// relative; Riccati: relative to the data's scale, see `riccati.rs`).
-    pub tol: f64,
+    pub tolerance: f64,
     /// Clarabel's Ruiz equilibration. The scaling is computed once in [`crate::mpc::Mpc::new`]
     /// (data updates reuse it).
     pub equilibrate: bool,
     /// The QP solver. `max_iter`, `time_limit_s` and `tol` apply to either.
     pub backend: QpBackend,
+    /// Riccati backend: start each solve from the previous solve's answer, shifted to the new
+    /// measured state (falls back to the cold start where that point does not fit the new QP,
+    /// and repeats a warm solve that does not converge from the cold start). Clarabel always
+    /// starts cold.
+    pub warm_start: bool,
     /// The arm-aware prediction: with `Some(arm)`, the state grows by the arm's joint
     /// deviations and rates, and the hook force over the horizon is the arm's linear model's
     /// output driven by the planned trunk motion, instead of [`crate::mpc::MpcInput`]'s
@@ -213,6 +184,9 @@ impl QpBackend {
     }
 }
 
+crate::names::serde_by_name!(QpBackend, "backend");
+crate::names::serde_by_name!(SupportPhases, "support phases");
+
 impl Default for MpcConfig {
     /// Defaults for a crawl at 0.1 m/s with a payload on the arm. The values taken from the
     /// study's nominal controller are listed in `docs/controller.md` ("Values taken from the
@@ -229,10 +203,10 @@ impl Default for MpcConfig {
     /// - `weights`: see [`MpcWeights::default`].
     /// - `support_margin_m = Some(0.02)`: the lower end of the nominal controller's 0.02-0.04 m;
     ///   with a front payload the CoM sits ahead of the polygon's centre, and a wider margin
-    ///   leaves more to the slack and needs more iterations. `support_slack_weight = 1e4` per
+    ///   leaves more to the slack and needs more iterations. `support_slack_cost_per_m = 1e4` per
     ///   metre and step makes a violation of 1 cm cost as much as a 0.7 m/s velocity error in
     ///   one step (weight 200), so the slack is only used where the margin cannot be met
-    ///   without a violent motion; `support_slack_quadratic_weight = 1e3` keeps the slack
+    ///   without a violent motion; `support_slack_quadratic_cost_per_m2 = 1e3` keeps the slack
     ///   strictly convex.
     /// - `max_iter = 40`: several times the iterations a crawl needs (median 9), while bounding
     ///   the worst case to a few milliseconds.
@@ -242,24 +216,27 @@ impl Default for MpcConfig {
     ///   tolerances add iterations.
     /// - `equilibrate = true`: Ruiz scaling saves iterations.
     /// - `backend`: see [`QpBackend::default`].
+    /// - `warm_start = true`: 2-3 times fewer iterations on the recorded crawls
+    ///   (docs/benchmarks.md, "Warm start and the swing legs' forces").
     fn default() -> Self {
         Self {
             horizon_steps: 10,
-            dt_s: 0.05,
-            mu: 0.5,
-            f_min_n: 0.0,
-            f_max_n: 256.0,
+            step_s: 0.05,
+            friction_coefficient: 0.5,
+            min_normal_n: 0.0,
+            max_normal_n: 256.0,
             weights: MpcWeights::default(),
             support_margin_m: Some(0.02),
-            support_slack_weight: 1e4,
-            support_slack_quadratic_weight: 1e3,
+            support_slack_cost_per_m: 1e4,
+            support_slack_quadratic_cost_per_m2: 1e3,
             support_zmp: SupportZmp::Static,
             support_phases: SupportPhases::ThreeOrFourFeet,
-            max_iter: 40,
+            max_iterations: 40,
             time_limit_s: None,
-            tol: 1e-5,
+            tolerance: 1e-5,
             equilibrate: true,
             backend: QpBackend::default(),
+            warm_start: true,
             arm_prediction: None,
         }
     }
@@ -268,7 +245,7 @@ impl Default for MpcConfig {
 impl MpcConfig {
     /// Horizon length \[s\].
     pub fn horizon_s(&self) -> f64 {
-        self.horizon_steps as f64 * self.dt_s
+        self.horizon_steps as f64 * self.step_s
     }
 
     pub(crate) fn validate(&self) -> Result<(), MpcConfigError> {
@@ -279,43 +256,55 @@ impl MpcConfig {
                 allowed: "1..=200 (MAX_HORIZON_STEPS)",
             }));
         }
-        check_range("dt_s", self.dt_s, "> 0 and <= 1", |v| v > 0.0 && v <= 1.0)?;
-        check_range("mu", self.mu, "> 0", |v| v > 0.0)?;
-        check_range("f_min_n", self.f_min_n, ">= 0", |v| v >= 0.0)?;
-        let f_min = self.f_min_n;
-        check_range("f_max_n", self.f_max_n, "> f_min_n", |v| v > f_min)?;
+        check_range("step_s", self.step_s, "> 0 and <= 1", |v| {
+            v > 0.0 && v <= 1.0
+        })?;
+        check_range(
+            "friction_coefficient",
+            self.friction_coefficient,
+            "> 0",
+            |v| v > 0.0,
+        )?;
+        check_range("min_normal_n", self.min_normal_n, ">= 0", |v| v >= 0.0)?;
+        let f_min = self.min_normal_n;
+        check_range("max_normal_n", self.max_normal_n, "> min_normal_n", |v| {
+            v > f_min
+        })?;
         let w = &self.weights;
         for (field, v) in [
-            ("weights.rpy", &w.rpy),
-            ("weights.pos", &w.pos),
-            ("weights.angvel", &w.angvel),
-            ("weights.vel", &w.vel),
+            ("weights.attitude_per_rad2", &w.attitude_per_rad2),
+            ("weights.position_per_m2", &w.position_per_m2),
+            (
+                "weights.angular_velocity_s2_per_rad2",
+                &w.angular_velocity_s2_per_rad2,
+            ),
+            ("weights.velocity_s2_per_m2", &w.velocity_s2_per_m2),
         ] {
             for x in v.iter() {
                 check_range(field, *x, ">= 0", |x| x >= 0.0)?;
             }
         }
-        check_range("weights.force", w.force, "> 0", |v| v > 0.0)?;
+        check_range("weights.force_per_n2", w.force_per_n2, "> 0", |v| v > 0.0)?;
         if let Some(margin) = self.support_margin_m {
             check_range("support_margin_m", margin, "0..=0.2", |v| {
                 (0.0..=MAX_SUPPORT_MARGIN_M).contains(&v)
             })?;
             check_range(
-                "support_slack_weight",
-                self.support_slack_weight,
+                "support_slack_cost_per_m",
+                self.support_slack_cost_per_m,
                 "> 0",
                 |v| v > 0.0,
             )?;
             check_range(
-                "support_slack_quadratic_weight",
-                self.support_slack_quadratic_weight,
+                "support_slack_quadratic_cost_per_m2",
+                self.support_slack_quadratic_cost_per_m2,
                 ">= 0",
                 |v| v >= 0.0,
             )?;
         }
-        if self.max_iter == 0 {
+        if self.max_iterations == 0 {
             return Err(MpcConfigError::OutOfRange(RangeError {
-                field: "max_iter",
+                field: "max_iterations",
                 value: 0.0,
                 allowed: ">= 1",
             }));
@@ -323,7 +312,9 @@ impl MpcConfig {
         if let Some(limit) = self.time_limit_s {
             check_range("time_limit_s", limit, "> 0", |v| v > 0.0)?;
         }
-        check_range("tol", self.tol, "> 0 and <= 1e-2", |v| v > 0.0 && v <= 1e-2)?;
+        check_range("tolerance", self.tolerance, "> 0 and <= 1e-2", |v| {
+            v > 0.0 && v <= 1e-2
+        })?;
         if let Some(arm) = &self.arm_prediction {
             arm.validate()?;
         }
@@ -337,102 +328,3 @@ pub const MAX_HORIZON_STEPS: usize = 200;
 /// Largest support margin, m: beyond it the margin-shrunk polygon of a three-foot support of a
 /// robot of Aliengo's size (feet about 0.27 m apart sideways) is empty.
 pub const MAX_SUPPORT_MARGIN_M: f64 = 0.2;
-
-fn check_range(
-    field: &'static str,
-    value: f64,
-    allowed: &'static str,
-    ok: impl Fn(f64) -> bool,
-) -> Result<(), MpcConfigError> {
-    pacc_check::check(field, value, allowed, ok)
-        .map(|_| ())
-        .map_err(MpcConfigError::OutOfRange)
-}
-
-/// A rejected [`SrbdParams`] or [`MpcConfig`].
-#[derive(Debug, Clone, PartialEq)]
-pub enum MpcConfigError {
-    /// A scalar parameter is outside its allowed range (or not finite).
-    OutOfRange(RangeError),
-    /// `srbd.inertia_b_kgm2` is not symmetric.
-    InertiaNotSymmetric {
-        /// Largest |I_ij - I_ji| \[kg m^2\].
-        max_asymmetry: f64,
-    },
-    /// `srbd.inertia_b_kgm2` is not positive definite (or not finite).
-    InertiaNotPositiveDefinite {
-        /// Smallest eigenvalue \[kg m^2\] (NaN if the matrix is not finite).
-        min_eigenvalue: f64,
-    },
-    /// Clarabel rejected the problem set-up (a defect of this module, not of the input).
-    SolverSetup(String),
-}
-
-impl fmt::Display for MpcConfigError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Self::OutOfRange(e) => write!(f, "MPC config: {e}"),
-            Self::InertiaNotSymmetric { max_asymmetry } => write!(
-                f,
-                "MPC config: srbd.inertia_b_kgm2 is not symmetric (max |I_ij - I_ji| = {max_asymmetry} kg m^2)"
-            ),
-            Self::InertiaNotPositiveDefinite { min_eigenvalue } => write!(
-                f,
-                "MPC config: srbd.inertia_b_kgm2 must be positive definite (smallest eigenvalue {min_eigenvalue} kg m^2, allowed > 0)"
-            ),
-            Self::SolverSetup(msg) => write!(f, "MPC config: the QP solver rejected the set-up: {msg}"),
-        }
-    }
-}
-
-impl std::error::Error for MpcConfigError {}
-
-/// A rejected [`crate::mpc::MpcInput`]. The MPC state is unchanged.
-#[derive(Debug, Clone, PartialEq)]
-pub enum MpcInputError {
-    /// A vector or scalar field holds NaN or infinity.
-    NonFinite {
-        /// Name of the field.
-        field: &'static str,
-    },
-    /// A planned foot position holds NaN or infinity.
-    NonFiniteFoot {
-        /// Horizon step.
-        step: usize,
-        /// Leg index (FL, FR, RL, RR).
-        leg: usize,
-    },
-    /// A per-step slice is shorter than the horizon.
-    PlanTooShort {
-        /// Name of the field.
-        field: &'static str,
-        /// Its length.
-        len: usize,
-        /// The horizon length (minimum length).
-        required: usize,
-    },
-}
-
-impl fmt::Display for MpcInputError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Self::NonFinite { field } => {
-                write!(f, "MPC input: {field} is not finite (NaN or infinite)")
-            }
-            Self::NonFiniteFoot { step, leg } => write!(
-                f,
-                "MPC input: foot_pos_w_m[{step}][{leg}] is not finite (NaN or infinite)"
-            ),
-            Self::PlanTooShort {
-                field,
-                len,
-                required,
-            } => write!(
-                f,
-                "MPC input: {field} has {len} steps, the horizon needs at least {required}"
-            ),
-        }
-    }
-}
-
-impl std::error::Error for MpcInputError {}

@@ -26,7 +26,7 @@
 //! rows, which keeps the KKT factor sparser. The constant gravity state of Di Carlo et al.'s
 //! formulation is carried as an affine term instead (same model, one state fewer).
 
-use super::config::SrbdParams;
+use super::error::{check_range, MpcConfigError};
 use nalgebra::{Matrix3, Rotation3, Vector3};
 
 /// Number of states: roll, pitch, yaw, CoM position, angular velocity, CoM velocity.
@@ -44,6 +44,50 @@ pub(crate) const VEL: usize = 9;
 
 /// Gravitational acceleration \[m/s^2\], acting along -z of the world.
 pub use pacc_check::GRAVITY_MPS2;
+
+/// Single-rigid-body parameters of the whole robot (trunk, legs and arm; not the payload).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SrbdParams {
+    /// Total mass \[kg\]. Must be positive and finite.
+    pub mass_kg: f64,
+    /// Rotational inertia about the CoM, in the body frame \[kg m^2\]. Must be symmetric
+    /// positive definite.
+    pub inertia_b_kgm2: Matrix3<f64>,
+}
+
+impl SrbdParams {
+    /// Aliengo with the passive arm (24.638 kg + 1.408 kg) and the SRBD inertia of that assembly,
+    /// diag (0.25, 1.5, 1.55) kg m^2. Useful for examples and tests.
+    pub fn aliengo_with_arm() -> Self {
+        Self {
+            mass_kg: 26.046,
+            inertia_b_kgm2: Matrix3::from_diagonal(&Vector3::new(0.25, 1.5, 1.55)),
+        }
+    }
+
+    pub(crate) fn validate(&self) -> Result<(), MpcConfigError> {
+        check_range("srbd.mass_kg", self.mass_kg, "> 0", |v| v > 0.0)?;
+        let i = &self.inertia_b_kgm2;
+        if i.iter().any(|v| !v.is_finite()) {
+            return Err(MpcConfigError::InertiaNotPositiveDefinite {
+                min_eigenvalue: f64::NAN,
+            });
+        }
+        let asym = (i - i.transpose()).abs().max();
+        if asym > 1e-9 * i.abs().max().max(1.0) {
+            return Err(MpcConfigError::InertiaNotSymmetric {
+                max_asymmetry: asym,
+            });
+        }
+        let min_eig = i.symmetric_eigenvalues().min();
+        if min_eig.is_nan() || min_eig <= 0.0 {
+            return Err(MpcConfigError::InertiaNotPositiveDefinite {
+                min_eigenvalue: min_eig,
+            });
+        }
+        Ok(())
+    }
+}
 
 /// State of the single rigid body.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]

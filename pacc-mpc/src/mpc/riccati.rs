@@ -28,7 +28,18 @@
 //! recursion (one Cholesky factorisation of the input block per stage) and two cheap
 //! vector passes (predictor and corrector). Cost per iteration O(N). Rows whose coefficients
 //! are all zero in a solve (disabled force rows of swing legs, inactive support edges) are
-//! left out of that solve.
+//! left out of that solve, and so are, from the factorisation and the vector passes, inputs
+//! that nothing couples in a solve (a swing leg's forces: zero columns in the dynamics and in
+//! every live row, a diagonal cost): each has a 1 x 1 Newton system of its own.
+//!
+//! Warm start ([`RiccatiSolver::solve_from`]): the caller hands a start point in the QP's
+//! order (the MPC: its previous answer advanced by the steps elapsed). Its inputs are taken
+//! (the states simulated from them), its slacks and duals floored at [`WARM_FLOOR`]; a row
+//! that is live now but has no slack and dual in the point (a leg that lands, a support edge
+//! that appears) makes the point unusable and the solve starts cold. A warm solve that has not
+//! converged after [`WARM_MAX_ITER`] iterations (or stops early) is repeated from the cold
+//! start within the same call, so a warm start never makes a solve fail that the cold start
+//! solves.
 //!
 //! Termination (all three): inequality residual `|G z + s - h|_inf <= tol (1 + |h|_inf)`,
 //! reduced gradient of the Lagrangian (the costates eliminated by a backward pass)
@@ -61,6 +72,35 @@ const DEGRADATION: f64 = 1e3;
 const PIVOT_FLOOR_REL: f64 = 1e-13;
 /// A pivot of E_k smaller than this (relative to its row's largest entry) means E_k is singular.
 const PIVOT_MIN: f64 = 1e-12;
+/// Iteration limit of a warm solve (a warm start that needs more is no better than the cold
+/// one, which follows).
+const WARM_MAX_ITER: u32 = 15;
+/// Smallest slack and dual of a warm start: a converged point sits on the boundary of the
+/// active rows, which a changed problem moves; the floor gives the first steps room. 1e-3
+/// needs the fewest iterations on the recorded MPC sequences (docs/benchmarks.md, "Warm
+/// start and the swing legs' forces").
+const WARM_FLOOR: f64 = 1e-3;
+
+/// A start point for [`RiccatiSolver::solve_from`] in the QP's order: every variable, and the
+/// slack and dual of every inequality row (indexed from the first inequality row). A row that
+/// is live in the loaded problem but has no positive finite slack and dual here (no
+/// counterpart in the solve the point comes from) makes the point unusable: the solve starts
+/// cold.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct WarmPoint<'a> {
+    pub z: &'a [f64],
+    pub s: &'a [f64],
+    pub lam: &'a [f64],
+}
+
+/// How a solve started.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Start {
+    Cold,
+    Warm,
+    /// The warm solve did not reach the tolerance; the cold one followed.
+    WarmThenCold,
+}
 
 /// The role of a QP variable in the stage structure.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -116,8 +156,15 @@ struct Stage {
     /// Structural non-zeros of each row of G: `gnz[gnz_start[i]..gnz_start[i + 1]]`.
     gnz_start: Vec<usize>,
     gnz: Vec<usize>,
-    /// Rows with a non-zero coefficient in this solve.
+    /// Rows with a non-zero coefficient in this solve, and the same as a mask.
     live: Vec<usize>,
+    is_live: Vec<bool>,
+    /// Inputs coupled to anything in this solve (a non-zero column of F or of a live row, or an
+    /// off-diagonal entry of H): the Riccati recursion factorises these only. The others have
+    /// a diagonal Newton system of their own (a swing leg's forces).
+    act: Vec<usize>,
+    /// Per input: whether H has an off-diagonal entry in its row (constant).
+    h_coupled: Vec<bool>,
     /// `[E | M | b]` of the transition into stage k + 1 (nx1 x (nx1 + nv + 1)) as loaded
     /// (empty at N), and its copy reduced by the elimination.
     aug_raw: Vec<f64>,
@@ -184,6 +231,7 @@ pub(crate) struct RiccatiSolver {
     a_dest: Vec<Dest>,
     iterations: u32,
     objective: f64,
+    start: Start,
 }
 
 /// The QP's sparse data in Clarabel's CSC form (A and the upper triangle of P).
@@ -361,6 +409,9 @@ impl RiccatiSolver {
                     gnz_start: vec![0; m[k] + 1],
                     gnz: Vec::new(),
                     live: Vec::with_capacity(m[k]),
+                    is_live: vec![false; m[k]],
+                    act: Vec::with_capacity(nu[k]),
+                    h_coupled: vec![false; nu[k]],
                     aug_raw: vec![0.0; nx1 * (nx1 + nv + 1)],
                     aug: vec![0.0; nx1 * (nx1 + nv + 1)],
                     nx1,
@@ -449,6 +500,9 @@ impl RiccatiSolver {
                 for j in 0..nv {
                     if st.h[i * nv + j] != 0.0 {
                         st.h_nz.push((i, j, st.h[i * nv + j]));
+                        if i != j && i < st.nu {
+                            st.h_coupled[i] = true;
+                        }
                     }
                 }
             }
@@ -462,6 +516,7 @@ impl RiccatiSolver {
             a_dest,
             iterations: 0,
             objective: 0.0,
+            start: Start::Cold,
         })
     }
 
@@ -502,13 +557,26 @@ impl RiccatiSolver {
             for i in 0..st.m {
                 let nz = &st.gnz[st.gnz_start[i]..st.gnz_start[i + 1]];
                 let nv = st.nu + st.nx;
-                if nz.iter().any(|&j| st.gm[i * nv + j] != 0.0) {
+                let live = nz.iter().any(|&j| st.gm[i * nv + j] != 0.0);
+                st.is_live[i] = live;
+                if live {
                     st.live.push(i);
                 } else if st.hr[i] < 0.0 {
                     return Err("infeasible");
                 }
             }
             eliminate_transition(st)?;
+            st.act.clear();
+            let nv = st.nu + st.nx;
+            for j in 0..st.nu {
+                let coupled = st.h_coupled[j]
+                    || !(st.h[j * nv + j] > 0.0)
+                    || st.fcol_start[j + 1] > st.fcol_start[j]
+                    || st.live.iter().any(|&i| st.gm[i * nv + j] != 0.0);
+                if coupled {
+                    st.act.push(j);
+                }
+            }
         }
         Ok(())
     }
@@ -520,13 +588,89 @@ impl RiccatiSolver {
         }
     }
 
-    /// Solves the loaded problem.
+    /// Writes the last solve's slacks and duals of the inequality rows (indexed from the first
+    /// inequality row); NaN for rows that were not live.
+    pub fn write_duals(&self, s: &mut [f64], lam: &mut [f64]) {
+        for (row, &(k, i)) in self.row_place.iter().enumerate().skip(self.n_eq) {
+            let st = &self.stages[k];
+            let r = row - self.n_eq;
+            if st.is_live[i] {
+                s[r] = st.s[i];
+                lam[r] = st.lam[i];
+            } else {
+                s[r] = f64::NAN;
+                lam[r] = f64::NAN;
+            }
+        }
+    }
+
+    /// Sets the iterate to `w` (inputs; the states are simulated; slacks and duals at least
+    /// [`WARM_FLOOR`]). False, with the iterate unspecified, when a live row has no slack and
+    /// dual in `w`.
+    fn warm_point(&mut self, w: &WarmPoint) -> bool {
+        for (row, &(k, i)) in self.row_place.iter().enumerate().skip(self.n_eq) {
+            let st = &mut self.stages[k];
+            if !st.is_live[i] {
+                continue;
+            }
+            let r = row - self.n_eq;
+            let (s, lam) = (w.s[r], w.lam[r]);
+            if !(s > 0.0 && lam > 0.0 && s.is_finite() && lam.is_finite()) {
+                return false;
+            }
+            st.s[i] = s.max(WARM_FLOOR);
+            st.lam[i] = lam.max(WARM_FLOOR);
+        }
+        for (&(k, i), &v) in self.var_place.iter().zip(w.z) {
+            let st = &mut self.stages[k];
+            if i < st.nu {
+                st.z[i] = if v.is_finite() { v } else { 0.0 };
+            }
+        }
+        self.simulate();
+        true
+    }
+
+    /// Solves the loaded problem from the cold start.
+    #[cfg(test)]
     pub fn solve(&mut self) -> RiccatiStatus {
+        self.solve_from(None)
+    }
+
+    /// Solves the loaded problem, from `warm` when given and usable (see [`WarmPoint`]),
+    /// otherwise from the cold start. A warm solve that does not reach the tolerance is
+    /// repeated from the cold start in the same call; [`Self::iterations`] counts both.
+    pub fn solve_from(&mut self, warm: Option<WarmPoint>) -> RiccatiStatus {
         let start = Instant::now();
         self.iterations = 0;
+        self.start = Start::Cold;
+        if let Some(w) = warm {
+            if self.warm_point(&w) {
+                let limit = self.settings.max_iter.min(WARM_MAX_ITER);
+                let status = self.iterate(start, limit);
+                if status == RiccatiStatus::Solved {
+                    self.start = Start::Warm;
+                    return status;
+                }
+                self.start = Start::WarmThenCold;
+            }
+        }
+        let warm_iterations = self.iterations;
         if let Err(reason) = self.initial_point() {
             return RiccatiStatus::Failed(reason);
         }
+        let status = self.iterate(start, warm_iterations + self.settings.max_iter);
+        status
+    }
+
+    /// How the last solve started.
+    pub fn start(&self) -> Start {
+        self.start
+    }
+
+    /// Interior-point iterations from the current point until the tolerance is met or
+    /// `iteration_limit` (counted with the iterations already made in this call) is reached.
+    fn iterate(&mut self, start: Instant, iteration_limit: u32) -> RiccatiStatus {
         let m_live: usize = self.stages.iter().map(|s| s.live.len()).sum();
         let (h_norm, g_norm) = self.data_norms();
         let mut best_merit = f64::INFINITY;
@@ -534,9 +678,14 @@ impl RiccatiSolver {
             let (ri_max, rd_max, gap) = self.residuals();
             self.objective = self.objective_value();
             // The largest residual relative to its tolerance scale: tolerance 1 would be met.
-            let merit = (ri_max / (1.0 + h_norm))
-                .max(rd_max / (1.0 + g_norm))
-                .max(gap / self.objective.abs().max(1.0));
+            // (`f64::max` skips NaN: a non-finite iterate shows in the gap or the objective.)
+            let merit = if gap.is_finite() && self.objective.is_finite() {
+                (ri_max / (1.0 + h_norm))
+                    .max(rd_max / (1.0 + g_norm))
+                    .max(gap / self.objective.abs().max(1.0))
+            } else {
+                f64::NAN
+            };
             if merit <= self.settings.tol {
                 return RiccatiStatus::Solved;
             }
@@ -559,7 +708,7 @@ impl RiccatiSolver {
             {
                 return stop(self, "numerical error");
             }
-            if self.iterations >= self.settings.max_iter {
+            if self.iterations >= iteration_limit {
                 return stop(self, "iteration limit");
             }
             if let Some(limit) = self.settings.time_limit_s {
@@ -600,10 +749,12 @@ impl RiccatiSolver {
             let sigma = (gap_aff / gap).clamp(0.0, 1.0).powi(3);
             // Corrector and centring.
             self.newton_direction(true, sigma * mu);
-            let alpha = (STEP_FRACTION * self.max_step()).min(1.0);
-            if alpha.is_nan() {
+            // (`f64::min` would turn a NaN step into 1.)
+            let alpha_max = self.max_step();
+            if alpha_max.is_nan() {
                 return stop(self, "numerical error");
             }
+            let alpha = (STEP_FRACTION * alpha_max).min(1.0);
             self.take_step(alpha);
         }
     }
@@ -937,6 +1088,7 @@ fn factorise(stages: &mut [Stage]) -> Result<(), ()> {
             l,
             y,
             p,
+            act,
             ..
         } = st;
         hw.copy_from_slice(h);
@@ -976,15 +1128,20 @@ fn factorise(stages: &mut [Stage]) -> Result<(), ()> {
                 }
             }
         }
-        // Cholesky of the input block (l row-major, lower).
+        // Cholesky factor of the coupled inputs' block (l row-major with stride nu, lower,
+        // in the order of `act`); the others' pivots are their diagonal entries.
+        let na = act.len();
         for j in 0..nu {
-            let (above, rest) = l.split_at_mut(j * nu);
-            let lj = &mut rest[..nu];
+            if !(hw[j * nv + j] > 0.0) || !hw[j * nv + j].is_finite() {
+                return Err(());
+            }
+        }
+        for jj in 0..na {
+            let j = act[jj];
             let mut d = hw[j * nv + j];
-            for v in &lj[..j] {
+            for v in &l[jj * nu..jj * nu + jj] {
                 d -= v * v;
             }
-            let _ = above;
             // Late iterations weigh active rows by up to ~1e12: rounding can then turn a tiny
             // positive pivot non-positive. A pivot floor relative to the diagonal keeps the
             // Newton direction finite; the residuals are exact, so accuracy is unaffected.
@@ -992,38 +1149,40 @@ fn factorise(stages: &mut [Stage]) -> Result<(), ()> {
             if !d.is_finite() || !(floor > 0.0) {
                 return Err(());
             }
-            let d = d.max(floor);
-            lj[j] = d.sqrt();
-            for i in j + 1..nu {
-                let (top, bottom) = l.split_at_mut(i * nu);
-                let lj = &top[j * nu..j * nu + j + 1];
+            let djj = d.max(floor).sqrt();
+            l[jj * nu + jj] = djj;
+            for ii in jj + 1..na {
+                let i = act[ii];
+                let (top, bottom) = l.split_at_mut(ii * nu);
+                let lj = &top[jj * nu..jj * nu + jj];
                 let li = &mut bottom[..nu];
-                let dot: f64 = li[..j].iter().zip(&lj[..j]).map(|(a, b)| a * b).sum();
-                li[j] = (hw[i * nv + j] - dot) / lj[j];
+                let dot: f64 = li[..jj].iter().zip(lj).map(|(a, b)| a * b).sum();
+                li[jj] = (hw[i * nv + j] - dot) / djj;
             }
         }
-        // Y = L^-1 H_ux (row-major nu x nx), by rows.
-        for i in 0..nu {
-            let (done, rest) = y.split_at_mut(i * nx);
+        // Y = L^-1 H_ux (row-major na x nx), by rows.
+        for ii in 0..na {
+            let i = act[ii];
+            let (done, rest) = y.split_at_mut(ii * nx);
             let yi = &mut rest[..nx];
             yi.copy_from_slice(&hw[i * nv + nu..(i + 1) * nv]);
-            for q in 0..i {
-                let lip = l[i * nu + q];
+            for q in 0..ii {
+                let lip = l[ii * nu + q];
                 if lip != 0.0 {
                     for (a, b) in yi.iter_mut().zip(&done[q * nx..(q + 1) * nx]) {
                         *a -= lip * b;
                     }
                 }
             }
-            let d = 1.0 / l[i * nu + i];
+            let d = 1.0 / l[ii * nu + ii];
             yi.iter_mut().for_each(|v| *v *= d);
         }
         // P_k = H_xx - Y'Y.
         for a in 0..nx {
             p[a * nx..(a + 1) * nx].copy_from_slice(&hw[(nu + a) * nv + nu..(nu + a + 1) * nv]);
         }
-        for i in 0..nu {
-            let yi = &y[i * nx..(i + 1) * nx];
+        for ii in 0..na {
+            let yi = &y[ii * nx..(ii + 1) * nx];
             for a in 0..nx {
                 let ya = yi[a];
                 if ya != 0.0 {
@@ -1056,6 +1215,7 @@ fn solve_vectors(stages: &mut [Stage], affine: bool) {
             y,
             lv,
             pv,
+            act,
             ..
         } = st;
         if k + 1 < n {
@@ -1080,18 +1240,19 @@ fn solve_vectors(stages: &mut [Stage], affine: bool) {
                 *g += v;
             }
         }
-        for i in 0..nu {
-            let dot: f64 = l[i * nu..i * nu + i]
+        let na = act.len();
+        for ii in 0..na {
+            let dot: f64 = l[ii * nu..ii * nu + ii]
                 .iter()
-                .zip(&lv[..i])
+                .zip(&lv[..ii])
                 .map(|(a, b)| a * b)
                 .sum();
-            lv[i] = (gh[i] - dot) / l[i * nu + i];
+            lv[ii] = (gh[act[ii]] - dot) / l[ii * nu + ii];
         }
         pv.copy_from_slice(&gh[nu..nu + nx]);
-        for i in 0..nu {
-            let li = lv[i];
-            for (p, yv) in pv.iter_mut().zip(&y[i * nx..(i + 1) * nx]) {
+        for ii in 0..na {
+            let li = lv[ii];
+            for (p, yv) in pv.iter_mut().zip(&y[ii * nx..(ii + 1) * nx]) {
                 *p -= yv * li;
             }
         }
@@ -1100,6 +1261,7 @@ fn solve_vectors(stages: &mut [Stage], affine: bool) {
         let (head, tail) = stages.split_at_mut(k + 1);
         let st = &mut head[k];
         let (nu, nx) = (st.nu, st.nx);
+        let nv = nu + nx;
         let Stage {
             dz,
             tmp,
@@ -1107,30 +1269,38 @@ fn solve_vectors(stages: &mut [Stage], affine: bool) {
             y,
             lv,
             c,
+            gh,
+            hw,
+            act,
             fcol_start,
             fcol_row,
             fcol_val,
             ..
         } = st;
-        // du = -L^-T (l + Y dx); dx was set by the previous stage.
+        // du = -L^-T (l + Y dx) for the coupled inputs (dx was set by the previous stage),
+        // -gh / H for the others.
         let (du, dx) = dz.split_at_mut(nu);
-        for i in 0..nu {
-            let yx: f64 = y[i * nx..(i + 1) * nx]
+        for j in 0..nu {
+            du[j] = -gh[j] / hw[j * nv + j];
+        }
+        let na = act.len();
+        for ii in 0..na {
+            let yx: f64 = y[ii * nx..(ii + 1) * nx]
                 .iter()
                 .zip(dx.iter())
                 .map(|(a, b)| a * b)
                 .sum();
-            tmp[i] = lv[i] + yx;
+            tmp[ii] = lv[ii] + yx;
         }
-        for i in (0..nu).rev() {
-            let mut v = tmp[i];
-            for q in i + 1..nu {
-                v -= l[q * nu + i] * tmp[q];
+        for ii in (0..na).rev() {
+            let mut v = tmp[ii];
+            for q in ii + 1..na {
+                v -= l[q * nu + ii] * tmp[q];
             }
-            tmp[i] = v / l[i * nu + i];
+            tmp[ii] = v / l[ii * nu + ii];
         }
-        for (d, t) in du.iter_mut().zip(tmp.iter()) {
-            *d = -t;
+        for ii in 0..na {
+            du[act[ii]] = -tmp[ii];
         }
         if k + 1 < n {
             let next = &mut tail[0];

@@ -115,8 +115,8 @@ class Episode:
     @property
     def zmp_margin_m(self) -> Optional[float]:
         """Signed ZMP margin to the support polygon, m (positive inside); `None` if undefined."""
-    def observation(self) -> Optional[Dict[str, Any]]:
-        """The last step's measurements (truth, ZMP, support, margins, contacts)."""
+    def record(self) -> Optional[Dict[str, Any]]:
+        """The last step's record: truth, ZMP, support, margins, CoP, the controller's part."""
     def controller_settings(self) -> Dict[str, Any]:
         """The resolved ``[controller]`` table the controller runs with now."""
     def set_controller(self, key: Union[str, Mapping[str, Any]], value: Any = None) -> None:

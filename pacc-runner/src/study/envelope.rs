@@ -21,114 +21,17 @@
 
 use super::error::StudyError;
 use super::folder::{write_atomic, RunState, StudyFolder};
+pub use super::spec::PushEnvelopeSpec;
 use super::spec::{Study, StudyRun};
 use super::sweep::{execute, EpisodeFn, RunResult};
-use pacc_sim::events::{EventSpec, MAX_PUSH_N};
+use pacc_sim::events::EventSpec;
 use pacc_sim::output::stop;
 use pacc_sim::summary::Outcome;
-use serde::{Deserialize, Serialize};
+
 use std::fmt;
 use std::path::Path;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::mpsc;
-
-/// The `[push_envelope]` table of a study file.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct PushEnvelopeSpec {
-    /// Push directions, evenly spaced in the horizontal plane, in [4, 72] (8).
-    #[serde(default = "default_directions")]
-    pub directions: u32,
-    /// When the push starts, s, in [transient_s, duration_s).
-    pub start_s: f64,
-    /// How long it lasts, s, in (0, 2].
-    pub duration_s: f64,
-    /// Largest force tried, N, in (0, 1000].
-    pub max_force_n: f64,
-    /// Width of the final bisection interval, N, in (0, max_force_n].
-    pub resolution_n: f64,
-    /// Window after the push measured in each probe's summary, s (5); the run must last it.
-    #[serde(default = "default_after")]
-    pub after_s: f64,
-}
-
-fn default_directions() -> u32 {
-    8
-}
-fn default_after() -> f64 {
-    pacc_sim::events::DEFAULT_AFTER_S
-}
-
-impl PushEnvelopeSpec {
-    /// Checks the table against the study's run length; (key, message) of the first problem.
-    pub fn validate(&self, duration_s: f64, transient_s: f64) -> Result<(), (String, String)> {
-        let key = |k: &str| format!("push_envelope.{k}");
-        let bad = |k: &str, v: f64, allowed: String| {
-            Err((
-                key(k),
-                format!("value {v} is out of range, expected {allowed}"),
-            ))
-        };
-        if !(4..=72).contains(&self.directions) {
-            return bad("directions", self.directions as f64, "[4, 72]".into());
-        }
-        if !(self.start_s.is_finite() && self.start_s >= transient_s && self.start_s < duration_s) {
-            return bad(
-                "start_s",
-                self.start_s,
-                format!("[transient_s = {transient_s}, duration_s = {duration_s})"),
-            );
-        }
-        if !(self.duration_s.is_finite() && self.duration_s > 0.0 && self.duration_s <= 2.0) {
-            return bad("duration_s", self.duration_s, "(0, 2]".into());
-        }
-        if !(self.max_force_n.is_finite()
-            && self.max_force_n > 0.0
-            && self.max_force_n <= MAX_PUSH_N)
-        {
-            return bad(
-                "max_force_n",
-                self.max_force_n,
-                format!("(0, {MAX_PUSH_N}]"),
-            );
-        }
-        if !(self.resolution_n.is_finite()
-            && self.resolution_n > 0.0
-            && self.resolution_n <= self.max_force_n)
-        {
-            return bad(
-                "resolution_n",
-                self.resolution_n,
-                format!("(0, max_force_n = {}]", self.max_force_n),
-            );
-        }
-        let end_s = self.start_s + self.duration_s + self.after_s;
-        if !(self.after_s.is_finite() && self.after_s > 0.0 && end_s <= duration_s + 1e-9) {
-            return bad(
-                "after_s",
-                self.after_s,
-                format!(
-                    "(0, {}] (the push and its window must end within duration_s = {duration_s})",
-                    duration_s - self.start_s - self.duration_s
-                ),
-            );
-        }
-        Ok(())
-    }
-
-    /// Direction `k`, degrees counter-clockwise from +x.
-    pub fn direction_deg(&self, k: u32) -> f64 {
-        360.0 * k as f64 / self.directions as f64
-    }
-
-    /// Probes of one bisection at most: the maximum, then halvings down to the resolution.
-    pub fn max_probes(&self) -> u32 {
-        1 + (self.max_force_n / self.resolution_n)
-            .log2()
-            .ceil()
-            .max(0.0) as u32
-    }
-}
 
 /// The envelope of one condition in one direction.
 #[derive(Debug, Clone, PartialEq)]
@@ -365,7 +268,7 @@ mod tests {
         assert_eq!(s.direction_deg(2), 90.0);
         assert_eq!(s.max_probes(), 7); // 400, then 200, 100, 50, 25, 12.5, 6.25 wide
         assert!(s.validate(10.0, 2.0).is_ok());
-        let key = |s: PushEnvelopeSpec| s.validate(10.0, 2.0).unwrap_err().0;
+        let key = |s: PushEnvelopeSpec| s.validate(10.0, 2.0).unwrap_err().key;
         assert_eq!(
             key(PushEnvelopeSpec {
                 directions: 3,

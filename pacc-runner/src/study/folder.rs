@@ -16,6 +16,7 @@
 //! ([`pacc_sim::output::files`]); a writer holds the folder's lock while it writes.
 
 use super::error::StudyError;
+use super::grid::TargetConverter;
 use super::spec::{Study, StudyRun};
 use pacc_sim::output::files::SUMMARY_FILE;
 use pacc_sim::output::lock::LOCK_FILE;
@@ -30,6 +31,9 @@ use std::sync::Arc;
 pub const FINGERPRINT_FILE: &str = "fingerprint";
 /// Copy of the study file.
 pub const STUDY_FILE: &str = "study.toml";
+/// The target axes' springs and dampers as the study's expansion designed them
+/// ([`super::grid::TargetConverter`]); read back instead of designing them again with MuJoCo.
+pub const DESIGNS_FILE: &str = "designs.json";
 /// The folder of the run folders.
 pub const RUNS_DIR: &str = "runs";
 pub use pacc_sim::output::files::FAILURE_FILE;
@@ -199,8 +203,15 @@ impl StudyFolder {
                 &dir.join(FINGERPRINT_FILE),
                 &format!("{}\n", study.fingerprint()),
             )?;
+            if let Some(designs) = study.designs_json() {
+                write_atomic(&dir.join(DESIGNS_FILE), &designs)?;
+            }
             if study.grid.is_some() && study.spec.push_envelope.is_none() {
-                super::presets::write_presets(dir, study)?;
+                let presets = super::presets::preset_arms(study);
+                write_atomic(
+                    &dir.join(super::presets::PRESETS_FILE),
+                    &super::presets::presets_csv(&presets),
+                )?;
             }
             inside(dir, Path::new(RUNS_DIR), true).map(|_| ())
         };
@@ -420,5 +431,10 @@ fn read_study_file(dir: &Path) -> Result<Study, StudyError> {
             message: format!("the file {message}"),
         }
     })?;
-    Study::from_toml_str(&text, &label)
+    // The recorded designs, if any (a folder of an older version, or an unreadable file: they
+    // are designed again, and the fingerprint still checks the result).
+    let known = read_text_capped(&dir.join(DESIGNS_FILE), MAX_INPUT_BYTES, Links::Refuse)
+        .map(|text| TargetConverter::from_json(&text))
+        .unwrap_or_default();
+    Study::from_toml_str_with(&text, &label, known)
 }

@@ -16,7 +16,7 @@
 //! assert_eq!(labels, ["k2_d0.1", "k2_d0.316", "k2_d1", "k10_d0.1", "k10_d0.316", "k10_d1"]);
 //! ```
 
-use pacc_sim::scenario::{k2_for_payload, ArmImpedance, Scenario};
+use pacc_sim::scenario::{k2_for_payload, ArmImpedance, KeyError, Scenario};
 use serde::{Deserialize, Deserializer, Serialize};
 use std::collections::HashMap;
 use std::fmt;
@@ -370,14 +370,16 @@ pub fn label_number(v: f64) -> String {
     }
 }
 
-/// (key, message) of the first problem.
-type Problem = (String, String);
+/// The first problem: its key and message.
+type Problem = KeyError;
+
+/// The problem `message` at `key`.
+fn problem(key: String, message: String) -> Problem {
+    KeyError::new(key, message)
+}
 
 fn out_of_range(key: &str, v: f64, bounds: Bounds) -> Problem {
-    (
-        key.to_string(),
-        format!("value {v} is out of range, expected {bounds}"),
-    )
+    KeyError::new(key, format!("value {v} is out of range, expected {bounds}"))
 }
 
 impl Axis {
@@ -387,10 +389,10 @@ impl Axis {
         let values = match self {
             Axis::List(values) => {
                 if values.is_empty() {
-                    return Err((key.into(), "needs at least one value".into()));
+                    return Err(problem(key.into(), "needs at least one value".into()));
                 }
                 if values.len() > MAX_AXIS_VALUES {
-                    return Err((
+                    return Err(problem(
                         key.into(),
                         format!(
                             "has {} values, expected at most {MAX_AXIS_VALUES}",
@@ -403,7 +405,10 @@ impl Axis {
                         return Err(out_of_range(&format!("{key}[{i}]"), v, bounds));
                     }
                     if values[..i].contains(&v) {
-                        return Err((format!("{key}[{i}]"), format!("{v} is listed twice")));
+                        return Err(problem(
+                            format!("{key}[{i}]"),
+                            format!("{v} is listed twice"),
+                        ));
                     }
                 }
                 values.clone()
@@ -415,7 +420,7 @@ impl Axis {
                     }
                 }
                 if r.to <= r.from {
-                    return Err((
+                    return Err(problem(
                         format!("{key}.to"),
                         format!(
                             "value {} is out of range, expected above from = {}",
@@ -424,7 +429,7 @@ impl Axis {
                     ));
                 }
                 if !(2..=MAX_AXIS_VALUES as u32).contains(&r.n) {
-                    return Err((
+                    return Err(problem(
                         format!("{key}.n"),
                         format!(
                             "value {} is out of range, expected [2, {MAX_AXIS_VALUES}] (a \
@@ -434,7 +439,7 @@ impl Axis {
                     ));
                 }
                 if r.scale == AxisScale::Log && r.from <= 0.0 {
-                    return Err((
+                    return Err(problem(
                         format!("{key}.from"),
                         format!(
                             "value {} is out of range, expected above 0 with scale = \"log\"",
@@ -465,7 +470,7 @@ impl Axis {
                 .iter()
                 .find(|w| label_number(**w) == label_number(v))
             {
-                return Err((
+                return Err(problem(
                     key.into(),
                     format!(
                         "values {w} and {v} have the same label {:?} ({LABEL_DIGITS} significant \
@@ -485,18 +490,21 @@ impl ImpedanceGrid {
     pub fn from_spec(spec: &ImpedanceSpec) -> Result<ImpedanceGrid, Problem> {
         let key = |k: &str| format!("impedance.{k}");
         if spec.joints.is_empty() {
-            return Err((key("joints"), "needs at least one joint (1, 2, 3)".into()));
+            return Err(problem(
+                key("joints"),
+                "needs at least one joint (1, 2, 3)".into(),
+            ));
         }
         let mut joints = [false; 3];
         for (i, &j) in spec.joints.iter().enumerate() {
             if !(1..=3).contains(&j) {
-                return Err((
+                return Err(problem(
                     format!("impedance.joints[{i}]"),
                     format!("value {j} is out of range, expected 1, 2 or 3"),
                 ));
             }
             if joints[usize::from(j - 1)] {
-                return Err((
+                return Err(problem(
                     format!("impedance.joints[{i}]"),
                     format!("joint {j} is listed twice"),
                 ));
@@ -520,7 +528,7 @@ impl ImpedanceGrid {
         };
         let (explicit_keys, target_keys) = (given(&explicit), given(&target));
         if let (Some(e), Some(t)) = (explicit_keys.first(), target_keys.first()) {
-            return Err((
+            return Err(problem(
                 key(t),
                 format!(
                     "cannot be combined with `{e}`: give k_nm_per_rad and d_nms_per_rad, or \
@@ -535,7 +543,7 @@ impl ImpedanceGrid {
             )
         } else if !target_keys.is_empty() {
             if spec.frequency_hz.is_some() && spec.frequency_ratio.is_some() {
-                return Err((
+                return Err(problem(
                     key("frequency_ratio"),
                     "cannot be combined with `frequency_hz`: give one frequency axis".into(),
                 ));
@@ -552,7 +560,7 @@ impl ImpedanceGrid {
                 )
             }
         } else {
-            return Err((
+            return Err(problem(
                 "impedance".into(),
                 "needs two axes: k_nm_per_rad and d_nms_per_rad, or frequency_hz / \
                  frequency_ratio and damping_ratio"
@@ -569,7 +577,7 @@ impl ImpedanceGrid {
                     (GridKind::Impedance, _) | (_, 1) => keys[a],
                     _ => "frequency_hz or frequency_ratio",
                 };
-                return Err((
+                return Err(problem(
                     key(keys[a]),
                     format!(
                         "missing: the grid is the product of two axes, `{other}` needs \
@@ -581,7 +589,7 @@ impl ImpedanceGrid {
         }
         let k2_rule = match (joints[1], spec.k2_rule) {
             (true, Some(true)) => {
-                return Err((
+                return Err(problem(
                     key("k2_rule"),
                     "value true is not allowed: joint 2 is in `joints`, so the grid sets its \
                      stiffness; expected false (or leave it out)"
@@ -592,7 +600,7 @@ impl ImpedanceGrid {
             (false, rule) => rule.unwrap_or(true),
         };
         if spec.gravity_floor.is_some() && !kind.is_target() {
-            return Err((
+            return Err(problem(
                 key("gravity_floor"),
                 "applies to target axes only (frequency_hz, frequency_ratio); remove it".into(),
             ));
@@ -603,7 +611,7 @@ impl ImpedanceGrid {
             let name = format!("joint{}", j + 1);
             let Some(f) = fixed_spec[j] else {
                 if j == 1 && !joints[1] && !k2_rule {
-                    return Err((
+                    return Err(problem(
                         key("joint2.k_nm_per_rad"),
                         "missing: with k2_rule = false joint 2 needs its stiffness".into(),
                     ));
@@ -611,7 +619,7 @@ impl ImpedanceGrid {
                 continue;
             };
             if joints[j] {
-                return Err((
+                return Err(problem(
                     key(&name),
                     format!(
                         "joint {} is set by the grid (`joints`): remove this table",
@@ -625,7 +633,7 @@ impl ImpedanceGrid {
                     return Err(out_of_range(&k_key, k, K_RANGE));
                 }
                 if j == 1 && k2_rule {
-                    return Err((
+                    return Err(problem(
                         k_key,
                         "cannot be combined with k2_rule = true (the payload rule sets k2); \
                          set k2_rule = false"
@@ -633,7 +641,7 @@ impl ImpedanceGrid {
                     ));
                 }
             } else if j == 1 && !k2_rule {
-                return Err((
+                return Err(problem(
                     key("joint2.k_nm_per_rad"),
                     "missing: with k2_rule = false joint 2 needs its stiffness".into(),
                 ));
@@ -774,8 +782,8 @@ pub struct GridImpedance {
 /// The design of a set of target frequencies, for every damping ratio: for one frequency the
 /// springs (and so the equilibrium and the inertias) do not depend on the damping ratio, and each
 /// damper is proportional to it (`d = 2 zeta w I`).
-#[derive(Debug, Clone, Copy)]
-struct UnitDesign {
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub(crate) struct UnitDesign {
     k_nm_per_rad: [f64; 3],
     d_per_damping_ratio: [f64; 3],
     clamped: [bool; 3],
@@ -814,13 +822,46 @@ impl std::error::Error for TargetConversionError {
 
 /// Turns targets into springs and dampers with the arm's linear model
 /// ([`pacc_sim::arm_model::impedance_for_settings`]), remembering the designs made (a study
-/// converts the same frequencies for many damping ratios, gaits and controllers).
-#[derive(Debug, Default)]
+/// converts the same frequencies for many damping ratios, gaits and controllers). A study
+/// folder records them (`designs.json`), so that reading the folder again (a report, a
+/// resumed sweep, a merge) takes the recorded designs instead of building MuJoCo models.
+#[derive(Debug, Clone, Default)]
 pub struct TargetConverter {
     designs: HashMap<String, UnitDesign>,
 }
 
 impl TargetConverter {
+    /// A converter that knows the designs of a `designs.json` ([`TargetConverter::to_json`]);
+    /// a text that does not parse gives no designs (they are made again).
+    pub fn from_json(text: &str) -> Self {
+        let designs: Vec<(String, UnitDesign)> = serde_json::from_str(text).unwrap_or_default();
+        TargetConverter {
+            designs: designs.into_iter().collect(),
+        }
+    }
+
+    /// The designs made or known, as `designs.json` holds them (sorted by key); `None` when
+    /// there are none.
+    pub fn to_json(&self) -> Option<String> {
+        let mut designs: Vec<(&String, &UnitDesign)> = self.designs.iter().collect();
+        designs.sort_by(|a, b| a.0.cmp(b.0));
+        (!designs.is_empty())
+            .then(|| serde_json::to_string_pretty(&designs).expect("designs serialise") + "\n")
+    }
+
+    /// Whether converting `values` for `scenario` needs the scene (no design is known).
+    pub fn needs_scene(
+        &self,
+        scene: &Path,
+        scenario: &Scenario,
+        values: &[JointValue; 3],
+        floor: GravityFloor,
+    ) -> bool {
+        !self
+            .designs
+            .contains_key(&design_key(scene, scenario, values, floor))
+    }
+
     /// The springs and dampers of `values` for the scene and payload of `scenario` (whose arm
     /// impedance is where the design starts); targets' springs and dampers are rounded to
     /// [`STORED_DIGITS`] significant digits, explicit values kept as given.
@@ -831,24 +872,11 @@ impl TargetConverter {
         values: &[JointValue; 3],
         floor: GravityFloor,
     ) -> Result<GridImpedance, TargetConversionError> {
-        // Every target is designed at damping ratio 1; the dampers scale with the ratio.
-        let settings = values.map(|v| match v {
-            JointValue::Target { frequency_hz, .. } => JointValue::Target {
-                frequency_hz,
-                damping_ratio: 1.0,
-            },
-            explicit => explicit,
-        });
-        let key = format!(
-            "{} {} {:?} {settings:?} {floor:?}",
-            scene.display(),
-            scenario.payload_kg,
-            scenario.arm_impedance()
-        );
+        let key = design_key(scene, scenario, values, floor);
         let design = match self.designs.get(&key) {
             Some(d) => *d,
             None => {
-                let d = unit_design(scene, scenario, settings, floor)?;
+                let d = unit_design(scene, scenario, unit_settings(values), floor)?;
                 self.designs.insert(key, d);
                 d
             }
@@ -874,6 +902,35 @@ impl TargetConverter {
             clamped: design.clamped,
         })
     }
+}
+
+/// `values` with every target at damping ratio 1: each design is made there, and the dampers
+/// scale with the ratio.
+fn unit_settings(values: &[JointValue; 3]) -> [JointValue; 3] {
+    values.map(|v| match v {
+        JointValue::Target { frequency_hz, .. } => JointValue::Target {
+            frequency_hz,
+            damping_ratio: 1.0,
+        },
+        explicit => explicit,
+    })
+}
+
+/// The key of a design: the scene, the payload, the impedance the design starts from, the
+/// unit settings and the gravity floor.
+fn design_key(
+    scene: &Path,
+    scenario: &Scenario,
+    values: &[JointValue; 3],
+    floor: GravityFloor,
+) -> String {
+    format!(
+        "{} {} {:?} {:?} {floor:?}",
+        scene.display(),
+        scenario.payload_kg,
+        scenario.arm_impedance(),
+        unit_settings(values)
+    )
 }
 
 /// The design of `settings` (every target at damping ratio 1); a target below its joint's
@@ -930,7 +987,7 @@ mod tests {
 
     fn grid(text: &str) -> Result<ImpedanceGrid, Problem> {
         let spec: ImpedanceSpec =
-            toml::from_str(text).map_err(|e| (String::new(), e.to_string()))?;
+            toml::from_str(text).map_err(|e| KeyError::new("", e.to_string()))?;
         ImpedanceGrid::from_spec(&spec)
     }
 
@@ -1021,7 +1078,7 @@ mod tests {
             ("joints = [2]\nk2_rule = true\nk_nm_per_rad = [1]\nd_nms_per_rad = [1]\n", "impedance.k2_rule", "joint 2 is in `joints`"),
         ];
         for (text, key, message) in cases {
-            let (k, m) = grid(text).unwrap_err();
+            let KeyError { key: k, message: m } = grid(text).unwrap_err();
             assert_eq!(k, key, "{text}: {m}");
             assert!(m.contains(message), "{text}: {m}");
         }
@@ -1032,11 +1089,13 @@ mod tests {
             ("joints = [3]\nk_nm_per_rad = [1]\nd_nms_per_rad = [1]\njoint1 = { d_nms_per_rad = 300 }\n", "impedance.joint1.d_nms_per_rad", "value 300 is out of range, expected [0, 100]"),
             ("", "impedance", "needs two axes"),
         ] {
-            let (k, m) = grid(text).unwrap_err();
+            let KeyError { key: k, message: m } = grid(text).unwrap_err();
             assert_eq!(k, key, "{text}: {m}");
             assert!(m.contains(message), "{text}: {m}");
         }
-        let (_, m) = grid("k_nm_per_rad = 5\nd_nms_per_rad = [1]\n").unwrap_err();
+        let m = grid("k_nm_per_rad = 5\nd_nms_per_rad = [1]\n")
+            .unwrap_err()
+            .message;
         assert!(m.contains("a list of numbers or a range"), "{m}");
     }
 }

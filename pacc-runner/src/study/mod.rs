@@ -27,6 +27,7 @@
 //! assert_eq!(mine, 6);
 //! ```
 
+pub mod csv;
 pub mod envelope;
 pub mod error;
 pub mod folder;

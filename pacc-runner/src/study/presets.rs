@@ -17,9 +17,8 @@
 //! without total stiffness); both empty, and `linearisation_error` saying why, when the arm
 //! could not be linearised. Numbers are written in full (they read back exactly).
 
-use super::error::StudyError;
+use super::csv::{field, read_field};
 use super::spec::Study;
-use super::tables::{field, read_field};
 use pacc_sim::output::read::{read_text_capped, Links, ReadError};
 use pacc_sim::scenario::{printable, ArmImpedance, ArmPreset, ArmSpec, Scenario};
 use std::fmt;
@@ -150,11 +149,6 @@ pub fn presets_csv(arms: &[PresetArm]) -> String {
         }
     }
     out
-}
-
-/// Writes `presets.csv` into `dir` for `study` (see the module docs).
-pub fn write_presets(dir: &Path, study: &Study) -> Result<(), StudyError> {
-    super::folder::write_atomic(&dir.join(PRESETS_FILE), &presets_csv(&preset_arms(study)))
 }
 
 /// Why `presets.csv` cannot be used.

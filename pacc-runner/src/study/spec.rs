@@ -26,6 +26,7 @@ use super::grid::{
     D_RANGE, K_RANGE,
 };
 use pacc_sim::episode::resolve_scene;
+use pacc_sim::events::MAX_PUSH_N;
 use pacc_sim::scenario::{
     check_name, describe_toml_error, read_input_file, ArmPreset, GaitName, KeyError, Scenario,
 };
@@ -86,7 +87,7 @@ pub struct StudySpec {
     /// Makes the study a push-recovery envelope ([`super::envelope`]): each condition is
     /// pushed in several directions, the largest survived force found by bisection.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub push_envelope: Option<super::envelope::PushEnvelopeSpec>,
+    pub push_envelope: Option<PushEnvelopeSpec>,
 }
 
 /// A `controllers` table without a string `name`.
@@ -253,6 +254,8 @@ pub struct Study {
     pub grid: Option<ImpedanceGrid>,
     runs: Vec<StudyRun>,
     conditions: Vec<Condition>,
+    /// The target axes' designs the expansion used (`designs.json` of a study folder).
+    designs: TargetConverter,
 }
 
 /// The seed of the run `name` in a study with `base_seed`: FNV-1a over both, mixed with
@@ -291,6 +294,16 @@ impl Study {
 
     /// Parses, validates and expands study text; `label` names it in errors.
     pub fn from_toml_str(text: &str, label: &str) -> Result<Study, StudyError> {
+        Study::from_toml_str_with(text, label, TargetConverter::default())
+    }
+
+    /// [`Study::from_toml_str`] with the target designs `known` already (those a study folder
+    /// recorded): a target axis they cover is converted without the scene.
+    pub fn from_toml_str_with(
+        text: &str,
+        label: &str,
+        known: TargetConverter,
+    ) -> Result<Study, StudyError> {
         let err = |key: &str, message: String| StudyError::File {
             file: label.to_string(),
             key: key.to_string(),
@@ -300,14 +313,15 @@ impl Study {
             let KeyError { key, message } = describe_toml_error(text, &e, |_, _| None);
             err(&key, message)
         })?;
-        validate(&spec).map_err(|(key, message)| err(&key, message))?;
+        validate(&spec).map_err(|KeyError { key, message }| err(&key, message))?;
         let grid = spec
             .impedance
             .as_ref()
             .map(ImpedanceGrid::from_spec)
             .transpose()
-            .map_err(|(key, message)| err(&key, message))?;
-        let levels = controller_levels(&spec).map_err(|(key, message)| err(&key, message))?;
+            .map_err(|KeyError { key, message }| err(&key, message))?;
+        let levels =
+            controller_levels(&spec).map_err(|KeyError { key, message }| err(&key, message))?;
         check_size(&spec, grid.as_ref(), levels.len()).map_err(|e| err("", e.to_string()))?;
         let mut arm_levels: Vec<ArmLevel> = spec
             .arm_presets()
@@ -320,13 +334,13 @@ impl Study {
         let mut runs = Vec::new();
         let mut conditions = Vec::new();
         let in_name = levels.len() > 1;
-        let mut converter = TargetConverter::default();
+        let mut converter = known;
         for gait in &spec.gaits {
             for &payload_kg in &spec.payloads_kg {
                 for arm in &arm_levels {
                     for (controller, table) in &levels {
                         let mut condition = Condition {
-                            gait: gait.clone(),
+                            gait: *gait,
                             payload_kg,
                             arm: arm.clone(),
                             k_nm_per_rad: [0.0; 3],
@@ -350,7 +364,7 @@ impl Study {
                             (ArmLevel::Grid(point), Some(g)) => {
                                 let r =
                                     grid_impedance(g, point, &probe, &condition, &mut converter)
-                                        .map_err(|(key, message)| err(&key, message))?;
+                                        .map_err(|KeyError { key, message }| err(&key, message))?;
                                 condition.clamped_joints = r.clamped;
                                 r.impedance
                             }
@@ -361,7 +375,8 @@ impl Study {
                         for repetition in 0..spec.repetitions {
                             let scenario = expand_one(&spec, &condition, table, repetition, label)?;
                             if controller.is_none() {
-                                condition.controller = scenario.controller.profile.clone();
+                                condition.controller =
+                                    scenario.controller.profile.name().to_string();
                             }
                             runs.push(StudyRun {
                                 condition: condition.clone(),
@@ -380,7 +395,13 @@ impl Study {
             grid,
             runs,
             conditions,
+            designs: converter,
         })
+    }
+
+    /// The target axes' designs as a study folder records them (`None`: the study has none).
+    pub fn designs_json(&self) -> Option<String> {
+        self.designs.to_json()
     }
 
     /// Every run, in matrix order: gait, payload, arm (presets, then the grid's points),
@@ -484,10 +505,108 @@ fn check_size(
     Ok(())
 }
 
-/// Checks the matrix keys; returns (key, message) for the first problem.
-fn validate(spec: &StudySpec) -> Result<(), (String, String)> {
-    let bad = |key: String, message: String| Err((key, message));
-    check_name(&spec.name).map_err(|e| ("name".to_string(), e.to_string()))?;
+/// The `[push_envelope]` table of a study file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PushEnvelopeSpec {
+    /// Push directions, evenly spaced in the horizontal plane, in [4, 72] (8).
+    #[serde(default = "default_directions")]
+    pub directions: u32,
+    /// When the push starts, s, in [transient_s, duration_s).
+    pub start_s: f64,
+    /// How long it lasts, s, in (0, 2].
+    pub duration_s: f64,
+    /// Largest force tried, N, in (0, 1000].
+    pub max_force_n: f64,
+    /// Width of the final bisection interval, N, in (0, max_force_n].
+    pub resolution_n: f64,
+    /// Window after the push measured in each probe's summary, s (5); the run must last it.
+    #[serde(default = "default_after")]
+    pub after_s: f64,
+}
+
+fn default_directions() -> u32 {
+    8
+}
+fn default_after() -> f64 {
+    pacc_sim::events::DEFAULT_AFTER_S
+}
+
+impl PushEnvelopeSpec {
+    /// Checks the table against the study's run length; the error names the first key out of
+    /// range.
+    pub fn validate(&self, duration_s: f64, transient_s: f64) -> Result<(), KeyError> {
+        let bad = |k: &str, v: f64, allowed: String| {
+            Err(KeyError::new(
+                format!("push_envelope.{k}"),
+                format!("value {v} is out of range, expected {allowed}"),
+            ))
+        };
+        if !(4..=72).contains(&self.directions) {
+            return bad("directions", self.directions as f64, "[4, 72]".into());
+        }
+        if !(self.start_s.is_finite() && self.start_s >= transient_s && self.start_s < duration_s) {
+            return bad(
+                "start_s",
+                self.start_s,
+                format!("[transient_s = {transient_s}, duration_s = {duration_s})"),
+            );
+        }
+        if !(self.duration_s.is_finite() && self.duration_s > 0.0 && self.duration_s <= 2.0) {
+            return bad("duration_s", self.duration_s, "(0, 2]".into());
+        }
+        if !(self.max_force_n.is_finite()
+            && self.max_force_n > 0.0
+            && self.max_force_n <= MAX_PUSH_N)
+        {
+            return bad(
+                "max_force_n",
+                self.max_force_n,
+                format!("(0, {MAX_PUSH_N}]"),
+            );
+        }
+        if !(self.resolution_n.is_finite()
+            && self.resolution_n > 0.0
+            && self.resolution_n <= self.max_force_n)
+        {
+            return bad(
+                "resolution_n",
+                self.resolution_n,
+                format!("(0, max_force_n = {}]", self.max_force_n),
+            );
+        }
+        let end_s = self.start_s + self.duration_s + self.after_s;
+        if !(self.after_s.is_finite() && self.after_s > 0.0 && end_s <= duration_s + 1e-9) {
+            return bad(
+                "after_s",
+                self.after_s,
+                format!(
+                    "(0, {}] (the push and its window must end within duration_s = {duration_s})",
+                    duration_s - self.start_s - self.duration_s
+                ),
+            );
+        }
+        Ok(())
+    }
+
+    /// Direction `k`, degrees counter-clockwise from +x.
+    pub fn direction_deg(&self, k: u32) -> f64 {
+        360.0 * k as f64 / self.directions as f64
+    }
+
+    /// Probes of one bisection at most: the maximum, then halvings down to the resolution.
+    pub fn max_probes(&self) -> u32 {
+        1 + (self.max_force_n / self.resolution_n)
+            .log2()
+            .ceil()
+            .max(0.0) as u32
+    }
+}
+
+/// Checks the matrix keys; the error names the first key with a problem.
+fn validate(spec: &StudySpec) -> Result<(), KeyError> {
+    let bad = |key: String, message: String| Err(KeyError::new(key, message));
+    check_name(&spec.name).map_err(|e| KeyError::new("name", e.to_string()))?;
     if spec.gaits.is_empty() {
         return bad("gaits".into(), "needs at least one gait".into());
     }
@@ -618,13 +737,18 @@ fn validate(spec: &StudySpec) -> Result<(), (String, String)> {
     Ok(())
 }
 
+/// The problem `message` at `key`.
+fn key_error(key: String, message: String) -> KeyError {
+    KeyError::new(key, message)
+}
+
 /// A level of the controller factor: its label (none: the base's profile) and its
 /// `[controller]` keys.
 type ControllerLevel = (Option<String>, toml::Table);
 
 /// The levels of the controller factor: (label, `[controller]` keys merged over the base's).
 /// A study without `controllers` has one level without a label (taken from the base's profile).
-fn controller_levels(spec: &StudySpec) -> Result<Vec<ControllerLevel>, (String, String)> {
+fn controller_levels(spec: &StudySpec) -> Result<Vec<ControllerLevel>, KeyError> {
     if spec.controllers.is_empty() {
         return Ok(vec![(None, toml::Table::new())]);
     }
@@ -633,13 +757,13 @@ fn controller_levels(spec: &StudySpec) -> Result<Vec<ControllerLevel>, (String, 
         let key = format!("controllers[{i}]");
         let (name, table) = entry
             .label_and_table()
-            .map_err(|e| (key.clone(), e.to_string()))?;
+            .map_err(|e| KeyError::new(key.clone(), e.to_string()))?;
         if name.is_empty()
             || !name
                 .chars()
                 .all(|c| c.is_ascii_alphanumeric() || "-.".contains(c))
         {
-            return Err((
+            return Err(key_error(
                 key,
                 format!("label {name:?} is not allowed, expected letters, digits, `-`, `.`"),
             ));
@@ -648,7 +772,7 @@ fn controller_levels(spec: &StudySpec) -> Result<Vec<ControllerLevel>, (String, 
             .iter()
             .any(|(l, _)| l.as_deref() == Some(name.as_str()))
         {
-            return Err((key, format!("label {name:?} is listed twice")));
+            return Err(key_error(key, format!("label {name:?} is listed twice")));
         }
         levels.push((Some(name), table));
     }
@@ -754,7 +878,7 @@ fn expand_one(
 pub(crate) fn stride_frequency_hz(scenario: &Scenario) -> f64 {
     scenario
         .controller
-        .resolved(scenario.gait.as_str(), scenario.control_tick_s())
+        .resolved(scenario.gait, scenario.control_tick_s())
         .ok()
         .and_then(|c| c.gait.frequency_hz)
         .expect("a validated scenario resolves its gait's frequency")
@@ -769,7 +893,7 @@ fn grid_impedance(
     scenario: &Scenario,
     condition: &Condition,
     converter: &mut TargetConverter,
-) -> Result<GridImpedance, (String, String)> {
+) -> Result<GridImpedance, KeyError> {
     let values = grid.joint_values(point, condition.payload_kg, condition.stride_frequency_hz);
     let keys = grid.kind.keys();
     let at = format!(
@@ -784,8 +908,10 @@ fn grid_impedance(
         },
         None => {
             let scene = resolve_scene(&scenario.sim.scene);
-            if !scene.exists() {
-                return Err((
+            if !scene.exists()
+                && converter.needs_scene(&scene, scenario, &values, grid.gravity_floor)
+            {
+                return Err(key_error(
                     "base.sim.scene".into(),
                     format!(
                         "file {} not found (target axes are converted with the scene)",
@@ -795,7 +921,7 @@ fn grid_impedance(
             }
             converter
                 .convert(&scene, scenario, &values, grid.gravity_floor)
-                .map_err(|why| (axis_key.clone(), format!("{at}: {why}")))?
+                .map_err(|why| KeyError::new(axis_key.clone(), format!("{at}: {why}")))?
         }
     };
     let imp = result.impedance;
@@ -805,7 +931,7 @@ fn grid_impedance(
             ("d", imp.d_nms_per_rad[j], D_RANGE, "N m s/rad"),
         ] {
             if !bounds.contains(v) {
-                return Err((
+                return Err(key_error(
                     axis_key,
                     format!(
                         "{at} gives {name}{} = {v} {unit}, out of range, expected {bounds}; \

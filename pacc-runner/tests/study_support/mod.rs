@@ -151,10 +151,10 @@ pub fn fake_summary(
         mpc_solves: 10,
         mpc_failures: 0,
         software: "test".into(),
-        controller_profile: scenario.controller.profile.clone(),
+        controller_profile: scenario.controller.profile.name().to_string(),
         controller_config: scenario
             .controller
-            .resolved(scenario.gait.as_str(), scenario.control_tick_s())
+            .resolved(scenario.gait, scenario.control_tick_s())
             .unwrap(),
         output_error: None,
         scenario: scenario.clone(),

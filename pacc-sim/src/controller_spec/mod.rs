@@ -1,16 +1,22 @@
 //! The `[controller]` table of a scenario: a named profile plus overrides of any setting.
 //!
-//! Every key is optional; a key that is given replaces the profile's value. After the run, the
+//! Every key is optional; a key that is given replaces the profile's value. A key `table.key`
+//! sets the controller setting of the same name: the field `key` of the table's own struct in
+//! [`ControllerConfig`] (`swing.kp_n_per_m` is `swing_gains.kp_n_per_m`, `footholds.feedback_clip_m`
+//! is `footholds.feedback_clip_m`), or the field `table_key` where the setting sits in a flat
+//! struct (`swing.height_m` is `swing_height_m`, `arm_wrench.enabled` is `arm_wrench_enabled`,
+//! `support.margin_m` is `mpc.support_margin_m`). After the run, the
 //! summary records the profile and the table *resolved* ([`ControllerSpec::resolved`]): every
 //! key filled with the value the controller ran with, so a run's configuration is complete in
 //! its summary and can be pasted back into a scenario.
 //!
 //! ```
 //! use pacc_sim::controller_spec::ControllerSpec;
+//! use pacc_sim::scenario::GaitName;
 //! let spec: ControllerSpec = toml::from_str(
 //!     "profile = \"pacc\"\n[support]\nmargin_m = 0.04\n",
 //! ).unwrap();
-//! let (config, resolved) = spec.build("cdc", 0.002).unwrap();
+//! let (config, resolved) = spec.build(GaitName::Cdc, 0.002).unwrap();
 //! assert_eq!(config.mpc.support_margin_m, Some(0.04));
 //! assert_eq!(resolved.mpc.horizon_steps, Some(20));
 //! assert_eq!(resolved.mpc_rate_hz, Some(100.0));
@@ -18,23 +24,26 @@
 
 mod settings;
 
-use pacc_gait::GaitParams;
-use pacc_mpc::mpc::{QpBackend, SupportZmp, MAX_HORIZON_STEPS, MAX_SUPPORT_MARGIN_M};
+use pacc_gait::{GaitName, GaitParams};
+use pacc_mpc::mpc::{
+    QpBackend, SupportPhases, SupportZmp, MAX_HORIZON_STEPS, MAX_SUPPORT_MARGIN_M,
+};
 use pacc_mpc::MAX_PAYLOAD_OFFSET_KG;
-use pacc_mpc::{ControllerConfig, ControllerProfile};
+use pacc_mpc::{ControllerConfig, ControllerProfile, FootholdCentre};
 use serde::{Deserialize, Serialize};
 
-pub use crate::scenario::KeyError;
+pub use crate::keys::Allowed;
+pub use crate::keys::KeyError;
 use settings::settings_tables;
-pub use settings::{settings_markdown, Allowed, IntoField, SettingInfo, SettingValue};
+pub use settings::{settings_markdown, IntoField, SettingInfo, SettingValue};
 
 /// `[controller]`: profile, rates and overrides.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ControllerSpec {
-    /// `pacc` (the study's controller, default) or `robust`.
-    #[serde(default = "default_profile")]
-    pub profile: String,
+    /// The named settings the other keys override (`pacc`, the study's controller, by default).
+    #[serde(default)]
+    pub profile: ControllerProfile,
     /// The controller runs every this many physics steps, in [1, 10].
     #[serde(default = "one")]
     pub control_every_n_steps: u32,
@@ -71,9 +80,6 @@ pub struct ControllerSpec {
     pub velocity_integral: VelocityIntegralSpec,
 }
 
-fn default_profile() -> String {
-    ControllerProfile::Pacc.name().to_string()
-}
 fn one() -> u32 {
     1
 }
@@ -81,7 +87,7 @@ fn one() -> u32 {
 impl Default for ControllerSpec {
     fn default() -> Self {
         ControllerSpec {
-            profile: default_profile(),
+            profile: ControllerProfile::default(),
             control_every_n_steps: 1,
             mpc_rate_hz: None,
             torque_limit_ratio: None,
@@ -110,26 +116,6 @@ pub enum SupportMode {
     Dynamic,
 }
 
-/// In which phases the support constraint acts.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum SupportPhaseName {
-    /// Three planned contacts.
-    ThreeFeet,
-    /// Three or four planned contacts.
-    ThreeOrFourFeet,
-}
-
-/// Centre of the foothold pattern.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum FootholdCentreName {
-    /// Under the hips of the trunk.
-    Trunk,
-    /// Around the CoM of robot and estimated payload.
-    LoadedCom,
-}
-
 settings_tables! {
     /// `[controller.mpc]`: prediction and solver.
     mpc: MpcSpec {
@@ -137,42 +123,42 @@ settings_tables! {
         horizon_steps: u32 = Allowed::Closed(1.0, MAX_HORIZON_STEPS as f64)
             => |c| c.mpc.horizon_steps;
         /// Duration of one prediction step, s.
-        step_s: f64 = Allowed::Closed(0.005, 0.2) => |c| c.mpc.dt_s;
+        step_s: f64 = Allowed::Closed(0.005, 0.2) => |c| c.mpc.step_s;
         /// Also solve at every lift-off and touchdown.
         solve_on_contact_change: bool = Allowed::Any("bool") => |c| c.solve_on_contact_change;
         /// QP gap and feasibility tolerance.
-        tolerance: f64 = Allowed::Closed(1e-9, 1e-2) => |c| c.mpc.tol;
+        tolerance: f64 = Allowed::Closed(1e-9, 1e-2) => |c| c.mpc.tolerance;
         /// QP iteration limit (reaching it keeps the previous plan, counted).
-        max_iterations: u32 = Allowed::Closed(1.0, 500.0) => |c| c.mpc.max_iter;
+        max_iterations: u32 = Allowed::Closed(1.0, 500.0) => |c| c.mpc.max_iterations;
         /// QP solver: the stage-wise Riccati interior point, or Clarabel (the reference); the
         /// same answers (docs/benchmarks.md).
-        backend: String = Allowed::Any("`riccati`, `clarabel`");
+        backend: QpBackend = Allowed::Any("`riccati`, `clarabel`") => |c| c.mpc.backend;
     }
     /// `[controller.weights]`: diagonal MPC cost weights.
     weights: WeightsSpec {
         /// CoM position x, y, z, 1/m^2.
         position_per_m2: [f64; 3], with "crate::fixed_array" = Allowed::Closed(0.0, 1e6)
-            => |c| c.mpc.weights.pos;
+            => |c| c.mpc.weights.position_per_m2;
         /// CoM velocity, s^2/m^2.
         velocity_s2_per_m2: [f64; 3], with "crate::fixed_array" = Allowed::Closed(0.0, 1e6)
-            => |c| c.mpc.weights.vel;
+            => |c| c.mpc.weights.velocity_s2_per_m2;
         /// Roll, pitch, yaw, 1/rad^2.
         attitude_per_rad2: [f64; 3], with "crate::fixed_array" = Allowed::Closed(0.0, 1e6)
-            => |c| c.mpc.weights.rpy;
+            => |c| c.mpc.weights.attitude_per_rad2;
         /// Angular velocity, s^2/rad^2.
         angular_velocity_s2_per_rad2: [f64; 3], with "crate::fixed_array"
-            = Allowed::Closed(0.0, 1e6) => |c| c.mpc.weights.angvel;
+            = Allowed::Closed(0.0, 1e6) => |c| c.mpc.weights.angular_velocity_s2_per_rad2;
         /// Ground force deviation from the static share, 1/N^2.
-        force_per_n2: f64 = Allowed::AboveUpTo(0.0, 1.0) => |c| c.mpc.weights.force;
+        force_per_n2: f64 = Allowed::AboveUpTo(0.0, 1.0) => |c| c.mpc.weights.force_per_n2;
     }
     /// `[controller.forces]`: friction and normal-force limits of a stance foot.
     forces: ForcesSpec {
         /// Friction pyramid |f_x|, |f_y| <= mu f_z.
-        friction_coefficient: f64 = Allowed::AboveUpTo(0.0, 2.0) => |c| c.mpc.mu;
+        friction_coefficient: f64 = Allowed::AboveUpTo(0.0, 2.0) => |c| c.mpc.friction_coefficient;
         /// Smallest normal force of a stance foot, N.
-        min_normal_n: f64 = Allowed::FromBelow(0.0, 1000.0) => |c| c.mpc.f_min_n;
+        min_normal_n: f64 = Allowed::FromBelow(0.0, 1000.0) => |c| c.mpc.min_normal_n;
         /// Largest normal force of a stance foot, N (above `min_normal_n`).
-        max_normal_n: f64 = Allowed::AboveUpTo(0.0, 5000.0) => |c| c.mpc.f_max_n;
+        max_normal_n: f64 = Allowed::AboveUpTo(0.0, 5000.0) => |c| c.mpc.max_normal_n;
     }
     /// `[controller.support]`: the MPC's soft ZMP-in-support-polygon constraint.
     support: SupportSpec {
@@ -182,18 +168,18 @@ settings_tables! {
         /// Distance kept from the polygon's edges, m.
         margin_m: f64 = Allowed::Closed(0.0, MAX_SUPPORT_MARGIN_M);
         /// Linear cost of a violation, per metre and step.
-        slack_cost_per_m: f64 = Allowed::AboveUpTo(0.0, 1e7) => |c| c.mpc.support_slack_weight;
+        slack_cost_per_m: f64 = Allowed::AboveUpTo(0.0, 1e7) => |c| c.mpc.support_slack_cost_per_m;
         /// Quadratic cost of a violation, per m^2 and step.
         slack_quadratic_cost_per_m2: f64 = Allowed::Closed(0.0, 1e9)
-            => |c| c.mpc.support_slack_quadratic_weight;
+            => |c| c.mpc.support_slack_quadratic_cost_per_m2;
         /// Which planned support phases are constrained.
-        phases: SupportPhaseName = Allowed::Any("`three_feet`, `three_or_four_feet`")
+        phases: SupportPhases = Allowed::Any("`three_feet`, `three_or_four_feet`")
             => |c| c.mpc.support_phases;
     }
     /// `[controller.footholds]`: the Raibert-style foothold rule.
     footholds: FootholdsSpec {
         /// Foothold pattern under the hips, or around the CoM of robot and estimated payload.
-        centre: FootholdCentreName = Allowed::Any("`trunk`, `loaded_com`") => |c| c.foothold_centre;
+        centre: FootholdCentre = Allowed::Any("`trunk`, `loaded_com`") => |c| c.foothold_centre;
         /// Touchdown outboard of the hip joint, m.
         lateral_offset_m: f64 = Allowed::Closed(0.0, 0.3) => |c| c.footholds.lateral_offset_m;
         /// Gain on half a stance of commanded velocity.
@@ -201,7 +187,7 @@ settings_tables! {
         /// Gain on the capture-point velocity feedback.
         feedback_gain: f64 = Allowed::Closed(0.0, 5.0) => |c| c.footholds.feedback_gain;
         /// Clip of that term per axis, m.
-        feedback_clip_m: f64 = Allowed::Closed(0.0, 0.5) => |c| c.footholds.feedback_term_clip_m;
+        feedback_clip_m: f64 = Allowed::Closed(0.0, 0.5) => |c| c.footholds.feedback_clip_m;
     }
     /// `[controller.swing]`: swing curves and the swing legs' Cartesian control.
     swing: SwingSpec {
@@ -211,15 +197,15 @@ settings_tables! {
         touchdown_depth_m: f64 = Allowed::FromBelow(0.0, 0.1) => |c| c.swing_touchdown_depth_m;
         /// Swing Cartesian stiffness x, y, z (body frame), N/m.
         kp_n_per_m: [f64; 3], with "crate::fixed_array" = Allowed::Closed(0.0, 1e5)
-            => |c| c.swing_gains.kp_npm;
+            => |c| c.swing_gains.kp_n_per_m;
         /// Swing Cartesian damping, N s/m.
         kd_ns_per_m: [f64; 3], with "crate::fixed_array" = Allowed::Closed(0.0, 1e4)
-            => |c| c.swing_gains.kd_nspm;
+            => |c| c.swing_gains.kd_ns_per_m;
         /// Lumped leg mass of the swing feed-forward, kg.
         feedforward_mass_kg: f64 = Allowed::Closed(0.0, 10.0)
             => |c| c.swing_gains.feedforward_mass_kg;
         /// Touchdown re-planned until this fraction of the swing.
-        retarget_until_phase: f64 = Allowed::Closed(0.0, 1.0) => |c| c.retarget_until_swing_phase;
+        retarget_until_phase: f64 = Allowed::Closed(0.0, 1.0) => |c| c.swing_retarget_until_phase;
     }
     /// `[controller.gait]`: timing of the scenario's gait.
     gait: GaitSpec {
@@ -234,17 +220,17 @@ settings_tables! {
     /// `[controller.arm_wrench]`: the arm's force estimate in the MPC.
     arm_wrench: ArmWrenchSpec {
         /// Give the arm's hook-force estimate to the MPC.
-        enabled: bool = Allowed::Any("bool") => |c| c.use_arm_wrench;
+        enabled: bool = Allowed::Any("bool") => |c| c.arm_wrench_enabled;
         /// Low-pass on that estimate, s (0: off).
         filter_time_constant_s: f64 = Allowed::Closed(0.0, 1.0)
-            => |c| c.wrench_filter_time_constant_s;
+            => |c| c.arm_wrench_filter_time_constant_s;
         /// Payload error the controller believes, kg (+: heavier than it is; the run's true
         /// payload is unchanged).
         // Left out of the scenario's JSON when unset: scenarios (and the fingerprints of
         // study folders) written before the key existed stay the same.
         payload_offset_kg [skip_serializing_if = "Option::is_none"]: f64
             = Allowed::Closed(-MAX_PAYLOAD_OFFSET_KG, MAX_PAYLOAD_OFFSET_KG)
-            => |c| c.payload_offset_kg;
+            => |c| c.arm_wrench_payload_offset_kg;
     }
     /// `[controller.velocity_integral]`: integral correction of the velocity reference.
     velocity_integral: VelocityIntegralSpec {
@@ -286,30 +272,15 @@ fn check(key: &str, v: f64, allowed: Allowed) -> Result<f64, KeyError> {
 }
 
 impl ControllerSpec {
-    /// The profile named by `profile`, or an error naming the key.
-    pub fn profile(&self) -> Result<ControllerProfile, KeyError> {
-        ControllerProfile::from_name(&self.profile).ok_or_else(|| {
-            let names: Vec<&str> = ControllerProfile::ALL.iter().map(|p| p.name()).collect();
-            KeyError::new(
-                "profile",
-                format!(
-                    "unknown profile {:?}, expected one of {}",
-                    self.profile,
-                    names.join(", ")
-                ),
-            )
-        })
-    }
-
-    /// The controller configuration for `gait` (a gait name) at a control tick of `tick_s`,
-    /// and this table resolved (every key set to the value used). Errors name the key below
-    /// `controller` and its allowed range.
+    /// The controller configuration for `gait` at a control tick of `tick_s`, and this table
+    /// resolved (every key set to the value used). Errors name the key below `controller` and
+    /// its allowed range.
     pub fn build(
         &self,
-        gait: &str,
+        gait: GaitName,
         tick_s: f64,
     ) -> Result<(ControllerConfig, ControllerSpec), KeyError> {
-        let profile = self.profile()?;
+        let profile = self.profile;
         let mut c = profile.config();
         u32::check(
             self.control_every_n_steps,
@@ -330,24 +301,12 @@ impl ControllerSpec {
         self.apply_tables(&mut c)?;
 
         // The keys that interact with others.
-        if let Some(v) = &self.mpc.backend {
-            c.mpc.backend = QpBackend::from_name(v).map_err(|_| {
-                let names: Vec<&str> = QpBackend::ALL.iter().map(|b| b.name()).collect();
-                KeyError::new(
-                    "mpc.backend",
-                    format!(
-                        "unknown backend {v:?}, expected one of {}",
-                        names.join(", ")
-                    ),
-                )
-            })?;
-        }
-        if c.mpc.f_max_n <= c.mpc.f_min_n {
+        if c.mpc.max_normal_n <= c.mpc.min_normal_n {
             return Err(KeyError::new(
                 "forces.max_normal_n",
                 format!(
                     "value {} must be above forces.min_normal_n = {}",
-                    c.mpc.f_max_n, c.mpc.f_min_n
+                    c.mpc.max_normal_n, c.mpc.min_normal_n
                 ),
             ));
         }
@@ -374,7 +333,7 @@ impl ControllerSpec {
                         format!(
                             "the {} profile has no support constraint: set support.mode = \
                              \"static\" or \"dynamic\" with it",
-                            self.profile
+                            self.profile.name()
                         ),
                     ));
                 }
@@ -394,10 +353,12 @@ impl ControllerSpec {
     }
 
     /// The gait of the scenario with the table's timing overrides (already range-checked).
-    fn gait_params(&self, profile: ControllerProfile, gait: &str) -> Result<GaitParams, KeyError> {
-        let named =
-            GaitParams::from_name(gait).map_err(|e| KeyError::new("gait", e.to_string()))?;
-        let named = profile.gait(named);
+    fn gait_params(
+        &self,
+        profile: ControllerProfile,
+        gait: GaitName,
+    ) -> Result<GaitParams, KeyError> {
+        let named = profile.gait(gait.params());
         let g = &self.gait;
         GaitParams::new(
             named.name(),
@@ -427,7 +388,7 @@ impl ControllerSpec {
     /// This table with every key set from `c`, the configuration it produced.
     fn resolve_from(&self, c: &ControllerConfig, rate_hz: f64) -> ControllerSpec {
         let mut r = ControllerSpec {
-            profile: self.profile.clone(),
+            profile: self.profile,
             control_every_n_steps: self.control_every_n_steps,
             mpc_rate_hz: Some(rate_hz),
             torque_limit_ratio: Some(c.torque_limit_ratio),
@@ -435,7 +396,6 @@ impl ControllerSpec {
         };
         r.resolve_tables(c);
         let mpc = &c.mpc;
-        r.mpc.backend = Some(mpc.backend.name().to_string());
         r.support.mode = Some(match (mpc.support_margin_m, mpc.support_zmp) {
             (None, _) => SupportMode::Off,
             (Some(_), SupportZmp::Static) => SupportMode::Static,
@@ -452,7 +412,7 @@ impl ControllerSpec {
 
     /// [`ControllerSpec::build`]'s resolved table alone (tools and tests; an episode records
     /// the one it built its controller from).
-    pub fn resolved(&self, gait: &str, tick_s: f64) -> Result<ControllerSpec, KeyError> {
+    pub fn resolved(&self, gait: GaitName, tick_s: f64) -> Result<ControllerSpec, KeyError> {
         self.build(gait, tick_s).map(|(_, r)| r)
     }
 }
@@ -473,14 +433,14 @@ mod tests {
 
     #[test]
     fn profiles_resolve_to_their_settings() {
-        let (pacc, r) = spec("").build("bdc", 0.002).unwrap();
+        let (pacc, r) = spec("").build(GaitName::Bdc, 0.002).unwrap();
         assert_eq!(pacc, ControllerProfile::Pacc.config());
         assert_eq!(
             (pacc.gait.frequency_hz(), pacc.gait.duty_factor()),
             (0.4, 0.78)
         );
         let (upstream, _) = spec("profile = \"pacc_upstream\"")
-            .build("bdc", 0.002)
+            .build(GaitName::Bdc, 0.002)
             .unwrap();
         assert_eq!(upstream, {
             let mut c = ControllerConfig::pacc_upstream();
@@ -491,7 +451,9 @@ mod tests {
         assert_eq!(pacc.swing_height_m, 0.07);
         assert_eq!(r.mpc_rate_hz, Some(100.0));
         assert_eq!(r.support.mode, Some(SupportMode::Dynamic));
-        let (robust, r) = spec("profile = \"robust\"").build("bdc", 0.002).unwrap();
+        let (robust, r) = spec("profile = \"robust\"")
+            .build(GaitName::Bdc, 0.002)
+            .unwrap();
         assert_eq!(robust, ControllerConfig::robust());
         assert_eq!(r.mpc_rate_hz, Some(50.0));
         assert_eq!(r.support.mode, Some(SupportMode::Off));
@@ -501,7 +463,9 @@ mod tests {
     /// runs are reproduced bit for bit by `robust` runs with the same seeds): pin its values.
     #[test]
     fn robust_profile_keeps_its_values() {
-        let r = spec("profile = \"robust\"").resolved("cdc", 0.002).unwrap();
+        let r = spec("profile = \"robust\"")
+            .resolved(GaitName::Cdc, 0.002)
+            .unwrap();
         assert_eq!(r.mpc_rate_hz, Some(50.0));
         assert_eq!(r.mpc.horizon_steps, Some(10));
         assert_eq!(r.mpc.step_s, Some(0.05));
@@ -513,11 +477,11 @@ mod tests {
         );
         assert_eq!(r.support.mode, Some(SupportMode::Off));
         assert_eq!(r.footholds.lateral_offset_m, Some(0.083));
-        assert_eq!(r.footholds.centre, Some(FootholdCentreName::LoadedCom));
+        assert_eq!(r.footholds.centre, Some(FootholdCentre::LoadedCom));
         assert_eq!(r.velocity_integral.gain_per_s, Some(0.3));
         assert_eq!(r.swing.touchdown_depth_m, Some(0.03));
-        let p = spec("").resolved("cdc", 0.002).unwrap();
-        assert_eq!(p.profile, "pacc");
+        let p = spec("").resolved(GaitName::Cdc, 0.002).unwrap();
+        assert_eq!(p.profile, ControllerProfile::Pacc);
         assert_eq!((p.mpc.horizon_steps, p.mpc.step_s), (Some(20), Some(0.04)));
         assert_eq!(p.weights.attitude_per_rad2, Some([1000.0, 1200.0, 0.0]));
         assert_eq!(
@@ -525,7 +489,7 @@ mod tests {
             Some([20.0, 20.0, 600.0])
         );
         assert_eq!(p.support.margin_m, Some(0.02));
-        assert_eq!(p.support.phases, Some(SupportPhaseName::ThreeFeet));
+        assert_eq!(p.support.phases, Some(SupportPhases::ThreeFeet));
         assert_eq!(p.support.slack_cost_per_m, Some(1000.0));
         assert_eq!(p.footholds.lateral_offset_m, Some(0.1));
     }
@@ -534,8 +498,8 @@ mod tests {
     fn resolved_table_rebuilds_the_same_configuration() {
         let text = "profile = \"robust\"\nmpc_rate_hz = 80\n[support]\nmode = \"static\"\n\
                     margin_m = 0.03\n[gait]\nduty_factor = 0.85\n[weights]\nforce_per_n2 = 0.01\n";
-        let (c, resolved) = spec(text).build("cc", 0.002).unwrap();
-        let (again, resolved_again) = resolved.build("cc", 0.002).unwrap();
+        let (c, resolved) = spec(text).build(GaitName::Cc, 0.002).unwrap();
+        let (again, resolved_again) = resolved.build(GaitName::Cc, 0.002).unwrap();
         assert_eq!(c, again);
         assert_eq!(resolved, resolved_again);
         assert_eq!(c.mpc_period_ticks, 6); // 80 Hz at 500 Hz rounds to every 6 ticks
@@ -545,40 +509,42 @@ mod tests {
 
     #[test]
     fn bad_values_name_their_key() {
-        let e = spec("profile = \"fast\"").build("cc", 0.002).unwrap_err();
-        assert_eq!(e.key, "profile");
-        assert!(
-            e.message.contains("pacc, pacc_upstream, robust, arm_aware"),
-            "{}",
-            e.message
-        );
+        // A name that is no profile or backend does not parse: the file's loader names the key.
+        for (text, names) in [
+            (
+                "profile = \"fast\"",
+                "unknown profile \"fast\", expected one of pacc, pacc_upstream, robust, arm_aware",
+            ),
+            (
+                "[mpc]\nbackend = \"osqp\"",
+                "unknown backend \"osqp\", expected one of clarabel, riccati",
+            ),
+        ] {
+            let e = toml::from_str::<ControllerSpec>(text).unwrap_err();
+            assert_eq!(e.message(), names);
+        }
         let e = spec("[support]\nmargin_m = 0.5")
-            .build("cc", 0.002)
+            .build(GaitName::Cc, 0.002)
             .unwrap_err();
         assert_eq!(e.key, "support.margin_m");
         assert!(e.message.contains("[0, 0.2]"), "{}", e.message);
         let e = spec("[weights]\nattitude_per_rad2 = [1, -1, 0]")
-            .build("cc", 0.002)
+            .build(GaitName::Cc, 0.002)
             .unwrap_err();
         assert_eq!(e.key, "weights.attitude_per_rad2[1]");
         let e = spec("[gait]\nduty_factor = 0.6")
-            .build("cc", 0.002)
+            .build(GaitName::Cc, 0.002)
             .unwrap_err();
         assert_eq!(e.key, "gait.duty_factor");
         let e = spec("[forces]\nmin_normal_n = 300\n")
-            .build("cc", 0.002)
+            .build(GaitName::Cc, 0.002)
             .unwrap_err();
         assert_eq!(e.key, "forces.max_normal_n");
         let e = spec("profile = \"robust\"\n[support]\nmargin_m = 0.03")
-            .build("cc", 0.002)
+            .build(GaitName::Cc, 0.002)
             .unwrap_err();
         assert_eq!(e.key, "support.margin_m");
         assert!(toml::from_str::<ControllerSpec>("[support]\nmode = \"on\"").is_err());
-        let e = spec("[mpc]\nbackend = \"osqp\"")
-            .build("cc", 0.002)
-            .unwrap_err();
-        assert_eq!(e.key, "mpc.backend");
-        assert!(e.message.contains("clarabel, riccati"), "{}", e.message);
         let unknown = toml::from_str::<ControllerSpec>("[swing]\napex_m = 0.1").unwrap_err();
         assert!(unknown.to_string().contains("apex_m"), "{unknown}");
     }
@@ -586,7 +552,7 @@ mod tests {
     #[test]
     fn custom_footfall_offsets() {
         let (c, _) = spec("[gait]\nphase_offsets = [0.5, 0.0, 0.25, 0.75]")
-            .build("cc", 0.002)
+            .build(GaitName::Cc, 0.002)
             .unwrap();
         assert_eq!(c.gait.phase_offsets(), [0.5, 0.0, 0.25, 0.75]);
         assert_eq!(c.gait.min_stance_feet(), 3);

@@ -5,62 +5,12 @@
 //! one line there.
 
 use nalgebra::Vector3;
-use pacc_mpc::mpc::SupportPhases;
-use pacc_mpc::FootholdCentre;
+use pacc_gait::GaitName;
+use pacc_mpc::mpc::{QpBackend, SupportPhases};
+use pacc_mpc::{ControllerProfile, FootholdCentre};
 
-use super::{FootholdCentreName, SupportMode, SupportPhaseName};
-use crate::scenario::KeyError;
-
-/// The values a key accepts.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Allowed {
-    /// `[lo, hi]`.
-    Closed(f64, f64),
-    /// `(lo, hi]`.
-    AboveUpTo(f64, f64),
-    /// `[lo, hi)`.
-    FromBelow(f64, f64),
-    /// `(lo, hi)`.
-    Open(f64, f64),
-    /// Every value of the key's type; the text lists them (`bool`, names).
-    Any(&'static str),
-}
-
-impl Allowed {
-    fn contains(self, v: f64) -> bool {
-        v.is_finite()
-            && match self {
-                Allowed::Closed(lo, hi) => v >= lo && v <= hi,
-                Allowed::AboveUpTo(lo, hi) => v > lo && v <= hi,
-                Allowed::FromBelow(lo, hi) => v >= lo && v < hi,
-                Allowed::Open(lo, hi) => v > lo && v < hi,
-                Allowed::Any(_) => true,
-            }
-    }
-
-    /// The range in interval notation (`[1, 100]`, `(0, 1]`), or the listed values.
-    pub fn text(self) -> String {
-        let n = show_number;
-        match self {
-            Allowed::Closed(lo, hi) => format!("[{}, {}]", n(lo), n(hi)),
-            Allowed::AboveUpTo(lo, hi) => format!("({}, {}]", n(lo), n(hi)),
-            Allowed::FromBelow(lo, hi) => format!("[{}, {})", n(lo), n(hi)),
-            Allowed::Open(lo, hi) => format!("({}, {})", n(lo), n(hi)),
-            Allowed::Any(text) => text.to_string(),
-        }
-    }
-
-    fn check(self, key: &str, v: f64) -> Result<f64, KeyError> {
-        if self.contains(v) {
-            Ok(v)
-        } else {
-            Err(KeyError::new(
-                key,
-                format!("value {v} is out of range, expected {}", self.text()),
-            ))
-        }
-    }
-}
+use super::SupportMode;
+use crate::keys::{show_number, Allowed, KeyError};
 
 /// A key's value type: how it is checked against its [`Allowed`] values and how its range
 /// reads in the README.
@@ -106,13 +56,7 @@ macro_rules! any_value {
         }
     )*};
 }
-any_value!(
-    bool,
-    String,
-    SupportMode,
-    SupportPhaseName,
-    FootholdCentreName
-);
+any_value!(bool, QpBackend, SupportMode, SupportPhases, FootholdCentre);
 
 /// How a key's value becomes the controller setting it sets, and back.
 pub trait IntoField<F> {
@@ -134,7 +78,7 @@ macro_rules! same_field {
         }
     )*};
 }
-same_field!(f64, u32, bool);
+same_field!(f64, u32, bool, QpBackend, SupportPhases, FootholdCentre);
 
 impl IntoField<usize> for u32 {
     fn into_field(self) -> usize {
@@ -151,36 +95,6 @@ impl IntoField<Vector3<f64>> for [f64; 3] {
     }
     fn from_field(field: &Vector3<f64>) -> Self {
         (*field).into()
-    }
-}
-
-impl IntoField<FootholdCentre> for FootholdCentreName {
-    fn into_field(self) -> FootholdCentre {
-        match self {
-            FootholdCentreName::Trunk => FootholdCentre::Trunk,
-            FootholdCentreName::LoadedCom => FootholdCentre::LoadedCom,
-        }
-    }
-    fn from_field(field: &FootholdCentre) -> Self {
-        match field {
-            FootholdCentre::Trunk => FootholdCentreName::Trunk,
-            FootholdCentre::LoadedCom => FootholdCentreName::LoadedCom,
-        }
-    }
-}
-
-impl IntoField<SupportPhases> for SupportPhaseName {
-    fn into_field(self) -> SupportPhases {
-        match self {
-            SupportPhaseName::ThreeFeet => SupportPhases::ThreeFeet,
-            SupportPhaseName::ThreeOrFourFeet => SupportPhases::ThreeOrFourFeet,
-        }
-    }
-    fn from_field(field: &SupportPhases) -> Self {
-        match field {
-            SupportPhases::ThreeFeet => SupportPhaseName::ThreeFeet,
-            SupportPhases::ThreeOrFourFeet => SupportPhaseName::ThreeOrFourFeet,
-        }
     }
 }
 
@@ -246,7 +160,7 @@ macro_rules! settings_tables {
             fn apply_tables(
                 &self,
                 config: &mut pacc_mpc::ControllerConfig,
-            ) -> Result<(), $crate::scenario::KeyError> {
+            ) -> Result<(), $crate::keys::KeyError> {
                 use $crate::controller_spec::settings::{IntoField, SettingValue};
                 $( $(
                     if let Some(v) = self.$table.$key.clone() {
@@ -313,34 +227,27 @@ fn sentence_case(text: &str) -> String {
     }
 }
 
-fn show_number(f: f64) -> String {
-    if f != 0.0 && (f.abs() < 1e-3 || f.abs() >= 1e5) {
-        format!("{f:e}")
-    } else {
-        format!("{f}")
-    }
-}
-
 /// The README's table of `[controller]` settings: every key, its value in the `pacc` and
 /// `robust` profiles (per gait where the gaits differ), its allowed values and meaning.
 /// `root` lists the keys of the table itself (before the subtables) as (key, allowed, meaning).
 pub fn settings_markdown(root: &[(&str, &str, &str)]) -> String {
     use super::ControllerSpec;
     // Each profile resolved once per gait; every row reads its value from these tables.
-    const GAITS: [&str; 4] = ["bdc", "cdc", "cc", "trot"];
-    let resolved: Vec<(&str, &str, toml::Value)> = ["pacc", "robust"]
-        .iter()
-        .flat_map(|&profile| GAITS.iter().map(move |&gait| (profile, gait)))
-        .map(|(profile, gait)| {
-            let spec = ControllerSpec {
-                profile: profile.to_string(),
-                ..ControllerSpec::default()
-            };
-            let r = spec.resolved(gait, 0.002).expect("a profile resolves");
-            let table = toml::Value::try_from(r).expect("a resolved table serialises");
-            (profile, gait, table)
-        })
-        .collect();
+    const GAITS: [GaitName; 4] = [GaitName::Bdc, GaitName::Cdc, GaitName::Cc, GaitName::Trot];
+    let resolved: Vec<(&str, &str, toml::Value)> =
+        [ControllerProfile::Pacc, ControllerProfile::Robust]
+            .iter()
+            .flat_map(|&profile| GAITS.iter().map(move |&gait| (profile, gait)))
+            .map(|(profile, gait)| {
+                let spec = ControllerSpec {
+                    profile,
+                    ..ControllerSpec::default()
+                };
+                let r = spec.resolved(gait, 0.002).expect("a profile resolves");
+                let table = toml::Value::try_from(r).expect("a resolved table serialises");
+                (profile.name(), gait.as_str(), table)
+            })
+            .collect();
     let value = |profile: &str, path: &[&str]| -> String {
         let at = |gait: &str| {
             let (_, _, table) = resolved

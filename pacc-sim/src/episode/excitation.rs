@@ -10,8 +10,8 @@
 //! samples, the spectra resolve 0.05 Hz, a tenth of the crawls' stride frequency. Horizontal vectors are expressed in the heading frame `_h`
 //! (world axes turned by the trunk's yaw: x forward, y left, z up).
 
-use super::observation::Observation;
 use crate::arm_model::ArmLinearisation;
+use crate::step::StepRecord;
 use pacc_metrics::{Psd, WelchSettings, INPUT_CHANNEL_COUNT};
 use serde::{Deserialize, Serialize};
 
@@ -145,37 +145,37 @@ impl ExcitationRecorder {
         }
     }
 
-    /// Adds one physics step: its observation and the trunk's twist at its end (linear, world,
-    /// m/s; angular, trunk frame, rad/s).
-    pub fn push(&mut self, obs: &Observation, base_twist: ([f64; 3], [f64; 3])) {
+    /// Adds one physics step's record (the trunk's twist is the one the step ended with).
+    pub fn push(&mut self, record: &StepRecord) {
+        let base_twist = (record.base_linvel_w_mps, record.base_angvel_b_radps);
         // The yaw is unwrapped from the first step on, so that a turn never jumps by 2 pi.
         let yaw = match self.yaw_prev_rad {
             Some(prev) => {
-                let mut d = obs.yaw_rad - prev;
+                let mut d = record.yaw_rad() - prev;
                 d -= (d / std::f64::consts::TAU).round() * std::f64::consts::TAU;
                 self.yaw_turns_rad += d;
                 self.yaw_turns_rad
             }
             None => {
-                self.yaw_turns_rad = obs.yaw_rad;
-                obs.yaw_rad
+                self.yaw_turns_rad = record.yaw_rad();
+                record.yaw_rad()
             }
         };
-        self.yaw_prev_rad = Some(obs.yaw_rad);
-        if obs.truth.time_s < self.transient_s {
+        self.yaw_prev_rad = Some(record.yaw_rad());
+        if record.time_s < self.transient_s {
             self.twist_prev = Some(base_twist);
             return;
         }
-        let (s, c) = obs.yaw_rad.sin_cos();
+        let (s, c) = record.yaw_rad().sin_cos();
         let to_h = |v: [f64; 3]| [c * v[0] + s * v[1], -s * v[0] + c * v[1], v[2]];
-        let acc_h = to_h(obs.truth.payload_acc_w_mps2);
-        let force_h = to_h(obs.truth.hook_force_w_n);
-        let q = obs.arm_q_rad;
+        let acc_h = to_h(record.payload_acc_w_mps2);
+        let force_h = to_h(record.hook_force_w_n);
+        let q = record.arm_q_rad;
         let signals = [
             q[0],
             q[1],
             q[2],
-            obs.base_pos_w_m[1],
+            record.base_pos_w_m[1],
             yaw,
             acc_h[0],
             acc_h[1],
@@ -192,8 +192,8 @@ impl ExcitationRecorder {
             0.0,
             0.0,
             0.0,
-            obs.roll_rad,
-            obs.pitch_rad,
+            record.roll_rad(),
+            record.pitch_rad(),
             yaw,
         ];
         for (b, v) in self.block_signals.iter_mut().zip(signals) {
@@ -234,7 +234,7 @@ impl ExcitationRecorder {
     }
 
     /// Spectra of the recorded signals and, with `arm`, the arm model's prediction; `None`
-    /// when fewer than [`MIN_SAMPLES`] were recorded or a signal is not finite.
+    /// when fewer than `MIN_SAMPLES` (64) were recorded or a signal is not finite.
     pub fn summarise(
         &self,
         stride_frequency_hz: f64,

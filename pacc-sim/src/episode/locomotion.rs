@@ -1,7 +1,7 @@
 //! Post-transient locomotion statistics of an episode (speed, attitude, stance, height,
 //! hook-force estimate error), on the metrics crate's streaming accumulators.
 
-use super::observation::Observation;
+use crate::step::StepRecord;
 use pacc_metrics::RunningStats;
 
 /// Streaming locomotion statistics; samples before `transient_s` are ignored.
@@ -61,20 +61,20 @@ impl LocomotionStats {
         }
     }
 
-    /// Adds one physics step's observation and the controller's hook-force estimate (force on
-    /// the robot, world, N). Non-finite values are not counted.
-    pub fn push(&mut self, obs: &Observation, hook_force_estimate_w_n: [f64; 3]) {
-        let t_s = obs.truth.time_s;
+    /// Adds one physics step's record (with the controller's hook-force estimate). Non-finite
+    /// values are not counted.
+    pub fn push(&mut self, record: &StepRecord) {
+        let t_s = record.time_s;
         if t_s < self.transient_s {
             return;
         }
-        let v = obs.base_linvel_w_mps;
-        let (s, c) = obs.yaw_rad.sin_cos();
+        let v = record.base_linvel_w_mps;
+        let (s, c) = record.yaw_rad().sin_cos();
         let _ = self.forward_mps.push(c * v[0] + s * v[1]);
         let _ = self.lateral_mps.push(-s * v[0] + c * v[1]);
-        let _ = self.abs_roll_rad.push(obs.roll_rad.abs());
-        let _ = self.abs_pitch_rad.push(obs.pitch_rad.abs());
-        let feet = obs.truth.foot_contact.iter().filter(|c| **c).count();
+        let _ = self.abs_roll_rad.push(record.roll_rad().abs());
+        let _ = self.abs_pitch_rad.push(record.pitch_rad().abs());
+        let feet = record.contact.iter().filter(|c| **c).count();
         let _ = self.stance_feet.push(feet as f64);
         if feet < 3 {
             let since = *self.below_three_since_s.get_or_insert(t_s);
@@ -82,10 +82,11 @@ impl LocomotionStats {
         } else {
             self.below_three_since_s = None;
         }
-        let _ = self.trunk_height_m.push(obs.base_pos_w_m[2]);
-        let err2: f64 = hook_force_estimate_w_n
+        let _ = self.trunk_height_m.push(record.base_pos_w_m[2]);
+        let err2: f64 = record
+            .hook_force_estimate_w_n
             .iter()
-            .zip(&obs.truth.hook_force_w_n)
+            .zip(&record.hook_force_w_n)
             .map(|(e, t)| (e - t).powi(2))
             .sum();
         let _ = self.estimate_error_sq_n2.push(err2);

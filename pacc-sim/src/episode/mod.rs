@@ -14,43 +14,43 @@
 //! plant.robot_state() -> controller.tick() -> plant.apply_torques()
 //!   -> plant.apply_disturbance()   what the scenario's events do on this step
 //!   -> plant.step()
-//!   -> Observation::of(plant)      truth of the state the step started from, ZMP, margin
-//!   -> RunMetrics, LocomotionStats (after the transient), EventRecorders (event windows)
-//!   -> log frame -> RunLogger      (when logging)
-//!   -> Termination::check          fall, payload on the floor
+//!   -> plant.record()              the step's record: truth of the state the step started from
+//!   -> StepRecord::measure         ZMP, support polygon, margins, centre of pressure
+//!   -> add_controller_fields       torques, estimates, plan, MPC statistics
+//!   -> RunMetrics, LocomotionStats (after the transient), EventRecorders (event windows),
+//!      ExcitationRecorder, RunLogger (when logging), Termination::check: all read the record
 //! ```
 //!
 //! [`run_episode`] runs an episode to its end and returns its [`RunSummary`].
 
+mod controller_fields;
 pub(crate) mod excitation;
 pub(crate) mod locomotion;
-mod log_frame;
-mod observation;
 mod termination;
 
+pub use controller_fields::add_controller_fields;
 pub use excitation::{
     ArmPrediction, ExcitationRecorder, ExcitationSummary, SignalSpectrum, SIGNALS,
 };
 pub use locomotion::{LocomotionStats, LocomotionSummary};
-pub use log_frame::log_frame;
-pub use observation::Observation;
 pub use termination::{Ending, Termination};
 
 use crate::controller_spec::ControllerSpec;
 use crate::events::{Disturbance, EventSchedule};
+use crate::keys::KeyError;
 use crate::log::{
     BodyPose, LiveOptions, LogError, LogMetadata, LogOptions, LogTarget, Pacer, RunLogger,
 };
 use crate::output::{error_chain, stop, OutputError, RunFolder};
 use crate::plant::{configured_model, Plant, PlantError};
 use crate::robot::robot_params;
-use crate::scenario::KeyError;
 use crate::scenario::Scenario;
+use crate::step::StepRecord;
 use crate::summary::{median_p99, EventSummary, Outcome, RunSummary};
 use mujoco_sys::Model;
 use nalgebra::Vector2;
 use pacc_metrics::events::{EventMetricsConfig, EventRecorder};
-use pacc_metrics::{MetricsError, MetricsSample, RunMetrics, RunMetricsConfig, ZmpConfig};
+use pacc_metrics::{MetricsError, RunMetrics, RunMetricsConfig, ZmpConfig};
 use pacc_mpc::{Command, Controller, ControllerConfig, ControllerError, RobotParams};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -255,7 +255,7 @@ fn build_controller(
     let robot = robot_params(model, nominal_trunk_height_m).map_err(EpisodeError::Plant)?;
     let (mut config, resolved) = scenario
         .controller
-        .build(scenario.gait.as_str(), scenario.control_tick_s())
+        .build(scenario.gait, scenario.control_tick_s())
         .map_err(|KeyError { key, message }| EpisodeError::ControllerTable { key, message })?;
     config.stand_time_s = scenario.command.stand_s;
     fill_arm_prediction(scenario, &scenario.controller, &mut config)?;
@@ -272,11 +272,14 @@ fn fill_arm_prediction(
     table: &ControllerSpec,
     config: &mut ControllerConfig,
 ) -> Result<(), EpisodeError> {
-    if table.profile().is_ok_and(|p| p.needs_arm_prediction()) {
+    if table.profile.needs_arm_prediction() {
         let scene = resolve_scene(&scenario.sim.scene);
-        let prediction =
-            crate::arm_model::arm_prediction_for(&scene, scenario, config.payload_offset_kg)
-                .map_err(EpisodeError::ArmModel)?;
+        let prediction = crate::arm_model::arm_prediction_for(
+            &scene,
+            scenario,
+            config.arm_wrench_payload_offset_kg,
+        )
+        .map_err(EpisodeError::ArmModel)?;
         config.mpc.arm_prediction = Some(prediction);
     }
     Ok(())
@@ -336,21 +339,12 @@ struct Recorder {
 }
 
 impl Recorder {
-    fn record(
-        &mut self,
-        obs: &Observation,
-        plant: &Plant,
-        controller: &Controller,
-        tau: &[f64; 12],
-        ticked: bool,
-        disturbance: Option<&Disturbance>,
-    ) {
+    fn record(&mut self, record: &StepRecord, plant: &Plant) {
         let Some(log) = self.logger.as_mut() else {
             return;
         };
         plant.body_poses_w(&mut self.body_poses);
-        let frame = log_frame(obs, plant, controller, tau, ticked, disturbance);
-        if let Err(e) = log.log_with_bodies(&frame, &self.body_poses) {
+        if let Err(e) = log.log_with_bodies(record, &self.body_poses) {
             self.error = Some(error_chain(&e));
             self.logger = None;
             if let Some(f) = &self.folder {
@@ -387,9 +381,9 @@ impl Recorder {
 /// let scenario = Scenario::from_file("scenarios/cdc_2kg.toml".as_ref())?;
 /// let mut episode = Episode::new(&scenario, EpisodeOptions::headless(&scenario), &|_| {})?;
 /// while episode.step().is_none() {
-///     let obs = episode.observation().expect("a step was taken");
-///     if obs.margin.margin_m.is_some_and(|m| m < 0.0) {
-///         println!("ZMP outside the support at {:.3} s", obs.truth.time_s);
+///     let record = episode.record().expect("a step was taken");
+///     if record.zmp_margin_m.is_some_and(|m| m < 0.0) {
+///         println!("ZMP outside the support at {:.3} s", record.time_s);
 ///     }
 /// }
 /// let summary = episode.finish();
@@ -419,7 +413,7 @@ pub struct Episode<'a> {
     tau_nm: [f64; 12],
     ticked_mpc: bool,
     solve_us: Vec<f64>,
-    observation: Option<Observation>,
+    record: Option<StepRecord>,
     ending: Option<Ending>,
     started: Instant,
 }
@@ -499,7 +493,7 @@ impl<'a> Episode<'a> {
             tau_nm: [0.0; 12],
             ticked_mpc: false,
             solve_us: Vec::with_capacity((scenario.duration_s * 200.0) as usize),
-            observation: None,
+            record: None,
             ending: None,
             started: Instant::now(),
             plant,
@@ -529,7 +523,7 @@ impl<'a> Episode<'a> {
             ));
         }
         let dt_s = self.plant.model().timestep_s();
-        let ticked = self.steps % self.control_every_n_steps == 0;
+        let ticked = self.steps.is_multiple_of(self.control_every_n_steps);
         self.ticked_mpc = false;
         if ticked {
             let state = self.plant.robot_state();
@@ -556,47 +550,43 @@ impl<'a> Episode<'a> {
         }
         self.steps += 1;
 
-        let obs = Observation::of(&self.plant, &self.zmp_config);
-        let sample = MetricsSample {
-            time_s: obs.truth.time_s,
-            arm_q_rad: obs.arm_q_rad,
-            hook_force_w_n: obs.truth.hook_force_w_n,
-            zmp_margin: obs.margin,
-            pressure: Some(obs.pressure),
-        };
-        let _ = self.metrics.push(&sample);
-        for recorder in &mut self.event_recorders {
-            recorder.push(&sample);
-        }
-        let estimate_w_n: [f64; 3] = self.controller.wrench_estimate().hook_force_w_n.into();
-        self.locomotion.push(&obs, estimate_w_n);
-        self.excitation.push(&obs, self.plant.base_twist());
-        self.recorder.record(
-            &obs,
-            &self.plant,
+        let mut record = self.plant.record();
+        let robot_mass_kg = self.plant.robot_mass_kg();
+        record.measure(robot_mass_kg, &self.zmp_config);
+        add_controller_fields(
+            &mut record,
             &self.controller,
             &self.tau_nm,
             self.ticked_mpc,
             (!self.events.is_empty()).then_some(&self.disturbance),
+            robot_mass_kg,
         );
-        let ending = self.termination.check(&obs);
+        let sample = record.metrics_sample();
+        let _ = self.metrics.push(&sample);
+        for recorder in &mut self.event_recorders {
+            recorder.push(&sample);
+        }
+        self.locomotion.push(&record);
+        self.excitation.push(&record);
+        self.recorder.record(&record, &self.plant);
+        let ending = self.termination.check(&record);
         if ending.is_none() {
             if let Some(p) = self.pacer.as_mut() {
-                p.wait_for(obs.truth.time_s);
+                p.wait_for(record.time_s);
             }
             if let Some(p) = self.progress.as_mut() {
                 if self.steps % 500 == 1 {
-                    p(obs.truth.time_s, self.scenario.duration_s);
+                    p(record.time_s, self.scenario.duration_s);
                 }
             }
         }
-        self.observation = Some(obs);
+        self.record = Some(record);
         ending
     }
 
-    /// The last step's observation (`None` before the first step).
-    pub fn observation(&self) -> Option<&Observation> {
-        self.observation.as_ref()
+    /// The last step's record (`None` before the first step).
+    pub fn record(&self) -> Option<&StepRecord> {
+        self.record.as_ref()
     }
 
     /// The scenario the episode runs (its `[controller]` table as last set by
@@ -636,7 +626,7 @@ impl<'a> Episode<'a> {
     pub fn reconfigure_controller(&mut self, table: &ControllerSpec) -> Result<(), EpisodeError> {
         let tick_s = self.plant.model().timestep_s() * table.control_every_n_steps as f64;
         let (mut config, resolved) = table
-            .build(self.scenario.gait.as_str(), tick_s)
+            .build(self.scenario.gait, tick_s)
             .map_err(|KeyError { key, message }| EpisodeError::ControllerTable { key, message })?;
         config.stand_time_s = self.scenario.command.stand_s;
         fill_arm_prediction(&self.scenario, table, &mut config)?;
@@ -724,7 +714,7 @@ impl<'a> Episode<'a> {
             mpc_solves: stats.solves,
             mpc_failures: stats.failures,
             software: format!("{} {}", env!("CARGO_PKG_NAME"), env!("CARGO_PKG_VERSION")),
-            controller_profile: self.scenario.controller.profile.clone(),
+            controller_profile: self.scenario.controller.profile.name().to_string(),
             controller_config: self.controller_config,
             output_error: self.recorder.error.take(),
             scenario: self.scenario,

@@ -1,6 +1,6 @@
-//! When an episode ends early: the termination policy on each physics step's observation.
+//! When an episode ends early: the termination policy on each physics step's record.
 
-use super::observation::Observation;
+use crate::step::StepRecord;
 use crate::summary::Outcome;
 
 /// Why an episode ended, with the reason in words.
@@ -43,16 +43,16 @@ impl Default for Termination {
 }
 
 impl Termination {
-    /// The ending this observation calls for, if any.
-    pub fn check(&self, obs: &Observation) -> Option<Ending> {
-        let z_m = obs.base_pos_w_m[2];
+    /// The ending this step's record calls for, if any.
+    pub fn check(&self, record: &StepRecord) -> Option<Ending> {
+        let z_m = record.base_pos_w_m[2];
         if z_m < self.min_trunk_height_m {
             return Some(Ending::new(
                 Outcome::Fell,
                 format!("trunk height {z_m:.3} m < {} m", self.min_trunk_height_m),
             ));
         }
-        let (roll, pitch) = (obs.roll_rad, obs.pitch_rad);
+        let (roll, pitch) = (record.roll_rad(), record.pitch_rad());
         if roll.abs() > self.max_tilt_rad || pitch.abs() > self.max_tilt_rad {
             return Some(Ending::new(
                 Outcome::Fell,
@@ -62,10 +62,10 @@ impl Termination {
                 ),
             ));
         }
-        if obs.truth.payload_on_floor {
+        if record.payload_on_floor {
             return Some(Ending::new(
                 Outcome::PayloadOnFloor,
-                format!("payload touched the floor at t = {:.3} s", obs.truth.time_s),
+                format!("payload touched the floor at t = {:.3} s", record.time_s),
             ));
         }
         None

@@ -1,4 +1,4 @@
-//! [`RunLogger`]: writes [`LogFrame`]s to an MCAP file and/or the live view, one message per
+//! [`RunLogger`]: writes [`StepRecord`]s to an MCAP file and/or the live view, one message per
 //! channel and sample, each encoded once.
 
 use std::collections::BTreeMap;
@@ -12,10 +12,11 @@ use mcap::{Compression, WriteOptions};
 
 use super::channel::Topic;
 use super::error::LogError;
-use super::frame::{json, LogFrame, LogMetadata, MAX_SUPPORT_POINTS};
 use super::live::{LiveOptions, LiveServer};
+use super::metadata::LogMetadata;
 use super::robot::{BodyPose, RobotModel};
 use super::{messages, scene, schema};
+use crate::step::{json, StepRecord, MAX_SUPPORT_POINTS};
 
 /// How much of the run is written.
 ///
@@ -106,13 +107,13 @@ pub struct LogTarget {
 /// that a run that ends badly still leaves a complete, indexed file.
 ///
 /// ```
-/// use pacc_sim::log::{LogFrame, LogMetadata, RunLogger, Topic};
+/// use pacc_sim::log::{StepRecord, LogMetadata, RunLogger, Topic};
 ///
 /// let path = std::env::temp_dir().join("pacc_run_logger_doc.mcap");
 /// let meta = LogMetadata::new("doc", "duration_s = 1.0\n", 1);
 /// let mut logger = RunLogger::create(&path, &meta)?;
 /// for tick in 0..20 {
-///     let frame = LogFrame { time_s: tick as f64 * 0.002, ..LogFrame::default() };
+///     let frame = StepRecord { time_s: tick as f64 * 0.002, ..StepRecord::default() };
 ///     logger.log(&frame)?;
 /// }
 /// let stats = logger.finish()?;
@@ -237,7 +238,7 @@ impl RunLogger {
 
     /// Log one control tick without body poses (decimated as set by [`LogOptions`]): `/tf`
     /// then holds the trunk's pose from the frame only.
-    pub fn log(&mut self, frame: &LogFrame) -> Result<(), LogError> {
+    pub fn log(&mut self, frame: &StepRecord) -> Result<(), LogError> {
         self.log_with_bodies(frame, &[])
     }
 
@@ -249,7 +250,7 @@ impl RunLogger {
     /// count. Non-finite values elsewhere are written as `null` (JSON) or NaN (protobuf).
     pub fn log_with_bodies(
         &mut self,
-        frame: &LogFrame,
+        frame: &StepRecord,
         bodies_w: &[BodyPose],
     ) -> Result<(), LogError> {
         if !(frame.time_s.is_finite() && frame.time_s >= 0.0) {

@@ -1,13 +1,13 @@
-//! The `/joint_states` message (`foxglove.JointStates`) of a [`LogFrame`]. The JSON messages of the time series are generated with the frame
+//! The `/joint_states` message (`foxglove.JointStates`) of a [`StepRecord`]. The JSON messages of the time series are generated with the frame
 //! (`frame.rs`); `serde_json` writes non-finite numbers as `null`.
 
-use super::frame::LogFrame;
 use super::robot::RobotModel;
+use crate::step::StepRecord;
 use foxglove::messages::{JointState, JointStates, Timestamp};
 
 /// `/joint_states`: the 12 leg joints (position, velocity, applied torque) then the 3 passive
 /// arm joints (position, velocity; no actuator, so no effort), named after `robot`.
-pub fn joint_states(robot: &RobotModel, f: &LogFrame, stamp: Timestamp) -> JointStates {
+pub fn joint_states(robot: &RobotModel, f: &StepRecord, stamp: Timestamp) -> JointStates {
     let legs = (0..f.joint_q_rad.len()).map(|j| JointState {
         name: robot.leg_joint_names[j].clone(),
         position: Some(f.joint_q_rad[j]),
@@ -34,12 +34,12 @@ mod tests {
 
     #[test]
     fn non_finite_numbers_encode_as_null() {
-        let frame = LogFrame {
+        let frame = StepRecord {
             arm_q_rad: [f64::NAN; 3],
             arm_dq_radps: [f64::INFINITY; 3],
-            ..LogFrame::default()
+            ..StepRecord::default()
         };
-        let text = serde_json::to_string(&super::super::frame::json::Arm::new(&frame)).unwrap();
+        let text = serde_json::to_string(&crate::step::json::Arm::new(&frame)).unwrap();
         let value: serde_json::Value = serde_json::from_str(&text).unwrap();
         assert!(value["arm_q_rad"][0].is_null());
         assert!(value["arm_dq_radps"][2].is_null());
@@ -48,7 +48,7 @@ mod tests {
 
     #[test]
     fn joint_states_name_legs_then_arm() {
-        let mut frame = LogFrame::default();
+        let mut frame = StepRecord::default();
         frame.joint_q_rad[4] = 0.9;
         frame.joint_tau_nm[4] = -3.0;
         frame.arm_q_rad[2] = -0.2;

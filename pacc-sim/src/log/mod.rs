@@ -2,8 +2,8 @@
 //! viewable in Foxglove: the robot drawn from its model's own shapes on a frame per body, the
 //! arm and payload, joint states, support polygon, ZMP, CoM and hook force.
 //!
-//! The logger takes plain data only ([`LogFrame`], the one declaration of the logged fields,
-//! and [`BodyPose`]s per tick, a [`RobotModel`] once, filled by the episode loop from the
+//! The logger takes plain data only (a [`StepRecord`], whose declaration is that of the logged
+//! fields, and [`BodyPose`]s per step, a [`RobotModel`] once, filled by the episode loop from the
 //! simulator and the controller's public outputs) and knows nothing of either.
 //!
 //! # Choice: Foxglove's official SDK
@@ -40,25 +40,26 @@
 //! that unwinds) still finishes the file. Only a process that is killed or aborts leaves a
 //! truncated file (its complete chunks can still be recovered by MCAP tools).
 
-mod channel;
+pub(crate) mod channel;
 mod error;
-mod frame;
 mod live;
 mod logger;
 mod messages;
-mod record;
+mod metadata;
+pub(crate) mod record;
 mod robot;
 mod scene;
 mod schema;
 
+pub use crate::step::{
+    StepRecord, SupportKind, SupportPolygon, SupportShape, MAX_SUPPORT_POINTS, N_ARM_JOINTS,
+    N_LEG_JOINTS,
+};
 pub use channel::{Encoding, Topic};
 pub use error::LogError;
-pub use frame::{
-    LogFrame, LogMetadata, SupportKind, SupportPolygon, SupportShape, MAX_SUPPORT_POINTS,
-    N_ARM_JOINTS, N_LEGS, N_LEG_JOINTS,
-};
 pub use live::{LiveOptions, LiveServer, Pacer, LIVE_HOST};
 pub use logger::{LogOptions, LogStats, LogTarget, RunLogger, LOG_FORMAT};
+pub use metadata::LogMetadata;
 pub use record::FieldSchema;
 pub use robot::{
     compose, relative_pose, Body, BodyPose, FixedFrame, Part, RobotModel, RobotModelError, Shape,

@@ -1,7 +1,7 @@
-//! The one declaration of the logged quantities: [`log_frame!`] turns a list of channels and
-//! their fields into the [`super::LogFrame`] struct, the JSON message of each channel (borrowed
-//! from the frame) and its JSON Schema (each property described by the field's doc comment).
-//! Adding a logged quantity is one field in `frame.rs`.
+//! The machinery of the one declaration of a step's quantities: [`step_record!`] turns a list
+//! of channels and their fields into the [`crate::step::StepRecord`] struct, the JSON message of
+//! each channel (borrowed from the record) and its JSON Schema (each property described by the
+//! field's doc comment). Adding a logged quantity is one field in `step.rs`.
 //!
 //! A field's schema follows from its Rust type ([`FieldSchema`]); numbers are nullable because
 //! non-finite values (a diverging run) are written as `null`.
@@ -201,11 +201,11 @@ pub fn object_schema(title: &str, description: &str, properties: Vec<(&str, Valu
     })
 }
 
-/// Declares the log frame: its plain fields, then one block per JSON channel with the fields
-/// stored in the frame and, after `derived`, fields computed from the frame when the message is
-/// written. It generates `LogFrame` (every stored field), a message struct per channel
+/// Declares the step record: its plain fields, then one block per JSON channel of the log with
+/// the fields stored in the record and, after `derived`, fields computed from the record when the
+/// message is written. It generates `StepRecord` (every stored field), a message struct per channel
 /// (`time_s` plus the channel's fields, borrowed) and `json_schema_of(Topic)`.
-macro_rules! log_frame {
+macro_rules! step_record {
     (
         $(#[doc = $frame_doc:literal])*
         plain {
@@ -222,13 +222,13 @@ macro_rules! log_frame {
         )*
     ) => {
         $(#[doc = $frame_doc])*
-        #[derive(Debug, Clone, Copy, PartialEq)]
-        pub struct LogFrame {
+        #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+        pub struct StepRecord {
             $( $(#[doc = $pdoc])* pub $pfield: $pty, )*
             $( $( $(#[doc = $doc])* pub $field: $ty, )* )*
         }
 
-        impl Default for LogFrame {
+        impl Default for StepRecord {
             fn default() -> Self {
                 Self {
                     $( $pfield: $pdefault, )*
@@ -251,12 +251,12 @@ macro_rules! log_frame {
 
                 impl<'a> $message<'a> {
                     /// The message of `f`.
-                    pub fn new(f: &'a LogFrame) -> Self {
+                    pub fn new(f: &'a StepRecord) -> Self {
                         Self {
                             time_s: f.time_s,
                             $( $field: &f.$field, )*
                             $( $( $dfield: {
-                                let derive: fn(&LogFrame) -> $dty = $derive;
+                                let derive: fn(&StepRecord) -> $dty = $derive;
                                 derive(f)
                             }, )* )?
                         }
@@ -285,7 +285,7 @@ macro_rules! log_frame {
     };
 }
 
-pub(crate) use log_frame;
+pub(crate) use step_record;
 
 #[cfg(test)]
 mod tests {

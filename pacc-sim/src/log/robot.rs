@@ -5,7 +5,7 @@
 //! The episode fills a [`RobotModel`] from the simulator's model once per run and a slice of
 //! [`BodyPose`]s per logged tick; nothing here refers to the simulator.
 
-use super::frame::{N_ARM_JOINTS, N_LEG_JOINTS};
+use crate::step::{N_ARM_JOINTS, N_LEG_JOINTS};
 
 /// A pose: position (m) and orientation as a unit quaternion (w, x, y, z), of a child frame in
 /// a parent frame.
@@ -102,7 +102,7 @@ pub struct FixedFrame {
 /// What the 3D view draws of the robot and what its frames and joints are called.
 ///
 /// [`Default`] is an unknown robot: no bodies, no parts; `/tf` then carries the trunk frame
-/// only (from [`super::LogFrame::base_pos_w_m`]) and the joints get generic names.
+/// only (from [`super::StepRecord::base_pos_w_m`]) and the joints get generic names.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RobotModel {
     /// Bodies, parents before children.
@@ -111,9 +111,9 @@ pub struct RobotModel {
     pub fixed_frames: Vec<FixedFrame>,
     /// Drawn parts.
     pub parts: Vec<Part>,
-    /// Names of the 12 leg joints, in [`super::LogFrame::joint_q_rad`]'s order.
+    /// Names of the 12 leg joints, in [`super::StepRecord::joint_q_rad`]'s order.
     pub leg_joint_names: [String; N_LEG_JOINTS],
-    /// Names of the 3 arm joints, in [`super::LogFrame::arm_q_rad`]'s order.
+    /// Names of the 3 arm joints, in [`super::StepRecord::arm_q_rad`]'s order.
     pub arm_joint_names: [String; N_ARM_JOINTS],
 }
 

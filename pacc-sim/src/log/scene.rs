@@ -25,8 +25,8 @@ use foxglove::messages::{
 };
 use nalgebra::{UnitQuaternion, Vector3};
 
-use super::frame::LogFrame;
 use super::robot::{compose, relative_pose, BodyPose, RobotModel, Shape};
+use crate::step::StepRecord;
 
 /// Length of the force arrows per newton (m/N).
 pub const FORCE_ARROW_M_PER_N: f64 = 0.01;
@@ -155,7 +155,7 @@ fn force_arrow(tail: &[f64; 3], force_n: &[f64; 3], color: Color) -> Option<Arro
 /// or is empty (then the trunk's pose comes from `frame`).
 pub fn frame_transforms(
     robot: &RobotModel,
-    frame: &LogFrame,
+    frame: &StepRecord,
     bodies_w: &[BodyPose],
     stamp: Timestamp,
 ) -> FrameTransforms {
@@ -262,7 +262,7 @@ pub fn robot_scene(robot: &RobotModel, stamp: Timestamp) -> SceneUpdate {
 }
 
 /// `/scene` for one tick: contacts, support polygon, ZMP and CoM markers, hook forces.
-pub fn dynamic_scene(frame: &LogFrame, stamp: Timestamp) -> SceneUpdate {
+pub fn dynamic_scene(frame: &StepRecord, stamp: Timestamp) -> SceneUpdate {
     let ground = |p: &[f64; 2]| [p[0], p[1], GROUND_OFFSET_M];
     let contacts = frame
         .feet_pos_w_m
@@ -329,9 +329,9 @@ pub fn dynamic_scene(frame: &LogFrame, stamp: Timestamp) -> SceneUpdate {
 
 #[cfg(test)]
 mod tests {
-    use super::super::frame::SupportPolygon;
     use super::super::robot::{Body, FixedFrame, Part};
     use super::*;
+    use crate::step::SupportPolygon;
 
     #[test]
     fn timestamp_splits_nanoseconds() {
@@ -363,7 +363,7 @@ mod tests {
 
     #[test]
     fn dynamic_scene_has_the_documented_entities() {
-        let frame = LogFrame {
+        let frame = StepRecord {
             support_polygon_w_m: SupportPolygon {
                 points_w_m: [[0.2, 0.1], [0.2, -0.1], [-0.2, 0.1], [9.0, 9.0]],
                 count: 3,
@@ -371,7 +371,7 @@ mod tests {
             zmp_w_m: Some([0.05, 0.0]),
             hook_force_w_n: [0.0, 0.0, -19.6],
             contact: [true, false, true, true],
-            ..LogFrame::default()
+            ..StepRecord::default()
         };
         let scene = dynamic_scene(&frame, timestamp(2_000_000));
         let ids: Vec<&str> = scene.entities.iter().map(|e| e.id.as_str()).collect();
@@ -452,7 +452,7 @@ mod tests {
     #[test]
     fn transforms_are_parent_relative_and_include_fixed_frames() {
         let (robot, poses) = two_bodies();
-        let tf = frame_transforms(&robot, &LogFrame::default(), &poses, timestamp(0));
+        let tf = frame_transforms(&robot, &StepRecord::default(), &poses, timestamp(0));
         let names: Vec<(&str, &str)> = tf
             .transforms
             .iter()
@@ -467,9 +467,9 @@ mod tests {
         assert!((tf.transforms[1].rotation.unwrap().w - 1.0).abs() < 1e-7);
         assert_eq!(tf.transforms[2].translation.unwrap().z, -0.25); // exact in f32
                                                                     // Without body poses: the trunk from the frame's base pose.
-        let frame = LogFrame {
+        let frame = StepRecord {
             base_pos_w_m: [0.5, 0.0, 0.35],
-            ..LogFrame::default()
+            ..StepRecord::default()
         };
         let tf = frame_transforms(&robot, &frame, &[], timestamp(0));
         assert_eq!(tf.transforms.len(), 1);

@@ -13,7 +13,7 @@ use foxglove::{Encode, Schema};
 use serde_json::Value;
 
 use super::channel::Topic;
-use super::frame::frame_channel_schema;
+use crate::step::frame_channel_schema;
 
 /// The schema of a channel, as written to the file and advertised to live-view clients.
 pub fn channel_schema(topic: Topic) -> Schema {
@@ -31,7 +31,7 @@ pub fn channel_schema(topic: Topic) -> Schema {
 }
 
 /// The JSON Schema of a project channel (`Value::Null` for the Foxglove channels), generated
-/// from the declaration of [`super::LogFrame`].
+/// from the declaration of [`super::StepRecord`].
 pub fn json_schema(topic: Topic) -> Value {
     frame_channel_schema(topic).unwrap_or(Value::Null)
 }

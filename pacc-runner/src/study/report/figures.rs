@@ -277,7 +277,7 @@ pub fn nice_range(lo: f64, hi: f64) -> (f64, f64, f64) {
 
 impl HeatMap {
     /// The symmetric colour range: [`HeatMap::color_scale`] or the largest |value| rounded up
-    /// to a nice number ([`nice_ceil`]; 1 when every cell is 0 or missing).
+    /// to a nice number (`nice_ceil`; 1 when every cell is 0 or missing).
     pub fn scale(&self) -> f64 {
         let largest = self
             .cells
@@ -929,7 +929,7 @@ pub struct GridMapFigure {
 
 impl GridMapFigure {
     /// The colour range: the smallest and largest value of every panel, widened to round
-    /// ticks ([`nice_range`]; (0, 1) without any value).
+    /// ticks (`nice_range`; (0, 1) without any value).
     pub fn range(&self) -> (f64, f64) {
         let mut lo = f64::INFINITY;
         let mut hi = f64::NEG_INFINITY;
@@ -1338,33 +1338,31 @@ impl Figure for ScatterFigure {
                 .axis_desc_style((FONT, sz(14)))
                 .draw()
                 .map_err(e)?;
-            for v in log_ticks(x0, x1) {
+            // Decade grid lines, each labelled at its axis: below the x axis, left of the y axis.
+            let x_lines = log_ticks(x0, x1).into_iter().map(|v| {
                 let l = v.log10();
-                chart
-                    .draw_series(LineSeries::new([(l, y0), (l, y1)], GRID.stroke_width(1)))
-                    .map_err(e)?;
-                let (px, py) = chart.backend_coord(&(l, y0));
-                draw_label(
-                    root,
-                    format_log_tick(v),
-                    (px, py + 6),
-                    sz(12),
+                (
+                    v,
+                    [(l, y0), (l, y1)],
+                    (0, 6),
                     Pos::new(HPos::Center, VPos::Top),
-                )?;
-            }
-            for v in log_ticks(y0, y1) {
+                )
+            });
+            let y_lines = log_ticks(y0, y1).into_iter().map(|v| {
                 let l = v.log10();
-                chart
-                    .draw_series(LineSeries::new([(x0, l), (x1, l)], GRID.stroke_width(1)))
-                    .map_err(e)?;
-                let (px, py) = chart.backend_coord(&(x0, l));
-                draw_label(
-                    root,
-                    format_log_tick(v),
-                    (px - 6, py),
-                    sz(12),
+                (
+                    v,
+                    [(x0, l), (x1, l)],
+                    (-6, 0),
                     Pos::new(HPos::Right, VPos::Center),
-                )?;
+                )
+            });
+            for (v, [start, end], (dx, dy), pos) in x_lines.chain(y_lines) {
+                chart
+                    .draw_series(LineSeries::new([start, end], GRID.stroke_width(1)))
+                    .map_err(e)?;
+                let (px, py) = chart.backend_coord(&start);
+                draw_label(root, format_log_tick(v), (px + dx, py + dy), sz(12), pos)?;
             }
             if panel.identity_line {
                 let (a, b) = (x0.max(y0), x1.min(y1));

@@ -383,7 +383,7 @@ fn decimate<T: Copy>(v: &[T]) -> impl Iterator<Item = T> + '_ {
 /// Strides of the zoomed time series ([`TIME_SERIES_ZOOM`]).
 const ZOOM_STRIDES: f64 = 3.0;
 
-/// The stem of the zoomed time series: [`ZOOM_STRIDES`] strides from the end of the transient,
+/// The stem of the zoomed time series: `ZOOM_STRIDES` strides from the end of the transient,
 /// every logged sample.
 pub const TIME_SERIES_ZOOM: &str = "time_series_zoom";
 
