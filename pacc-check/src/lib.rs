@@ -17,6 +17,13 @@
 
 use std::fmt;
 
+#[cfg(feature = "serde")]
+pub mod fixed_array;
+pub mod names;
+pub mod settings;
+
+pub use settings::{check_setting, show_number, Allowed, Setting, SettingError, SettingValue};
+
 /// Gravity the controller, the gait planner and the metrics assume, m/s^2, acting along -z of
 /// the world frame. A simulation whose model has another gravity is refused rather than
 /// measured with this one (`pacc_sim`'s plant checks it).

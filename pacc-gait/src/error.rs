@@ -14,6 +14,8 @@ use crate::Leg;
 pub enum GaitError {
     /// A scalar parameter is outside its allowed range (or not finite).
     OutOfRange(RangeError),
+    /// A setting of [`FootholdParams`](crate::FootholdParams) outside its allowed values.
+    Setting(pacc_check::SettingError),
     /// The per-leg phase offsets do not have one entry per leg.
     OffsetCount {
         /// Number of offsets given.
@@ -60,6 +62,7 @@ impl fmt::Display for GaitError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             GaitError::OutOfRange(e) => e.fmt(f),
+            GaitError::Setting(e) => e.fmt(f),
             GaitError::OffsetCount { count } => write!(
                 f,
                 "phase_offsets has {count} entries, expected 4 (FL, FR, RL, RR)"

@@ -16,9 +16,10 @@
 
 use nalgebra::{Vector2, Vector3};
 
-use crate::error::{require_finite, require_non_negative};
+use crate::error::require_non_negative;
 use crate::{GaitError, Leg};
 
+use pacc_check::Allowed;
 /// Standard gravity in m/s^2 used for the capture-point feedback gain.
 pub use pacc_check::GRAVITY_MPS2;
 
@@ -49,38 +50,75 @@ impl<F: Fn(f64, f64) -> f64> GroundHeight for F {
     }
 }
 
-/// Parameters of the foothold rule (see the [module documentation](self)).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct FootholdParams {
-    /// Outward (lateral, heading-frame y) shift from the reference point, m.
-    /// Default 0.083: the Aliengo thigh sits 0.083 m outside the hip joint,
-    /// so with hip references a standstill touchdown lands at the standing
-    /// foot position (y = +-0.134 m). Use 0 for references already under the
-    /// foot.
-    pub lateral_offset_m: f64,
-    /// Gain on `T_stance * v_cmd`; default 0.5 (touchdown half a stance ahead,
-    /// so the hip passes over the foot at mid-stance).
-    pub velocity_gain: f64,
-    /// Per-axis clip of the velocity term, m; default `1.5 * 0.35 = 0.525`
-    /// (1.5 times the nominal trunk height, the value of the study's nominal
-    /// controller: `docs/controller.md`). At 0.1 m/s a crawl's velocity term
-    /// is 0.08 m, so the clip bounds only extreme commands.
-    pub velocity_clip_m: f64,
-    /// Multiplier on the capture-point gain `sqrt(z_nom / g)`; default 1.
-    pub feedback_gain: f64,
-    /// Per-axis clip of the velocity-error feedback term, m; default 0.05
-    /// (the study's nominal controller's value: `docs/controller.md`): it
-    /// bounds how far a velocity disturbance moves one foothold.
-    pub feedback_clip_m: f64,
-    /// Height of the tracked foot point above the ground at contact, m;
-    /// default 0.0265 (Aliengo foot sphere radius, the foot point being the
-    /// sphere's centre).
-    pub foot_radius_m: f64,
+/// Where the footholds' hip pattern is centred. The planner takes each leg's reference point
+/// as given ([`FootholdInput::reference_w`]); the controller that embeds it chooses that point
+/// by this setting.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FootholdCentre {
+    /// On the trunk origin: each foot lands under its hip (the classic Raibert rule).
+    Trunk,
+    /// On the CoM of the robot plus the payload, the payload taken as a point mass at the hook
+    /// with the mass the estimated vertical hook force implies (none when the controller does
+    /// not estimate the arm's force). A front payload moves the footprint forward with the
+    /// CoM, so that the crawl's three-foot triangles keep containing it
+    /// ([`com_centred_reference_w`]).
+    LoadedCom,
+}
+
+impl FootholdCentre {
+    /// Both centres.
+    pub const ALL: [FootholdCentre; 2] = [FootholdCentre::Trunk, FootholdCentre::LoadedCom];
+
+    /// The name users type (`trunk`, `loaded_com`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Trunk => "trunk",
+            Self::LoadedCom => "loaded_com",
+        }
+    }
+}
+
+pacc_check::serde_by_name!(FootholdCentre, "foothold centre");
+pacc_check::any_setting_value!(FootholdCentre);
+
+pacc_check::settings! {
+    /// Parameters of the foothold rule (see the [module documentation](self)). The settings
+    /// (the first five fields) are the keys of a scenario's `[controller.footholds]` table.
+    #[derive(Clone, Copy, Debug, PartialEq)]
+    pub struct FootholdParams {
+        keys FootholdParamsPatch {
+            /// Foothold pattern under the hips, or around the CoM of robot and estimated
+            /// payload.
+            pub centre: FootholdCentre = Allowed::Any("`trunk`, `loaded_com`");
+            /// Touchdown outboard of the hip joint, m (heading-frame y, outward). Default
+            /// 0.083: the Aliengo thigh sits 0.083 m outside the hip joint, so with hip
+            /// references a standstill touchdown lands at the standing foot position
+            /// (y = +-0.134 m).
+            pub lateral_offset_m: f64 = Allowed::Closed(0.0, 0.3);
+            /// Gain on half a stance of commanded velocity (`T_stance * v_cmd`). Default 0.5:
+            /// touchdown half a stance ahead, so the hip passes over the foot at mid-stance.
+            pub velocity_gain: f64 = Allowed::Closed(0.0, 2.0);
+            /// Gain on the capture-point velocity feedback (multiplies `sqrt(z_nom / g)`).
+            /// Default 1.
+            pub feedback_gain: f64 = Allowed::Closed(0.0, 5.0);
+            /// Clip of that term per axis, m. Default 0.05 (the study's nominal controller's
+            /// value): it bounds how far a velocity disturbance moves one foothold.
+            pub feedback_clip_m: f64 = Allowed::Closed(0.0, 0.5);
+        }
+        /// Per-axis clip of the velocity term, m; default `1.5 * 0.35 = 0.525` (1.5 times the
+        /// nominal trunk height, the value of the study's nominal controller). At 0.1 m/s a
+        /// crawl's velocity term is 0.08 m, so the clip bounds only extreme commands.
+        pub velocity_clip_m: f64,
+        /// Height of the tracked foot point above the ground at contact, m; default 0.0265
+        /// (Aliengo foot sphere radius, the foot point being the sphere's centre).
+        pub foot_radius_m: f64,
+    }
 }
 
 impl Default for FootholdParams {
     fn default() -> Self {
         FootholdParams {
+            centre: FootholdCentre::Trunk,
             lateral_offset_m: 0.083,
             velocity_gain: 0.5,
             velocity_clip_m: 1.5 * 0.35,
@@ -141,11 +179,8 @@ impl FootholdPlanner {
     /// A planner with validated parameters: clips, gains and the foot radius
     /// non-negative, the lateral offset finite.
     pub fn new(params: FootholdParams) -> Result<Self, GaitError> {
-        require_finite("lateral_offset_m", params.lateral_offset_m)?;
-        require_non_negative("velocity_gain", params.velocity_gain)?;
+        params.check_settings().map_err(GaitError::Setting)?;
         require_non_negative("velocity_clip_m", params.velocity_clip_m)?;
-        require_non_negative("feedback_gain", params.feedback_gain)?;
-        require_non_negative("feedback_clip_m", params.feedback_clip_m)?;
         require_non_negative("foot_radius_m", params.foot_radius_m)?;
         Ok(FootholdPlanner { params })
     }

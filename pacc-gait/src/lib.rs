@@ -95,11 +95,11 @@ mod table;
 
 pub use error::{GaitError, RangeError};
 pub use foothold::{
-    com_centred_reference_w, FlatGround, FootholdInput, FootholdParams, FootholdPlanner,
-    GroundHeight,
+    com_centred_reference_w, FlatGround, FootholdCentre, FootholdInput, FootholdParams,
+    FootholdParamsPatch, FootholdPlanner, GroundHeight,
 };
 pub use leg::Leg;
 pub use name::GaitName;
-pub use params::GaitParams;
+pub use params::{GaitParams, GaitTiming, GaitTimingPatch};
 pub use scheduler::{GaitMode, GaitScheduler, LegPhase, LegTransition};
 pub use swing::{SwingSample, SwingTrajectory};

@@ -50,6 +50,25 @@ use crate::error::{require_positive, GaitError, RangeError};
 use crate::table::NAMED_GAITS;
 use crate::Leg;
 
+pacc_check::settings! {
+    /// A gait's timing as a file sets it (a scenario's `[controller.gait]` table): the
+    /// settings of [`GaitParams`] a user may change; [`GaitParams::with_timing`] applies them,
+    /// with the gait's own checks (a crawl keeps three feet down).
+    #[derive(Clone, Copy, Debug, PartialEq)]
+    pub struct GaitTiming {
+        keys GaitTimingPatch {
+            /// Step frequency, Hz.
+            pub frequency_hz: f64 = pacc_check::Allowed::AboveUpTo(0.0, 5.0);
+            /// Stance fraction of a cycle; crawls must keep three feet down.
+            pub duty_factor: f64 = pacc_check::Allowed::Open(0.0, 1.0);
+            /// Custom footfall: phase offsets FL, FR, RL, RR, cycles (a larger offset lifts off
+            /// earlier).
+            pub phase_offsets: [f64; 4] = pacc_check::Allowed::FromBelow(0.0, 1.0),
+                serde(with = "pacc_check::fixed_array");
+        }
+    }
+}
+
 /// A validated periodic gait: per-leg phase offsets, step frequency and duty
 /// factor.
 ///
@@ -216,6 +235,28 @@ impl GaitParams {
     /// Fraction of a cycle each leg spends in stance.
     pub fn duty_factor(&self) -> f64 {
         self.duty_factor
+    }
+
+    /// The gait's timing (frequency, duty factor, phase offsets).
+    pub fn timing(&self) -> GaitTiming {
+        GaitTiming {
+            frequency_hz: self.frequency_hz,
+            duty_factor: self.duty_factor,
+            phase_offsets: self.phase_offsets,
+        }
+    }
+
+    /// This gait (its name and the feet it keeps down) with another timing, checked as
+    /// [`GaitParams::new`] checks it.
+    pub fn with_timing(&self, timing: &GaitTiming) -> Result<Self, GaitError> {
+        timing.check_settings().map_err(GaitError::Setting)?;
+        Self::new(
+            &self.name,
+            &timing.phase_offsets,
+            timing.frequency_hz,
+            timing.duty_factor,
+            self.min_stance_feet,
+        )
     }
 
     /// Feet that the schedule keeps in stance at all times.

@@ -90,7 +90,7 @@ fn main() -> Result<(), String> {
     let robot = small_robot();
     let mut weak = ControllerConfig::for_robot(&robot, ControllerProfile::Pacc);
     weak.gait = pacc_gait::GaitParams::trot();
-    weak.mpc.max_normal_n = 50.0;
+    weak.mpc.forces.max_normal_n = 50.0;
     match Controller::new(robot, weak) {
         Err(e) => println!("refused as expected: {e}"),
         Ok(_) => return Err("a 50 N force cap was accepted for a 118 N trot".into()),

@@ -40,7 +40,10 @@
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, SupportedConeT};
 use nalgebra::{DMatrix, Matrix3, Rotation3, Vector3};
-use pacc_mpc::mpc::{Mpc, MpcConfig, MpcInput, QpBackend, QpData, SrbdParams, GRAVITY_MPS2};
+use pacc_mpc::mpc::{
+    Mpc, MpcConfig, MpcInput, QpBackend, QpData, SrbdParams, SupportConfig, SupportMode,
+    GRAVITY_MPS2,
+};
 use std::fmt::Write as _;
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
@@ -391,7 +394,7 @@ fn condensed_snapshot(srbd: &SrbdParams, config: &MpcConfig) -> (f64, u32, f64) 
             }
         })
         .collect();
-    let mu = config.friction_coefficient;
+    let mu = config.forces.friction_coefficient;
     let mut trip = vec![];
     let mut bvec = vec![];
     for leg in 0..(4 * n) {
@@ -406,9 +409,9 @@ fn condensed_snapshot(srbd: &SrbdParams, config: &MpcConfig) -> (f64, u32, f64) 
             bvec.push(0.0);
         }
         trip.push((r0 + 4, fz, -1.0));
-        bvec.push(-config.min_normal_n);
+        bvec.push(-config.forces.min_normal_n);
         trip.push((r0 + 5, fz, 1.0));
-        bvec.push(config.max_normal_n);
+        bvec.push(config.forces.max_normal_n);
     }
     let rows = bvec.len();
     let a_csc = CscMatrix::new_from_triplets(
@@ -823,14 +826,20 @@ fn main() {
             v.push(variant(
                 "no_support",
                 MpcConfig {
-                    support_margin_m: None,
+                    support: SupportConfig {
+                        mode: SupportMode::Off,
+                        ..default.support.clone()
+                    },
                     ..default.clone()
                 },
             ));
             v.push(variant(
                 "no_support_tol_1e-4",
                 MpcConfig {
-                    support_margin_m: None,
+                    support: SupportConfig {
+                        mode: SupportMode::Off,
+                        ..default.support.clone()
+                    },
                     tolerance: 1e-4,
                     ..default.clone()
                 },
@@ -838,7 +847,10 @@ fn main() {
             v.push(variant(
                 "no_support_8x0.0625",
                 MpcConfig {
-                    support_margin_m: None,
+                    support: SupportConfig {
+                        mode: SupportMode::Off,
+                        ..default.support.clone()
+                    },
                     horizon_steps: 8,
                     step_s: 0.0625,
                     ..default.clone()
@@ -847,7 +859,10 @@ fn main() {
             v.push(variant(
                 "margin_0.04",
                 MpcConfig {
-                    support_margin_m: Some(0.04),
+                    support: SupportConfig {
+                        margin_m: 0.04,
+                        ..default.support.clone()
+                    },
                     ..default.clone()
                 },
             ));

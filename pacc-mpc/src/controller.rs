@@ -28,7 +28,7 @@
 //!
 //! The forces applied between MPC solves are those of the last solve's first step; a leg that
 //! has lifted off since gets none, and a lift-off or touchdown triggers a new solve
-//! ([`ControllerConfig::solve_on_contact_change`]).
+//! ([`MpcConfig::solve_on_contact_change`](crate::mpc::MpcConfig::solve_on_contact_change)).
 //!
 //! ```
 //! use pacc_mpc::{Command, Controller, ControllerConfig, RobotParams, RobotState};
@@ -53,8 +53,10 @@ mod error;
 mod foot_plan;
 mod state;
 
+pub use crate::leg::{SwingConfig, SwingConfigPatch};
 pub use config::{
-    ControllerConfig, ControllerProfile, FootholdCentre, RobotParams, MAX_PAYLOAD_OFFSET_KG,
+    ArmWrenchConfig, ArmWrenchConfigPatch, ControllerConfig, ControllerProfile, FootholdCentre,
+    RobotParams, VelocityIntegralConfig, VelocityIntegralConfigPatch, MAX_PAYLOAD_OFFSET_KG,
 };
 pub use error::ControllerError;
 pub use state::{Command, JointTorques, RobotState, NUM_LEG_JOINTS};
@@ -146,12 +148,12 @@ fn check_weight_support(
 ) -> Result<(), ControllerError> {
     let feet = config.gait.min_stance_feet().max(1) as f64;
     let weight_n = robot.mass_kg * GRAVITY_MPS2;
-    let capacity_n = feet * config.mpc.max_normal_n;
+    let capacity_n = feet * config.mpc.forces.max_normal_n;
     if capacity_n < weight_n {
         return Err(ControllerError::CannotCarryWeight {
             weight_n,
             min_stance_feet: config.gait.min_stance_feet(),
-            f_max_n: config.mpc.max_normal_n,
+            f_max_n: config.mpc.forces.max_normal_n,
         });
     }
     Ok(())
@@ -302,9 +304,9 @@ impl Controller {
     /// use pacc_mpc::{Controller, ControllerConfig, RobotParams};
     /// let mut c = Controller::new(RobotParams::aliengo_with_arm(), ControllerConfig::pacc()).unwrap();
     /// let mut wider = c.config().clone();
-    /// wider.mpc.support_margin_m = Some(0.04);
+    /// wider.mpc.support.margin_m = 0.04;
     /// c.reconfigure(wider).unwrap();
-    /// assert_eq!(c.config().mpc.support_margin_m, Some(0.04));
+    /// assert_eq!(c.config().mpc.support.margin_if_on_m(), Some(0.04));
     /// let mut other_gait = c.config().clone();
     /// other_gait.gait = pacc_gait::GaitParams::trot();
     /// assert!(c.reconfigure(other_gait).is_err());
@@ -492,7 +494,7 @@ impl Controller {
         kin: &TickKinematics,
         com_vel_ref_w_mps: &Vector3<f64>,
     ) -> Vector3<f64> {
-        let gain = self.config.velocity_integral_gain_per_s;
+        let gain = self.config.velocity_integral.gain_per_s;
         if self.gait.mode() != GaitMode::Walking || gain == 0.0 {
             self.velocity_integral_h_mps = Vector2::zeros();
             return *com_vel_ref_w_mps;
@@ -503,7 +505,7 @@ impl Controller {
             c * error_w.x + s * error_w.y,
             -s * error_w.x + c * error_w.y,
         );
-        let limit = self.config.velocity_integral_limit_mps;
+        let limit = self.config.velocity_integral.limit_mps;
         self.velocity_integral_h_mps = (self.velocity_integral_h_mps + error_h * (gain * dt_s))
             .map(|v| v.clamp(-limit, limit));
         let i = self.velocity_integral_h_mps;
@@ -511,10 +513,10 @@ impl Controller {
     }
 
     /// First-order low-pass of the hook force
-    /// ([`ControllerConfig::arm_wrench_filter_time_constant_s`]; the hook position is not
-    /// filtered), plus the weight of [`ControllerConfig::arm_wrench_payload_offset_kg`].
+    /// ([`ArmWrenchConfig::filter_time_constant_s`]; the hook position is not
+    /// filtered), plus the weight of [`ArmWrenchConfig::payload_offset_kg`].
     fn filter_wrench(&mut self, dt_s: f64, raw: &ArmWrenchEstimate) -> ArmWrenchEstimate {
-        let tau_s = self.config.arm_wrench_filter_time_constant_s;
+        let tau_s = self.config.arm_wrench.filter_time_constant_s;
         let filtered = match self.hook_force_filtered_w_n {
             Some(previous) if tau_s > 0.0 => {
                 previous + (raw.hook_force_w_n - previous) * (dt_s / (tau_s + dt_s))
@@ -526,7 +528,7 @@ impl Controller {
         let offset_w_n = Vector3::new(
             0.0,
             0.0,
-            -self.config.arm_wrench_payload_offset_kg * GRAVITY_MPS2,
+            -self.config.arm_wrench.payload_offset_kg * GRAVITY_MPS2,
         );
         ArmWrenchEstimate {
             hook_force_w_n: filtered + offset_w_n,
@@ -553,10 +555,10 @@ impl Controller {
         wrench: &ArmWrenchEstimate,
         com_vel_ref_w_mps: &Vector3<f64>,
     ) -> FootholdRule {
-        let centre_w = match self.config.foothold_centre {
+        let centre_w = match self.config.footholds.centre {
             FootholdCentre::Trunk => state.base_pos_w_m,
             // The hip pattern (given about the trunk origin) is centred on the loaded CoM.
-            FootholdCentre::LoadedCom if self.config.arm_wrench_enabled => {
+            FootholdCentre::LoadedCom if self.config.arm_wrench.enabled => {
                 self.loaded_com(kin, wrench).1
             }
             FootholdCentre::LoadedCom => kin.com_pos_w_m,
@@ -600,7 +602,7 @@ impl Controller {
             // The curve aims slightly below the ground so that the tracking lag of the PD does
             // not leave the foot in the air at the scheduled touchdown.
             let target_w = footholds.touchdown_w(leg, phase.time_remaining_s)
-                - Vector3::new(0.0, 0.0, self.config.swing_touchdown_depth_m);
+                - Vector3::new(0.0, 0.0, self.config.swing.touchdown_depth_m);
             match &mut self.swings[i] {
                 None => {
                     // Lift-off (the scheduler never starts a leg mid-swing): the curve starts
@@ -609,13 +611,13 @@ impl Controller {
                     self.swings[i] = Some(SwingTrajectory::new(
                         kin.foot_w[i],
                         target_w,
-                        self.config.swing_height_m,
+                        self.config.swing.height_m,
                         duration_s,
                     )?);
                 }
                 Some(swing) => {
                     let t_s = phase.time_in_phase_s;
-                    if t_s < self.config.swing_retarget_until_phase * swing.duration_s() {
+                    if t_s < self.config.swing.retarget_until_phase * swing.duration_s() {
                         swing.retarget(t_s, target_w)?;
                     }
                 }
@@ -628,7 +630,7 @@ impl Controller {
         let first = self.mpc.stats().solves == 0;
         let due = first
             || self.ticks_since_solve + 1 >= self.config.mpc_period_ticks
-            || (contact_changed && self.config.solve_on_contact_change);
+            || (contact_changed && self.config.mpc.solve_on_contact_change);
         self.ticks_since_solve = if due { 0 } else { self.ticks_since_solve + 1 };
         due
     }
@@ -647,7 +649,7 @@ impl Controller {
         self.gait.contact_plan(dt_s, dt_s, &mut self.contact_plan);
         let radius = self.robot.legs.foot_radius_m;
         let down = Vector3::new(0.0, 0.0, radius);
-        let depth = Vector3::new(0.0, 0.0, self.config.swing_touchdown_depth_m);
+        let depth = Vector3::new(0.0, 0.0, self.config.swing.touchdown_depth_m);
         let current_w = kin.foot_w.map(|p| p - down);
         let swing_target_w: [Vector3<f64>; Leg::COUNT] = std::array::from_fn(|i| {
             self.swings[i].map_or(kin.foot_w[i], |s| s.target_w() + depth) - down
@@ -662,7 +664,7 @@ impl Controller {
             predict,
             &mut self.foot_plan_w,
         );
-        let (hook_force_w_n, hook_pos_w_m) = if self.config.arm_wrench_enabled {
+        let (hook_force_w_n, hook_pos_w_m) = if self.config.arm_wrench.enabled {
             (wrench.hook_force_w_n, wrench.hook_pos_w_m)
         } else {
             (Vector3::zeros(), kin.com_pos_w_m)
@@ -725,7 +727,7 @@ impl Controller {
                         &state.leg_dq_radps(i),
                         &target_b,
                         &gravity_b,
-                        &self.config.swing_gains,
+                        &self.config.swing,
                     )
                 }
                 _ => {
@@ -759,7 +761,7 @@ impl Controller {
     ) {
         let (payload_mass_estimate_kg, loaded_com_pos_w_m) = self.loaded_com(kin, wrench);
         let contact = self.gait.contact();
-        let depth = Vector3::new(0.0, 0.0, self.config.swing_touchdown_depth_m);
+        let depth = Vector3::new(0.0, 0.0, self.config.swing.touchdown_depth_m);
         let t = &mut self.telemetry;
         t.elapsed_s = self.elapsed_s;
         t.contact = contact;
@@ -777,7 +779,7 @@ impl Controller {
         t.hook_force_filtered_w_n = wrench.hook_force_w_n;
         t.payload_mass_estimate_kg = payload_mass_estimate_kg;
         t.loaded_com_pos_w_m = loaded_com_pos_w_m;
-        t.wrench_used = self.config.arm_wrench_enabled;
+        t.wrench_used = self.config.arm_wrench.enabled;
         t.com_pos_w_m = kin.com_pos_w_m;
         t.com_vel_w_mps = kin.com_vel_w_mps;
         t.com_vel_ref_w_mps = *com_vel_ref_w_mps;

@@ -8,6 +8,7 @@
 //! All kinematics are in the trunk (body) frame; `foot_pos_b` is the centre of the foot sphere.
 
 use nalgebra::{Matrix3, UnitQuaternion, Vector3};
+use pacc_check::Allowed;
 use pacc_gait::Leg;
 
 /// Geometry and actuator limits of the four legs.
@@ -182,25 +183,48 @@ pub fn stance_torques_nm(
     (-(jac_b.transpose() * force_b)).into()
 }
 
-/// Gains of the swing-leg Cartesian controller.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct SwingGains {
-    /// Cartesian stiffness (x, y, z in the body frame), N/m. Default 500 on each axis, the
-    /// study's controllers' value (`docs/controller.md`).
-    pub kp_n_per_m: Vector3<f64>,
-    /// Cartesian damping, N s/m. Default 10 on each axis, the study's controllers' value.
-    pub kd_ns_per_m: Vector3<f64>,
-    /// Lumped mass at the foot for the feed-forward `m (a_des - g)`, kg. 0.6 kg: thigh (0.639)
-    /// and calf (0.267) seen at the foot, most of the thigh's mass sitting near the hip.
-    pub feedforward_mass_kg: f64,
+pacc_check::settings! {
+    /// The swing legs: their curves and their Cartesian control (a scenario's
+    /// `[controller.swing]` table).
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    pub struct SwingConfig {
+        keys SwingConfigPatch {
+            /// Apex above the higher end point, m. Default 0.08, inside the 0.07-0.09 of the
+            /// study's controllers.
+            pub height_m: f64 = Allowed::Closed(0.0, 0.3);
+            /// The swing curve ends this far below the touchdown point, m, so that the swing
+            /// PD's tracking lag does not leave the foot in the air when the schedule switches
+            /// it to stance (the MPC and the telemetry keep the true touchdown point). Default
+            /// 0.03: the depth at which the crawls' feet land on schedule.
+            pub touchdown_depth_m: f64 = Allowed::FromBelow(0.0, 0.1);
+            /// Swing Cartesian stiffness x, y, z (body frame), N/m. Default 500 on each axis,
+            /// the study's controllers' value.
+            pub kp_n_per_m: Vector3<f64> as [f64; 3] = Allowed::Closed(0.0, 1e5),
+                serde(with = "pacc_check::fixed_array");
+            /// Swing Cartesian damping (body frame), N s/m. Default 10 on each axis, the
+            /// study's controllers' value.
+            pub kd_ns_per_m: Vector3<f64> as [f64; 3] = Allowed::Closed(0.0, 1e4),
+                serde(with = "pacc_check::fixed_array");
+            /// Lumped leg mass of the swing feed-forward `m (a_des - g)`, kg. Default 0.6:
+            /// thigh (0.639) and calf (0.267) seen at the foot, most of the thigh's mass sitting
+            /// near the hip.
+            pub feedforward_mass_kg: f64 = Allowed::Closed(0.0, 10.0);
+            /// Touchdown re-planned until this fraction of the swing, then frozen (late
+            /// re-targets demand large accelerations). Default 0.8.
+            pub retarget_until_phase: f64 = Allowed::Closed(0.0, 1.0);
+        }
+    }
 }
 
-impl Default for SwingGains {
+impl Default for SwingConfig {
     fn default() -> Self {
         Self {
+            height_m: 0.08,
+            touchdown_depth_m: 0.03,
             kp_n_per_m: Vector3::repeat(500.0),
             kd_ns_per_m: Vector3::repeat(10.0),
             feedforward_mass_kg: 0.6,
+            retarget_until_phase: 0.8,
         }
     }
 }
@@ -249,7 +273,7 @@ pub fn swing_torques_nm(
     dq_radps: &[f64; 3],
     target: &FootTargetB,
     gravity_b_mps2: &Vector3<f64>,
-    gains: &SwingGains,
+    gains: &SwingConfig,
 ) -> [f64; 3] {
     let foot_vel_b = jac_b * Vector3::from(*dq_radps);
     let force_b = gains.kp_n_per_m.component_mul(&(target.pos_b_m - foot_b_m))
@@ -385,9 +409,9 @@ mod tests {
     fn swing_pd_pulls_towards_the_target() {
         let p = LegParams::aliengo();
         let (foot, jac) = p.foot_kinematics_b(2, &STAND);
-        let gains = SwingGains {
+        let gains = SwingConfig {
             feedforward_mass_kg: 0.0,
-            ..SwingGains::default()
+            ..SwingConfig::default()
         };
         let target = FootTargetB {
             pos_b_m: foot + Vector3::new(0.0, 0.0, 0.01),
@@ -412,10 +436,11 @@ mod tests {
     fn swing_feedforward_compensates_gravity() {
         let p = LegParams::aliengo();
         let (foot, jac) = p.foot_kinematics_b(0, &STAND);
-        let gains = SwingGains {
+        let gains = SwingConfig {
             kp_n_per_m: Vector3::zeros(),
             kd_ns_per_m: Vector3::zeros(),
             feedforward_mass_kg: 0.5,
+            ..SwingConfig::default()
         };
         let target = FootTargetB {
             pos_b_m: foot,

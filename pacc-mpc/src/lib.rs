@@ -58,7 +58,6 @@ pub mod arm;
 pub mod controller;
 pub mod leg;
 pub mod mpc;
-mod names;
 
 pub use controller::*;
 /// The linear-algebra crate of the public API (re-exported so that users need not match its

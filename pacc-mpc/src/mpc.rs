@@ -38,8 +38,8 @@
 //! Penalising |u|^2 instead biases the solution towards smaller forces: the body would
 //! sag slightly, as the force cost's gradient trades against a small height error.
 //!
-//! Optional soft support constraint ([`MpcConfig::support_margin_m`]), here in its default form
-//! ([`SupportZmp::Static`], [`SupportPhases::ThreeOrFourFeet`]; the dynamic ZMP and the
+//! Optional soft support constraint ([`MpcConfig::support`]), here in its default form
+//! ([`SupportMode::Static`], [`SupportPhases::ThreeOrFourFeet`]; the dynamic ZMP and the
 //! three-feet-only phases are described on those types): for each predicted
 //! state x_k (k = 1..N) whose step (k, or N-1 for x_N) has three or four planned contacts,
 //! the static ZMP (the CoM xy shifted by the external force's moment,
@@ -71,7 +71,8 @@ mod support;
 
 pub use arm_prediction::ArmPrediction;
 pub use config::{
-    MpcConfig, MpcWeights, QpBackend, SupportPhases, SupportZmp, MAX_HORIZON_STEPS,
+    ForceLimits, ForceLimitsPatch, MpcConfig, MpcConfigPatch, MpcWeights, MpcWeightsPatch,
+    QpBackend, SupportConfig, SupportConfigPatch, SupportMode, SupportPhases, MAX_HORIZON_STEPS,
     MAX_SUPPORT_MARGIN_M,
 };
 pub use error::{MpcConfigError, MpcInputError};
@@ -85,7 +86,7 @@ use clarabel::solver::{
 use model::{ExtWrench, StepModel, ANGVEL, POS, RPY, VEL};
 use nalgebra::{Matrix2x3, Matrix3, Vector2, Vector3};
 use pacc_check::RangeError;
-use qp::{ArmZmp, CostWeights, ForceLimits, Layout, PatternRecorder, RowData, ValueWriter};
+use qp::{ArmZmp, CostWeights, Layout, PatternRecorder, RowData, ValueWriter};
 use riccati::{CscView, RiccatiSettings, RiccatiSolver, RiccatiStatus, Start, VarRole, WarmPoint};
 use std::time::Instant;
 use support::SupportPolygon;
@@ -302,11 +303,12 @@ pub struct QpData<'a> {
 ///
 /// ```
 /// use nalgebra::Vector3;
-/// use pacc_mpc::mpc::{Mpc, MpcConfig, MpcInput, SrbdParams, GRAVITY_MPS2};
+/// use pacc_mpc::mpc::{Mpc, MpcConfig, MpcInput, SrbdParams, SupportMode, GRAVITY_MPS2};
 ///
 /// let srbd = SrbdParams::aliengo_with_arm();
 /// let mass = srbd.mass_kg;
-/// let config = MpcConfig { support_margin_m: None, ..MpcConfig::default() };
+/// let mut config = MpcConfig::default();
+/// config.support.mode = SupportMode::Off;
 /// let n = config.horizon_steps;
 /// let mut mpc = Mpc::new(srbd, config).unwrap();
 ///
@@ -507,9 +509,9 @@ impl Mpc {
         let n = config.horizon_steps;
         let layout = Layout {
             n,
-            support: config.support_margin_m.is_some(),
-            f_min_row: config.min_normal_n > 0.0,
-            dynamic_support: config.support_zmp == SupportZmp::Dynamic,
+            support: config.support.mode != SupportMode::Off,
+            f_min_row: config.forces.min_normal_n > 0.0,
+            dynamic_support: config.support.mode == SupportMode::Dynamic,
             arm: config.arm_prediction.is_some(),
         };
         let arm = config
@@ -517,11 +519,7 @@ impl Mpc {
             .as_ref()
             .map(|p| ArmCoupling::new(p, srbd.mass_kg, &srbd.inertia_b_kgm2))
             .transpose()?;
-        let limits = ForceLimits {
-            mu: config.friction_coefficient,
-            f_min_n: config.min_normal_n,
-            f_max_n: config.max_normal_n,
-        };
+        let limits = config.forces.clone();
         let w = &config.weights;
         let weights = CostWeights {
             state: model::pack_state(
@@ -534,8 +532,8 @@ impl Mpc {
                 .as_ref()
                 .map(|c| c.terminal_weight(&w.velocity_s2_per_m2, n)),
             force: w.force_per_n2,
-            slack_linear: config.support_slack_cost_per_m,
-            slack_quadratic: config.support_slack_quadratic_cost_per_m2,
+            slack_linear: config.support.slack_cost_per_m,
+            slack_quadratic: config.support.slack_quadratic_cost_per_m2,
         };
 
         // Nominal data for the set-up (a typical quadruped standing at rest, every support edge
@@ -619,7 +617,7 @@ impl Mpc {
         qp::fill_rhs(
             &layout,
             &rows,
-            config.support_margin_m.unwrap_or(0.0),
+            config.support.margin_if_on_m().unwrap_or(0.0),
             &x0_full[..layout.nx()],
             &mut b,
         );
@@ -886,7 +884,7 @@ impl Mpc {
             (Vector2::zeros(), 0.0, Matrix2x3::zeros())
         };
         self.zmp_force_gain_m_per_n = zmp_gain;
-        let phases = self.config.support_phases;
+        let phases = self.config.support.phases;
         let mut heading = None;
         for k in 0..n {
             let t_s = k as f64 * dt;
@@ -922,8 +920,10 @@ impl Mpc {
                 }
             }
             let n_stance = contact.iter().filter(|c| **c).count();
-            let share_n = (weight_n / n_stance.max(1) as f64)
-                .clamp(self.config.min_normal_n, self.config.max_normal_n);
+            let share_n = (weight_n / n_stance.max(1) as f64).clamp(
+                self.config.forces.min_normal_n,
+                self.config.forces.max_normal_n,
+            );
             for (u_ref, in_contact) in self.u_ref_z[k].iter_mut().zip(contact) {
                 *u_ref = if in_contact { share_n } else { 0.0 };
             }
@@ -995,7 +995,7 @@ impl Mpc {
         qp::fill_rhs(
             &self.layout,
             &rows,
-            self.config.support_margin_m.unwrap_or(0.0),
+            self.config.support.margin_if_on_m().unwrap_or(0.0),
             &self.x0[..self.layout.nx()],
             &mut self.b,
         );

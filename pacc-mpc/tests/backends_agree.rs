@@ -7,7 +7,7 @@ use nalgebra::Vector3;
 use pacc_metrics::{ArmLinearModel, ArmMatrices, OutputMatrices};
 use pacc_mpc::mpc::{
     ArmPrediction, BackendComparison, BackendVerdict, Mpc, MpcConfig, MpcInput, QpBackend,
-    SolveStatus, SrbdParams, SupportZmp,
+    SolveStatus, SrbdParams, SupportConfig, SupportMode,
 };
 
 const HEIGHT_M: f64 = 0.35;
@@ -192,7 +192,7 @@ fn backends_agree_at_every_horizon_with_and_without_support() {
             let config = MpcConfig {
                 horizon_steps: steps,
                 step_s: dt_s,
-                support_margin_m: support,
+                support: SupportConfig::with_margin(SupportMode::Static, support),
                 tolerance: TIGHT_TOL,
                 ..MpcConfig::default()
             };
@@ -205,16 +205,15 @@ fn backends_agree_at_every_horizon_with_and_without_support() {
 fn backends_agree_with_the_arm_aware_prediction() {
     // The pacc horizon with dynamic-ZMP rows, the default one with static rows; 2 and 5 kg.
     for (steps, dt_s, zmp, payload_kg) in [
-        (20, 0.04, SupportZmp::Dynamic, 2.0),
-        (20, 0.04, SupportZmp::Dynamic, 5.0),
-        (10, 0.05, SupportZmp::Static, 5.0),
+        (20, 0.04, SupportMode::Dynamic, 2.0),
+        (20, 0.04, SupportMode::Dynamic, 5.0),
+        (10, 0.05, SupportMode::Static, 5.0),
     ] {
         for support in [Some(0.02), None] {
             let config = MpcConfig {
                 horizon_steps: steps,
                 step_s: dt_s,
-                support_margin_m: support,
-                support_zmp: zmp,
+                support: SupportConfig::with_margin(zmp, support),
                 tolerance: TIGHT_TOL,
                 arm_prediction: Some(arm_prediction(payload_kg)),
                 ..MpcConfig::default()
@@ -228,11 +227,11 @@ fn backends_agree_with_the_arm_aware_prediction() {
 #[test]
 fn backends_agree_with_a_lower_force_bound() {
     // f_min > 0 adds the sixth force row per leg.
-    let config = MpcConfig {
-        min_normal_n: 5.0,
+    let mut config = MpcConfig {
         tolerance: TIGHT_TOL,
         ..MpcConfig::default()
     };
+    config.forces.min_normal_n = 5.0;
     check_config("f_min 5 N", config, 12);
 }
 
@@ -270,14 +269,14 @@ fn riccati_iteration_limit_fails_cleanly_with_the_shifted_plan() {
 #[test]
 fn warm_started_sequences_agree() {
     for (steps, dt_s, zmp, arm) in [
-        (12, 0.02, SupportZmp::Static, None),
-        (25, 0.02, SupportZmp::Dynamic, None),
-        (10, 0.04, SupportZmp::Dynamic, Some(arm_prediction(2.0))),
+        (12, 0.02, SupportMode::Static, None),
+        (25, 0.02, SupportMode::Dynamic, None),
+        (10, 0.04, SupportMode::Dynamic, Some(arm_prediction(2.0))),
     ] {
         let config = MpcConfig {
             horizon_steps: steps,
             step_s: dt_s,
-            support_zmp: zmp,
+            support: SupportConfig::with_margin(zmp, Some(0.02)),
             tolerance: TIGHT_TOL,
             arm_prediction: arm,
             ..MpcConfig::default()

@@ -21,10 +21,9 @@ fn controller(config: ControllerConfig) -> Controller {
 }
 
 fn no_wrench() -> ControllerConfig {
-    ControllerConfig {
-        arm_wrench_enabled: false,
-        ..ControllerConfig::default()
-    }
+    let mut config = ControllerConfig::default();
+    config.arm_wrench.enabled = false;
+    config
 }
 
 #[test]
@@ -107,6 +106,7 @@ fn field_of(err: ControllerError) -> &'static str {
     match err {
         ControllerError::InvalidParam(RangeError { field, .. }) => field,
         ControllerError::Mpc(MpcConfigError::OutOfRange(RangeError { field, .. })) => field,
+        ControllerError::Mpc(MpcConfigError::Setting(e)) | ControllerError::Setting(e) => e.key,
         ControllerError::Mpc(MpcConfigError::InertiaNotPositiveDefinite { .. }) => {
             "inertia (not positive definite)"
         }
@@ -166,7 +166,7 @@ fn bad_configuration_is_rejected() {
     horizon.mpc.horizon_steps = 0;
     assert_eq!(build(robot(), horizon), "horizon_steps");
     let mut mu = config();
-    mu.mpc.friction_coefficient = 0.0;
+    mu.mpc.forces.friction_coefficient = 0.0;
     assert_eq!(build(robot(), mu), "friction_coefficient");
     assert_eq!(
         build(
@@ -188,16 +188,9 @@ fn bad_configuration_is_rejected() {
         ),
         "torque_limit_ratio"
     );
-    assert_eq!(
-        build(
-            robot(),
-            ControllerConfig {
-                swing_height_m: f64::NAN,
-                ..config()
-            }
-        ),
-        "swing_height_m"
-    );
+    let mut swing = config();
+    swing.swing.height_m = f64::NAN;
+    assert_eq!(build(robot(), swing), "height_m");
     assert_eq!(
         build(
             robot(),
@@ -208,15 +201,10 @@ fn bad_configuration_is_rejected() {
         ),
         "stand_time_s"
     );
-    let err = Controller::new(
-        robot(),
-        ControllerConfig {
-            swing_height_m: -0.1,
-            ..config()
-        },
-    )
-    .unwrap_err();
-    assert!(err.to_string().contains("swing_height_m"), "{err}");
+    let mut swing = config();
+    swing.swing.height_m = -0.1;
+    let err = Controller::new(robot(), swing).unwrap_err();
+    assert!(err.to_string().contains("height_m"), "{err}");
 }
 
 #[test]
@@ -352,11 +340,11 @@ fn swing_legs_get_no_force_and_follow_the_curve_from_liftoff() {
 
 #[test]
 fn foothold_is_the_raibert_point_ahead_of_the_hip() {
-    let config = ControllerConfig {
+    let mut config = ControllerConfig {
         stand_time_s: 0.0,
-        foothold_centre: pacc_mpc::FootholdCentre::Trunk,
         ..no_wrench()
     };
+    config.footholds.centre = pacc_mpc::FootholdCentre::Trunk;
     let gait = config.gait.clone();
     let mut c = controller(config);
     let state = standing_state();
@@ -443,10 +431,13 @@ fn loaded_com_footholds_move_with_the_payload() {
     };
     let mut state = standing_state();
     state.arm_q_rad = q;
-    let config = |centre| ControllerConfig {
-        stand_time_s: 0.0,
-        foothold_centre: centre,
-        ..ControllerConfig::default()
+    let config = |centre| {
+        let mut config = ControllerConfig {
+            stand_time_s: 0.0,
+            ..ControllerConfig::default()
+        };
+        config.footholds.centre = centre;
+        config
     };
     let mut trunk =
         Controller::new(robot.clone(), config(pacc_mpc::FootholdCentre::Trunk)).unwrap();
@@ -514,10 +505,8 @@ fn wrench_low_pass_follows_a_step_with_its_time_constant() {
         ..RobotParams::aliengo_with_arm()
     };
     let tau_s = 0.02;
-    let config = ControllerConfig {
-        arm_wrench_filter_time_constant_s: tau_s,
-        ..ControllerConfig::default()
-    };
+    let mut config = ControllerConfig::default();
+    config.arm_wrench.filter_time_constant_s = tau_s;
     let mut c = Controller::new(robot, config).unwrap();
     let mut state = standing_state();
     state.arm_q_rad = q;
@@ -556,8 +545,8 @@ fn velocity_integral_raises_the_mpc_reference_while_the_robot_lags() {
         ..no_wrench()
     };
     let (gain, limit) = (
-        config.velocity_integral_gain_per_s,
-        config.velocity_integral_limit_mps,
+        config.velocity_integral.gain_per_s,
+        config.velocity_integral.limit_mps,
     );
     let mut c = controller(config);
     let state = standing_state();
@@ -611,7 +600,7 @@ fn a_force_cap_that_cannot_carry_the_robot_is_refused() {
     // The robot-derived configuration raises the cap to m g and is accepted.
     let mut derived = ControllerConfig::for_robot(&robot, pacc_mpc::ControllerProfile::Robust);
     derived.gait = pacc_gait::GaitParams::trot();
-    assert!((derived.mpc.max_normal_n - 60.0 * GRAVITY_MPS2).abs() < 1e-9);
+    assert!((derived.mpc.forces.max_normal_n - 60.0 * GRAVITY_MPS2).abs() < 1e-9);
     assert!(Controller::new(robot, derived).is_ok());
 }
 
@@ -622,18 +611,15 @@ fn for_robot_keeps_the_aliengo_values_of_the_profiles() {
         let named = profile.config();
         let derived = ControllerConfig::for_robot(&robot, profile);
         assert!(
-            (derived.mpc.max_normal_n - named.mpc.max_normal_n).abs() < 1.0,
+            (derived.mpc.forces.max_normal_n - named.mpc.forces.max_normal_n).abs() < 1.0,
             "{profile:?}"
         );
         let d = &derived.footholds;
         assert!((d.lateral_offset_m - named.footholds.lateral_offset_m).abs() < 1e-12);
         assert_eq!(d.foot_radius_m, named.footholds.foot_radius_m);
         assert!((d.velocity_clip_m - named.footholds.velocity_clip_m).abs() < 1e-12);
-        let ff = derived.swing_gains.feedforward_mass_kg;
-        assert!(
-            (ff - named.swing_gains.feedforward_mass_kg).abs() < 0.02,
-            "{ff}"
-        );
+        let ff = derived.swing.feedforward_mass_kg;
+        assert!((ff - named.swing.feedforward_mass_kg).abs() < 0.02, "{ff}");
     }
 }
 
@@ -668,10 +654,10 @@ fn reconfigure_between_ticks() {
 
     let mut longer = c.config().clone();
     longer.mpc.horizon_steps = 12;
-    longer.swing_height_m = 0.1;
+    longer.swing.height_m = 0.1;
     c.reconfigure(longer).unwrap();
     assert_eq!(c.config().mpc.horizon_steps, 12);
-    assert_eq!(c.config().swing_height_m, 0.1);
+    assert_eq!(c.config().swing.height_m, 0.1);
     assert_eq!(c.mpc_stats().solves, solves, "the count carries over");
     c.tick(DT_S, &standing_state(), &Command::stand()).unwrap();
     assert!(
@@ -690,7 +676,7 @@ fn reconfigure_between_ticks() {
         "{err:?}"
     );
     let mut bad = before.clone();
-    bad.mpc.friction_coefficient = -1.0;
+    bad.mpc.forces.friction_coefficient = -1.0;
     assert!(c.reconfigure(bad).is_err());
     assert_eq!(c.config(), &before);
 }

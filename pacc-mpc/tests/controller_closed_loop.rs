@@ -43,11 +43,11 @@ fn walk(
         arm: Some(arm_holding(payload_kg, &arm_q)),
         ..RobotParams::aliengo_with_arm()
     };
-    let config = ControllerConfig {
+    let mut config = ControllerConfig {
         gait: GaitParams::from_name(gait).unwrap(),
-        arm_wrench_enabled: use_arm_wrench,
         ..ControllerConfig::default()
     };
+    config.arm_wrench.enabled = use_arm_wrench;
     let stand_time_s = config.stand_time_s;
     let mut controller = Controller::new(robot.clone(), config).unwrap();
     let mut plant = Plant::new(robot, payload_kg, arm_q);

@@ -1,13 +1,15 @@
 //! Construction-time validation of the MPC's parameters and configuration.
 
 use nalgebra::{Matrix3, Vector3};
+use pacc_check::SettingError;
 use pacc_mpc::mpc::{Mpc, MpcConfig, MpcConfigError, SrbdParams};
 use pacc_mpc::RangeError;
 
 fn out_of_range_field(srbd: SrbdParams, config: MpcConfig) -> &'static str {
     match Mpc::new(srbd, config) {
         Err(MpcConfigError::OutOfRange(RangeError { field, .. })) => field,
-        other => panic!("expected OutOfRange, got {other:?}"),
+        Err(MpcConfigError::Setting(SettingError { key, .. })) => key,
+        other => panic!("expected OutOfRange or Setting, got {other:?}"),
     }
 }
 
@@ -47,17 +49,19 @@ fn bad_scalars_are_rejected_naming_the_field() {
         ),
         (
             ok(),
-            MpcConfig {
-                friction_coefficient: 0.0,
-                ..MpcConfig::default()
+            {
+                let mut c = MpcConfig::default();
+                c.forces.friction_coefficient = 0.0;
+                c
             },
             "friction_coefficient",
         ),
         (
             ok(),
-            MpcConfig {
-                friction_coefficient: -0.5,
-                ..MpcConfig::default()
+            {
+                let mut c = MpcConfig::default();
+                c.forces.friction_coefficient = -0.5;
+                c
             },
             "friction_coefficient",
         ),
@@ -79,9 +83,10 @@ fn bad_scalars_are_rejected_naming_the_field() {
         ),
         (
             ok(),
-            MpcConfig {
-                max_normal_n: 0.0,
-                ..MpcConfig::default()
+            {
+                let mut c = MpcConfig::default();
+                c.forces.max_normal_n = 0.0;
+                c
             },
             "max_normal_n",
         ),
@@ -95,11 +100,12 @@ fn bad_scalars_are_rejected_naming_the_field() {
         ),
         (
             ok(),
-            MpcConfig {
-                support_margin_m: Some(-0.01),
-                ..MpcConfig::default()
+            {
+                let mut c = MpcConfig::default();
+                c.support.margin_m = -0.01;
+                c
             },
-            "support_margin_m",
+            "margin_m",
         ),
     ];
     for (srbd, config, expected) in cases {
@@ -109,17 +115,15 @@ fn bad_scalars_are_rejected_naming_the_field() {
 
 #[test]
 fn error_message_names_field_value_and_range() {
-    let err = Mpc::new(
-        SrbdParams::aliengo_with_arm(),
-        MpcConfig {
-            friction_coefficient: -0.5,
-            ..MpcConfig::default()
-        },
-    )
+    let err = Mpc::new(SrbdParams::aliengo_with_arm(), {
+        let mut c = MpcConfig::default();
+        c.forces.friction_coefficient = -0.5;
+        c
+    })
     .unwrap_err();
     let msg = err.to_string();
     assert!(
-        msg.contains("friction_coefficient") && msg.contains("-0.5") && msg.contains("> 0"),
+        msg.contains("friction_coefficient") && msg.contains("-0.5") && msg.contains("(0, 2]"),
         "{msg}"
     );
 }

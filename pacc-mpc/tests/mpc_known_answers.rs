@@ -3,8 +3,8 @@
 
 use nalgebra::{Matrix3, Rotation3, Vector3};
 use pacc_mpc::mpc::{
-    Mpc, MpcConfig, MpcInput, MpcInputError, SolveStatus, SrbdParams, SrbdState, SupportPhases,
-    SupportZmp, GRAVITY_MPS2,
+    Mpc, MpcConfig, MpcInput, MpcInputError, SolveStatus, SrbdParams, SrbdState, SupportConfig,
+    SupportMode, SupportPhases, GRAVITY_MPS2,
 };
 
 const FOOT_X_M: f64 = 0.2399;
@@ -132,14 +132,12 @@ fn load_ahead_of_the_com_goes_to_the_front_legs() {
 
 #[test]
 fn forces_respect_the_friction_pyramid_and_bounds() {
-    let config = MpcConfig {
-        max_normal_n: 90.0,
-        ..MpcConfig::default()
-    };
+    let mut config = MpcConfig::default();
+    config.forces.max_normal_n = 90.0;
     let (mu, f_min, f_max) = (
-        config.friction_coefficient,
-        config.min_normal_n,
-        config.max_normal_n,
+        config.forces.friction_coefficient,
+        config.forces.min_normal_n,
+        config.forces.max_normal_n,
     );
     let mut mpc = mpc_with(config);
     let mut sc = Scenario::standing(mpc.config().horizon_steps);
@@ -185,7 +183,7 @@ fn one_swing_plan(n: usize, four_foot_steps: usize, swing_leg: usize) -> Vec<[bo
 fn swing_legs_get_exactly_zero_force() {
     // Without the support constraint: it would push the CoM off the diagonal (tested below).
     let mut mpc = mpc_with(MpcConfig {
-        support_margin_m: None,
+        support: SupportConfig::with_margin(SupportMode::Static, None),
         ..MpcConfig::default()
     });
     let n = mpc.config().horizon_steps;
@@ -349,7 +347,7 @@ fn support_constraint_moves_the_com_into_the_triangle() {
     let four_foot_steps = 5;
     let run = |support_margin_m: Option<f64>| {
         let mut mpc = mpc_with(MpcConfig {
-            support_margin_m,
+            support: SupportConfig::with_margin(SupportMode::Static, support_margin_m),
             ..MpcConfig::default()
         });
         let n = mpc.config().horizon_steps;
@@ -387,7 +385,7 @@ fn support_constraint_keeps_the_static_zmp_with_the_payload_inside() {
     let margin = 0.03;
     let four_foot_steps = 5;
     let mut mpc = mpc_with(MpcConfig {
-        support_margin_m: Some(margin),
+        support: SupportConfig::with_margin(SupportMode::Static, Some(margin)),
         ..MpcConfig::default()
     });
     let n = mpc.config().horizon_steps;
@@ -519,7 +517,7 @@ fn support_constraint_is_inactive_on_two_feet() {
     // Trot-like plan: diagonal pairs only, CoM well off the diagonals' crossing point.
     let run = |support_margin_m: Option<f64>| {
         let mut mpc = mpc_with(MpcConfig {
-            support_margin_m,
+            support: SupportConfig::with_margin(SupportMode::Static, support_margin_m),
             ..MpcConfig::default()
         });
         let n = mpc.config().horizon_steps;
@@ -622,9 +620,10 @@ fn dynamic_support_constraint_keeps_the_dynamic_zmp_inside() {
     let margin = 0.03;
     let four_foot_steps = 5;
     let mut mpc = mpc_with(MpcConfig {
-        support_margin_m: Some(margin),
-        support_zmp: SupportZmp::Dynamic,
-        support_phases: SupportPhases::ThreeFeet,
+        support: SupportConfig {
+            phases: SupportPhases::ThreeFeet,
+            ..SupportConfig::with_margin(SupportMode::Dynamic, Some(margin))
+        },
         ..MpcConfig::default()
     });
     let n = mpc.config().horizon_steps;
@@ -653,15 +652,17 @@ fn dynamic_support_constraint_keeps_the_dynamic_zmp_inside() {
     // Four-foot steps are left free by the three-feet-only rule: the same plan with the
     // constraint on three or four feet differs in the four-foot phase.
     let mut both = mpc_with(MpcConfig {
-        support_margin_m: Some(0.12),
-        support_zmp: SupportZmp::Dynamic,
-        support_phases: SupportPhases::ThreeOrFourFeet,
+        support: SupportConfig {
+            phases: SupportPhases::ThreeOrFourFeet,
+            ..SupportConfig::with_margin(SupportMode::Dynamic, Some(0.12))
+        },
         ..MpcConfig::default()
     });
     let mut three = mpc_with(MpcConfig {
-        support_margin_m: Some(0.12),
-        support_zmp: SupportZmp::Dynamic,
-        support_phases: SupportPhases::ThreeFeet,
+        support: SupportConfig {
+            phases: SupportPhases::ThreeFeet,
+            ..SupportConfig::with_margin(SupportMode::Dynamic, Some(0.12))
+        },
         ..MpcConfig::default()
     });
     let mut sc4 = Scenario::standing(n);
@@ -701,14 +702,17 @@ fn uncoupled_arm(payload_kg: f64) -> pacc_mpc::mpc::ArmPrediction {
 #[test]
 fn arm_aware_without_coupling_plans_the_plain_forces() {
     for (zmp, phases) in [
-        (SupportZmp::Dynamic, SupportPhases::ThreeFeet),
-        (SupportZmp::Static, SupportPhases::ThreeOrFourFeet),
+        (SupportMode::Dynamic, SupportPhases::ThreeFeet),
+        (SupportMode::Static, SupportPhases::ThreeOrFourFeet),
     ] {
         let plain = MpcConfig {
             horizon_steps: 20,
             step_s: 0.04,
-            support_zmp: zmp,
-            support_phases: phases,
+            support: SupportConfig {
+                mode: zmp,
+                phases,
+                ..SupportConfig::default()
+            },
             tolerance: 1e-9,
             ..MpcConfig::default()
         };

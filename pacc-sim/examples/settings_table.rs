@@ -1,5 +1,5 @@
-//! Prints the README's table of `[controller]` settings, generated from their declaration
-//! (`pacc-sim/src/controller_spec/mod.rs`); `cargo test -p pacc-sim --test settings_table`
+//! Prints the README's table of `[controller]` settings, generated from the settings the
+//! libraries declare (see `pacc-sim/src/controller_spec/mod.rs`); `cargo test -p pacc-sim --test settings_table`
 //! fails when the README's copy is stale.
 //!
 //! ```text

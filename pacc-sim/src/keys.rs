@@ -1,8 +1,11 @@
 //! The vocabulary of checked input: a key's error ([`KeyError`]) and the values a key accepts
-//! ([`Allowed`]), shared by the scenario file, its events and the `[controller]` table, so
-//! that every range reads and is checked one way.
+//! ([`Allowed`], the libraries' own), shared by the scenario file, its events and the
+//! `[controller]` table, so that every range reads and is checked one way.
 
 use std::fmt;
+
+use pacc_check::SettingError;
+pub use pacc_check::{show_number, Allowed};
 
 /// A problem with one key of a scenario or study file: the dotted key (empty when the problem
 /// is not at one key) and what is wrong with its value.
@@ -43,67 +46,30 @@ pub(crate) fn range(key: &str, v: f64, lo: f64, hi: f64, lo_open: bool) -> Resul
     } else {
         Allowed::Closed(lo, hi)
     };
-    allowed.check(key, v).map(|_| ())
+    check(key, v, allowed).map(|_| ())
 }
 
-/// The values a key accepts.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Allowed {
-    /// `[lo, hi]`.
-    Closed(f64, f64),
-    /// `(lo, hi]`.
-    AboveUpTo(f64, f64),
-    /// `[lo, hi)`.
-    FromBelow(f64, f64),
-    /// `(lo, hi)`.
-    Open(f64, f64),
-    /// Every value of the key's type; the text lists them (`bool`, names).
-    Any(&'static str),
-}
-
-impl Allowed {
-    /// `v` is finite and allowed.
-    pub fn contains(self, v: f64) -> bool {
-        v.is_finite()
-            && match self {
-                Allowed::Closed(lo, hi) => v >= lo && v <= hi,
-                Allowed::AboveUpTo(lo, hi) => v > lo && v <= hi,
-                Allowed::FromBelow(lo, hi) => v >= lo && v < hi,
-                Allowed::Open(lo, hi) => v > lo && v < hi,
-                Allowed::Any(_) => true,
-            }
-    }
-
-    /// The range in interval notation (`[1, 100]`, `(0, 1]`), or the listed values.
-    pub fn text(self) -> String {
-        let n = show_number;
-        match self {
-            Allowed::Closed(lo, hi) => format!("[{}, {}]", n(lo), n(hi)),
-            Allowed::AboveUpTo(lo, hi) => format!("({}, {}]", n(lo), n(hi)),
-            Allowed::FromBelow(lo, hi) => format!("[{}, {})", n(lo), n(hi)),
-            Allowed::Open(lo, hi) => format!("({}, {})", n(lo), n(hi)),
-            Allowed::Any(text) => text.to_string(),
-        }
-    }
-
-    /// `v` if allowed, else an error naming `key` and the allowed values.
-    pub fn check(self, key: &str, v: f64) -> Result<f64, KeyError> {
-        if self.contains(v) {
-            Ok(v)
-        } else {
-            Err(KeyError::new(
-                key,
-                format!("value {v} is out of range, expected {}", self.text()),
-            ))
-        }
-    }
-}
-
-/// A number as the error messages and the README write it (exponent form outside [1e-3, 1e5)).
-pub(crate) fn show_number(f: f64) -> String {
-    if f != 0.0 && (f.abs() < 1e-3 || f.abs() >= 1e5) {
-        format!("{f:e}")
+/// `v` if `allowed`, else an error naming `key` and the allowed values.
+pub fn check(key: &str, v: f64, allowed: Allowed) -> Result<f64, KeyError> {
+    if allowed.contains(v) {
+        Ok(v)
     } else {
-        format!("{f}")
+        Err(out_of_range(key, v, allowed))
     }
+}
+
+fn out_of_range(key: &str, v: f64, allowed: Allowed) -> KeyError {
+    KeyError::new(
+        key,
+        format!("value {v} is out of range, expected {}", allowed.text()),
+    )
+}
+
+/// A library setting's error as the error at key `table.key` of the file.
+pub fn setting_error(table: &str, e: SettingError) -> KeyError {
+    out_of_range(
+        &format!("{table}.{}", e.key_with_index()),
+        e.value,
+        e.allowed,
+    )
 }

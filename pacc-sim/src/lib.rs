@@ -34,7 +34,7 @@ pub mod arm_model;
 pub mod controller_spec;
 pub mod episode;
 pub mod events;
-pub mod fixed_array;
+pub use pacc_check::fixed_array;
 pub mod keys;
 pub mod log;
 pub mod noise;

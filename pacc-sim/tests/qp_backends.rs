@@ -11,7 +11,7 @@
 //! [`BackendComparison::verdict`]. Four more episodes run the `arm_aware` profile (the arm's
 //! states in the MPC) in the four gaits.
 
-use pacc_mpc::mpc::{BackendComparison, BackendVerdict};
+use pacc_mpc::mpc::{BackendComparison, BackendVerdict, SupportMode};
 use pacc_sim::episode::{run_episode_with, EpisodeHooks, EpisodeOptions};
 use pacc_sim::scenario::{GaitName, Scenario};
 use pacc_sim::summary::Outcome;
@@ -81,7 +81,14 @@ fn compare_on_episode(
     let configure = |c: &mut pacc_mpc::ControllerConfig| {
         c.mpc.horizon_steps = steps;
         c.mpc.step_s = dt_s;
-        c.mpc.support_margin_m = support;
+        // The profile's ZMP (the static one where the profile has none) with this margin.
+        let s = &mut c.mpc.support;
+        s.mode = match (support, s.mode) {
+            (None, _) => SupportMode::Off,
+            (Some(_), SupportMode::Off) => SupportMode::Static,
+            (Some(_), on) => on,
+        };
+        s.margin_m = support.unwrap_or(s.margin_m);
         c.mpc.tolerance = TIGHT_TOL;
     };
     let (mut solves, mut compared, mut inaccurate) = (0u64, 0usize, 0usize);

@@ -21,7 +21,7 @@ fn controller_table_changes_between_steps() {
     table.swing.height_m = Some(0.09);
     table.mpc.horizon_steps = Some(15);
     episode.reconfigure_controller(&table).unwrap();
-    assert_eq!(episode.controller().config().swing_height_m, 0.09);
+    assert_eq!(episode.controller().config().swing.height_m, 0.09);
     assert_eq!(episode.controller().config().mpc.horizon_steps, 15);
     assert_eq!(episode.controller_settings().mpc.horizon_steps, Some(15));
 

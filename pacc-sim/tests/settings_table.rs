@@ -2,9 +2,9 @@
 //! a new or changed setting fails here until the table is regenerated
 //! (`cargo run -p pacc-sim --example settings_table`).
 
-use pacc_sim::controller_spec::{settings_markdown, ROOT_SETTINGS, TABLE_SETTINGS};
+use pacc_sim::controller_spec::{settings_markdown, ROOT_SETTINGS, TABLES};
 
-const START: &str = "<!-- generated from pacc-sim/src/controller_spec/mod.rs: \
+const START: &str = "<!-- generated from the libraries' settings declarations: \
                      cargo run -p pacc-sim --example settings_table -->\n";
 const END: &str = "<!-- end of the generated table -->";
 
@@ -28,15 +28,18 @@ fn the_readme_table_is_the_generated_one() {
 #[test]
 fn every_declared_key_is_accepted_by_the_scenario_parser() {
     // Each key of the declaration, set to its resolved value, parses and builds.
-    for s in TABLE_SETTINGS {
+    for (table_name, s) in TABLES
+        .iter()
+        .flat_map(|(t, keys)| keys.iter().map(move |k| (*t, k)))
+    {
         let resolved = pacc_sim::controller_spec::ControllerSpec::default()
             .resolved(pacc_sim::scenario::GaitName::Cdc, 0.002)
             .unwrap();
         let table = toml::Value::try_from(&resolved).unwrap();
-        let Some(value) = table.get(s.table).and_then(|t| t.get(s.key)) else {
+        let Some(value) = table.get(table_name).and_then(|t| t.get(s.key)) else {
             continue; // a key without a value in this profile (a margin with the support off)
         };
-        let text = format!("[{}]\n{} = {}\n", s.table, s.key, value);
+        let text = format!("[{table_name}]\n{} = {}\n", s.key, value);
         let spec: pacc_sim::controller_spec::ControllerSpec =
             toml::from_str(&text).unwrap_or_else(|e| panic!("{text}: {e}"));
         spec.build(pacc_sim::scenario::GaitName::Cdc, 0.002)

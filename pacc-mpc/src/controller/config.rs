@@ -1,16 +1,19 @@
 //! The robot's description and the controller's settings, with their validation.
 
 use nalgebra::{Matrix3, Vector3};
-use pacc_check::RangeError;
+use pacc_check::{Allowed, RangeError};
+pub use pacc_gait::FootholdCentre;
 use pacc_gait::{FootholdParams, GaitParams};
 
 use super::ControllerError;
 use crate::arm::{ArmEstimatorConfig, ArmParams};
-use crate::leg::{LegParams, SwingGains};
-use crate::mpc::{ArmPrediction, MpcConfig, MpcWeights, SrbdParams, SupportPhases, SupportZmp};
+use crate::leg::{LegParams, SwingConfig};
+use crate::mpc::{
+    ArmPrediction, MpcConfig, MpcWeights, SrbdParams, SupportConfig, SupportMode, SupportPhases,
+};
 use crate::GRAVITY_MPS2;
 
-/// Largest [`ControllerConfig::arm_wrench_payload_offset_kg`] either way, kg.
+/// Largest [`ArmWrenchConfig::payload_offset_kg`] either way, kg.
 pub const MAX_PAYLOAD_OFFSET_KG: f64 = 10.0;
 
 /// Everything the controller needs to know about the robot.
@@ -97,32 +100,67 @@ impl RobotParams {
     }
 }
 
-/// Where the footholds' hip pattern is centred.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum FootholdCentre {
-    /// On the trunk origin: each foot lands under its hip (the classic Raibert rule).
-    Trunk,
-    /// On the CoM of the robot plus the payload, the payload taken as a point mass at the hook
-    /// with the mass the estimated vertical hook force implies (none when
-    /// [`ControllerConfig::arm_wrench_enabled`] is off). A front payload moves the footprint
-    /// forward with the CoM, so that the crawl's three-foot triangles keep containing it.
-    LoadedCom,
-}
-
-impl FootholdCentre {
-    /// Both centres.
-    pub const ALL: [FootholdCentre; 2] = [FootholdCentre::Trunk, FootholdCentre::LoadedCom];
-
-    /// The name users type (`trunk`, `loaded_com`).
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::Trunk => "trunk",
-            Self::LoadedCom => "loaded_com",
+pacc_check::settings! {
+    /// The arm's force estimate in the MPC (a scenario's `[controller.arm_wrench]` table).
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    pub struct ArmWrenchConfig {
+        keys ArmWrenchConfigPatch {
+            /// Give the arm's hook-force estimate to the MPC (and the footholds). Default true;
+            /// false turns the controller into a plain SRBD MPC that treats the payload as an
+            /// unknown disturbance.
+            pub enabled: bool = Allowed::Any("bool");
+            /// Low-pass on that estimate, s (0: off). Default 0: the quasi-static estimate is
+            /// smooth with noise-free encoders, and every filter delays the force the MPC
+            /// compensates; about 0.02 s (an 8 Hz corner, well above the arm's 1-2 Hz modes)
+            /// suits noisy encoder rates.
+            pub filter_time_constant_s: f64 = Allowed::Closed(0.0, 1.0);
+            /// Payload error the controller believes, kg (+: heavier than it is; the run's
+            /// true payload is unchanged): the estimated hook force gets this times g more
+            /// downward force. Default 0; no effect with `enabled` off.
+            // Left out of a written table when unset: scenarios (and the fingerprints of
+            // study folders) written before the key existed stay the same.
+            pub payload_offset_kg: f64 = Allowed::Closed(-MAX_PAYLOAD_OFFSET_KG, MAX_PAYLOAD_OFFSET_KG),
+                serde(skip_serializing_if = "Option::is_none");
         }
     }
 }
 
-crate::names::serde_by_name!(FootholdCentre, "foothold centre");
+impl Default for ArmWrenchConfig {
+    fn default() -> Self {
+        Self {
+            enabled: true,
+            filter_time_constant_s: 0.0,
+            payload_offset_kg: 0.0,
+        }
+    }
+}
+
+pacc_check::settings! {
+    /// The integral correction of the MPC's velocity reference (a scenario's
+    /// `[controller.velocity_integral]` table). It removes the steady speed shortfall left by
+    /// the joints' damping and friction loss, which the SRBD model does not know.
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    pub struct VelocityIntegralConfig {
+        keys VelocityIntegralConfigPatch {
+            /// Gain of the integral correction of the velocity reference, 1/s (0: off).
+            /// Default 0.3: a 3.3 s time constant, longer than a crawl cycle so that the
+            /// within-cycle sway is averaged out.
+            pub gain_per_s: f64 = Allowed::Closed(0.0, 10.0);
+            /// Its clamp per heading axis, m/s. Default 0.05: half the study's speed, several
+            /// times the shortfall the correction removes.
+            pub limit_mps: f64 = Allowed::Closed(0.0, 0.5);
+        }
+    }
+}
+
+impl Default for VelocityIntegralConfig {
+    fn default() -> Self {
+        Self {
+            gain_per_s: 0.3,
+            limit_mps: 0.05,
+        }
+    }
+}
 
 /// Settings of the [`crate::Controller`].
 #[derive(Debug, Clone, PartialEq)]
@@ -134,7 +172,7 @@ pub struct ControllerConfig {
     ///
     /// - roll weight 3000 instead of 500: only the arm's yaw spring holds the payload's
     ///   sideways swing, and a rolled trunk tips the payload further to the low side;
-    /// - the soft support constraint off (`support_margin_m: None`): on, it cost some 5 kg
+    /// - the soft support constraint off (`support.mode` [`SupportMode::Off`]): on, it cost some 5 kg
     ///   crawls with the underdamped arm their payload or their speed, while every condition
     ///   walks without it (with [`FootholdCentre::LoadedCom`]);
     /// - solver tolerance 1e-4 instead of 1e-5: the same walking with faster solves.
@@ -142,60 +180,25 @@ pub struct ControllerConfig {
     /// The MuJoCo runs behind each: `docs/controller.md`, "Profile `robust`".
     pub mpc: MpcConfig,
     /// Solve the MPC every this many control ticks (and at every lift-off and touchdown, see
-    /// `solve_on_contact_change`). Default 10: 50 Hz at the 500 Hz control rate, inside the
-    /// 20-100 Hz range common for convex MPC; it walks every study condition as 100 Hz does, at
-    /// half the MPC cost (`docs/controller.md`, "Profile `robust`").
+    /// [`MpcConfig::solve_on_contact_change`]). Default 10: 50 Hz at the 500 Hz control rate,
+    /// inside the 20-100 Hz range common for convex MPC; it walks every study condition as
+    /// 100 Hz does, at half the MPC cost (`docs/controller.md`, "Profile `robust`").
     pub mpc_period_ticks: u32,
-    /// Also solve at a tick where a leg lifts off or touches down. Default true: otherwise a
-    /// new stance leg carries no force for up to one MPC period.
-    pub solve_on_contact_change: bool,
-    /// Swing apex height above the higher end point, m. Default 0.08, inside the 0.07-0.09 of
-    /// the study's controllers (`docs/controller.md`).
-    pub swing_height_m: f64,
-    /// The swing curve ends this far below the planned touchdown point, m, so that the swing
-    /// PD's tracking lag does not leave the foot in the air when the schedule switches it to
-    /// stance (the MPC and the telemetry keep the true touchdown point). Default 0.03: the
-    /// depth at which the crawls' feet land on schedule and the true ZMP no longer leaves the
-    /// three-foot triangle (`docs/controller.md`, "Profile `robust`").
-    pub swing_touchdown_depth_m: f64,
-    /// Swing-leg Cartesian gains.
-    pub swing_gains: SwingGains,
-    /// The swing touchdown follows the foothold planner until this fraction of the swing
-    /// and is then frozen (late re-targets demand large accelerations). Default 0.8.
-    pub swing_retarget_until_phase: f64,
+    /// The swing legs' curves and Cartesian control.
+    pub swing: SwingConfig,
     /// Torques are clamped to this fraction of the actuator limits. Default 0.9, the study's
     /// nominal controller's value (`docs/controller.md`).
     pub torque_limit_ratio: f64,
-    /// Foothold planner parameters.
+    /// Foothold planner parameters. Default centre [`FootholdCentre::LoadedCom`]: with a
+    /// front payload the crawl's support triangles must contain the CoM of robot and payload,
+    /// which sits ahead of the trunk's centre (`docs/controller.md`, "Profile `robust`").
     pub footholds: FootholdParams,
-    /// Centre of the foothold pattern. Default [`FootholdCentre::LoadedCom`]: with a front
-    /// payload the crawl's support triangles must contain the CoM of robot and payload, which
-    /// sits ahead of the trunk's centre (`docs/controller.md`, "Profile `robust`").
-    pub foothold_centre: FootholdCentre,
     /// The arm's wrench estimator settings.
     pub arm_estimator: ArmEstimatorConfig,
-    /// Time constant of a first-order low-pass on the estimated hook force, s. Default 0
-    /// (off): the quasi-static estimate is smooth with noise-free encoders, and every filter
-    /// delays the force the MPC compensates. About 0.02 s (an 8 Hz corner, well above the
-    /// arm's ~1-2 Hz modes) suits noisy encoder rates.
-    pub arm_wrench_filter_time_constant_s: f64,
-    /// Give the estimated payload wrench to the MPC. Default true; false turns the controller
-    /// into a plain SRBD MPC that treats the payload as an unknown disturbance.
-    pub arm_wrench_enabled: bool,
-    /// An error in the payload the controller believes it carries, kg: the estimated hook
-    /// force used by the MPC and the footholds gets `arm_wrench_payload_offset_kg * g` more downward
-    /// force (positive: heavier than it is; negative: lighter). Default 0. For studies of a
-    /// payload the controller mis-knows; it has no effect with `arm_wrench_enabled` off.
-    pub arm_wrench_payload_offset_kg: f64,
-    /// Gain of the integral velocity correction added to the MPC's velocity reference, 1/s
-    /// (0 turns it off). Default 0.3 (a 3.3 s time constant, longer than a crawl cycle so
-    /// that the within-cycle sway is averaged out). It removes the steady speed shortfall
-    /// left by the joints' damping and friction loss, which the SRBD model does not know
-    /// (`docs/controller.md`, "Profile `robust`").
-    pub velocity_integral_gain_per_s: f64,
-    /// Clamp of the integral velocity correction per heading axis, m/s. Default 0.05: half the
-    /// study's speed, several times the shortfall the correction removes.
-    pub velocity_integral_limit_mps: f64,
+    /// The arm's force estimate in the MPC.
+    pub arm_wrench: ArmWrenchConfig,
+    /// The integral correction of the velocity reference.
+    pub velocity_integral: VelocityIntegralConfig,
     /// Time standing on four feet after construction before the gait may start, s. Default
     /// 0.5: lets the trunk settle at its height before the first lift-off.
     pub stand_time_s: f64,
@@ -312,7 +315,7 @@ impl ControllerProfile {
     }
 }
 
-crate::names::serde_by_name!(ControllerProfile, "profile");
+pacc_check::serde_by_name!(ControllerProfile, "profile");
 
 impl ControllerConfig {
     /// The study's controller ([`ControllerProfile::Pacc`]): the settings published for it,
@@ -328,7 +331,7 @@ impl ControllerConfig {
     ///   [`ControllerConfig::pacc_upstream`]) does not, and then a 5 kg cross-diagonal crawl
     ///   with the underdamped arm can fall in its first cycle (`docs/controller.md`).
     /// - Soft support constraint on the dynamic ZMP with the arm's force
-    ///   ([`crate::mpc::SupportZmp::Dynamic`]), in three-foot phases only, margin 0.02 m (the
+    ///   ([`crate::mpc::SupportMode::Dynamic`]), in three-foot phases only, margin 0.02 m (the
     ///   value of the study's own code; 0.03 and 0.04 m also walk every condition:
     ///   `docs/study.md`, "The support margin"), linear slack cost 1000 per metre and step
     ///   (the top of the published 100-1000: the constraint is the point of the profile) plus
@@ -351,7 +354,10 @@ impl ControllerConfig {
                 step_s: 0.04,
                 ..upstream.mpc.clone()
             },
-            swing_height_m: 0.07,
+            swing: SwingConfig {
+                height_m: 0.07,
+                ..upstream.swing
+            },
             ..upstream
         }
     }
@@ -390,11 +396,13 @@ impl ControllerConfig {
                 angular_velocity_s2_per_rad2: Vector3::new(20.0, 20.0, 600.0),
                 ..MpcWeights::default()
             },
-            support_margin_m: Some(0.02),
-            support_slack_cost_per_m: 1000.0,
-            support_slack_quadratic_cost_per_m2: 1e3,
-            support_zmp: SupportZmp::Dynamic,
-            support_phases: SupportPhases::ThreeFeet,
+            support: SupportConfig {
+                mode: SupportMode::Dynamic,
+                margin_m: 0.02,
+                slack_cost_per_m: 1000.0,
+                slack_quadratic_cost_per_m2: 1e3,
+                phases: SupportPhases::ThreeFeet,
+            },
             ..robust.mpc.clone()
         };
         Self {
@@ -411,7 +419,7 @@ impl ControllerConfig {
     /// A profile's settings adapted to another robot: every value that depends on the robot is
     /// derived from `robot` instead of being Aliengo's.
     ///
-    /// - normal-force cap `mpc.max_normal_n` = m g (Aliengo with the arm: 256 N), so that two
+    /// - normal-force cap `mpc.forces.max_normal_n` = m g (Aliengo with the arm: 256 N), so that two
     ///   feet can carry the weight in a trot;
     /// - footholds: lateral offset from the legs (the thigh offset for `robust`; scaled by
     ///   0.1 / 0.083 for `pacc`, whose 0.1 m is Aliengo's 0.083 m thigh offset widened),
@@ -424,13 +432,13 @@ impl ControllerConfig {
     /// let mut robot = RobotParams::aliengo_with_arm();
     /// robot.mass_kg = 60.0;
     /// let config = ControllerConfig::for_robot(&robot, ControllerProfile::Robust);
-    /// assert!((config.mpc.max_normal_n - 60.0 * 9.81).abs() < 1e-9);
+    /// assert!((config.mpc.forces.max_normal_n - 60.0 * 9.81).abs() < 1e-9);
     /// assert!(Controller::new(robot, config).is_ok());
     /// ```
     pub fn for_robot(robot: &RobotParams, profile: ControllerProfile) -> Self {
         let mut c = profile.config();
         let legs = &robot.legs;
-        c.mpc.max_normal_n = robot.mass_kg * GRAVITY_MPS2;
+        c.mpc.forces.max_normal_n = robot.mass_kg * GRAVITY_MPS2;
         let aliengo_thigh_offset_m = 0.083;
         let widening = c.footholds.lateral_offset_m / aliengo_thigh_offset_m;
         c.footholds.lateral_offset_m = legs.thigh_offset_m * widening;
@@ -438,7 +446,7 @@ impl ControllerConfig {
         c.footholds.velocity_clip_m = 1.5 * robot.nominal_trunk_height_m;
         let [thigh_kg, calf_kg] = legs.thigh_calf_mass_kg;
         if thigh_kg + calf_kg > 0.0 {
-            c.swing_gains.feedforward_mass_kg = calf_kg + 0.5 * thigh_kg;
+            c.swing.feedforward_mass_kg = calf_kg + 0.5 * thigh_kg;
         }
         c
     }
@@ -450,28 +458,23 @@ impl ControllerConfig {
             gait: GaitParams::bdc(),
             mpc: {
                 let mut mpc = MpcConfig {
-                    support_margin_m: None,
                     tolerance: 1e-4,
                     ..MpcConfig::default()
                 };
+                mpc.support.mode = SupportMode::Off;
                 mpc.weights.attitude_per_rad2.x = 3000.0;
                 mpc
             },
             mpc_period_ticks: 10,
-            solve_on_contact_change: true,
-            swing_height_m: 0.08,
-            swing_touchdown_depth_m: 0.03,
-            swing_gains: SwingGains::default(),
-            swing_retarget_until_phase: 0.8,
+            swing: SwingConfig::default(),
             torque_limit_ratio: 0.9,
-            footholds: FootholdParams::default(),
-            foothold_centre: FootholdCentre::LoadedCom,
+            footholds: FootholdParams {
+                centre: FootholdCentre::LoadedCom,
+                ..FootholdParams::default()
+            },
             arm_estimator: ArmEstimatorConfig::default(),
-            arm_wrench_filter_time_constant_s: 0.0,
-            arm_wrench_enabled: true,
-            arm_wrench_payload_offset_kg: 0.0,
-            velocity_integral_gain_per_s: 0.3,
-            velocity_integral_limit_mps: 0.05,
+            arm_wrench: ArmWrenchConfig::default(),
+            velocity_integral: VelocityIntegralConfig::default(),
             stand_time_s: 0.5,
         }
     }
@@ -499,59 +502,13 @@ impl ControllerConfig {
         if self.mpc_period_ticks == 0 {
             return invalid("mpc_period_ticks", 0.0, ">= 1");
         }
-        if !(self.swing_height_m >= 0.0 && self.swing_height_m.is_finite()) {
-            return invalid("swing_height_m", self.swing_height_m, ">= 0 and finite");
-        }
-        let depth = self.swing_touchdown_depth_m;
-        if !(0.0..0.1).contains(&depth) {
-            return invalid("swing_touchdown_depth_m", depth, "0..0.1");
-        }
-        let g = &self.swing_gains;
-        for (field, v) in [
-            ("swing_gains.kp_n_per_m", &g.kp_n_per_m),
-            ("swing_gains.kd_ns_per_m", &g.kd_ns_per_m),
-        ] {
-            if let Some(&value) = v.iter().find(|c| !(**c >= 0.0 && c.is_finite())) {
-                return invalid(field, value, ">= 0 and finite");
-            }
-        }
-        if !(g.feedforward_mass_kg >= 0.0 && g.feedforward_mass_kg.is_finite()) {
-            return invalid(
-                "swing_gains.feedforward_mass_kg",
-                g.feedforward_mass_kg,
-                ">= 0 and finite",
-            );
-        }
-        if !(self.swing_retarget_until_phase >= 0.0 && self.swing_retarget_until_phase <= 1.0) {
-            return invalid(
-                "retarget_until_swing_phase",
-                self.swing_retarget_until_phase,
-                "0..=1",
-            );
-        }
+        self.swing.check_settings()?;
         if !(self.torque_limit_ratio > 0.0 && self.torque_limit_ratio <= 1.0) {
             return invalid("torque_limit_ratio", self.torque_limit_ratio, "(0, 1]");
         }
-        let tau_s = self.arm_wrench_filter_time_constant_s;
-        if !(tau_s >= 0.0 && tau_s.is_finite()) {
-            return invalid(
-                "arm_wrench_filter_time_constant_s",
-                tau_s,
-                ">= 0 and finite",
-            );
-        }
-        let offset_kg = self.arm_wrench_payload_offset_kg;
-        if !(offset_kg.is_finite() && offset_kg.abs() <= MAX_PAYLOAD_OFFSET_KG) {
-            return invalid("arm_wrench_payload_offset_kg", offset_kg, "[-10, 10]");
-        }
-        let gain = self.velocity_integral_gain_per_s;
-        if !(gain >= 0.0 && gain.is_finite()) {
-            return invalid("velocity_integral_gain_per_s", gain, ">= 0 and finite");
-        }
-        let limit = self.velocity_integral_limit_mps;
-        if !(limit >= 0.0 && limit.is_finite()) {
-            return invalid("velocity_integral_limit_mps", limit, ">= 0 and finite");
-        }
+        self.arm_wrench.check_settings()?;
+        self.velocity_integral.check_settings()?;
+        self.footholds.check_settings()?;
         if !(self.stand_time_s >= 0.0 && self.stand_time_s.is_finite()) {
             return invalid("stand_time_s", self.stand_time_s, ">= 0 and finite");
         }

@@ -14,6 +14,8 @@ use pacc_check::RangeError;
 pub enum ControllerError {
     /// A robot or controller parameter is outside its allowed range.
     InvalidParam(RangeError),
+    /// A setting outside its allowed values.
+    Setting(pacc_check::SettingError),
     /// The leg parameters were rejected.
     Leg(LegParamError),
     /// The arm parameters were rejected.
@@ -44,7 +46,7 @@ pub enum ControllerError {
         dt_s: f64,
     },
     /// The MPC's normal-force cap times the fewest feet the gait stands on is below the
-    /// robot's weight: raise `mpc.max_normal_n` (e.g. with [`crate::ControllerConfig::for_robot`]).
+    /// robot's weight: raise `mpc.forces.max_normal_n` (e.g. with [`crate::ControllerConfig::for_robot`]).
     CannotCarryWeight {
         /// m g of the robot, N.
         weight_n: f64,
@@ -72,6 +74,7 @@ impl fmt::Display for ControllerError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             Self::InvalidParam(e) => write!(f, "controller parameter {e}"),
+            Self::Setting(e) => write!(f, "controller setting {e}"),
             Self::Leg(e) => write!(f, "{e}"),
             Self::Arm(e) => write!(f, "{e}"),
             Self::Gait(e) => write!(f, "gait: {e}"),
@@ -128,6 +131,12 @@ impl std::error::Error for ControllerError {
 impl From<GaitError> for ControllerError {
     fn from(e: GaitError) -> Self {
         Self::Gait(e)
+    }
+}
+
+impl From<pacc_check::SettingError> for ControllerError {
+    fn from(e: pacc_check::SettingError) -> Self {
+        Self::Setting(e)
     }
 }
 

@@ -21,6 +21,8 @@ pub(crate) fn check_range(
 pub enum MpcConfigError {
     /// A scalar parameter is outside its allowed range (or not finite).
     OutOfRange(RangeError),
+    /// A setting outside its allowed values.
+    Setting(pacc_check::SettingError),
     /// `srbd.inertia_b_kgm2` is not symmetric.
     InertiaNotSymmetric {
         /// Largest |I_ij - I_ji| \[kg m^2\].
@@ -39,6 +41,7 @@ impl fmt::Display for MpcConfigError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             Self::OutOfRange(e) => write!(f, "MPC config: {e}"),
+            Self::Setting(e) => write!(f, "MPC config: {e}"),
             Self::InertiaNotSymmetric { max_asymmetry } => write!(
                 f,
                 "MPC config: srbd.inertia_b_kgm2 is not symmetric (max |I_ij - I_ji| = {max_asymmetry} kg m^2)"
@@ -53,6 +56,12 @@ impl fmt::Display for MpcConfigError {
 }
 
 impl std::error::Error for MpcConfigError {}
+
+impl From<pacc_check::SettingError> for MpcConfigError {
+    fn from(e: pacc_check::SettingError) -> Self {
+        Self::Setting(e)
+    }
+}
 
 /// A rejected [`crate::mpc::MpcInput`]. The MPC state is unchanged.
 #[derive(Debug, Clone, PartialEq)]

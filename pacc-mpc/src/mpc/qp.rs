@@ -19,6 +19,7 @@
 use super::arm_prediction::{ArmStep, ARM_Q, NXA};
 use super::model::{StepModel, ANGVEL, NU, NX, POS, RPY, VEL};
 use super::support::{SupportPolygon, MAX_EDGES};
+use super::ForceLimits;
 use clarabel::algebra::CscMatrix;
 use nalgebra::{SMatrix, Vector2};
 
@@ -206,14 +207,6 @@ impl EntrySink for ValueWriter<'_> {
     }
 }
 
-/// Constant data of the constraint rows.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct ForceLimits {
-    pub mu: f64,
-    pub f_min_n: f64,
-    pub f_max_n: f64,
-}
-
 /// The data the constraint rows and their right-hand sides are written from.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct RowData<'a> {
@@ -277,7 +270,7 @@ pub(crate) fn fill_constraint_matrix(layout: &Layout, rows: &RowData, sink: &mut
     for (k, step) in steps.iter().enumerate().take(n) {
         for leg in 0..4 {
             let on = if step.contact[leg] { 1.0 } else { 0.0 };
-            let mu = limits.mu * on;
+            let mu = limits.friction_coefficient * on;
             let (fx, fy, fz) = (
                 layout.u(k, leg, 0),
                 layout.u(k, leg, 1),
@@ -497,7 +490,14 @@ pub(crate) fn fill_rhs(
         }
         for leg in 0..4 {
             let rhs: [f64; FORCE_ROWS_MAX] = if step.contact[leg] {
-                [0.0, 0.0, 0.0, 0.0, limits.f_max_n, -limits.f_min_n]
+                [
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    limits.max_normal_n,
+                    -limits.min_normal_n,
+                ]
             } else {
                 [INACTIVE_ROW_RHS; FORCE_ROWS_MAX]
             };

@@ -1,14 +1,17 @@
 //! The `[controller]` table of a scenario: a named profile plus overrides of any setting.
 //!
-//! Every key is optional; a key that is given replaces the profile's value. A key `table.key`
-//! sets the controller setting of the same name: the field `key` of the table's own struct in
-//! [`ControllerConfig`] (`swing.kp_n_per_m` is `swing_gains.kp_n_per_m`, `footholds.feedback_clip_m`
-//! is `footholds.feedback_clip_m`), or the field `table_key` where the setting sits in a flat
-//! struct (`swing.height_m` is `swing_height_m`, `arm_wrench.enabled` is `arm_wrench_enabled`,
-//! `support.margin_m` is `mpc.support_margin_m`). After the run, the
-//! summary records the profile and the table *resolved* ([`ControllerSpec::resolved`]): every
-//! key filled with the value the controller ran with, so a run's configuration is complete in
-//! its summary and can be pasted back into a scenario.
+//! Every key is optional; a key that is given replaces the profile's value. Each subtable is
+//! the settings of one library struct, with the struct's field names as its keys and the
+//! struct's declared ranges ([`TABLES`]): `[controller.mpc]` is [`MpcConfig`]'s,
+//! `[controller.weights]` its `weights` ([`MpcWeights`]), `forces` ([`ForceLimits`]) and
+//! `support` ([`SupportConfig`]); `[controller.footholds]` is [`FootholdParams`]',
+//! `[controller.swing]` [`SwingConfig`]'s, `[controller.gait]` the gait's [`GaitTiming`],
+//! `[controller.arm_wrench]` [`ArmWrenchConfig`]'s and `[controller.velocity_integral]`
+//! [`VelocityIntegralConfig`]'s: a new setting is a field of its struct, declared there with its
+//! range and meaning, and nothing here changes. After the run, the summary records the profile
+//! and the table *resolved* ([`ControllerSpec::resolved`]): every key filled with the value the
+//! controller ran with, so a run's configuration is complete in its summary and can be pasted
+//! back into a scenario.
 //!
 //! ```
 //! use pacc_sim::controller_spec::ControllerSpec;
@@ -17,25 +20,67 @@
 //!     "profile = \"pacc\"\n[support]\nmargin_m = 0.04\n",
 //! ).unwrap();
 //! let (config, resolved) = spec.build(GaitName::Cdc, 0.002).unwrap();
-//! assert_eq!(config.mpc.support_margin_m, Some(0.04));
+//! assert_eq!(config.mpc.support.margin_if_on_m(), Some(0.04));
 //! assert_eq!(resolved.mpc.horizon_steps, Some(20));
 //! assert_eq!(resolved.mpc_rate_hz, Some(100.0));
 //! ```
 
 mod settings;
 
-use pacc_gait::{GaitName, GaitParams};
-use pacc_mpc::mpc::{
-    QpBackend, SupportPhases, SupportZmp, MAX_HORIZON_STEPS, MAX_SUPPORT_MARGIN_M,
+use pacc_check::Setting;
+use pacc_gait::{
+    FootholdParams, FootholdParamsPatch, GaitName, GaitParams, GaitTiming, GaitTimingPatch,
 };
-use pacc_mpc::MAX_PAYLOAD_OFFSET_KG;
-use pacc_mpc::{ControllerConfig, ControllerProfile, FootholdCentre};
+pub use pacc_mpc::mpc::SupportMode;
+use pacc_mpc::mpc::{
+    ForceLimits, ForceLimitsPatch, MpcConfig, MpcConfigPatch, MpcWeights, MpcWeightsPatch,
+    SupportConfig, SupportConfigPatch,
+};
+use pacc_mpc::{
+    ArmWrenchConfig, ArmWrenchConfigPatch, ControllerConfig, ControllerProfile, SwingConfig,
+    SwingConfigPatch, VelocityIntegralConfig, VelocityIntegralConfigPatch,
+};
 use serde::{Deserialize, Serialize};
 
+use crate::keys::setting_error;
 pub use crate::keys::Allowed;
 pub use crate::keys::KeyError;
-use settings::settings_tables;
-pub use settings::{settings_markdown, IntoField, SettingInfo, SettingValue};
+pub use settings::settings_markdown;
+
+/// `[controller.mpc]`: prediction and solver ([`MpcConfig`]'s settings).
+pub type MpcSpec = MpcConfigPatch;
+/// `[controller.weights]`: diagonal MPC cost weights ([`MpcWeights`]).
+pub type WeightsSpec = MpcWeightsPatch;
+/// `[controller.forces]`: friction and normal-force limits of a stance foot ([`ForceLimits`]).
+pub type ForcesSpec = ForceLimitsPatch;
+/// `[controller.support]`: the MPC's soft ZMP-in-support-polygon constraint
+/// ([`SupportConfig`]).
+pub type SupportSpec = SupportConfigPatch;
+/// `[controller.footholds]`: the Raibert-style foothold rule ([`FootholdParams`]).
+pub type FootholdsSpec = FootholdParamsPatch;
+/// `[controller.swing]`: swing curves and the swing legs' Cartesian control ([`SwingConfig`]).
+pub type SwingSpec = SwingConfigPatch;
+/// `[controller.gait]`: timing of the scenario's gait ([`GaitTiming`]).
+pub type GaitSpec = GaitTimingPatch;
+/// `[controller.arm_wrench]`: the arm's force estimate in the MPC ([`ArmWrenchConfig`]).
+pub type ArmWrenchSpec = ArmWrenchConfigPatch;
+/// `[controller.velocity_integral]`: integral correction of the velocity reference
+/// ([`VelocityIntegralConfig`]).
+pub type VelocityIntegralSpec = VelocityIntegralConfigPatch;
+
+/// Every subtable of `[controller]` and the settings of the library struct it sets, in the
+/// README's order.
+pub const TABLES: [(&str, &[Setting]); 9] = [
+    ("mpc", MpcConfig::SETTINGS),
+    ("weights", MpcWeights::SETTINGS),
+    ("forces", ForceLimits::SETTINGS),
+    ("support", SupportConfig::SETTINGS),
+    ("footholds", FootholdParams::SETTINGS),
+    ("swing", SwingConfig::SETTINGS),
+    ("gait", GaitTiming::SETTINGS),
+    ("arm_wrench", ArmWrenchConfig::SETTINGS),
+    ("velocity_integral", VelocityIntegralConfig::SETTINGS),
+];
 
 /// `[controller]`: profile, rates and overrides.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -104,143 +149,6 @@ impl Default for ControllerSpec {
     }
 }
 
-/// Which ZMP the soft support constraint holds, or none.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum SupportMode {
-    /// No support constraint.
-    Off,
-    /// The static ZMP (CoM shifted by the arm force's moment).
-    Static,
-    /// The dynamic ZMP (plus the horizontal ground forces' term).
-    Dynamic,
-}
-
-settings_tables! {
-    /// `[controller.mpc]`: prediction and solver.
-    mpc: MpcSpec {
-        /// Prediction steps.
-        horizon_steps: u32 = Allowed::Closed(1.0, MAX_HORIZON_STEPS as f64)
-            => |c| c.mpc.horizon_steps;
-        /// Duration of one prediction step, s.
-        step_s: f64 = Allowed::Closed(0.005, 0.2) => |c| c.mpc.step_s;
-        /// Also solve at every lift-off and touchdown.
-        solve_on_contact_change: bool = Allowed::Any("bool") => |c| c.solve_on_contact_change;
-        /// QP gap and feasibility tolerance.
-        tolerance: f64 = Allowed::Closed(1e-9, 1e-2) => |c| c.mpc.tolerance;
-        /// QP iteration limit (reaching it keeps the previous plan, counted).
-        max_iterations: u32 = Allowed::Closed(1.0, 500.0) => |c| c.mpc.max_iterations;
-        /// QP solver: the stage-wise Riccati interior point, or Clarabel (the reference); the
-        /// same answers (docs/benchmarks.md).
-        backend: QpBackend = Allowed::Any("`riccati`, `clarabel`") => |c| c.mpc.backend;
-    }
-    /// `[controller.weights]`: diagonal MPC cost weights.
-    weights: WeightsSpec {
-        /// CoM position x, y, z, 1/m^2.
-        position_per_m2: [f64; 3], with "crate::fixed_array" = Allowed::Closed(0.0, 1e6)
-            => |c| c.mpc.weights.position_per_m2;
-        /// CoM velocity, s^2/m^2.
-        velocity_s2_per_m2: [f64; 3], with "crate::fixed_array" = Allowed::Closed(0.0, 1e6)
-            => |c| c.mpc.weights.velocity_s2_per_m2;
-        /// Roll, pitch, yaw, 1/rad^2.
-        attitude_per_rad2: [f64; 3], with "crate::fixed_array" = Allowed::Closed(0.0, 1e6)
-            => |c| c.mpc.weights.attitude_per_rad2;
-        /// Angular velocity, s^2/rad^2.
-        angular_velocity_s2_per_rad2: [f64; 3], with "crate::fixed_array"
-            = Allowed::Closed(0.0, 1e6) => |c| c.mpc.weights.angular_velocity_s2_per_rad2;
-        /// Ground force deviation from the static share, 1/N^2.
-        force_per_n2: f64 = Allowed::AboveUpTo(0.0, 1.0) => |c| c.mpc.weights.force_per_n2;
-    }
-    /// `[controller.forces]`: friction and normal-force limits of a stance foot.
-    forces: ForcesSpec {
-        /// Friction pyramid |f_x|, |f_y| <= mu f_z.
-        friction_coefficient: f64 = Allowed::AboveUpTo(0.0, 2.0) => |c| c.mpc.friction_coefficient;
-        /// Smallest normal force of a stance foot, N.
-        min_normal_n: f64 = Allowed::FromBelow(0.0, 1000.0) => |c| c.mpc.min_normal_n;
-        /// Largest normal force of a stance foot, N (above `min_normal_n`).
-        max_normal_n: f64 = Allowed::AboveUpTo(0.0, 5000.0) => |c| c.mpc.max_normal_n;
-    }
-    /// `[controller.support]`: the MPC's soft ZMP-in-support-polygon constraint.
-    support: SupportSpec {
-        /// Soft constraint keeping the ZMP (with the arm's force) inside the support polygon:
-        /// off, the static ZMP, or the dynamic ZMP (with the ground forces' horizontal term).
-        mode: SupportMode = Allowed::Any("`off`, `static`, `dynamic`");
-        /// Distance kept from the polygon's edges, m.
-        margin_m: f64 = Allowed::Closed(0.0, MAX_SUPPORT_MARGIN_M);
-        /// Linear cost of a violation, per metre and step.
-        slack_cost_per_m: f64 = Allowed::AboveUpTo(0.0, 1e7) => |c| c.mpc.support_slack_cost_per_m;
-        /// Quadratic cost of a violation, per m^2 and step.
-        slack_quadratic_cost_per_m2: f64 = Allowed::Closed(0.0, 1e9)
-            => |c| c.mpc.support_slack_quadratic_cost_per_m2;
-        /// Which planned support phases are constrained.
-        phases: SupportPhases = Allowed::Any("`three_feet`, `three_or_four_feet`")
-            => |c| c.mpc.support_phases;
-    }
-    /// `[controller.footholds]`: the Raibert-style foothold rule.
-    footholds: FootholdsSpec {
-        /// Foothold pattern under the hips, or around the CoM of robot and estimated payload.
-        centre: FootholdCentre = Allowed::Any("`trunk`, `loaded_com`") => |c| c.foothold_centre;
-        /// Touchdown outboard of the hip joint, m.
-        lateral_offset_m: f64 = Allowed::Closed(0.0, 0.3) => |c| c.footholds.lateral_offset_m;
-        /// Gain on half a stance of commanded velocity.
-        velocity_gain: f64 = Allowed::Closed(0.0, 2.0) => |c| c.footholds.velocity_gain;
-        /// Gain on the capture-point velocity feedback.
-        feedback_gain: f64 = Allowed::Closed(0.0, 5.0) => |c| c.footholds.feedback_gain;
-        /// Clip of that term per axis, m.
-        feedback_clip_m: f64 = Allowed::Closed(0.0, 0.5) => |c| c.footholds.feedback_clip_m;
-    }
-    /// `[controller.swing]`: swing curves and the swing legs' Cartesian control.
-    swing: SwingSpec {
-        /// Apex above the higher end point, m.
-        height_m: f64 = Allowed::Closed(0.0, 0.3) => |c| c.swing_height_m;
-        /// The swing curve ends this far below the touchdown point, m.
-        touchdown_depth_m: f64 = Allowed::FromBelow(0.0, 0.1) => |c| c.swing_touchdown_depth_m;
-        /// Swing Cartesian stiffness x, y, z (body frame), N/m.
-        kp_n_per_m: [f64; 3], with "crate::fixed_array" = Allowed::Closed(0.0, 1e5)
-            => |c| c.swing_gains.kp_n_per_m;
-        /// Swing Cartesian damping, N s/m.
-        kd_ns_per_m: [f64; 3], with "crate::fixed_array" = Allowed::Closed(0.0, 1e4)
-            => |c| c.swing_gains.kd_ns_per_m;
-        /// Lumped leg mass of the swing feed-forward, kg.
-        feedforward_mass_kg: f64 = Allowed::Closed(0.0, 10.0)
-            => |c| c.swing_gains.feedforward_mass_kg;
-        /// Touchdown re-planned until this fraction of the swing.
-        retarget_until_phase: f64 = Allowed::Closed(0.0, 1.0) => |c| c.swing_retarget_until_phase;
-    }
-    /// `[controller.gait]`: timing of the scenario's gait.
-    gait: GaitSpec {
-        /// Step frequency, Hz.
-        frequency_hz: f64 = Allowed::AboveUpTo(0.0, 5.0);
-        /// Stance fraction of a cycle; crawls must keep three feet down.
-        duty_factor: f64 = Allowed::Open(0.0, 1.0);
-        /// Custom footfall: phase offsets FL, FR, RL, RR, cycles (a larger offset lifts off
-        /// earlier).
-        phase_offsets: [f64; 4], with "crate::fixed_array" = Allowed::FromBelow(0.0, 1.0);
-    }
-    /// `[controller.arm_wrench]`: the arm's force estimate in the MPC.
-    arm_wrench: ArmWrenchSpec {
-        /// Give the arm's hook-force estimate to the MPC.
-        enabled: bool = Allowed::Any("bool") => |c| c.arm_wrench_enabled;
-        /// Low-pass on that estimate, s (0: off).
-        filter_time_constant_s: f64 = Allowed::Closed(0.0, 1.0)
-            => |c| c.arm_wrench_filter_time_constant_s;
-        /// Payload error the controller believes, kg (+: heavier than it is; the run's true
-        /// payload is unchanged).
-        // Left out of the scenario's JSON when unset: scenarios (and the fingerprints of
-        // study folders) written before the key existed stay the same.
-        payload_offset_kg [skip_serializing_if = "Option::is_none"]: f64
-            = Allowed::Closed(-MAX_PAYLOAD_OFFSET_KG, MAX_PAYLOAD_OFFSET_KG)
-            => |c| c.arm_wrench_payload_offset_kg;
-    }
-    /// `[controller.velocity_integral]`: integral correction of the velocity reference.
-    velocity_integral: VelocityIntegralSpec {
-        /// Gain of the integral correction of the velocity reference, 1/s (0: off).
-        gain_per_s: f64 = Allowed::Closed(0.0, 10.0) => |c| c.velocity_integral_gain_per_s;
-        /// Its clamp per heading axis, m/s.
-        limit_mps: f64 = Allowed::Closed(0.0, 0.5) => |c| c.velocity_integral_limit_mps;
-    }
-}
-
 /// The keys of `[controller]` itself, for the README's table: (key, allowed, meaning).
 pub const ROOT_SETTINGS: [(&str, &str, &str); 4] = [
     (
@@ -268,7 +176,7 @@ pub const ROOT_SETTINGS: [(&str, &str, &str); 4] = [
 
 /// Checks `v` against `allowed`; the error names the key.
 fn check(key: &str, v: f64, allowed: Allowed) -> Result<f64, KeyError> {
-    f64::check(v, key, allowed)
+    crate::keys::check(key, v, allowed)
 }
 
 impl ControllerSpec {
@@ -282,9 +190,9 @@ impl ControllerSpec {
     ) -> Result<(ControllerConfig, ControllerSpec), KeyError> {
         let profile = self.profile;
         let mut c = profile.config();
-        u32::check(
-            self.control_every_n_steps,
+        check(
             "control_every_n_steps",
+            self.control_every_n_steps as f64,
             Allowed::Closed(1.0, 10.0),
         )?;
         let profile_rate_hz = 1.0 / (c.mpc_period_ticks as f64 * PROFILE_TICK_S);
@@ -297,47 +205,53 @@ impl ControllerSpec {
         if let Some(v) = self.torque_limit_ratio {
             c.torque_limit_ratio = check("torque_limit_ratio", v, Allowed::AboveUpTo(0.0, 1.0))?;
         }
-        // Every subtable key checked against its range; the plain ones set.
-        self.apply_tables(&mut c)?;
+        // Every subtable's keys checked against their ranges and set on the library struct
+        // of the table.
+        let at = |table: &'static str| move |e| setting_error(table, e);
+        self.mpc.apply_to(&mut c.mpc).map_err(at("mpc"))?;
+        self.weights
+            .apply_to(&mut c.mpc.weights)
+            .map_err(at("weights"))?;
+        self.forces
+            .apply_to(&mut c.mpc.forces)
+            .map_err(at("forces"))?;
+        self.support
+            .apply_to(&mut c.mpc.support)
+            .map_err(at("support"))?;
+        self.footholds
+            .apply_to(&mut c.footholds)
+            .map_err(at("footholds"))?;
+        self.swing.apply_to(&mut c.swing).map_err(at("swing"))?;
+        self.arm_wrench
+            .apply_to(&mut c.arm_wrench)
+            .map_err(at("arm_wrench"))?;
+        self.velocity_integral
+            .apply_to(&mut c.velocity_integral)
+            .map_err(at("velocity_integral"))?;
 
-        // The keys that interact with others.
-        if c.mpc.max_normal_n <= c.mpc.min_normal_n {
+        // The rules between keys.
+        let forces = &c.mpc.forces;
+        if forces.max_normal_n <= forces.min_normal_n {
             return Err(KeyError::new(
                 "forces.max_normal_n",
                 format!(
                     "value {} must be above forces.min_normal_n = {}",
-                    c.mpc.max_normal_n, c.mpc.min_normal_n
+                    forces.max_normal_n, forces.min_normal_n
                 ),
             ));
         }
-        let s = &self.support;
-        let margin_m = s
-            .margin_m
-            .unwrap_or(c.mpc.support_margin_m.unwrap_or(DEFAULT_SUPPORT_MARGIN_M));
-        match s.mode {
-            Some(SupportMode::Off) => c.mpc.support_margin_m = None,
-            Some(SupportMode::Static) => {
-                c.mpc.support_margin_m = Some(margin_m);
-                c.mpc.support_zmp = SupportZmp::Static;
-            }
-            Some(SupportMode::Dynamic) => {
-                c.mpc.support_margin_m = Some(margin_m);
-                c.mpc.support_zmp = SupportZmp::Dynamic;
-            }
-            None => {
-                if c.mpc.support_margin_m.is_some() {
-                    c.mpc.support_margin_m = Some(margin_m);
-                } else if s.margin_m.is_some() {
-                    return Err(KeyError::new(
-                        "support.margin_m",
-                        format!(
-                            "the {} profile has no support constraint: set support.mode = \
-                             \"static\" or \"dynamic\" with it",
-                            self.profile.name()
-                        ),
-                    ));
-                }
-            }
+        if self.support.mode.is_none()
+            && self.support.margin_m.is_some()
+            && c.mpc.support.mode == SupportMode::Off
+        {
+            return Err(KeyError::new(
+                "support.margin_m",
+                format!(
+                    "the {} profile has no support constraint: set support.mode = \
+                     \"static\" or \"dynamic\" with it",
+                    self.profile.name()
+                ),
+            ));
         }
         c.gait = self.gait_params(profile, gait)?;
 
@@ -352,22 +266,19 @@ impl ControllerSpec {
         Ok((c, resolved))
     }
 
-    /// The gait of the scenario with the table's timing overrides (already range-checked).
+    /// The gait of the scenario with the table's timing overrides.
     fn gait_params(
         &self,
         profile: ControllerProfile,
         gait: GaitName,
     ) -> Result<GaitParams, KeyError> {
         let named = profile.gait(gait.params());
-        let g = &self.gait;
-        GaitParams::new(
-            named.name(),
-            &g.phase_offsets.unwrap_or(named.phase_offsets()),
-            g.frequency_hz.unwrap_or(named.frequency_hz()),
-            g.duty_factor.unwrap_or(named.duty_factor()),
-            named.min_stance_feet(),
-        )
-        .map_err(|e| {
+        let mut timing = named.timing();
+        self.gait
+            .apply_to(&mut timing)
+            .map_err(|e| setting_error("gait", e))?;
+        named.with_timing(&timing).map_err(|e| {
+            let g = &self.gait;
             let key = if g.phase_offsets.is_some() {
                 "gait.phase_offsets"
             } else if g.duty_factor.is_some() {
@@ -394,19 +305,19 @@ impl ControllerSpec {
             torque_limit_ratio: Some(c.torque_limit_ratio),
             ..ControllerSpec::default()
         };
-        r.resolve_tables(c);
-        let mpc = &c.mpc;
-        r.support.mode = Some(match (mpc.support_margin_m, mpc.support_zmp) {
-            (None, _) => SupportMode::Off,
-            (Some(_), SupportZmp::Static) => SupportMode::Static,
-            (Some(_), SupportZmp::Dynamic) => SupportMode::Dynamic,
-        });
-        r.support.margin_m = mpc.support_margin_m;
-        r.gait = GaitSpec {
-            frequency_hz: Some(c.gait.frequency_hz()),
-            duty_factor: Some(c.gait.duty_factor()),
-            phase_offsets: Some(c.gait.phase_offsets()),
-        };
+        r.mpc = MpcConfigPatch::of(&c.mpc);
+        r.weights = MpcWeightsPatch::of(&c.mpc.weights);
+        r.forces = ForceLimitsPatch::of(&c.mpc.forces);
+        r.support = SupportConfigPatch::of(&c.mpc.support);
+        if c.mpc.support.mode == SupportMode::Off {
+            // No margin is kept when there is no constraint.
+            r.support.margin_m = None;
+        }
+        r.footholds = FootholdParamsPatch::of(&c.footholds);
+        r.swing = SwingConfigPatch::of(&c.swing);
+        r.gait = GaitTimingPatch::of(&c.gait.timing());
+        r.arm_wrench = ArmWrenchConfigPatch::of(&c.arm_wrench);
+        r.velocity_integral = VelocityIntegralConfigPatch::of(&c.velocity_integral);
         r
     }
 
@@ -420,12 +331,11 @@ impl ControllerSpec {
 /// The control tick the profiles' MPC periods are counted in (500 Hz), s.
 const PROFILE_TICK_S: f64 = 0.002;
 
-/// Margin used when `support.mode` turns the constraint on in a profile without one, m.
-const DEFAULT_SUPPORT_MARGIN_M: f64 = 0.02;
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use pacc_mpc::mpc::SupportPhases;
+    use pacc_mpc::FootholdCentre;
 
     fn spec(text: &str) -> ControllerSpec {
         toml::from_str(text).unwrap()
@@ -447,8 +357,8 @@ mod tests {
             c.gait = GaitParams::bdc();
             c
         });
-        assert_eq!(upstream.swing_height_m, 0.08);
-        assert_eq!(pacc.swing_height_m, 0.07);
+        assert_eq!(upstream.swing.height_m, 0.08);
+        assert_eq!(pacc.swing.height_m, 0.07);
         assert_eq!(r.mpc_rate_hz, Some(100.0));
         assert_eq!(r.support.mode, Some(SupportMode::Dynamic));
         let (robust, r) = spec("profile = \"robust\"")

@@ -1,194 +1,10 @@
-//! The machinery of the one declaration of the `[controller.*]` subtables (in `mod.rs`): each
-//! key's type, allowed values, meaning (its doc comment) and the controller setting it sets. From it
-//! come the serde structs, the range check of every key, the assignment of the plain keys, the
-//! resolved table and the README's table of settings ([`settings_markdown`]). A new setting is
-//! one line there.
+//! The README's table of the `[controller]` settings ([`settings_markdown`]), generated from
+//! the settings the libraries declare (each subtable is one library struct, see `mod.rs`).
 
-use nalgebra::Vector3;
 use pacc_gait::GaitName;
-use pacc_mpc::mpc::{QpBackend, SupportPhases};
-use pacc_mpc::{ControllerProfile, FootholdCentre};
+use pacc_mpc::ControllerProfile;
 
-use super::SupportMode;
-use crate::keys::{show_number, Allowed, KeyError};
-
-/// A key's value type: how it is checked against its [`Allowed`] values and how its range
-/// reads in the README.
-pub trait SettingValue: Clone {
-    /// `self` if allowed, else an error naming `key` (with the index for arrays).
-    fn check(self, key: &str, allowed: Allowed) -> Result<Self, KeyError>;
-    /// The allowed values in words.
-    fn allowed_text(allowed: Allowed) -> String {
-        allowed.text()
-    }
-}
-
-impl SettingValue for f64 {
-    fn check(self, key: &str, allowed: Allowed) -> Result<Self, KeyError> {
-        allowed.check(key, self)
-    }
-}
-
-impl SettingValue for u32 {
-    fn check(self, key: &str, allowed: Allowed) -> Result<Self, KeyError> {
-        allowed.check(key, self as f64).map(|_| self)
-    }
-}
-
-impl<const N: usize> SettingValue for [f64; N] {
-    fn check(self, key: &str, allowed: Allowed) -> Result<Self, KeyError> {
-        for (i, x) in self.iter().enumerate() {
-            allowed.check(&format!("{key}[{i}]"), *x)?;
-        }
-        Ok(self)
-    }
-    fn allowed_text(allowed: Allowed) -> String {
-        format!("{N} x {}", allowed.text())
-    }
-}
-
-macro_rules! any_value {
-    ($($t:ty),*) => {$(
-        impl SettingValue for $t {
-            fn check(self, _key: &str, _allowed: Allowed) -> Result<Self, KeyError> {
-                Ok(self)
-            }
-        }
-    )*};
-}
-any_value!(bool, QpBackend, SupportMode, SupportPhases, FootholdCentre);
-
-/// How a key's value becomes the controller setting it sets, and back.
-pub trait IntoField<F> {
-    /// The setting's value.
-    fn into_field(self) -> F;
-    /// The key's value of a setting.
-    fn from_field(field: &F) -> Self;
-}
-
-macro_rules! same_field {
-    ($($t:ty),*) => {$(
-        impl IntoField<$t> for $t {
-            fn into_field(self) -> $t {
-                self
-            }
-            fn from_field(field: &$t) -> Self {
-                field.clone()
-            }
-        }
-    )*};
-}
-same_field!(f64, u32, bool, QpBackend, SupportPhases, FootholdCentre);
-
-impl IntoField<usize> for u32 {
-    fn into_field(self) -> usize {
-        self as usize
-    }
-    fn from_field(field: &usize) -> Self {
-        *field as u32
-    }
-}
-
-impl IntoField<Vector3<f64>> for [f64; 3] {
-    fn into_field(self) -> Vector3<f64> {
-        self.into()
-    }
-    fn from_field(field: &Vector3<f64>) -> Self {
-        (*field).into()
-    }
-}
-
-/// One key of a subtable, as declared.
-#[derive(Debug, Clone, Copy)]
-pub struct SettingInfo {
-    /// The subtable (`mpc`, `weights`, ...).
-    pub table: &'static str,
-    /// The key within it.
-    pub key: &'static str,
-    /// Its allowed values in words.
-    pub allowed: fn() -> String,
-    /// Its doc comment (the README's meaning).
-    pub meaning: &'static str,
-}
-
-/// Declares the subtables (see the module documentation). A key with `=> |c| field` sets that
-/// field of the `ControllerConfig` `c`; a key without is checked here and applied by hand in
-/// `ControllerSpec::build` (it interacts with other keys).
-macro_rules! settings_tables {
-    (@get $config:ident) => { None };
-    (@get $config:ident, $c:ident, $field:expr) => {{
-        let $c = $config;
-        Some(IntoField::from_field(&$field))
-    }};
-    ($(
-        $(#[doc = $tdoc:literal])*
-        $table:ident: $Spec:ident {
-            $(
-                $(#[doc = $kdoc:literal])*
-                $key:ident $([skip_serializing_if = $skip:literal])?: $ty:ty $(, with $with:literal)?
-                    = $allowed:expr $(=> |$c:ident| $field:expr)?;
-            )*
-        }
-    )*) => {
-        $(
-            $(#[doc = $tdoc])*
-            #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize, Default)]
-            #[serde(deny_unknown_fields)]
-            pub struct $Spec {
-                $(
-                    $(#[doc = $kdoc])*
-                    $(#[serde(default, with = $with)])?
-                    $(#[serde(skip_serializing_if = $skip)])?
-                    pub $key: Option<$ty>,
-                )*
-            }
-        )*
-
-        /// Every key of the subtables, in declaration order.
-        pub const TABLE_SETTINGS: &[$crate::controller_spec::settings::SettingInfo] = &[
-            $( $( $crate::controller_spec::settings::SettingInfo {
-                table: stringify!($table),
-                key: stringify!($key),
-                allowed: || <$ty as $crate::controller_spec::settings::SettingValue>::allowed_text($allowed),
-                meaning: concat!($($kdoc, " "),*),
-            }, )* )*
-        ];
-
-        impl $crate::controller_spec::ControllerSpec {
-            /// Checks every given key of the subtables against its allowed values and sets
-            /// the keys that map to one setting.
-            fn apply_tables(
-                &self,
-                config: &mut pacc_mpc::ControllerConfig,
-            ) -> Result<(), $crate::keys::KeyError> {
-                use $crate::controller_spec::settings::{IntoField, SettingValue};
-                $( $(
-                    if let Some(v) = self.$table.$key.clone() {
-                        let v = v.check(concat!(stringify!($table), ".", stringify!($key)), $allowed)?;
-                        $( {
-                            let $c = &mut *config;
-                            $field = IntoField::into_field(v.clone());
-                        } )?
-                        let _ = v;
-                    }
-                )* )*
-                Ok(())
-            }
-
-            /// Every subtable key that maps to one setting, read from `config`; the others
-            /// `None` (the caller fills them).
-            fn resolve_tables(&mut self, config: &pacc_mpc::ControllerConfig) {
-                #[allow(unused_imports)]
-                use $crate::controller_spec::settings::IntoField;
-                $( self.$table = $Spec {
-                    $( $key: settings_tables!(@get config $(, $c, $field)?), )*
-                }; )*
-            }
-        }
-    };
-}
-
-pub(crate) use settings_tables;
+use crate::keys::show_number;
 
 /// Markdown of a resolved value for the README's table.
 fn show(value: &toml::Value) -> String {
@@ -208,6 +24,16 @@ fn show(value: &toml::Value) -> String {
             format!("[{}]", items.join(", "))
         }
         other => other.to_string(),
+    }
+}
+
+/// The first sentence of a doc comment (the table's meaning; the rest gives defaults and
+/// reasons).
+fn first_sentence(doc: &str) -> &str {
+    let doc = doc.trim();
+    match doc.find(". ") {
+        Some(end) => &doc[..end],
+        None => doc,
     }
 }
 
@@ -285,9 +111,17 @@ pub fn settings_markdown(root: &[(&str, &str, &str)]) -> String {
     for (key, allowed, meaning) in root {
         row(&mut out, key, &[key], allowed, meaning);
     }
-    for s in super::TABLE_SETTINGS {
-        let key = format!("{}.{}", s.table, s.key);
-        row(&mut out, &key, &[s.table, s.key], &(s.allowed)(), s.meaning);
+    for (table, settings) in super::TABLES {
+        for s in settings.iter() {
+            let key = format!("{table}.{}", s.key);
+            row(
+                &mut out,
+                &key,
+                &[table, s.key],
+                &s.allowed_text(),
+                first_sentence(s.doc),
+            );
+        }
     }
     out
 }

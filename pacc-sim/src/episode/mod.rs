@@ -277,7 +277,7 @@ fn fill_arm_prediction(
         let prediction = crate::arm_model::arm_prediction_for(
             &scene,
             scenario,
-            config.arm_wrench_payload_offset_kg,
+            config.arm_wrench.payload_offset_kg,
         )
         .map_err(EpisodeError::ArmModel)?;
         config.mpc.arm_prediction = Some(prediction);

@@ -1,14 +1,13 @@
-//! Named choices as text: with the `serde` feature, [`crate::ControllerProfile`] and
-//! [`crate::mpc::QpBackend`] are written and read as the names users type (`"pacc"`,
-//! `"riccati"`); an unknown name is an error that quotes it (shortened) and lists the names.
+//! Named choices as text: [`serde_by_name!`](crate::serde_by_name) writes and reads a type
+//! with a fixed list of values (a profile, a backend, a foothold centre) as the names users
+//! type (`"pacc"`, `"riccati"`); an unknown name is an error that quotes it (shortened) and
+//! lists the names. The impls exist in the calling crate when its `serde` feature is on.
 
 /// Longest part of an unknown name quoted back in an error.
-#[cfg(feature = "serde")]
-const QUOTED_CHARS: usize = 40;
+pub const QUOTED_CHARS: usize = 40;
 
 /// The error for an unknown `name` of a `what` (`profile`, `backend`) among `names`.
-#[cfg(feature = "serde")]
-pub(crate) fn unknown_name(what: &str, name: &str, names: &[&str]) -> String {
+pub fn unknown_name(what: &str, name: &str, names: &[&str]) -> String {
     let mut quoted: String = name.chars().take(QUOTED_CHARS).collect();
     if name.chars().count() > QUOTED_CHARS {
         quoted.push_str("...");
@@ -19,7 +18,9 @@ pub(crate) fn unknown_name(what: &str, name: &str, names: &[&str]) -> String {
     )
 }
 
-/// Serialize / Deserialize for a type with `ALL`, `name()` and `from_name()` as its names.
+/// Serialize / Deserialize for a type with `ALL` and `name()` as its names (under the calling
+/// crate's `serde` feature).
+#[macro_export]
 macro_rules! serde_by_name {
     ($ty:ty, $what:literal) => {
         #[cfg(feature = "serde")]
@@ -45,8 +46,6 @@ macro_rules! serde_by_name {
         }
     };
 }
-
-pub(crate) use serde_by_name;
 
 #[cfg(all(test, feature = "serde"))]
 mod tests {

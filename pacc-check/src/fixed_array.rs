@@ -3,13 +3,13 @@
 //! Serde's `[f64; N]` takes the first `N` elements of a longer TOML array and drops the rest
 //! without a word, so `k_nm_per_rad = [10, 10, 10, -5]` would run as `[10, 10, 10]`. Every
 //! fixed-length array setting of a scenario is parsed here instead (`#[serde(default, with =
-//! "crate::fixed_array")]` on an `Option<[f64; N]>` field), and any other length is refused
+//! "pacc_check::fixed_array")]` on an `Option<[f64; N]>` field), and any other length is refused
 //! with the length expected and the length found.
 //!
 //! ```
 //! #[derive(serde::Deserialize)]
 //! struct T {
-//!     #[serde(default, with = "pacc_sim::fixed_array")]
+//!     #[serde(default, with = "pacc_check::fixed_array")]
 //!     k: Option<[f64; 3]>,
 //! }
 //! let ok: T = toml::from_str("k = [1, 2, 3]").unwrap();
