@@ -33,28 +33,8 @@
 //! every live row, a diagonal cost): each has a 1 x 1 Newton system of its own.
 //!
 //! The factorisation forms only the triangles it reads: `F' P F` in the inputs' rows up to
-//! the diagonal and in the states' columns, `P = H_xx - Y'Y` in its lower triangle (mirrored).
-//!
-//! # Wrench-space stages
-//! The MPC's forces act on the body only through the rows R of the transition they appear in
-//! (the six rows of the angular and linear velocity: `F_f = S M_R`, `S = -E^-1[:, R]`, carried
-//! through the elimination as extra columns). A stage whose forces act on fewer rows than there
-//! are forces, and whose cost does not couple a force with anything else, is factorised in the
-//! coordinates `c = T f` of a core: the |R| wrench coordinates `M_R f`, plus one coordinate per
-//! inequality row that touches forces and other variables (the dynamic ZMP's support rows: their
-//! force part, a multiple of the net horizontal force, becomes its own coordinate with the row's
-//! weight, and the row's state and slack part couples it to the rest). Rows that touch forces
-//! only (friction pyramid, normal-force bounds) and the forces' cost stay in the forces' own
-//! block. The stage's dynamics then enter as `[S | 0 | F_r]' P [S | 0 | F_r]` over the core and
-//! the remaining variables r (the other inputs, the states), the forces' Hessian as
-//! `H_ff = D + T' K_cc T` and their coupling to r as `T' K_cr` (K the Hessian of (c, r)); one
-//! Cholesky factorisation of `H_ff`, `Y = L^-1 T' K_cr`, the Schur complement `K_rr - Y'Y` on r,
-//! and the other inputs are eliminated from it as in the dense form. Forming `Y` before the
-//! product with `K_cr` matters: `Gamma = T H_ff^-1 T'` formed first (a 6 x 6 core instead of the
-//! 12 x 12 block, with the Woodbury identity or as `V'V`, `V = L^-1 T'`) loses the accuracy the
-//! late iterations need when `P` is large in a wrench direction (the solves then stop at the
-//! reduced tolerance). The structure is read from the patterns at set-up; stages without it
-//! (the last stage, the arm-aware dynamics whose forces act on every state) take the dense form.
+//! the diagonal and in the states' columns, the states' rows up to the diagonal, and
+//! `P = H_xx - Y'Y` in its lower triangle (then mirrored).
 //!
 //! Warm start ([`RiccatiSolver::solve_from`]): the caller hands a start point in the QP's
 //! order (the MPC: its previous answer advanced by the steps elapsed). Its inputs are taken
@@ -233,91 +213,11 @@ struct Stage {
     lv: Vec<f64>,
     pv: Vec<f64>,
     tmp: Vec<f64>,
-    /// Columns of `S = -E^-1[:, R]` carried through the elimination of the transition (the
-    /// rows R the forces act on; 0 without the wrench-space form).
-    ns: usize,
-    /// The wrench-space form of the stage, when its structure allows it.
-    wrench: Option<Box<Wrench>>,
-    /// Whether the last factorisation of this stage used `wrench`, and whether the dense form
-    /// is imposed (tests: the reference).
-    wrench_on: bool,
-    dense_only: bool,
-}
-
-/// Kind of a stage's inequality row in the wrench-space form.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum RowKind {
-    /// Touches forces only.
-    Forces,
-    /// Touches forces and other variables: a coordinate of the core.
-    Core(usize),
-    /// Touches no force.
-    Rest,
-}
-
-/// The wrench-space form of a stage (module documentation, "Wrench-space stages"): structure
-/// fixed at set-up, data and factors sized at set-up.
-#[derive(Debug, Clone)]
-struct Wrench {
-    /// Force inputs (index in z_k).
-    forces: Vec<usize>,
-    /// Per entry of z_k: its position in `forces`, or `usize::MAX`.
-    fpos: Vec<usize>,
-    /// Per entry of z_k that is no force: its reduced coordinate (`nc + ...`), or `usize::MAX`.
-    rpos: Vec<usize>,
-    /// The other inputs (index in z_k).
-    others: Vec<usize>,
-    /// Dynamics rows the forces act on (local rows of the transition).
-    rows: Vec<usize>,
-    /// Per inequality row: its kind.
-    kind: Vec<RowKind>,
-    /// Core coordinates: `rows.len()` of the wrench, then one per core row.
-    nc: usize,
-    /// `T'` (nf x nc): the forces' map to the core coordinates.
-    tt: Vec<f64>,
-    /// Sparse columns of `[S | 0 | F_others | F_x]` (the reduced coordinates' dynamics).
-    fk_start: Vec<usize>,
-    fk_row: Vec<usize>,
-    fk_val: Vec<f64>,
-    /// P_{k+1} times the reduced dynamics, transposed (nk x nx1).
-    pf: Vec<f64>,
-    /// Hessian of the reduced coordinates (nk x nk, lower triangle), nk = nc + no + nx, then
-    /// its Schur complement on (others, x).
-    kr: Vec<f64>,
-    /// The forces coupled to anything in this solve (positions in `forces`; the others are a
-    /// swing leg's), and per entry of z_k its position in this list or `usize::MAX`.
-    fact: Vec<usize>,
-    fapos: Vec<usize>,
-    /// The coupled forces' Hessian `H_ff`, then its Cholesky factor L (na x na, lower).
-    hff: Vec<f64>,
-    /// Structural non-zeros of each force's row of `T'`: `tnz[tnz_start[pos]..tnz_start[pos + 1]]`.
-    tnz_start: Vec<usize>,
-    tnz: Vec<usize>,
-    /// The core's rows of K (nc x nk, full), `T' [K_cc | K_cr]` (na x nk) and
-    /// `Y = L^-1 T' K_cr` (na x nr).
-    kc: Vec<f64>,
-    wk: Vec<f64>,
-    yf: Vec<f64>,
-    /// Cholesky factor of the other inputs' block of the reduced Hessian (no x no) and
-    /// `Y_o = L_o^-1 H_ox` (no x nx).
-    lo: Vec<f64>,
-    yo: Vec<f64>,
-    /// The other inputs' diagonal entries of the stage's Hessian (the pivot floors' scale).
-    odiag: Vec<f64>,
-    /// Vector work: per force, reduced coordinates, other inputs.
-    vf: Vec<f64>,
-    vr: Vec<f64>,
-    lvo: Vec<f64>,
 }
 
 impl Stage {
     fn nv(&self) -> usize {
         self.nu + self.nx
-    }
-
-    /// Columns of `[E | M | b | -I_R]`.
-    fn aug_width(&self) -> usize {
-        self.nx1 + self.nv() + 1 + self.ns
     }
 }
 
@@ -496,54 +396,11 @@ impl RiccatiSolver {
         if n_dyn_rows[n_stages - 1] != 0 {
             return Err("equality rows after the last stage".into());
         }
-        // Patterns per stage in z_k: the transition's rows (columns of z_k only), the
-        // inequality rows and P; from them the wrench-space form where it applies.
-        let mut dyn_cols: Vec<Vec<Vec<usize>>> =
-            n_dyn_rows.iter().map(|&n| vec![Vec::new(); n]).collect();
-        let mut ineq_cols: Vec<Vec<Vec<usize>>> =
-            m.iter().map(|&mk| vec![Vec::new(); mk]).collect();
-        for (row, cols) in rows.iter().enumerate() {
-            let (k, r) = row_place[row];
-            for &c in cols {
-                let (vs, vi) = var_place[c];
-                if row < n_eq {
-                    if vs == k {
-                        dyn_cols[k][r].push(vi);
-                    }
-                } else {
-                    ineq_cols[k][r].push(vi);
-                }
-            }
-        }
-        let mut h_pairs: Vec<Vec<(usize, usize)>> = vec![Vec::new(); n_stages];
-        for (row, col, nz) in p.entries() {
-            let (si, vi) = var_place[row];
-            let (sj, vj) = var_place[col];
-            if si == sj && p.nzval[nz] != 0.0 {
-                h_pairs[si].push((vi, vj));
-            }
-        }
-        let wrench: Vec<Option<Box<Wrench>>> = (0..n_stages)
-            .map(|k| {
-                let nx1 = if k + 1 < n_stages { nx[k + 1] } else { 0 };
-                detect_wrench(nu[k], nx[k], nx1, &dyn_cols[k], &ineq_cols[k], &h_pairs[k])
-            })
-            .collect();
         let mut stages: Vec<Stage> = (0..n_stages)
-            .zip(wrench)
-            .map(|(k, wrench)| {
+            .map(|k| {
                 let nv = nu[k] + nx[k];
                 let nx1 = if k + 1 < n_stages { nx[k + 1] } else { 0 };
                 let nxp = nx[k];
-                let ns = wrench.as_ref().map_or(0, |w| w.rows.len());
-                let width = nx1 + nv + 1 + ns;
-                let mut aug_raw = vec![0.0; nx1 * width];
-                if let Some(w) = &wrench {
-                    // E S = -I_R: the unit columns of the rows the forces act on.
-                    for (i, &r) in w.rows.iter().enumerate() {
-                        aug_raw[r * width + nx1 + nv + 1 + i] = -1.0;
-                    }
-                }
                 Stage {
                     nu: nu[k],
                     nx: nx[k],
@@ -559,8 +416,8 @@ impl RiccatiSolver {
                     is_live: vec![false; m[k]],
                     act: Vec::with_capacity(nu[k]),
                     h_coupled: vec![false; nu[k]],
-                    aug: vec![0.0; nx1 * width],
-                    aug_raw,
+                    aug_raw: vec![0.0; nx1 * (nx1 + nv + 1)],
+                    aug: vec![0.0; nx1 * (nx1 + nv + 1)],
                     nx1,
                     f: vec![0.0; nx1 * nv],
                     c: vec![0.0; nx1],
@@ -591,10 +448,6 @@ impl RiccatiSolver {
                     lv: vec![0.0; nu[k]],
                     pv: vec![0.0; nxp],
                     tmp: vec![0.0; nx1.max(nv)],
-                    ns,
-                    wrench,
-                    wrench_on: false,
-                    dense_only: false,
                 }
             })
             .collect();
@@ -606,7 +459,7 @@ impl RiccatiSolver {
             let (vs, vi) = var_place[col];
             if row < n_eq {
                 let st = &stages[k];
-                let width = st.aug_width();
+                let width = st.nx1 + st.nv() + 1;
                 let j = if vs == k + 1 {
                     vi - nu[k + 1]
                 } else {
@@ -697,9 +550,8 @@ impl RiccatiSolver {
             let (k, r) = self.row_place[row];
             let st = &mut self.stages[k];
             if row < self.n_eq {
-                let width = st.aug_width();
-                let b_col = st.nx1 + st.nv();
-                st.aug_raw[r * width + b_col] = v;
+                let width = st.nx1 + st.nv() + 1;
+                st.aug_raw[r * width + width - 1] = v;
             } else {
                 st.hr[r] = v;
             }
@@ -718,17 +570,6 @@ impl RiccatiSolver {
                 }
             }
             eliminate_transition(st)?;
-            if let Some(w) = st.wrench.as_deref_mut() {
-                // T' of the core rows: their coefficients on the forces (zero when not live).
-                let (nv, nc) = (st.nu + st.nx, w.nc);
-                for (i, kind) in w.kind.iter().enumerate() {
-                    if let RowKind::Core(c) = *kind {
-                        for (pos, &j) in w.forces.iter().enumerate() {
-                            w.tt[pos * nc + c] = if st.is_live[i] { st.gm[i * nv + j] } else { 0.0 };
-                        }
-                    }
-                }
-            }
             st.act.clear();
             let nv = st.nu + st.nx;
             for j in 0..st.nu {
@@ -738,17 +579,6 @@ impl RiccatiSolver {
                     || st.live.iter().any(|&i| st.gm[i * nv + j] != 0.0);
                 if coupled {
                     st.act.push(j);
-                }
-            }
-            if let Some(w) = st.wrench.as_deref_mut() {
-                w.fact.clear();
-                w.fapos.fill(usize::MAX);
-                for &j in &st.act {
-                    let pos = w.fpos[j];
-                    if pos != usize::MAX {
-                        w.fapos[j] = w.fact.len();
-                        w.fact.push(pos);
-                    }
                 }
             }
         }
@@ -803,21 +633,6 @@ impl RiccatiSolver {
         }
         self.simulate();
         true
-    }
-
-    /// Imposes the dense form of the stage factorisation on every stage (`true`), or lets the
-    /// stages with the wrench-space structure use it.
-    #[cfg(test)]
-    fn set_dense_only(&mut self, dense: bool) {
-        for st in &mut self.stages {
-            st.dense_only = dense;
-        }
-    }
-
-    /// Stages with the wrench-space structure.
-    #[cfg(test)]
-    fn wrench_stages(&self) -> usize {
-        self.stages.iter().filter(|s| s.wrench.is_some()).count()
     }
 
     /// Solves the loaded problem from the cold start.
@@ -1198,7 +1013,7 @@ fn eliminate_transition(st: &mut Stage) -> Result<(), &'static str> {
         return Ok(());
     }
     let nv = st.nu + st.nx;
-    let width = st.aug_width();
+    let width = n + nv + 1;
     st.aug.copy_from_slice(&st.aug_raw);
     let a = &mut st.aug;
     for col in 0..n {
@@ -1239,7 +1054,7 @@ fn eliminate_transition(st: &mut Stage) -> Result<(), &'static str> {
         for j in 0..nv {
             st.f[r * nv + j] = -a[r * width + n + j];
         }
-        st.c[r] = a[r * width + n + nv];
+        st.c[r] = a[r * width + width - 1];
     }
     let mut e = 0;
     for j in 0..nv {
@@ -1254,169 +1069,7 @@ fn eliminate_transition(st: &mut Stage) -> Result<(), &'static str> {
         }
     }
     st.fcol_start[nv] = e;
-    if let Some(w) = st.wrench.as_deref_mut() {
-        // Reduced coordinates' dynamics: S, zero columns for the core rows, then the columns
-        // of F of the other inputs and of the states.
-        let mut e = 0;
-        let mut col = 0;
-        for i in 0..w.rows.len() {
-            w.fk_start[col] = e;
-            for r in 0..n {
-                let v = st.aug[r * width + n + nv + 1 + i];
-                if v != 0.0 {
-                    w.fk_row[e] = r;
-                    w.fk_val[e] = v;
-                    e += 1;
-                }
-            }
-            col += 1;
-        }
-        while col < w.nc {
-            w.fk_start[col] = e;
-            col += 1;
-        }
-        let reduced = w.others.iter().copied().chain(st.nu..nv);
-        for j in reduced {
-            w.fk_start[col] = e;
-            for q in st.fcol_start[j]..st.fcol_start[j + 1] {
-                w.fk_row[e] = st.fcol_row[q];
-                w.fk_val[e] = st.fcol_val[q];
-                e += 1;
-            }
-            col += 1;
-        }
-        w.fk_start[col] = e;
-        // T' of the wrench rows: M_R on the forces (F_f = S M_R).
-        let nc = w.nc;
-        for (pos, &j) in w.forces.iter().enumerate() {
-            for (i, &r) in w.rows.iter().enumerate() {
-                w.tt[pos * nc + i] = st.aug_raw[r * width + n + j];
-            }
-        }
-    }
     Ok(())
-}
-
-/// The wrench-space form of a stage from its patterns (module documentation, "Wrench-space
-/// stages"), or `None` where it does not apply or would not pay: the forces (the inputs in the
-/// transition's rows) act on the rows R, P does not couple a force with any other variable, the
-/// inequality rows that touch forces and other variables become core coordinates, and R and
-/// the core rows together are fewer than the forces.
-fn detect_wrench(
-    nu: usize,
-    nx: usize,
-    nx1: usize,
-    dyn_cols: &[Vec<usize>],
-    ineq_cols: &[Vec<usize>],
-    h_pairs: &[(usize, usize)],
-) -> Option<Box<Wrench>> {
-    if nx1 == 0 || nu == 0 {
-        return None;
-    }
-    let nv = nu + nx;
-    let mut is_force = vec![false; nv];
-    let mut rows = Vec::new();
-    for (r, cols) in dyn_cols.iter().enumerate() {
-        let mut touched = false;
-        for &j in cols {
-            if j < nu {
-                is_force[j] = true;
-                touched = true;
-            }
-        }
-        if touched {
-            rows.push(r);
-        }
-    }
-    let forces: Vec<usize> = (0..nu).filter(|&j| is_force[j]).collect();
-    let nf = forces.len();
-    if h_pairs.iter().any(|&(i, j)| is_force[i] != is_force[j]) {
-        return None;
-    }
-    let mut kind = vec![RowKind::Rest; ineq_cols.len()];
-    let mut n_core = 0;
-    for (r, cols) in ineq_cols.iter().enumerate() {
-        let n_forces = cols.iter().filter(|&&j| is_force[j]).count();
-        if n_forces == cols.len() && n_forces > 0 {
-            kind[r] = RowKind::Forces;
-        } else if n_forces > 0 {
-            kind[r] = RowKind::Core(rows.len() + n_core);
-            n_core += 1;
-        }
-    }
-    let nc = rows.len() + n_core;
-    if nc >= nf {
-        return None;
-    }
-    let mut fpos = vec![usize::MAX; nv];
-    for (pos, &j) in forces.iter().enumerate() {
-        fpos[j] = pos;
-    }
-    // Pattern of T': the wrench rows' and the core rows' entries of each force.
-    let mut t_cols: Vec<Vec<usize>> = vec![Vec::new(); nf];
-    for (c, &r) in rows.iter().enumerate() {
-        for &j in &dyn_cols[r] {
-            if j < nu && !t_cols[fpos[j]].contains(&c) {
-                t_cols[fpos[j]].push(c);
-            }
-        }
-    }
-    for (r, cols) in ineq_cols.iter().enumerate() {
-        if let RowKind::Core(c) = kind[r] {
-            for &j in cols {
-                if is_force[j] && !t_cols[fpos[j]].contains(&c) {
-                    t_cols[fpos[j]].push(c);
-                }
-            }
-        }
-    }
-    let mut tnz_start = vec![0];
-    let mut tnz = Vec::new();
-    for cols in &mut t_cols {
-        cols.sort_unstable();
-        tnz.extend_from_slice(cols);
-        tnz_start.push(tnz.len());
-    }
-    let others: Vec<usize> = (0..nu).filter(|&j| !is_force[j]).collect();
-    let no = others.len();
-    let mut rpos = vec![usize::MAX; nv];
-    for (i, &j) in others.iter().enumerate() {
-        rpos[j] = nc + i;
-    }
-    for i in 0..nx {
-        rpos[nu + i] = nc + no + i;
-    }
-    let nr = no + nx;
-    let nk = nc + nr;
-    Some(Box::new(Wrench {
-        forces,
-        fpos,
-        rpos,
-        others,
-        rows,
-        kind,
-        nc,
-        tt: vec![0.0; nf * nc],
-        fk_start: vec![0; nk + 1],
-        fk_row: vec![0; nx1 * nk],
-        fk_val: vec![0.0; nx1 * nk],
-        pf: vec![0.0; nk * nx1],
-        kr: vec![0.0; nk * nk],
-        fact: Vec::with_capacity(nf),
-        fapos: vec![usize::MAX; nv],
-        hff: vec![0.0; nf * nf],
-        tnz_start,
-        tnz,
-        kc: vec![0.0; nc * nk],
-        wk: vec![0.0; nf * nk],
-        yf: vec![0.0; nf * nr],
-        lo: vec![0.0; no * no],
-        yo: vec![0.0; no * nx],
-        odiag: vec![0.0; no],
-        vf: vec![0.0; nf],
-        vr: vec![0.0; nr],
-        lvo: vec![0.0; no],
-    }))
 }
 
 /// Backward Riccati recursion of the matrices: per stage `H + G' W G + F' P_{k+1} F` (W in
@@ -1426,21 +1079,6 @@ fn factorise(stages: &mut [Stage]) -> Result<(), ()> {
     for k in (0..n).rev() {
         let (head, tail) = stages.split_at_mut(k + 1);
         let st = &mut head[k];
-        let pn = tail.first().map(|t| &t.p[..]);
-        st.wrench_on = st.wrench.is_some() && !st.dense_only;
-        if st.wrench_on {
-            factorise_wrench(st, pn)?;
-        }
-        if !st.wrench_on {
-            factorise_general(st, pn)?;
-        }
-    }
-    Ok(())
-}
-
-/// One stage of [`factorise`] in the dense form.
-fn factorise_general(st: &mut Stage, pn: Option<&[f64]>) -> Result<(), ()> {
-    {
         let (nu, nx, nx1) = (st.nu, st.nx, st.nx1);
         let nv = nu + nx;
         let Stage {
@@ -1474,7 +1112,8 @@ fn factorise_general(st: &mut Stage, pn: Option<&[f64]>) -> Result<(), ()> {
                 }
             }
         }
-        if let Some(pn) = pn {
+        if k + 1 < n {
+            let pn = &tail[0].p[..];
             // PF = P_{k+1} F (row-major nx1 x nv); column j is a combination of the columns
             // (= rows, P symmetric) of P. Then F'PF by rows: row a is a combination of rows
             // of PF, only where it is read: an input's row up to its diagonal and in the
@@ -1490,6 +1129,9 @@ fn factorise_general(st: &mut Stage, pn: Option<&[f64]>) -> Result<(), ()> {
             }
             for a in 0..nv {
                 let hrow = &mut hw[a * nv..(a + 1) * nv];
+                // Columns read in row a: the inputs' up to a (an input's row), the states' up
+                // to a (a state's row) or all (an input's row).
+                let x_end = if a < nu { nv } else { a + 1 };
                 for e in fcol_start[a]..fcol_start[a + 1] {
                     let (r, v) = (fcol_row[e], fcol_val[e]);
                     let prow = &pf[r * nv..(r + 1) * nv];
@@ -1498,9 +1140,7 @@ fn factorise_general(st: &mut Stage, pn: Option<&[f64]>) -> Result<(), ()> {
                             *hv += v * pv;
                         }
                     }
-                    let x0 = nu.max(if a < nu { 0 } else { nu });
-                    let x1 = if a < nu { nv } else { a + 1 };
-                    for (hv, pv) in hrow[x0..x1].iter_mut().zip(&prow[x0..x1]) {
+                    for (hv, pv) in hrow[nu..x_end].iter_mut().zip(&prow[nu..x_end]) {
                         *hv += v * pv;
                     }
                 }
@@ -1579,375 +1219,6 @@ fn factorise_general(st: &mut Stage, pn: Option<&[f64]>) -> Result<(), ()> {
     Ok(())
 }
 
-/// Cholesky factor (lower, in place, row-major with stride `stride`) of the symmetric `a`
-/// whose lower triangle is given; a pivot below `PIVOT_FLOOR_REL` times its diagonal entry (or
-/// `diag_ref[j]`, the diagonal of the Hessian `a` is a Schur complement of) is floored when
-/// `floor`, else the factorisation fails. False when it fails or meets a non-finite value.
-fn cholesky_in_place(
-    a: &mut [f64],
-    n: usize,
-    stride: usize,
-    floor: bool,
-    diag_ref: Option<&[f64]>,
-) -> bool {
-    for j in 0..n {
-        let mut d = a[j * stride + j];
-        let diag = diag_ref.map_or(d, |r| r[j]);
-        for q in 0..j {
-            d -= a[j * stride + q] * a[j * stride + q];
-        }
-        let lim = PIVOT_FLOOR_REL * diag;
-        if !d.is_finite() || !above(lim, 0.0) || (!floor && !above(d, lim)) {
-            return false;
-        }
-        let djj = d.max(lim).sqrt();
-        a[j * stride + j] = djj;
-        for i in j + 1..n {
-            let mut v = a[i * stride + j];
-            for q in 0..j {
-                v -= a[i * stride + q] * a[j * stride + q];
-            }
-            a[i * stride + j] = v / djj;
-        }
-    }
-    true
-}
-
-/// `v <- L^-1 v` (L lower, row-major with stride `stride`).
-fn forward_sub(l: &[f64], n: usize, stride: usize, v: &mut [f64]) {
-    for i in 0..n {
-        let mut x = v[i];
-        for q in 0..i {
-            x -= l[i * stride + q] * v[q];
-        }
-        v[i] = x / l[i * stride + i];
-    }
-}
-
-/// `v <- L^-T v` (L lower, row-major with stride `stride`).
-fn backward_sub(l: &[f64], n: usize, stride: usize, v: &mut [f64]) {
-    for i in (0..n).rev() {
-        let mut x = v[i];
-        for q in i + 1..n {
-            x -= l[q * stride + i] * v[q];
-        }
-        v[i] = x / l[i * stride + i];
-    }
-}
-
-/// One stage of [`factorise`] in the wrench-space form (module documentation, "Wrench-space
-/// stages").
-fn factorise_wrench(st: &mut Stage, pn: Option<&[f64]>) -> Result<(), ()> {
-    let Stage {
-        nu,
-        nx,
-        nx1,
-        h_nz,
-        gm,
-        gnz,
-        gnz_start,
-        live,
-        wv,
-        p,
-        wrench,
-        ..
-    } = st;
-    let (nu, nx, nx1) = (*nu, *nx, *nx1);
-    let nv = nu + nx;
-    let w = wrench.as_deref_mut().expect("a wrench-space stage");
-    let nc = w.nc;
-    let no = w.others.len();
-    let nr = no + nx;
-    let nk = nc + nr;
-    let na = w.fact.len();
-    // The coupled forces' Hessian without the core (cost and force-only rows; lower, in the
-    // order of `fact`) and the reduced coordinates' Hessian K (lower).
-    w.hff[..na * na].fill(0.0);
-    w.kr.fill(0.0);
-    for &(i, j, v) in h_nz.iter() {
-        let (fi, fj) = (w.fapos[i], w.fapos[j]);
-        if fi != usize::MAX {
-            if fi >= fj {
-                w.hff[fi * na + fj] += v;
-            }
-        } else if w.fpos[i] == usize::MAX {
-            let (a, b) = (w.rpos[i], w.rpos[j]);
-            if a >= b {
-                w.kr[a * nk + b] += v;
-            }
-        }
-    }
-    for &i in live.iter() {
-        let wt = wv[i];
-        let nz = &gnz[gnz_start[i]..gnz_start[i + 1]];
-        let row = &gm[i * nv..(i + 1) * nv];
-        match w.kind[i] {
-            RowKind::Forces => {
-                for &a in nz {
-                    let fa = w.fapos[a];
-                    let ga = row[a] * wt;
-                    for &b in nz {
-                        let fb = w.fapos[b];
-                        if fb <= fa {
-                            w.hff[fa * na + fb] += ga * row[b];
-                        }
-                    }
-                }
-            }
-            RowKind::Core(c) => {
-                // Coordinate c with coefficient 1, and the row's other variables.
-                w.kr[c * nk + c] += wt;
-                for &a in nz {
-                    let ra = w.rpos[a];
-                    if ra == usize::MAX {
-                        continue;
-                    }
-                    let ga = row[a] * wt;
-                    w.kr[ra * nk + c] += ga;
-                    for &b in nz {
-                        let rb = w.rpos[b];
-                        if rb != usize::MAX && rb <= ra {
-                            w.kr[ra * nk + rb] += ga * row[b];
-                        }
-                    }
-                }
-            }
-            RowKind::Rest => {
-                for &a in nz {
-                    let ra = w.rpos[a];
-                    let ga = row[a] * wt;
-                    for &b in nz {
-                        let rb = w.rpos[b];
-                        if rb <= ra {
-                            w.kr[ra * nk + rb] += ga * row[b];
-                        }
-                    }
-                }
-            }
-        }
-    }
-    // + [S | 0 | F_r]' P_{k+1} [S | 0 | F_r], lower triangle.
-    if let Some(pn) = pn {
-        // (P F)' by rows: row j is a combination of rows of P (P symmetric).
-        let pf = &mut w.pf;
-        for j in 0..nk {
-            let pj = &mut pf[j * nx1..(j + 1) * nx1];
-            pj.fill(0.0);
-            for q in w.fk_start[j]..w.fk_start[j + 1] {
-                let (r, v) = (w.fk_row[q], w.fk_val[q]);
-                for (x, pr) in pj.iter_mut().zip(&pn[r * nx1..(r + 1) * nx1]) {
-                    *x += pr * v;
-                }
-            }
-        }
-        for a in 0..nk {
-            let (s0, s1) = (w.fk_start[a], w.fk_start[a + 1]);
-            if s0 == s1 {
-                continue;
-            }
-            let (rows, vals) = (&w.fk_row[s0..s1], &w.fk_val[s0..s1]);
-            for b in 0..=a {
-                let pb = &pf[b * nx1..(b + 1) * nx1];
-                let v: f64 = rows.iter().zip(vals).map(|(&r, v)| v * pb[r]).sum();
-                w.kr[a * nk + b] += v;
-            }
-        }
-    }
-    // The core's rows of K in full (kc, nc x nk), then `T' [K_cc | K_cr]` (na x nk, in wk):
-    // H_ff += T' K_cc T (lower) and H_fr = T' K_cr.
-    for c in 0..nc {
-        let row = &mut w.kc[c * nk..(c + 1) * nk];
-        row[..=c].copy_from_slice(&w.kr[c * nk..c * nk + c + 1]);
-        for (j, v) in row.iter_mut().enumerate().skip(c + 1) {
-            *v = w.kr[j * nk + c];
-        }
-    }
-    for (ii, &pos) in w.fact.iter().enumerate() {
-        let wi = &mut w.wk[ii * nk..(ii + 1) * nk];
-        wi.fill(0.0);
-        for &c in &w.tnz[w.tnz_start[pos]..w.tnz_start[pos + 1]] {
-            let t = w.tt[pos * nc + c];
-            for (x, kc) in wi.iter_mut().zip(&w.kc[c * nk..(c + 1) * nk]) {
-                *x += t * kc;
-            }
-        }
-    }
-    for ii in 0..na {
-        let wi = &w.wk[ii * nk..ii * nk + nc];
-        for (jj, &pos) in w.fact[..=ii].iter().enumerate() {
-            let mut v = 0.0;
-            for &c in &w.tnz[w.tnz_start[pos]..w.tnz_start[pos + 1]] {
-                v += w.tt[pos * nc + c] * wi[c];
-            }
-            w.hff[ii * na + jj] += v;
-        }
-    }
-    for ii in 0..na {
-        let d = w.hff[ii * na + ii];
-        if !above(d, 0.0) || !d.is_finite() {
-            return Err(());
-        }
-    }
-    if !cholesky_in_place(&mut w.hff[..na * na], na, na, true, None) {
-        return Err(());
-    }
-    for i in 0..no {
-        let d = w.kr[(nc + i) * nk + nc + i];
-        if !above(d, 0.0) || !d.is_finite() {
-            return Err(());
-        }
-        w.odiag[i] = d;
-    }
-    // Y = L^-1 (T' K_cr) (na x nr), then K_rr - Y'Y.
-    for ii in 0..na {
-        w.yf[ii * nr..(ii + 1) * nr].copy_from_slice(&w.wk[ii * nk + nc..(ii + 1) * nk]);
-    }
-    for ii in 0..na {
-        let (done, rest) = w.yf.split_at_mut(ii * nr);
-        let yi = &mut rest[..nr];
-        for q in 0..ii {
-            let l = w.hff[ii * na + q];
-            if l != 0.0 {
-                for (a, b) in yi.iter_mut().zip(&done[q * nr..(q + 1) * nr]) {
-                    *a -= l * b;
-                }
-            }
-        }
-        let d = 1.0 / w.hff[ii * na + ii];
-        yi.iter_mut().for_each(|v| *v *= d);
-    }
-    for ii in 0..na {
-        let yi = &w.yf[ii * nr..(ii + 1) * nr];
-        for i in 0..nr {
-            let yv = yi[i];
-            if yv != 0.0 {
-                let row = &mut w.kr[(nc + i) * nk + nc..(nc + i) * nk + nc + i + 1];
-                for (kv, yb) in row.iter_mut().zip(yi) {
-                    *kv -= yv * yb;
-                }
-            }
-        }
-    }
-    // The other inputs: L_o, Y_o = L_o^-1 H_ox, P = H_xx - Y_o' Y_o (pivots floored relative
-    // to their diagonal entries of the stage's Hessian, as in the dense form).
-    for i in 0..no {
-        for j in 0..=i {
-            w.lo[i * no + j] = w.kr[(nc + i) * nk + nc + j];
-        }
-    }
-    if !cholesky_in_place(&mut w.lo, no, no, true, Some(&w.odiag)) {
-        return Err(());
-    }
-    for i in 0..no {
-        for a in 0..nx {
-            let mut v = w.kr[(nc + no + a) * nk + nc + i];
-            for q in 0..i {
-                v -= w.lo[i * no + q] * w.yo[q * nx + a];
-            }
-            w.yo[i * nx + a] = v / w.lo[i * no + i];
-        }
-    }
-    for a in 0..nx {
-        for b in 0..=a {
-            let mut v = w.kr[(nc + no + a) * nk + nc + no + b];
-            for q in 0..no {
-                v -= w.yo[q * nx + a] * w.yo[q * nx + b];
-            }
-            p[a * nx + b] = v;
-            p[b * nx + a] = v;
-        }
-    }
-    Ok(())
-}
-
-/// Backward vector pass of a wrench-space stage: the vector parts from the gradient `gh` (the
-/// next stage's cost-to-go already added).
-fn backward_wrench(st: &mut Stage) {
-    let Stage {
-        nu,
-        nx,
-        gh,
-        pv,
-        wrench,
-        ..
-    } = st;
-    let (nu, nx) = (*nu, *nx);
-    let w = wrench.as_deref_mut().expect("a wrench-space stage");
-    let (no, na) = (w.others.len(), w.fact.len());
-    let nr = no + nx;
-    // lv = L^-1 g_f; g_r' = g_r - Y' lv, then the other inputs.
-    for ii in 0..na {
-        w.vf[ii] = gh[w.forces[w.fact[ii]]];
-    }
-    forward_sub(&w.hff[..na * na], na, na, &mut w.vf[..na]);
-    for (i, &j) in w.others.iter().enumerate() {
-        w.vr[i] = gh[j];
-    }
-    w.vr[no..].copy_from_slice(&gh[nu..nu + nx]);
-    for ii in 0..na {
-        let l = w.vf[ii];
-        for (g, y) in w.vr.iter_mut().zip(&w.yf[ii * nr..(ii + 1) * nr]) {
-            *g -= l * y;
-        }
-    }
-    w.lvo.copy_from_slice(&w.vr[..no]);
-    forward_sub(&w.lo, no, no, &mut w.lvo);
-    pv.copy_from_slice(&w.vr[no..]);
-    for q in 0..no {
-        let l = w.lvo[q];
-        for (pvv, y) in pv.iter_mut().zip(&w.yo[q * nx..(q + 1) * nx]) {
-            *pvv -= y * l;
-        }
-    }
-}
-
-/// Forward vector pass of a wrench-space stage: the inputs of `dz` from its states.
-fn forward_wrench(st: &mut Stage) {
-    let Stage {
-        nu,
-        nx,
-        dz,
-        gh,
-        h,
-        wrench,
-        ..
-    } = st;
-    let (nu, nx) = (*nu, *nx);
-    let nv = nu + nx;
-    let w = wrench.as_deref_mut().expect("a wrench-space stage");
-    let (no, na) = (w.others.len(), w.fact.len());
-    let nr = no + nx;
-    let (du, dx) = dz.split_at_mut(nu);
-    // Uncoupled forces (a swing leg's): their own 1 x 1 systems.
-    for &j in &w.forces {
-        du[j] = -gh[j] / h[j * nv + j];
-    }
-    // Other inputs: -L_o^-T (l_o + Y_o dx).
-    for i in 0..no {
-        let yx: f64 = w.yo[i * nx..(i + 1) * nx]
-            .iter()
-            .zip(dx.iter())
-            .map(|(a, b)| a * b)
-            .sum();
-        w.vr[i] = w.lvo[i] + yx;
-    }
-    backward_sub(&w.lo, no, no, &mut w.vr[..no]);
-    for i in 0..no {
-        w.vr[i] = -w.vr[i];
-        du[w.others[i]] = w.vr[i];
-    }
-    w.vr[no..].copy_from_slice(dx);
-    // df = -L^-T (lv + Y dr).
-    for ii in 0..na {
-        let y = &w.yf[ii * nr..(ii + 1) * nr];
-        w.vf[ii] += y.iter().zip(&w.vr).map(|(a, b)| a * b).sum::<f64>();
-    }
-    backward_sub(&w.hff[..na * na], na, na, &mut w.vf[..na]);
-    for ii in 0..na {
-        du[w.forces[w.fact[ii]]] = -w.vf[ii];
-    }
-}
-
 /// Backward and forward vector passes: the step dz of the Newton QP with gradient `gh` at
 /// dz = 0 and the dynamics `dx_{k+1} = F dz_k (+ c_k if `affine`)`.
 fn solve_vectors(stages: &mut [Stage], affine: bool) {
@@ -1956,7 +1227,6 @@ fn solve_vectors(stages: &mut [Stage], affine: bool) {
         let (head, tail) = stages.split_at_mut(k + 1);
         let st = &mut head[k];
         let (nu, nx, nx1) = (st.nu, st.nx, st.nx1);
-        let wrench_on = st.wrench_on;
         let Stage {
             gh,
             tmp,
@@ -1993,10 +1263,6 @@ fn solve_vectors(stages: &mut [Stage], affine: bool) {
                 *g += v;
             }
         }
-        if wrench_on {
-            backward_wrench(st);
-            continue;
-        }
         let na = act.len();
         for ii in 0..na {
             let dot: f64 = l[ii * nu..ii * nu + ii]
@@ -2017,33 +1283,6 @@ fn solve_vectors(stages: &mut [Stage], affine: bool) {
     for k in 0..n {
         let (head, tail) = stages.split_at_mut(k + 1);
         let st = &mut head[k];
-        if st.wrench_on {
-            forward_wrench(st);
-        } else {
-            forward_general(st);
-        }
-        if k + 1 < n {
-            let next = &mut tail[0];
-            let nxt = &mut next.dz[next.nu..];
-            if affine {
-                nxt.copy_from_slice(&st.c);
-            } else {
-                nxt.fill(0.0);
-            }
-            for (j, &dzj) in st.dz.iter().enumerate() {
-                if dzj != 0.0 {
-                    for e in st.fcol_start[j]..st.fcol_start[j + 1] {
-                        nxt[st.fcol_row[e]] += st.fcol_val[e] * dzj;
-                    }
-                }
-            }
-        }
-    }
-}
-
-/// Forward vector pass of a stage in the dense form: the inputs of `dz` from its states.
-fn forward_general(st: &mut Stage) {
-    {
         let (nu, nx) = (st.nu, st.nx);
         let nv = nu + nx;
         let Stage {
@@ -2052,9 +1291,13 @@ fn forward_general(st: &mut Stage) {
             l,
             y,
             lv,
+            c,
             gh,
             hw,
             act,
+            fcol_start,
+            fcol_row,
+            fcol_val,
             ..
         } = st;
         // du = -L^-T (l + Y dx) for the coupled inputs (dx was set by the previous stage),
@@ -2081,6 +1324,22 @@ fn forward_general(st: &mut Stage) {
         }
         for ii in 0..na {
             du[act[ii]] = -tmp[ii];
+        }
+        if k + 1 < n {
+            let next = &mut tail[0];
+            let nxt = &mut next.dz[next.nu..];
+            if affine {
+                nxt.copy_from_slice(c);
+            } else {
+                nxt.fill(0.0);
+            }
+            for (j, &dzj) in dz.iter().enumerate() {
+                if dzj != 0.0 {
+                    for e in fcol_start[j]..fcol_start[j + 1] {
+                        nxt[fcol_row[e]] += fcol_val[e] * dzj;
+                    }
+                }
+            }
         }
     }
 }
@@ -2209,125 +1468,71 @@ mod tests {
         mpc.riccati.clone()
     }
 
-    /// Solves `solver`'s loaded QP from the cold start with the dense or the wrench-space
-    /// stages: status, iterations, objective, variables.
-    fn solve_with(solver: &RiccatiSolver, dense: bool) -> (RiccatiStatus, u32, f64, Vec<f64>) {
-        let mut s = solver.clone();
-        s.set_dense_only(dense);
-        let status = s.solve();
-        let mut z = vec![0.0; s.var_place.len()];
-        s.write_solution(&mut z);
-        (status, s.iterations(), s.objective, z)
-    }
-
+    /// The stage factorisation against a known answer: at the cold start's first Newton
+    /// system of the MPC's QPs, each stage's P is the Schur complement of the states in
+    /// `H + G' W G + F' P_{k+1} F`, formed in full and eliminated naively.
     #[test]
-    fn wrench_stages_match_the_dense_factorisation() {
+    fn factorisation_is_the_schur_complement_of_the_states() {
         use crate::mpc::SupportZmp;
         for (steps, dt_s, zmp) in [
             (10, 0.05, SupportZmp::Static),
             (12, 0.02, SupportZmp::Static),
             (25, 0.02, SupportZmp::Dynamic),
         ] {
-            for i in 0..6 {
-                let solver = mpc_solver(steps, dt_s, zmp, i);
-                // Every stage with forces (k < N) has the structure.
-                assert_eq!(solver.wrench_stages(), steps, "{steps} {zmp:?}");
-                // The first factorisation and the vector passes at the cold start agree with
-                // the dense form's to rounding.
-                let mut a = solver.clone();
-                let mut b = solver.clone();
-                a.set_dense_only(true);
-                for s in [&mut a, &mut b] {
-                    s.initial_point().unwrap();
-                    s.residuals();
-                    s.factorise_newton().unwrap();
-                    s.newton_direction(false, 0.0);
-                }
-                for (sa, sb) in a.stages.iter().zip(&b.stages) {
-                    assert!(sb.wrench.is_none() || sb.wrench_on);
-                    let scale = sa.p.iter().fold(1.0f64, |m, v| m.max(v.abs()));
-                    for (pa, pb) in sa.p.iter().zip(&sb.p) {
-                        assert!((pa - pb).abs() <= 1e-10 * scale, "{steps} {zmp:?} case {i}: P {pa} {pb}");
-                    }
-                    let scale = sa.dz.iter().fold(1.0f64, |m, v| m.max(v.abs()));
-                    for (da, db) in sa.dz.iter().zip(&sb.dz) {
-                        assert!((da - db).abs() <= 1e-9 * scale, "{steps} {zmp:?} case {i}: dz {da} {db}");
-                    }
-                }
-                // Whole solves: the same answer.
-                let (sa, ia, oa, za) = solve_with(&solver, true);
-                let (sb, ib, ob, zb) = solve_with(&solver, false);
-                assert_eq!(
-                    (sa, sb),
-                    (RiccatiStatus::Solved, RiccatiStatus::Solved),
-                    "{steps} {zmp:?} case {i}: iterations {ia} {ib}"
-                );
-                assert!((oa - ob).abs() <= 1e-8 * oa.abs().max(1.0), "{oa} {ob}");
-                let dz = za.iter().zip(&zb).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
-                assert!(dz < 1e-4, "{steps} {zmp:?} case {i}: {dz}");
-            }
-        }
-    }
-
-    /// Time of cold solves with the dense and the wrench-space stages, alternately on the same
-    /// QPs (`cargo test --release -p pacc-mpc --lib -- --ignored --nocapture wrench_timing`).
-    #[test]
-    #[ignore]
-    fn wrench_timing() {
-        use crate::mpc::SupportZmp;
-        for (steps, dt_s, zmp) in [
-            (10, 0.05, SupportZmp::Static),
-            (12, 0.02, SupportZmp::Static),
-            (25, 0.02, SupportZmp::Static),
-            (25, 0.02, SupportZmp::Dynamic),
-        ] {
-            let solvers: Vec<RiccatiSolver> =
-                (0..8).map(|i| mpc_solver(steps, dt_s, zmp, i)).collect();
-            let mut t = [Vec::new(), Vec::new()];
-            let mut work: Vec<RiccatiSolver> = solvers.clone();
-            for round in 0..200 {
-                for (mode, dense) in [(0, true), (1, false)] {
-                    let s = &mut work[round % solvers.len()];
-                    s.set_dense_only(dense);
-                    let start = Instant::now();
-                    let status = s.solve();
-                    t[mode].push(start.elapsed().as_secs_f64() * 1e6);
-                    assert_eq!(status, RiccatiStatus::Solved);
-                }
-            }
-            // The factorisation and the vector passes alone, at the cold start's first iterate.
-            let mut f = [Vec::new(), Vec::new(), Vec::new(), Vec::new()];
-            for s in &mut work {
+            for i in 0..4 {
+                let mut s = mpc_solver(steps, dt_s, zmp, i);
                 s.initial_point().unwrap();
                 s.residuals();
-            }
-            for round in 0..400 {
-                for (mode, dense) in [(0, true), (1, false)] {
-                    let s = &mut work[round % solvers.len()];
-                    s.set_dense_only(dense);
-                    let start = Instant::now();
-                    s.factorise_newton().unwrap();
-                    f[mode].push(start.elapsed().as_secs_f64() * 1e6);
-                    let start = Instant::now();
-                    s.newton_direction(false, 0.0);
-                    f[2 + mode].push(start.elapsed().as_secs_f64() * 1e6);
+                s.factorise_newton().unwrap();
+                let n = s.stages.len();
+                for k in 0..n {
+                    let st = &s.stages[k];
+                    let (nu, nx, nv) = (st.nu, st.nx, st.nv());
+                    let mut m = st.h.clone();
+                    for &r in &st.live {
+                        for a in 0..nv {
+                            for b in 0..nv {
+                                m[a * nv + b] += st.gm[r * nv + a] * st.wv[r] * st.gm[r * nv + b];
+                            }
+                        }
+                    }
+                    if k + 1 < n {
+                        let pn = &s.stages[k + 1].p;
+                        let nx1 = st.nx1;
+                        for a in 0..nv {
+                            for b in 0..nv {
+                                let mut v = 0.0;
+                                for q in 0..nx1 {
+                                    for t in 0..nx1 {
+                                        v += st.f[q * nv + a] * pn[q * nx1 + t] * st.f[t * nv + b];
+                                    }
+                                }
+                                m[a * nv + b] += v;
+                            }
+                        }
+                    }
+                    // Gaussian elimination of the inputs.
+                    for j in 0..nu {
+                        let d = m[j * nv + j];
+                        for a in j + 1..nv {
+                            let f = m[a * nv + j] / d;
+                            for b in j..nv {
+                                m[a * nv + b] -= f * m[j * nv + b];
+                            }
+                        }
+                    }
+                    let scale = st.p.iter().fold(1.0f64, |x, v| x.max(v.abs()));
+                    for a in 0..nx {
+                        for b in 0..nx {
+                            let (want, got) = (m[(nu + a) * nv + nu + b], st.p[a * nx + b]);
+                            assert!(
+                                (want - got).abs() <= 1e-10 * scale,
+                                "{steps} {zmp:?} case {i} stage {k}: P {want} {got}"
+                            );
+                        }
+                    }
                 }
             }
-            for v in t.iter_mut().chain(f.iter_mut()) {
-                v.sort_by(|a, b| a.partial_cmp(b).unwrap());
-            }
-            println!(
-                "  factorisation min dense/wrench {:.2}/{:.2} us, vectors {:.2}/{:.2} us",
-                f[0][0], f[1][0], f[2][0], f[3][0]
-            );
-            println!(
-                "{steps}x{dt_s} {zmp:?}: dense min/median {:.1}/{:.1} us, wrench {:.1}/{:.1} us, ratio of medians {:.3}",
-                t[0][0],
-                t[0][t[0].len() / 2],
-                t[1][0],
-                t[1][t[1].len() / 2],
-                t[1][t[1].len() / 2] / t[0][t[0].len() / 2]
-            );
         }
     }
 
