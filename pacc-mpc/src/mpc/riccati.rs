@@ -32,10 +32,6 @@
 //! that nothing couples in a solve (a swing leg's forces: zero columns in the dynamics and in
 //! every live row, a diagonal cost): each has a 1 x 1 Newton system of its own.
 //!
-//! The factorisation forms only the triangles it reads: `F' P F` in the inputs' rows up to
-//! the diagonal and in the states' columns, the states' rows up to the diagonal, and
-//! `P = H_xx - Y'Y` in its lower triangle (then mirrored).
-//!
 //! Warm start ([`RiccatiSolver::solve_from`]): the caller hands a start point in the QP's
 //! order (the MPC: its previous answer advanced by the steps elapsed). Its inputs are taken
 //! (the states simulated from them), its slacks and duals floored at [`WARM_FLOOR`]; a row
@@ -1116,8 +1112,7 @@ fn factorise(stages: &mut [Stage]) -> Result<(), ()> {
             let pn = &tail[0].p[..];
             // PF = P_{k+1} F (row-major nx1 x nv); column j is a combination of the columns
             // (= rows, P symmetric) of P. Then F'PF by rows: row a is a combination of rows
-            // of PF, only where it is read: an input's row up to its diagonal and in the
-            // states' columns, a state's row in the states' columns up to its diagonal.
+            // of PF, full (symmetric by construction).
             pf.fill(0.0);
             for j in 0..nv {
                 for e in fcol_start[j]..fcol_start[j + 1] {
@@ -1129,18 +1124,9 @@ fn factorise(stages: &mut [Stage]) -> Result<(), ()> {
             }
             for a in 0..nv {
                 let hrow = &mut hw[a * nv..(a + 1) * nv];
-                // Columns read in row a: the inputs' up to a (an input's row), the states' up
-                // to a (a state's row) or all (an input's row).
-                let x_end = if a < nu { nv } else { a + 1 };
                 for e in fcol_start[a]..fcol_start[a + 1] {
                     let (r, v) = (fcol_row[e], fcol_val[e]);
-                    let prow = &pf[r * nv..(r + 1) * nv];
-                    if a < nu {
-                        for (hv, pv) in hrow[..=a].iter_mut().zip(&prow[..=a]) {
-                            *hv += v * pv;
-                        }
-                    }
-                    for (hv, pv) in hrow[nu..x_end].iter_mut().zip(&prow[nu..x_end]) {
+                    for (hv, pv) in hrow.iter_mut().zip(&pf[r * nv..(r + 1) * nv]) {
                         *hv += v * pv;
                     }
                 }
@@ -1194,25 +1180,19 @@ fn factorise(stages: &mut [Stage]) -> Result<(), ()> {
             let d = 1.0 / l[ii * nu + ii];
             yi.iter_mut().for_each(|v| *v *= d);
         }
-        // P_k = H_xx - Y'Y: the lower triangle, then mirrored.
+        // P_k = H_xx - Y'Y.
         for a in 0..nx {
-            p[a * nx..a * nx + a + 1]
-                .copy_from_slice(&hw[(nu + a) * nv + nu..(nu + a) * nv + nu + a + 1]);
+            p[a * nx..(a + 1) * nx].copy_from_slice(&hw[(nu + a) * nv + nu..(nu + a + 1) * nv]);
         }
         for ii in 0..na {
             let yi = &y[ii * nx..(ii + 1) * nx];
             for a in 0..nx {
                 let ya = yi[a];
                 if ya != 0.0 {
-                    for (pv, yb) in p[a * nx..a * nx + a + 1].iter_mut().zip(yi) {
+                    for (pv, yb) in p[a * nx..(a + 1) * nx].iter_mut().zip(yi) {
                         *pv -= ya * yb;
                     }
                 }
-            }
-        }
-        for a in 0..nx {
-            for b in 0..a {
-                p[b * nx + a] = p[a * nx + b];
             }
         }
     }
