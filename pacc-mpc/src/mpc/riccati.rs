@@ -1117,8 +1117,8 @@ fn factorise(stages: &mut [Stage]) -> Result<(), ()> {
             for j in 0..nv {
                 for e in fcol_start[j]..fcol_start[j + 1] {
                     let (r, v) = (fcol_row[e], fcol_val[e]);
-                    for (i, pr) in pn[r * nx1..(r + 1) * nx1].iter().enumerate() {
-                        pf[i * nv + j] += pr * v;
+                    for (row, pr) in pf.chunks_exact_mut(nv).zip(&pn[r * nx1..(r + 1) * nx1]) {
+                        row[j] += pr * v;
                     }
                 }
             }
