@@ -570,7 +570,7 @@ impl RiccatiSolver {
             let nv = st.nu + st.nx;
             for j in 0..st.nu {
                 let coupled = st.h_coupled[j]
-                    || !(st.h[j * nv + j] > 0.0)
+                    || !above(st.h[j * nv + j], 0.0)
                     || st.fcol_start[j + 1] > st.fcol_start[j]
                     || st.live.iter().any(|&i| st.gm[i * nv + j] != 0.0);
                 if coupled {
@@ -659,8 +659,7 @@ impl RiccatiSolver {
         if let Err(reason) = self.initial_point() {
             return RiccatiStatus::Failed(reason);
         }
-        let status = self.iterate(start, warm_iterations + self.settings.max_iter);
-        status
+        self.iterate(start, warm_iterations + self.settings.max_iter)
     }
 
     /// How the last solve started.
@@ -989,6 +988,11 @@ impl RiccatiSolver {
     }
 }
 
+/// `a > b`, false when either is NaN.
+fn above(a: f64, b: f64) -> bool {
+    a > b
+}
+
 /// `G_i . v` over the row's structural non-zeros.
 fn row_dot(st: &Stage, i: usize, v: &[f64], nv: usize) -> f64 {
     st.gnz[st.gnz_start[i]..st.gnz_start[i + 1]]
@@ -1019,7 +1023,7 @@ fn eliminate_transition(st: &mut Stage) -> Result<(), &'static str> {
             }
         }
         let row_scale = (0..n).map(|j| a[piv * width + j].abs()).fold(0.0, f64::max);
-        if !(best > PIVOT_MIN * row_scale) || !best.is_finite() {
+        if !above(best, PIVOT_MIN * row_scale) || !best.is_finite() {
             return Err("singular dynamics");
         }
         if piv != col {
@@ -1113,8 +1117,8 @@ fn factorise(stages: &mut [Stage]) -> Result<(), ()> {
             for j in 0..nv {
                 for e in fcol_start[j]..fcol_start[j + 1] {
                     let (r, v) = (fcol_row[e], fcol_val[e]);
-                    for (i, pr) in pn[r * nx1..(r + 1) * nx1].iter().enumerate() {
-                        pf[i * nv + j] += pr * v;
+                    for (row, pr) in pf.chunks_exact_mut(nv).zip(&pn[r * nx1..(r + 1) * nx1]) {
+                        row[j] += pr * v;
                     }
                 }
             }
@@ -1132,7 +1136,7 @@ fn factorise(stages: &mut [Stage]) -> Result<(), ()> {
         // in the order of `act`); the others' pivots are their diagonal entries.
         let na = act.len();
         for j in 0..nu {
-            if !(hw[j * nv + j] > 0.0) || !hw[j * nv + j].is_finite() {
+            if !above(hw[j * nv + j], 0.0) || !hw[j * nv + j].is_finite() {
                 return Err(());
             }
         }
@@ -1146,13 +1150,12 @@ fn factorise(stages: &mut [Stage]) -> Result<(), ()> {
             // positive pivot non-positive. A pivot floor relative to the diagonal keeps the
             // Newton direction finite; the residuals are exact, so accuracy is unaffected.
             let floor = PIVOT_FLOOR_REL * hw[j * nv + j];
-            if !d.is_finite() || !(floor > 0.0) {
+            if !d.is_finite() || !above(floor, 0.0) {
                 return Err(());
             }
             let djj = d.max(floor).sqrt();
             l[jj * nu + jj] = djj;
-            for ii in jj + 1..na {
-                let i = act[ii];
+            for (ii, &i) in act.iter().enumerate().take(na).skip(jj + 1) {
                 let (top, bottom) = l.split_at_mut(ii * nu);
                 let lj = &top[jj * nu..jj * nu + jj];
                 let li = &mut bottom[..nu];
@@ -1383,6 +1386,134 @@ mod tests {
         // u0 >= 0 active: u0 = 0, x1 = 1.
         let z = solve_toy(0.0);
         assert!((z[0] - 1.0).abs() < 1e-7 && z[1].abs() < 1e-7, "{z:?}");
+    }
+
+    /// The MPC's Riccati solver loaded with a real QP: horizon `steps` x `dt_s`, the support
+    /// constraint with `zmp`, case `i` of a crawl-like family (leg `i % 4` in swing from step
+    /// `i % 3`, every fifth case none; a moving, tilted state and a payload).
+    fn mpc_solver(steps: usize, dt_s: f64, zmp: crate::mpc::SupportZmp, i: usize) -> RiccatiSolver {
+        use crate::mpc::{Mpc, MpcConfig, MpcInput, SrbdParams};
+        use nalgebra::{Matrix3, Vector3};
+        let srbd = SrbdParams {
+            mass_kg: 26.138,
+            inertia_b_kgm2: Matrix3::from_diagonal(&Vector3::new(0.25, 1.5, 1.55)),
+        };
+        let config = MpcConfig {
+            horizon_steps: steps,
+            step_s: dt_s,
+            support_margin_m: Some(0.02),
+            support_zmp: zmp,
+            tolerance: 1e-8,
+            ..MpcConfig::default()
+        };
+        let mut mpc = Mpc::new(srbd, config).unwrap();
+        let (mut plan, mut feet) = (Vec::new(), Vec::new());
+        for k in 0..steps {
+            let mut c = [true; 4];
+            if !i.is_multiple_of(5) && k >= i % 3 && k < steps - 1 {
+                c[i % 4] = false;
+            }
+            plan.push(c);
+            let mut f = [
+                Vector3::new(0.2399, 0.134, 0.0),
+                Vector3::new(0.2399, -0.134, 0.0),
+                Vector3::new(-0.2399, 0.134, 0.0),
+                Vector3::new(-0.2399, -0.134, 0.0),
+            ];
+            if !c[i % 4] {
+                f[i % 4].x += 0.08;
+            }
+            feet.push(f);
+        }
+        let s = i as f64;
+        let com = Vector3::new(0.01 * (0.7 * s).sin(), 0.005 * (1.3 * s).cos(), 0.34);
+        let input = MpcInput {
+            com_pos_w_m: com,
+            com_vel_w_mps: Vector3::new(0.1 + 0.05 * (0.9 * s).sin(), 0.02 * s.cos(), 0.01),
+            rpy_rad: Vector3::new(0.02 * s.sin(), -0.03 * (0.5 * s).cos(), 0.1 * s.sin()),
+            angvel_w_radps: Vector3::new(0.1 * (2.0 * s).sin(), 0.05, -0.1 * s.cos()),
+            com_vel_ref_w_mps: Vector3::new(0.1, 0.0, 0.0),
+            yaw_rate_ref_radps: 0.0,
+            com_height_ref_m: 0.35,
+            rpy_ref_rad: Vector3::zeros(),
+            contact_plan: &plan,
+            foot_pos_w_m: &feet,
+            hook_force_w_n: Vector3::new(0.0, 0.0, -10.0 * (i % 6) as f64),
+            hook_pos_w_m: com + Vector3::new(0.55, 0.0, 0.05),
+            ext_torque_w_nm: Vector3::zeros(),
+            arm_q_rad: [0.0; 3],
+            arm_dq_radps: [0.0; 3],
+        };
+        mpc.solve(&input).unwrap();
+        mpc.riccati.clone()
+    }
+
+    /// The stage factorisation against a known answer: at the cold start's first Newton
+    /// system of the MPC's QPs, each stage's P is the Schur complement of the states in
+    /// `H + G' W G + F' P_{k+1} F`, formed in full and eliminated naively.
+    #[test]
+    fn factorisation_is_the_schur_complement_of_the_states() {
+        use crate::mpc::SupportZmp;
+        for (steps, dt_s, zmp) in [
+            (10, 0.05, SupportZmp::Static),
+            (12, 0.02, SupportZmp::Static),
+            (25, 0.02, SupportZmp::Dynamic),
+        ] {
+            for i in 0..4 {
+                let mut s = mpc_solver(steps, dt_s, zmp, i);
+                s.initial_point().unwrap();
+                s.residuals();
+                s.factorise_newton().unwrap();
+                let n = s.stages.len();
+                for k in 0..n {
+                    let st = &s.stages[k];
+                    let (nu, nx, nv) = (st.nu, st.nx, st.nv());
+                    let mut m = st.h.clone();
+                    for &r in &st.live {
+                        for a in 0..nv {
+                            for b in 0..nv {
+                                m[a * nv + b] += st.gm[r * nv + a] * st.wv[r] * st.gm[r * nv + b];
+                            }
+                        }
+                    }
+                    if k + 1 < n {
+                        let pn = &s.stages[k + 1].p;
+                        let nx1 = st.nx1;
+                        for a in 0..nv {
+                            for b in 0..nv {
+                                let mut v = 0.0;
+                                for q in 0..nx1 {
+                                    for t in 0..nx1 {
+                                        v += st.f[q * nv + a] * pn[q * nx1 + t] * st.f[t * nv + b];
+                                    }
+                                }
+                                m[a * nv + b] += v;
+                            }
+                        }
+                    }
+                    // Gaussian elimination of the inputs.
+                    for j in 0..nu {
+                        let d = m[j * nv + j];
+                        for a in j + 1..nv {
+                            let f = m[a * nv + j] / d;
+                            for b in j..nv {
+                                m[a * nv + b] -= f * m[j * nv + b];
+                            }
+                        }
+                    }
+                    let scale = st.p.iter().fold(1.0f64, |x, v| x.max(v.abs()));
+                    for a in 0..nx {
+                        for b in 0..nx {
+                            let (want, got) = (m[(nu + a) * nv + nu + b], st.p[a * nx + b]);
+                            assert!(
+                                (want - got).abs() <= 1e-10 * scale,
+                                "{steps} {zmp:?} case {i} stage {k}: P {want} {got}"
+                            );
+                        }
+                    }
+                }
+            }
+        }
     }
 
     #[test]
