@@ -412,7 +412,7 @@ mod tests {
         .unwrap_err();
         assert_eq!(
             err.to_string(),
-            "`feedback_clip_m` = -0.05 is out of range (allowed: >= 0)"
+            "`feedback_clip_m` = -0.05 is out of range (allowed: [0, 0.5])"
         );
         assert!(FootholdPlanner::new(FootholdParams {
             lateral_offset_m: f64::NAN,

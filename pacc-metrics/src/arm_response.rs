@@ -1019,13 +1019,7 @@ pub fn impedance_for_target(
 ) -> Result<(f64, f64), ArmModelError> {
     check_scalar("frequency_hz", frequency_hz, |v| v > 0.0, "> 0")?;
     check_scalar("damping_ratio", damping_ratio, |v| v >= 0.0, ">= 0")?;
-    check_scalar("inertia_kgm2", inertia_kgm2, |v| v > 0.0, "> 0")?;
-    check_scalar(
-        "gravity_stiffness_nm_per_rad",
-        gravity_stiffness_nm_per_rad,
-        |_| true,
-        "a finite number",
-    )?;
+    check_joint(inertia_kgm2, gravity_stiffness_nm_per_rad)?;
     let omega = 2.0 * PI * frequency_hz;
     let k = omega * omega * inertia_kgm2 - gravity_stiffness_nm_per_rad;
     if k < 0.0 {
@@ -1056,13 +1050,7 @@ pub fn target_for_impedance(
 ) -> Result<(f64, f64), ArmModelError> {
     check_scalar("k_nm_per_rad", k_nm_per_rad, |v| v >= 0.0, ">= 0")?;
     check_scalar("d_nms_per_rad", d_nms_per_rad, |v| v >= 0.0, ">= 0")?;
-    check_scalar("inertia_kgm2", inertia_kgm2, |v| v > 0.0, "> 0")?;
-    check_scalar(
-        "gravity_stiffness_nm_per_rad",
-        gravity_stiffness_nm_per_rad,
-        |_| true,
-        "a finite number",
-    )?;
+    check_joint(inertia_kgm2, gravity_stiffness_nm_per_rad)?;
     check_scalar(
         "k_nm_per_rad + gravity_stiffness_nm_per_rad",
         k_nm_per_rad + gravity_stiffness_nm_per_rad,
@@ -1074,6 +1062,18 @@ pub fn target_for_impedance(
         omega / (2.0 * PI),
         d_nms_per_rad / (2.0 * omega * inertia_kgm2),
     ))
+}
+
+/// A joint's inertia (> 0) and gravity stiffness (finite), as both conversions take them.
+fn check_joint(inertia_kgm2: f64, gravity_stiffness_nm_per_rad: f64) -> Result<(), ArmModelError> {
+    check_scalar("inertia_kgm2", inertia_kgm2, |v| v > 0.0, "> 0")?;
+    check_scalar(
+        "gravity_stiffness_nm_per_rad",
+        gravity_stiffness_nm_per_rad,
+        |_| true,
+        "a finite number",
+    )
+    .map(|_| ())
 }
 
 fn check_scalar(

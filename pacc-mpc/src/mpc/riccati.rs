@@ -1391,8 +1391,13 @@ mod tests {
     /// The MPC's Riccati solver loaded with a real QP: horizon `steps` x `dt_s`, the support
     /// constraint with `zmp`, case `i` of a crawl-like family (leg `i % 4` in swing from step
     /// `i % 3`, every fifth case none; a moving, tilted state and a payload).
-    fn mpc_solver(steps: usize, dt_s: f64, zmp: crate::mpc::SupportZmp, i: usize) -> RiccatiSolver {
-        use crate::mpc::{Mpc, MpcConfig, MpcInput, SrbdParams};
+    fn mpc_solver(
+        steps: usize,
+        dt_s: f64,
+        zmp: crate::mpc::SupportMode,
+        i: usize,
+    ) -> RiccatiSolver {
+        use crate::mpc::{Mpc, MpcConfig, MpcInput, SrbdParams, SupportConfig};
         use nalgebra::{Matrix3, Vector3};
         let srbd = SrbdParams {
             mass_kg: 26.138,
@@ -1401,8 +1406,7 @@ mod tests {
         let config = MpcConfig {
             horizon_steps: steps,
             step_s: dt_s,
-            support_margin_m: Some(0.02),
-            support_zmp: zmp,
+            support: SupportConfig::with_margin(zmp, Some(0.02)),
             tolerance: 1e-8,
             ..MpcConfig::default()
         };
@@ -1453,11 +1457,11 @@ mod tests {
     /// `H + G' W G + F' P_{k+1} F`, formed in full and eliminated naively.
     #[test]
     fn factorisation_is_the_schur_complement_of_the_states() {
-        use crate::mpc::SupportZmp;
+        use crate::mpc::SupportMode;
         for (steps, dt_s, zmp) in [
-            (10, 0.05, SupportZmp::Static),
-            (12, 0.02, SupportZmp::Static),
-            (25, 0.02, SupportZmp::Dynamic),
+            (10, 0.05, SupportMode::Static),
+            (12, 0.02, SupportMode::Static),
+            (25, 0.02, SupportMode::Dynamic),
         ] {
             for i in 0..4 {
                 let mut s = mpc_solver(steps, dt_s, zmp, i);
