@@ -33,12 +33,12 @@ use pacc_gait::{
 };
 pub use pacc_mpc::mpc::SupportMode;
 use pacc_mpc::mpc::{
-    ForceLimits, ForceLimitsPatch, MpcConfig, MpcConfigPatch, MpcWeights, MpcWeightsPatch,
-    SupportConfig, SupportConfigPatch,
+    ForceLimits, ForceLimitsPatch, MpcConfig, MpcConfigError, MpcConfigPatch, MpcWeights,
+    MpcWeightsPatch, SupportConfig, SupportConfigPatch,
 };
 use pacc_mpc::{
-    ArmWrenchConfig, ArmWrenchConfigPatch, ControllerConfig, ControllerProfile, SwingConfig,
-    SwingConfigPatch, VelocityIntegralConfig, VelocityIntegralConfigPatch,
+    ArmWrenchConfig, ArmWrenchConfigPatch, ControllerConfig, ControllerError, ControllerProfile,
+    SwingConfig, SwingConfigPatch, VelocityIntegralConfig, VelocityIntegralConfigPatch,
 };
 use serde::{Deserialize, Serialize};
 
@@ -229,17 +229,7 @@ impl ControllerSpec {
             .apply_to(&mut c.velocity_integral)
             .map_err(at("velocity_integral"))?;
 
-        // The rules between keys.
-        let forces = &c.mpc.forces;
-        if forces.max_normal_n <= forces.min_normal_n {
-            return Err(KeyError::new(
-                "forces.max_normal_n",
-                format!(
-                    "value {} must be above forces.min_normal_n = {}",
-                    forces.max_normal_n, forces.min_normal_n
-                ),
-            ));
-        }
+        // The rule between keys the library does not know (it has no notion of a key left unset).
         if self.support.mode.is_none()
             && self.support.margin_m.is_some()
             && c.mpc.support.mode == SupportMode::Off
@@ -255,12 +245,15 @@ impl ControllerSpec {
         }
         c.gait = self.gait_params(profile, gait)?;
 
-        // The library's own checks as a backstop (they cover cross-field rules).
+        // The library's rules between settings (`forces.max_normal_n` above
+        // `forces.min_normal_n`): the error's field is the key where the field is one.
         c.validate().map_err(|e| {
-            KeyError::new(
-                String::new(),
-                format!("the controller rejects this table: {e}"),
-            )
+            let key = match &e {
+                ControllerError::Mpc(MpcConfigError::OutOfRange(r))
+                | ControllerError::InvalidParam(r) => r.field,
+                _ => "",
+            };
+            KeyError::new(key, format!("the controller rejects this table: {e}"))
         })?;
         let resolved = self.resolve_from(&c, rate_hz);
         Ok((c, resolved))
