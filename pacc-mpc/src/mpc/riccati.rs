@@ -232,7 +232,13 @@ pub(crate) struct RiccatiSolver {
     iterations: u32,
     objective: f64,
     start: Start,
+    /// Every stage after the first has [`FIXED_STATES`] states: the kernels run with that
+    /// size fixed at compile time.
+    fixed_states: bool,
 }
+
+/// The state count the kernels are compiled for (the MPC's states).
+const FIXED_STATES: usize = super::model::NX;
 
 /// The QP's sparse data in Clarabel's CSC form (A and the upper triangle of P).
 pub(crate) struct CscView<'a> {
@@ -507,6 +513,7 @@ impl RiccatiSolver {
                 }
             }
         }
+        let fixed_states = nx[1..].iter().all(|&n| n == FIXED_STATES);
         Ok(Self {
             settings,
             stages,
@@ -517,6 +524,7 @@ impl RiccatiSolver {
             iterations: 0,
             objective: 0.0,
             start: Start::Cold,
+            fixed_states,
         })
     }
 
@@ -798,7 +806,7 @@ impl RiccatiSolver {
         for st in &mut self.stages {
             st.wv.iter_mut().for_each(|w| *w = 1.0);
         }
-        factorise(&mut self.stages).map_err(|_| "numerical error")?;
+        self.factorise().map_err(|_| "numerical error")?;
         for st in &mut self.stages {
             let nv = st.nv();
             st.gh.copy_from_slice(&st.g);
@@ -808,7 +816,7 @@ impl RiccatiSolver {
                 }
             }
         }
-        solve_vectors(&mut self.stages, true);
+        self.solve_vectors(true);
         for st in &mut self.stages {
             st.z.copy_from_slice(&st.dz);
             let nv = st.nv();
@@ -911,7 +919,25 @@ impl RiccatiSolver {
                 st.wv[i] = st.lam[i] / st.s[i];
             }
         }
-        factorise(&mut self.stages)
+        self.factorise()
+    }
+
+    /// [`factorise`] with the state count fixed when it can be.
+    fn factorise(&mut self) -> Result<(), ()> {
+        if self.fixed_states {
+            factorise(&mut self.stages, Fixed::<FIXED_STATES>)
+        } else {
+            factorise(&mut self.stages, Dynamic)
+        }
+    }
+
+    /// [`solve_vectors`] with the state count fixed when it can be.
+    fn solve_vectors(&mut self, affine: bool) {
+        if self.fixed_states {
+            solve_vectors(&mut self.stages, affine, Fixed::<FIXED_STATES>)
+        } else {
+            solve_vectors(&mut self.stages, affine, Dynamic)
+        }
     }
 
     /// Newton direction for the complementarity target `s lambda (+ ds_aff dlam_aff) - target`.
@@ -933,7 +959,7 @@ impl RiccatiSolver {
                 }
             }
         }
-        solve_vectors(&mut self.stages, false);
+        self.solve_vectors(false);
         self.inequality_steps();
     }
 
@@ -985,6 +1011,42 @@ impl RiccatiSolver {
             }
         }
         self.simulate();
+    }
+}
+
+/// The number of states of a stage as the kernels of [`factorise`] and [`solve_vectors`] see
+/// it: fixed at compile time when every stage after the first has the same `N` states (the
+/// MPC's), so their loops over states unroll and vectorise; read from the stage otherwise.
+/// Both instances run the same operations in the same order (bit-identical results).
+trait Dim: Copy {
+    /// The state count of a stage holding `n` states (0 or the fixed size).
+    fn states(self, n: usize) -> usize;
+}
+
+/// `N` states in every stage but the first (which has none).
+#[derive(Debug, Clone, Copy)]
+struct Fixed<const N: usize>;
+
+impl<const N: usize> Dim for Fixed<N> {
+    #[inline(always)]
+    fn states(self, n: usize) -> usize {
+        debug_assert!(n == 0 || n == N);
+        if n == 0 {
+            0
+        } else {
+            N
+        }
+    }
+}
+
+/// Any number of states per stage.
+#[derive(Debug, Clone, Copy)]
+struct Dynamic;
+
+impl Dim for Dynamic {
+    #[inline(always)]
+    fn states(self, n: usize) -> usize {
+        n
     }
 }
 
@@ -1070,12 +1132,12 @@ fn eliminate_transition(st: &mut Stage) -> Result<(), &'static str> {
 
 /// Backward Riccati recursion of the matrices: per stage `H + G' W G + F' P_{k+1} F` (W in
 /// `wv`), the Cholesky factor L of its input block, `Y = L^-1 H_ux` and `P_k = H_xx - Y'Y`.
-fn factorise(stages: &mut [Stage]) -> Result<(), ()> {
+fn factorise<D: Dim>(stages: &mut [Stage], d: D) -> Result<(), ()> {
     let n = stages.len();
     for k in (0..n).rev() {
         let (head, tail) = stages.split_at_mut(k + 1);
         let st = &mut head[k];
-        let (nu, nx, nx1) = (st.nu, st.nx, st.nx1);
+        let (nu, nx, nx1) = (st.nu, d.states(st.nx), d.states(st.nx1));
         let nv = nu + nx;
         let Stage {
             h,
@@ -1201,12 +1263,12 @@ fn factorise(stages: &mut [Stage]) -> Result<(), ()> {
 
 /// Backward and forward vector passes: the step dz of the Newton QP with gradient `gh` at
 /// dz = 0 and the dynamics `dx_{k+1} = F dz_k (+ c_k if `affine`)`.
-fn solve_vectors(stages: &mut [Stage], affine: bool) {
+fn solve_vectors<D: Dim>(stages: &mut [Stage], affine: bool, d: D) {
     let n = stages.len();
     for k in (0..n).rev() {
         let (head, tail) = stages.split_at_mut(k + 1);
         let st = &mut head[k];
-        let (nu, nx, nx1) = (st.nu, st.nx, st.nx1);
+        let (nu, nx, nx1) = (st.nu, d.states(st.nx), d.states(st.nx1));
         let Stage {
             gh,
             tmp,
@@ -1263,7 +1325,7 @@ fn solve_vectors(stages: &mut [Stage], affine: bool) {
     for k in 0..n {
         let (head, tail) = stages.split_at_mut(k + 1);
         let st = &mut head[k];
-        let (nu, nx) = (st.nu, st.nx);
+        let (nu, nx) = (st.nu, d.states(st.nx));
         let nv = nu + nx;
         let Stage {
             dz,
@@ -1517,6 +1579,104 @@ mod tests {
                     }
                 }
             }
+        }
+    }
+
+    /// The fixed-size instance of the kernels runs the same operations as the run-time one:
+    /// the factorisation and both vector passes agree to the bit on the MPC's QPs.
+    #[test]
+    fn fixed_size_kernels_match_the_run_time_ones_bit_for_bit() {
+        use crate::mpc::SupportMode;
+        for (steps, dt_s, zmp) in [
+            (10, 0.05, SupportMode::Static),
+            (25, 0.02, SupportMode::Dynamic),
+        ] {
+            for i in 0..4 {
+                let mut s = mpc_solver(steps, dt_s, zmp, i);
+                assert!(s.fixed_states);
+                s.initial_point().unwrap();
+                s.residuals();
+                let mut t = s.clone();
+                s.factorise_newton().unwrap();
+                for st in &mut t.stages {
+                    for &r in &st.live {
+                        st.wv[r] = st.lam[r] / st.s[r];
+                    }
+                }
+                factorise(&mut t.stages, Dynamic).unwrap();
+                for (k, (x, y)) in s.stages.iter().zip(&t.stages).enumerate() {
+                    assert_eq!(x.p, y.p, "P of stage {k}, {steps} x {dt_s}, case {i}");
+                    assert_eq!(x.l, y.l, "L of stage {k}");
+                    assert_eq!(x.y, y.y, "Y of stage {k}");
+                }
+                for st in s.stages.iter_mut().chain(t.stages.iter_mut()) {
+                    st.gh.copy_from_slice(&st.rd);
+                }
+                s.solve_vectors(true);
+                solve_vectors(&mut t.stages, true, Dynamic);
+                for (k, (x, y)) in s.stages.iter().zip(&t.stages).enumerate() {
+                    assert_eq!(x.dz, y.dz, "dz of stage {k}, {steps} x {dt_s}, case {i}");
+                    assert!(x.dz.iter().all(|v| v.is_finite()));
+                }
+            }
+        }
+    }
+
+    /// In-process timing of the factorisation and the vector passes, fixed-size against
+    /// run-time kernels, alternating (a benchmark, not a check):
+    /// `cargo test --release -p pacc-mpc --lib kernel_timing -- --ignored --nocapture`.
+    #[test]
+    #[ignore]
+    fn kernel_timing() {
+        use crate::mpc::SupportMode;
+        for (steps, dt_s, zmp) in [
+            (10, 0.05, SupportMode::Static),
+            (25, 0.02, SupportMode::Dynamic),
+        ] {
+            let mut s = mpc_solver(steps, dt_s, zmp, 1);
+            s.initial_point().unwrap();
+            s.residuals();
+            s.factorise_newton().unwrap();
+            let rounds = 200;
+            let reps = 20;
+            let (mut fixed, mut dynamic) = (Vec::new(), Vec::new());
+            let (mut vfixed, mut vdynamic) = (Vec::new(), Vec::new());
+            for _ in 0..rounds {
+                let t0 = Instant::now();
+                for _ in 0..reps {
+                    factorise(&mut s.stages, Fixed::<FIXED_STATES>).unwrap();
+                }
+                let t1 = Instant::now();
+                for _ in 0..reps {
+                    factorise(&mut s.stages, Dynamic).unwrap();
+                }
+                let t2 = Instant::now();
+                for _ in 0..reps {
+                    solve_vectors(&mut s.stages, true, Fixed::<FIXED_STATES>);
+                }
+                let t3 = Instant::now();
+                for _ in 0..reps {
+                    solve_vectors(&mut s.stages, true, Dynamic);
+                }
+                let t4 = Instant::now();
+                let us = |a: Instant, b: Instant| (b - a).as_secs_f64() * 1e6 / reps as f64;
+                fixed.push(us(t0, t1));
+                dynamic.push(us(t1, t2));
+                vfixed.push(us(t2, t3));
+                vdynamic.push(us(t3, t4));
+            }
+            let median = |v: &mut Vec<f64>| {
+                v.sort_by(f64::total_cmp);
+                v[v.len() / 2]
+            };
+            println!(
+                "kernels={steps}x{dt_s} factorise_us fixed={:.2} dynamic={:.2} \
+                 solve_vectors_us fixed={:.2} dynamic={:.2}",
+                median(&mut fixed),
+                median(&mut dynamic),
+                median(&mut vfixed),
+                median(&mut vdynamic)
+            );
         }
     }
 
