@@ -30,7 +30,14 @@
 //! are all zero in a solve (disabled force rows of swing legs, inactive support edges) are
 //! left out of that solve, and so are, from the factorisation and the vector passes, inputs
 //! that nothing couples in a solve (a swing leg's forces: zero columns in the dynamics and in
-//! every live row, a diagonal cost): each has a 1 x 1 Newton system of its own.
+//! every live row, a diagonal cost): each has a 1 x 1 Newton system of its own. The passes
+//! over a row visit only its coefficients that are non-zero in the solve.
+//!
+//! The factorisation and the vector passes are written once over the state count as a type
+//! (`Dim`): compiled for the MPC's 12 states when every stage after the first has them, so
+//! their loops over states have known lengths and their sums over inputs stay on the stack;
+//! any other problem (up to 64 states per stage) runs the same code with run-time sizes, to
+//! the bit the same results.
 //!
 //! Warm start ([`RiccatiSolver::solve_from`]): the caller hands a start point in the QP's
 //! order (the MPC: its previous answer advanced by the steps elapsed). Its inputs are taken
@@ -156,6 +163,10 @@ struct Stage {
     /// Structural non-zeros of each row of G: `gnz[gnz_start[i]..gnz_start[i + 1]]`.
     gnz_start: Vec<usize>,
     gnz: Vec<usize>,
+    /// The columns of each row whose coefficient is not zero in this solve (a subset of the
+    /// structural ones: a swing leg's forces drop out): `vnz[vnz_start[i]..vnz_start[i + 1]]`.
+    vnz_start: Vec<usize>,
+    vnz: Vec<usize>,
     /// Rows with a non-zero coefficient in this solve, and the same as a mask.
     live: Vec<usize>,
     is_live: Vec<bool>,
@@ -343,6 +354,11 @@ impl RiccatiSolver {
         if nx[0] != 0 {
             return Err("stage 0 must not have state variables (x_0 is data)".into());
         }
+        if let Some((k, &n)) = nx.iter().enumerate().find(|(_, &n)| n > MAX_STATES) {
+            return Err(format!(
+                "stage {k} has {n} states, more than the {MAX_STATES} the solver handles"
+            ));
+        }
         // Rows: transitions and stage-local inequalities.
         let mut row_place = vec![(0usize, 0usize); a.n_rows];
         let mut n_dyn_rows = vec![0usize; n_stages];
@@ -414,6 +430,8 @@ impl RiccatiSolver {
                     hr: vec![0.0; m[k]],
                     gnz_start: vec![0; m[k] + 1],
                     gnz: Vec::new(),
+                    vnz_start: vec![0; m[k] + 1],
+                    vnz: Vec::new(),
                     live: Vec::with_capacity(m[k]),
                     is_live: vec![false; m[k]],
                     act: Vec::with_capacity(nu[k]),
@@ -485,6 +503,7 @@ impl RiccatiSolver {
                 st.gnz.extend_from_slice(cols);
                 st.gnz_start[i + 1] = st.gnz.len();
             }
+            st.vnz.reserve_exact(st.gnz.len());
         }
         // Constant Hessian.
         for (row, col, nz) in p.entries() {
@@ -562,10 +581,14 @@ impl RiccatiSolver {
         }
         for st in &mut self.stages {
             st.live.clear();
+            st.vnz.clear();
+            let nv = st.nu + st.nx;
             for i in 0..st.m {
                 let nz = &st.gnz[st.gnz_start[i]..st.gnz_start[i + 1]];
-                let nv = st.nu + st.nx;
-                let live = nz.iter().any(|&j| st.gm[i * nv + j] != 0.0);
+                st.vnz
+                    .extend(nz.iter().filter(|&&j| st.gm[i * nv + j] != 0.0));
+                let live = st.vnz.len() > st.vnz_start[i];
+                st.vnz_start[i + 1] = st.vnz.len();
                 st.is_live[i] = live;
                 if live {
                     st.live.push(i);
@@ -811,7 +834,7 @@ impl RiccatiSolver {
             let nv = st.nv();
             st.gh.copy_from_slice(&st.g);
             for &i in &st.live {
-                for &j in &st.gnz[st.gnz_start[i]..st.gnz_start[i + 1]] {
+                for &j in &st.vnz[st.vnz_start[i]..st.vnz_start[i + 1]] {
                     st.gh[j] -= st.gm[i * nv + j] * st.hr[i];
                 }
             }
@@ -881,8 +904,8 @@ impl RiccatiSolver {
                 st.ri[i] = gz + st.s[i] - st.hr[i];
                 ri_max = ri_max.max(st.ri[i].abs());
                 gap += st.s[i] * st.lam[i];
-                for e in st.gnz_start[i]..st.gnz_start[i + 1] {
-                    let j = st.gnz[e];
+                for e in st.vnz_start[i]..st.vnz_start[i + 1] {
+                    let j = st.vnz[e];
                     st.rd[j] += st.gm[i * nv + j] * st.lam[i];
                 }
             }
@@ -953,8 +976,8 @@ impl RiccatiSolver {
                 }
                 st.rc[i] = rc;
                 let w = (st.lam[i] * st.ri[i] - rc) / st.s[i];
-                for e in st.gnz_start[i]..st.gnz_start[i + 1] {
-                    let j = st.gnz[e];
+                for e in st.vnz_start[i]..st.vnz_start[i + 1] {
+                    let j = st.vnz[e];
                     st.gh[j] += st.gm[i * nv + j] * w;
                 }
             }
@@ -1016,11 +1039,21 @@ impl RiccatiSolver {
 
 /// The number of states of a stage as the kernels of [`factorise`] and [`solve_vectors`] see
 /// it: fixed at compile time when every stage after the first has the same `N` states (the
-/// MPC's), so their loops over states unroll and vectorise; read from the stage otherwise.
-/// Both instances run the same operations in the same order (bit-identical results).
+/// MPC's), so that their loops over states unroll and their sums over inputs stay in
+/// registers ([`Dim::Vector`]); read from the stage otherwise. Both instances run the same
+/// operations in the same order (bit-identical results).
 trait Dim: Copy {
+    /// A vector of states on the stack.
+    type Vector: AsRef<[f64]> + AsMut<[f64]>;
     /// The state count of a stage holding `n` states (0 or the fixed size).
     fn states(self, n: usize) -> usize;
+    /// A vector of `n = self.states(..)` states, copied from `v`.
+    fn vector(self, v: &[f64]) -> Self::Vector;
+    /// A vector of `n = self.states(..)` zeros.
+    #[inline(always)]
+    fn zeros(self, n: usize) -> Self::Vector {
+        self.vector(&[0.0; MAX_STATES][..n])
+    }
 }
 
 /// `N` states in every stage but the first (which has none).
@@ -1028,6 +1061,7 @@ trait Dim: Copy {
 struct Fixed<const N: usize>;
 
 impl<const N: usize> Dim for Fixed<N> {
+    type Vector = [f64; N];
     #[inline(always)]
     fn states(self, n: usize) -> usize {
         debug_assert!(n == 0 || n == N);
@@ -1037,16 +1071,62 @@ impl<const N: usize> Dim for Fixed<N> {
             N
         }
     }
+    #[inline(always)]
+    fn vector(self, v: &[f64]) -> [f64; N] {
+        let mut out = [0.0; N];
+        out.copy_from_slice(v);
+        out
+    }
 }
 
-/// Any number of states per stage.
+/// Any number of states per stage, up to [`MAX_STATES`].
 #[derive(Debug, Clone, Copy)]
 struct Dynamic;
 
+/// The most states a stage may have.
+const MAX_STATES: usize = 64;
+
+/// A vector of up to [`MAX_STATES`] states on the stack.
+#[derive(Debug, Clone, Copy)]
+struct StackVector {
+    v: [f64; MAX_STATES],
+    n: usize,
+}
+
+impl AsRef<[f64]> for StackVector {
+    fn as_ref(&self) -> &[f64] {
+        &self.v[..self.n]
+    }
+}
+
+impl AsMut<[f64]> for StackVector {
+    fn as_mut(&mut self) -> &mut [f64] {
+        &mut self.v[..self.n]
+    }
+}
+
 impl Dim for Dynamic {
+    type Vector = StackVector;
     #[inline(always)]
     fn states(self, n: usize) -> usize {
         n
+    }
+    #[inline(always)]
+    fn vector(self, v: &[f64]) -> StackVector {
+        let mut out = StackVector {
+            v: [0.0; MAX_STATES],
+            n: v.len(),
+        };
+        out.v[..v.len()].copy_from_slice(v);
+        out
+    }
+}
+
+/// `acc += a x` (lengths equal).
+#[inline(always)]
+fn add_scaled(acc: &mut [f64], a: f64, x: &[f64]) {
+    for (v, xi) in acc.iter_mut().zip(x) {
+        *v += a * xi;
     }
 }
 
@@ -1055,9 +1135,9 @@ fn above(a: f64, b: f64) -> bool {
     a > b
 }
 
-/// `G_i . v` over the row's structural non-zeros.
+/// `G_i . v` over the row's non-zeros in this solve.
 fn row_dot(st: &Stage, i: usize, v: &[f64], nv: usize) -> f64 {
-    st.gnz[st.gnz_start[i]..st.gnz_start[i + 1]]
+    st.vnz[st.vnz_start[i]..st.vnz_start[i + 1]]
         .iter()
         .map(|&j| st.gm[i * nv + j] * v[j])
         .sum()
@@ -1132,18 +1212,18 @@ fn eliminate_transition(st: &mut Stage) -> Result<(), &'static str> {
 
 /// Backward Riccati recursion of the matrices: per stage `H + G' W G + F' P_{k+1} F` (W in
 /// `wv`), the Cholesky factor L of its input block, `Y = L^-1 H_ux` and `P_k = H_xx - Y'Y`.
-fn factorise<D: Dim>(stages: &mut [Stage], d: D) -> Result<(), ()> {
+fn factorise<D: Dim>(stages: &mut [Stage], dim: D) -> Result<(), ()> {
     let n = stages.len();
     for k in (0..n).rev() {
         let (head, tail) = stages.split_at_mut(k + 1);
         let st = &mut head[k];
-        let (nu, nx, nx1) = (st.nu, d.states(st.nx), d.states(st.nx1));
+        let (nu, nx, nx1) = (st.nu, dim.states(st.nx), dim.states(st.nx1));
         let nv = nu + nx;
         let Stage {
             h,
             gm,
-            gnz,
-            gnz_start,
+            vnz,
+            vnz_start,
             live,
             wv,
             hw,
@@ -1160,7 +1240,7 @@ fn factorise<D: Dim>(stages: &mut [Stage], d: D) -> Result<(), ()> {
         hw.copy_from_slice(h);
         for &i in live.iter() {
             let w = wv[i];
-            let nz = &gnz[gnz_start[i]..gnz_start[i + 1]];
+            let nz = &vnz[vnz_start[i]..vnz_start[i + 1]];
             let row = &gm[i * nv..(i + 1) * nv];
             for &a in nz {
                 let ga = row[a] * w;
@@ -1175,13 +1255,14 @@ fn factorise<D: Dim>(stages: &mut [Stage], d: D) -> Result<(), ()> {
             // PF = P_{k+1} F (row-major nx1 x nv); column j is a combination of the columns
             // (= rows, P symmetric) of P. Then F'PF by rows: row a is a combination of rows
             // of PF, full (symmetric by construction).
-            pf.fill(0.0);
             for j in 0..nv {
+                let mut col = dim.zeros(nx1);
                 for e in fcol_start[j]..fcol_start[j + 1] {
                     let (r, v) = (fcol_row[e], fcol_val[e]);
-                    for (row, pr) in pf.chunks_exact_mut(nv).zip(&pn[r * nx1..(r + 1) * nx1]) {
-                        row[j] += pr * v;
-                    }
+                    add_scaled(col.as_mut(), v, &pn[r * nx1..(r + 1) * nx1]);
+                }
+                for (row, &c) in pf.chunks_exact_mut(nv).zip(col.as_ref()) {
+                    row[j] = c;
                 }
             }
             for a in 0..nv {
@@ -1216,46 +1297,46 @@ fn factorise<D: Dim>(stages: &mut [Stage], d: D) -> Result<(), ()> {
                 return Err(());
             }
             let djj = d.max(floor).sqrt();
+            let inv = 1.0 / djj;
             l[jj * nu + jj] = djj;
             for (ii, &i) in act.iter().enumerate().take(na).skip(jj + 1) {
                 let (top, bottom) = l.split_at_mut(ii * nu);
                 let lj = &top[jj * nu..jj * nu + jj];
                 let li = &mut bottom[..nu];
                 let dot: f64 = li[..jj].iter().zip(lj).map(|(a, b)| a * b).sum();
-                li[jj] = (hw[i * nv + j] - dot) / djj;
+                li[jj] = (hw[i * nv + j] - dot) * inv;
             }
         }
-        // Y = L^-1 H_ux (row-major na x nx), by rows.
+        if nx == 0 {
+            continue;
+        }
+        // Y = L^-1 H_ux (row-major na x nx), by rows, each summed on the stack.
         for ii in 0..na {
             let i = act[ii];
             let (done, rest) = y.split_at_mut(ii * nx);
-            let yi = &mut rest[..nx];
-            yi.copy_from_slice(&hw[i * nv + nu..(i + 1) * nv]);
+            let mut yi = dim.vector(&hw[i * nv + nu..(i + 1) * nv]);
             for q in 0..ii {
                 let lip = l[ii * nu + q];
                 if lip != 0.0 {
-                    for (a, b) in yi.iter_mut().zip(&done[q * nx..(q + 1) * nx]) {
-                        *a -= lip * b;
-                    }
+                    add_scaled(yi.as_mut(), -lip, &done[q * nx..(q + 1) * nx]);
                 }
             }
-            let d = 1.0 / l[ii * nu + ii];
-            yi.iter_mut().for_each(|v| *v *= d);
+            let inv = 1.0 / l[ii * nu + ii];
+            for (out, v) in rest[..nx].iter_mut().zip(yi.as_ref()) {
+                *out = v * inv;
+            }
         }
-        // P_k = H_xx - Y'Y.
+        // P_k = H_xx - Y'Y, by rows, each summed on the stack.
         for a in 0..nx {
-            p[a * nx..(a + 1) * nx].copy_from_slice(&hw[(nu + a) * nv + nu..(nu + a + 1) * nv]);
-        }
-        for ii in 0..na {
-            let yi = &y[ii * nx..(ii + 1) * nx];
-            for a in 0..nx {
+            let mut pa = dim.vector(&hw[(nu + a) * nv + nu..(nu + a + 1) * nv]);
+            for ii in 0..na {
+                let yi = &y[ii * nx..(ii + 1) * nx];
                 let ya = yi[a];
                 if ya != 0.0 {
-                    for (pv, yb) in p[a * nx..(a + 1) * nx].iter_mut().zip(yi) {
-                        *pv -= ya * yb;
-                    }
+                    add_scaled(pa.as_mut(), -ya, yi);
                 }
             }
+            p[a * nx..(a + 1) * nx].copy_from_slice(pa.as_ref());
         }
     }
     Ok(())
@@ -1271,7 +1352,6 @@ fn solve_vectors<D: Dim>(stages: &mut [Stage], affine: bool, d: D) {
         let (nu, nx, nx1) = (st.nu, d.states(st.nx), d.states(st.nx1));
         let Stage {
             gh,
-            tmp,
             c,
             fcol_start,
             fcol_row,
@@ -1286,15 +1366,13 @@ fn solve_vectors<D: Dim>(stages: &mut [Stage], affine: bool, d: D) {
         if k + 1 < n {
             let next = &tail[0];
             // t = p_{k+1} + P_{k+1} c (c only for the affine dynamics).
-            let t = &mut tmp[..nx1];
-            t.copy_from_slice(&next.pv);
+            let mut t = d.vector(&next.pv);
             if affine {
                 for (r, &cr) in c.iter().enumerate() {
-                    for (ti, pr) in t.iter_mut().zip(&next.p[r * nx1..(r + 1) * nx1]) {
-                        *ti += pr * cr;
-                    }
+                    add_scaled(t.as_mut(), cr, &next.p[r * nx1..(r + 1) * nx1]);
                 }
             }
+            let t = t.as_ref();
             for (j, g) in gh.iter_mut().enumerate() {
                 let (s0, s1) = (fcol_start[j], fcol_start[j + 1]);
                 let v: f64 = fcol_row[s0..s1]
@@ -1314,12 +1392,12 @@ fn solve_vectors<D: Dim>(stages: &mut [Stage], affine: bool, d: D) {
                 .sum();
             lv[ii] = (gh[act[ii]] - dot) / l[ii * nu + ii];
         }
-        pv.copy_from_slice(&gh[nu..nu + nx]);
-        for ii in 0..na {
-            let li = lv[ii];
-            for (p, yv) in pv.iter_mut().zip(&y[ii * nx..(ii + 1) * nx]) {
-                *p -= yv * li;
+        if nx > 0 {
+            let mut p = d.vector(&gh[nu..nu + nx]);
+            for ii in 0..na {
+                add_scaled(p.as_mut(), -lv[ii], &y[ii * nx..(ii + 1) * nx]);
             }
+            pv.copy_from_slice(p.as_ref());
         }
     }
     for k in 0..n {
