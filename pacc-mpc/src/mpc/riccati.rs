@@ -1316,10 +1316,7 @@ fn factorise<D: Dim>(stages: &mut [Stage], dim: D) -> Result<(), ()> {
             let (done, rest) = y.split_at_mut(ii * nx);
             let mut yi = dim.vector(&hw[i * nv + nu..(i + 1) * nv]);
             for q in 0..ii {
-                let lip = l[ii * nu + q];
-                if lip != 0.0 {
-                    add_scaled(yi.as_mut(), -lip, &done[q * nx..(q + 1) * nx]);
-                }
+                add_scaled(yi.as_mut(), -l[ii * nu + q], &done[q * nx..(q + 1) * nx]);
             }
             let inv = 1.0 / l[ii * nu + ii];
             for (out, v) in rest[..nx].iter_mut().zip(yi.as_ref()) {
@@ -1331,10 +1328,7 @@ fn factorise<D: Dim>(stages: &mut [Stage], dim: D) -> Result<(), ()> {
             let mut pa = dim.vector(&hw[(nu + a) * nv + nu..(nu + a + 1) * nv]);
             for ii in 0..na {
                 let yi = &y[ii * nx..(ii + 1) * nx];
-                let ya = yi[a];
-                if ya != 0.0 {
-                    add_scaled(pa.as_mut(), -ya, yi);
-                }
+                add_scaled(pa.as_mut(), -yi[a], yi);
             }
             p[a * nx..(a + 1) * nx].copy_from_slice(pa.as_ref());
         }
