@@ -1047,6 +1047,8 @@ trait Dim: Copy {
     type Vector: AsRef<[f64]> + AsMut<[f64]>;
     /// The state count of a stage holding `n` states (0 or the fixed size).
     fn states(self, n: usize) -> usize;
+    /// The state count of a stage holding `n > 0` states (the fixed size, a constant).
+    fn nonzero(self, n: usize) -> usize;
     /// A vector of `n = self.states(..)` states, copied from `v`.
     fn vector(self, v: &[f64]) -> Self::Vector;
     /// A vector of `n = self.states(..)` zeros.
@@ -1062,6 +1064,11 @@ struct Fixed<const N: usize>;
 
 impl<const N: usize> Dim for Fixed<N> {
     type Vector = [f64; N];
+    #[inline(always)]
+    fn nonzero(self, n: usize) -> usize {
+        debug_assert_eq!(n, N);
+        N
+    }
     #[inline(always)]
     fn states(self, n: usize) -> usize {
         debug_assert!(n == 0 || n == N);
@@ -1108,6 +1115,10 @@ impl AsMut<[f64]> for StackVector {
 impl Dim for Dynamic {
     type Vector = StackVector;
     #[inline(always)]
+    fn nonzero(self, n: usize) -> usize {
+        n
+    }
+    #[inline(always)]
     fn states(self, n: usize) -> usize {
         n
     }
@@ -1122,9 +1133,11 @@ impl Dim for Dynamic {
     }
 }
 
-/// `acc += a x` (lengths equal).
+/// `acc += a x` over the length of `acc` (a compile-time constant for [`Fixed`], so that the
+/// loop unrolls and `acc` stays in registers).
 #[inline(always)]
 fn add_scaled(acc: &mut [f64], a: f64, x: &[f64]) {
+    let x = &x[..acc.len()];
     for (v, xi) in acc.iter_mut().zip(x) {
         *v += a * xi;
     }
@@ -1251,6 +1264,7 @@ fn factorise<D: Dim>(stages: &mut [Stage], dim: D) -> Result<(), ()> {
             }
         }
         if k + 1 < n {
+            let nx1 = dim.nonzero(nx1);
             let pn = &tail[0].p[..];
             // PF = P_{k+1} F (row-major nx1 x nv); column j is a combination of the columns
             // (= rows, P symmetric) of P. Then F'PF by rows: row a is a combination of rows
@@ -1310,6 +1324,7 @@ fn factorise<D: Dim>(stages: &mut [Stage], dim: D) -> Result<(), ()> {
         if nx == 0 {
             continue;
         }
+        let nx = dim.nonzero(nx);
         // Y = L^-1 H_ux (row-major na x nx), by rows, each summed on the stack.
         for ii in 0..na {
             let i = act[ii];
@@ -1358,6 +1373,7 @@ fn solve_vectors<D: Dim>(stages: &mut [Stage], affine: bool, d: D) {
             ..
         } = st;
         if k + 1 < n {
+            let nx1 = d.nonzero(nx1);
             let next = &tail[0];
             // t = p_{k+1} + P_{k+1} c (c only for the affine dynamics).
             let mut t = d.vector(&next.pv);
@@ -1387,6 +1403,7 @@ fn solve_vectors<D: Dim>(stages: &mut [Stage], affine: bool, d: D) {
             lv[ii] = (gh[act[ii]] - dot) / l[ii * nu + ii];
         }
         if nx > 0 {
+            let nx = d.nonzero(nx);
             let mut p = d.vector(&gh[nu..nu + nx]);
             for ii in 0..na {
                 add_scaled(p.as_mut(), -lv[ii], &y[ii * nx..(ii + 1) * nx]);
@@ -1421,13 +1438,19 @@ fn solve_vectors<D: Dim>(stages: &mut [Stage], affine: bool, d: D) {
             du[j] = -gh[j] / hw[j * nv + j];
         }
         let na = act.len();
-        for ii in 0..na {
-            let yx: f64 = y[ii * nx..(ii + 1) * nx]
-                .iter()
-                .zip(dx.iter())
-                .map(|(a, b)| a * b)
-                .sum();
-            tmp[ii] = lv[ii] + yx;
+        if nx > 0 {
+            let nx = d.nonzero(nx);
+            let dx = &dx[..nx];
+            for ii in 0..na {
+                let yx: f64 = y[ii * nx..(ii + 1) * nx]
+                    .iter()
+                    .zip(dx)
+                    .map(|(a, b)| a * b)
+                    .sum();
+                tmp[ii] = lv[ii] + yx;
+            }
+        } else {
+            tmp[..na].copy_from_slice(&lv[..na]);
         }
         for ii in (0..na).rev() {
             let mut v = tmp[ii];
