@@ -51,7 +51,7 @@ fn case_input(
     let swing = i % 4;
     for k in 0..n {
         let mut c = [true; 4];
-        if i % 5 != 0 && k >= i % 3 && k < n - 1 {
+        if !i.is_multiple_of(5) && k >= i % 3 && k < n - 1 {
             c[swing] = false;
         }
         if i % 2 == 1 && k + 2 >= n {
@@ -83,7 +83,7 @@ fn input_for<'a>(
         rpy_rad: Vector3::new(0.02 * s.sin(), -0.03 * (0.5 * s).cos(), 0.1 * s.sin()),
         angvel_w_radps: Vector3::new(0.1 * (2.0 * s).sin(), 0.05, -0.1 * s.cos()),
         com_vel_ref_w_mps: Vector3::new(0.1, 0.0, 0.0),
-        yaw_rate_ref_radps: if i % 3 == 0 { 0.2 } else { 0.0 },
+        yaw_rate_ref_radps: if i.is_multiple_of(3) { 0.2 } else { 0.0 },
         com_height_ref_m: HEIGHT_M,
         rpy_ref_rad: Vector3::new(0.0, 0.0, 0.1 * s.sin()),
         contact_plan: plan,

@@ -243,13 +243,82 @@ pub(crate) struct RiccatiSolver {
     iterations: u32,
     objective: f64,
     start: Start,
-    /// Every stage after the first has [`FIXED_STATES`] states: the kernels run with that
-    /// size fixed at compile time.
-    fixed_states: bool,
+    /// Which instance of the kernels runs.
+    kernels: Kernels,
 }
 
-/// The state count the kernels are compiled for (the MPC's states).
-const FIXED_STATES: usize = super::model::NX;
+/// Which instance of the kernels ([`factorise`], [`solve_vectors`]) runs: all run the same
+/// operations in the same order (no fused multiply-add), so they give the same bits.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct Kernels {
+    /// The state count of every stage after the first when it is one of [`FIXED_STATES`]
+    /// (then fixed at compile time), `None`: run-time counts.
+    states: Option<usize>,
+    /// Compiled for AVX2 (x86-64 processors that have it, detected at set-up).
+    avx2: bool,
+}
+
+/// The state counts with kernels compiled for them: the MPC's and the arm-aware MPC's.
+const FIXED_STATES: [usize; 2] = [super::model::NX, super::arm_prediction::NXA];
+
+impl Kernels {
+    /// The fastest instance for stages with `nx` states each (stage 0 excluded) on this
+    /// processor.
+    fn for_states(nx: &[usize]) -> Self {
+        let states = FIXED_STATES
+            .into_iter()
+            .find(|&n| nx.iter().all(|&m| m == n));
+        #[cfg(target_arch = "x86_64")]
+        let avx2 = states.is_some() && std::is_x86_feature_detected!("avx2");
+        #[cfg(not(target_arch = "x86_64"))]
+        let avx2 = false;
+        Self { states, avx2 }
+    }
+
+    /// Runs `kernel` with this instance.
+    fn run<K: Kernel>(self, stages: &mut [Stage], kernel: K) -> K::Output {
+        const A: usize = FIXED_STATES[0];
+        const B: usize = FIXED_STATES[1];
+        match (self.states, self.avx2) {
+            (Some(A), false) => kernel.run(stages, Fixed::<A>),
+            (Some(B), false) => kernel.run(stages, Fixed::<B>),
+            // SAFETY: `avx2` is set only where the processor has AVX2.
+            #[cfg(target_arch = "x86_64")]
+            (Some(A), true) => unsafe { avx2::run::<K, A>(stages, kernel) },
+            #[cfg(target_arch = "x86_64")]
+            (Some(B), true) => unsafe { avx2::run::<K, B>(stages, kernel) },
+            _ => kernel.run(stages, Dynamic),
+        }
+    }
+}
+
+/// A computation over the stages written once for every [`Dim`].
+trait Kernel {
+    type Output;
+    fn run<D: Dim>(self, stages: &mut [Stage], dim: D) -> Self::Output;
+}
+
+/// [`factorise`].
+struct Factorise;
+
+impl Kernel for Factorise {
+    type Output = Result<(), ()>;
+    #[inline(always)]
+    fn run<D: Dim>(self, stages: &mut [Stage], dim: D) -> Result<(), ()> {
+        factorise(stages, dim)
+    }
+}
+
+/// [`solve_vectors`] (`.0`: the affine dynamics).
+struct SolveVectors(bool);
+
+impl Kernel for SolveVectors {
+    type Output = ();
+    #[inline(always)]
+    fn run<D: Dim>(self, stages: &mut [Stage], dim: D) {
+        solve_vectors(stages, self.0, dim)
+    }
+}
 
 /// The QP's sparse data in Clarabel's CSC form (A and the upper triangle of P).
 pub(crate) struct CscView<'a> {
@@ -532,7 +601,7 @@ impl RiccatiSolver {
                 }
             }
         }
-        let fixed_states = nx[1..].iter().all(|&n| n == FIXED_STATES);
+        let kernels = Kernels::for_states(&nx[1..]);
         Ok(Self {
             settings,
             stages,
@@ -543,7 +612,7 @@ impl RiccatiSolver {
             iterations: 0,
             objective: 0.0,
             start: Start::Cold,
-            fixed_states,
+            kernels,
         })
     }
 
@@ -945,22 +1014,14 @@ impl RiccatiSolver {
         self.factorise()
     }
 
-    /// [`factorise`] with the state count fixed when it can be.
+    /// [`factorise`] with the set-up's [`Kernels`].
     fn factorise(&mut self) -> Result<(), ()> {
-        if self.fixed_states {
-            factorise(&mut self.stages, Fixed::<FIXED_STATES>)
-        } else {
-            factorise(&mut self.stages, Dynamic)
-        }
+        self.kernels.run(&mut self.stages, Factorise)
     }
 
-    /// [`solve_vectors`] with the state count fixed when it can be.
+    /// [`solve_vectors`] with the set-up's [`Kernels`].
     fn solve_vectors(&mut self, affine: bool) {
-        if self.fixed_states {
-            solve_vectors(&mut self.stages, affine, Fixed::<FIXED_STATES>)
-        } else {
-            solve_vectors(&mut self.stages, affine, Dynamic)
-        }
+        self.kernels.run(&mut self.stages, SolveVectors(affine))
     }
 
     /// Newton direction for the complementarity target `s lambda (+ ds_aff dlam_aff) - target`.
@@ -1225,6 +1286,7 @@ fn eliminate_transition(st: &mut Stage) -> Result<(), &'static str> {
 
 /// Backward Riccati recursion of the matrices: per stage `H + G' W G + F' P_{k+1} F` (W in
 /// `wv`), the Cholesky factor L of its input block, `Y = L^-1 H_ux` and `P_k = H_xx - Y'Y`.
+#[inline(always)]
 fn factorise<D: Dim>(stages: &mut [Stage], dim: D) -> Result<(), ()> {
     let n = stages.len();
     for k in (0..n).rev() {
@@ -1353,6 +1415,7 @@ fn factorise<D: Dim>(stages: &mut [Stage], dim: D) -> Result<(), ()> {
 
 /// Backward and forward vector passes: the step dz of the Newton QP with gradient `gh` at
 /// dz = 0 and the dynamics `dx_{k+1} = F dz_k (+ c_k if `affine`)`.
+#[inline(always)]
 fn solve_vectors<D: Dim>(stages: &mut [Stage], affine: bool, d: D) {
     let n = stages.len();
     for k in (0..n).rev() {
@@ -1481,6 +1544,25 @@ fn solve_vectors<D: Dim>(stages: &mut [Stage], affine: bool, d: D) {
     }
 }
 
+/// The fixed-size kernels compiled for AVX2 (the generic ones inlined into a function with
+/// the feature enabled).
+#[cfg(target_arch = "x86_64")]
+mod avx2 {
+    use super::{Fixed, Kernel, Stage};
+
+    /// `kernel` with `N` states per stage.
+    ///
+    /// # Safety
+    /// The processor must have AVX2.
+    #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn run<K: Kernel, const N: usize>(
+        stages: &mut [Stage],
+        kernel: K,
+    ) -> K::Output {
+        kernel.run(stages, Fixed::<N>)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -1554,6 +1636,36 @@ mod tests {
         zmp: crate::mpc::SupportMode,
         i: usize,
     ) -> RiccatiSolver {
+        mpc_solver_with(steps, dt_s, zmp, i, None)
+    }
+
+    /// An arm model for the arm-aware MPC (18 states): a 2 kg payload on three uncoupled
+    /// joints, 0.3 m below joint 2.
+    fn arm_prediction() -> crate::mpc::ArmPrediction {
+        use pacc_metrics::{ArmLinearModel, ArmMatrices, OutputMatrices};
+        let mut arm =
+            ArmMatrices::decoupled([0.05, 0.2, 0.05], [10.0, 30.0, 10.0], [1.0, 1.5, 1.0]);
+        arm.base_acc_gain[1][0] = 2.0 * 0.3;
+        let mut out = OutputMatrices::zeros(3);
+        out.c_xdd[0][1] = 2.0 * 0.3;
+        for i in 0..3 {
+            out.c_a[i][i] = -2.0;
+        }
+        crate::mpc::ArmPrediction {
+            model: ArmLinearModel::new(arm, out).unwrap(),
+            equilibrium_rad: [0.0, 0.3, -0.2],
+            payload_mass_kg: 2.0,
+        }
+    }
+
+    /// [`mpc_solver`], with the arm-aware prediction when given.
+    fn mpc_solver_with(
+        steps: usize,
+        dt_s: f64,
+        zmp: crate::mpc::SupportMode,
+        i: usize,
+        arm_prediction: Option<crate::mpc::ArmPrediction>,
+    ) -> RiccatiSolver {
         use crate::mpc::{Mpc, MpcConfig, MpcInput, SrbdParams, SupportConfig};
         use nalgebra::{Matrix3, Vector3};
         let srbd = SrbdParams {
@@ -1565,6 +1677,7 @@ mod tests {
             step_s: dt_s,
             support: SupportConfig::with_margin(zmp, Some(0.02)),
             tolerance: 1e-8,
+            arm_prediction,
             ..MpcConfig::default()
         };
         let mut mpc = Mpc::new(srbd, config).unwrap();
@@ -1682,96 +1795,116 @@ mod tests {
     #[test]
     fn fixed_size_kernels_match_the_run_time_ones_bit_for_bit() {
         use crate::mpc::SupportMode;
-        for (steps, dt_s, zmp) in [
-            (10, 0.05, SupportMode::Static),
-            (25, 0.02, SupportMode::Dynamic),
+        let dynamic = Kernels {
+            states: None,
+            avx2: false,
+        };
+        for (steps, dt_s, zmp, arm, states) in [
+            (10, 0.05, SupportMode::Static, None, 12),
+            (25, 0.02, SupportMode::Dynamic, None, 12),
+            (12, 0.02, SupportMode::Static, Some(arm_prediction()), 18),
         ] {
             for i in 0..4 {
-                let mut s = mpc_solver(steps, dt_s, zmp, i);
-                assert!(s.fixed_states);
+                let mut s = mpc_solver_with(steps, dt_s, zmp, i, arm.clone());
+                let best = s.kernels;
+                assert_eq!(best.states, Some(states));
                 s.initial_point().unwrap();
                 s.residuals();
-                let mut t = s.clone();
-                s.factorise_newton().unwrap();
-                for st in &mut t.stages {
+                for st in &mut s.stages {
                     for &r in &st.live {
                         st.wv[r] = st.lam[r] / st.s[r];
                     }
-                }
-                factorise(&mut t.stages, Dynamic).unwrap();
-                for (k, (x, y)) in s.stages.iter().zip(&t.stages).enumerate() {
-                    assert_eq!(x.p, y.p, "P of stage {k}, {steps} x {dt_s}, case {i}");
-                    assert_eq!(x.l, y.l, "L of stage {k}");
-                    assert_eq!(x.y, y.y, "Y of stage {k}");
-                }
-                for st in s.stages.iter_mut().chain(t.stages.iter_mut()) {
                     st.gh.copy_from_slice(&st.rd);
                 }
-                s.solve_vectors(true);
-                solve_vectors(&mut t.stages, true, Dynamic);
-                for (k, (x, y)) in s.stages.iter().zip(&t.stages).enumerate() {
-                    assert_eq!(x.dz, y.dz, "dz of stage {k}, {steps} x {dt_s}, case {i}");
-                    assert!(x.dz.iter().all(|v| v.is_finite()));
+                let mut reference = s.clone();
+                reference.kernels = dynamic;
+                reference.factorise().unwrap();
+                reference.solve_vectors(true);
+                let plain = Kernels {
+                    avx2: false,
+                    ..best
+                };
+                for kernels in [plain, best] {
+                    let mut t = s.clone();
+                    t.kernels = kernels;
+                    t.factorise().unwrap();
+                    t.solve_vectors(true);
+                    let case = format!("{kernels:?}, {steps} x {dt_s}, case {i}");
+                    for (k, (x, y)) in t.stages.iter().zip(&reference.stages).enumerate() {
+                        assert_eq!(x.p, y.p, "P of stage {k}, {case}");
+                        assert_eq!(x.l, y.l, "L of stage {k}, {case}");
+                        assert_eq!(x.y, y.y, "Y of stage {k}, {case}");
+                        assert_eq!(x.dz, y.dz, "dz of stage {k}, {case}");
+                        assert!(x.dz.iter().all(|v| v.is_finite()));
+                    }
                 }
             }
         }
     }
 
-    /// In-process timing of the factorisation and the vector passes, fixed-size against
-    /// run-time kernels, alternating (a benchmark, not a check):
+    /// In-process timing of the factorisation and the vector passes, each instance of the
+    /// kernels in turn, alternating (a benchmark, not a check):
     /// `cargo test --release -p pacc-mpc --lib kernel_timing -- --ignored --nocapture`.
     #[test]
     #[ignore]
     fn kernel_timing() {
         use crate::mpc::SupportMode;
+        let best = Kernels::for_states(&[FIXED_STATES[0]]);
+        let mut instances = vec![
+            Kernels {
+                states: None,
+                avx2: false,
+            },
+            Kernels {
+                avx2: false,
+                ..best
+            },
+        ];
+        if best.avx2 {
+            instances.push(best);
+        }
         for (steps, dt_s, zmp) in [
             (10, 0.05, SupportMode::Static),
+            (12, 0.02, SupportMode::Static),
             (25, 0.02, SupportMode::Dynamic),
         ] {
             let mut s = mpc_solver(steps, dt_s, zmp, 1);
             s.initial_point().unwrap();
             s.residuals();
             s.factorise_newton().unwrap();
-            let rounds = 200;
-            let reps = 20;
-            let (mut fixed, mut dynamic) = (Vec::new(), Vec::new());
-            let (mut vfixed, mut vdynamic) = (Vec::new(), Vec::new());
-            for _ in 0..rounds {
-                let t0 = Instant::now();
-                for _ in 0..reps {
-                    factorise(&mut s.stages, Fixed::<FIXED_STATES>).unwrap();
+            let (rounds, reps) = (400, 10);
+            let mut times = vec![(Vec::new(), Vec::new()); instances.len()];
+            for round in 0..rounds {
+                // Each round in a different order of the instances.
+                for n in 0..instances.len() {
+                    let which = (n + round) % instances.len();
+                    s.kernels = instances[which];
+                    let t0 = Instant::now();
+                    for _ in 0..reps {
+                        s.factorise().unwrap();
+                    }
+                    let t1 = Instant::now();
+                    for _ in 0..reps {
+                        s.solve_vectors(true);
+                    }
+                    let t2 = Instant::now();
+                    let us = |a: Instant, b: Instant| (b - a).as_secs_f64() * 1e6 / reps as f64;
+                    times[which].0.push(us(t0, t1));
+                    times[which].1.push(us(t1, t2));
                 }
-                let t1 = Instant::now();
-                for _ in 0..reps {
-                    factorise(&mut s.stages, Dynamic).unwrap();
-                }
-                let t2 = Instant::now();
-                for _ in 0..reps {
-                    solve_vectors(&mut s.stages, true, Fixed::<FIXED_STATES>);
-                }
-                let t3 = Instant::now();
-                for _ in 0..reps {
-                    solve_vectors(&mut s.stages, true, Dynamic);
-                }
-                let t4 = Instant::now();
-                let us = |a: Instant, b: Instant| (b - a).as_secs_f64() * 1e6 / reps as f64;
-                fixed.push(us(t0, t1));
-                dynamic.push(us(t1, t2));
-                vfixed.push(us(t2, t3));
-                vdynamic.push(us(t3, t4));
             }
             let median = |v: &mut Vec<f64>| {
                 v.sort_by(f64::total_cmp);
                 v[v.len() / 2]
             };
-            println!(
-                "kernels={steps}x{dt_s} factorise_us fixed={:.2} dynamic={:.2} \
-                 solve_vectors_us fixed={:.2} dynamic={:.2}",
-                median(&mut fixed),
-                median(&mut dynamic),
-                median(&mut vfixed),
-                median(&mut vdynamic)
-            );
+            for (kernels, (f, v)) in instances.iter().zip(&mut times) {
+                println!(
+                    "kernels={steps}x{dt_s} instance={kernels:?} factorise_us_median={:.2} \
+                     solve_vectors_us_median={:.2}",
+                    median(f),
+                    median(v)
+                );
+            }
         }
     }
 
