@@ -1373,14 +1373,13 @@ fn factorise<D: Dim>(stages: &mut [Stage], dim: D) -> Result<(), ()> {
                 return Err(());
             }
             let djj = d.max(floor).sqrt();
-            let inv = 1.0 / djj;
             l[jj * nu + jj] = djj;
             for (ii, &i) in act.iter().enumerate().take(na).skip(jj + 1) {
                 let (top, bottom) = l.split_at_mut(ii * nu);
                 let lj = &top[jj * nu..jj * nu + jj];
                 let li = &mut bottom[..nu];
                 let dot: f64 = li[..jj].iter().zip(lj).map(|(a, b)| a * b).sum();
-                li[jj] = (hw[i * nv + j] - dot) * inv;
+                li[jj] = (hw[i * nv + j] - dot) / djj;
             }
         }
         if nx == 0 {
