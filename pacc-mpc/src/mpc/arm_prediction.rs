@@ -666,7 +666,7 @@ impl ArmHeading {
 }
 
 #[cfg(test)]
-mod tests {
+pub(super) mod tests {
     use super::*;
 
     /// A 2 kg payload 0.3 m below a pitch joint, stiff in the other two.
@@ -706,7 +706,7 @@ mod tests {
 
     /// A 2 kg payload 0.5 m ahead of the yaw joint and 0.3 m below pitch joint 2, lightly
     /// damped (both joints couple into the hook force).
-    fn two_joint_arm() -> ArmPrediction {
+    pub(in crate::mpc) fn two_joint_arm() -> ArmPrediction {
         let m_p = 2.0;
         let (ahead, below) = (0.5, 0.3);
         let mut arm = ArmMatrices::decoupled(

@@ -33,11 +33,12 @@
 //! every live row, a diagonal cost): each has a 1 x 1 Newton system of its own. The passes
 //! over a row visit only its coefficients that are non-zero in the solve.
 //!
-//! The factorisation and the vector passes are written once over the state count as a type
-//! (`Dim`): compiled for the MPC's 12 states when every stage after the first has them, so
-//! their loops over states have known lengths and their sums over inputs stay on the stack;
-//! any other problem (up to 64 states per stage) runs the same code with run-time sizes, to
-//! the bit the same results.
+//! The factorisation and the vector passes (module `kernels`) are written once over the state
+//! count as a type: compiled for the MPC's 12 states and the arm-aware MPC's 18 when every
+//! stage after the first has them (and, on x86-64 processors with AVX2, for AVX2), so their
+//! loops over states have known lengths and their sums over inputs stay in registers; any
+//! other problem (up to 64 states per stage) runs the same code with run-time sizes, to the
+//! bit the same results.
 //!
 //! Warm start ([`RiccatiSolver::solve_from`]): the caller hands a start point in the QP's
 //! order (the MPC: its previous answer advanced by the steps elapsed). Its inputs are taken
@@ -1113,6 +1114,7 @@ fn eliminate_transition(st: &mut Stage) -> Result<(), &'static str> {
 mod tests {
     use super::kernels::FIXED_STATES;
     use super::*;
+    use crate::mpc::arm_prediction::tests::two_joint_arm;
 
     const SETTINGS: RiccatiSettings = RiccatiSettings {
         max_iter: 40,
@@ -1184,25 +1186,6 @@ mod tests {
         i: usize,
     ) -> RiccatiSolver {
         mpc_solver_with(steps, dt_s, zmp, i, None)
-    }
-
-    /// An arm model for the arm-aware MPC (18 states): a 2 kg payload on three uncoupled
-    /// joints, 0.3 m below joint 2.
-    fn arm_prediction() -> crate::mpc::ArmPrediction {
-        use pacc_metrics::{ArmLinearModel, ArmMatrices, OutputMatrices};
-        let mut arm =
-            ArmMatrices::decoupled([0.05, 0.2, 0.05], [10.0, 30.0, 10.0], [1.0, 1.5, 1.0]);
-        arm.base_acc_gain[1][0] = 2.0 * 0.3;
-        let mut out = OutputMatrices::zeros(3);
-        out.c_xdd[0][1] = 2.0 * 0.3;
-        for i in 0..3 {
-            out.c_a[i][i] = -2.0;
-        }
-        crate::mpc::ArmPrediction {
-            model: ArmLinearModel::new(arm, out).unwrap(),
-            equilibrium_rad: [0.0, 0.3, -0.2],
-            payload_mass_kg: 2.0,
-        }
     }
 
     /// [`mpc_solver`], with the arm-aware prediction when given.
@@ -1349,7 +1332,7 @@ mod tests {
         for (steps, dt_s, zmp, arm, states) in [
             (10, 0.05, SupportMode::Static, None, 12),
             (25, 0.02, SupportMode::Dynamic, None, 12),
-            (12, 0.02, SupportMode::Static, Some(arm_prediction()), 18),
+            (12, 0.02, SupportMode::Static, Some(two_joint_arm()), 18),
         ] {
             for i in 0..4 {
                 let mut s = mpc_solver_with(steps, dt_s, zmp, i, arm.clone());

@@ -89,20 +89,18 @@ impl Kernel for SolveVectors {
 }
 
 /// The number of states of a stage as the kernels of [`factorise`] and [`solve_vectors`] see
-/// it: fixed at compile time when every stage after the first has the same `N` states (the
-/// MPC's), so that their loops over states unroll and their sums over inputs stay in
-/// registers ([`Dim::Vector`]); read from the stage otherwise. Both instances run the same
-/// operations in the same order (bit-identical results).
+/// it: fixed at compile time when every stage after the first has the same `N` states (one
+/// of [`FIXED_STATES`]), so that their loops over states unroll and their sums over inputs
+/// stay in registers ([`Dim::Vector`]); read from the stage otherwise. Both instances run the
+/// same operations in the same order (bit-identical results).
 trait Dim: Copy {
     /// A vector of states on the stack.
     type Vector: AsRef<[f64]> + AsMut<[f64]>;
-    /// The state count of a stage holding `n` states (0 or the fixed size).
-    fn states(self, n: usize) -> usize;
-    /// The state count of a stage holding `n > 0` states (the fixed size, a constant).
+    /// The state count of a stage holding `n > 0` states (for [`Fixed`] the constant `N`).
     fn nonzero(self, n: usize) -> usize;
-    /// A vector of `n = self.states(..)` states, copied from `v`.
+    /// A vector of `n = self.nonzero(..)` states, copied from `v`.
     fn vector(self, v: &[f64]) -> Self::Vector;
-    /// A vector of `n = self.states(..)` zeros.
+    /// A vector of `n = self.nonzero(..)` zeros.
     #[inline(always)]
     fn zeros(self, n: usize) -> Self::Vector {
         self.vector(&[0.0; MAX_STATES][..n])
@@ -119,15 +117,6 @@ impl<const N: usize> Dim for Fixed<N> {
     fn nonzero(self, n: usize) -> usize {
         debug_assert_eq!(n, N);
         N
-    }
-    #[inline(always)]
-    fn states(self, n: usize) -> usize {
-        debug_assert!(n == 0 || n == N);
-        if n == 0 {
-            0
-        } else {
-            N
-        }
     }
     #[inline(always)]
     fn vector(self, v: &[f64]) -> [f64; N] {
@@ -170,10 +159,6 @@ impl Dim for Dynamic {
         n
     }
     #[inline(always)]
-    fn states(self, n: usize) -> usize {
-        n
-    }
-    #[inline(always)]
     fn vector(self, v: &[f64]) -> StackVector {
         let mut out = StackVector {
             v: [0.0; MAX_STATES],
@@ -202,7 +187,7 @@ fn factorise<D: Dim>(stages: &mut [Stage], dim: D) -> Result<(), ()> {
     for k in (0..n).rev() {
         let (head, tail) = stages.split_at_mut(k + 1);
         let st = &mut head[k];
-        let (nu, nx, nx1) = (st.nu, dim.states(st.nx), dim.states(st.nx1));
+        let (nu, nx, nx1) = (st.nu, st.nx, st.nx1);
         let nv = nu + nx;
         let Stage {
             h,
@@ -330,7 +315,7 @@ fn solve_vectors<D: Dim>(stages: &mut [Stage], affine: bool, d: D) {
     for k in (0..n).rev() {
         let (head, tail) = stages.split_at_mut(k + 1);
         let st = &mut head[k];
-        let (nu, nx, nx1) = (st.nu, d.states(st.nx), d.states(st.nx1));
+        let (nu, nx, nx1) = (st.nu, st.nx, st.nx1);
         let Stage {
             gh,
             c,
@@ -386,7 +371,7 @@ fn solve_vectors<D: Dim>(stages: &mut [Stage], affine: bool, d: D) {
     for k in 0..n {
         let (head, tail) = stages.split_at_mut(k + 1);
         let st = &mut head[k];
-        let (nu, nx) = (st.nu, d.states(st.nx));
+        let (nu, nx) = (st.nu, st.nx);
         let nv = nu + nx;
         let Stage {
             dz,
