@@ -62,6 +62,7 @@
 use std::time::Instant;
 
 mod kernels;
+mod transition;
 
 use kernels::{Kernels, MAX_STATES};
 
@@ -151,7 +152,7 @@ enum Dest {
 }
 
 /// One stage: sizes, data, iterate and factorisation, all sized at set-up.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Default)]
 struct Stage {
     /// Inputs (first in z_k), states, inequality rows.
     nu: usize,
@@ -185,6 +186,8 @@ struct Stage {
     /// (empty at N), and its copy reduced by the elimination.
     aug_raw: Vec<f64>,
     aug: Vec<f64>,
+    /// The structure of `[E | M | b]` for its elimination.
+    transition: transition::Pattern,
     /// States of stage k + 1 (0 at N).
     nx1: usize,
     /// `x_{k+1} = F z_k + c` (nx1 x nv, row-major), and its non-zeros per column.
@@ -439,6 +442,7 @@ impl RiccatiSolver {
                     h_coupled: vec![false; nu[k]],
                     aug_raw: vec![0.0; nx1 * (nx1 + nv + 1)],
                     aug: vec![0.0; nx1 * (nx1 + nv + 1)],
+                    transition: transition::Pattern::default(),
                     nx1,
                     f: vec![0.0; nx1 * nv],
                     c: vec![0.0; nx1],
@@ -498,6 +502,16 @@ impl RiccatiSolver {
                     idx: r * nv + vi,
                 });
             }
+        }
+        let mut dyn_entries: Vec<Vec<usize>> = vec![Vec::new(); n_stages];
+        for dest in &a_dest {
+            if let Dest::Dyn { k, idx } = *dest {
+                dyn_entries[k].push(idx);
+            }
+        }
+        for (st, entries) in stages.iter_mut().zip(dyn_entries) {
+            let width = st.nx1 + st.nv() + 1;
+            st.transition = transition::Pattern::new(st.nx1, width, entries);
         }
         for (st, rc) in stages.iter_mut().zip(&row_cols) {
             for (i, cols) in rc.iter().enumerate() {
@@ -597,7 +611,7 @@ impl RiccatiSolver {
                     return Err("infeasible");
                 }
             }
-            eliminate_transition(st)?;
+            transition::eliminate(st)?;
             st.act.clear();
             let nv = st.nu + st.nx;
             for j in 0..st.nu {
@@ -763,8 +777,7 @@ impl RiccatiSolver {
                 return stop(self, "numerical error");
             }
             // Predictor (affine scaling).
-            self.newton_direction(false, 0.0);
-            let alpha_aff = self.max_step();
+            let alpha_aff = self.newton_direction(false, 0.0);
             if alpha_aff.is_nan() {
                 return stop(self, "numerical error");
             }
@@ -779,9 +792,8 @@ impl RiccatiSolver {
             }
             let sigma = (gap_aff / gap).clamp(0.0, 1.0).powi(3);
             // Corrector and centring.
-            self.newton_direction(true, sigma * mu);
             // (`f64::min` would turn a NaN step into 1.)
-            let alpha_max = self.max_step();
+            let alpha_max = self.newton_direction(true, sigma * mu);
             if alpha_max.is_nan() {
                 return stop(self, "numerical error");
             }
@@ -956,8 +968,9 @@ impl RiccatiSolver {
         self.kernels.solve_vectors(&mut self.stages, affine)
     }
 
-    /// Newton direction for the complementarity target `s lambda (+ ds_aff dlam_aff) - target`.
-    fn newton_direction(&mut self, corrector: bool, target: f64) {
+    /// Newton direction for the complementarity target `s lambda (+ ds_aff dlam_aff) - target`,
+    /// and the largest step along it ([`Self::row_steps`]).
+    fn newton_direction(&mut self, corrector: bool, target: f64) -> f64 {
         for st in &mut self.stages {
             let nv = st.nv();
             st.gh.copy_from_slice(&st.rd);
@@ -976,36 +989,31 @@ impl RiccatiSolver {
             }
         }
         self.solve_vectors(false);
-        self.inequality_steps();
+        self.row_steps()
     }
 
-    /// ds and dlam of the rows for the step dz (residuals ri, complementarity target rc).
-    fn inequality_steps(&mut self) {
+    /// ds and dlam of the rows for the step dz (residuals ri, complementarity target rc), and
+    /// the largest step in (0, 1] keeping s and lambda non-negative; NaN when the step is not
+    /// finite.
+    fn row_steps(&mut self) -> f64 {
+        let mut alpha: f64 = 1.0;
+        let mut sum = 0.0;
         for st in &mut self.stages {
             let nv = st.nv();
+            sum += st.dz.iter().sum::<f64>();
             for idx in 0..st.live.len() {
                 let i = st.live[idx];
                 let gdz = row_dot(st, i, &st.dz, nv);
-                st.ds[i] = -st.ri[i] - gdz;
-                st.dlam[i] = (st.lam[i] * st.ri[i] - st.rc[i] + st.lam[i] * gdz) / st.s[i];
-            }
-        }
-    }
-
-    /// Largest step in (0, 1] keeping s and lambda non-negative; NaN when the step is not
-    /// finite.
-    fn max_step(&self) -> f64 {
-        let mut alpha: f64 = 1.0;
-        let mut sum = 0.0;
-        for st in &self.stages {
-            sum += st.dz.iter().sum::<f64>();
-            for &i in &st.live {
-                sum += st.ds[i] + st.dlam[i];
-                if st.ds[i] < 0.0 {
-                    alpha = alpha.min(-st.s[i] / st.ds[i]);
+                let ds = -st.ri[i] - gdz;
+                let dlam = (st.lam[i] * st.ri[i] - st.rc[i] + st.lam[i] * gdz) / st.s[i];
+                st.ds[i] = ds;
+                st.dlam[i] = dlam;
+                sum += ds + dlam;
+                if ds < 0.0 {
+                    alpha = alpha.min(-st.s[i] / ds);
                 }
-                if st.dlam[i] < 0.0 {
-                    alpha = alpha.min(-st.lam[i] / st.dlam[i]);
+                if dlam < 0.0 {
+                    alpha = alpha.min(-st.lam[i] / dlam);
                 }
             }
         }
@@ -1041,73 +1049,6 @@ fn row_dot(st: &Stage, i: usize, v: &[f64], nv: usize) -> f64 {
         .iter()
         .map(|&j| st.gm[i * nv + j] * v[j])
         .sum()
-}
-
-/// Solves `E x_{k+1} = b - M z_k` for `F = -E^-1 M`, `c = E^-1 b` (partial pivoting) and
-/// records the non-zeros of F by column.
-fn eliminate_transition(st: &mut Stage) -> Result<(), &'static str> {
-    let n = st.nx1;
-    if n == 0 {
-        return Ok(());
-    }
-    let nv = st.nu + st.nx;
-    let width = n + nv + 1;
-    st.aug.copy_from_slice(&st.aug_raw);
-    let a = &mut st.aug;
-    for col in 0..n {
-        let mut piv = col;
-        let mut best = a[col * width + col].abs();
-        for r in col + 1..n {
-            let v = a[r * width + col].abs();
-            if v > best {
-                best = v;
-                piv = r;
-            }
-        }
-        let row_scale = (0..n).map(|j| a[piv * width + j].abs()).fold(0.0, f64::max);
-        if !above(best, PIVOT_MIN * row_scale) || !best.is_finite() {
-            return Err("singular dynamics");
-        }
-        if piv != col {
-            for j in 0..width {
-                a.swap(col * width + j, piv * width + j);
-            }
-        }
-        let d = 1.0 / a[col * width + col];
-        for j in col..width {
-            a[col * width + j] *= d;
-        }
-        for r in 0..n {
-            if r != col {
-                let factor = a[r * width + col];
-                if factor != 0.0 {
-                    for j in col..width {
-                        a[r * width + j] -= factor * a[col * width + j];
-                    }
-                }
-            }
-        }
-    }
-    for r in 0..n {
-        for j in 0..nv {
-            st.f[r * nv + j] = -a[r * width + n + j];
-        }
-        st.c[r] = a[r * width + width - 1];
-    }
-    let mut e = 0;
-    for j in 0..nv {
-        st.fcol_start[j] = e;
-        for r in 0..n {
-            let v = st.f[r * nv + j];
-            if v != 0.0 {
-                st.fcol_row[e] = r;
-                st.fcol_val[e] = v;
-                e += 1;
-            }
-        }
-    }
-    st.fcol_start[nv] = e;
-    Ok(())
 }
 
 #[cfg(test)]
@@ -1367,6 +1308,35 @@ mod tests {
                         assert_eq!(x.dz, y.dz, "dz of stage {k}, {case}");
                         assert!(x.dz.iter().all(|v| v.is_finite()));
                     }
+                }
+            }
+        }
+    }
+
+    /// The MPC's transitions (trapezoidal dynamics; the arm-aware MPC's identity `E`) take the
+    /// sparse elimination, and it gives the dense elimination's answers.
+    #[test]
+    fn the_mpc_transitions_take_the_sparse_elimination() {
+        use crate::mpc::SupportMode;
+        for (steps, dt_s, zmp, arm) in [
+            (10, 0.05, SupportMode::Static, None),
+            (25, 0.02, SupportMode::Dynamic, None),
+            (12, 0.02, SupportMode::Static, Some(two_joint_arm())),
+        ] {
+            for i in 0..4 {
+                let s = mpc_solver_with(steps, dt_s, zmp, i, arm.clone());
+                let n = s.stages.len();
+                for (k, st) in s.stages.iter().enumerate().take(n - 1) {
+                    assert!(st.transition.is_triangular(), "transition {k}");
+                    let mut dense = st.clone();
+                    transition::eliminate_dense(&mut dense).unwrap();
+                    let case = format!("transition {k}, {steps} x {dt_s}, case {i}");
+                    assert_eq!(st.f, dense.f, "F, {case}");
+                    assert_eq!(st.c, dense.c, "c, {case}");
+                    assert_eq!(st.fcol_start, dense.fcol_start, "{case}");
+                    assert_eq!(st.fcol_row, dense.fcol_row, "{case}");
+                    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                    assert_eq!(bits(&st.fcol_val), bits(&dense.fcol_val), "{case}");
                 }
             }
         }
