@@ -192,6 +192,8 @@ struct Stage {
     nx1: usize,
     /// `x_{k+1} = F z_k + c` (nx1 x nv, row-major), and its non-zeros per column.
     f: Vec<f64>,
+    /// F by columns (nv x nx1, row-major: column j of F at `fc[j * nx1..(j + 1) * nx1]`).
+    fc: Vec<f64>,
     c: Vec<f64>,
     fcol_start: Vec<usize>,
     fcol_row: Vec<usize>,
@@ -445,6 +447,7 @@ impl RiccatiSolver {
                     transition: transition::Pattern::default(),
                     nx1,
                     f: vec![0.0; nx1 * nv],
+                    fc: vec![0.0; nx1 * nv],
                     c: vec![0.0; nx1],
                     fcol_start: vec![0; nv + 1],
                     fcol_row: vec![0; nx1 * nv],
@@ -887,18 +890,7 @@ impl RiccatiSolver {
 
     /// Re-simulates the states from the inputs (removes round-off drift from the dynamics).
     fn simulate(&mut self) {
-        for k in 0..self.stages.len() - 1 {
-            let (head, tail) = self.stages.split_at_mut(k + 1);
-            let st = &head[k];
-            let next = &mut tail[0];
-            let x1 = &mut next.z[next.nu..];
-            x1.copy_from_slice(&st.c);
-            for (j, &zj) in st.z.iter().enumerate() {
-                for e in st.fcol_start[j]..st.fcol_start[j + 1] {
-                    x1[st.fcol_row[e]] += st.fcol_val[e] * zj;
-                }
-            }
-        }
+        self.kernels.simulate(&mut self.stages)
     }
 
     /// Residuals at the current iterate: `max |G z + s - h|`, max reduced gradient, gap.

@@ -43,6 +43,11 @@ impl Kernels {
         self.run(stages, SolveVectors(affine))
     }
 
+    /// [`simulate`] with this instance.
+    pub(super) fn simulate(self, stages: &mut [Stage]) {
+        self.run(stages, Simulate)
+    }
+
     /// Runs `kernel` with this instance.
     fn run<K: Kernel>(self, stages: &mut [Stage], kernel: K) -> K::Output {
         const A: usize = FIXED_STATES[0];
@@ -85,6 +90,17 @@ impl Kernel for SolveVectors {
     #[inline(always)]
     fn run<D: Dim>(self, stages: &mut [Stage], dim: D) {
         solve_vectors(stages, self.0, dim)
+    }
+}
+
+/// [`simulate`].
+struct Simulate;
+
+impl Kernel for Simulate {
+    type Output = ();
+    #[inline(always)]
+    fn run<D: Dim>(self, stages: &mut [Stage], dim: D) {
+        simulate(stages, dim)
     }
 }
 
@@ -384,8 +400,7 @@ fn solve_vectors<D: Dim>(stages: &mut [Stage], affine: bool, d: D) {
             hw,
             act,
             fcol_start,
-            fcol_row,
-            fcol_val,
+            fc,
             ..
         } = st;
         // du = -L^-T (l + Y dx) for the coupled inputs (dx was set by the previous stage),
@@ -422,19 +437,34 @@ fn solve_vectors<D: Dim>(stages: &mut [Stage], affine: bool, d: D) {
         if k + 1 < n {
             let next = &mut tail[0];
             let nxt = &mut next.dz[next.nu..];
-            if affine {
-                nxt.copy_from_slice(c);
-            } else {
-                nxt.fill(0.0);
-            }
+            let nx1 = d.nonzero(nxt.len());
+            let mut x1 = if affine { d.vector(c) } else { d.zeros(nx1) };
             for (j, &dzj) in dz.iter().enumerate() {
-                if dzj != 0.0 {
-                    for e in fcol_start[j]..fcol_start[j + 1] {
-                        nxt[fcol_row[e]] += fcol_val[e] * dzj;
-                    }
+                if dzj != 0.0 && fcol_start[j + 1] > fcol_start[j] {
+                    add_scaled(x1.as_mut(), dzj, &fc[j * nx1..(j + 1) * nx1]);
                 }
             }
+            nxt.copy_from_slice(x1.as_ref());
         }
+    }
+}
+
+/// The states from the inputs: `x_{k+1} = F_k z_k + c_k`, stage by stage (summed over the
+/// columns of F, each row in the order of the columns).
+#[inline(always)]
+fn simulate<D: Dim>(stages: &mut [Stage], d: D) {
+    for k in 0..stages.len() - 1 {
+        let (head, tail) = stages.split_at_mut(k + 1);
+        let st = &head[k];
+        let next = &mut tail[0];
+        let nx1 = d.nonzero(st.nx1);
+        let mut x1 = d.vector(&st.c);
+        for (j, &zj) in st.z.iter().enumerate() {
+            if st.fcol_start[j + 1] > st.fcol_start[j] {
+                add_scaled(x1.as_mut(), zj, &st.fc[j * nx1..(j + 1) * nx1]);
+            }
+        }
+        next.z[next.nu..].copy_from_slice(x1.as_ref());
     }
 }
 

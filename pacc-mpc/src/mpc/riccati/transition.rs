@@ -127,6 +127,7 @@ fn eliminate_triangular(st: &mut Stage) -> Result<(), &'static str> {
         aug_raw,
         aug,
         f,
+        fc,
         c,
         fcol_start,
         fcol_row,
@@ -173,6 +174,7 @@ fn eliminate_triangular(st: &mut Stage) -> Result<(), &'static str> {
         for &r in &pat.f_rows[pat.f_start[j]..pat.f_start[j + 1]] {
             let v = -aug[r * width + n + j];
             f[r * nv + j] = v;
+            fc[j * n + r] = v;
             if v != 0.0 {
                 fcol_row[e] = r;
                 fcol_val[e] = v;
@@ -237,6 +239,7 @@ pub(super) fn eliminate_dense(st: &mut Stage) -> Result<(), &'static str> {
         st.fcol_start[j] = e;
         for r in 0..n {
             let v = st.f[r * nv + j];
+            st.fc[j * n + r] = v;
             if v != 0.0 {
                 st.fcol_row[e] = r;
                 st.fcol_val[e] = v;
@@ -267,6 +270,7 @@ mod tests {
             fcol_start: vec![0; nv + 1],
             fcol_row: vec![0; n * nv],
             fcol_val: vec![0.0; n * nv],
+            fc: vec![0.0; n * nv],
             transition: Pattern::new(n, width, entries),
             ..Stage::default()
         }
@@ -289,6 +293,7 @@ mod tests {
         let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
         // Equal values (the dense elimination writes F's structural zeros as -0).
         assert_eq!(tri.f, dense.f);
+        assert_eq!(tri.fc, dense.fc);
         assert_eq!(bits(&tri.c), bits(&dense.c));
         assert_eq!(tri.fcol_start, dense.fcol_start);
         assert_eq!(tri.fcol_row, dense.fcol_row);
