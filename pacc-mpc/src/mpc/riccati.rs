@@ -20,7 +20,8 @@
 //! term needs no change here.
 //!
 //! # Method
-//! Each solve first eliminates E_k (a dense solve per transition): `x_{k+1} = F_k z_k + c_k`.
+//! Each solve first eliminates E_k (module `transition`; over the entries its pattern can fill
+//! when E_k is upper triangular, as the MPC's are): `x_{k+1} = F_k z_k + c_k`.
 //! The iterates stay on the dynamics: only u is free, x is simulated. Mehrotra's
 //! predictor-corrector interior-point method on the inequality rows; the Newton system of each
 //! iteration is an equality-constrained stage-wise QP with the stage Hessians
@@ -33,12 +34,12 @@
 //! every live row, a diagonal cost): each has a 1 x 1 Newton system of its own. The passes
 //! over a row visit only its coefficients that are non-zero in the solve.
 //!
-//! The factorisation and the vector passes (module `kernels`) are written once over the state
-//! count as a type: compiled for the MPC's 12 states and the arm-aware MPC's 18 when every
-//! stage after the first has them (and, on x86-64 processors with AVX2, for AVX2), so their
-//! loops over states have known lengths and their sums over inputs stay in registers; any
-//! other problem (up to 64 states per stage) runs the same code with run-time sizes, to the
-//! bit the same results.
+//! The factorisation, the vector passes and the re-simulation of the states (module
+//! `kernels`) are written once over the state count as a type: compiled for the MPC's 12
+//! states and the arm-aware MPC's 18 when every stage after the first has them (and, on x86-64
+//! processors with AVX2, for AVX2), so their loops over states have known lengths and their
+//! sums over inputs stay in registers; any other problem (up to 64 states per stage) runs the
+//! same code with run-time sizes, to the bit the same results.
 //!
 //! Warm start ([`RiccatiSolver::solve_from`]): the caller hands a start point in the QP's
 //! order (the MPC: its previous answer advanced by the steps elapsed). Its inputs are taken

@@ -1,11 +1,13 @@
 //! The kernels of the Riccati recursion: the backward factorisation of the Newton system
-//! ([`factorise`]) and the two vector passes ([`solve_vectors`]), written once over the state
-//! count as a type ([`Dim`]) and instantiated for the MPC's state counts ([`Kernels`]).
+//! ([`factorise`]), the two vector passes ([`solve_vectors`]) and the re-simulation of the
+//! states ([`simulate`]), written once over the state count as a type ([`Dim`]) and
+//! instantiated for the MPC's state counts ([`Kernels`]).
 
 use super::{above, Stage, PIVOT_FLOOR_REL};
 
-/// Which instance of the kernels ([`factorise`], [`solve_vectors`]) runs: all run the same
-/// operations in the same order (no fused multiply-add), so they give the same bits.
+/// Which instance of the kernels ([`factorise`], [`solve_vectors`], [`simulate`]) runs: all
+/// run the same operations in the same order (no fused multiply-add), so they give the same
+/// bits.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(super) struct Kernels {
     /// The state count of every stage after the first when it is one of [`FIXED_STATES`]
