@@ -1255,7 +1255,8 @@ mod tests {
     }
 
     /// The fixed-size instance of the kernels runs the same operations as the run-time one:
-    /// the factorisation and both vector passes agree to the bit on the MPC's QPs.
+    /// the factorisation, both vector passes and the re-simulation agree to the bit on the
+    /// MPC's QPs.
     #[test]
     fn fixed_size_kernels_match_the_run_time_ones_bit_for_bit() {
         use crate::mpc::SupportMode;
@@ -1284,6 +1285,7 @@ mod tests {
                 reference.kernels = dynamic;
                 reference.factorise().unwrap();
                 reference.solve_vectors(true);
+                reference.simulate();
                 let plain = Kernels {
                     avx2: false,
                     ..best
@@ -1293,12 +1295,14 @@ mod tests {
                     t.kernels = kernels;
                     t.factorise().unwrap();
                     t.solve_vectors(true);
+                    t.simulate();
                     let case = format!("{kernels:?}, {steps} x {dt_s}, case {i}");
                     for (k, (x, y)) in t.stages.iter().zip(&reference.stages).enumerate() {
                         assert_eq!(x.p, y.p, "P of stage {k}, {case}");
                         assert_eq!(x.l, y.l, "L of stage {k}, {case}");
                         assert_eq!(x.y, y.y, "Y of stage {k}, {case}");
                         assert_eq!(x.dz, y.dz, "dz of stage {k}, {case}");
+                        assert_eq!(x.z, y.z, "z of stage {k}, {case}");
                         assert!(x.dz.iter().all(|v| v.is_finite()));
                     }
                 }
