@@ -1340,7 +1340,8 @@ mod tests {
     }
 
     /// In-process timing of the factorisation and the vector passes, each instance of the
-    /// kernels in turn, alternating (a benchmark, not a check):
+    /// kernels in turn, alternating, and of the transitions' elimination over their pattern
+    /// and dense (a benchmark, not a check):
     /// `cargo test --release -p pacc-mpc --lib kernel_timing -- --ignored --nocapture`.
     #[test]
     #[ignore]
@@ -1402,6 +1403,29 @@ mod tests {
                     median(v)
                 );
             }
+            // The transitions' elimination: over the pattern (as loaded) and dense.
+            let mut elim = [Vec::new(), Vec::new()];
+            for round in 0..rounds {
+                for n in 0..2 {
+                    let dense = (n + round) % 2 == 1;
+                    let t0 = Instant::now();
+                    for _ in 0..reps {
+                        for st in &mut s.stages {
+                            if dense {
+                                transition::eliminate_dense(st).unwrap();
+                            } else {
+                                transition::eliminate(st).unwrap();
+                            }
+                        }
+                    }
+                    elim[dense as usize].push(t0.elapsed().as_secs_f64() * 1e6 / reps as f64);
+                }
+            }
+            println!(
+                "elimination={steps}x{dt_s} pattern_us_median={:.2} dense_us_median={:.2}",
+                median(&mut elim[0]),
+                median(&mut elim[1])
+            );
         }
     }
 
