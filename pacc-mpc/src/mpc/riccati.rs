@@ -191,9 +191,8 @@ struct Stage {
     transition: transition::Pattern,
     /// States of stage k + 1 (0 at N).
     nx1: usize,
-    /// `x_{k+1} = F z_k + c` (nx1 x nv, row-major), and its non-zeros per column.
-    f: Vec<f64>,
-    /// F by columns (nv x nx1, row-major: column j of F at `fc[j * nx1..(j + 1) * nx1]`).
+    /// `x_{k+1} = F z_k + c`: F by columns (column j at `fc[j * nx1..(j + 1) * nx1]`), and
+    /// its non-zeros per column.
     fc: Vec<f64>,
     c: Vec<f64>,
     fcol_start: Vec<usize>,
@@ -447,7 +446,6 @@ impl RiccatiSolver {
                     aug: vec![0.0; nx1 * (nx1 + nv + 1)],
                     transition: transition::Pattern::default(),
                     nx1,
-                    f: vec![0.0; nx1 * nv],
                     fc: vec![0.0; nx1 * nv],
                     c: vec![0.0; nx1],
                     fcol_start: vec![0; nv + 1],
@@ -1222,7 +1220,9 @@ mod tests {
                                 let mut v = 0.0;
                                 for q in 0..nx1 {
                                     for t in 0..nx1 {
-                                        v += st.f[q * nv + a] * pn[q * nx1 + t] * st.f[t * nv + b];
+                                        v += st.fc[a * nx1 + q]
+                                            * pn[q * nx1 + t]
+                                            * st.fc[b * nx1 + t];
                                     }
                                 }
                                 m[a * nv + b] += v;
@@ -1328,7 +1328,7 @@ mod tests {
                     let mut dense = st.clone();
                     transition::eliminate_dense(&mut dense).unwrap();
                     let case = format!("transition {k}, {steps} x {dt_s}, case {i}");
-                    assert_eq!(st.f, dense.f, "F, {case}");
+                    assert_eq!(st.fc, dense.fc, "F, {case}");
                     assert_eq!(st.c, dense.c, "c, {case}");
                     assert_eq!(st.fcol_start, dense.fcol_start, "{case}");
                     assert_eq!(st.fcol_row, dense.fcol_row, "{case}");

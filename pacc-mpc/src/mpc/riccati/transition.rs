@@ -126,7 +126,6 @@ fn eliminate_triangular(st: &mut Stage) -> Result<(), &'static str> {
         nx1: n,
         aug_raw,
         aug,
-        f,
         fc,
         c,
         fcol_start,
@@ -137,7 +136,6 @@ fn eliminate_triangular(st: &mut Stage) -> Result<(), &'static str> {
     } = st;
     let n = *n;
     let width = aug.len() / n;
-    let nv = width - n - 1;
     for r in 0..n {
         for &j in &pat.cols[pat.start[r]..pat.start[r + 1]] {
             aug[r * width + j] = aug_raw[r * width + j];
@@ -168,24 +166,12 @@ fn eliminate_triangular(st: &mut Stage) -> Result<(), &'static str> {
             }
         }
     }
-    let mut e = 0;
-    for j in 0..nv {
-        fcol_start[j] = e;
-        for &r in &pat.f_rows[pat.f_start[j]..pat.f_start[j + 1]] {
-            let v = -aug[r * width + n + j];
-            f[r * nv + j] = v;
-            fc[j * n + r] = v;
-            if v != 0.0 {
-                fcol_row[e] = r;
-                fcol_val[e] = v;
-                e += 1;
-            }
-        }
-    }
-    fcol_start[nv] = e;
-    for (r, cr) in c.iter_mut().enumerate() {
-        *cr = aug[r * width + width - 1];
-    }
+    let f_rows = |j: usize| {
+        pat.f_rows[pat.f_start[j]..pat.f_start[j + 1]]
+            .iter()
+            .copied()
+    };
+    record(aug, n, f_rows, fc, c, (fcol_start, fcol_row, fcol_val));
     Ok(())
 }
 
@@ -228,27 +214,50 @@ pub(super) fn eliminate_dense(st: &mut Stage) -> Result<(), &'static str> {
             }
         }
     }
-    for r in 0..n {
-        for j in 0..nv {
-            st.f[r * nv + j] = -a[r * width + n + j];
-        }
-        st.c[r] = a[r * width + width - 1];
-    }
+    let Stage {
+        aug,
+        fc,
+        c,
+        fcol_start,
+        fcol_row,
+        fcol_val,
+        ..
+    } = st;
+    record(aug, n, |_| 0..n, fc, c, (fcol_start, fcol_row, fcol_val));
+    Ok(())
+}
+
+/// Reads `F = -(the M part)` (by columns into `fc`, and its non-zeros per column in ascending
+/// rows into `fcol = (start, row, value)`) and `c` (the last column) from the `n` eliminated
+/// augmented rows `aug`; `rows(j)`: the rows that can hold an entry of column j of F
+/// (ascending).
+fn record<I: Iterator<Item = usize>>(
+    aug: &[f64],
+    n: usize,
+    rows: impl Fn(usize) -> I,
+    fc: &mut [f64],
+    c: &mut [f64],
+    (fcol_start, fcol_row, fcol_val): (&mut [usize], &mut [usize], &mut [f64]),
+) {
+    let width = aug.len() / n;
+    let nv = width - n - 1;
     let mut e = 0;
     for j in 0..nv {
-        st.fcol_start[j] = e;
-        for r in 0..n {
-            let v = st.f[r * nv + j];
-            st.fc[j * n + r] = v;
+        fcol_start[j] = e;
+        for r in rows(j) {
+            let v = -aug[r * width + n + j];
+            fc[j * n + r] = v;
             if v != 0.0 {
-                st.fcol_row[e] = r;
-                st.fcol_val[e] = v;
+                fcol_row[e] = r;
+                fcol_val[e] = v;
                 e += 1;
             }
         }
     }
-    st.fcol_start[nv] = e;
-    Ok(())
+    fcol_start[nv] = e;
+    for (r, cr) in c.iter_mut().enumerate() {
+        *cr = aug[r * width + width - 1];
+    }
 }
 
 #[cfg(test)]
@@ -265,7 +274,6 @@ mod tests {
             nx1: n,
             aug_raw: aug.to_vec(),
             aug: vec![0.0; aug.len()],
-            f: vec![0.0; n * nv],
             c: vec![0.0; n],
             fcol_start: vec![0; nv + 1],
             fcol_row: vec![0; n * nv],
@@ -292,7 +300,6 @@ mod tests {
         eliminate_dense(&mut dense).unwrap();
         let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
         // Equal values (the dense elimination writes F's structural zeros as -0).
-        assert_eq!(tri.f, dense.f);
         assert_eq!(tri.fc, dense.fc);
         assert_eq!(bits(&tri.c), bits(&dense.c));
         assert_eq!(tri.fcol_start, dense.fcol_start);
@@ -304,7 +311,7 @@ mod tests {
             for j in 0..=nv {
                 let ex: f64 = (0..n)
                     .map(|q| {
-                        let x = if j < nv { tri.f[q * nv + j] } else { tri.c[q] };
+                        let x = if j < nv { tri.fc[j * n + q] } else { tri.c[q] };
                         aug[r * width + q] * x
                     })
                     .sum();
@@ -320,7 +327,7 @@ mod tests {
             }
         }
         // Row 2 of M reaches row 0 only through the fill-in of the elimination.
-        assert!(tri.f[2] != 0.0);
+        assert!(tri.fc[2 * n] != 0.0);
     }
 
     #[test]
